@@ -1,0 +1,1 @@
+//! The per-tick controller plugin and the controllers (§7.3, §7.6).

@@ -1,0 +1,49 @@
+//! The crate's error type: every failure a user can cause is a typed error, never a panic.
+//!
+//! [`Error::exit_code`] tells `main` how to exit: 2 for bad input (parameters, files, arenas),
+//! 1 for a failure while working.
+
+use std::path::PathBuf;
+
+/// A failure of any spark-rover operation.
+#[derive(Debug, thiserror::Error)]
+pub enum Error {
+    /// A parameter is out of its domain (NaN, infinite, zero where positive is required, …).
+    #[error("invalid parameter: {0}")]
+    InvalidParam(String),
+    /// An output path cannot be written.
+    #[error("cannot write {path}: {reason}")]
+    Unwritable { path: PathBuf, reason: String },
+    /// An input file cannot be read.
+    #[error("cannot read {path}: {source}")]
+    Unreadable {
+        path: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+    /// An arena file that does not parse or makes no sense.
+    #[error(transparent)]
+    Arena(#[from] crate::sim::ArenaError),
+    /// Drawing a figure failed after its path was checked.
+    #[error("plotting failed: {0}")]
+    Plot(String),
+    /// An I/O failure while working.
+    #[error("I/O error: {0}")]
+    Io(#[from] std::io::Error),
+}
+
+impl Error {
+    /// The process exit code for this error: 2 for bad input, 1 for a failure while working.
+    pub fn exit_code(&self) -> i32 {
+        match self {
+            Error::InvalidParam(_)
+            | Error::Unwritable { .. }
+            | Error::Unreadable { .. }
+            | Error::Arena(_) => 2,
+            Error::Plot(_) | Error::Io(_) => 1,
+        }
+    }
+}
+
+/// A shorthand for results of spark-rover operations.
+pub type Result<T, E = Error> = std::result::Result<T, E>;

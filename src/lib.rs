@@ -1,0 +1,31 @@
+//! # spark-rover
+//!
+//! A reference implementation of *action-oriented perception with Turing patterns*, after
+//! Arena, Lombardo and Patanè, "Complex systems and perception" (chapter 7).
+//!
+//! - [`cnn`]: the two-layer Reaction-Diffusion Cellular Nonlinear Network (§7.2, Appendix I):
+//!   settling to a Turing pattern, pattern codes (7.6), and the linear Turing analysis
+//!   (conditions 7.4, spatial eigenvalues 7.30, dispersion 7.35/7.38).
+//! - [`sim`]: the Rapier2d arena world, the wheeled rover and its sensors (§7.4, §7.7).
+//! - [`behaviour`]: the SPARK basic behaviours (§7.6.1).
+//! - [`control`]: the per-tick [`control::Controller`] plugin and the controllers.
+//! - [`cli`]: the `spark-rover` command line.
+//!
+//! The RD-CNN is pure maths with no physics or I/O; the world never knows which controller
+//! drives it; observers only read.
+
+pub mod behaviour;
+pub mod cli;
+pub mod cnn;
+pub mod control;
+pub mod error;
+pub mod plot;
+pub mod sim;
+
+pub use error::Error;
+
+/// The most used types, for `use spark_rover::prelude::*`.
+pub mod prelude {
+    pub use crate::cnn::{Pattern, RdCnn, RdCnnParams, Settled};
+    pub use crate::error::Error;
+}
