@@ -1,1 +1,17 @@
-fn main() {}
+//! The `spark-rover` binary: parse, dispatch, map errors to exit codes (0 ok, 1 failure, 2 bad input).
+
+use clap::Parser;
+use std::error::Error as _;
+
+fn main() {
+    let cli = spark_rover::cli::Cli::parse();
+    if let Err(err) = spark_rover::cli::dispatch(cli) {
+        eprintln!("error: {err}");
+        let mut source = err.source();
+        while let Some(cause) = source {
+            eprintln!("  caused by: {cause}");
+            source = cause.source();
+        }
+        std::process::exit(err.exit_code());
+    }
+}

@@ -1,0 +1,43 @@
+//! The `spark-rover` command line: one file per subcommand; `main.rs` only parses, dispatches
+//! and maps errors to exit codes.
+
+use clap::{Parser, Subcommand};
+
+use crate::error::Result;
+
+pub mod run;
+pub mod turing;
+
+/// spark-rover: action-oriented perception with Turing patterns (Arena, Lombardo, Patanè, ch. 7).
+#[derive(Debug, Parser)]
+#[command(name = "spark-rover", version, about, long_about = None)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// The subcommands.
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// The RD-CNN's Turing analysis and pattern statistics (§7.2, Appendix I).
+    #[command(subcommand)]
+    Turing(turing::TuringCommand),
+    /// Run one headless episode in an arena.
+    Run(run::RunArgs),
+}
+
+/// Run the parsed command line.
+pub fn dispatch(cli: Cli) -> Result<()> {
+    match cli.command {
+        Command::Turing(cmd) => turing::run(cmd),
+        Command::Run(args) => run::run(args),
+    }
+}
+
+/// Print `value` as one JSON document on stdout.
+pub(crate) fn print_json<T: serde::Serialize>(value: &T) -> Result<()> {
+    let text = serde_json::to_string_pretty(value)
+        .map_err(|e| crate::Error::Io(std::io::Error::other(e)))?;
+    println!("{text}");
+    Ok(())
+}
