@@ -1,1 +1,71 @@
-fn main() {}
+//! Settle time of the RD-CNN: the fast integrator beside a plain explicit Euler (dt 0.004), for
+//! the Table 7.1 input (γ = 5) and the robot's input (γ = 20, six sensor cells from [−1, 1]).
+//!
+//! `cargo bench --bench cnn`; compare against a saved baseline with
+//! `cargo bench --bench cnn -- --save-baseline before` then `-- --baseline before`.
+
+use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use spark_rover::cnn::{trials, RdCnn, RdCnnParams};
+
+/// The robot's input: the six sensor cells of Fig. 7.2b from U[−1, 1], the rest 0.
+fn robot_inputs(count: usize, seed: u64) -> Vec<trials::Initial> {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    (0..count)
+        .map(|_| {
+            let mut x1 = vec![0.0; 16];
+            // Front C(1,1), Right C(1,4), Left C(4,1), Back C(4,4), T C(2,2)+C(3,3), O C(2,3)+C(3,2).
+            for c in [0, 3, 12, 15] {
+                x1[c] = rng.random_range(-1.0..=1.0);
+            }
+            let t = rng.random_range(-1.0..=1.0);
+            let o = rng.random_range(-1.0..=1.0);
+            x1[5] = t;
+            x1[10] = t;
+            x1[6] = o;
+            x1[9] = o;
+            let x2 = (0..16)
+                .map(|_| rng.random_range(-trials::X2_NOISE..=trials::X2_NOISE))
+                .collect();
+            trials::Initial { x1, x2 }
+        })
+        .collect()
+}
+
+fn bench(c: &mut Criterion) {
+    let cases = [
+        (
+            "table_7_1_gamma5",
+            5.0,
+            trials::random_trials(16, 64, 7).unwrap(),
+        ),
+        ("robot_gamma20", 20.0, robot_inputs(64, 7)),
+    ];
+    let mut group = c.benchmark_group("settle");
+    for (name, gamma, inputs) in &cases {
+        let cnn = RdCnn::new(RdCnnParams::with_gamma(*gamma)).unwrap();
+        let mut i = 0;
+        group.bench_function(BenchmarkId::new("fast", name), |b| {
+            b.iter(|| {
+                i = (i + 1) % inputs.len();
+                cnn.settle(&inputs[i].x1, &inputs[i].x2).unwrap().pattern
+            })
+        });
+        let mut i = 0;
+        group.sample_size(10);
+        group.bench_function(BenchmarkId::new("euler_dt0.004", name), |b| {
+            b.iter(|| {
+                i = (i + 1) % inputs.len();
+                cnn.settle_euler(&inputs[i].x1, &inputs[i].x2, 0.004)
+                    .unwrap()
+                    .pattern
+            })
+        });
+        group.sample_size(100);
+    }
+    group.finish();
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);

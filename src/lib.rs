@@ -14,6 +14,9 @@
 //! The RD-CNN is pure maths with no physics or I/O; the world never knows which controller
 //! drives it; observers only read.
 
+// `!(x > 0.0)` is how the validators reject NaN along with non-positive values.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
 pub mod behaviour;
 pub mod cli;
 pub mod cnn;
@@ -26,6 +29,6 @@ pub use error::Error;
 
 /// The most used types, for `use spark_rover::prelude::*`.
 pub mod prelude {
-    
+
     pub use crate::error::Error;
 }

@@ -1,1 +1,290 @@
-//! Figures.
+//! Figures, drawn with plotters to PNG or SVG (chosen by the file's extension), with a font
+//! shipped in `assets/` so a figure looks the same on every machine.
+
+use std::path::{Path, PathBuf};
+use std::sync::Once;
+
+use plotters::prelude::*;
+
+use crate::cnn::trials::BasinMap;
+use crate::cnn::turing::Mode;
+use crate::error::{Error, Result};
+
+static FONT: Once = Once::new();
+
+/// The font family name used by every figure.
+pub const FONT_FAMILY: &str = "sans-serif";
+
+fn register_font() {
+    FONT.call_once(|| {
+        // The bytes are this crate's own asset; a failure here is a build defect.
+        plotters::style::register_font(
+            FONT_FAMILY,
+            FontStyle::Normal,
+            include_bytes!("../assets/DejaVuSans.ttf"),
+        )
+        .map_err(|_| ())
+        .expect("the shipped DejaVuSans.ttf is a valid font");
+    });
+}
+
+/// The kind of figure file, from the path's extension.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Format {
+    Png,
+    Svg,
+}
+
+/// Check that `path` names a PNG or SVG file that can be written, before any work starts.
+pub fn check_output(path: &Path) -> Result<Format> {
+    let format = match path
+        .extension()
+        .and_then(|e| e.to_str())
+        .map(str::to_ascii_lowercase)
+        .as_deref()
+    {
+        Some("png") => Format::Png,
+        Some("svg") => Format::Svg,
+        _ => {
+            return Err(Error::Unwritable {
+                path: path.to_path_buf(),
+                reason: "a figure must end in .png or .svg".into(),
+            })
+        }
+    };
+    let unwritable = |reason: String| Error::Unwritable {
+        path: path.to_path_buf(),
+        reason,
+    };
+    let parent = match path.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+        _ => PathBuf::from("."),
+    };
+    if !parent.is_dir() {
+        return Err(unwritable(format!(
+            "folder {} does not exist",
+            parent.display()
+        )));
+    }
+    if path.is_dir() {
+        return Err(unwritable("it is a folder".into()));
+    }
+    // Prove the folder is writable without touching an existing file of that name.
+    let probe = parent.join(format!(".spark-rover-probe-{}", std::process::id()));
+    std::fs::write(&probe, b"").map_err(|e| unwritable(e.to_string()))?;
+    let _ = std::fs::remove_file(&probe);
+    Ok(format)
+}
+
+fn plot_err<E: std::fmt::Display>(e: E) -> Error {
+    Error::Plot(e.to_string())
+}
+
+/// A distinct colour for the pattern of rank `rank` (0 = most frequent).
+pub fn pattern_colour(rank: usize) -> RGBColor {
+    const FIRST: [RGBColor; 10] = [
+        RGBColor(31, 119, 180),
+        RGBColor(255, 127, 14),
+        RGBColor(44, 160, 44),
+        RGBColor(214, 39, 40),
+        RGBColor(148, 103, 189),
+        RGBColor(140, 86, 75),
+        RGBColor(227, 119, 194),
+        RGBColor(127, 127, 127),
+        RGBColor(188, 189, 34),
+        RGBColor(23, 190, 207),
+    ];
+    if rank < FIRST.len() {
+        return FIRST[rank];
+    }
+    // Golden-angle hues for the rest.
+    let hue = (rank as f64 * 0.618_033_988_75).fract();
+    let (r, g, b) = hsl_to_rgb(hue, 0.55, 0.6);
+    RGBColor(r, g, b)
+}
+
+fn hsl_to_rgb(h: f64, s: f64, l: f64) -> (u8, u8, u8) {
+    let hsl = HSLColor(h, s, l);
+    let c = hsl.to_backend_color().rgb;
+    (c.0, c.1, c.2)
+}
+
+macro_rules! on_backend {
+    ($path:expr, $size:expr, |$root:ident| $body:block) => {{
+        register_font();
+        match check_output($path)? {
+            Format::Png => {
+                let $root = BitMapBackend::new($path, $size).into_drawing_area();
+                $body
+                $root.present().map_err(plot_err)?;
+            }
+            Format::Svg => {
+                let $root = SVGBackend::new($path, $size).into_drawing_area();
+                $body
+                $root.present().map_err(plot_err)?;
+            }
+        }
+        Ok(())
+    }};
+}
+
+/// Fig. 7.8: the basin map, one colour per pattern, with a legend of the most frequent ones.
+pub fn basin_map(path: &Path, map: &BasinMap, title: &str) -> Result<()> {
+    let rank: std::collections::HashMap<u64, usize> = map
+        .histogram
+        .patterns
+        .iter()
+        .enumerate()
+        .map(|(i, p)| (p.code, i))
+        .collect();
+    let res = map.res;
+    on_backend!(path, (900, 680), |root| {
+        root.fill(&WHITE).map_err(plot_err)?;
+        let (left, right) = root.split_horizontally(680);
+        let mut chart = ChartBuilder::on(&left)
+            .caption(title, (FONT_FAMILY, 20))
+            .margin(10)
+            .x_label_area_size(40)
+            .y_label_area_size(50)
+            .build_cartesian_2d(-1.0f64..1.0, -1.0f64..1.0)
+            .map_err(plot_err)?;
+        chart
+            .configure_mesh()
+            .disable_mesh()
+            .x_desc("x1 of C(1,4) (Right)")
+            .y_desc("x1 of C(4,1) (Left)")
+            .label_style((FONT_FAMILY, 14))
+            .draw()
+            .map_err(plot_err)?;
+        let half = 1.0 / (res - 1) as f64;
+        chart
+            .draw_series((0..res * res).map(|k| {
+                let (r, c) = (k / res, k % res);
+                let x = crate::cnn::trials::sweep_value(c, res);
+                let y = -crate::cnn::trials::sweep_value(r, res);
+                let colour = pattern_colour(rank[&map.codes[k]]);
+                Rectangle::new(
+                    [(x - half, y - half), (x + half, y + half)],
+                    colour.filled(),
+                )
+            }))
+            .map_err(plot_err)?;
+        let shown = map.histogram.patterns.len().min(24);
+        right
+            .draw(&Text::new(
+                format!("{} patterns", map.histogram.patterns.len()),
+                (10, 20),
+                (FONT_FAMILY, 16),
+            ))
+            .map_err(plot_err)?;
+        for (i, p) in map.histogram.patterns.iter().take(shown).enumerate() {
+            let y = 45 + i as i32 * 25;
+            right
+                .draw(&Rectangle::new(
+                    [(10, y), (28, y + 16)],
+                    pattern_colour(i).filled(),
+                ))
+                .map_err(plot_err)?;
+            right
+                .draw(&Text::new(
+                    format!("{:>6}  {:.1} %", p.code, 100.0 * p.fraction),
+                    (36, y + 2),
+                    (FONT_FAMILY, 14),
+                ))
+                .map_err(plot_err)?;
+        }
+        if map.histogram.patterns.len() > shown {
+            right
+                .draw(&Text::new(
+                    format!("… {} more", map.histogram.patterns.len() - shown),
+                    (10, 45 + shown as i32 * 25),
+                    (FONT_FAMILY, 14),
+                ))
+                .map_err(plot_err)?;
+        }
+    })
+}
+
+/// One dispersion curve of Figs. 7.3 / 7.7: γ, the curve Re λ(k²), and the grid's modes.
+pub struct DispersionCurve {
+    pub gamma: f64,
+    pub curve: Vec<(f64, f64)>,
+    pub modes: Vec<Mode>,
+}
+
+/// Figs. 7.3 and 7.7: Re λ against k², the spatial eigenvalues marked, unstable ones filled.
+pub fn dispersion(path: &Path, curves: &[DispersionCurve]) -> Result<()> {
+    let k2_max = curves
+        .iter()
+        .flat_map(|c| c.curve.iter().map(|p| p.0))
+        .fold(0.0f64, f64::max);
+    let (lo, hi) = curves
+        .iter()
+        .flat_map(|c| c.curve.iter().map(|p| p.1))
+        .fold((0.0f64, 0.0f64), |(lo, hi), v| (lo.min(v), hi.max(v)));
+    let lo = lo.max(-3.0 * hi.max(0.5));
+    on_backend!(path, (900, 600), |root| {
+        root.fill(&WHITE).map_err(plot_err)?;
+        let mut chart = ChartBuilder::on(&root)
+            .caption(
+                "Dispersion curve Re λ(k²) (7.38); ● unstable mode, ○ stable mode",
+                (FONT_FAMILY, 20),
+            )
+            .margin(15)
+            .x_label_area_size(40)
+            .y_label_area_size(60)
+            .build_cartesian_2d(0.0..k2_max, lo * 1.05..hi * 1.15 + 0.05)
+            .map_err(plot_err)?;
+        chart
+            .configure_mesh()
+            .x_desc("k²")
+            .y_desc("Re λ")
+            .label_style((FONT_FAMILY, 14))
+            .draw()
+            .map_err(plot_err)?;
+        chart
+            .draw_series(LineSeries::new(
+                [(0.0, 0.0), (k2_max, 0.0)],
+                BLACK.stroke_width(1),
+            ))
+            .map_err(plot_err)?;
+        for (i, c) in curves.iter().enumerate() {
+            let colour = pattern_colour(i);
+            chart
+                .draw_series(LineSeries::new(
+                    c.curve.iter().copied().filter(|p| p.1 >= lo),
+                    colour.stroke_width(2),
+                ))
+                .map_err(plot_err)?
+                .label(format!(
+                    "γ = {} ({} unstable modes)",
+                    c.gamma,
+                    c.modes
+                        .iter()
+                        .filter(|m| (m.m, m.n) != (0, 0) && m.re_lambda > 0.0)
+                        .count()
+                ))
+                .legend(move |(x, y)| {
+                    PathElement::new([(x, y), (x + 20, y)], colour.stroke_width(2))
+                });
+            chart
+                .draw_series(c.modes.iter().filter(|m| m.re_lambda >= lo).map(|m| {
+                    let unstable = (m.m, m.n) != (0, 0) && m.re_lambda > 0.0;
+                    let style = if unstable {
+                        colour.filled()
+                    } else {
+                        colour.stroke_width(2)
+                    };
+                    Circle::new((m.k2, m.re_lambda), 5, style)
+                }))
+                .map_err(plot_err)?;
+        }
+        chart
+            .configure_series_labels()
+            .background_style(WHITE.mix(0.9))
+            .border_style(BLACK)
+            .label_font((FONT_FAMILY, 14))
+            .draw()
+            .map_err(plot_err)?;
+    })
+}

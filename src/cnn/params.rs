@@ -1,0 +1,195 @@
+//! The RD-CNN's parameters (§7.2, eq. 7.1–7.3), with the chapter's defaults.
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::{Error, Result};
+
+/// The largest grid the pattern code (7.6) can hold: one bit per cell in a `u64`.
+pub const MAX_CELLS: usize = 64;
+
+/// Parameters of the two-layer RD-CNN (7.1) and of its settling.
+///
+/// The model integrated is (7.1) with `D1 = 1/γ` and `D2 = d/γ` (the time scale of (7.1), so
+/// `γ = 5` gives `D2 = 60`):
+///
+/// ```text
+/// ẋ1 = −x1 + (1+µ+ε)·y1 − s·y2 + D1·∇²x1
+/// ẋ2 = −x2 + s·y1 + (1+µ−ε)·y2 + D2·∇²x2,     y = ½(|x+1| − |x−1|)
+/// ```
+///
+/// on an `rows × cols` grid with zero-flux borders.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct RdCnnParams {
+    /// µ of (7.1): self-feedback offset of both layers; Turing needs µ < 0 (7.4). Default −0.7.
+    pub mu: f64,
+    /// ε of (7.1): activator/inhibitor asymmetry. Default 1.1.
+    pub epsilon: f64,
+    /// s of (7.1): cross-coupling between the layers. Default 0.9.
+    pub s: f64,
+    /// d = D2/D1 of (7.3): ratio of the diffusion coefficients. Default 300.
+    pub d: f64,
+    /// γ = 1/D1 of (7.3): strength of the reaction term. Default 5 (Table 7.1); the robot uses 20.
+    pub gamma: f64,
+    /// M: grid rows. Default 4.
+    pub rows: usize,
+    /// N: grid columns. Default 4. `rows · cols ≤ 64`.
+    pub cols: usize,
+    /// Steady-state test: settled when max |ẋ| < tolerance. Default 1e-4.
+    pub tolerance: f64,
+    /// Simulated time (units of (7.1)) after which a settle is reported "not converged". Default 500 (the slowest
+    /// non-saturated steady states of Table 7.1 need ≈ 170).
+    pub time_cap: f64,
+    /// Smallest (and first) step of the fast semi-implicit integrator, in time units of (7.1).
+    /// Default 0.0625.
+    ///
+    /// The linear part −x + D·∇²x is taken implicitly (no stability limit from D2), the reaction
+    /// explicitly; the step doubles (up to `dt_max`) where the flow is smooth and halves where
+    /// it bends, by `step_tolerance`. The pattern statistics agree with an explicit-Euler
+    /// reference at dt = 0.004 (see the tests in `cnn::settle`).
+    pub dt: f64,
+    /// Largest step of the fast integrator. Default 0.25 (larger steps let the explicit
+    /// activator term destabilise slow, non-saturated steady states).
+    pub dt_max: f64,
+    /// Local error per step (∞-norm of state) above which the step halves, below a quarter of
+    /// which it doubles. Default 0.01.
+    pub step_tolerance: f64,
+}
+
+impl Default for RdCnnParams {
+    fn default() -> Self {
+        Self {
+            mu: -0.7,
+            epsilon: 1.1,
+            s: 0.9,
+            d: 300.0,
+            gamma: 5.0,
+            rows: 4,
+            cols: 4,
+            tolerance: 1e-4,
+            time_cap: 500.0,
+            dt: 0.0625,
+            dt_max: 0.25,
+            step_tolerance: 0.01,
+        }
+    }
+}
+
+impl RdCnnParams {
+    /// The chapter's parameters with another γ.
+    pub fn with_gamma(gamma: f64) -> Self {
+        Self {
+            gamma,
+            ..Self::default()
+        }
+    }
+
+    /// Number of cells M·N.
+    pub fn cells(&self) -> usize {
+        self.rows * self.cols
+    }
+
+    /// D1 = 1/γ, the first layer's diffusion coefficient in (7.1).
+    pub fn d1(&self) -> f64 {
+        1.0 / self.gamma
+    }
+
+    /// D2 = d/γ, the second layer's diffusion coefficient in (7.1).
+    pub fn d2(&self) -> f64 {
+        self.d / self.gamma
+    }
+
+    /// Check every field; parameters that break a Turing condition are allowed (see
+    /// [`crate::cnn::TuringConditions`]), values outside the model's domain are not.
+    pub fn validate(&self) -> Result<()> {
+        let mut problems = Vec::new();
+        for (name, v) in [
+            ("mu", self.mu),
+            ("epsilon", self.epsilon),
+            ("s", self.s),
+            ("d", self.d),
+            ("gamma", self.gamma),
+            ("tolerance", self.tolerance),
+            ("time_cap", self.time_cap),
+            ("dt", self.dt),
+            ("dt_max", self.dt_max),
+            ("step_tolerance", self.step_tolerance),
+        ] {
+            if !v.is_finite() {
+                problems.push(format!("{name} must be finite (got {v})"));
+            }
+        }
+        if !(self.gamma > 0.0) {
+            problems.push(format!("gamma must be > 0 (got {})", self.gamma));
+        }
+        if !(self.d > 0.0) {
+            problems.push(format!("d must be > 0 (got {})", self.d));
+        }
+        if !(self.tolerance > 0.0) {
+            problems.push(format!("tolerance must be > 0 (got {})", self.tolerance));
+        }
+        if !(self.time_cap > 0.0) {
+            problems.push(format!("time_cap must be > 0 (got {})", self.time_cap));
+        }
+        if !(self.dt > 0.0 && self.dt <= self.dt_max && self.dt_max <= 10.0) {
+            problems.push(format!(
+                "need 0 < dt ≤ dt_max ≤ 10 (got dt = {}, dt_max = {})",
+                self.dt, self.dt_max
+            ));
+        }
+        if !(self.step_tolerance > 0.0) {
+            problems.push(format!(
+                "step_tolerance must be > 0 (got {})",
+                self.step_tolerance
+            ));
+        }
+        let cells = self.rows.checked_mul(self.cols);
+        match cells {
+            Some(c) if c > 0 && c <= MAX_CELLS => {}
+            _ => problems.push(format!(
+                "grid {}×{} must have between 1 and {MAX_CELLS} cells",
+                self.rows, self.cols
+            )),
+        }
+        if problems.is_empty() {
+            Ok(())
+        } else {
+            Err(Error::InvalidParam(problems.join("; ")))
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn defaults_are_valid_and_match_the_chapter() {
+        let p = RdCnnParams::default();
+        p.validate().unwrap();
+        assert_eq!(
+            (p.mu, p.epsilon, p.s, p.d, p.gamma),
+            (-0.7, 1.1, 0.9, 300.0, 5.0)
+        );
+        assert!((p.d2() - 60.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn bad_values_are_rejected_with_their_names() {
+        let bad = RdCnnParams {
+            gamma: 0.0,
+            d: f64::NAN,
+            rows: 9,
+            cols: 8,
+            ..Default::default()
+        };
+        let msg = bad.validate().unwrap_err().to_string();
+        assert!(msg.contains("gamma must be > 0"), "{msg}");
+        assert!(msg.contains("d must be finite"), "{msg}");
+        assert!(msg.contains("9×8"), "{msg}");
+        let zero = RdCnnParams {
+            rows: 0,
+            ..Default::default()
+        };
+        assert!(zero.validate().is_err());
+    }
+}

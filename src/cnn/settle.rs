@@ -1,0 +1,534 @@
+//! Settling the RD-CNN (7.1) from initial conditions to its steady state (§7.2).
+//!
+//! The diffusion term is stiff (D2 = 60 at γ = 5, eigenvalues of D2·∇² down to ≈ −410), so a
+//! plain explicit Euler needs dt ≈ 0.004 and thousands of steps. [`RdCnn::settle`] instead:
+//!
+//! 1. steps a semi-implicit (IMEX) Euler scheme: the linear part `−x + D·∇²x` implicitly, the
+//!    reaction `(1+µ±ε)·y ∓ s·y` explicitly, with precomputed matrices
+//!    `((1+h)·I − h·D·∇²)⁻¹` (one per layer and step size). Stable at any step; the step
+//!    doubles where the flow is smooth and halves where it bends (a local error estimate from
+//!    the change of the rate between steps), so the slow crawl of a pattern's last cells costs
+//!    few steps. The pattern statistics agree with the explicit-Euler reference (tests below);
+//! 2. as soon as the state lies in the region where every first-layer cell is saturated and every
+//!    second-layer cell is linear, the system there is linear, and its unique equilibrium is
+//!    `x2* = −s((µ−ε)I + D2∇²)⁻¹·y1`, `x1* = (I − D1∇²)⁻¹((1+µ+ε)·y1 − s·x2*)` (two
+//!    precomputed matrix–vector products). If that equilibrium lies inside the same region and
+//!    the current state is close enough that the flow provably cannot leave the region before
+//!    reaching it (a bound on the linear flow there, see `snap_gain`), the settle jumps there.
+//!    The result is an exact steady state (ẋ = 0 up to rounding), checked against the tolerance.
+//!
+//! Anything else (slow, non-saturated steady states) is integrated until max |ẋ| < tolerance or
+//! the time cap. [`RdCnn::settle_euler`] is the plain explicit-Euler reference.
+
+use nalgebra::DMatrix;
+
+use super::laplacian::Laplacian;
+use super::params::{RdCnnParams, MAX_CELLS};
+use super::pattern::Pattern;
+use crate::error::{Error, Result};
+
+/// See [`RdCnn::max_level`]: the time after which the step ladder loses a rung, in time units.
+pub const LATE_SETTLE_TIME: f64 = 40.0;
+
+/// The piecewise-linear output y = ½(|x+1| − |x−1|) of (7.1).
+#[inline(always)]
+pub fn output(x: f64) -> f64 {
+    x.clamp(-1.0, 1.0)
+}
+
+/// A settled RD-CNN: the steady state and how it was reached.
+#[derive(Debug, Clone)]
+pub struct Settled {
+    n: usize,
+    x1: [f64; MAX_CELLS],
+    x2: [f64; MAX_CELLS],
+    /// The pattern code (7.6) of the first layer's output.
+    pub pattern: Pattern,
+    /// Every first-layer cell saturated (|y1| = 1).
+    pub saturated: bool,
+    /// Simulated time (units of 7.1) to the steady state.
+    pub time: f64,
+    /// Integration steps taken.
+    pub steps: u32,
+    /// max |ẋ| < tolerance was reached before the time cap.
+    pub converged: bool,
+}
+
+impl Settled {
+    /// First-layer state x1, row-major.
+    pub fn x1(&self) -> &[f64] {
+        &self.x1[..self.n]
+    }
+    /// Second-layer state x2, row-major.
+    pub fn x2(&self) -> &[f64] {
+        &self.x2[..self.n]
+    }
+    /// First-layer output y1, row-major.
+    pub fn y1(&self) -> Vec<f64> {
+        self.x1().iter().map(|&x| output(x)).collect()
+    }
+}
+
+/// An RD-CNN ready to settle: the parameters and the matrices precomputed from them.
+#[derive(Debug, Clone)]
+pub struct RdCnn {
+    params: RdCnnParams,
+    n: usize,
+    lap: Laplacian,
+    /// The ladder of IMEX steps h: dt, 2·dt, 4·dt, … up to dt_max.
+    steps_h: Vec<f64>,
+    /// ((1+h)I − h·D1·∇²)⁻¹ for each h of the ladder, column-major.
+    step1: Vec<Vec<f64>>,
+    /// ((1+h)I − h·D2·∇²)⁻¹ for each h of the ladder, column-major.
+    step2: Vec<Vec<f64>>,
+    /// x1* = eq1·y1 in the region "layer 1 saturated, layer 2 linear", column-major.
+    eq1: Vec<f64>,
+    /// x2* = eq2·y1 in that region, column-major.
+    eq2: Vec<f64>,
+    /// Bound on how far a second-layer error can push the first layer in that region (∞-norm):
+    /// s·max_t (e^{−t} − e^{(µ−ε)t})/(−1−(µ−ε)). Infinite where the bound does not hold
+    /// (µ − ε ≥ 0): then the settle never jumps.
+    snap_gain: f64,
+}
+
+fn to_col_major(m: &DMatrix<f64>) -> Vec<f64> {
+    // nalgebra stores column-major already.
+    m.as_slice().to_vec()
+}
+
+/// max without NaN bookkeeping (the states are finite): compiles to one `maxpd`.
+#[inline(always)]
+fn fmax(a: f64, b: f64) -> f64 {
+    if a > b {
+        a
+    } else {
+        b
+    }
+}
+
+/// [`matvec`] for a size known at compile time: fully unrolled and vectorised.
+#[inline(always)]
+fn matvec_fixed<const N: usize>(m: &[f64], x: &[f64], out: &mut [f64]) {
+    let (cols, _) = m.as_chunks::<N>();
+    let x: &[f64; N] = x.try_into().expect("length N");
+    let out: &mut [f64; N] = out.try_into().expect("length N");
+    *out = [0.0; N];
+    for (col, &xj) in cols.iter().zip(x) {
+        for i in 0..N {
+            out[i] += col[i] * xj;
+        }
+    }
+}
+
+/// `out = m·x` for a column-major `n × n` matrix: a sum of scaled columns, which vectorises and
+/// adds the terms of each output in the same order on every CPU.
+#[inline(always)]
+fn matvec(m: &[f64], x: &[f64], out: &mut [f64]) {
+    let n = x.len();
+    out.fill(0.0);
+    for (col, &xj) in m.chunks_exact(n).zip(x) {
+        for (o, &a) in out.iter_mut().zip(col) {
+            *o += a * xj;
+        }
+    }
+}
+
+/// In the region "layer 1 saturated, layer 2 linear" the errors from the equilibrium obey
+/// δx2' = ((µ−ε)I + D2∇²)δx2 and δx1' = (−I + D1∇²)δx1 − s·δx2. Both matrices are Metzler with
+/// constant row sums (µ−ε and −1), so ‖e^{tM}‖∞ = e^{t·rowsum}; hence ‖δx2(t)‖ ≤ ‖δx2(0)‖ and
+/// ‖δx1(t)‖ ≤ ‖δx1(0)‖ + s·max_t (e^{−t} − e^{bt})/(−1 − b)·‖δx2(0)‖ with b = µ−ε < 0.
+fn snap_gain(s: f64, b: f64) -> f64 {
+    if !(b < 0.0) {
+        return f64::INFINITY;
+    }
+    if (b + 1.0).abs() < 1e-9 {
+        // lim (e^{−t} − e^{bt})/(−1−b) = t·e^{−t}, maximal at t = 1.
+        return s.abs() / std::f64::consts::E;
+    }
+    // (e^{−t} − e^{bt})/(−1−b) is maximal where e^{−t} = −b·e^{bt}: t = −ln(−b)/(1+b).
+    let t = -(-b).ln() / (1.0 + b);
+    s.abs() * ((-t).exp() - (b * t).exp()) / (-1.0 - b)
+}
+
+impl RdCnn {
+    /// Validate `params` and precompute the integrator's matrices.
+    pub fn new(params: RdCnnParams) -> Result<Self> {
+        params.validate()?;
+        let n = params.cells();
+        let lap = Laplacian::new(params.rows, params.cols);
+        let l = DMatrix::from_row_slice(n, n, &lap.dense());
+        let eye = DMatrix::<f64>::identity(n, n);
+        let inv = |m: DMatrix<f64>, what: &str| {
+            m.try_inverse()
+                .ok_or_else(|| Error::InvalidParam(format!("{what} is singular for {params:?}")))
+        };
+        let mut steps_h = vec![params.dt];
+        while steps_h.len() < 16 && *steps_h.last().unwrap() * 2.0 <= params.dt_max * (1.0 + 1e-12)
+        {
+            steps_h.push(steps_h.last().unwrap() * 2.0);
+        }
+        let (mut step1, mut step2) = (Vec::new(), Vec::new());
+        for &h in &steps_h {
+            step1.push(to_col_major(&inv(
+                &eye * (1.0 + h) - &l * (h * params.d1()),
+                "IMEX step matrix",
+            )?));
+            step2.push(to_col_major(&inv(
+                &eye * (1.0 + h) - &l * (h * params.d2()),
+                "IMEX step matrix",
+            )?));
+        }
+        // Equilibrium of the region "layer 1 saturated, layer 2 linear".
+        let a2 = inv(
+            &eye * (params.mu - params.epsilon) + &l * params.d2(),
+            "(µ−ε)I + D2∇²",
+        )?;
+        let g2 = a2 * (-params.s);
+        let a1 = inv(&eye - &l * params.d1(), "I − D1∇²")?;
+        let g1 = &a1 * (&eye * (1.0 + params.mu + params.epsilon) - &g2 * params.s);
+        Ok(Self {
+            params,
+            n,
+            lap,
+            steps_h,
+            step1,
+            step2,
+            eq1: to_col_major(&g1),
+            eq2: to_col_major(&g2),
+            snap_gain: snap_gain(params.s, params.mu - params.epsilon),
+        })
+    }
+
+    /// How many rungs of the step ladder may be used at time `t`. With the reaction explicit, a
+    /// large step can make a slow, non-saturated steady state numerically unstable, so that the
+    /// settle circles it instead of converging; a settle still running after
+    /// [`LATE_SETTLE_TIME`] time units (most have settled by then) climbs one rung less for
+    /// each further such interval, down to the first rung.
+    #[inline(always)]
+    fn max_level(&self, t: f64) -> usize {
+        let late = (t / LATE_SETTLE_TIME) as usize;
+        self.steps_h.len().saturating_sub(late).max(1)
+    }
+
+    /// The parameters.
+    pub fn params(&self) -> &RdCnnParams {
+        &self.params
+    }
+
+    /// Number of cells.
+    pub fn cells(&self) -> usize {
+        self.n
+    }
+
+    fn check_input(&self, x1: &[f64], x2: &[f64]) -> Result<()> {
+        if x1.len() != self.n || x2.len() != self.n {
+            return Err(Error::InvalidParam(format!(
+                "initial conditions must have {} cells per layer (got {} and {})",
+                self.n,
+                x1.len(),
+                x2.len()
+            )));
+        }
+        if x1.iter().chain(x2).any(|v| !v.is_finite()) {
+            return Err(Error::InvalidParam(
+                "initial conditions must be finite".into(),
+            ));
+        }
+        Ok(())
+    }
+
+    /// ẋ of (7.1) at (x1, x2), and max |ẋ|.
+    fn derivative(&self, x1: &[f64], x2: &[f64], f1: &mut [f64], f2: &mut [f64]) -> f64 {
+        let p = &self.params;
+        let (a1, a2) = (1.0 + p.mu + p.epsilon, 1.0 + p.mu - p.epsilon);
+        self.lap.apply(x1, f1);
+        self.lap.apply(x2, f2);
+        let (d1, d2) = (p.d1(), p.d2());
+        let mut worst = 0.0f64;
+        for c in 0..self.n {
+            let (y1, y2) = (output(x1[c]), output(x2[c]));
+            f1[c] = -x1[c] + a1 * y1 - p.s * y2 + d1 * f1[c];
+            f2[c] = -x2[c] + p.s * y1 + a2 * y2 + d2 * f2[c];
+            worst = worst.max(f1[c].abs()).max(f2[c].abs());
+        }
+        worst
+    }
+
+    fn finish(&self, x1: &[f64], x2: &[f64], time: f64, steps: u32, converged: bool) -> Settled {
+        let mut s = Settled {
+            n: self.n,
+            x1: [0.0; MAX_CELLS],
+            x2: [0.0; MAX_CELLS],
+            pattern: Pattern::from_outputs(x1, self.params.rows, self.params.cols),
+            saturated: x1.iter().all(|v| v.abs() >= 1.0),
+            time,
+            steps,
+            converged,
+        };
+        s.x1[..self.n].copy_from_slice(x1);
+        s.x2[..self.n].copy_from_slice(x2);
+        s
+    }
+
+    /// Settle from first-layer states `x1` and second-layer states `x2` (row-major, M·N each).
+    pub fn settle(&self, x1: &[f64], x2: &[f64]) -> Result<Settled> {
+        self.check_input(x1, x2)?;
+        if self.n == 16 {
+            #[cfg(target_arch = "x86_64")]
+            if std::arch::is_x86_feature_detected!("avx2") {
+                // SAFETY: the CPU supports AVX2, checked just above.
+                return Ok(unsafe { self.settle_16_avx2(x1, x2) });
+            }
+            return Ok(self.settle_core::<16>(x1, x2));
+        }
+        Ok(self.settle_core::<MAX_CELLS>(x1, x2))
+    }
+
+    /// The 4×4 case compiled for AVX2. The arithmetic is the same as the portable path's (no
+    /// reordering, no fused multiply-add), so the results are bit-identical.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn settle_16_avx2(&self, x1: &[f64], x2: &[f64]) -> Settled {
+        self.settle_core::<16>(x1, x2)
+    }
+
+    /// The settle loop. `N` is the grid size when it is known at compile time (16), or
+    /// [`MAX_CELLS`] for any grid, with the real size read from `self`.
+    #[inline(always)]
+    fn settle_core<const N: usize>(&self, x1: &[f64], x2: &[f64]) -> Settled {
+        let n = if N == MAX_CELLS { self.n } else { N };
+        let mv = |m: &[f64], x: &[f64], out: &mut [f64]| {
+            if N == MAX_CELLS {
+                matvec(m, x, out)
+            } else {
+                matvec_fixed::<N>(m, x, out)
+            }
+        };
+        let p = &self.params;
+        let (a1, a2) = (1.0 + p.mu + p.epsilon, 1.0 + p.mu - p.epsilon);
+        let mut u = [0.0f64; N];
+        let mut v = [0.0f64; N];
+        u[..n].copy_from_slice(x1);
+        v[..n].copy_from_slice(x2);
+        let (mut r1, mut r2) = ([0.0f64; N], [0.0f64; N]);
+        let (mut e1, mut e2) = ([0.0f64; N], [0.0f64; N]);
+        let (mut old1, mut old2) = ([0.0f64; N], [0.0f64; N]);
+        // Previous step's rate of change, for the local error estimate.
+        let (mut d1, mut d2) = ([0.0f64; N], [0.0f64; N]);
+        // The region whose equilibrium was last computed (sign bits of x1), and its margins.
+        let mut cand: Option<(u64, f64, f64)> = None;
+        let mut level = 0usize;
+        let mut steps = 0u32;
+        let mut t = 0.0;
+        loop {
+            // 1. Inside "layer 1 saturated, layer 2 linear"? Then try the exact equilibrium.
+            let mut in_region = true;
+            let mut signs = 0u64;
+            for c in 0..n {
+                in_region &= u[c].abs() >= 1.0 && v[c].abs() < 1.0;
+                signs |= ((u[c] > 0.0) as u64) << c;
+            }
+            if in_region && self.snap_gain.is_finite() {
+                if cand.map(|(s, _, _)| s) != Some(signs) {
+                    for c in 0..n {
+                        r1[c] = if u[c] > 0.0 { 1.0 } else { -1.0 };
+                    }
+                    mv(&self.eq1, &r1[..n], &mut e1[..n]);
+                    mv(&self.eq2, &r1[..n], &mut e2[..n]);
+                    let (mut m1, mut m2) = (f64::INFINITY, f64::INFINITY);
+                    for c in 0..n {
+                        m1 = m1.min(e1[c] * r1[c] - 1.0);
+                        m2 = m2.min(1.0 - e2[c].abs());
+                    }
+                    cand = Some((signs, m1, m2));
+                }
+                if let Some((_, m1, m2)) = cand {
+                    let (mut dist1, mut dist2) = (0.0f64, 0.0f64);
+                    for c in 0..n {
+                        dist1 = fmax(dist1, (u[c] - e1[c]).abs());
+                        dist2 = fmax(dist2, (v[c] - e2[c]).abs());
+                    }
+                    // The flow there keeps |δx2(t)| ≤ |δx2(0)| and
+                    // |δx1(t)| ≤ |δx1(0)| + gain·|δx2(0)| (see `snap_gain`).
+                    if m1 > 0.0 && m2 > 0.0 && dist2 < m2 && dist1 + self.snap_gain * dist2 < m1 {
+                        let (mut f1, mut f2) = ([0.0; N], [0.0; N]);
+                        let res = self.derivative(&e1[..n], &e2[..n], &mut f1[..n], &mut f2[..n]);
+                        return self.finish(&e1[..n], &e2[..n], t, steps, res < p.tolerance);
+                    }
+                }
+            }
+            if t >= p.time_cap {
+                return self.finish(&u[..n], &v[..n], t, steps, false);
+            }
+            // 2. One IMEX Euler step at the current level's step h.
+            let h = self.steps_h[level];
+            let inv_h = 1.0 / h;
+            for c in 0..n {
+                let (y1, y2) = (output(u[c]), output(v[c]));
+                r1[c] = u[c] + h * (a1 * y1 - p.s * y2);
+                r2[c] = v[c] + h * (p.s * y1 + a2 * y2);
+            }
+            old1[..n].copy_from_slice(&u[..n]);
+            old2[..n].copy_from_slice(&v[..n]);
+            mv(&self.step1[level], &r1[..n], &mut u[..n]);
+            mv(&self.step2[level], &r2[..n], &mut v[..n]);
+            steps += 1;
+            t += h;
+            // 3. Local error ≈ h/2·|Δ(rate)|: grow the step where the flow is smooth, shrink it
+            //    where it bends. Steady? Cheap test on the rate first, then the exact derivative.
+            let (mut moved, mut bend) = (0.0f64, 0.0f64);
+            for c in 0..n {
+                let (q1, q2) = ((u[c] - old1[c]) * inv_h, (v[c] - old2[c]) * inv_h);
+                moved = fmax(fmax(moved, q1.abs()), q2.abs());
+                bend = fmax(fmax(bend, (q1 - d1[c]).abs()), (q2 - d2[c]).abs());
+                d1[c] = q1;
+                d2[c] = q2;
+            }
+            let err = 0.5 * h * bend;
+            if steps > 1 {
+                if err > p.step_tolerance && level > 0 {
+                    level -= 1;
+                } else if err < 0.25 * p.step_tolerance && level + 1 < self.max_level(t) {
+                    level += 1;
+                }
+            }
+            if moved < p.tolerance {
+                let (mut f1, mut f2) = ([0.0; N], [0.0; N]);
+                if self.derivative(&u[..n], &v[..n], &mut f1[..n], &mut f2[..n]) < p.tolerance {
+                    return self.finish(&u[..n], &v[..n], t, steps, true);
+                }
+            }
+        }
+    }
+
+    /// The plain reference: explicit Euler at step `dt` until max |ẋ| < tolerance or the time cap.
+    pub fn settle_euler(&self, x1: &[f64], x2: &[f64], dt: f64) -> Result<Settled> {
+        self.check_input(x1, x2)?;
+        if !(dt > 0.0 && dt.is_finite()) {
+            return Err(Error::InvalidParam(format!("dt must be > 0 (got {dt})")));
+        }
+        let n = self.n;
+        let mut u = x1.to_vec();
+        let mut v = x2.to_vec();
+        let (mut f1, mut f2) = (vec![0.0; n], vec![0.0; n]);
+        let mut steps = 0u32;
+        let mut t = 0.0;
+        loop {
+            let worst = self.derivative(&u, &v, &mut f1, &mut f2);
+            if worst < self.params.tolerance {
+                return Ok(self.finish(&u, &v, t, steps, true));
+            }
+            if t >= self.params.time_cap {
+                return Ok(self.finish(&u, &v, t, steps, false));
+            }
+            for c in 0..n {
+                u[c] += dt * f1[c];
+                v[c] += dt * f2[c];
+            }
+            steps += 1;
+            t += dt;
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::cnn::trials;
+
+    fn fraction_of(h: &trials::Histogram, code: u64) -> f64 {
+        h.patterns
+            .iter()
+            .find(|p| p.code == code)
+            .map_or(0.0, |p| p.fraction)
+    }
+
+    #[test]
+    fn fast_settle_agrees_with_the_explicit_euler_reference() {
+        // 300 Table 7.1 trials, fixed seed: the same pattern in ≥ 97 % of them, and the four
+        // main patterns' fractions within 3 points of the reference's.
+        let cnn = RdCnn::new(RdCnnParams::default()).unwrap();
+        let inputs = trials::random_trials(16, 300, 11).unwrap();
+        let mut same = 0;
+        let mut reference = Vec::new();
+        for t in &inputs {
+            let fast = cnn.settle(&t.x1, &t.x2).unwrap();
+            let slow = cnn.settle_euler(&t.x1, &t.x2, 0.004).unwrap();
+            assert!(slow.converged);
+            same += (fast.pattern == slow.pattern) as usize;
+            reference.push(slow.pattern.code);
+        }
+        assert!(same >= 291, "only {same}/300 agree");
+        let fast = trials::histogram(&cnn, &inputs).unwrap();
+        for code in [255, 13107, 52428, 65280] {
+            let r = reference.iter().filter(|&&c| c == code).count() as f64 / 300.0;
+            let f = fraction_of(&fast, code);
+            assert!((r - f).abs() <= 0.03, "{code}: fast {f}, reference {r}");
+        }
+    }
+
+    #[test]
+    fn a_settled_state_is_a_steady_state() {
+        let cnn = RdCnn::new(RdCnnParams::default()).unwrap();
+        for t in trials::random_trials(16, 50, 3).unwrap() {
+            let s = cnn.settle(&t.x1, &t.x2).unwrap();
+            if s.converged {
+                let (mut f1, mut f2) = (vec![0.0; 16], vec![0.0; 16]);
+                assert!(cnn.derivative(s.x1(), s.x2(), &mut f1, &mut f2) < 1e-4);
+                assert_eq!(s.pattern, Pattern::from_outputs(&s.y1(), 4, 4));
+            }
+        }
+    }
+
+    #[test]
+    fn portable_and_specialised_paths_agree_bit_for_bit() {
+        let cnn = RdCnn::new(RdCnnParams::default()).unwrap();
+        for t in trials::random_trials(16, 20, 5).unwrap() {
+            let a = cnn.settle(&t.x1, &t.x2).unwrap();
+            let b = cnn.settle_core::<16>(&t.x1, &t.x2);
+            let c = cnn.settle_core::<MAX_CELLS>(&t.x1, &t.x2);
+            assert_eq!(a.x1(), b.x1());
+            assert_eq!(a.x1(), c.x1());
+            assert_eq!((a.steps, a.time), (c.steps, c.time));
+        }
+    }
+
+    #[test]
+    fn other_grids_settle_too() {
+        for (rows, cols) in [(1, 1), (3, 5), (8, 8)] {
+            let cnn = RdCnn::new(RdCnnParams {
+                rows,
+                cols,
+                ..Default::default()
+            })
+            .unwrap();
+            let t = &trials::random_trials(rows * cols, 1, 2).unwrap()[0];
+            let s = cnn.settle(&t.x1, &t.x2).unwrap();
+            assert_eq!(s.x1().len(), rows * cols);
+        }
+    }
+
+    #[test]
+    fn wrong_or_non_finite_inputs_are_errors_not_panics() {
+        let cnn = RdCnn::new(RdCnnParams::default()).unwrap();
+        assert!(cnn.settle(&[0.0; 15], &[0.0; 16]).is_err());
+        let mut x1 = [0.0; 16];
+        x1[3] = f64::NAN;
+        assert!(cnn.settle(&x1, &[0.0; 16]).is_err());
+        assert!(cnn.settle_euler(&[0.0; 16], &[0.0; 16], 0.0).is_err());
+    }
+
+    #[test]
+    fn snap_gain_bounds_the_flow() {
+        // Numerically: max over t of s·(e^{−t} − e^{bt})/(−1−b) for b = µ−ε = −1.8.
+        let g = snap_gain(0.9, -1.8);
+        let numeric = (1..20000)
+            .map(|i| {
+                let t = i as f64 * 1e-3;
+                0.9 * ((-t).exp() - (-1.8 * t).exp()) / 0.8
+            })
+            .fold(0.0, f64::max);
+        assert!((g - numeric).abs() < 1e-6, "{g} vs {numeric}");
+        assert!(snap_gain(0.9, 0.1).is_infinite());
+    }
+}
