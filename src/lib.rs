@@ -6,6 +6,7 @@
 //! - [`cnn`]: the two-layer Reaction-Diffusion Cellular Nonlinear Network (§7.2, Appendix I):
 //!   settling to a Turing pattern, pattern codes (7.6), and the linear Turing analysis
 //!   (conditions 7.4, spatial eigenvalues 7.30, dispersion 7.35/7.38).
+//! - [`perception`]: sensing neurons, pattern vector, action network, rewards (§7.3, App. II).
 //! - [`sim`]: the Rapier2d arena world, the wheeled rover and its sensors (§7.4, §7.7).
 //! - [`behaviour`]: the SPARK basic behaviours (§7.6.1).
 //! - [`control`]: the per-tick [`control::Controller`] plugin and the controllers.
@@ -22,6 +23,7 @@ pub mod cli;
 pub mod cnn;
 pub mod control;
 pub mod error;
+pub mod perception;
 pub mod plot;
 pub mod sim;
 

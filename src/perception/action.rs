@@ -1,0 +1,375 @@
+//! The action selection network (§7.3.3, Appendix II): a simplified Motor Map with one element
+//! per stored pattern, holding the learned action `w`, the search amplitude `a_q` and the mean
+//! reward increase `b_q`. Generic over the action space: a motor action (step, turn) for the
+//! representation layer, a modulation on the simplex for SPARK (§7.6.2).
+
+use rand::Rng;
+use rand_distr::{Distribution, Normal};
+use serde::{Deserialize, Serialize};
+
+/// An action space the network can learn in.
+pub trait ActionSpace: Clone {
+    /// The space's limits and exploration widths.
+    type Config;
+    /// A random action: the first action of a new pattern, and the replacement of a failed one.
+    fn random<R: Rng + ?Sized>(cfg: &Self::Config, rng: &mut R) -> Self;
+    /// The explored action (7.44): `self + a_q·λ`, λ zero-mean Gaussian, brought back into the
+    /// space (clamped or projected).
+    fn explore<R: Rng + ?Sized>(&self, a_q: f64, cfg: &Self::Config, rng: &mut R) -> Self;
+    /// The weighted average (1−ρ)·self + ρ·executed (7.45, as the text describes it).
+    fn blend(&self, executed: &Self, rho: f64) -> Self;
+}
+
+/// What happens to a pattern's action after an unsuccessful one (DRF ≤ 0).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub enum FailurePolicy {
+    /// Replace it by a random action (the chapter's "the action is replaced by a random one").
+    #[default]
+    ReplaceRandom,
+    /// Keep the weights.
+    Keep,
+}
+
+/// Learning constants of the action network (Appendix II).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct ActionParams {
+    /// Initial search amplitude a_q of a new pattern. Default 1.
+    pub a_init: f64,
+    /// η_a of (7.42): how fast a_q shrinks at each emergence. Default 0.05.
+    pub eta_a: f64,
+    /// a_∞ of (7.42): the amplitude a_q converges to (0 stops exploring). Default 0.
+    pub a_inf: f64,
+    /// ρ of (7.41): rate of the mean reward increase b_q. Default 0.1.
+    pub rho_b: f64,
+    /// After DRF ≤ 0. Default [`FailurePolicy::ReplaceRandom`].
+    pub failure: FailurePolicy,
+}
+
+impl Default for ActionParams {
+    fn default() -> Self {
+        Self {
+            a_init: 1.0,
+            eta_a: 0.05,
+            a_inf: 0.0,
+            rho_b: 0.1,
+            failure: FailurePolicy::ReplaceRandom,
+        }
+    }
+}
+
+/// One element q of the action network.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ActionElement<A> {
+    /// The learned action w_q.
+    pub w: A,
+    /// Search amplitude a_q.
+    pub a_q: f64,
+    /// Mean reward increase b_q.
+    pub b_q: f64,
+}
+
+impl<A: ActionSpace> ActionElement<A> {
+    /// A new element with a random action.
+    pub fn new<R: Rng + ?Sized>(p: &ActionParams, cfg: &A::Config, rng: &mut R) -> Self {
+        Self {
+            w: A::random(cfg, rng),
+            a_q: p.a_init,
+            b_q: 0.0,
+        }
+    }
+
+    /// The pattern emerged: a_q ← a_q + η_a·(a_∞ − a_q) (7.42 without neighbourhood).
+    pub fn emerged(&mut self, p: &ActionParams) {
+        self.a_q += p.eta_a * (p.a_inf - self.a_q);
+    }
+
+    /// The action to execute: explored (7.44) while learning, the learned one otherwise.
+    pub fn propose<R: Rng + ?Sized>(&self, explore: bool, cfg: &A::Config, rng: &mut R) -> A {
+        if explore {
+            self.w.explore(self.a_q, cfg, rng)
+        } else {
+            self.w.clone()
+        }
+    }
+
+    /// Learn from the reward change `drf` that `executed` brought (Appendix II):
+    /// DRF ≤ 0 → the failure policy; DRF > b_q → w ← (1−ρ)·w + ρ·A with ρ = min(DRF − b_q, 1)
+    /// (7.45, 7.46); then b_q ← b_q + ρ_b·(DRF − b_q) (7.41).
+    pub fn learn<R: Rng + ?Sized>(
+        &mut self,
+        executed: &A,
+        drf: f64,
+        p: &ActionParams,
+        cfg: &A::Config,
+        rng: &mut R,
+    ) {
+        if drf <= 0.0 {
+            if p.failure == FailurePolicy::ReplaceRandom {
+                self.w = A::random(cfg, rng);
+            }
+        } else if drf > self.b_q {
+            let rho = (drf - self.b_q).min(1.0);
+            self.w = self.w.blend(executed, rho);
+        }
+        self.b_q += p.rho_b * (drf - self.b_q);
+    }
+}
+
+/// The representation layer's action (§7.3.3): a translational step (module, as a fraction of
+/// the robot's largest step) and a rotation (phase).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct MotorAction {
+    /// Step as a fraction of the largest step, in [0, 1].
+    pub module: f64,
+    /// Rotation in radians, in [−max_turn_rad, max_turn_rad].
+    pub phase_rad: f64,
+}
+
+/// Limits and exploration of [`MotorAction`].
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct MotorConfig {
+    /// Largest rotation per action, radians. Default π/4.
+    pub max_turn_rad: f64,
+    /// Standard deviation of λ1 (module), 0.2 (7.44).
+    pub sigma_module: f64,
+    /// Standard deviation of λ2 (phase), 1 rad (7.44).
+    pub sigma_phase: f64,
+}
+
+impl Default for MotorConfig {
+    fn default() -> Self {
+        Self {
+            max_turn_rad: std::f64::consts::FRAC_PI_4,
+            sigma_module: 0.2,
+            sigma_phase: 1.0,
+        }
+    }
+}
+
+impl ActionSpace for MotorAction {
+    type Config = MotorConfig;
+    fn random<R: Rng + ?Sized>(cfg: &MotorConfig, rng: &mut R) -> Self {
+        Self {
+            module: rng.random_range(0.0..=1.0),
+            phase_rad: rng.random_range(-cfg.max_turn_rad..=cfg.max_turn_rad),
+        }
+    }
+    fn explore<R: Rng + ?Sized>(&self, a_q: f64, cfg: &MotorConfig, rng: &mut R) -> Self {
+        let l1 = gaussian(rng, cfg.sigma_module);
+        let l2 = gaussian(rng, cfg.sigma_phase);
+        Self {
+            module: (self.module + a_q * l1).clamp(0.0, 1.0),
+            phase_rad: (self.phase_rad + a_q * l2).clamp(-cfg.max_turn_rad, cfg.max_turn_rad),
+        }
+    }
+    fn blend(&self, executed: &Self, rho: f64) -> Self {
+        Self {
+            module: (1.0 - rho) * self.module + rho * executed.module,
+            phase_rad: (1.0 - rho) * self.phase_rad + rho * executed.phase_rad,
+        }
+    }
+}
+
+/// A point of the 2-simplex (three weights ≥ 0 summing to 1): SPARK's (k_o, k_a, k_p) (7.15).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Simplex3(pub [f64; 3]);
+
+impl Simplex3 {
+    /// The centre (1/3, 1/3, 1/3).
+    pub const CENTRE: Self = Self([1.0 / 3.0; 3]);
+
+    /// A point drawn uniformly on the simplex (a flat Dirichlet).
+    pub fn uniform<R: Rng + ?Sized>(rng: &mut R) -> Self {
+        let mut e = [0.0; 3];
+        for v in &mut e {
+            // −ln U with U in (0, 1]: exponential; normalised exponentials are uniform.
+            *v = -(1.0 - rng.random::<f64>()).ln();
+        }
+        let s: f64 = e.iter().sum();
+        if s > 0.0 {
+            Self(e.map(|v| v / s))
+        } else {
+            Self::CENTRE
+        }
+    }
+}
+
+/// Exploration width of [`Simplex3`]: the standard deviation of each λ component.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct SimplexConfig {
+    /// Default 0.2.
+    pub sigma: f64,
+}
+
+impl Default for SimplexConfig {
+    fn default() -> Self {
+        Self { sigma: 0.2 }
+    }
+}
+
+impl ActionSpace for Simplex3 {
+    type Config = SimplexConfig;
+    fn random<R: Rng + ?Sized>(_: &SimplexConfig, rng: &mut R) -> Self {
+        Self::uniform(rng)
+    }
+    fn explore<R: Rng + ?Sized>(&self, a_q: f64, cfg: &SimplexConfig, rng: &mut R) -> Self {
+        let mut k = self.0;
+        for v in &mut k {
+            *v += a_q * gaussian(rng, cfg.sigma);
+        }
+        project_to_simplex(&mut k);
+        Self(k)
+    }
+    fn blend(&self, executed: &Self, rho: f64) -> Self {
+        let mut k = [0.0; 3];
+        for (i, v) in k.iter_mut().enumerate() {
+            *v = (1.0 - rho) * self.0[i] + rho * executed.0[i];
+        }
+        Self(k)
+    }
+}
+
+fn gaussian<R: Rng + ?Sized>(rng: &mut R, sigma: f64) -> f64 {
+    match Normal::new(0.0, sigma) {
+        Ok(n) => n.sample(rng),
+        Err(_) => 0.0,
+    }
+}
+
+/// Euclidean projection onto the probability simplex {k ≥ 0, Σk = 1} (sort-based, exact).
+pub fn project_to_simplex(k: &mut [f64]) {
+    if k.is_empty() {
+        return;
+    }
+    if k.iter().any(|v| !v.is_finite()) {
+        let n = k.len() as f64;
+        k.iter_mut().for_each(|v| *v = 1.0 / n);
+        return;
+    }
+    let mut u: Vec<f64> = k.to_vec();
+    u.sort_by(|a, b| b.total_cmp(a));
+    let mut cumulative = 0.0;
+    let mut theta = 0.0;
+    for (j, &uj) in u.iter().enumerate() {
+        cumulative += uj;
+        let t = (cumulative - 1.0) / (j as f64 + 1.0);
+        if uj - t > 0.0 {
+            theta = t;
+        }
+    }
+    k.iter_mut().for_each(|v| *v = (*v - theta).max(0.0));
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::SeedableRng;
+    use rand_chacha::ChaCha8Rng;
+
+    #[test]
+    fn learning_follows_7_45_and_7_46() {
+        let mut rng = ChaCha8Rng::seed_from_u64(1);
+        let p = ActionParams::default();
+        let cfg = MotorConfig::default();
+        let mut e = ActionElement {
+            w: MotorAction {
+                module: 0.5,
+                phase_rad: 0.0,
+            },
+            a_q: 1.0,
+            b_q: 0.1,
+        };
+        let executed = MotorAction {
+            module: 0.9,
+            phase_rad: 0.4,
+        };
+        // DRF − b_q = 0.3 < 1: ρ = 0.3, weighted average.
+        e.learn(&executed, 0.4, &p, &cfg, &mut rng);
+        assert!((e.w.module - (0.7 * 0.5 + 0.3 * 0.9)).abs() < 1e-12);
+        assert!((e.w.phase_rad - 0.3 * 0.4).abs() < 1e-12);
+        assert!((e.b_q - (0.1 + 0.1 * (0.4 - 0.1))).abs() < 1e-12);
+        // DRF − b_q ≥ 1: ρ saturates at 1, w becomes the executed action.
+        e.learn(&executed, 5.0, &p, &cfg, &mut rng);
+        assert_eq!(e.w, executed);
+        // 0 < DRF ≤ b_q: confirmed, not learned.
+        let before = e.w;
+        let b = e.b_q;
+        e.learn(
+            &MotorAction {
+                module: 0.0,
+                phase_rad: 0.0,
+            },
+            b * 0.5,
+            &p,
+            &cfg,
+            &mut rng,
+        );
+        assert_eq!(e.w, before);
+        // DRF ≤ 0: replaced by a random action, or kept.
+        e.learn(&executed, -1.0, &p, &cfg, &mut rng);
+        assert_ne!(e.w, before);
+        let keep = ActionParams {
+            failure: FailurePolicy::Keep,
+            ..p
+        };
+        let w = e.w;
+        e.learn(&executed, -1.0, &keep, &cfg, &mut rng);
+        assert_eq!(e.w, w);
+    }
+
+    #[test]
+    fn search_amplitude_shrinks_toward_a_inf() {
+        let p = ActionParams {
+            a_inf: 0.1,
+            ..Default::default()
+        };
+        let mut e = ActionElement {
+            w: Simplex3::CENTRE,
+            a_q: 1.0,
+            b_q: 0.0,
+        };
+        for _ in 0..1000 {
+            e.emerged(&p);
+        }
+        assert!((e.a_q - 0.1).abs() < 1e-9);
+    }
+
+    #[test]
+    fn simplex_points_stay_on_the_simplex() {
+        let mut rng = ChaCha8Rng::seed_from_u64(2);
+        let cfg = SimplexConfig::default();
+        let mut mean = [0.0; 3];
+        for _ in 0..3000 {
+            let k = Simplex3::uniform(&mut rng);
+            let e = k.explore(1.0, &cfg, &mut rng);
+            for s in [k, e, k.blend(&e, 0.3)] {
+                assert!(s.0.iter().all(|&v| v >= 0.0));
+                assert!((s.0.iter().sum::<f64>() - 1.0).abs() < 1e-9);
+            }
+            for i in 0..3 {
+                mean[i] += k.0[i] / 3000.0;
+            }
+        }
+        // Uniform on the simplex: each mean ≈ 1/3.
+        assert!(
+            mean.iter().all(|m| (m - 1.0 / 3.0).abs() < 0.02),
+            "{mean:?}"
+        );
+    }
+
+    #[test]
+    fn projection_is_the_nearest_simplex_point() {
+        let mut k = [0.5, 0.5, 0.5];
+        project_to_simplex(&mut k);
+        assert!(k.iter().all(|v| (v - 1.0 / 3.0).abs() < 1e-12));
+        let mut k = [2.0, 0.0, -1.0];
+        project_to_simplex(&mut k);
+        assert_eq!(k, [1.0, 0.0, 0.0]);
+        let mut k = [0.2, 0.3, 0.5];
+        project_to_simplex(&mut k);
+        assert!((k[0] - 0.2).abs() < 1e-12 && (k[2] - 0.5).abs() < 1e-12);
+        let mut k = [f64::NAN, 0.0, 1.0];
+        project_to_simplex(&mut k);
+        assert!((k.iter().sum::<f64>() - 1.0).abs() < 1e-12);
+    }
+}

@@ -1,0 +1,19 @@
+//! The representation layer's learning blocks, shared by both architectures (§7.3, §7.6.2,
+//! Appendix II): sensing neurons (7.9–7.11), the pattern vector (§7.3.2), the action selection
+//! network (7.44–7.46) over any action space, and the reward functions (7.8, 7.17).
+//!
+//! One implementation, two uses: the representation controller learns a motor action
+//! (step, turn) per pattern, the SPARK controller a modulation of the basic behaviours.
+
+mod action;
+mod pattern_vector;
+mod reward;
+mod sensing;
+
+pub use action::{
+    project_to_simplex, ActionElement, ActionParams, ActionSpace, FailurePolicy, MotorAction,
+    MotorConfig, Simplex3, SimplexConfig,
+};
+pub use pattern_vector::{PatternSlot, PatternVector};
+pub use reward::{drf, reward_representation, reward_spark, SparkRewardGains};
+pub use sensing::{SensingNeuron, SENSING_LEVELS};
