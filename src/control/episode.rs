@@ -1,0 +1,162 @@
+//! One episode: a controller driving a world until a tick budget or a number of targets, with
+//! read-only per-tick observers (the trace writer, later the MCAP recorder) (§7.4, §7.7.3).
+
+use serde::{Deserialize, Serialize};
+
+use super::Controller;
+use crate::error::{Error, Result};
+use crate::sim::{Command, Observation, StepOutcome, World};
+
+/// When an episode stops.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub struct EpisodeLimits {
+    /// Stop after this many control ticks (the cap when `targets` is set).
+    pub max_ticks: u64,
+    /// Stop as soon as this many targets have been reached.
+    pub targets: Option<u64>,
+}
+
+impl EpisodeLimits {
+    /// The tick cap used with a target count and no explicit tick budget.
+    pub const DEFAULT_TICK_CAP: u64 = 1_000_000;
+
+    /// Run exactly `n` ticks.
+    pub fn ticks(n: u64) -> Self {
+        Self {
+            max_ticks: n,
+            targets: None,
+        }
+    }
+
+    /// Run until `k` targets, capped at [`Self::DEFAULT_TICK_CAP`] ticks.
+    pub fn targets(k: u64) -> Self {
+        Self {
+            max_ticks: Self::DEFAULT_TICK_CAP,
+            targets: Some(k),
+        }
+    }
+}
+
+/// What one tick looked like, handed to observers after the world stepped.
+#[derive(Debug, Clone, Copy)]
+pub struct TickRecord<'a> {
+    /// The observation the controller acted on.
+    pub observation: &'a Observation,
+    /// The command it returned (before the world's clamping).
+    pub command: Command,
+    /// What the step did.
+    pub outcome: StepOutcome,
+    /// Collision starts in the episode so far, this tick's included.
+    pub collisions_total: u64,
+}
+
+/// A read-only per-tick hook with no-op defaults (like Rapier's `EventHandler`).
+pub trait EpisodeObserver {
+    /// Called after every tick.
+    fn on_tick(&mut self, _world: &World, _record: &TickRecord<'_>) -> Result<()> {
+        Ok(())
+    }
+    /// Called once at the end with the summary.
+    fn on_episode_end(&mut self, _world: &World, _summary: &EpisodeSummary) -> Result<()> {
+        Ok(())
+    }
+}
+
+impl EpisodeObserver for () {}
+
+/// Per-target tallies.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub struct TargetTally {
+    /// The target's number.
+    pub number: u32,
+    /// Actions (ticks) since the previous target (or the start).
+    pub actions: u64,
+    /// Collision starts since the previous target (or the start).
+    pub collisions: u64,
+}
+
+/// The result of one episode.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct EpisodeSummary {
+    /// Ticks run.
+    pub ticks: u64,
+    /// Targets reached.
+    pub targets_found: u64,
+    /// Collision starts in the whole episode.
+    pub collisions: u64,
+    /// Mean actions per target found (`None` when none was found).
+    pub actions_per_target: Option<f64>,
+    /// Mean collisions per target found, over the ticks up to the last target (`None` when
+    /// none was found).
+    pub collisions_per_target: Option<f64>,
+    /// Each target found, in order.
+    pub per_target: Vec<TargetTally>,
+    /// Whether the tick cap stopped a target-count episode early.
+    pub hit_tick_cap: bool,
+}
+
+/// Runs episodes.
+pub struct Episode;
+
+impl Episode {
+    /// Run `controller` in `world` until `limits`, calling `observer` after every tick.
+    pub fn run(
+        world: &mut World,
+        controller: &mut dyn Controller,
+        limits: EpisodeLimits,
+        observer: &mut dyn EpisodeObserver,
+    ) -> Result<EpisodeSummary> {
+        if limits.targets == Some(0) {
+            return Err(Error::InvalidParam("target count must be ≥ 1".into()));
+        }
+        let mut per_target = Vec::new();
+        let (mut last_tick, mut last_collisions) = (world.tick(), world.collisions_total());
+        let mut obs = world.observation().clone();
+        let start_tick = world.tick();
+        while world.tick() - start_tick < limits.max_ticks {
+            if let Some(k) = limits.targets {
+                if per_target.len() as u64 >= k {
+                    break;
+                }
+            }
+            obs.clone_from(world.observation());
+            let command = controller.act(&obs);
+            let outcome = world.step(&command);
+            if let Some(number) = outcome.target_reached {
+                per_target.push(TargetTally {
+                    number,
+                    actions: world.tick() - last_tick,
+                    collisions: world.collisions_total() - last_collisions,
+                });
+                last_tick = world.tick();
+                last_collisions = world.collisions_total();
+                controller.on_target_reached(number);
+            }
+            observer.on_tick(
+                world,
+                &TickRecord {
+                    observation: &obs,
+                    command,
+                    outcome,
+                    collisions_total: world.collisions_total(),
+                },
+            )?;
+        }
+        controller.on_episode_end();
+        let found = per_target.len() as u64;
+        let mean = |f: fn(&TargetTally) -> u64| {
+            (found > 0).then(|| per_target.iter().map(f).sum::<u64>() as f64 / found as f64)
+        };
+        let summary = EpisodeSummary {
+            ticks: world.tick() - start_tick,
+            targets_found: found,
+            collisions: world.collisions_total(),
+            actions_per_target: mean(|t| t.actions),
+            collisions_per_target: mean(|t| t.collisions),
+            hit_tick_cap: limits.targets.is_some_and(|k| found < k),
+            per_target,
+        };
+        observer.on_episode_end(world, &summary)?;
+        Ok(summary)
+    }
+}

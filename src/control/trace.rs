@@ -1,0 +1,110 @@
+//! The per-tick trace: one flat JSON object per line (pandas `read_json(path, lines=True)`),
+//! written by an [`EpisodeObserver`] (SPEC §9's "metrics, trace" observer).
+//!
+//! Each line is the state at the start of a tick — tick, `time_s`, pose, every distance sensor
+//! as `<role>_raw_px`, `<role>_scaled`, `<role>_attribute`, the target sensors — then the command
+//! the controller chose (`turn_rad`, `step_px`) and what the step did (`collisions`,
+//! `collisions_total`, `target_reached`, `x_after_px`, `y_after_px`).
+
+use std::fs::File;
+use std::io::{BufWriter, Write};
+use std::path::{Path, PathBuf};
+
+use serde_json::{Map, Value};
+
+use super::episode::{EpisodeObserver, EpisodeSummary, TickRecord};
+use crate::error::{Error, Result};
+use crate::sim::World;
+
+/// Writes the trace of an episode to a JSON Lines file.
+pub struct TraceWriter {
+    path: PathBuf,
+    out: BufWriter<File>,
+}
+
+impl TraceWriter {
+    /// Create (truncate) the trace file; an unwritable path is [`Error::Unwritable`].
+    pub fn create(path: impl AsRef<Path>) -> Result<Self> {
+        let path = path.as_ref().to_path_buf();
+        let file = File::create(&path).map_err(|e| Error::Unwritable {
+            path: path.clone(),
+            reason: e.to_string(),
+        })?;
+        Ok(Self {
+            path,
+            out: BufWriter::new(file),
+        })
+    }
+
+    /// One trace line as a JSON object.
+    pub fn line(record: &TickRecord<'_>) -> Map<String, Value> {
+        let o = record.observation;
+        let mut m = Map::new();
+        let f = |v: f32| Value::from(f64::from(v));
+        m.insert("tick".into(), o.tick.into());
+        m.insert("time_s".into(), o.time_s.into());
+        m.insert("x_px".into(), f(o.pose.x_px));
+        m.insert("y_px".into(), f(o.pose.y_px));
+        m.insert("heading_rad".into(), f(o.pose.heading_rad));
+        for d in &o.distance {
+            let n = d.role.name();
+            m.insert(format!("{n}_raw_px"), f(d.raw_px));
+            m.insert(format!("{n}_scaled"), f(d.scaled));
+            m.insert(
+                format!("{n}_attribute"),
+                d.attribute.map_or(Value::Null, Value::from),
+            );
+        }
+        m.insert(
+            "target_number".into(),
+            o.target_number.map_or(Value::Null, Value::from),
+        );
+        if let Some(p) = o.target_phase {
+            m.insert("phase_rad".into(), f(p.angle_rad));
+            m.insert("phase_scaled".into(), f(p.scaled));
+        }
+        if let Some(t) = o.target_range {
+            m.insert("target_visible".into(), t.visible.into());
+            m.insert("target_distance_px".into(), f(t.distance_px));
+            m.insert("target_distance_scaled".into(), f(t.distance_scaled));
+            m.insert("target_orientation_rad".into(), f(t.orientation.angle_rad));
+            m.insert("target_orientation_scaled".into(), f(t.orientation.scaled));
+        }
+        m.insert("turn_rad".into(), f(record.command.turn_rad));
+        m.insert("step_px".into(), f(record.command.step_px));
+        m.insert(
+            "collisions".into(),
+            record.outcome.collisions_started.into(),
+        );
+        m.insert("collisions_total".into(), record.collisions_total.into());
+        m.insert(
+            "target_reached".into(),
+            record
+                .outcome
+                .target_reached
+                .map_or(Value::Null, Value::from),
+        );
+        m.insert("x_after_px".into(), f(record.outcome.pose.x_px));
+        m.insert("y_after_px".into(), f(record.outcome.pose.y_px));
+        m
+    }
+
+    fn io(&self, e: impl std::fmt::Display) -> Error {
+        Error::Unwritable {
+            path: self.path.clone(),
+            reason: e.to_string(),
+        }
+    }
+}
+
+impl EpisodeObserver for TraceWriter {
+    fn on_tick(&mut self, _world: &World, record: &TickRecord<'_>) -> Result<()> {
+        let line = Self::line(record);
+        serde_json::to_writer(&mut self.out, &line).map_err(|e| self.io(e))?;
+        self.out.write_all(b"\n").map_err(|e| self.io(e))
+    }
+
+    fn on_episode_end(&mut self, _world: &World, _summary: &EpisodeSummary) -> Result<()> {
+        self.out.flush().map_err(|e| self.io(e))
+    }
+}

@@ -1,0 +1,594 @@
+//! Arena files: the RON schema, parsing with located errors, and validation that lists every
+//! problem at once (§7.4 Fig. 7.12, §7.7 Fig. 7.19; SPEC §6–§8).
+//!
+//! Coordinates are pixels with the origin at the arena's lower-left corner, x to the right and
+//! y up; angles are radians, counter-clockwise from +x. The arena is `[0, w] × [0, h]`; its four
+//! border walls are implied (they sit just outside that rectangle).
+
+use std::path::Path;
+
+use rapier2d::math::{Pose, Vector};
+use rapier2d::parry::shape::SharedShape;
+use serde::{Deserialize, Serialize};
+
+use super::sensors::{DistanceSensorSpec, SensorSuite};
+use super::ArenaError;
+
+/// A point or size in pixels, written `(x, y)` in RON.
+pub type PointPx = (f32, f32);
+
+/// A whole arena file. Field docs give the RON key, unit and default.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Arena {
+    /// A display name; defaults to the file stem (or the name given to `from_ron_str`).
+    #[serde(default)]
+    pub name: String,
+    /// Width and height of the arena, px (the chapter's arenas are 300 × 300).
+    pub size_px: PointPx,
+    /// Attribute (colour id for the memory block, SPEC §5) of the border walls; default 0.
+    #[serde(default)]
+    pub wall_attribute: u32,
+    /// Thickness of the implied border walls, px, placed outside the arena; default 20.
+    #[serde(default = "default_border_thickness_px")]
+    pub border_thickness_px: f32,
+    /// Extra wall segments inside the arena.
+    #[serde(default)]
+    pub walls: Vec<Wall>,
+    /// Obstacles: rectangles, circles and convex polygons, each with an attribute.
+    #[serde(default)]
+    pub obstacles: Vec<Obstacle>,
+    /// Target positions, each with a number unique in the arena.
+    pub targets: Vec<Target>,
+    /// The rover's start pose and body radius.
+    pub rover: Rover,
+    /// What happens when a target is reached.
+    pub target_rule: TargetRule,
+    /// The rover's sensor suite: a preset with optional overrides.
+    #[serde(default)]
+    pub sensors: SensorSuiteSpec,
+}
+
+fn default_border_thickness_px() -> f32 {
+    20.0
+}
+
+/// A wall segment: a rectangle of `thickness_px` around the segment `from_px`–`to_px`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Wall {
+    /// One end, px.
+    pub from_px: PointPx,
+    /// The other end, px.
+    pub to_px: PointPx,
+    /// Thickness, px; default 4.
+    #[serde(default = "default_wall_thickness_px")]
+    pub thickness_px: f32,
+    /// Attribute; defaults to the arena's `wall_attribute`.
+    #[serde(default)]
+    pub attribute: Option<u32>,
+}
+
+fn default_wall_thickness_px() -> f32 {
+    4.0
+}
+
+/// An obstacle: a shape and its attribute (colour id seen by the distance sensors).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Obstacle {
+    /// The obstacle's shape and placement.
+    pub shape: ObstacleShape,
+    /// Colour id reported by the distance sensors that hit it (SPEC §5).
+    pub attribute: u32,
+}
+
+/// The shape of an obstacle.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub enum ObstacleShape {
+    /// A rectangle centred on `center_px`, `half_extents_px` (half width, half height), rotated
+    /// by `angle_rad` (default 0).
+    Rect {
+        center_px: PointPx,
+        half_extents_px: PointPx,
+        #[serde(default)]
+        angle_rad: f32,
+    },
+    /// A disc.
+    Circle { center_px: PointPx, radius_px: f32 },
+    /// A convex polygon given by its vertices in order (either winding), px.
+    Polygon { points_px: Vec<PointPx> },
+}
+
+/// A target position.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Target {
+    /// The target's number (the chapter's numbered positions, Fig. 7.19b); unique.
+    pub number: u32,
+    /// Centre, px.
+    pub position_px: PointPx,
+    /// The target is reached when the rover's centre is within this distance, px; default 10.
+    #[serde(default = "default_reach_radius_px")]
+    pub reach_radius_px: f32,
+    /// The representation rover's target sensors see it within this distance, px (Fig. 7.12a);
+    /// default 80.
+    #[serde(default = "default_visibility_radius_px")]
+    pub visibility_radius_px: f32,
+}
+
+fn default_reach_radius_px() -> f32 {
+    10.0
+}
+
+fn default_visibility_radius_px() -> f32 {
+    80.0
+}
+
+/// The rover's start pose and size.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Rover {
+    /// Start position of the centre, px.
+    pub position_px: PointPx,
+    /// Start heading, rad (counter-clockwise from +x); default 0.
+    #[serde(default)]
+    pub heading_rad: f32,
+    /// Body radius, px; default 5.
+    #[serde(default = "default_rover_radius_px")]
+    pub radius_px: f32,
+}
+
+fn default_rover_radius_px() -> f32 {
+    5.0
+}
+
+/// What happens to targets when one is reached.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum TargetRule {
+    /// All targets are enabled; a reached target is disabled (neither sensed nor reachable)
+    /// until another one is reached (§7.4).
+    DisabledUntilAnotherReached,
+    /// One target, the first listed, is active; when reached it reappears at a random free
+    /// place (§7.7 learning).
+    ReappearRandomFree,
+    /// Targets are active one at a time in increasing number; after the last the sequence
+    /// starts again (§7.7 testing, Fig. 7.19b).
+    NumberedSequence,
+}
+
+/// The sensor suite as written in the file: a preset name and optional overrides.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SensorSuiteSpec {
+    /// `"spark"` (§7.7.1) or `"representation"` (§7.4); default `"spark"`.
+    pub preset: String,
+    /// Replaces the preset's distance sensors altogether.
+    #[serde(default)]
+    pub distance_sensors: Option<Vec<DistanceSensorSpec>>,
+    /// Rays per cone for every distance sensor (≥ 1; presets use 5).
+    #[serde(default)]
+    pub rays_per_cone: Option<u32>,
+    /// Range of every distance sensor, px (overrides the preset's ranges).
+    #[serde(default)]
+    pub range_px: Option<f32>,
+    /// Whether the rover has the unlimited-range target phase sensor.
+    #[serde(default)]
+    pub target_phase: Option<bool>,
+    /// Whether the rover has the target distance and orientation sensors limited to each
+    /// target's visibility radius.
+    #[serde(default)]
+    pub target_range: Option<bool>,
+}
+
+impl Default for SensorSuiteSpec {
+    fn default() -> Self {
+        Self {
+            preset: "spark".into(),
+            distance_sensors: None,
+            rays_per_cone: None,
+            range_px: None,
+            target_phase: None,
+            target_range: None,
+        }
+    }
+}
+
+impl SensorSuiteSpec {
+    /// The preset with the overrides applied, or the problems found.
+    pub fn resolve(&self) -> Result<SensorSuite, Vec<String>> {
+        let mut problems = Vec::new();
+        let mut suite = match SensorSuite::preset(&self.preset) {
+            Some(s) => s,
+            None => {
+                problems.push(format!(
+                    "sensors.preset: unknown preset {:?} (known: {})",
+                    self.preset,
+                    SensorSuite::PRESETS.join(", ")
+                ));
+                SensorSuite::spark()
+            }
+        };
+        if let Some(list) = &self.distance_sensors {
+            suite.distance = list.clone();
+        }
+        if let Some(n) = self.rays_per_cone {
+            for s in &mut suite.distance {
+                s.rays = n;
+            }
+        }
+        if let Some(r) = self.range_px {
+            for s in &mut suite.distance {
+                s.range_px = r;
+            }
+        }
+        if let Some(b) = self.target_phase {
+            suite.target_phase = b;
+        }
+        if let Some(b) = self.target_range {
+            suite.target_range = b;
+        }
+        for (i, s) in suite.distance.iter().enumerate() {
+            let at = format!("sensors.distance_sensors[{i}] ({:?})", s.role);
+            if !(s.range_px.is_finite() && s.range_px > 0.0) {
+                problems.push(format!("{at}: range_px must be > 0, got {}", s.range_px));
+            }
+            if !s.angle_rad.is_finite() {
+                problems.push(format!(
+                    "{at}: angle_rad must be finite, got {}",
+                    s.angle_rad
+                ));
+            }
+            if !(s.half_cone_rad.is_finite()
+                && s.half_cone_rad >= 0.0
+                && s.half_cone_rad < std::f32::consts::PI)
+            {
+                problems.push(format!(
+                    "{at}: half_cone_rad must be in [0, π), got {}",
+                    s.half_cone_rad
+                ));
+            }
+            if s.rays == 0 || s.rays > 64 {
+                problems.push(format!("{at}: rays must be in 1..=64, got {}", s.rays));
+            }
+        }
+        if problems.is_empty() {
+            Ok(suite)
+        } else {
+            Err(problems)
+        }
+    }
+}
+
+impl Arena {
+    /// Read, parse and validate an arena file.
+    pub fn load(path: impl AsRef<Path>) -> Result<Arena, ArenaError> {
+        let path = path.as_ref();
+        let text = std::fs::read_to_string(path).map_err(|source| ArenaError::Read {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        let stem = path
+            .file_stem()
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        let mut arena = Self::parse(&text, &path.display().to_string())?;
+        if arena.name.is_empty() {
+            arena.name = stem;
+        }
+        arena.validate(&path.display().to_string())?;
+        Ok(arena)
+    }
+
+    /// Parse and validate an arena from RON text; `name` names it in errors and is its
+    /// default `name`.
+    pub fn from_ron_str(text: &str, name: &str) -> Result<Arena, ArenaError> {
+        let mut arena = Self::parse(text, name)?;
+        if arena.name.is_empty() {
+            arena.name = name.to_string();
+        }
+        arena.validate(name)?;
+        Ok(arena)
+    }
+
+    fn parse(text: &str, file: &str) -> Result<Arena, ArenaError> {
+        ron::from_str::<Arena>(text).map_err(|e| ArenaError::Parse {
+            file: file.to_string(),
+            line: e.span.start.line,
+            column: e.span.start.col,
+            message: e.code.to_string(),
+        })
+    }
+
+    /// Check that the arena makes sense, collecting every problem into one error.
+    pub fn validate(&self, file: &str) -> Result<(), ArenaError> {
+        let problems = self.problems();
+        if problems.is_empty() {
+            Ok(())
+        } else {
+            Err(ArenaError::Invalid {
+                file: file.to_string(),
+                problems,
+            })
+        }
+    }
+
+    /// Every problem found in the arena (empty when it is valid).
+    pub fn problems(&self) -> Vec<String> {
+        let mut p = Vec::new();
+        let (w, h) = self.size_px;
+        let size_ok = w.is_finite() && h.is_finite() && w > 0.0 && h > 0.0;
+        if !size_ok {
+            p.push(format!("size_px must be finite and > 0, got ({w}, {h})"));
+        }
+        if !(self.border_thickness_px.is_finite() && self.border_thickness_px > 0.0) {
+            p.push(format!(
+                "border_thickness_px must be > 0, got {}",
+                self.border_thickness_px
+            ));
+        }
+        let inside = |pt: PointPx, margin: f32| {
+            size_ok && pt.0 >= margin && pt.0 <= w - margin && pt.1 >= margin && pt.1 <= h - margin
+        };
+        for (i, wall) in self.walls.iter().enumerate() {
+            if !finite2(wall.from_px) || !finite2(wall.to_px) {
+                p.push(format!("walls[{i}]: coordinates must be finite"));
+            } else if wall.from_px == wall.to_px {
+                p.push(format!("walls[{i}]: from_px and to_px are the same point"));
+            }
+            if !(wall.thickness_px.is_finite() && wall.thickness_px > 0.0) {
+                p.push(format!(
+                    "walls[{i}]: thickness_px must be > 0, got {}",
+                    wall.thickness_px
+                ));
+            }
+        }
+        for (i, o) in self.obstacles.iter().enumerate() {
+            for msg in o.shape.problems() {
+                p.push(format!("obstacles[{i}]: {msg}"));
+            }
+        }
+        let solids = self.solid_shapes();
+        // Distance from a point to the nearest wall or obstacle (0 inside one).
+        let clearance = |pt: PointPx| -> f32 {
+            let v = Vector::new(pt.0, pt.1);
+            solids
+                .iter()
+                .map(|(pose, shape)| shape.distance_to_point(pose, v, true))
+                .fold(f32::INFINITY, f32::min)
+        };
+        if self.targets.is_empty() {
+            p.push("targets: at least one target is required".into());
+        }
+        let mut numbers = std::collections::BTreeMap::<u32, usize>::new();
+        for (i, t) in self.targets.iter().enumerate() {
+            let at = format!("targets[{i}] (number {})", t.number);
+            if let Some(first) = numbers.insert(t.number, i) {
+                p.push(format!(
+                    "{at}: duplicate target number {} (also targets[{first}])",
+                    t.number
+                ));
+            }
+            if !(t.reach_radius_px.is_finite() && t.reach_radius_px > 0.0) {
+                p.push(format!(
+                    "{at}: reach_radius_px must be > 0, got {}",
+                    t.reach_radius_px
+                ));
+            }
+            if !(t.visibility_radius_px.is_finite() && t.visibility_radius_px > 0.0) {
+                p.push(format!(
+                    "{at}: visibility_radius_px must be > 0, got {}",
+                    t.visibility_radius_px
+                ));
+            }
+            if !finite2(t.position_px) {
+                p.push(format!("{at}: position_px must be finite"));
+            } else if !inside(t.position_px, 0.0) {
+                p.push(format!(
+                    "{at}: position_px {:?} is outside the arena",
+                    t.position_px
+                ));
+            } else if clearance(t.position_px) <= 0.0 {
+                p.push(format!(
+                    "{at}: position_px {:?} is inside a wall or obstacle",
+                    t.position_px
+                ));
+            }
+        }
+        let r = &self.rover;
+        if !(r.radius_px.is_finite() && r.radius_px > 0.0) {
+            p.push(format!("rover.radius_px must be > 0, got {}", r.radius_px));
+        }
+        if !r.heading_rad.is_finite() {
+            p.push(format!(
+                "rover.heading_rad must be finite, got {}",
+                r.heading_rad
+            ));
+        }
+        if !finite2(r.position_px) {
+            p.push("rover.position_px must be finite".into());
+        } else if !inside(r.position_px, r.radius_px.max(0.0)) {
+            p.push(format!(
+                "rover.position_px {:?} (radius {}) is outside the arena",
+                r.position_px, r.radius_px
+            ));
+        } else if clearance(r.position_px) < r.radius_px {
+            p.push(format!(
+                "rover.position_px {:?} (radius {}) overlaps a wall or obstacle",
+                r.position_px, r.radius_px
+            ));
+        }
+        if let Err(mut more) = self.sensors.resolve() {
+            p.append(&mut more);
+        }
+        p
+    }
+
+    /// The Rapier shapes and poses of every solid collider: the four border walls, the extra
+    /// walls and the obstacles, each with its attribute. Shapes that make no sense are skipped
+    /// (validation reports them).
+    pub fn solid_shapes_with_attributes(&self) -> Vec<(Pose, SharedShape, u32)> {
+        let mut out = Vec::new();
+        let (w, h) = self.size_px;
+        let t = self.border_thickness_px;
+        if w.is_finite() && h.is_finite() && w > 0.0 && h > 0.0 && t.is_finite() && t > 0.0 {
+            let ht = t / 2.0;
+            let a = self.wall_attribute;
+            // Bottom, top, left, right; they overlap at the corners so no gap is left.
+            out.push((
+                Pose::translation(w / 2.0, -ht),
+                SharedShape::cuboid(w / 2.0 + t, ht),
+                a,
+            ));
+            out.push((
+                Pose::translation(w / 2.0, h + ht),
+                SharedShape::cuboid(w / 2.0 + t, ht),
+                a,
+            ));
+            out.push((
+                Pose::translation(-ht, h / 2.0),
+                SharedShape::cuboid(ht, h / 2.0 + t),
+                a,
+            ));
+            out.push((
+                Pose::translation(w + ht, h / 2.0),
+                SharedShape::cuboid(ht, h / 2.0 + t),
+                a,
+            ));
+        }
+        for wall in &self.walls {
+            let (a, b) = (wall.from_px, wall.to_px);
+            if !finite2(a) || !finite2(b) || a == b || wall.thickness_px.is_nan() || wall.thickness_px <= 0.0 {
+                continue;
+            }
+            let (dx, dy) = (b.0 - a.0, b.1 - a.1);
+            let len = (dx * dx + dy * dy).sqrt();
+            out.push((
+                Pose::new(
+                    Vector::new((a.0 + b.0) / 2.0, (a.1 + b.1) / 2.0),
+                    dy.atan2(dx),
+                ),
+                SharedShape::cuboid(len / 2.0, wall.thickness_px / 2.0),
+                wall.attribute.unwrap_or(self.wall_attribute),
+            ));
+        }
+        for o in &self.obstacles {
+            if !o.shape.problems().is_empty() {
+                continue;
+            }
+            if let Some((pose, shape)) = o.shape.to_shape() {
+                out.push((pose, shape, o.attribute));
+            }
+        }
+        out
+    }
+
+    fn solid_shapes(&self) -> Vec<(Pose, SharedShape)> {
+        self.solid_shapes_with_attributes()
+            .into_iter()
+            .map(|(p, s, _)| (p, s))
+            .collect()
+    }
+}
+
+impl ObstacleShape {
+    /// What is wrong with this shape (empty when it is fine).
+    pub fn problems(&self) -> Vec<String> {
+        let mut p = Vec::new();
+        match self {
+            ObstacleShape::Rect {
+                center_px,
+                half_extents_px,
+                angle_rad,
+            } => {
+                if !finite2(*center_px) || !angle_rad.is_finite() {
+                    p.push("Rect: center_px and angle_rad must be finite".into());
+                }
+                let (hx, hy) = *half_extents_px;
+                if !(hx.is_finite() && hy.is_finite() && hx > 0.0 && hy > 0.0) {
+                    p.push(format!(
+                        "Rect: half_extents_px must be > 0, got ({hx}, {hy})"
+                    ));
+                }
+            }
+            ObstacleShape::Circle {
+                center_px,
+                radius_px,
+            } => {
+                if !finite2(*center_px) {
+                    p.push("Circle: center_px must be finite".into());
+                }
+                if !(radius_px.is_finite() && *radius_px > 0.0) {
+                    p.push(format!("Circle: radius_px must be > 0, got {radius_px}"));
+                }
+            }
+            ObstacleShape::Polygon { points_px } => {
+                if points_px.len() < 3 {
+                    p.push(format!(
+                        "Polygon: needs at least 3 points, got {}",
+                        points_px.len()
+                    ));
+                } else if points_px.iter().any(|q| !finite2(*q)) {
+                    p.push("Polygon: points must be finite".into());
+                } else if !is_strictly_convex(points_px) {
+                    p.push(
+                        "Polygon: points must form a convex polygon in order, with non-zero area"
+                            .into(),
+                    );
+                }
+            }
+        }
+        p
+    }
+
+    /// The Rapier shape and its pose, or `None` when it cannot be built.
+    pub fn to_shape(&self) -> Option<(Pose, SharedShape)> {
+        match self {
+            ObstacleShape::Rect {
+                center_px,
+                half_extents_px,
+                angle_rad,
+            } => Some((
+                Pose::new(Vector::new(center_px.0, center_px.1), *angle_rad),
+                SharedShape::cuboid(half_extents_px.0, half_extents_px.1),
+            )),
+            ObstacleShape::Circle {
+                center_px,
+                radius_px,
+            } => Some((
+                Pose::translation(center_px.0, center_px.1),
+                SharedShape::ball(*radius_px),
+            )),
+            ObstacleShape::Polygon { points_px } => {
+                let pts: Vec<Vector> = points_px.iter().map(|p| Vector::new(p.0, p.1)).collect();
+                SharedShape::convex_hull(&pts).map(|s| (Pose::IDENTITY, s))
+            }
+        }
+    }
+}
+
+fn finite2(p: PointPx) -> bool {
+    p.0.is_finite() && p.1.is_finite()
+}
+
+/// True when the points, in order, form a convex polygon with non-zero area.
+fn is_strictly_convex(pts: &[PointPx]) -> bool {
+    let n = pts.len();
+    let mut sign = 0.0f32;
+    for i in 0..n {
+        let a = pts[i];
+        let b = pts[(i + 1) % n];
+        let c = pts[(i + 2) % n];
+        let cross = (b.0 - a.0) * (c.1 - b.1) - (b.1 - a.1) * (c.0 - b.0);
+        if cross.abs() <= f32::EPSILON {
+            return false;
+        }
+        if sign == 0.0 {
+            sign = cross.signum();
+        } else if cross.signum() != sign {
+            return false;
+        }
+    }
+    true
+}

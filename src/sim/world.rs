@@ -1,0 +1,544 @@
+//! The Rapier2d world: fixed walls and obstacles, the rover as a dynamic disc driven like a
+//! differential-drive base, collision events, targets and their rules (§7.4, §7.6, §7.7;
+//! SPEC §8).
+//!
+//! Units: 1 Rapier unit = 1 px. Rapier's tolerances are tuned for metre-sized bodies, so
+//! `IntegrationParameters::length_unit` is set to [`WorldParams::length_unit_px`] (default
+//! 10 px ≈ the rover's 10 px diameter, "a typical object"); with it the contact prediction
+//! distance is 0.2 px and the allowed penetration 0.05 px, both well under the sensors' 1 px
+//! accuracy.
+//!
+//! Driving: a [`Command`] is the chapter's action (§7.6): a rotation in place, then a straight
+//! step — the two primitive motions of a differential-drive base (wheels opposite, wheels
+//! equal). The rover body's rotation is locked and the heading integrated here exactly: a
+//! frictionless disc's orientation has no physical effect, and this keeps the turn exact. The
+//! step becomes a linear velocity `step_px / dt_s` re-imposed at each of the tick's physics
+//! substeps, so the solver (with its speculative contacts) stops the disc at a wall instead of
+//! the rover being teleported; substeps are at most [`WorldParams::max_substep_px`] long, half
+//! the rover's radius by default, so nothing tunnels even at full speed.
+
+use std::sync::atomic::{AtomicU32, Ordering};
+
+use rand::Rng;
+use rand_chacha::ChaCha8Rng;
+use rapier2d::math::{Real, Vector};
+use rapier2d::prelude::*;
+use serde::{Deserialize, Serialize};
+
+use super::arena::{Arena, TargetRule};
+use super::sensors::{
+    angle_reading, bearing_rad, read_distance_sensor, scale_distance, wrap_angle_rad, AngleReading,
+    Observation, RoverPose, SensorSuite, TargetRangeReading,
+};
+use super::{rng_stream, ArenaError, STREAM_TARGETS};
+
+/// Tunables of the world (not of the arena). Defaults in each field's doc.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct WorldParams {
+    /// Duration of one control tick (one action), s; default 0.1.
+    pub dt_s: f32,
+    /// Longest distance the rover moves in one physics substep, px; default 2.5 (half the
+    /// default rover radius). A step of `s` px takes `ceil(s / max_substep_px)` substeps.
+    pub max_substep_px: f32,
+    /// Rapier's `length_unit`, px; default 10 (see the module doc).
+    pub length_unit_px: f32,
+    /// Commands are clamped to `|step_px| ≤ max_step_px`; default 10 px ("full speed").
+    pub max_step_px: f32,
+    /// Commands are clamped to `|turn_rad| ≤ max_turn_rad`; default π.
+    pub max_turn_rad: f32,
+    /// Rapier solver iterations per substep; default 4 (Rapier's default).
+    pub solver_iterations: usize,
+    /// A respawned target (rule `ReappearRandomFree`) keeps at least this distance, px, between
+    /// its centre and any wall or obstacle; default 15.
+    pub respawn_clearance_px: f32,
+    /// … and at least this distance from the rover; default 60 px.
+    pub respawn_min_distance_px: f32,
+}
+
+impl Default for WorldParams {
+    fn default() -> Self {
+        Self {
+            dt_s: 0.1,
+            max_substep_px: 2.5,
+            length_unit_px: 10.0,
+            max_step_px: 10.0,
+            max_turn_rad: std::f32::consts::PI,
+            solver_iterations: 4,
+            respawn_clearance_px: 15.0,
+            respawn_min_distance_px: 60.0,
+        }
+    }
+}
+
+impl WorldParams {
+    fn problems(&self) -> Vec<String> {
+        let mut p = Vec::new();
+        let pos = |name: &str, v: f32, p: &mut Vec<String>| {
+            if !(v.is_finite() && v > 0.0) {
+                p.push(format!("world params: {name} must be > 0, got {v}"));
+            }
+        };
+        pos("dt_s", self.dt_s, &mut p);
+        pos("max_substep_px", self.max_substep_px, &mut p);
+        pos("length_unit_px", self.length_unit_px, &mut p);
+        pos("max_step_px", self.max_step_px, &mut p);
+        pos("max_turn_rad", self.max_turn_rad, &mut p);
+        if self.solver_iterations == 0 {
+            p.push("world params: solver_iterations must be ≥ 1".into());
+        }
+        if !(self.respawn_clearance_px.is_finite() && self.respawn_clearance_px >= 0.0) {
+            p.push("world params: respawn_clearance_px must be ≥ 0".into());
+        }
+        if !(self.respawn_min_distance_px.is_finite() && self.respawn_min_distance_px >= 0.0) {
+            p.push("world params: respawn_min_distance_px must be ≥ 0".into());
+        }
+        p
+    }
+}
+
+/// One action (§7.6): rotate by `turn_rad`, then step `step_px` forward.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct Command {
+    /// Rotation, rad (positive = counter-clockwise / left).
+    pub turn_rad: f32,
+    /// Forward step, px (negative backs up).
+    pub step_px: f32,
+}
+
+/// What one control tick did.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct StepOutcome {
+    /// `CollisionEvent::Started` edges between the rover and walls or obstacles this tick.
+    pub collisions_started: u32,
+    /// The number of the target reached this tick, if any.
+    pub target_reached: Option<u32>,
+    /// The rover's pose after the tick.
+    pub pose: RoverPose,
+}
+
+/// A target's live state.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct TargetState {
+    /// Its number in the arena file.
+    pub number: u32,
+    /// Current centre, px (moves under `ReappearRandomFree`).
+    pub position_px: (f32, f32),
+    /// Reach radius, px.
+    pub reach_radius_px: f32,
+    /// Visibility radius, px.
+    pub visibility_radius_px: f32,
+    /// Whether it can currently be sensed and reached.
+    pub enabled: bool,
+}
+
+/// Collider `user_data`: low 32 bits the attribute, bits 32.. the kind.
+const KIND_SHIFT: u32 = 32;
+const KIND_SOLID: u128 = 1;
+const KIND_ROVER: u128 = 2;
+
+/// Counts `CollisionEvent::Started` edges involving the rover (the only collider with
+/// `ActiveEvents::COLLISION_EVENTS`; target sensing is a distance check, so no sensor colliders).
+struct CollisionCounter {
+    started: AtomicU32,
+}
+
+impl EventHandler for CollisionCounter {
+    fn handle_collision_event(
+        &self,
+        _bodies: &RigidBodySet,
+        colliders: &ColliderSet,
+        event: CollisionEvent,
+        _contact_pair: Option<&ContactPair>,
+    ) {
+        if let CollisionEvent::Started(a, b, _) = event {
+            let solid = |h| {
+                colliders.get(h).is_some_and(|c: &Collider| {
+                    !c.is_sensor() && c.user_data >> KIND_SHIFT == KIND_SOLID
+                })
+            };
+            if solid(a) || solid(b) {
+                self.started.fetch_add(1, Ordering::Relaxed);
+            }
+        }
+    }
+
+    fn handle_contact_force_event(
+        &self,
+        _dt: Real,
+        _bodies: &RigidBodySet,
+        _colliders: &ColliderSet,
+        _contact_pair: &ContactPair,
+        _total_force_magnitude: Real,
+    ) {
+    }
+
+    fn handle_soft_body_tear_event(&self, _soft_bodies: &SoftBodySet, _event: &SoftBodyTearEvent) {}
+}
+
+/// The arena world with its rover, stepped one control tick at a time.
+pub struct World {
+    arena: Arena,
+    params: WorldParams,
+    suite: SensorSuite,
+    physics: PhysicsWorld,
+    rover_body: RigidBodyHandle,
+    rover_radius_px: f32,
+    heading_rad: f32,
+    targets: Vec<TargetState>,
+    /// Under `NumberedSequence`: index (into `targets`, sorted by number) of the active one.
+    sequence_index: usize,
+    rng_targets: ChaCha8Rng,
+    events: CollisionCounter,
+    tick: u64,
+    time_s: f64,
+    collisions_total: u64,
+    collisions_since_target: u64,
+    targets_found: u64,
+    obs: Observation,
+}
+
+impl World {
+    /// Build the world for an arena with default parameters; `seed` seeds every random stream
+    /// of the world (target placement).
+    pub fn new(arena: &Arena, seed: u64) -> Result<World, ArenaError> {
+        Self::with_params(arena, WorldParams::default(), seed)
+    }
+
+    /// Build the world with explicit parameters.
+    pub fn with_params(arena: &Arena, params: WorldParams, seed: u64) -> Result<World, ArenaError> {
+        let mut problems = arena.problems();
+        problems.extend(params.problems());
+        if !problems.is_empty() {
+            return Err(ArenaError::Invalid {
+                file: arena.name.clone(),
+                problems,
+            });
+        }
+        let suite = arena
+            .sensors
+            .resolve()
+            .map_err(|problems| ArenaError::Invalid {
+                file: arena.name.clone(),
+                problems,
+            })?;
+
+        let mut physics = PhysicsWorld::new();
+        physics.gravity = Vector::ZERO;
+        let ip = &mut physics.integration_parameters;
+        ip.length_unit = params.length_unit_px;
+        ip.dt = params.dt_s;
+        ip.num_solver_iterations = params.solver_iterations;
+
+        for (pose, shape, attribute) in arena.solid_shapes_with_attributes() {
+            let co = ColliderBuilder::new(shape)
+                .position(pose)
+                .friction(0.0)
+                .restitution(0.0)
+                .user_data((KIND_SOLID << KIND_SHIFT) | attribute as u128);
+            physics.colliders.insert(co);
+        }
+
+        let r = &arena.rover;
+        let body = RigidBodyBuilder::dynamic()
+            .translation(Vector::new(r.position_px.0, r.position_px.1))
+            .lock_rotations()
+            .linear_damping(0.0)
+            .can_sleep(false)
+            .build();
+        let rover_body = physics.bodies.insert(body);
+        let co = ColliderBuilder::ball(r.radius_px)
+            .friction(0.0)
+            .restitution(0.0)
+            .density(1.0)
+            .active_events(ActiveEvents::COLLISION_EVENTS)
+            .user_data(KIND_ROVER << KIND_SHIFT);
+        physics
+            .colliders
+            .insert_with_parent(co, rover_body, &mut physics.bodies);
+
+        // Fill the broad phase so scene queries work before the first step.
+        physics.detect_collisions(&(), &());
+
+        let mut targets: Vec<TargetState> = arena
+            .targets
+            .iter()
+            .map(|t| TargetState {
+                number: t.number,
+                position_px: t.position_px,
+                reach_radius_px: t.reach_radius_px,
+                visibility_radius_px: t.visibility_radius_px,
+                enabled: true,
+            })
+            .collect();
+        if arena.target_rule == TargetRule::NumberedSequence {
+            targets.sort_by_key(|t| t.number);
+            for (i, t) in targets.iter_mut().enumerate() {
+                t.enabled = i == 0;
+            }
+        }
+
+        let mut world = World {
+            arena: arena.clone(),
+            params,
+            suite,
+            physics,
+            rover_body,
+            rover_radius_px: r.radius_px,
+            heading_rad: wrap_angle_rad(r.heading_rad),
+            targets,
+            sequence_index: 0,
+            rng_targets: rng_stream(seed, STREAM_TARGETS),
+            events: CollisionCounter {
+                started: AtomicU32::new(0),
+            },
+            tick: 0,
+            time_s: 0.0,
+            collisions_total: 0,
+            collisions_since_target: 0,
+            targets_found: 0,
+            obs: Observation::default(),
+        };
+        world.update_observation();
+        Ok(world)
+    }
+
+    /// The arena this world was built from.
+    pub fn arena(&self) -> &Arena {
+        &self.arena
+    }
+
+    /// The world's parameters.
+    pub fn params(&self) -> &WorldParams {
+        &self.params
+    }
+
+    /// The resolved sensor suite.
+    pub fn sensor_suite(&self) -> &SensorSuite {
+        &self.suite
+    }
+
+    /// The current observation (updated by every [`World::step`]).
+    pub fn observation(&self) -> &Observation {
+        &self.obs
+    }
+
+    /// The rover's pose (`world_from_rover`).
+    pub fn pose(&self) -> RoverPose {
+        let t = self.physics.bodies[self.rover_body].translation();
+        RoverPose {
+            x_px: t.x,
+            y_px: t.y,
+            heading_rad: self.heading_rad,
+        }
+    }
+
+    /// The targets' live state.
+    pub fn targets(&self) -> &[TargetState] {
+        &self.targets
+    }
+
+    /// Control ticks done.
+    pub fn tick(&self) -> u64 {
+        self.tick
+    }
+
+    /// Collision starts in the episode so far.
+    pub fn collisions_total(&self) -> u64 {
+        self.collisions_total
+    }
+
+    /// Collision starts since the last target was reached (or the start).
+    pub fn collisions_since_target(&self) -> u64 {
+        self.collisions_since_target
+    }
+
+    /// Targets reached so far.
+    pub fn targets_found(&self) -> u64 {
+        self.targets_found
+    }
+
+    /// The underlying Rapier world (read-only), for observers and benchmarks.
+    pub fn physics(&self) -> &PhysicsWorld {
+        &self.physics
+    }
+
+    /// Clamp a command to the rover's limits; non-finite parts become 0.
+    pub fn clamp_command(&self, cmd: &Command) -> Command {
+        let f = |v: f32, max: f32| {
+            if v.is_finite() {
+                v.clamp(-max, max)
+            } else {
+                0.0
+            }
+        };
+        Command {
+            turn_rad: f(cmd.turn_rad, self.params.max_turn_rad),
+            step_px: f(cmd.step_px, self.params.max_step_px),
+        }
+    }
+
+    /// Execute one action: turn, step through the physics substeps, count collisions, check
+    /// targets, refresh the observation.
+    pub fn step(&mut self, cmd: &Command) -> StepOutcome {
+        let cmd = self.clamp_command(cmd);
+        self.heading_rad = wrap_angle_rad(self.heading_rad + cmd.turn_rad);
+        let substeps = ((cmd.step_px.abs() / self.params.max_substep_px).ceil() as u32).max(1);
+        let dt = self.params.dt_s / substeps as f32;
+        self.physics.integration_parameters.dt = dt;
+        let (s, c) = self.heading_rad.sin_cos();
+        let v = Vector::new(c, s) * (cmd.step_px / self.params.dt_s);
+        for _ in 0..substeps {
+            self.physics.bodies[self.rover_body].set_linvel(v, true);
+            self.physics.step_with_events(&(), &self.events);
+        }
+        self.physics.bodies[self.rover_body].set_linvel(Vector::ZERO, false);
+        let collisions = self.events.started.swap(0, Ordering::Relaxed);
+        self.collisions_total += u64::from(collisions);
+        self.collisions_since_target += u64::from(collisions);
+        self.tick += 1;
+        self.time_s += f64::from(self.params.dt_s);
+
+        let target_reached = self.check_targets();
+        self.update_observation();
+        StepOutcome {
+            collisions_started: collisions,
+            target_reached,
+            pose: self.obs.pose,
+        }
+    }
+
+    fn rover_centre(&self) -> Vector {
+        self.physics.bodies[self.rover_body].translation()
+    }
+
+    fn check_targets(&mut self) -> Option<u32> {
+        let p = self.rover_centre();
+        let idx = self.targets.iter().position(|t| {
+            t.enabled
+                && (Vector::new(t.position_px.0, t.position_px.1) - p).length() <= t.reach_radius_px
+        })?;
+        let number = self.targets[idx].number;
+        self.targets_found += 1;
+        self.collisions_since_target = 0;
+        match self.arena.target_rule {
+            TargetRule::DisabledUntilAnotherReached => {
+                for (i, t) in self.targets.iter_mut().enumerate() {
+                    t.enabled = i != idx;
+                }
+            }
+            TargetRule::ReappearRandomFree => {
+                let pos = self.random_free_place(p);
+                self.targets[idx].position_px = pos;
+            }
+            TargetRule::NumberedSequence => {
+                self.sequence_index = (self.sequence_index + 1) % self.targets.len();
+                for (i, t) in self.targets.iter_mut().enumerate() {
+                    t.enabled = i == self.sequence_index;
+                }
+            }
+        }
+        Some(number)
+    }
+
+    /// A uniformly drawn place at least `respawn_clearance_px` from every wall and obstacle and
+    /// `respawn_min_distance_px` from the rover; after 10 000 rejected draws, the draw with the
+    /// most clearance.
+    fn random_free_place(&mut self, rover: Vector) -> (f32, f32) {
+        let (w, h) = self.arena.size_px;
+        let margin = self.params.respawn_clearance_px.min(w / 2.0).min(h / 2.0);
+        let filter = QueryFilter::default().exclude_rigid_body(self.rover_body);
+        let query = self.physics.query_pipeline_with_filter(filter);
+        let mut best = (f32::NEG_INFINITY, (w / 2.0, h / 2.0));
+        for _ in 0..10_000 {
+            let x = self.rng_targets.random_range(margin..=(w - margin));
+            let y = self.rng_targets.random_range(margin..=(h - margin));
+            let pt = Vector::new(x, y);
+            let clearance = match query.project_point(pt, Real::MAX, true) {
+                Some((_, proj)) if proj.is_inside => 0.0,
+                Some((_, proj)) => (proj.point - pt).length(),
+                None => f32::INFINITY,
+            };
+            let far = (pt - rover).length() >= self.params.respawn_min_distance_px;
+            if clearance >= self.params.respawn_clearance_px && far {
+                return (x, y);
+            }
+            let score = if far { clearance } else { clearance - 1e6 };
+            if score > best.0 {
+                best = (score, (x, y));
+            }
+        }
+        best.1
+    }
+
+    fn update_observation(&mut self) {
+        let centre = self.rover_centre();
+        let heading = self.heading_rad;
+        let filter = QueryFilter::default().exclude_rigid_body(self.rover_body);
+        let query = self.physics.query_pipeline_with_filter(filter);
+        self.obs.distance.clear();
+        for spec in &self.suite.distance {
+            self.obs.distance.push(read_distance_sensor(
+                &query,
+                centre,
+                heading,
+                self.rover_radius_px,
+                spec,
+            ));
+        }
+        self.obs.tick = self.tick;
+        self.obs.time_s = self.time_s;
+        self.obs.pose = RoverPose {
+            x_px: centre.x,
+            y_px: centre.y,
+            heading_rad: heading,
+        };
+        // The nearest enabled target (the only enabled one under NumberedSequence).
+        let nearest = self
+            .targets
+            .iter()
+            .filter(|t| t.enabled)
+            .map(|t| {
+                let tp = Vector::new(t.position_px.0, t.position_px.1);
+                ((tp - centre).length(), tp, t)
+            })
+            .min_by(|a, b| a.0.total_cmp(&b.0));
+        self.obs.target_number = nearest.map(|(_, _, t)| t.number);
+        self.obs.target_phase = if self.suite.target_phase {
+            nearest.map(|(_, tp, _)| angle_reading(bearing_rad(centre, heading, tp)))
+        } else {
+            None
+        };
+        self.obs.target_range = if self.suite.target_range {
+            // The nearest enabled target whose visibility region contains the rover.
+            let visible = self
+                .targets
+                .iter()
+                .filter(|t| t.enabled)
+                .map(|t| {
+                    let tp = Vector::new(t.position_px.0, t.position_px.1);
+                    ((tp - centre).length(), tp, t)
+                })
+                .filter(|(d, _, t)| *d <= t.visibility_radius_px)
+                .min_by(|a, b| a.0.total_cmp(&b.0));
+            Some(match visible {
+                Some((d, tp, t)) => TargetRangeReading {
+                    visible: true,
+                    distance_px: d,
+                    distance_scaled: scale_distance(d, t.visibility_radius_px),
+                    orientation: angle_reading(bearing_rad(centre, heading, tp)),
+                },
+                None => TargetRangeReading {
+                    visible: false,
+                    distance_px: nearest.map_or(0.0, |(_, _, t)| t.visibility_radius_px),
+                    distance_scaled: 1.0,
+                    orientation: AngleReading {
+                        angle_rad: 0.0,
+                        scaled: 0.0,
+                    },
+                },
+            })
+        } else {
+            None
+        };
+    }
+}
