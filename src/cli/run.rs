@@ -106,9 +106,11 @@ pub fn run(args: RunArgs) -> Result<()> {
         opt(summary.collisions_per_target)
     );
     if !summary.per_target.is_empty() {
-        let list: Vec<String> = summary
+        const SHOWN: usize = 10;
+        let mut list: Vec<String> = summary
             .per_target
             .iter()
+            .take(SHOWN)
             .map(|t| {
                 format!(
                     "#{}: {} actions, {} collisions",
@@ -116,6 +118,9 @@ pub fn run(args: RunArgs) -> Result<()> {
                 )
             })
             .collect();
+        if summary.per_target.len() > SHOWN {
+            list.push(format!("… {} more", summary.per_target.len() - SHOWN));
+        }
         println!("per target: {}", list.join("; "));
     }
     if summary.hit_tick_cap {

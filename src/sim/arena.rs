@@ -459,7 +459,12 @@ impl Arena {
         }
         for wall in &self.walls {
             let (a, b) = (wall.from_px, wall.to_px);
-            if !finite2(a) || !finite2(b) || a == b || wall.thickness_px.is_nan() || wall.thickness_px <= 0.0 {
+            if !finite2(a)
+                || !finite2(b)
+                || a == b
+                || wall.thickness_px.is_nan()
+                || wall.thickness_px <= 0.0
+            {
                 continue;
             }
             let (dx, dy) = (b.0 - a.0, b.1 - a.1);

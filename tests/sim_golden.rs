@@ -1,0 +1,98 @@
+//! Golden regression: ticks and collisions of `basic` and `random` on both SPARK arenas for a
+//! few seeds, pinned in `tests/golden/collisions.json`. Any change in physics, sensors,
+//! behaviours or arenas shows up here.
+//!
+//! Regenerate (after a deliberate change, and say why in the commit):
+//!
+//! ```text
+//! SPARK_ROVER_BLESS=1 cargo test --release --test sim_golden
+//! ```
+
+use std::collections::BTreeMap;
+
+use serde::{Deserialize, Serialize};
+use spark_rover::control::{controller_by_name, Episode, EpisodeLimits};
+use spark_rover::sim::{Arena, World};
+
+const GOLDEN: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/golden/collisions.json");
+const ARENAS: [&str; 2] = ["spark-learning", "spark-testing"];
+const CONTROLLERS: [&str; 2] = ["basic", "random"];
+const SEEDS: [u64; 3] = [1, 2, 3];
+/// Each episode: until 10 targets, capped at this many ticks.
+const TARGETS: u64 = 10;
+const TICK_CAP: u64 = 50_000;
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+struct Entry {
+    ticks: u64,
+    targets_found: u64,
+    collisions: u64,
+    collisions_per_target: Vec<u64>,
+}
+
+fn compute() -> BTreeMap<String, Entry> {
+    let mut out = BTreeMap::new();
+    for arena_name in ARENAS {
+        let path = format!("{}/arenas/{arena_name}.ron", env!("CARGO_MANIFEST_DIR"));
+        let arena = Arena::load(&path).unwrap();
+        for controller in CONTROLLERS {
+            for seed in SEEDS {
+                let mut world = World::new(&arena, seed).unwrap();
+                let mut c = controller_by_name(controller, seed).unwrap();
+                let limits = EpisodeLimits {
+                    max_ticks: TICK_CAP,
+                    targets: Some(TARGETS),
+                };
+                let s = Episode::run(&mut world, c.as_mut(), limits, &mut ()).unwrap();
+                out.insert(
+                    format!("{arena_name}/{controller}/seed{seed}"),
+                    Entry {
+                        ticks: s.ticks,
+                        targets_found: s.targets_found,
+                        collisions: s.collisions,
+                        collisions_per_target: s.per_target.iter().map(|t| t.collisions).collect(),
+                    },
+                );
+            }
+        }
+    }
+    out
+}
+
+#[test]
+fn collisions_match_the_golden_file() {
+    let now = compute();
+    if std::env::var_os("SPARK_ROVER_BLESS").is_some() {
+        let text = serde_json::to_string_pretty(&now).unwrap() + "\n";
+        std::fs::write(GOLDEN, text).unwrap();
+        eprintln!("wrote {GOLDEN}");
+        return;
+    }
+    let text = std::fs::read_to_string(GOLDEN).unwrap_or_else(|e| {
+        panic!(
+            "cannot read {GOLDEN} ({e}); create it with \
+             SPARK_ROVER_BLESS=1 cargo test --release --test sim_golden"
+        )
+    });
+    let golden: BTreeMap<String, Entry> = serde_json::from_str(&text).unwrap();
+    let mut diffs = Vec::new();
+    for key in golden
+        .keys()
+        .chain(now.keys())
+        .collect::<std::collections::BTreeSet<_>>()
+    {
+        if golden.get(key) != now.get(key) {
+            diffs.push(format!(
+                "{key}: golden {:?}, now {:?}",
+                golden.get(key),
+                now.get(key)
+            ));
+        }
+    }
+    assert!(
+        diffs.is_empty(),
+        "behaviour changed; if deliberate, regenerate with \
+         SPARK_ROVER_BLESS=1 cargo test --release --test sim_golden\n{}",
+        diffs.join("\n")
+    );
+}
