@@ -331,3 +331,36 @@ fn nan_commands_do_not_panic() {
     let p = world.pose();
     assert!(p.x_px.is_finite() && p.y_px.is_finite() && p.heading_rad.is_finite());
 }
+
+#[test]
+fn full_speed_does_not_tunnel_through_a_thin_wall() {
+    let text = r#"(
+        size_px: (300.0, 300.0),
+        walls: [(from_px: (130.0, 50.0), to_px: (130.0, 250.0), thickness_px: 0.5, attribute: 3)],
+        targets: [(number: 1, position_px: (250.0, 280.0))],
+        rover: (position_px: (100.0, 150.0), heading_rad: 0.0, radius_px: 2.0),
+        target_rule: NumberedSequence,
+    )"#;
+    let arena = Arena::from_ron_str(text, "thin").unwrap();
+    let mut world = World::new(&arena, 0).unwrap();
+    let mut starts = 0;
+    for _ in 0..40 {
+        let out = world.step(&Command {
+            turn_rad: 0.0,
+            step_px: 1e9,
+        });
+        starts += out.collisions_started;
+        assert!(out.pose.x_px < 130.0, "tunnelled to x = {}", out.pose.x_px);
+    }
+    assert!(
+        (world.pose().x_px - (130.0 - 0.25 - 2.0)).abs() < 0.5,
+        "x = {}",
+        world.pose().x_px
+    );
+    assert_eq!(starts, 1);
+    let front = world
+        .observation()
+        .distance_by_role(SensorRole::Front)
+        .unwrap();
+    assert_eq!(front.attribute, Some(3));
+}

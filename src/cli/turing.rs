@@ -1,8 +1,12 @@
 //! `spark-rover turing …`
-use clap::Subcommand;
 use crate::error::Result;
+use clap::Subcommand;
 /// Turing subcommands.
 #[derive(Debug, Subcommand)]
-pub enum TuringCommand { Modes }
+pub enum TuringCommand {
+    Modes,
+}
 /// Run.
-pub fn run(_c: TuringCommand) -> Result<()> { Ok(()) }
+pub fn run(_c: TuringCommand) -> Result<()> {
+    Ok(())
+}

@@ -42,7 +42,7 @@ impl EpisodeLimits {
 pub struct TickRecord<'a> {
     /// The observation the controller acted on.
     pub observation: &'a Observation,
-    /// The command it returned (before the world's clamping).
+    /// The command it returned, as executed (after the world's clamping).
     pub command: Command,
     /// What the step did.
     pub outcome: StepOutcome,
@@ -120,7 +120,7 @@ impl Episode {
                 }
             }
             obs.clone_from(world.observation());
-            let command = controller.act(&obs);
+            let command = world.clamp_command(&controller.act(&obs));
             let outcome = world.step(&command);
             if let Some(number) = outcome.target_reached {
                 per_target.push(TargetTally {

@@ -293,12 +293,16 @@ impl Arena {
     }
 
     fn parse(text: &str, file: &str) -> Result<Arena, ArenaError> {
-        ron::from_str::<Arena>(text).map_err(|e| ArenaError::Parse {
-            file: file.to_string(),
-            line: e.span.start.line,
-            column: e.span.start.col,
-            message: e.code.to_string(),
-        })
+        // IMPLICIT_SOME: optional fields take a bare value (`attribute: 3`, not `Some(3)`).
+        ron::Options::default()
+            .with_default_extension(ron::extensions::Extensions::IMPLICIT_SOME)
+            .from_str::<Arena>(text)
+            .map_err(|e| ArenaError::Parse {
+                file: file.to_string(),
+                line: e.span.start.line,
+                column: e.span.start.col,
+                message: e.code.to_string(),
+            })
     }
 
     /// Check that the arena makes sense, collecting every problem into one error.

@@ -38,7 +38,9 @@ pub struct WorldParams {
     /// Duration of one control tick (one action), s; default 0.1.
     pub dt_s: f32,
     /// Longest distance the rover moves in one physics substep, px; default 2.5 (half the
-    /// default rover radius). A step of `s` px takes `ceil(s / max_substep_px)` substeps.
+    /// default rover radius; a smaller rover uses half its own radius). A step of `s` px takes
+    /// `ceil(s / substep)` substeps, at most [`MAX_SUBSTEPS`]; the default 3 px SPARK step takes 2
+    /// and a full-speed 10 px step 4.
     pub max_substep_px: f32,
     /// Rapier's `length_unit`, px; default 10 (see the module doc).
     pub length_unit_px: f32,
@@ -59,7 +61,7 @@ impl Default for WorldParams {
     fn default() -> Self {
         Self {
             dt_s: 0.1,
-            max_substep_px: 2.5,
+            max_substep_px: 5.0,
             length_unit_px: 10.0,
             max_step_px: 10.0,
             max_turn_rad: std::f32::consts::PI,
@@ -130,6 +132,9 @@ pub struct TargetState {
     /// Whether it can currently be sensed and reached.
     pub enabled: bool,
 }
+
+/// Upper bound on physics substeps per control tick.
+pub const MAX_SUBSTEPS: u32 = 64;
 
 /// Collider `user_data`: low 32 bits the attribute, bits 32.. the kind.
 const KIND_SHIFT: u32 = 32;
@@ -244,6 +249,7 @@ impl World {
             .lock_rotations()
             .linear_damping(0.0)
             .can_sleep(false)
+            .soft_ccd_prediction(params.max_step_px)
             .build();
         let rover_body = physics.bodies.insert(body);
         let co = ColliderBuilder::ball(r.radius_px)
@@ -382,7 +388,10 @@ impl World {
     pub fn step(&mut self, cmd: &Command) -> StepOutcome {
         let cmd = self.clamp_command(cmd);
         self.heading_rad = wrap_angle_rad(self.heading_rad + cmd.turn_rad);
-        let substeps = ((cmd.step_px.abs() / self.params.max_substep_px).ceil() as u32).max(1);
+        // Substeps no longer than max_substep_px nor half the rover's radius, at most
+        // MAX_SUBSTEPS (a 10 px step of a 1 px rover takes 20).
+        let substep_px = self.params.max_substep_px.min(self.rover_radius_px);
+        let substeps = ((cmd.step_px.abs() / substep_px).ceil() as u32).clamp(1, MAX_SUBSTEPS);
         let dt = self.params.dt_s / substeps as f32;
         self.physics.integration_parameters.dt = dt;
         let (s, c) = self.heading_rad.sin_cos();

@@ -1,0 +1,107 @@
+//! Control-tick cost (issue 3): `basic` on `arenas/spark-testing.ron` — the whole tick
+//! (controller + Rapier step + sensor ray fans + target check), the controller alone, and a bare
+//! Rapier step of the same scene with the same 15 ray casts.
+//!
+//! `cargo bench --bench world`; compare with a baseline:
+//! `cargo bench --bench world -- --save-baseline before` then `-- --baseline before`.
+
+use std::f32::consts::{FRAC_PI_4, FRAC_PI_6};
+use std::hint::black_box;
+
+use criterion::{criterion_group, criterion_main, Criterion};
+use rapier2d::math::Vector;
+use rapier2d::prelude::*;
+use spark_rover::control::controller_by_name;
+use spark_rover::sim::{Arena, World};
+
+fn arena() -> Arena {
+    Arena::load(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/arenas/spark-testing.ron"
+    ))
+    .expect("spark-testing.ron loads")
+}
+
+fn control_tick(c: &mut Criterion) {
+    let arena = arena();
+    let mut g = c.benchmark_group("spark-testing");
+
+    let mut world = World::new(&arena, 1).unwrap();
+    let mut basic = controller_by_name("basic", 1).unwrap();
+    g.bench_function("control_tick_basic", |b| {
+        b.iter(|| {
+            let cmd = basic.act(world.observation());
+            black_box(world.step(&cmd))
+        })
+    });
+
+    // The controller alone, on observations from a running episode.
+    let mut world = World::new(&arena, 1).unwrap();
+    let mut basic2 = controller_by_name("basic", 1).unwrap();
+    let mut obs = Vec::new();
+    for _ in 0..1000 {
+        obs.push(world.observation().clone());
+        let cmd = basic2.act(world.observation());
+        world.step(&cmd);
+    }
+    let mut i = 0;
+    g.bench_function("controller_act_basic", |b| {
+        b.iter(|| {
+            i = (i + 1) % obs.len();
+            black_box(basic2.act(&obs[i]))
+        })
+    });
+
+    // A bare Rapier world of the same colliders: one step of a moving ball plus 15 ray casts
+    // (3 sensors × 5 rays), no spark-rover code in the loop.
+    let mut pw = PhysicsWorld::new();
+    pw.gravity = Vector::ZERO;
+    pw.integration_parameters.length_unit = 10.0;
+    pw.integration_parameters.dt = 0.1;
+    for (pose, shape, _) in arena.solid_shapes_with_attributes() {
+        pw.colliders
+            .insert(ColliderBuilder::new(shape).position(pose).friction(0.0));
+    }
+    let body = pw.bodies.insert(
+        RigidBodyBuilder::dynamic()
+            .translation(Vector::new(30.0, 150.0))
+            .lock_rotations()
+            .can_sleep(false)
+            .soft_ccd_prediction(10.0),
+    );
+    pw.colliders.insert_with_parent(
+        ColliderBuilder::ball(5.0)
+            .friction(0.0)
+            .active_events(ActiveEvents::COLLISION_EVENTS),
+        body,
+        &mut pw.bodies,
+    );
+    let mut heading = 0.0f32;
+    g.bench_function("bare_rapier_step_15_rays", |b| {
+        b.iter(|| {
+            heading += 0.05;
+            let (s, co) = heading.sin_cos();
+            pw.bodies[body].set_linvel(Vector::new(co, s) * 30.0, true);
+            pw.step();
+            let p = pw.bodies[body].translation();
+            let filter = QueryFilter::default().exclude_rigid_body(body);
+            let q = pw.query_pipeline_with_filter(filter);
+            let mut best = f32::MAX;
+            for sensor in [0.0f32, FRAC_PI_4, -FRAC_PI_4] {
+                for k in 0..5 {
+                    let a = heading + sensor - FRAC_PI_6 + FRAC_PI_6 / 2.0 * k as f32;
+                    let (s, c) = a.sin_cos();
+                    let ray = Ray::new(p, Vector::new(c, s));
+                    if let Some((_, toi)) = q.cast_ray(&ray, 45.0, true) {
+                        best = best.min(toi);
+                    }
+                }
+            }
+            black_box(best)
+        })
+    });
+    g.finish();
+}
+
+criterion_group!(benches, control_tick);
+criterion_main!(benches);
