@@ -26,6 +26,6 @@ pub use error::Error;
 
 /// The most used types, for `use spark_rover::prelude::*`.
 pub mod prelude {
-
+    
     pub use crate::error::Error;
 }

@@ -1,12 +1,8 @@
 //! `spark-rover turing …`
-use crate::error::Result;
 use clap::Subcommand;
+use crate::error::Result;
 /// Turing subcommands.
 #[derive(Debug, Subcommand)]
-pub enum TuringCommand {
-    Modes,
-}
+pub enum TuringCommand { Modes }
 /// Run.
-pub fn run(_c: TuringCommand) -> Result<()> {
-    Ok(())
-}
+pub fn run(_c: TuringCommand) -> Result<()> { Ok(()) }
