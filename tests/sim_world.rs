@@ -364,3 +364,17 @@ fn full_speed_does_not_tunnel_through_a_thin_wall() {
         .unwrap();
     assert_eq!(front.attribute, Some(3));
 }
+
+#[test]
+fn a_re_enabled_target_counts_again_only_after_leaving_it() {
+    // One numbered target: the sequence re-enables it at once.
+    let arena = block_arena(
+        "(number: 1, position_px: (100.0, 150.0), reach_radius_px: 10.0)",
+        "NumberedSequence",
+    );
+    let mut world = World::new(&arena, 0).unwrap();
+    let pi = std::f32::consts::PI;
+    // Sit in it, then leave backwards (-x) and come back.
+    let reached = drive(&mut world, &[(0.0, 0.0, 5), (pi, 5.0, 4), (pi, 5.0, 4)]);
+    assert_eq!(reached, vec![1, 1]);
+}

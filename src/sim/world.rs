@@ -192,6 +192,8 @@ pub struct World {
     targets: Vec<TargetState>,
     /// Under `NumberedSequence`: index (into `targets`, sorted by number) of the active one.
     sequence_index: usize,
+    /// The target reached last, until the rover leaves its reach region.
+    just_reached: Option<usize>,
     rng_targets: ChaCha8Rng,
     events: CollisionCounter,
     tick: u64,
@@ -293,6 +295,7 @@ impl World {
             heading_rad: wrap_angle_rad(r.heading_rad),
             targets,
             sequence_index: 0,
+            just_reached: None,
             rng_targets: rng_stream(seed, STREAM_TARGETS),
             events: CollisionCounter {
                 started: AtomicU32::new(0),
@@ -422,10 +425,23 @@ impl World {
 
     fn check_targets(&mut self) -> Option<u32> {
         let p = self.rover_centre();
-        let idx = self.targets.iter().position(|t| {
-            t.enabled
-                && (Vector::new(t.position_px.0, t.position_px.1) - p).length() <= t.reach_radius_px
-        })?;
+        let within = |t: &TargetState| {
+            (Vector::new(t.position_px.0, t.position_px.1) - p).length() <= t.reach_radius_px
+        };
+        // A target just reached counts again only after the rover has left its reach region
+        // (matters when a rule re-enables it at once, e.g. a one-target numbered sequence).
+        if let Some(i) = self.just_reached {
+            if !within(&self.targets[i]) {
+                self.just_reached = None;
+            }
+        }
+        let just = self.just_reached;
+        let idx = self
+            .targets
+            .iter()
+            .enumerate()
+            .position(|(i, t)| t.enabled && Some(i) != just && within(t))?;
+        self.just_reached = Some(idx);
         let number = self.targets[idx].number;
         self.targets_found += 1;
         self.collisions_since_target = 0;
