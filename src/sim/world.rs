@@ -471,7 +471,9 @@ impl World {
     fn random_free_place(&mut self, rover: Vector) -> (f32, f32) {
         let (w, h) = self.arena.size_px;
         let margin = self.params.respawn_clearance_px.min(w / 2.0).min(h / 2.0);
-        let filter = QueryFilter::default().exclude_rigid_body(self.rover_body);
+        let filter = QueryFilter::default()
+            .exclude_rigid_body(self.rover_body)
+            .exclude_sensors();
         let query = self.physics.query_pipeline_with_filter(filter);
         let mut best = (f32::NEG_INFINITY, (w / 2.0, h / 2.0));
         for _ in 0..10_000 {
@@ -498,7 +500,9 @@ impl World {
     fn update_observation(&mut self) {
         let centre = self.rover_centre();
         let heading = self.heading_rad;
-        let filter = QueryFilter::default().exclude_rigid_body(self.rover_body);
+        let filter = QueryFilter::default()
+            .exclude_rigid_body(self.rover_body)
+            .exclude_sensors();
         let query = self.physics.query_pipeline_with_filter(filter);
         self.obs.distance.clear();
         for spec in &self.suite.distance {
