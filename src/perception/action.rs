@@ -346,8 +346,8 @@ mod tests {
                 assert!(s.0.iter().all(|&v| v >= 0.0));
                 assert!((s.0.iter().sum::<f64>() - 1.0).abs() < 1e-9);
             }
-            for i in 0..3 {
-                mean[i] += k.0[i] / 3000.0;
+            for (m, v) in mean.iter_mut().zip(k.0) {
+                *m += v / 3000.0;
             }
         }
         // Uniform on the simplex: each mean ≈ 1/3.
