@@ -10,6 +10,7 @@
 //! - [`sim`]: the Rapier2d arena world, the wheeled rover and its sensors (§7.4, §7.7).
 //! - [`behaviour`]: the SPARK basic behaviours (§7.6.1).
 //! - [`control`]: the per-tick [`control::Controller`] plugin and the controllers.
+//! - [`experiment`]: the chapter's protocols and multi-seed statistics.
 //! - [`cli`]: the `spark-rover` command line.
 //!
 //! The RD-CNN is pure maths with no physics or I/O; the world never knows which controller
@@ -23,6 +24,7 @@ pub mod cli;
 pub mod cnn;
 pub mod control;
 pub mod error;
+pub mod experiment;
 pub mod perception;
 pub mod plot;
 pub mod sim;

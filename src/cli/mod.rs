@@ -5,6 +5,7 @@ use clap::{Parser, Subcommand};
 
 use crate::error::Result;
 
+pub mod experiment;
 pub mod run;
 pub mod turing;
 
@@ -24,6 +25,9 @@ pub enum Command {
     Turing(turing::TuringCommand),
     /// Run one headless episode in an arena.
     Run(run::RunArgs),
+    /// The chapter's experiments (Tables 7.2 and 7.3).
+    #[command(subcommand)]
+    Experiment(experiment::ExperimentCommand),
 }
 
 /// Run the parsed command line.
@@ -31,6 +35,7 @@ pub fn dispatch(cli: Cli) -> Result<()> {
     match cli.command {
         Command::Turing(cmd) => turing::run(cmd),
         Command::Run(args) => run::run(args),
+        Command::Experiment(cmd) => experiment::run(cmd),
     }
 }
 

@@ -1,0 +1,26 @@
+//! `spark-rover experiment …`: the chapter's experiments.
+
+use clap::Subcommand;
+
+use crate::error::{Error, Result};
+
+/// The experiments.
+#[derive(Debug, Subcommand)]
+pub enum ExperimentCommand {
+    /// Table 7.2 (§7.4): learning, test in the same arena, test in an unknown arena.
+    Representation,
+    /// Table 7.3 (§7.7): fixed, random and learned modulation of the basic behaviours.
+    Spark,
+}
+
+/// Run an experiment.
+pub fn run(cmd: ExperimentCommand) -> Result<()> {
+    match cmd {
+        ExperimentCommand::Representation => Err(Error::InvalidParam(
+            "experiment representation is not implemented yet".into(),
+        )),
+        ExperimentCommand::Spark => Err(Error::InvalidParam(
+            "experiment spark is not implemented yet".into(),
+        )),
+    }
+}

@@ -1,0 +1,8 @@
+//! The chapter's experimental protocols and multi-seed statistics: the representation layer's
+//! Table 7.2 (§7.4) and SPARK's Table 7.3 (§7.7).
+
+pub mod representation;
+pub mod spark;
+mod stats;
+
+pub use stats::{mean_ci95, MeanCi};
