@@ -39,19 +39,19 @@ pub struct RdCnnParams {
     /// Simulated time (units of (7.1)) after which a settle is reported "not converged". Default 500 (the slowest
     /// non-saturated steady states of Table 7.1 need ≈ 170).
     pub time_cap: f64,
-    /// Smallest (and first) step of the fast semi-implicit integrator, in time units of (7.1).
+    /// Smallest (and first) step of the fast integrator, in time units of (7.1).
     /// Default 0.0625.
     ///
-    /// The linear part −x + D·∇²x is taken implicitly (no stability limit from D2), the reaction
-    /// explicitly; the step doubles (up to `dt_max`) where the flow is smooth and halves where
-    /// it bends, by `step_tolerance`. The pattern statistics agree with an explicit-Euler
-    /// reference at dt = 0.004 (see the tests in `cnn::settle`).
+    /// The settle uses a second-order exponential integrator (ETD2RK): the linear part
+    /// −x + D·∇²x exactly (no stability limit from D2), the reaction to second order. The step
+    /// doubles (up to `dt_max`) where the local error estimate is below a quarter of
+    /// `step_tolerance` and halves, rejecting the step, above it. The pattern statistics agree
+    /// with an explicit-Euler reference at dt = 0.004 (see the tests in `cnn::settle`).
     pub dt: f64,
-    /// Largest step of the fast integrator. Default 0.25 (larger steps let the explicit
-    /// activator term destabilise slow, non-saturated steady states).
+    /// Largest step of the fast integrator. Default 2.
     pub dt_max: f64,
-    /// Local error per step (∞-norm of state) above which the step halves, below a quarter of
-    /// which it doubles. Default 0.01.
+    /// Local error per step (∞-norm of the state: the gap between the first- and second-order
+    /// stages) above which a step is rejected and halved. Default 0.05.
     pub step_tolerance: f64,
 }
 
@@ -68,8 +68,8 @@ impl Default for RdCnnParams {
             tolerance: 1e-4,
             time_cap: 500.0,
             dt: 0.0625,
-            dt_max: 0.25,
-            step_tolerance: 0.01,
+            dt_max: 2.0,
+            step_tolerance: 0.05,
         }
     }
 }

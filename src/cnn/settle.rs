@@ -3,12 +3,12 @@
 //! The diffusion term is stiff (D2 = 60 at γ = 5, eigenvalues of D2·∇² down to ≈ −410), so a
 //! plain explicit Euler needs dt ≈ 0.004 and thousands of steps. [`RdCnn::settle`] instead:
 //!
-//! 1. steps a semi-implicit (IMEX) Euler scheme: the linear part `−x + D·∇²x` implicitly, the
-//!    reaction `(1+µ±ε)·y ∓ s·y` explicitly, with precomputed matrices
-//!    `((1+h)·I − h·D·∇²)⁻¹` (one per layer and step size). Stable at any step; the step
-//!    doubles where the flow is smooth and halves where it bends (a local error estimate from
-//!    the change of the rate between steps), so the slow crawl of a pattern's last cells costs
-//!    few steps. The pattern statistics agree with the explicit-Euler reference (tests below);
+//! 1. steps a second-order exponential integrator (ETD2RK, Cox & Matthews 2002): per layer the
+//!    linear part `L = −I + D·∇²` is integrated exactly with precomputed matrices `e^{hL}`,
+//!    `φ1(hL)` and `φ2(hL)` (from the eigen-decomposition of ∇²), the reaction
+//!    `(1+µ±ε)·y ∓ s·y` to second order. The gap between its first (ETD1) and second stage is
+//!    the local error estimate: a step above [`RdCnnParams::step_tolerance`] is rejected and
+//!    halved, one below a quarter of it doubles the next, on a ladder dt, 2dt, … dt_max;
 //! 2. as soon as the state lies in the region where every first-layer cell is saturated and every
 //!    second-layer cell is linear, the system there is linear, and its unique equilibrium is
 //!    `x2* = −s((µ−ε)I + D2∇²)⁻¹·y1`, `x1* = (I − D1∇²)⁻¹((1+µ+ε)·y1 − s·x2*)` (two
@@ -75,12 +75,13 @@ pub struct RdCnn {
     params: RdCnnParams,
     n: usize,
     lap: Laplacian,
-    /// The ladder of IMEX steps h: dt, 2·dt, 4·dt, … up to dt_max.
+    /// The ladder of integrator steps h: dt, 2·dt, 4·dt, … up to dt_max.
     steps_h: Vec<f64>,
-    /// ((1+h)I − h·D1·∇²)⁻¹ for each h of the ladder, column-major.
-    step1: Vec<Vec<f64>>,
-    /// ((1+h)I − h·D2·∇²)⁻¹ for each h of the ladder, column-major.
-    step2: Vec<Vec<f64>>,
+    /// Per rung of the ladder and per layer: e^{hL}, φ1 = L⁻¹(e^{hL} − I) and
+    /// φ2 = L⁻²(e^{hL} − I − hL)/h for L = −I + D·∇², column-major.
+    step1: Vec<EtdMatrices>,
+    /// The same for the second layer.
+    step2: Vec<EtdMatrices>,
     /// x1* = eq1·y1 in the region "layer 1 saturated, layer 2 linear", column-major.
     eq1: Vec<f64>,
     /// x2* = eq2·y1 in that region, column-major.
@@ -89,6 +90,31 @@ pub struct RdCnn {
     /// s·max_t (e^{−t} − e^{(µ−ε)t})/(−1−(µ−ε)). Infinite where the bound does not hold
     /// (µ − ε ≥ 0): then the settle never jumps.
     snap_gain: f64,
+}
+
+/// The exponential-integrator matrices of one layer at one step h.
+#[derive(Debug, Clone)]
+struct EtdMatrices {
+    exp: Vec<f64>,
+    phi1: Vec<f64>,
+    phi2: Vec<f64>,
+}
+
+impl EtdMatrices {
+    /// For L = −I + diffusion·∇², from the eigen-decomposition ∇² = V·diag(κ)·Vᵀ.
+    fn new(eig: &nalgebra::SymmetricEigen<f64, nalgebra::Dyn>, diffusion: f64, h: f64) -> Self {
+        let v = &eig.eigenvectors;
+        let build = |f: &dyn Fn(f64) -> f64| {
+            let d = DMatrix::from_diagonal(&eig.eigenvalues.map(|k| f(-1.0 + diffusion * k)));
+            to_col_major(&(v * d * v.transpose()))
+        };
+        // l ≤ −1 for every mode: no division by zero.
+        Self {
+            exp: build(&|l| (h * l).exp()),
+            phi1: build(&|l| ((h * l).exp() - 1.0) / l),
+            phi2: build(&|l| ((h * l).exp() - 1.0 - h * l) / (l * l * h)),
+        }
+    }
 }
 
 fn to_col_major(m: &DMatrix<f64>) -> Vec<f64> {
@@ -112,11 +138,69 @@ fn matvec_fixed<const N: usize>(m: &[f64], x: &[f64], out: &mut [f64]) {
     let (cols, _) = m.as_chunks::<N>();
     let x: &[f64; N] = x.try_into().expect("length N");
     let out: &mut [f64; N] = out.try_into().expect("length N");
-    *out = [0.0; N];
+    // A local accumulator stays in registers across the columns.
+    let mut acc = [0.0; N];
     for (col, &xj) in cols.iter().zip(x) {
         for i in 0..N {
-            out[i] += col[i] * xj;
+            acc[i] += col[i] * xj;
         }
+    }
+    *out = acc;
+}
+
+/// `out += m·x` for a column-major `n × n` matrix, size known at compile time.
+#[inline(always)]
+fn matvec_acc_fixed<const N: usize>(m: &[f64], x: &[f64], out: &mut [f64]) {
+    let (cols, _) = m.as_chunks::<N>();
+    let x: &[f64; N] = x.try_into().expect("length N");
+    let out: &mut [f64; N] = out.try_into().expect("length N");
+    let mut acc = *out;
+    for (col, &xj) in cols.iter().zip(x) {
+        for i in 0..N {
+            acc[i] += col[i] * xj;
+        }
+    }
+    *out = acc;
+}
+
+/// `out += m·x` for a column-major `n × n` matrix.
+#[inline(always)]
+fn matvec_acc(m: &[f64], x: &[f64], out: &mut [f64]) {
+    let n = x.len();
+    for (col, &xj) in m.chunks_exact(n).zip(x) {
+        for (o, &a) in out.iter_mut().zip(col) {
+            *o += a * xj;
+        }
+    }
+}
+
+/// `out = m·x`, with the size fixed at compile time unless `N` is [`MAX_CELLS`].
+#[inline(always)]
+fn mv_n<const N: usize>(m: &[f64], x: &[f64], out: &mut [f64]) {
+    if N == MAX_CELLS {
+        matvec(m, x, out)
+    } else {
+        matvec_fixed::<N>(m, x, out)
+    }
+}
+
+/// `out += m·x`, with the size fixed at compile time unless `N` is [`MAX_CELLS`].
+#[inline(always)]
+fn mv_acc_n<const N: usize>(m: &[f64], x: &[f64], out: &mut [f64]) {
+    if N == MAX_CELLS {
+        matvec_acc(m, x, out)
+    } else {
+        matvec_acc_fixed::<N>(m, x, out)
+    }
+}
+
+/// The reaction of (7.1) without the −x: N1 = a1·y1 − s·y2, N2 = s·y1 + a2·y2.
+#[inline(always)]
+fn reaction_n(a1: f64, a2: f64, s: f64, u: &[f64], v: &[f64], n1: &mut [f64], n2: &mut [f64]) {
+    for c in 0..u.len() {
+        let (y1, y2) = (output(u[c]), output(v[c]));
+        n1[c] = a1 * y1 - s * y2;
+        n2[c] = s * y1 + a2 * y2;
     }
 }
 
@@ -163,21 +247,21 @@ impl RdCnn {
                 .ok_or_else(|| Error::InvalidParam(format!("{what} is singular for {params:?}")))
         };
         let mut steps_h = vec![params.dt];
-        while steps_h.len() < 16 && *steps_h.last().unwrap() * 2.0 <= params.dt_max * (1.0 + 1e-12)
+        let ratio = 2.0;
+        while steps_h.len() < 32
+            && *steps_h.last().unwrap() * ratio <= params.dt_max * (1.0 + 1e-12)
         {
-            steps_h.push(steps_h.last().unwrap() * 2.0);
+            steps_h.push(steps_h.last().unwrap() * ratio);
         }
-        let (mut step1, mut step2) = (Vec::new(), Vec::new());
-        for &h in &steps_h {
-            step1.push(to_col_major(&inv(
-                &eye * (1.0 + h) - &l * (h * params.d1()),
-                "IMEX step matrix",
-            )?));
-            step2.push(to_col_major(&inv(
-                &eye * (1.0 + h) - &l * (h * params.d2()),
-                "IMEX step matrix",
-            )?));
-        }
+        let eig = l.clone().symmetric_eigen();
+        let step1 = steps_h
+            .iter()
+            .map(|&h| EtdMatrices::new(&eig, params.d1(), h))
+            .collect();
+        let step2 = steps_h
+            .iter()
+            .map(|&h| EtdMatrices::new(&eig, params.d2(), h))
+            .collect();
         // Equilibrium of the region "layer 1 saturated, layer 2 linear".
         let a2 = inv(
             &eye * (params.mu - params.epsilon) + &l * params.d2(),
@@ -297,15 +381,16 @@ impl RdCnn {
     #[inline(always)]
     fn settle_core<const N: usize>(&self, x1: &[f64], x2: &[f64]) -> Settled {
         let n = if N == MAX_CELLS { self.n } else { N };
-        let mv = |m: &[f64], x: &[f64], out: &mut [f64]| {
-            if N == MAX_CELLS {
-                matvec(m, x, out)
-            } else {
-                matvec_fixed::<N>(m, x, out)
-            }
-        };
+        // Plain functions, not closures, so that they inline into the AVX2 instance.
+        let mv = mv_n::<N>;
+        let mv_acc = mv_acc_n::<N>;
         let p = &self.params;
         let (a1, a2) = (1.0 + p.mu + p.epsilon, 1.0 + p.mu - p.epsilon);
+        // The reaction term N(x) of (7.1) without the −x (which the exponential takes).
+        let s_ = p.s;
+        let reaction = |u: &[f64], v: &[f64], n1: &mut [f64], n2: &mut [f64]| {
+            reaction_n(a1, a2, s_, u, v, n1, n2)
+        };
         let mut u = [0.0f64; N];
         let mut v = [0.0f64; N];
         u[..n].copy_from_slice(x1);
@@ -313,7 +398,7 @@ impl RdCnn {
         let (mut r1, mut r2) = ([0.0f64; N], [0.0f64; N]);
         let (mut e1, mut e2) = ([0.0f64; N], [0.0f64; N]);
         let (mut old1, mut old2) = ([0.0f64; N], [0.0f64; N]);
-        // Previous step's rate of change, for the local error estimate.
+        // Change of the reaction over a step (ETD2's correction).
         let (mut d1, mut d2) = ([0.0f64; N], [0.0f64; N]);
         // The region whose equilibrium was last computed (sign bits of x1), and its margins.
         let mut cand: Option<(u64, f64, f64)> = None;
@@ -360,37 +445,44 @@ impl RdCnn {
             if t >= p.time_cap {
                 return self.finish(&u[..n], &v[..n], t, steps, false);
             }
-            // 2. One IMEX Euler step at the current level's step h.
+            // 2. One ETD2RK step (Cox & Matthews): the linear part −x + D∇²x exactly, the
+            //    reaction to second order. Its first stage is ETD1, and their difference is
+            //    the local error estimate: reject and halve above `step_tolerance`, double
+            //    below a quarter of it.
             let h = self.steps_h[level];
-            let inv_h = 1.0 / h;
+            let (m1, m2) = (&self.step1[level], &self.step2[level]);
+            reaction(&u[..n], &v[..n], &mut r1[..n], &mut r2[..n]);
+            mv(&m1.exp, &u[..n], &mut old1[..n]);
+            mv_acc(&m1.phi1, &r1[..n], &mut old1[..n]);
+            mv(&m2.exp, &v[..n], &mut old2[..n]);
+            mv_acc(&m2.phi1, &r2[..n], &mut old2[..n]);
+            reaction(&old1[..n], &old2[..n], &mut d1[..n], &mut d2[..n]);
             for c in 0..n {
-                let (y1, y2) = (output(u[c]), output(v[c]));
-                r1[c] = u[c] + h * (a1 * y1 - p.s * y2);
-                r2[c] = v[c] + h * (p.s * y1 + a2 * y2);
+                d1[c] -= r1[c];
+                d2[c] -= r2[c];
             }
-            old1[..n].copy_from_slice(&u[..n]);
-            old2[..n].copy_from_slice(&v[..n]);
-            mv(&self.step1[level], &r1[..n], &mut u[..n]);
-            mv(&self.step2[level], &r2[..n], &mut v[..n]);
+            mv(&m1.phi2, &d1[..n], &mut r1[..n]);
+            mv(&m2.phi2, &d2[..n], &mut r2[..n]);
+            let mut err = 0.0f64;
+            for c in 0..n {
+                err = fmax(fmax(err, r1[c].abs()), r2[c].abs());
+            }
+            if err > p.step_tolerance && level > 0 {
+                level -= 1;
+                continue;
+            }
+            let mut moved = 0.0f64;
+            for c in 0..n {
+                let (nu, nv) = (old1[c] + r1[c], old2[c] + r2[c]);
+                moved = fmax(fmax(moved, (nu - u[c]).abs()), (nv - v[c]).abs());
+                u[c] = nu;
+                v[c] = nv;
+            }
+            moved /= h;
             steps += 1;
             t += h;
-            // 3. Local error ≈ h/2·|Δ(rate)|: grow the step where the flow is smooth, shrink it
-            //    where it bends. Steady? Cheap test on the rate first, then the exact derivative.
-            let (mut moved, mut bend) = (0.0f64, 0.0f64);
-            for c in 0..n {
-                let (q1, q2) = ((u[c] - old1[c]) * inv_h, (v[c] - old2[c]) * inv_h);
-                moved = fmax(fmax(moved, q1.abs()), q2.abs());
-                bend = fmax(fmax(bend, (q1 - d1[c]).abs()), (q2 - d2[c]).abs());
-                d1[c] = q1;
-                d2[c] = q2;
-            }
-            let err = 0.5 * h * bend;
-            if steps > 1 {
-                if err > p.step_tolerance && level > 0 {
-                    level -= 1;
-                } else if err < 0.25 * p.step_tolerance && level + 1 < self.max_level(t) {
-                    level += 1;
-                }
+            if err < 0.25 * p.step_tolerance && level + 1 < self.max_level(t) {
+                level += 1;
             }
             if moved < p.tolerance {
                 let (mut f1, mut f2) = ([0.0; N], [0.0; N]);
@@ -443,28 +535,63 @@ mod tests {
             .map_or(0.0, |p| p.fraction)
     }
 
-    #[test]
-    fn fast_settle_agrees_with_the_explicit_euler_reference() {
-        // 300 Table 7.1 trials, fixed seed: the same pattern in ≥ 97 % of them, and the four
-        // main patterns' fractions within 3 points of the reference's.
-        let cnn = RdCnn::new(RdCnnParams::default()).unwrap();
-        let inputs = trials::random_trials(16, 300, 11).unwrap();
+    /// The robot's input: the six sensor values of Fig. 7.2b in [−1, 1], the rest 0.
+    fn robot_inputs(count: usize, seed: u64) -> Vec<trials::Initial> {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+        (0..count)
+            .map(|_| {
+                let mut x1 = vec![0.0; 16];
+                for c in [0, 3, 12, 15, 5, 6] {
+                    x1[c] = rng.random_range(-1.0..=1.0);
+                }
+                x1[10] = x1[5];
+                x1[9] = x1[6];
+                let x2 = (0..16)
+                    .map(|_| rng.random_range(-trials::X2_NOISE..=trials::X2_NOISE))
+                    .collect();
+                trials::Initial { x1, x2 }
+            })
+            .collect()
+    }
+
+    /// Settle `inputs` both ways; the share of identical patterns and the reference codes.
+    fn agreement(cnn: &RdCnn, inputs: &[trials::Initial]) -> (f64, Vec<u64>) {
         let mut same = 0;
         let mut reference = Vec::new();
-        for t in &inputs {
+        for t in inputs {
             let fast = cnn.settle(&t.x1, &t.x2).unwrap();
             let slow = cnn.settle_euler(&t.x1, &t.x2, 0.004).unwrap();
-            assert!(slow.converged);
+            assert!(slow.converged && fast.converged);
             same += (fast.pattern == slow.pattern) as usize;
             reference.push(slow.pattern.code);
         }
-        assert!(same >= 291, "only {same}/300 agree");
+        (same as f64 / inputs.len() as f64, reference)
+    }
+
+    #[test]
+    fn fast_settle_agrees_with_the_explicit_euler_reference_on_table_7_1_inputs() {
+        // 300 Table 7.1 trials, fixed seed: the same pattern in ≥ 98 % of them, and the four
+        // main patterns' fractions within 2 points of the reference's.
+        let cnn = RdCnn::new(RdCnnParams::default()).unwrap();
+        let inputs = trials::random_trials(16, 300, 11).unwrap();
+        let (same, reference) = agreement(&cnn, &inputs);
+        assert!(same >= 0.98, "only {same} agree");
         let fast = trials::histogram(&cnn, &inputs).unwrap();
         for code in [255, 13107, 52428, 65280] {
             let r = reference.iter().filter(|&&c| c == code).count() as f64 / 300.0;
             let f = fraction_of(&fast, code);
-            assert!((r - f).abs() <= 0.03, "{code}: fast {f}, reference {r}");
+            assert!((r - f).abs() <= 0.02, "{code}: fast {f}, reference {r}");
         }
+    }
+
+    #[test]
+    fn fast_settle_agrees_with_the_explicit_euler_reference_on_robot_inputs() {
+        // γ = 20 with inputs in the linear region: patterns grow from the Turing instability
+        // and many inputs lie near a basin boundary, so a few (≈ 4 %) differ in a cell or two.
+        let cnn = RdCnn::new(RdCnnParams::with_gamma(20.0)).unwrap();
+        let (same, _) = agreement(&cnn, &robot_inputs(200, 5));
+        assert!(same >= 0.93, "only {same} agree");
     }
 
     #[test]
