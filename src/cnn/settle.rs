@@ -132,20 +132,13 @@ fn fmax(a: f64, b: f64) -> f64 {
     }
 }
 
-/// [`matvec`] for a size known at compile time: fully unrolled and vectorised.
+/// [`matvec`] for a size known at compile time: vectorised, with the columns taken four at a
+/// time (the terms of each output are still added in column order, as in [`matvec`]).
 #[inline(always)]
 fn matvec_fixed<const N: usize>(m: &[f64], x: &[f64], out: &mut [f64]) {
-    let (cols, _) = m.as_chunks::<N>();
-    let x: &[f64; N] = x.try_into().expect("length N");
     let out: &mut [f64; N] = out.try_into().expect("length N");
-    // A local accumulator stays in registers across the columns.
-    let mut acc = [0.0; N];
-    for (col, &xj) in cols.iter().zip(x) {
-        for i in 0..N {
-            acc[i] += col[i] * xj;
-        }
-    }
-    *out = acc;
+    *out = [0.0; N];
+    matvec_acc_fixed::<N>(m, x, out);
 }
 
 /// `out += m·x` for a column-major `n × n` matrix, size known at compile time.
@@ -154,8 +147,19 @@ fn matvec_acc_fixed<const N: usize>(m: &[f64], x: &[f64], out: &mut [f64]) {
     let (cols, _) = m.as_chunks::<N>();
     let x: &[f64; N] = x.try_into().expect("length N");
     let out: &mut [f64; N] = out.try_into().expect("length N");
+    // A local accumulator stays in registers across the columns.
     let mut acc = *out;
-    for (col, &xj) in cols.iter().zip(x) {
+    let (quads, rest) = cols.as_chunks::<4>();
+    let (xq, xr) = x.as_chunks::<4>();
+    for (q, xj) in quads.iter().zip(xq) {
+        for i in 0..N {
+            acc[i] += q[0][i] * xj[0];
+            acc[i] += q[1][i] * xj[1];
+            acc[i] += q[2][i] * xj[2];
+            acc[i] += q[3][i] * xj[3];
+        }
+    }
+    for (col, &xj) in rest.iter().zip(xr) {
         for i in 0..N {
             acc[i] += col[i] * xj;
         }
