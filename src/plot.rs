@@ -288,3 +288,55 @@ pub fn dispersion(path: &Path, curves: &[DispersionCurve]) -> Result<()> {
             .map_err(plot_err)?;
     })
 }
+
+/// One panel of Fig. 7.6: a subset's name and its most frequent patterns (code, fraction).
+pub struct SubsetBars {
+    pub title: String,
+    pub bars: Vec<(u64, f64)>,
+}
+
+/// Fig. 7.6: per subset, the frequencies of its most frequent patterns.
+pub fn subset_bars(path: &Path, panels: &[SubsetBars]) -> Result<()> {
+    on_backend!(path, (1000, 720), |root| {
+        root.fill(&WHITE).map_err(plot_err)?;
+        let cols = 2usize;
+        let rows = panels.len().div_ceil(cols).max(1);
+        let areas = root.split_evenly((rows, cols));
+        for (panel, area) in panels.iter().zip(areas.iter()) {
+            let n = panel.bars.len().max(1);
+            let mut chart = ChartBuilder::on(area)
+                .caption(&panel.title, (FONT_FAMILY, 16))
+                .margin(10)
+                .x_label_area_size(35)
+                .y_label_area_size(45)
+                .build_cartesian_2d((0usize..n).into_segmented(), 0.0f64..100.0)
+                .map_err(plot_err)?;
+            let labels: Vec<String> = panel.bars.iter().map(|b| b.0.to_string()).collect();
+            chart
+                .configure_mesh()
+                .disable_x_mesh()
+                .x_labels(n)
+                .x_label_formatter(&|v| match v {
+                    SegmentValue::CenterOf(i) => labels.get(*i).cloned().unwrap_or_default(),
+                    _ => String::new(),
+                })
+                .y_desc("% of trials")
+                .label_style((FONT_FAMILY, 12))
+                .draw()
+                .map_err(plot_err)?;
+            chart
+                .draw_series(panel.bars.iter().enumerate().map(|(i, (_, f))| {
+                    let mut r = Rectangle::new(
+                        [
+                            (SegmentValue::Exact(i), 0.0),
+                            (SegmentValue::Exact(i + 1), 100.0 * f),
+                        ],
+                        pattern_colour(i).filled(),
+                    );
+                    r.set_margin(0, 0, 6, 6);
+                    r
+                }))
+                .map_err(plot_err)?;
+        }
+    })
+}

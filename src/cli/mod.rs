@@ -6,6 +6,7 @@ use clap::{Parser, Subcommand};
 use crate::error::Result;
 
 pub mod experiment;
+pub mod reproduce;
 pub mod run;
 pub mod turing;
 
@@ -25,6 +26,8 @@ pub enum Command {
     Turing(turing::TuringCommand),
     /// Run one headless episode in an arena.
     Run(run::RunArgs),
+    /// Every result of the chapter, with a side-by-side report (REPORT.md) and figures.
+    Reproduce(reproduce::ReproduceArgs),
     /// The chapter's experiments (Tables 7.2 and 7.3).
     #[command(subcommand)]
     Experiment(experiment::ExperimentCommand),
@@ -36,6 +39,7 @@ pub fn dispatch(cli: Cli) -> Result<()> {
         Command::Turing(cmd) => turing::run(cmd),
         Command::Run(args) => run::run(args),
         Command::Experiment(cmd) => experiment::run(cmd),
+        Command::Reproduce(args) => reproduce::run(args),
     }
 }
 

@@ -1,0 +1,149 @@
+//! The side-by-side report of `spark-rover reproduce`: one section per result of the chapter,
+//! the chapter's number beside ours, the figure, a sentence on agreement, and the command that
+//! regenerates just that section.
+
+use std::fmt::Write as _;
+use std::path::Path;
+
+use serde::Serialize;
+
+use crate::error::{Error, Result};
+
+/// One result of the chapter.
+#[derive(Debug, Clone, Serialize)]
+pub struct Section {
+    /// e.g. "Table 7.1 — pattern frequencies".
+    pub title: String,
+    /// What the chapter reports (Markdown).
+    pub chapter: String,
+    /// What we measured (Markdown, usually a table).
+    pub ours: String,
+    /// Figures, as paths relative to the report's folder.
+    pub figures: Vec<String>,
+    /// Where they agree and where they differ.
+    pub verdict: String,
+    /// The command that regenerates this section alone.
+    pub command: String,
+}
+
+/// The whole report.
+#[derive(Debug, Clone, Default, Serialize)]
+pub struct Report {
+    pub sections: Vec<Section>,
+    /// Lines for the report's opening: how it was made.
+    pub preamble: Vec<String>,
+}
+
+impl Report {
+    /// The report as Markdown.
+    pub fn to_markdown(&self) -> String {
+        let mut md = String::from("# spark-rover: the chapter, reproduced\n\n");
+        for line in &self.preamble {
+            let _ = writeln!(md, "{line}");
+        }
+        md.push('\n');
+        md.push_str("| section | chapter vs ours |\n|---|---|\n");
+        for s in &self.sections {
+            let _ = writeln!(
+                md,
+                "| [{}](#{}) | {} |",
+                s.title,
+                anchor(&s.title),
+                first_sentence(&s.verdict)
+            );
+        }
+        md.push('\n');
+        for s in &self.sections {
+            let _ = writeln!(md, "## {}\n", s.title);
+            let _ = writeln!(md, "**The chapter.** {}\n", s.chapter);
+            let _ = writeln!(md, "**Ours.**\n\n{}\n", s.ours);
+            for f in &s.figures {
+                let _ = writeln!(md, "![{}]({})\n", s.title, f);
+            }
+            let _ = writeln!(md, "**Agreement.** {}\n", s.verdict);
+            let _ = writeln!(md, "Regenerate: `{}`\n", s.command);
+        }
+        md
+    }
+
+    /// Write `DIR/REPORT.md` (through a temporary file, so a failure leaves no half report).
+    pub fn write(&self, dir: &Path) -> Result<()> {
+        let path = dir.join("REPORT.md");
+        let tmp = dir.join(".REPORT.md.partial");
+        std::fs::write(&tmp, self.to_markdown()).map_err(|e| Error::Unwritable {
+            path: tmp.clone(),
+            reason: e.to_string(),
+        })?;
+        std::fs::rename(&tmp, &path).map_err(|e| Error::Unwritable {
+            path,
+            reason: e.to_string(),
+        })
+    }
+}
+
+/// GitHub-style anchor of a heading.
+fn anchor(title: &str) -> String {
+    title
+        .to_lowercase()
+        .chars()
+        .filter_map(|c| {
+            if c.is_alphanumeric() || c == '-' || c == '_' {
+                Some(c)
+            } else if c == ' ' {
+                Some('-')
+            } else {
+                None
+            }
+        })
+        .collect()
+}
+
+fn first_sentence(s: &str) -> String {
+    match s.find(". ") {
+        Some(i) => s[..=i].to_string(),
+        None => s.to_string(),
+    }
+}
+
+/// A Markdown table from a header and rows.
+pub fn markdown_table(header: &[&str], rows: &[Vec<String>]) -> String {
+    let mut t = format!(
+        "| {} |\n|{}\n",
+        header.join(" | "),
+        "---|".repeat(header.len())
+    );
+    for r in rows {
+        let _ = writeln!(t, "| {} |", r.join(" | "));
+    }
+    t
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn markdown_has_every_section_with_its_command() {
+        let r = Report {
+            preamble: vec!["made by a test".into()],
+            sections: vec![Section {
+                title: "Table 7.1 — patterns".into(),
+                chapter: "four patterns at ≈ 25 %".into(),
+                ours: markdown_table(&["code", "%"], &[vec!["255".into(), "23.8".into()]]),
+                figures: vec!["fig.png".into()],
+                verdict: "They agree. More text.".into(),
+                command: "spark-rover turing table".into(),
+            }],
+        };
+        let md = r.to_markdown();
+        assert!(md.contains("## Table 7.1 — patterns"));
+        assert!(md.contains("| 255 | 23.8 |"));
+        assert!(md.contains("![Table 7.1 — patterns](fig.png)"));
+        assert!(md.contains("`spark-rover turing table`"));
+        assert!(md.contains("(#table-71--patterns)"));
+        let dir = tempfile::tempdir().unwrap();
+        r.write(dir.path()).unwrap();
+        assert!(dir.path().join("REPORT.md").exists());
+        assert!(!dir.path().join(".REPORT.md.partial").exists());
+    }
+}

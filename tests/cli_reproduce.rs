@@ -1,0 +1,57 @@
+//! `spark-rover reproduce --quick` end to end: the report and its figures are written, every
+//! section names its regeneration command, and bad input exits 2.
+
+use std::process::Command;
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_spark-rover"))
+}
+
+#[test]
+fn quick_reproduction_writes_the_report_and_figures() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = bin()
+        .args(["reproduce", "--quick", "--out"])
+        .arg(dir.path())
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let md = std::fs::read_to_string(dir.path().join("REPORT.md")).unwrap();
+    for title in [
+        "Table 7.1",
+        "Fig. 7.6",
+        "Fig. 7.8",
+        "(7.4, 7.5, Figs. 7.3, 7.7)",
+    ] {
+        assert!(md.contains(title), "{title} missing");
+    }
+    assert!(!md.contains("They differ"), "{md}");
+    // Every figure the report shows exists and is a PNG.
+    for line in md.lines().filter(|l| l.starts_with("![")) {
+        let file = &line[line.find("](").unwrap() + 2..line.len() - 1];
+        let bytes = std::fs::read(dir.path().join(file)).unwrap();
+        assert_eq!(&bytes[..4], b"\x89PNG", "{file}");
+    }
+    assert_eq!(
+        md.matches("Regenerate: `spark-rover").count(),
+        md.matches("\n## ").count()
+    );
+}
+
+#[test]
+fn zero_seeds_or_an_unwritable_folder_exit_2() {
+    let out = bin()
+        .args(["reproduce", "--seeds", "0", "--out", "/tmp"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let out = bin()
+        .args(["reproduce", "--quick", "--out", "/proc/not-here"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+}
