@@ -95,9 +95,9 @@ pub struct RdCnn {
 /// The exponential-integrator matrices of one layer at one step h.
 #[derive(Debug, Clone)]
 struct EtdMatrices {
-    exp: Vec<f64>,
-    phi1: Vec<f64>,
-    phi2: Vec<f64>,
+    exp: Vec<F>,
+    phi1: Vec<F>,
+    phi2: Vec<F>,
 }
 
 impl EtdMatrices {
@@ -107,6 +107,9 @@ impl EtdMatrices {
         let build = |f: &dyn Fn(f64) -> f64| {
             let d = DMatrix::from_diagonal(&eig.eigenvalues.map(|k| f(-1.0 + diffusion * k)));
             to_col_major(&(v * d * v.transpose()))
+                .into_iter()
+                .map(|x| x as F)
+                .collect()
         };
         // l ≤ −1 for every mode: no division by zero.
         Self {
@@ -122,9 +125,20 @@ fn to_col_major(m: &DMatrix<f64>) -> Vec<f64> {
     m.as_slice().to_vec()
 }
 
-/// max without NaN bookkeeping (the states are finite): compiles to one `maxpd`.
+/// The float type of the integrator's hot loop. The matrices and states are held in single
+/// precision (twice the SIMD width); the equilibrium jump, the final derivative test and
+/// everything returned are double precision. Rounding (≈ 1e-7 relative) stays far below the
+/// steady-state tolerance.
+type F = f32;
+
+/// Arithmetic the matrix–vector products need.
+trait Scalar: Copy + Default + std::ops::Mul<Output = Self> + std::ops::AddAssign {}
+impl Scalar for f32 {}
+impl Scalar for f64 {}
+
+/// max without NaN bookkeeping (the states are finite): compiles to one `maxps`.
 #[inline(always)]
-fn fmax(a: f64, b: f64) -> f64 {
+fn fmax<T: PartialOrd>(a: T, b: T) -> T {
     if a > b {
         a
     } else {
@@ -132,21 +146,22 @@ fn fmax(a: f64, b: f64) -> f64 {
     }
 }
 
-/// [`matvec`] for a size known at compile time: vectorised, with the columns taken four at a
-/// time (the terms of each output are still added in column order, as in [`matvec`]).
+/// `out = m·x` for a column-major `n × n` matrix, size known at compile time: vectorised,
+/// with the columns taken four at a time (the terms of each output are still added in column
+/// order, as in [`matvec`]).
 #[inline(always)]
-fn matvec_fixed<const N: usize>(m: &[f64], x: &[f64], out: &mut [f64]) {
-    let out: &mut [f64; N] = out.try_into().expect("length N");
-    *out = [0.0; N];
-    matvec_acc_fixed::<N>(m, x, out);
+fn matvec_fixed<T: Scalar, const N: usize>(m: &[T], x: &[T], out: &mut [T]) {
+    let out: &mut [T; N] = out.try_into().expect("length N");
+    *out = [T::default(); N];
+    matvec_acc_fixed::<T, N>(m, x, out);
 }
 
 /// `out += m·x` for a column-major `n × n` matrix, size known at compile time.
 #[inline(always)]
-fn matvec_acc_fixed<const N: usize>(m: &[f64], x: &[f64], out: &mut [f64]) {
+fn matvec_acc_fixed<T: Scalar, const N: usize>(m: &[T], x: &[T], out: &mut [T]) {
     let (cols, _) = m.as_chunks::<N>();
-    let x: &[f64; N] = x.try_into().expect("length N");
-    let out: &mut [f64; N] = out.try_into().expect("length N");
+    let x: &[T; N] = x.try_into().expect("length N");
+    let out: &mut [T; N] = out.try_into().expect("length N");
     // A local accumulator stays in registers across the columns.
     let mut acc = *out;
     let (quads, rest) = cols.as_chunks::<4>();
@@ -169,56 +184,57 @@ fn matvec_acc_fixed<const N: usize>(m: &[f64], x: &[f64], out: &mut [f64]) {
 
 /// `out += m·x` for a column-major `n × n` matrix.
 #[inline(always)]
-fn matvec_acc(m: &[f64], x: &[f64], out: &mut [f64]) {
+fn matvec_acc<T: Scalar>(m: &[T], x: &[T], out: &mut [T]) {
     let n = x.len();
     for (col, &xj) in m.chunks_exact(n).zip(x) {
         for (o, &a) in out.iter_mut().zip(col) {
             *o += a * xj;
         }
-    }
-}
-
-/// `out = m·x`, with the size fixed at compile time unless `N` is [`MAX_CELLS`].
-#[inline(always)]
-fn mv_n<const N: usize>(m: &[f64], x: &[f64], out: &mut [f64]) {
-    if N == MAX_CELLS {
-        matvec(m, x, out)
-    } else {
-        matvec_fixed::<N>(m, x, out)
-    }
-}
-
-/// `out += m·x`, with the size fixed at compile time unless `N` is [`MAX_CELLS`].
-#[inline(always)]
-fn mv_acc_n<const N: usize>(m: &[f64], x: &[f64], out: &mut [f64]) {
-    if N == MAX_CELLS {
-        matvec_acc(m, x, out)
-    } else {
-        matvec_acc_fixed::<N>(m, x, out)
-    }
-}
-
-/// The reaction of (7.1) without the −x: N1 = a1·y1 − s·y2, N2 = s·y1 + a2·y2.
-#[inline(always)]
-fn reaction_n(a1: f64, a2: f64, s: f64, u: &[f64], v: &[f64], n1: &mut [f64], n2: &mut [f64]) {
-    for c in 0..u.len() {
-        let (y1, y2) = (output(u[c]), output(v[c]));
-        n1[c] = a1 * y1 - s * y2;
-        n2[c] = s * y1 + a2 * y2;
     }
 }
 
 /// `out = m·x` for a column-major `n × n` matrix: a sum of scaled columns, which vectorises and
 /// adds the terms of each output in the same order on every CPU.
 #[inline(always)]
-fn matvec(m: &[f64], x: &[f64], out: &mut [f64]) {
-    let n = x.len();
-    out.fill(0.0);
-    for (col, &xj) in m.chunks_exact(n).zip(x) {
-        for (o, &a) in out.iter_mut().zip(col) {
-            *o += a * xj;
-        }
+fn matvec<T: Scalar>(m: &[T], x: &[T], out: &mut [T]) {
+    out.fill(T::default());
+    matvec_acc(m, x, out);
+}
+
+/// `out = m·x`, with the size fixed at compile time unless `N` is [`MAX_CELLS`].
+#[inline(always)]
+fn mv_n<T: Scalar, const N: usize>(m: &[T], x: &[T], out: &mut [T]) {
+    if N == MAX_CELLS {
+        matvec(m, x, out)
+    } else {
+        matvec_fixed::<T, N>(m, x, out)
     }
+}
+
+/// `out += m·x`, with the size fixed at compile time unless `N` is [`MAX_CELLS`].
+#[inline(always)]
+fn mv_acc_n<T: Scalar, const N: usize>(m: &[T], x: &[T], out: &mut [T]) {
+    if N == MAX_CELLS {
+        matvec_acc(m, x, out)
+    } else {
+        matvec_acc_fixed::<T, N>(m, x, out)
+    }
+}
+
+/// The reaction of (7.1) without the −x: N1 = a1·y1 − s·y2, N2 = s·y1 + a2·y2.
+#[inline(always)]
+fn reaction_n(a1: F, a2: F, s: F, u: &[F], v: &[F], n1: &mut [F], n2: &mut [F]) {
+    for c in 0..u.len() {
+        let (y1, y2) = (u[c].clamp(-1.0, 1.0), v[c].clamp(-1.0, 1.0));
+        n1[c] = a1 * y1 - s * y2;
+        n2[c] = s * y1 + a2 * y2;
+    }
+}
+
+/// The integrator's single-precision state as double precision.
+#[inline(always)]
+fn widen<const N: usize>(u: &[F; N], v: &[F; N]) -> ([f64; N], [f64; N]) {
+    (u.map(f64::from), v.map(f64::from))
 }
 
 /// In the region "layer 1 saturated, layer 2 linear" the errors from the equilibrium obey
@@ -386,24 +402,27 @@ impl RdCnn {
     fn settle_core<const N: usize>(&self, x1: &[f64], x2: &[f64]) -> Settled {
         let n = if N == MAX_CELLS { self.n } else { N };
         // Plain functions, not closures, so that they inline into the AVX2 instance.
-        let mv = mv_n::<N>;
-        let mv_acc = mv_acc_n::<N>;
+        let mv = mv_n::<F, N>;
+        let mv_acc = mv_acc_n::<F, N>;
+        let mv64 = mv_n::<f64, N>;
         let p = &self.params;
-        let (a1, a2) = (1.0 + p.mu + p.epsilon, 1.0 + p.mu - p.epsilon);
+        let (a1, a2) = ((1.0 + p.mu + p.epsilon) as F, (1.0 + p.mu - p.epsilon) as F);
         // The reaction term N(x) of (7.1) without the −x (which the exponential takes).
-        let s_ = p.s;
-        let reaction = |u: &[f64], v: &[f64], n1: &mut [f64], n2: &mut [f64]| {
-            reaction_n(a1, a2, s_, u, v, n1, n2)
-        };
-        let mut u = [0.0f64; N];
-        let mut v = [0.0f64; N];
-        u[..n].copy_from_slice(x1);
-        v[..n].copy_from_slice(x2);
-        let (mut r1, mut r2) = ([0.0f64; N], [0.0f64; N]);
+        let s_ = p.s as F;
+        let reaction =
+            |u: &[F], v: &[F], n1: &mut [F], n2: &mut [F]| reaction_n(a1, a2, s_, u, v, n1, n2);
+        let mut u = [0.0 as F; N];
+        let mut v = [0.0 as F; N];
+        for c in 0..n {
+            u[c] = x1[c] as F;
+            v[c] = x2[c] as F;
+        }
+        let (mut r1, mut r2) = ([0.0 as F; N], [0.0 as F; N]);
+        let mut sign1 = [0.0f64; N];
         let (mut e1, mut e2) = ([0.0f64; N], [0.0f64; N]);
-        let (mut old1, mut old2) = ([0.0f64; N], [0.0f64; N]);
+        let (mut old1, mut old2) = ([0.0 as F; N], [0.0 as F; N]);
         // Change of the reaction over a step (ETD2's correction).
-        let (mut d1, mut d2) = ([0.0f64; N], [0.0f64; N]);
+        let (mut d1, mut d2) = ([0.0 as F; N], [0.0 as F; N]);
         // The region whose equilibrium was last computed (sign bits of x1), and its margins.
         let mut cand: Option<(u64, f64, f64)> = None;
         let mut level = 0usize;
@@ -420,13 +439,13 @@ impl RdCnn {
             if in_region && self.snap_gain.is_finite() {
                 if cand.map(|(s, _, _)| s) != Some(signs) {
                     for c in 0..n {
-                        r1[c] = if u[c] > 0.0 { 1.0 } else { -1.0 };
+                        sign1[c] = if u[c] > 0.0 { 1.0 } else { -1.0 };
                     }
-                    mv(&self.eq1, &r1[..n], &mut e1[..n]);
-                    mv(&self.eq2, &r1[..n], &mut e2[..n]);
+                    mv64(&self.eq1, &sign1[..n], &mut e1[..n]);
+                    mv64(&self.eq2, &sign1[..n], &mut e2[..n]);
                     let (mut m1, mut m2) = (f64::INFINITY, f64::INFINITY);
                     for c in 0..n {
-                        m1 = m1.min(e1[c] * r1[c] - 1.0);
+                        m1 = m1.min(e1[c] * sign1[c] - 1.0);
                         m2 = m2.min(1.0 - e2[c].abs());
                     }
                     cand = Some((signs, m1, m2));
@@ -434,8 +453,8 @@ impl RdCnn {
                 if let Some((_, m1, m2)) = cand {
                     let (mut dist1, mut dist2) = (0.0f64, 0.0f64);
                     for c in 0..n {
-                        dist1 = fmax(dist1, (u[c] - e1[c]).abs());
-                        dist2 = fmax(dist2, (v[c] - e2[c]).abs());
+                        dist1 = fmax(dist1, (u[c] as f64 - e1[c]).abs());
+                        dist2 = fmax(dist2, (v[c] as f64 - e2[c]).abs());
                     }
                     // The flow there keeps |δx2(t)| ≤ |δx2(0)| and
                     // |δx1(t)| ≤ |δx1(0)| + gain·|δx2(0)| (see `snap_gain`).
@@ -447,13 +466,15 @@ impl RdCnn {
                 }
             }
             if t >= p.time_cap {
-                return self.finish(&u[..n], &v[..n], t, steps, false);
+                let (w1, w2) = widen::<N>(&u, &v);
+                return self.finish(&w1[..n], &w2[..n], t, steps, false);
             }
             // 2. One ETD2RK step (Cox & Matthews): the linear part −x + D∇²x exactly, the
             //    reaction to second order. Its first stage is ETD1, and their difference is
             //    the local error estimate: reject and halve above `step_tolerance`, double
             //    below a quarter of it.
             let h = self.steps_h[level];
+            let tol_step = p.step_tolerance as F;
             let (m1, m2) = (&self.step1[level], &self.step2[level]);
             reaction(&u[..n], &v[..n], &mut r1[..n], &mut r2[..n]);
             mv(&m1.exp, &u[..n], &mut old1[..n]);
@@ -467,31 +488,32 @@ impl RdCnn {
             }
             mv(&m1.phi2, &d1[..n], &mut r1[..n]);
             mv(&m2.phi2, &d2[..n], &mut r2[..n]);
-            let mut err = 0.0f64;
+            let mut err: F = 0.0;
             for c in 0..n {
                 err = fmax(fmax(err, r1[c].abs()), r2[c].abs());
             }
-            if err > p.step_tolerance && level > 0 {
+            if err > tol_step && level > 0 {
                 level -= 1;
                 continue;
             }
-            let mut moved = 0.0f64;
+            let mut moved: F = 0.0;
             for c in 0..n {
                 let (nu, nv) = (old1[c] + r1[c], old2[c] + r2[c]);
                 moved = fmax(fmax(moved, (nu - u[c]).abs()), (nv - v[c]).abs());
                 u[c] = nu;
                 v[c] = nv;
             }
-            moved /= h;
+            let moved = moved as f64 / h;
             steps += 1;
             t += h;
-            if err < 0.25 * p.step_tolerance && level + 1 < self.max_level(t) {
+            if err < 0.25 * tol_step && level + 1 < self.max_level(t) {
                 level += 1;
             }
             if moved < p.tolerance {
+                let (w1, w2) = widen::<N>(&u, &v);
                 let (mut f1, mut f2) = ([0.0; N], [0.0; N]);
-                if self.derivative(&u[..n], &v[..n], &mut f1[..n], &mut f2[..n]) < p.tolerance {
-                    return self.finish(&u[..n], &v[..n], t, steps, true);
+                if self.derivative(&w1[..n], &w2[..n], &mut f1[..n], &mut f2[..n]) < p.tolerance {
+                    return self.finish(&w1[..n], &w2[..n], t, steps, true);
                 }
             }
         }
