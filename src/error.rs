@@ -14,6 +14,15 @@ pub enum Error {
     /// An output path cannot be written.
     #[error("cannot write {path}: {reason}")]
     Unwritable { path: PathBuf, reason: String },
+    /// An output file exists and `--force` was not given.
+    #[error("{path} already exists (use --force to overwrite)")]
+    AlreadyExists { path: PathBuf },
+    /// A file that should be an MCAP recording is not a complete, readable one.
+    #[error("bad recording {path}: {reason}")]
+    BadRecording { path: PathBuf, reason: String },
+    /// Writing a recording failed after its path was checked.
+    #[error("recording failed: {0}")]
+    Record(String),
     /// An input file cannot be read.
     #[error("cannot read {path}: {source}")]
     Unreadable {
@@ -38,9 +47,11 @@ impl Error {
         match self {
             Error::InvalidParam(_)
             | Error::Unwritable { .. }
+            | Error::AlreadyExists { .. }
+            | Error::BadRecording { .. }
             | Error::Unreadable { .. }
             | Error::Arena(_) => 2,
-            Error::Plot(_) | Error::Io(_) => 1,
+            Error::Plot(_) | Error::Record(_) | Error::Io(_) => 1,
         }
     }
 }

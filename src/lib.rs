@@ -23,6 +23,7 @@ pub mod cnn;
 pub mod control;
 pub mod error;
 pub mod plot;
+pub mod record;
 pub mod sim;
 
 pub use error::Error;

@@ -5,6 +5,7 @@ use clap::{Parser, Subcommand};
 
 use crate::error::Result;
 
+pub mod inspect;
 pub mod run;
 pub mod turing;
 
@@ -22,6 +23,8 @@ pub enum Command {
     /// The RD-CNN's Turing analysis and pattern statistics (§7.2, Appendix I).
     #[command(subcommand)]
     Turing(turing::TuringCommand),
+    /// What an MCAP recording holds: duration, topics, metadata, targets and collisions.
+    Inspect(inspect::InspectArgs),
     /// Run one headless episode in an arena.
     Run(run::RunArgs),
 }
@@ -30,6 +33,7 @@ pub enum Command {
 pub fn dispatch(cli: Cli) -> Result<()> {
     match cli.command {
         Command::Turing(cmd) => turing::run(cmd),
+        Command::Inspect(args) => inspect::run(args),
         Command::Run(args) => run::run(args),
     }
 }

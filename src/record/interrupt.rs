@@ -1,0 +1,39 @@
+//! Ctrl-C handling for episode loops: the first Ctrl-C sets a flag that the loop polls with
+//! [`interrupted`] so it can stop and still close its recording; a second one exits at once
+//! (code 130), which leaves at most a temporary `.partial` file, never a truncated final file.
+
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Once;
+
+static INTERRUPTED: AtomicBool = AtomicBool::new(false);
+static INSTALL: Once = Once::new();
+
+/// Installs the Ctrl-C handler once per process; later calls do nothing.
+///
+/// Returns an error message if the handler could not be installed (for example because another
+/// handler was installed by someone else); the episode can still run, only without early stop.
+pub fn install_interrupt_handler() -> Result<(), String> {
+    let mut result = Ok(());
+    INSTALL.call_once(|| {
+        if let Err(e) = ctrlc::set_handler(|| {
+            if INTERRUPTED.swap(true, Ordering::SeqCst) {
+                eprintln!("spark-rover: interrupted twice, exiting without closing files");
+                std::process::exit(130);
+            }
+            eprintln!("spark-rover: interrupted, finishing the episode (Ctrl-C again to abort)");
+        }) {
+            result = Err(format!("cannot install the Ctrl-C handler: {e}"));
+        }
+    });
+    result
+}
+
+/// Whether Ctrl-C was pressed since the start (or the last [`reset_interrupted`]).
+pub fn interrupted() -> bool {
+    INTERRUPTED.load(Ordering::SeqCst)
+}
+
+/// Clears the flag, for example between the episodes of an experiment.
+pub fn reset_interrupted() {
+    INTERRUPTED.store(false, Ordering::SeqCst);
+}

@@ -1,0 +1,303 @@
+//! Episode recording to MCAP for replay in Foxglove (SPEC §9, issue 6).
+//!
+//! The recorder is an observer: it takes plain data ([`ArenaScene`] once, one [`TickFrame`] per
+//! control tick) and writes it with Foxglove's own message schemas (the `foxglove` SDK's
+//! `messages`, a per-file `Context`, `log_with_time`). Log time is the simulated time, never the
+//! wall clock, and zstd runs single-threaded, so the same frames always give the same bytes.
+//!
+//! Topics:
+//! - `/arena` (`foxglove.SceneUpdate`, frame `world`): walls, obstacles coloured by attribute,
+//!   targets coloured by state with their number; republished every
+//!   [`RecordOptions::arena_every_s`] of simulated time and whenever the targets change.
+//! - `/tf` (`foxglove.FrameTransform`): `world` → `rover` each tick.
+//! - `/rover` (`foxglove.SceneUpdate`, frame `rover`): body disc and heading arrow.
+//! - `/rover/trajectory` (`foxglove.SceneUpdate`, frame `world`): the path so far as a line strip.
+//! - `/sensors/rays` (`foxglove.SceneUpdate`, frame `rover`): rays coloured red (near) to green (far).
+//! - `/sensors/readings` (JSON): `{tick, time_s, sensors: {NAME: {raw_px, scaled}}}`.
+//! - `/perception/pattern` (`foxglove.RawImage`, mono8): the first-layer output, scaled up.
+//! - `/controller/scalars` (JSON): `{tick, time_s, NAME: value, …}` for Plot panels.
+//! - `/events` (`foxglove.Log`): `name` is the event kind ([`EventKind::as_str`]).
+//! - a metadata record named [`METADATA_NAME`].
+//!
+//! Files are written under a temporary name beside the final one and renamed by
+//! [`McapRecorder::finish`]; see [`McapRecorder::create`].
+
+use std::collections::BTreeMap;
+
+use serde::Serialize;
+
+pub mod inspect;
+mod interrupt;
+mod recorder;
+mod scene;
+pub mod synthetic;
+
+pub use interrupt::{install_interrupt_handler, interrupted, reset_interrupted};
+pub use recorder::{partial_path, McapRecorder, RecordOptions, RecordingSummary};
+
+/// The name of the MCAP metadata record holding [`RunMetadata`].
+pub const METADATA_NAME: &str = "spark-rover";
+
+/// Topic names, shared by the recorder, `inspect`, the tests and the Foxglove layout.
+pub mod topics {
+    /// The arena scene (`foxglove.SceneUpdate`).
+    pub const ARENA: &str = "/arena";
+    /// The `world` → `rover` transform (`foxglove.FrameTransform`).
+    pub const TF: &str = "/tf";
+    /// The rover body and heading (`foxglove.SceneUpdate`, frame `rover`).
+    pub const ROVER: &str = "/rover";
+    /// The rover's path (`foxglove.SceneUpdate`, frame `world`).
+    pub const TRAJECTORY: &str = "/rover/trajectory";
+    /// The distance sensors' rays (`foxglove.SceneUpdate`, frame `rover`).
+    pub const RAYS: &str = "/sensors/rays";
+    /// The sensor readings (JSON).
+    pub const READINGS: &str = "/sensors/readings";
+    /// The first-layer pattern (`foxglove.RawImage`).
+    pub const PATTERN: &str = "/perception/pattern";
+    /// The controller's scalars (JSON).
+    pub const SCALARS: &str = "/controller/scalars";
+    /// Events (`foxglove.Log`).
+    pub const EVENTS: &str = "/events";
+    /// Every topic, in the order the recorder first writes them.
+    pub const ALL: [&str; 9] = [
+        ARENA, ROVER, TF, TRAJECTORY, RAYS, READINGS, PATTERN, SCALARS, EVENTS,
+    ];
+}
+
+/// The frame ids used in the scene.
+pub mod frames {
+    /// The arena's fixed frame (pixels, y up as in the arena file).
+    pub const WORLD: &str = "world";
+    /// The rover's body frame (x forward).
+    pub const ROVER: &str = "rover";
+}
+
+/// A 2-D pose in the world frame.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
+pub struct Pose2 {
+    /// Position x, pixels.
+    pub x_px: f64,
+    /// Position y, pixels.
+    pub y_px: f64,
+    /// Heading (x axis of the body), radians, counter-clockwise from world x.
+    pub angle_rad: f64,
+}
+
+/// A straight wall segment.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Wall {
+    /// One end, world pixels.
+    pub from_px: (f64, f64),
+    /// The other end, world pixels.
+    pub to_px: (f64, f64),
+    /// Thickness, pixels.
+    pub thickness_px: f64,
+}
+
+/// The geometry of an obstacle in its own frame (centred on its pose).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub enum ShapeKind {
+    /// An axis-aligned rectangle in the obstacle frame.
+    Rect {
+        /// Width along the obstacle's x, pixels.
+        width_px: f64,
+        /// Height along the obstacle's y, pixels.
+        height_px: f64,
+    },
+    /// A disc.
+    Circle {
+        /// Radius, pixels.
+        radius_px: f64,
+    },
+    /// A closed polygon; vertices in the obstacle frame, pixels. Drawn as an outline.
+    Polygon {
+        /// The vertices, pixels.
+        points_px: Vec<(f64, f64)>,
+    },
+}
+
+/// An obstacle: geometry, pose and attribute (the attribute picks its colour).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Shape {
+    /// Geometry in the obstacle frame.
+    pub kind: ShapeKind,
+    /// Pose of the obstacle frame in the world.
+    pub pose: Pose2,
+    /// The obstacle's attribute (colour class).
+    pub attribute: u32,
+}
+
+/// A target's state, which picks its colour.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+pub enum TargetState {
+    /// Can be reached now.
+    Active,
+    /// Not reachable at the moment.
+    Disabled,
+    /// Already reached.
+    Reached,
+}
+
+/// A target as drawn in the scene.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct TargetMark {
+    /// The target's number, drawn as text.
+    pub number: u32,
+    /// Centre x, world pixels.
+    pub x_px: f64,
+    /// Centre y, world pixels.
+    pub y_px: f64,
+    /// Reach radius, pixels (filled disc).
+    pub reach_radius_px: f64,
+    /// Visibility radius, pixels (faint disc).
+    pub visibility_radius_px: f64,
+    /// Current state.
+    pub state: TargetState,
+}
+
+/// The static arena plus the initial targets.
+#[derive(Debug, Clone, PartialEq, Default, Serialize)]
+pub struct ArenaScene {
+    /// Arena size (width, height), pixels; the floor is drawn from (0, 0) to this corner.
+    pub size_px: (f64, f64),
+    /// The walls.
+    pub walls: Vec<Wall>,
+    /// The obstacles.
+    pub obstacles: Vec<Shape>,
+    /// The targets at the start of the episode.
+    pub targets: Vec<TargetMark>,
+}
+
+/// One distance-sensor ray, in the world frame.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Ray {
+    /// Start point, world pixels.
+    pub origin_px: (f64, f64),
+    /// Direction, world radians.
+    pub angle_rad: f64,
+    /// Measured length (to the hit, or the range when nothing was hit), pixels.
+    pub length_px: f64,
+    /// The sensor's maximum range, pixels.
+    pub range_px: f64,
+    /// Whether the ray hit something.
+    pub hit: bool,
+}
+
+/// One sensor reading.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SensorReading {
+    /// The sensor's name (used as a JSON key).
+    pub name: String,
+    /// The raw distance, pixels.
+    pub raw_px: f64,
+    /// The scaled value the controller sees, in [−1, 1].
+    pub scaled: f64,
+}
+
+/// The first-layer steady state of the RD-CNN for one tick.
+#[derive(Debug, Clone, PartialEq, Default, Serialize)]
+pub struct PatternFrame {
+    /// Rows of the cell grid.
+    pub rows: usize,
+    /// Columns of the cell grid.
+    pub cols: usize,
+    /// First-layer outputs y1, row-major, `rows * cols` values in [−1, 1].
+    pub y1: Vec<f64>,
+    /// The pattern code (7.6).
+    pub code: u64,
+}
+
+/// The kind of an event.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+pub enum EventKind {
+    /// The rover reached a target.
+    TargetReached,
+    /// The rover hit a wall or an obstacle.
+    Collision,
+    /// The perception produced a pattern not seen before.
+    NewPattern,
+    /// A pattern was promoted to long-term memory.
+    LtmPromotion,
+    /// A long-term memory entry was replayed.
+    LtmReplay,
+    /// Anything else worth a log line.
+    Info,
+}
+
+impl EventKind {
+    /// The name written in the `foxglove.Log` `name` field, which `inspect` counts.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            EventKind::TargetReached => "target_reached",
+            EventKind::Collision => "collision",
+            EventKind::NewPattern => "new_pattern",
+            EventKind::LtmPromotion => "ltm_promotion",
+            EventKind::LtmReplay => "ltm_replay",
+            EventKind::Info => "info",
+        }
+    }
+}
+
+/// An event of one tick.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Event {
+    /// What happened.
+    pub kind: EventKind,
+    /// A human-readable line.
+    pub message: String,
+}
+
+/// Everything recorded for one control tick.
+#[derive(Debug, Clone, PartialEq, Default, Serialize)]
+pub struct TickFrame {
+    /// The tick index.
+    pub tick: u64,
+    /// Simulated time, seconds (≥ 0, never decreasing); becomes the MCAP log time.
+    pub time_s: f64,
+    /// The rover's pose.
+    pub pose: Pose2,
+    /// The rover's body radius, pixels.
+    pub rover_radius_px: f64,
+    /// The distance sensors' rays.
+    pub rays: Vec<Ray>,
+    /// The sensor readings.
+    pub sensors: Vec<SensorReading>,
+    /// The perception's pattern, if the controller has one.
+    pub pattern: Option<PatternFrame>,
+    /// The controller's scalars (RF, DRF, a_q, k_o, k_a, k_p, turn, step, collisions, …).
+    pub scalars: BTreeMap<String, f64>,
+    /// The events of this tick.
+    pub events: Vec<Event>,
+    /// The new target marks when any target changed state during this tick.
+    pub targets_changed: Option<Vec<TargetMark>>,
+}
+
+/// What the metadata record holds.
+#[derive(Debug, Clone, PartialEq, Default, Serialize)]
+pub struct RunMetadata {
+    /// The arena file or name.
+    pub arena: String,
+    /// The controller's name.
+    pub controller: String,
+    /// The run's seed.
+    pub seed: u64,
+    /// The spark-rover version.
+    pub version: String,
+    /// Any other parameters, written as `param.KEY`.
+    pub parameters: BTreeMap<String, String>,
+}
+
+impl RunMetadata {
+    /// The flat key–value map written to the MCAP metadata record.
+    pub fn to_map(&self) -> BTreeMap<String, String> {
+        let mut map = BTreeMap::new();
+        map.insert("arena".to_string(), self.arena.clone());
+        map.insert("controller".to_string(), self.controller.clone());
+        map.insert("seed".to_string(), self.seed.to_string());
+        map.insert("version".to_string(), self.version.clone());
+        for (key, value) in &self.parameters {
+            map.insert(format!("param.{key}"), value.clone());
+        }
+        map
+    }
+}

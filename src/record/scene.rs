@@ -1,0 +1,357 @@
+//! Building Foxglove scene messages (`foxglove.SceneUpdate` and friends) from the plain
+//! recorder inputs. Pure functions: no I/O, no clock.
+
+use foxglove::messages::{
+    line_primitive, ArrowPrimitive, Color, CubePrimitive, CylinderPrimitive, FrameTransform,
+    LinePrimitive, Point3, Pose, Quaternion, RawImage, SceneEntity, SceneUpdate, TextPrimitive,
+    Timestamp, Vector3,
+};
+
+use super::{frames, ArenaScene, PatternFrame, Pose2, Ray, ShapeKind, TargetMark, TargetState};
+
+/// Height of walls and obstacles above the floor, pixels (the scene is viewed from above).
+const SOLID_HEIGHT_PX: f64 = 8.0;
+
+/// Rounds a coordinate to 1/16 px: invisible on screen, and repeated values compress well.
+pub(crate) fn quantize(x: f64) -> f64 {
+    (x * 16.0).round() / 16.0
+}
+
+/// Simulated nanoseconds as a foxglove timestamp.
+pub(crate) fn timestamp(time_ns: u64) -> Timestamp {
+    let sec = (time_ns / 1_000_000_000).min(u64::from(u32::MAX)) as u32;
+    Timestamp::new(sec, (time_ns % 1_000_000_000) as u32)
+}
+
+fn color(r: f64, g: f64, b: f64, a: f64) -> Color {
+    Color { r, g, b, a }
+}
+
+fn yaw(angle_rad: f64) -> Quaternion {
+    let half = 0.5 * angle_rad;
+    Quaternion {
+        x: 0.0,
+        y: 0.0,
+        z: half.sin(),
+        w: half.cos(),
+    }
+}
+
+fn pose(x: f64, y: f64, z: f64, angle_rad: f64) -> Pose {
+    Pose {
+        position: Some(Vector3 { x, y, z }),
+        orientation: Some(yaw(angle_rad)),
+    }
+}
+
+fn point(x: f64, y: f64, z: f64) -> Point3 {
+    Point3 { x, y, z }
+}
+
+/// The colour of an obstacle attribute: a fixed palette, cycled.
+pub(crate) fn attribute_color(attribute: u32) -> Color {
+    const PALETTE: [(f64, f64, f64); 8] = [
+        (0.35, 0.55, 0.85),
+        (0.85, 0.45, 0.25),
+        (0.55, 0.35, 0.75),
+        (0.25, 0.70, 0.65),
+        (0.80, 0.30, 0.55),
+        (0.60, 0.60, 0.25),
+        (0.45, 0.45, 0.45),
+        (0.30, 0.45, 0.30),
+    ];
+    let (r, g, b) = PALETTE[attribute as usize % PALETTE.len()];
+    color(r, g, b, 1.0)
+}
+
+/// The colour of a target state.
+pub(crate) fn target_color(state: TargetState) -> Color {
+    match state {
+        TargetState::Active => color(1.0, 0.80, 0.10, 0.9),
+        TargetState::Disabled => color(0.55, 0.55, 0.55, 0.6),
+        TargetState::Reached => color(0.20, 0.80, 0.30, 0.9),
+    }
+}
+
+/// Red when `fraction` = 0 (near), green when 1 (far), in 8 steps so colours repeat.
+pub(crate) fn distance_color(fraction: f64) -> Color {
+    let f = if fraction.is_finite() {
+        fraction.clamp(0.0, 1.0)
+    } else {
+        1.0
+    };
+    let f = (f * 8.0).round() / 8.0;
+    color(1.0 - f, f, 0.0, 1.0)
+}
+
+fn entity(time_ns: u64, frame_id: &str, id: &str) -> SceneEntity {
+    SceneEntity {
+        timestamp: Some(timestamp(time_ns)),
+        frame_id: frame_id.to_string(),
+        id: id.to_string(),
+        ..Default::default()
+    }
+}
+
+/// The arena: floor, walls, obstacles and targets, all in the `world` frame.
+pub(crate) fn arena_update(
+    time_ns: u64,
+    scene: &ArenaScene,
+    targets: &[TargetMark],
+) -> SceneUpdate {
+    let mut entities = Vec::new();
+
+    let (w, h) = scene.size_px;
+    let mut floor = entity(time_ns, frames::WORLD, "floor");
+    floor.cubes.push(CubePrimitive {
+        pose: Some(pose(0.5 * w, 0.5 * h, -0.5, 0.0)),
+        size: Some(Vector3 { x: w, y: h, z: 1.0 }),
+        color: Some(color(0.93, 0.93, 0.90, 1.0)),
+    });
+    entities.push(floor);
+
+    let mut walls = entity(time_ns, frames::WORLD, "walls");
+    for wall in &scene.walls {
+        let (x0, y0) = wall.from_px;
+        let (x1, y1) = wall.to_px;
+        let (dx, dy) = (x1 - x0, y1 - y0);
+        let length = dx.hypot(dy);
+        walls.cubes.push(CubePrimitive {
+            pose: Some(pose(
+                0.5 * (x0 + x1),
+                0.5 * (y0 + y1),
+                0.5 * SOLID_HEIGHT_PX,
+                dy.atan2(dx),
+            )),
+            size: Some(Vector3 {
+                x: length + wall.thickness_px,
+                y: wall.thickness_px,
+                z: SOLID_HEIGHT_PX,
+            }),
+            color: Some(color(0.2, 0.2, 0.2, 1.0)),
+        });
+    }
+    entities.push(walls);
+
+    for (i, obstacle) in scene.obstacles.iter().enumerate() {
+        let mut e = entity(time_ns, frames::WORLD, &format!("obstacle/{i}"));
+        let c = attribute_color(obstacle.attribute);
+        let p = obstacle.pose;
+        match &obstacle.kind {
+            ShapeKind::Rect {
+                width_px,
+                height_px,
+            } => e.cubes.push(CubePrimitive {
+                pose: Some(pose(p.x_px, p.y_px, 0.5 * SOLID_HEIGHT_PX, p.angle_rad)),
+                size: Some(Vector3 {
+                    x: *width_px,
+                    y: *height_px,
+                    z: SOLID_HEIGHT_PX,
+                }),
+                color: Some(c),
+            }),
+            ShapeKind::Circle { radius_px } => e.cylinders.push(CylinderPrimitive {
+                pose: Some(pose(p.x_px, p.y_px, 0.5 * SOLID_HEIGHT_PX, 0.0)),
+                size: Some(Vector3 {
+                    x: 2.0 * radius_px,
+                    y: 2.0 * radius_px,
+                    z: SOLID_HEIGHT_PX,
+                }),
+                bottom_scale: 1.0,
+                top_scale: 1.0,
+                color: Some(c),
+            }),
+            ShapeKind::Polygon { points_px } => e.lines.push(LinePrimitive {
+                r#type: line_primitive::Type::LineLoop as i32,
+                pose: Some(pose(p.x_px, p.y_px, 0.5 * SOLID_HEIGHT_PX, p.angle_rad)),
+                thickness: 3.0,
+                scale_invariant: true,
+                points: points_px.iter().map(|&(x, y)| point(x, y, 0.0)).collect(),
+                color: Some(c),
+                ..Default::default()
+            }),
+        }
+        e.metadata.push(foxglove::messages::KeyValuePair {
+            key: "attribute".to_string(),
+            value: obstacle.attribute.to_string(),
+        });
+        entities.push(e);
+    }
+
+    for target in targets {
+        let mut e = entity(time_ns, frames::WORLD, &format!("target/{}", target.number));
+        let c = target_color(target.state);
+        let faint = Color { a: 0.15, ..c };
+        for (radius, col, z) in [
+            (target.visibility_radius_px, faint, 0.1),
+            (target.reach_radius_px, c, 0.2),
+        ] {
+            e.cylinders.push(CylinderPrimitive {
+                pose: Some(pose(target.x_px, target.y_px, z, 0.0)),
+                size: Some(Vector3 {
+                    x: 2.0 * radius,
+                    y: 2.0 * radius,
+                    z: 0.1,
+                }),
+                bottom_scale: 1.0,
+                top_scale: 1.0,
+                color: Some(col),
+            });
+        }
+        e.texts.push(TextPrimitive {
+            pose: Some(pose(target.x_px, target.y_px, 1.0, 0.0)),
+            billboard: true,
+            font_size: 14.0,
+            scale_invariant: true,
+            color: Some(color(0.0, 0.0, 0.0, 1.0)),
+            text: target.number.to_string(),
+        });
+        entities.push(e);
+    }
+
+    SceneUpdate {
+        deletions: Vec::new(),
+        entities,
+    }
+}
+
+/// The rover body (a disc) and its heading (an arrow), in the `rover` frame.
+pub(crate) fn rover_update(time_ns: u64, radius_px: f64) -> SceneUpdate {
+    let mut e = entity(time_ns, frames::ROVER, "rover");
+    e.frame_locked = true;
+    e.cylinders.push(CylinderPrimitive {
+        pose: Some(pose(0.0, 0.0, 0.5 * SOLID_HEIGHT_PX, 0.0)),
+        size: Some(Vector3 {
+            x: 2.0 * radius_px,
+            y: 2.0 * radius_px,
+            z: SOLID_HEIGHT_PX,
+        }),
+        bottom_scale: 1.0,
+        top_scale: 1.0,
+        color: Some(color(0.15, 0.35, 0.90, 0.9)),
+    });
+    e.arrows.push(ArrowPrimitive {
+        pose: Some(pose(0.0, 0.0, SOLID_HEIGHT_PX + 1.0, 0.0)),
+        shaft_length: 1.2 * radius_px,
+        shaft_diameter: 0.15 * radius_px,
+        head_length: 0.5 * radius_px,
+        head_diameter: 0.4 * radius_px,
+        color: Some(color(1.0, 1.0, 1.0, 1.0)),
+    });
+    SceneUpdate {
+        deletions: Vec::new(),
+        entities: vec![e],
+    }
+}
+
+/// The `world` → `rover` transform.
+pub(crate) fn rover_transform(time_ns: u64, pose2: Pose2) -> FrameTransform {
+    FrameTransform {
+        timestamp: Some(timestamp(time_ns)),
+        parent_frame_id: frames::WORLD.to_string(),
+        child_frame_id: frames::ROVER.to_string(),
+        translation: Some(Vector3 {
+            x: pose2.x_px,
+            y: pose2.y_px,
+            z: 0.0,
+        }),
+        rotation: Some(yaw(pose2.angle_rad)),
+    }
+}
+
+/// The rays as one line list in the `rover` frame (world rays are moved into the body frame),
+/// each coloured by its length over its range.
+pub(crate) fn rays_update(time_ns: u64, pose2: Pose2, rays: &[Ray]) -> SceneUpdate {
+    let (sin, cos) = (-pose2.angle_rad).sin_cos();
+    let to_rover = |x: f64, y: f64| {
+        let (dx, dy) = (x - pose2.x_px, y - pose2.y_px);
+        point(
+            quantize(cos * dx - sin * dy),
+            quantize(sin * dx + cos * dy),
+            SOLID_HEIGHT_PX + 0.5,
+        )
+    };
+    let mut points = Vec::with_capacity(2 * rays.len());
+    let mut colors = Vec::with_capacity(2 * rays.len());
+    for ray in rays {
+        let (ox, oy) = ray.origin_px;
+        let (s, c) = ray.angle_rad.sin_cos();
+        points.push(to_rover(ox, oy));
+        points.push(to_rover(ox + c * ray.length_px, oy + s * ray.length_px));
+        let col = distance_color(ray.length_px / ray.range_px);
+        colors.push(col);
+        colors.push(col);
+    }
+    let mut e = entity(time_ns, frames::ROVER, "rays");
+    e.frame_locked = true;
+    e.lines.push(LinePrimitive {
+        r#type: line_primitive::Type::LineList as i32,
+        pose: Some(pose(0.0, 0.0, 0.0, 0.0)),
+        thickness: 2.0,
+        scale_invariant: true,
+        points,
+        color: None,
+        colors,
+        indices: Vec::new(),
+    });
+    SceneUpdate {
+        deletions: Vec::new(),
+        entities: vec![e],
+    }
+}
+
+/// The trajectory so far as one line strip in the `world` frame.
+pub(crate) fn trajectory_update(time_ns: u64, points_px: &[(f64, f64)]) -> SceneUpdate {
+    let mut e = entity(time_ns, frames::WORLD, "trajectory");
+    e.lines.push(LinePrimitive {
+        r#type: line_primitive::Type::LineStrip as i32,
+        pose: Some(pose(0.0, 0.0, 0.0, 0.0)),
+        thickness: 2.0,
+        scale_invariant: true,
+        points: points_px.iter().map(|&(x, y)| point(x, y, 0.3)).collect(),
+        color: Some(color(0.15, 0.35, 0.90, 0.7)),
+        ..Default::default()
+    });
+    SceneUpdate {
+        deletions: Vec::new(),
+        entities: vec![e],
+    }
+}
+
+/// The first-layer outputs as a mono8 image, each cell `scale` × `scale` pixels; y1 = −1 is
+/// black, +1 white. Missing values (a short `y1`) and NaN are drawn black.
+pub(crate) fn pattern_image(time_ns: u64, pattern: &PatternFrame, scale: usize) -> RawImage {
+    let scale = scale.max(1);
+    let width = pattern.cols * scale;
+    let height = pattern.rows * scale;
+    let mut data = Vec::with_capacity(width * height);
+    for row in 0..pattern.rows {
+        let line: Vec<u8> = (0..pattern.cols)
+            .flat_map(|col| {
+                let y = pattern
+                    .y1
+                    .get(row * pattern.cols + col)
+                    .copied()
+                    .unwrap_or(-1.0);
+                let v = if y.is_finite() {
+                    ((y.clamp(-1.0, 1.0) + 1.0) * 127.5).round() as u8
+                } else {
+                    0
+                };
+                std::iter::repeat_n(v, scale)
+            })
+            .collect();
+        for _ in 0..scale {
+            data.extend_from_slice(&line);
+        }
+    }
+    RawImage {
+        timestamp: Some(timestamp(time_ns)),
+        frame_id: "pattern".to_string(),
+        width: width as u32,
+        height: height as u32,
+        encoding: "mono8".to_string(),
+        step: width as u32,
+        data: data.into(),
+    }
+}
