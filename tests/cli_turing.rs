@@ -8,7 +8,11 @@ fn bin() -> Command {
 
 fn json(args: &[&str]) -> serde_json::Value {
     let out = bin().args(args).output().unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     serde_json::from_slice(&out.stdout).unwrap()
 }
 
@@ -21,19 +25,27 @@ fn modes_reports_conditions_k2_and_unstable_counts() {
     assert_eq!(v["unstable_count"], 3);
     assert_eq!(v["unstable"].as_array().unwrap().len(), 3);
     assert!((v["k2"][3][3].as_f64().unwrap() - 11.10).abs() < 0.005);
-    assert_eq!(json(&["turing", "modes", "--gamma", "20", "--json"])["unstable_count"], 12);
+    assert_eq!(
+        json(&["turing", "modes", "--gamma", "20", "--json"])["unstable_count"],
+        12
+    );
 }
 
 #[test]
 fn a_broken_condition_is_named_not_refused() {
     let v = json(&["turing", "modes", "--mu", "0.2", "--json"]);
     assert_eq!(v["conditions"]["mu_negative"], false);
-    assert!(v["failing"].as_array().unwrap().contains(&"mu_negative".into()));
+    assert!(v["failing"]
+        .as_array()
+        .unwrap()
+        .contains(&"mu_negative".into()));
 }
 
 #[test]
 fn table_json_has_the_documented_shape_and_is_reproducible() {
-    let args = ["turing", "table", "--trials", "400", "--seed", "3", "--json"];
+    let args = [
+        "turing", "table", "--trials", "400", "--seed", "3", "--json",
+    ];
     let a = json(&args);
     assert_eq!(a, json(&args));
     assert_eq!(a["trials"], 400);
@@ -93,7 +105,14 @@ fn bad_input_exits_2_with_a_message() {
         &["turing", "modes", "--rows", "9", "--cols", "8"],
         &["turing", "modes", "--rows", "0"],
         &["turing", "table", "--trials", "0"],
-        &["turing", "basins", "--res", "11", "--plot", "/nonexistent/dir/b.png"],
+        &[
+            "turing",
+            "basins",
+            "--res",
+            "11",
+            "--plot",
+            "/nonexistent/dir/b.png",
+        ],
         &["turing", "dispersion", "--plot", "figure.jpg"],
         &["turing", "modes", "--gamma", "inf"],
     ];

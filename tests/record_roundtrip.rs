@@ -67,7 +67,7 @@ fn every_message_decodes_with_its_schema_and_time_never_goes_back() {
             ("protobuf", "foxglove.RawImage") => {
                 let image = RawImage::decode(bytes).unwrap();
                 assert_eq!(image.data.len(), (image.step * image.height) as usize);
-                assert_eq!((image.width, image.height), (32, 32));
+                assert_eq!((image.width, image.height), (16, 16));
             }
             ("protobuf", "foxglove.Log") => {
                 let log = Log::decode(bytes).unwrap();

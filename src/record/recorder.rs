@@ -24,15 +24,15 @@ pub struct RecordOptions {
     /// Period of the `/arena` and `/rover` republication, seconds of simulated time, so that a
     /// backward seek in Foxglove still finds them. Default 5 s.
     pub arena_every_s: f64,
-    /// Period of the `/rover/trajectory` publication, ticks. Default 10.
+    /// Period of the `/rover/trajectory` publication, ticks. Default 20.
     pub trajectory_every_ticks: u64,
     /// A trajectory point is kept when the rover moved at least this far from the last kept
     /// one, pixels. Default 2 px.
     pub trajectory_step_px: f64,
     /// At most this many trajectory points are kept; beyond it every other point is dropped.
-    /// Default 2000.
+    /// Default 1000.
     pub trajectory_max_points: usize,
-    /// Each pattern cell is drawn as `pattern_scale` × `pattern_scale` image pixels. Default 8.
+    /// Each pattern cell is drawn as `pattern_scale` × `pattern_scale` image pixels. Default 4.
     pub pattern_scale: usize,
 }
 
@@ -40,10 +40,10 @@ impl Default for RecordOptions {
     fn default() -> Self {
         Self {
             arena_every_s: 5.0,
-            trajectory_every_ticks: 10,
+            trajectory_every_ticks: 20,
             trajectory_step_px: 2.0,
-            trajectory_max_points: 2000,
-            pattern_scale: 8,
+            trajectory_max_points: 1000,
+            pattern_scale: 4,
         }
     }
 }
@@ -212,7 +212,8 @@ impl McapRecorder {
         // of cores, which would break "same frames, same bytes" across machines.
         let write_options = McapWriteOptions::new()
             .compression(Some(McapCompression::Zstd))
-            .compression_threads(0);
+            .compression_threads(0)
+            .compression_level(1);
         let context = Context::new();
         let channels = Channels::new(&context);
         let handle = context

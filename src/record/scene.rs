@@ -73,14 +73,22 @@ pub(crate) fn target_color(state: TargetState) -> Color {
     }
 }
 
-/// Red when `fraction` = 0 (near), green when 1 (far), in 8 steps so colours repeat.
-pub(crate) fn distance_color(fraction: f64) -> Color {
+/// The number of colour steps from red (near) to green (far).
+const DISTANCE_STEPS: usize = 8;
+
+/// The colour step of a ray whose length is `fraction` of its range (NaN counts as far).
+pub(crate) fn distance_step(fraction: f64) -> usize {
     let f = if fraction.is_finite() {
         fraction.clamp(0.0, 1.0)
     } else {
         1.0
     };
-    let f = (f * 8.0).round() / 8.0;
+    (f * DISTANCE_STEPS as f64).round() as usize
+}
+
+/// Red at step 0 (near), green at [`DISTANCE_STEPS`] (far).
+pub(crate) fn step_color(step: usize) -> Color {
+    let f = step.min(DISTANCE_STEPS) as f64 / DISTANCE_STEPS as f64;
     color(1.0 - f, f, 0.0, 1.0)
 }
 
@@ -104,7 +112,7 @@ pub(crate) fn arena_update(
     let (w, h) = scene.size_px;
     let mut floor = entity(time_ns, frames::WORLD, "floor");
     floor.cubes.push(CubePrimitive {
-        pose: Some(pose(0.5 * w, 0.5 * h, -0.5, 0.0)),
+        pose: Some(pose(0.5 * w, 0.5 * h, -1.0, 0.0)),
         size: Some(Vector3 { x: w, y: h, z: 1.0 }),
         color: Some(color(0.93, 0.93, 0.90, 1.0)),
     });
@@ -259,8 +267,8 @@ pub(crate) fn rover_transform(time_ns: u64, pose2: Pose2) -> FrameTransform {
     }
 }
 
-/// The rays as one line list in the `rover` frame (world rays are moved into the body frame),
-/// each coloured by its length over its range.
+/// The rays in the `rover` frame (world rays are moved into the body frame), coloured by
+/// their length over their range: one line list per colour step, so no per-point colours.
 pub(crate) fn rays_update(time_ns: u64, pose2: Pose2, rays: &[Ray]) -> SceneUpdate {
     let (sin, cos) = (-pose2.angle_rad).sin_cos();
     let to_rover = |x: f64, y: f64| {
@@ -268,32 +276,35 @@ pub(crate) fn rays_update(time_ns: u64, pose2: Pose2, rays: &[Ray]) -> SceneUpda
         point(
             quantize(cos * dx - sin * dy),
             quantize(sin * dx + cos * dy),
-            SOLID_HEIGHT_PX + 0.5,
+            0.0,
         )
     };
-    let mut points = Vec::with_capacity(2 * rays.len());
-    let mut colors = Vec::with_capacity(2 * rays.len());
+    let mut buckets: [Vec<Point3>; DISTANCE_STEPS + 1] = Default::default();
     for ray in rays {
         let (ox, oy) = ray.origin_px;
         let (s, c) = ray.angle_rad.sin_cos();
-        points.push(to_rover(ox, oy));
-        points.push(to_rover(ox + c * ray.length_px, oy + s * ray.length_px));
-        let col = distance_color(ray.length_px / ray.range_px);
-        colors.push(col);
-        colors.push(col);
+        let bucket = &mut buckets[distance_step(ray.length_px / ray.range_px)];
+        bucket.push(to_rover(ox, oy));
+        bucket.push(to_rover(ox + c * ray.length_px, oy + s * ray.length_px));
     }
     let mut e = entity(time_ns, frames::ROVER, "rays");
     e.frame_locked = true;
-    e.lines.push(LinePrimitive {
-        r#type: line_primitive::Type::LineList as i32,
-        pose: Some(pose(0.0, 0.0, 0.0, 0.0)),
-        thickness: 2.0,
-        scale_invariant: true,
-        points,
-        color: None,
-        colors,
-        indices: Vec::new(),
-    });
+    for (step, points) in buckets.into_iter().enumerate() {
+        if points.is_empty() {
+            continue;
+        }
+        e.lines.push(LinePrimitive {
+            r#type: line_primitive::Type::LineList as i32,
+            // No pose and z = 0: default fields cost no bytes (the floor is below z = 0).
+            pose: None,
+            thickness: 2.0,
+            scale_invariant: true,
+            points,
+            color: Some(step_color(step)),
+            colors: Vec::new(),
+            indices: Vec::new(),
+        });
+    }
     SceneUpdate {
         deletions: Vec::new(),
         entities: vec![e],
@@ -305,10 +316,10 @@ pub(crate) fn trajectory_update(time_ns: u64, points_px: &[(f64, f64)]) -> Scene
     let mut e = entity(time_ns, frames::WORLD, "trajectory");
     e.lines.push(LinePrimitive {
         r#type: line_primitive::Type::LineStrip as i32,
-        pose: Some(pose(0.0, 0.0, 0.0, 0.0)),
+        pose: None,
         thickness: 2.0,
         scale_invariant: true,
-        points: points_px.iter().map(|&(x, y)| point(x, y, 0.3)).collect(),
+        points: points_px.iter().map(|&(x, y)| point(x, y, 0.0)).collect(),
         color: Some(color(0.15, 0.35, 0.90, 0.7)),
         ..Default::default()
     });
