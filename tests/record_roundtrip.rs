@@ -170,3 +170,34 @@ fn inspect_counts_the_events_like_the_recorder() {
     assert!(report.has_message_indexes && report.chunks >= 1);
     assert_eq!(report.metadata[record::METADATA_NAME]["seed"], "7");
 }
+
+#[test]
+fn recording_every_k_ticks_keeps_every_event() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("every10.mcap");
+    let options = record::RecordOptions {
+        every_ticks: 10,
+        ..Default::default()
+    };
+    let mut recorder =
+        McapRecorder::create_with_options(&path, false, &metadata(), &synthetic::scene(), options)
+            .unwrap();
+    for tick in 0..TICKS {
+        recorder.record(&synthetic::frame(tick)).unwrap();
+    }
+    let summary = recorder.finish().unwrap();
+    let report = record::inspect::inspect(&path).unwrap();
+    let count = |topic: &str| {
+        report
+            .topics
+            .iter()
+            .find(|t| t.topic == topic)
+            .map_or(0, |t| t.messages)
+    };
+    assert_eq!(count(topics::TF), TICKS / 10);
+    assert_eq!(count(topics::SCALARS), TICKS / 10);
+    assert_eq!(report.targets_reached, 4);
+    assert_eq!(report.collisions, 499 / 37);
+    assert_eq!(report.events["new_pattern"], 25);
+    assert_eq!(summary.ticks, TICKS);
+}

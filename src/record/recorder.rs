@@ -34,6 +34,10 @@ pub struct RecordOptions {
     pub trajectory_max_points: usize,
     /// Each pattern cell is drawn as `pattern_scale` × `pattern_scale` image pixels. Default 4.
     pub pattern_scale: usize,
+    /// Record the per-tick topics on every `every_ticks`-th call to [`McapRecorder::record`]
+    /// only (the first call included); the other calls still write their events and target
+    /// changes, so counts stay right. Default 1 (full rate).
+    pub every_ticks: u64,
 }
 
 impl Default for RecordOptions {
@@ -44,6 +48,7 @@ impl Default for RecordOptions {
             trajectory_step_px: 2.0,
             trajectory_max_points: 1000,
             pattern_scale: 4,
+            every_ticks: 1,
         }
     }
 }
@@ -144,6 +149,7 @@ pub struct McapRecorder {
     rover_radius_px: Option<f64>,
     trajectory_px: Vec<(f64, f64)>,
     ticks: u64,
+    sampled: u64,
     messages: u64,
     targets_reached: u64,
     collisions: u64,
@@ -243,6 +249,7 @@ impl McapRecorder {
             rover_radius_px: None,
             trajectory_px: Vec::new(),
             ticks: 0,
+            sampled: 0,
             messages: 0,
             targets_reached: 0,
             collisions: 0,
@@ -308,14 +315,46 @@ impl McapRecorder {
             self.messages += 1;
         }
 
+        self.push_trajectory(frame.pose.x_px, frame.pose.y_px);
+        if self.ticks.is_multiple_of(self.options.every_ticks.max(1)) {
+            self.record_sampled(frame, ns, periodic)?;
+        }
+
+        for event in &frame.events {
+            let level = match event.kind {
+                EventKind::Collision => log::Level::Warning,
+                _ => log::Level::Info,
+            };
+            match event.kind {
+                EventKind::TargetReached => self.targets_reached += 1,
+                EventKind::Collision => self.collisions += 1,
+                _ => {}
+            }
+            let msg = Log {
+                timestamp: Some(scene::timestamp(ns)),
+                level: level as i32,
+                message: event.message.clone(),
+                name: event.kind.as_str().to_string(),
+                file: String::new(),
+                line: 0,
+            };
+            self.channels.events.log_with_time(&msg, ns);
+            self.messages += 1;
+        }
+
+        self.ticks += 1;
+        Ok(())
+    }
+
+    /// The per-tick topics of a sampled tick (see [`RecordOptions::every_ticks`]).
+    fn record_sampled(&mut self, frame: &TickFrame, ns: u64, periodic: bool) -> Result<()> {
         self.channels
             .tf
             .log_with_time(&scene::rover_transform(ns, frame.pose), ns);
         self.messages += 1;
 
-        self.push_trajectory(frame.pose.x_px, frame.pose.y_px);
         let every = self.options.trajectory_every_ticks.max(1);
-        if periodic || self.ticks.is_multiple_of(every) {
+        if periodic || self.sampled.is_multiple_of(every) {
             let update = scene::trajectory_update(ns, &self.trajectory_px);
             self.channels.trajectory.log_with_time(&update, ns);
             self.messages += 1;
@@ -362,29 +401,7 @@ impl McapRecorder {
         self.log_json(&self.channels.scalars, &Value::Object(doc), ns)?;
         self.messages += 1;
 
-        for event in &frame.events {
-            let level = match event.kind {
-                EventKind::Collision => log::Level::Warning,
-                _ => log::Level::Info,
-            };
-            match event.kind {
-                EventKind::TargetReached => self.targets_reached += 1,
-                EventKind::Collision => self.collisions += 1,
-                _ => {}
-            }
-            let msg = Log {
-                timestamp: Some(scene::timestamp(ns)),
-                level: level as i32,
-                message: event.message.clone(),
-                name: event.kind.as_str().to_string(),
-                file: String::new(),
-                line: 0,
-            };
-            self.channels.events.log_with_time(&msg, ns);
-            self.messages += 1;
-        }
-
-        self.ticks += 1;
+        self.sampled += 1;
         Ok(())
     }
 
