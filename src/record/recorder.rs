@@ -12,10 +12,11 @@ use foxglove::{
     RawChannel, Schema,
 };
 use serde::Serialize;
-use serde_json::{Map, Value};
 
 use super::scene::{self, quantize};
-use super::{topics, ArenaScene, EventKind, RunMetadata, TargetMark, TickFrame, METADATA_NAME};
+use super::{
+    topics, ArenaScene, EventKind, RunMetadata, SensorReading, TargetMark, TickFrame, METADATA_NAME,
+};
 use crate::error::{Error, Result};
 
 /// How often the recorder republishes what does not change every tick.
@@ -169,8 +170,66 @@ fn record_error(e: impl std::fmt::Display) -> Error {
     Error::Record(e.to_string())
 }
 
-fn num(x: f64) -> Value {
-    serde_json::Number::from_f64(x).map_or(Value::Null, Value::Number)
+/// `/controller/scalars`: `{tick, time_s, pattern_code?, NAME: value…}`; non-finite values are
+/// written as `null` (serde_json's rule); scalars named `tick` or `time_s` are left out, and
+/// `pattern_code` is added from the pattern only when the controller did not supply one.
+struct ScalarsDoc<'a>(&'a TickFrame);
+
+impl Serialize for ScalarsDoc<'_> {
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        use serde::ser::SerializeMap;
+        let frame = self.0;
+        let mut map = serializer.serialize_map(None)?;
+        map.serialize_entry("tick", &frame.tick)?;
+        map.serialize_entry("time_s", &frame.time_s)?;
+        if let Some(pattern) = &frame.pattern {
+            if !frame.scalars.contains_key("pattern_code") {
+                map.serialize_entry("pattern_code", &pattern.code)?;
+            }
+        }
+        for (key, value) in &frame.scalars {
+            if key != "tick" && key != "time_s" {
+                map.serialize_entry(key, value)?;
+            }
+        }
+        map.end()
+    }
+}
+
+/// `/sensors/readings`: `{tick, time_s, sensors: {NAME: {raw_px, scaled}}}`.
+struct ReadingsDoc<'a>(&'a TickFrame);
+
+impl Serialize for ReadingsDoc<'_> {
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        use serde::ser::SerializeMap;
+        struct Sensors<'a>(&'a [SensorReading]);
+        impl Serialize for Sensors<'_> {
+            fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+                let mut map = serializer.serialize_map(Some(self.0.len()))?;
+                for s in self.0 {
+                    map.serialize_entry(
+                        &s.name,
+                        &Reading {
+                            raw_px: s.raw_px,
+                            scaled: s.scaled,
+                        },
+                    )?;
+                }
+                map.end()
+            }
+        }
+        #[derive(Serialize)]
+        struct Reading {
+            raw_px: f64,
+            scaled: f64,
+        }
+        let frame = self.0;
+        let mut map = serializer.serialize_map(Some(3))?;
+        map.serialize_entry("tick", &frame.tick)?;
+        map.serialize_entry("time_s", &frame.time_s)?;
+        map.serialize_entry("sensors", &Sensors(&frame.sensors))?;
+        map.end()
+    }
 }
 
 impl McapRecorder {
@@ -367,18 +426,7 @@ impl McapRecorder {
         }
 
         if !frame.sensors.is_empty() {
-            let mut sensors = Map::new();
-            for s in &frame.sensors {
-                let mut reading = Map::new();
-                reading.insert("raw_px".to_string(), num(s.raw_px));
-                reading.insert("scaled".to_string(), num(s.scaled));
-                sensors.insert(s.name.clone(), Value::Object(reading));
-            }
-            let mut doc = Map::new();
-            doc.insert("tick".to_string(), Value::from(frame.tick));
-            doc.insert("time_s".to_string(), num(frame.time_s));
-            doc.insert("sensors".to_string(), Value::Object(sensors));
-            self.log_json(&self.channels.readings, &Value::Object(doc), ns)?;
+            self.log_json(&self.channels.readings, &ReadingsDoc(frame), ns)?;
             self.messages += 1;
         }
 
@@ -388,24 +436,14 @@ impl McapRecorder {
             self.messages += 1;
         }
 
-        let mut doc = Map::new();
-        for (key, &value) in &frame.scalars {
-            doc.insert(key.clone(), num(value));
-        }
-        if let Some(pattern) = &frame.pattern {
-            doc.entry("pattern_code")
-                .or_insert_with(|| Value::from(pattern.code));
-        }
-        doc.insert("tick".to_string(), Value::from(frame.tick));
-        doc.insert("time_s".to_string(), num(frame.time_s));
-        self.log_json(&self.channels.scalars, &Value::Object(doc), ns)?;
+        self.log_json(&self.channels.scalars, &ScalarsDoc(frame), ns)?;
         self.messages += 1;
 
         self.sampled += 1;
         Ok(())
     }
 
-    fn log_json(&self, channel: &RawChannel, doc: &Value, ns: u64) -> Result<()> {
+    fn log_json(&self, channel: &RawChannel, doc: &impl Serialize, ns: u64) -> Result<()> {
         let bytes = serde_json::to_vec(doc).map_err(record_error)?;
         channel.log_with_meta(&bytes, PartialMetadata { log_time: Some(ns) });
         Ok(())
