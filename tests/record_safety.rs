@@ -108,6 +108,16 @@ fn time_going_back_or_nan_is_an_error_not_a_panic() {
     rec.record(&odd).unwrap();
     rec.finish().unwrap();
     assert!(record::inspect::inspect(&path).is_ok());
+    let data = std::fs::read(&path).unwrap();
+    let last_scalars = mcap::MessageStream::new(&data)
+        .unwrap()
+        .map(Result::unwrap)
+        .filter(|m| m.channel.topic == record::topics::SCALARS)
+        .last()
+        .unwrap();
+    let doc: serde_json::Value = serde_json::from_slice(&last_scalars.data).unwrap();
+    assert_eq!(doc["tick"], 12);
+    assert!(doc["RF"].is_null());
 }
 
 #[test]
