@@ -13,7 +13,7 @@ fn main() -> Result<(), spark_rover::Error> {
             .map_err(|_| spark_rover::Error::InvalidParam(format!("TICKS = {t}")))?,
         None => 2000,
     };
-    record::install_interrupt_handler().map_err(spark_rover::Error::InvalidParam)?;
+    record::install_interrupt_handler()?;
     let metadata = RunMetadata {
         arena: "synthetic".into(),
         controller: "synthetic".into(),

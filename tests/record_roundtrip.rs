@@ -201,3 +201,22 @@ fn recording_every_k_ticks_keeps_every_event() {
     assert_eq!(report.events["new_pattern"], 25);
     assert_eq!(summary.ticks, TICKS);
 }
+
+#[test]
+fn recordings_made_in_parallel_threads_are_identical() {
+    let dir = tempfile::tempdir().unwrap();
+    let sequential = dir.path().join("seq.mcap");
+    record_episode(&sequential, 200);
+    let paths: Vec<_> = (0..3)
+        .map(|i| dir.path().join(format!("par{i}.mcap")))
+        .collect();
+    std::thread::scope(|s| {
+        for p in &paths {
+            s.spawn(|| record_episode(p, 200));
+        }
+    });
+    let expected = std::fs::read(&sequential).unwrap();
+    for p in &paths {
+        assert!(std::fs::read(p).unwrap() == expected, "{}", p.display());
+    }
+}

@@ -5,14 +5,17 @@
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Once;
 
+use crate::error::{Error, Result};
+
 static INTERRUPTED: AtomicBool = AtomicBool::new(false);
 static INSTALL: Once = Once::new();
 
 /// Installs the Ctrl-C handler once per process; later calls do nothing.
 ///
-/// Returns an error message if the handler could not be installed (for example because another
-/// handler was installed by someone else); the episode can still run, only without early stop.
-pub fn install_interrupt_handler() -> Result<(), String> {
+/// Fails with [`Error::Record`] if the handler could not be installed (for example because
+/// another Ctrl-C handler was installed in this process: install only this one); a caller may
+/// treat that as a warning, since the episode can still run, only without an early stop.
+pub fn install_interrupt_handler() -> Result<()> {
     let mut result = Ok(());
     INSTALL.call_once(|| {
         if let Err(e) = ctrlc::set_handler(|| {
@@ -22,7 +25,9 @@ pub fn install_interrupt_handler() -> Result<(), String> {
             }
             eprintln!("spark-rover: interrupted, finishing the episode (Ctrl-C again to abort)");
         }) {
-            result = Err(format!("cannot install the Ctrl-C handler: {e}"));
+            result = Err(Error::Record(format!(
+                "cannot install the Ctrl-C handler: {e}"
+            )));
         }
     });
     result

@@ -366,3 +366,73 @@ pub(crate) fn pattern_image(time_ns: u64, pattern: &PatternFrame, scale: usize) 
         data: data.into(),
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn distance_steps_go_from_red_near_to_green_far() {
+        assert_eq!(distance_step(0.0), 0);
+        assert_eq!(distance_step(1.0), DISTANCE_STEPS);
+        assert_eq!(distance_step(7.0), DISTANCE_STEPS);
+        assert_eq!(distance_step(-1.0), 0);
+        assert_eq!(distance_step(f64::NAN), DISTANCE_STEPS);
+        let near = step_color(0);
+        let far = step_color(DISTANCE_STEPS);
+        assert_eq!((near.r, near.g), (1.0, 0.0));
+        assert_eq!((far.r, far.g), (0.0, 1.0));
+    }
+
+    #[test]
+    fn the_pattern_image_maps_minus_one_to_black_and_scales_each_cell() {
+        let pattern = PatternFrame {
+            rows: 2,
+            cols: 2,
+            y1: vec![-1.0, 1.0, 0.0, f64::NAN],
+            code: 0,
+        };
+        let image = pattern_image(0, &pattern, 2);
+        assert_eq!((image.width, image.height, image.step), (4, 4, 4));
+        assert_eq!(
+            image.data.as_ref(),
+            &[0, 0, 255, 255, 0, 0, 255, 255, 128, 128, 0, 0, 128, 128, 0, 0]
+        );
+        // A short y1 is drawn black, not a panic.
+        let short = PatternFrame {
+            rows: 4,
+            cols: 4,
+            y1: vec![1.0],
+            code: 0,
+        };
+        assert_eq!(pattern_image(0, &short, 1).data.len(), 16);
+    }
+
+    #[test]
+    fn rays_are_moved_into_the_rover_frame() {
+        let pose2 = Pose2 {
+            x_px: 100.0,
+            y_px: 50.0,
+            angle_rad: std::f64::consts::FRAC_PI_2,
+        };
+        // A ray from the rover centre straight ahead (world +y) of length 10.
+        let ray = Ray {
+            origin_px: (100.0, 50.0),
+            angle_rad: std::f64::consts::FRAC_PI_2,
+            length_px: 10.0,
+            range_px: 20.0,
+            hit: true,
+        };
+        let update = rays_update(0, pose2, &[ray]);
+        let line = &update.entities[0].lines[0];
+        assert_eq!((line.points[0].x, line.points[0].y), (0.0, 0.0));
+        assert_eq!((line.points[1].x, line.points[1].y), (10.0, 0.0));
+        assert_eq!(line.color, Some(step_color(4)));
+    }
+
+    #[test]
+    fn timestamps_split_nanoseconds() {
+        let t = timestamp(3_250_000_001);
+        assert_eq!((t.sec(), t.nsec()), (3, 250_000_001));
+    }
+}
