@@ -31,6 +31,7 @@ mod interrupt;
 mod recorder;
 mod scene;
 pub mod synthetic;
+mod watched;
 
 pub use interrupt::{install_interrupt_handler, interrupted, reset_interrupted};
 pub use recorder::{partial_path, McapRecorder, RecordOptions, RecordingSummary};

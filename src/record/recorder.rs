@@ -14,6 +14,7 @@ use foxglove::{
 use serde::Serialize;
 
 use super::scene::{self, quantize};
+use super::watched::{FirstError, WatchedWriter};
 use super::{
     topics, ArenaScene, EventKind, RunMetadata, SensorReading, TargetMark, TickFrame, METADATA_NAME,
 };
@@ -140,7 +141,8 @@ pub struct McapRecorder {
     options: RecordOptions,
     // Kept alive for the channels' sake; one context per file keeps recordings independent.
     _context: Arc<Context>,
-    handle: Option<McapWriterHandle<BufWriter<File>>>,
+    handle: Option<McapWriterHandle<WatchedWriter<BufWriter<File>>>>,
+    write_error: FirstError,
     channels: Channels,
     scene: ArenaScene,
     targets: Vec<TargetMark>,
@@ -279,11 +281,15 @@ impl McapRecorder {
             .compression(Some(McapCompression::Zstd))
             .compression_threads(0)
             .compression_level(1);
+        let write_error = FirstError::default();
         let context = Context::new();
         let channels = Channels::new(&context);
         let handle = context
             .mcap_writer_with_options(write_options)
-            .create(BufWriter::new(file))
+            .create(WatchedWriter::new(
+                BufWriter::new(file),
+                write_error.clone(),
+            ))
             .map_err(record_error);
         let (channels, handle) = match (channels, handle) {
             (Ok(c), Ok(h)) => (c, h),
@@ -299,6 +305,7 @@ impl McapRecorder {
             options,
             _context: context,
             handle: Some(handle),
+            write_error,
             channels,
             scene: scene.clone(),
             targets: scene.targets.clone(),
@@ -333,9 +340,13 @@ impl McapRecorder {
 
     /// Records one tick. `frame.time_s` must be finite, ≥ 0 and not before the previous tick's.
     ///
-    /// The SDK reports write failures only when the file is closed, so a full disk shows up as
-    /// an error from [`finish`](Self::finish).
+    /// The SDK's channels do not report write failures, so the file's writer remembers the
+    /// first one: the tick after it fails with [`Error::Record`], and so does
+    /// [`finish`](Self::finish), which then deletes the file instead of publishing it.
     pub fn record(&mut self, frame: &TickFrame) -> Result<()> {
+        if let Some(e) = self.write_error.get() {
+            return Err(self.write_failed(e));
+        }
         if !(frame.time_s >= 0.0) || !frame.time_s.is_finite() {
             return Err(Error::InvalidParam(format!(
                 "tick {}: time_s = {} is not a finite time ≥ 0",
@@ -449,6 +460,13 @@ impl McapRecorder {
         Ok(())
     }
 
+    fn write_failed(&self, reason: String) -> Error {
+        Error::Record(format!(
+            "writing {} failed: {reason}",
+            self.partial_path.display()
+        ))
+    }
+
     fn push_trajectory(&mut self, x_px: f64, y_px: f64) {
         if !(x_px.is_finite() && y_px.is_finite()) {
             return;
@@ -483,12 +501,20 @@ impl McapRecorder {
         let closed = handle
             .close()
             .map_err(record_error)
-            .and_then(|w| w.into_inner().map_err(|e| Error::Io(e.into_error())))
+            .and_then(|w| {
+                w.into_inner()
+                    .into_inner()
+                    .map_err(|e| Error::Io(e.into_error()))
+            })
             .and_then(|mut file| {
                 file.flush()?;
                 file.sync_all()?;
                 Ok(file.metadata()?.len())
             });
+        let closed = match (closed, self.write_error.get()) {
+            (Ok(_), Some(e)) => Err(self.write_failed(e)),
+            (closed, _) => closed,
+        };
         let bytes = match closed {
             Ok(bytes) => bytes,
             Err(e) => {
