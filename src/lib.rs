@@ -27,6 +27,7 @@ pub mod error;
 pub mod experiment;
 pub mod perception;
 pub mod plot;
+pub mod record;
 pub mod sim;
 
 pub use error::Error;

@@ -6,6 +6,7 @@ use clap::{Parser, Subcommand};
 use crate::error::Result;
 
 pub mod experiment;
+pub mod inspect;
 pub mod reproduce;
 pub mod run;
 pub mod turing;
@@ -24,6 +25,8 @@ pub enum Command {
     /// The RD-CNN's Turing analysis and pattern statistics (§7.2, Appendix I).
     #[command(subcommand)]
     Turing(turing::TuringCommand),
+    /// What an MCAP recording holds: duration, topics, metadata, targets and collisions.
+    Inspect(inspect::InspectArgs),
     /// Run one headless episode in an arena.
     Run(run::RunArgs),
     /// Every result of the chapter, with a side-by-side report (REPORT.md) and figures.
@@ -37,6 +40,7 @@ pub enum Command {
 pub fn dispatch(cli: Cli) -> Result<()> {
     match cli.command {
         Command::Turing(cmd) => turing::run(cmd),
+        Command::Inspect(args) => inspect::run(args),
         Command::Run(args) => run::run(args),
         Command::Experiment(cmd) => experiment::run(cmd),
         Command::Reproduce(args) => reproduce::run(args),

@@ -1,0 +1,438 @@
+//! Building Foxglove scene messages (`foxglove.SceneUpdate` and friends) from the plain
+//! recorder inputs. Pure functions: no I/O, no clock.
+
+use foxglove::messages::{
+    line_primitive, ArrowPrimitive, Color, CubePrimitive, CylinderPrimitive, FrameTransform,
+    LinePrimitive, Point3, Pose, Quaternion, RawImage, SceneEntity, SceneUpdate, TextPrimitive,
+    Timestamp, Vector3,
+};
+
+use super::{frames, ArenaScene, PatternFrame, Pose2, Ray, ShapeKind, TargetMark, TargetState};
+
+/// Height of walls and obstacles above the floor, pixels (the scene is viewed from above).
+const SOLID_HEIGHT_PX: f64 = 8.0;
+
+/// Rounds a coordinate to 1/16 px: invisible on screen, and repeated values compress well.
+pub(crate) fn quantize(x: f64) -> f64 {
+    (x * 16.0).round() / 16.0
+}
+
+/// Simulated nanoseconds as a foxglove timestamp.
+pub(crate) fn timestamp(time_ns: u64) -> Timestamp {
+    let sec = (time_ns / 1_000_000_000).min(u64::from(u32::MAX)) as u32;
+    Timestamp::new(sec, (time_ns % 1_000_000_000) as u32)
+}
+
+fn color(r: f64, g: f64, b: f64, a: f64) -> Color {
+    Color { r, g, b, a }
+}
+
+fn yaw(angle_rad: f64) -> Quaternion {
+    let half = 0.5 * angle_rad;
+    Quaternion {
+        x: 0.0,
+        y: 0.0,
+        z: half.sin(),
+        w: half.cos(),
+    }
+}
+
+fn pose(x: f64, y: f64, z: f64, angle_rad: f64) -> Pose {
+    Pose {
+        position: Some(Vector3 { x, y, z }),
+        orientation: Some(yaw(angle_rad)),
+    }
+}
+
+fn point(x: f64, y: f64, z: f64) -> Point3 {
+    Point3 { x, y, z }
+}
+
+/// The colour of an obstacle attribute: a fixed palette, cycled.
+pub(crate) fn attribute_color(attribute: u32) -> Color {
+    const PALETTE: [(f64, f64, f64); 8] = [
+        (0.35, 0.55, 0.85),
+        (0.85, 0.45, 0.25),
+        (0.55, 0.35, 0.75),
+        (0.25, 0.70, 0.65),
+        (0.80, 0.30, 0.55),
+        (0.60, 0.60, 0.25),
+        (0.45, 0.45, 0.45),
+        (0.30, 0.45, 0.30),
+    ];
+    let (r, g, b) = PALETTE[attribute as usize % PALETTE.len()];
+    color(r, g, b, 1.0)
+}
+
+/// The colour of a target state.
+pub(crate) fn target_color(state: TargetState) -> Color {
+    match state {
+        TargetState::Active => color(1.0, 0.80, 0.10, 0.9),
+        TargetState::Disabled => color(0.55, 0.55, 0.55, 0.6),
+        TargetState::Reached => color(0.20, 0.80, 0.30, 0.9),
+    }
+}
+
+/// The number of colour steps from red (near) to green (far).
+const DISTANCE_STEPS: usize = 8;
+
+/// The colour step of a ray whose length is `fraction` of its range (NaN counts as far).
+pub(crate) fn distance_step(fraction: f64) -> usize {
+    let f = if fraction.is_finite() {
+        fraction.clamp(0.0, 1.0)
+    } else {
+        1.0
+    };
+    (f * DISTANCE_STEPS as f64).round() as usize
+}
+
+/// Red at step 0 (near), green at [`DISTANCE_STEPS`] (far).
+pub(crate) fn step_color(step: usize) -> Color {
+    let f = step.min(DISTANCE_STEPS) as f64 / DISTANCE_STEPS as f64;
+    color(1.0 - f, f, 0.0, 1.0)
+}
+
+fn entity(time_ns: u64, frame_id: &str, id: &str) -> SceneEntity {
+    SceneEntity {
+        timestamp: Some(timestamp(time_ns)),
+        frame_id: frame_id.to_string(),
+        id: id.to_string(),
+        ..Default::default()
+    }
+}
+
+/// The arena: floor, walls, obstacles and targets, all in the `world` frame.
+pub(crate) fn arena_update(
+    time_ns: u64,
+    scene: &ArenaScene,
+    targets: &[TargetMark],
+) -> SceneUpdate {
+    let mut entities = Vec::new();
+
+    let (w, h) = scene.size_px;
+    let mut floor = entity(time_ns, frames::WORLD, "floor");
+    floor.cubes.push(CubePrimitive {
+        pose: Some(pose(0.5 * w, 0.5 * h, -1.0, 0.0)),
+        size: Some(Vector3 { x: w, y: h, z: 1.0 }),
+        color: Some(color(0.93, 0.93, 0.90, 1.0)),
+    });
+    entities.push(floor);
+
+    let mut walls = entity(time_ns, frames::WORLD, "walls");
+    for wall in &scene.walls {
+        let (x0, y0) = wall.from_px;
+        let (x1, y1) = wall.to_px;
+        let (dx, dy) = (x1 - x0, y1 - y0);
+        let length = dx.hypot(dy);
+        walls.cubes.push(CubePrimitive {
+            pose: Some(pose(
+                0.5 * (x0 + x1),
+                0.5 * (y0 + y1),
+                0.5 * SOLID_HEIGHT_PX,
+                dy.atan2(dx),
+            )),
+            size: Some(Vector3 {
+                x: length + wall.thickness_px,
+                y: wall.thickness_px,
+                z: SOLID_HEIGHT_PX,
+            }),
+            color: Some(color(0.2, 0.2, 0.2, 1.0)),
+        });
+    }
+    entities.push(walls);
+
+    for (i, obstacle) in scene.obstacles.iter().enumerate() {
+        let mut e = entity(time_ns, frames::WORLD, &format!("obstacle/{i}"));
+        let c = attribute_color(obstacle.attribute);
+        let p = obstacle.pose;
+        match &obstacle.kind {
+            ShapeKind::Rect {
+                width_px,
+                height_px,
+            } => e.cubes.push(CubePrimitive {
+                pose: Some(pose(p.x_px, p.y_px, 0.5 * SOLID_HEIGHT_PX, p.angle_rad)),
+                size: Some(Vector3 {
+                    x: *width_px,
+                    y: *height_px,
+                    z: SOLID_HEIGHT_PX,
+                }),
+                color: Some(c),
+            }),
+            ShapeKind::Circle { radius_px } => e.cylinders.push(CylinderPrimitive {
+                pose: Some(pose(p.x_px, p.y_px, 0.5 * SOLID_HEIGHT_PX, 0.0)),
+                size: Some(Vector3 {
+                    x: 2.0 * radius_px,
+                    y: 2.0 * radius_px,
+                    z: SOLID_HEIGHT_PX,
+                }),
+                bottom_scale: 1.0,
+                top_scale: 1.0,
+                color: Some(c),
+            }),
+            ShapeKind::Polygon { points_px } => e.lines.push(LinePrimitive {
+                r#type: line_primitive::Type::LineLoop as i32,
+                pose: Some(pose(p.x_px, p.y_px, 0.5 * SOLID_HEIGHT_PX, p.angle_rad)),
+                thickness: 3.0,
+                scale_invariant: true,
+                points: points_px.iter().map(|&(x, y)| point(x, y, 0.0)).collect(),
+                color: Some(c),
+                ..Default::default()
+            }),
+        }
+        e.metadata.push(foxglove::messages::KeyValuePair {
+            key: "attribute".to_string(),
+            value: obstacle.attribute.to_string(),
+        });
+        entities.push(e);
+    }
+
+    for target in targets {
+        let mut e = entity(time_ns, frames::WORLD, &format!("target/{}", target.number));
+        let c = target_color(target.state);
+        let faint = Color { a: 0.15, ..c };
+        for (radius, col, z) in [
+            (target.visibility_radius_px, faint, 0.1),
+            (target.reach_radius_px, c, 0.2),
+        ] {
+            e.cylinders.push(CylinderPrimitive {
+                pose: Some(pose(target.x_px, target.y_px, z, 0.0)),
+                size: Some(Vector3 {
+                    x: 2.0 * radius,
+                    y: 2.0 * radius,
+                    z: 0.1,
+                }),
+                bottom_scale: 1.0,
+                top_scale: 1.0,
+                color: Some(col),
+            });
+        }
+        e.texts.push(TextPrimitive {
+            pose: Some(pose(target.x_px, target.y_px, 1.0, 0.0)),
+            billboard: true,
+            font_size: 14.0,
+            scale_invariant: true,
+            color: Some(color(0.0, 0.0, 0.0, 1.0)),
+            text: target.number.to_string(),
+        });
+        entities.push(e);
+    }
+
+    SceneUpdate {
+        deletions: Vec::new(),
+        entities,
+    }
+}
+
+/// The rover body (a disc) and its heading (an arrow), in the `rover` frame.
+pub(crate) fn rover_update(time_ns: u64, radius_px: f64) -> SceneUpdate {
+    let mut e = entity(time_ns, frames::ROVER, "rover");
+    e.frame_locked = true;
+    e.cylinders.push(CylinderPrimitive {
+        pose: Some(pose(0.0, 0.0, 0.5 * SOLID_HEIGHT_PX, 0.0)),
+        size: Some(Vector3 {
+            x: 2.0 * radius_px,
+            y: 2.0 * radius_px,
+            z: SOLID_HEIGHT_PX,
+        }),
+        bottom_scale: 1.0,
+        top_scale: 1.0,
+        color: Some(color(0.15, 0.35, 0.90, 0.9)),
+    });
+    e.arrows.push(ArrowPrimitive {
+        pose: Some(pose(0.0, 0.0, SOLID_HEIGHT_PX + 1.0, 0.0)),
+        shaft_length: 1.2 * radius_px,
+        shaft_diameter: 0.15 * radius_px,
+        head_length: 0.5 * radius_px,
+        head_diameter: 0.4 * radius_px,
+        color: Some(color(1.0, 1.0, 1.0, 1.0)),
+    });
+    SceneUpdate {
+        deletions: Vec::new(),
+        entities: vec![e],
+    }
+}
+
+/// The `world` → `rover` transform.
+pub(crate) fn rover_transform(time_ns: u64, pose2: Pose2) -> FrameTransform {
+    FrameTransform {
+        timestamp: Some(timestamp(time_ns)),
+        parent_frame_id: frames::WORLD.to_string(),
+        child_frame_id: frames::ROVER.to_string(),
+        translation: Some(Vector3 {
+            x: pose2.x_px,
+            y: pose2.y_px,
+            z: 0.0,
+        }),
+        rotation: Some(yaw(pose2.angle_rad)),
+    }
+}
+
+/// The rays in the `rover` frame (world rays are moved into the body frame), coloured by
+/// their length over their range: one line list per colour step, so no per-point colours.
+pub(crate) fn rays_update(time_ns: u64, pose2: Pose2, rays: &[Ray]) -> SceneUpdate {
+    let (sin, cos) = (-pose2.angle_rad).sin_cos();
+    let to_rover = |x: f64, y: f64| {
+        let (dx, dy) = (x - pose2.x_px, y - pose2.y_px);
+        point(
+            quantize(cos * dx - sin * dy),
+            quantize(sin * dx + cos * dy),
+            0.0,
+        )
+    };
+    let mut buckets: [Vec<Point3>; DISTANCE_STEPS + 1] = Default::default();
+    for ray in rays {
+        let (ox, oy) = ray.origin_px;
+        let (s, c) = ray.angle_rad.sin_cos();
+        let bucket = &mut buckets[distance_step(ray.length_px / ray.range_px)];
+        bucket.push(to_rover(ox, oy));
+        bucket.push(to_rover(ox + c * ray.length_px, oy + s * ray.length_px));
+    }
+    let mut e = entity(time_ns, frames::ROVER, "rays");
+    e.frame_locked = true;
+    for (step, points) in buckets.into_iter().enumerate() {
+        if points.is_empty() {
+            continue;
+        }
+        e.lines.push(LinePrimitive {
+            r#type: line_primitive::Type::LineList as i32,
+            // No pose and z = 0: default fields cost no bytes (the floor is below z = 0).
+            pose: None,
+            thickness: 2.0,
+            scale_invariant: true,
+            points,
+            color: Some(step_color(step)),
+            colors: Vec::new(),
+            indices: Vec::new(),
+        });
+    }
+    SceneUpdate {
+        deletions: Vec::new(),
+        entities: vec![e],
+    }
+}
+
+/// The trajectory so far as one line strip in the `world` frame.
+pub(crate) fn trajectory_update(time_ns: u64, points_px: &[(f64, f64)]) -> SceneUpdate {
+    let mut e = entity(time_ns, frames::WORLD, "trajectory");
+    e.lines.push(LinePrimitive {
+        r#type: line_primitive::Type::LineStrip as i32,
+        pose: None,
+        thickness: 2.0,
+        scale_invariant: true,
+        points: points_px.iter().map(|&(x, y)| point(x, y, 0.0)).collect(),
+        color: Some(color(0.15, 0.35, 0.90, 0.7)),
+        ..Default::default()
+    });
+    SceneUpdate {
+        deletions: Vec::new(),
+        entities: vec![e],
+    }
+}
+
+/// The first-layer outputs as a mono8 image, each cell `scale` × `scale` pixels; y1 = −1 is
+/// black, +1 white. Missing values (a short `y1`) and NaN are drawn black.
+pub(crate) fn pattern_image(time_ns: u64, pattern: &PatternFrame, scale: usize) -> RawImage {
+    let scale = scale.max(1);
+    let width = pattern.cols * scale;
+    let height = pattern.rows * scale;
+    let mut data = Vec::with_capacity(width * height);
+    for row in 0..pattern.rows {
+        let line: Vec<u8> = (0..pattern.cols)
+            .flat_map(|col| {
+                let y = pattern
+                    .y1
+                    .get(row * pattern.cols + col)
+                    .copied()
+                    .unwrap_or(-1.0);
+                let v = if y.is_finite() {
+                    ((y.clamp(-1.0, 1.0) + 1.0) * 127.5).round() as u8
+                } else {
+                    0
+                };
+                std::iter::repeat_n(v, scale)
+            })
+            .collect();
+        for _ in 0..scale {
+            data.extend_from_slice(&line);
+        }
+    }
+    RawImage {
+        timestamp: Some(timestamp(time_ns)),
+        frame_id: "pattern".to_string(),
+        width: width as u32,
+        height: height as u32,
+        encoding: "mono8".to_string(),
+        step: width as u32,
+        data: data.into(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn distance_steps_go_from_red_near_to_green_far() {
+        assert_eq!(distance_step(0.0), 0);
+        assert_eq!(distance_step(1.0), DISTANCE_STEPS);
+        assert_eq!(distance_step(7.0), DISTANCE_STEPS);
+        assert_eq!(distance_step(-1.0), 0);
+        assert_eq!(distance_step(f64::NAN), DISTANCE_STEPS);
+        let near = step_color(0);
+        let far = step_color(DISTANCE_STEPS);
+        assert_eq!((near.r, near.g), (1.0, 0.0));
+        assert_eq!((far.r, far.g), (0.0, 1.0));
+    }
+
+    #[test]
+    fn the_pattern_image_maps_minus_one_to_black_and_scales_each_cell() {
+        let pattern = PatternFrame {
+            rows: 2,
+            cols: 2,
+            y1: vec![-1.0, 1.0, 0.0, f64::NAN],
+            code: 0,
+        };
+        let image = pattern_image(0, &pattern, 2);
+        assert_eq!((image.width, image.height, image.step), (4, 4, 4));
+        assert_eq!(
+            image.data.as_ref(),
+            &[0, 0, 255, 255, 0, 0, 255, 255, 128, 128, 0, 0, 128, 128, 0, 0]
+        );
+        // A short y1 is drawn black, not a panic.
+        let short = PatternFrame {
+            rows: 4,
+            cols: 4,
+            y1: vec![1.0],
+            code: 0,
+        };
+        assert_eq!(pattern_image(0, &short, 1).data.len(), 16);
+    }
+
+    #[test]
+    fn rays_are_moved_into_the_rover_frame() {
+        let pose2 = Pose2 {
+            x_px: 100.0,
+            y_px: 50.0,
+            angle_rad: std::f64::consts::FRAC_PI_2,
+        };
+        // A ray from the rover centre straight ahead (world +y) of length 10.
+        let ray = Ray {
+            origin_px: (100.0, 50.0),
+            angle_rad: std::f64::consts::FRAC_PI_2,
+            length_px: 10.0,
+            range_px: 20.0,
+            hit: true,
+        };
+        let update = rays_update(0, pose2, &[ray]);
+        let line = &update.entities[0].lines[0];
+        assert_eq!((line.points[0].x, line.points[0].y), (0.0, 0.0));
+        assert_eq!((line.points[1].x, line.points[1].y), (10.0, 0.0));
+        assert_eq!(line.color, Some(step_color(4)));
+    }
+
+    #[test]
+    fn timestamps_split_nanoseconds() {
+        let t = timestamp(3_250_000_001);
+        assert_eq!((t.sec(), t.nsec()), (3, 250_000_001));
+    }
+}
