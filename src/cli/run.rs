@@ -5,8 +5,11 @@ use std::path::PathBuf;
 use clap::Args;
 use serde::Serialize;
 
-use crate::control::{controller_by_name, Episode, EpisodeLimits, TraceWriter, CONTROLLERS};
+use crate::control::{
+    controller_by_name, Episode, EpisodeLimits, Observers, TraceWriter, CONTROLLERS,
+};
 use crate::error::{Error, Result};
+use crate::record::{self, McapObserver, RecordOptions, RunMetadata};
 use crate::sim::{Arena, World};
 
 /// Arguments of `spark-rover run`.
@@ -16,6 +19,8 @@ Examples:
   spark-rover run --arena arenas/spark-testing.ron --controller basic --targets 10
   spark-rover run --arena arenas/spark-learning.ron --controller random --seed 7 \\
       --ticks 5000 --trace out.jsonl --json
+  spark-rover run --arena arenas/spark-testing.ron --controller basic --targets 10 \\
+      --record recordings/basic.mcap      # open in Foxglove with assets/foxglove-layout.json
 
 Without --ticks or --targets the episode runs 10000 ticks. With --targets the episode is capped
 at 1000000 ticks. The trace has one JSON object per tick (pandas: read_json(path, lines=True)).
@@ -39,6 +44,15 @@ pub struct RunArgs {
     /// Write one JSON line per tick to this file.
     #[arg(long, value_name = "FILE.jsonl")]
     pub trace: Option<PathBuf>,
+    /// Record the episode to this MCAP file, for replay in Foxglove (assets/FOXGLOVE.md).
+    #[arg(long, value_name = "FILE.mcap")]
+    pub record: Option<PathBuf>,
+    /// Record the per-tick topics every K ticks only (events are always recorded).
+    #[arg(long, value_name = "K", default_value_t = 1, requires = "record")]
+    pub record_every: u64,
+    /// Overwrite an existing recording.
+    #[arg(long, requires = "record")]
+    pub force: bool,
     /// Print the summary as JSON.
     #[arg(long)]
     pub json: bool,
@@ -69,13 +83,60 @@ pub fn run(args: RunArgs) -> Result<()> {
     debug_assert!(CONTROLLERS.contains(&controller.name()));
     let arena = Arena::load(&args.arena)?;
     let mut world = World::new(&arena, args.seed)?;
-    let summary = match &args.trace {
+    // Open every output before the episode runs, so a bad path fails before any work.
+    let mut trace = args.trace.as_deref().map(TraceWriter::create).transpose()?;
+    let mut recorder = match &args.record {
         Some(path) => {
-            let mut trace = TraceWriter::create(path)?;
-            Episode::run(&mut world, controller.as_mut(), limits, &mut trace)?
+            if args.record_every == 0 {
+                return Err(Error::InvalidParam("--record-every must be ≥ 1".into()));
+            }
+            record::install_interrupt_handler()?;
+            let metadata = RunMetadata {
+                arena: arena.name.clone(),
+                controller: controller.name().to_string(),
+                seed: args.seed,
+                version: env!("CARGO_PKG_VERSION").to_string(),
+                parameters: [
+                    ("arena_file".to_string(), args.arena.display().to_string()),
+                    ("limits".to_string(), format!("{limits:?}")),
+                ]
+                .into_iter()
+                .collect(),
+            };
+            let options = RecordOptions {
+                every_ticks: args.record_every,
+                ..RecordOptions::default()
+            };
+            Some(McapObserver::create(
+                path, args.force, &metadata, &arena, &world, options,
+            )?)
         }
-        None => Episode::run(&mut world, controller.as_mut(), limits, &mut ())?,
+        None => None,
     };
+    let mut observers = Observers::default();
+    if let Some(t) = trace.as_mut() {
+        observers.0.push(t);
+    }
+    if let Some(r) = recorder.as_mut() {
+        observers.0.push(r);
+    }
+    let summary = Episode::run(&mut world, controller.as_mut(), limits, &mut observers)?;
+    drop(observers);
+    let recorded = recorder.as_ref().and_then(|r| r.summary());
+    if let Some(r) = recorded {
+        if !args.json {
+            println!(
+                "recorded {} ticks, {} messages, {} bytes to {}",
+                r.ticks,
+                r.messages,
+                r.bytes,
+                r.path.display()
+            );
+        }
+    }
+    if summary.interrupted && !args.json {
+        println!("interrupted by Ctrl-C: the summary covers the ticks run so far");
+    }
     if args.json {
         return super::print_json(&RunSummary {
             arena: &arena.name,

@@ -38,7 +38,7 @@ impl EpisodeLimits {
 }
 
 /// What one tick looked like, handed to observers after the world stepped.
-#[derive(Debug, Clone, Copy)]
+#[derive(Clone, Copy)]
 pub struct TickRecord<'a> {
     /// The observation the controller acted on.
     pub observation: &'a Observation,
@@ -48,6 +48,8 @@ pub struct TickRecord<'a> {
     pub outcome: StepOutcome,
     /// Collision starts in the episode so far, this tick's included.
     pub collisions_total: u64,
+    /// The controller, for its [`super::Controller::telemetry`].
+    pub controller: &'a dyn Controller,
 }
 
 /// A read-only per-tick hook with no-op defaults (like Rapier's `EventHandler`).
@@ -63,6 +65,21 @@ pub trait EpisodeObserver {
 }
 
 impl EpisodeObserver for () {}
+
+/// Several observers called in turn.
+#[derive(Default)]
+pub struct Observers<'a>(pub Vec<&'a mut dyn EpisodeObserver>);
+
+impl EpisodeObserver for Observers<'_> {
+    fn on_tick(&mut self, world: &World, record: &TickRecord<'_>) -> Result<()> {
+        self.0.iter_mut().try_for_each(|o| o.on_tick(world, record))
+    }
+    fn on_episode_end(&mut self, world: &World, summary: &EpisodeSummary) -> Result<()> {
+        self.0
+            .iter_mut()
+            .try_for_each(|o| o.on_episode_end(world, summary))
+    }
+}
 
 /// Per-target tallies.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -93,6 +110,8 @@ pub struct EpisodeSummary {
     pub per_target: Vec<TargetTally>,
     /// Whether the tick cap stopped a target-count episode early.
     pub hit_tick_cap: bool,
+    /// Whether Ctrl-C ended the episode early (see [`crate::record::install_interrupt_handler`]).
+    pub interrupted: bool,
 }
 
 /// Runs episodes.
@@ -113,7 +132,12 @@ impl Episode {
         let (mut last_tick, mut last_collisions) = (world.tick(), world.collisions_total());
         let mut obs = world.observation().clone();
         let start_tick = world.tick();
+        let mut interrupted = false;
         while world.tick() - start_tick < limits.max_ticks {
+            if crate::record::interrupted() {
+                interrupted = true;
+                break;
+            }
             if let Some(k) = limits.targets {
                 if per_target.len() as u64 >= k {
                     break;
@@ -139,6 +163,7 @@ impl Episode {
                     command,
                     outcome,
                     collisions_total: world.collisions_total(),
+                    controller: &*controller,
                 },
             )?;
         }
@@ -153,7 +178,8 @@ impl Episode {
             collisions: world.collisions_total(),
             actions_per_target: mean(|t| t.actions),
             collisions_per_target: mean(|t| t.collisions),
-            hit_tick_cap: limits.targets.is_some_and(|k| found < k),
+            hit_tick_cap: !interrupted && limits.targets.is_some_and(|k| found < k),
+            interrupted,
             per_target,
         };
         observer.on_episode_end(world, &summary)?;

@@ -10,12 +10,34 @@ mod trace;
 
 pub use baselines::{BasicController, RandomController};
 pub use episode::{
-    Episode, EpisodeLimits, EpisodeObserver, EpisodeSummary, TargetTally, TickRecord,
+    Episode, EpisodeLimits, EpisodeObserver, EpisodeSummary, Observers, TargetTally, TickRecord,
 };
 pub use trace::TraceWriter;
 
 use crate::error::{Error, Result};
 use crate::sim::{Command, Observation};
+
+/// What a controller perceived and decided in the tick just taken, for observers such as the
+/// MCAP recorder. Filled by [`Controller::telemetry`] into a reused value.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Telemetry {
+    /// The settled first layer: rows, cols, outputs y1 row-major, and the pattern code (7.6).
+    pub pattern: Option<(usize, usize, Vec<f64>, u64)>,
+    /// Named scalars for plots (RF, DRF, a_q, k_o, …).
+    pub scalars: Vec<(&'static str, f64)>,
+    /// Events of this tick: (kind, message), kind one of `new_pattern`, `ltm_promotion`,
+    /// `ltm_replay`, `info`.
+    pub events: Vec<(&'static str, String)>,
+}
+
+impl Telemetry {
+    /// Empty it, keeping the allocations.
+    pub fn clear(&mut self) {
+        self.pattern = None;
+        self.scalars.clear();
+        self.events.clear();
+    }
+}
 
 /// The per-tick plugin: maps an observation to a command.
 pub trait Controller {
@@ -27,6 +49,8 @@ pub trait Controller {
     fn on_target_reached(&mut self, _number: u32) {}
     /// Called once when the episode ends.
     fn on_episode_end(&mut self) {}
+    /// Describe the tick just taken into `out` (already cleared). Default: nothing.
+    fn telemetry(&self, _out: &mut Telemetry) {}
 }
 
 /// Names of the controllers [`controller_by_name`] knows.

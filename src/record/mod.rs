@@ -26,6 +26,7 @@ use std::collections::BTreeMap;
 
 use serde::Serialize;
 
+pub mod episode;
 pub mod inspect;
 mod interrupt;
 mod recorder;
@@ -33,6 +34,7 @@ mod scene;
 pub mod synthetic;
 mod watched;
 
+pub use episode::{arena_scene, McapObserver};
 pub use interrupt::{install_interrupt_handler, interrupted, reset_interrupted};
 pub use recorder::{partial_path, McapRecorder, RecordOptions, RecordingSummary};
 
