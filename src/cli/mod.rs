@@ -7,6 +7,7 @@ use crate::error::Result;
 
 pub mod experiment;
 pub mod inspect;
+pub mod merge;
 pub mod reproduce;
 pub mod run;
 pub mod turing;
@@ -31,6 +32,8 @@ pub enum Command {
     Run(run::RunArgs),
     /// Every result of the chapter, with a side-by-side report (REPORT.md) and figures.
     Reproduce(reproduce::ReproduceArgs),
+    /// Merge the JSON-lines results of sharded sweeps into their statistics.
+    Merge(merge::MergeArgs),
     /// The chapter's experiments (Tables 7.2 and 7.3).
     #[command(subcommand)]
     Experiment(experiment::ExperimentCommand),
@@ -44,6 +47,7 @@ pub fn dispatch(cli: Cli) -> Result<()> {
         Command::Run(args) => run::run(args),
         Command::Experiment(cmd) => experiment::run(cmd),
         Command::Reproduce(args) => reproduce::run(args),
+        Command::Merge(args) => merge::run(args),
     }
 }
 

@@ -5,5 +5,6 @@ pub mod report;
 pub mod representation;
 pub mod spark;
 mod stats;
+pub mod sweep;
 
 pub use stats::{mean_ci95, MeanCi};
