@@ -26,13 +26,14 @@ pub struct RecordOptions {
     /// Period of the `/arena` and `/rover` republication, seconds of simulated time, so that a
     /// backward seek in Foxglove still finds them. Default 5 s.
     pub arena_every_s: f64,
-    /// Period of the `/rover/trajectory` publication, ticks. Default 20.
+    /// Period of the `/rover/trajectory` publication, ticks. Default 50 (5 s at 0.1 s a tick):
+    /// the whole path is republished each time, so this sets most of the file size.
     pub trajectory_every_ticks: u64,
     /// A trajectory point is kept when the rover moved at least this far from the last kept
     /// one, pixels. Default 2 px.
     pub trajectory_step_px: f64,
     /// At most this many trajectory points are kept; beyond it every other point is dropped.
-    /// Default 1000.
+    /// Default 500.
     pub trajectory_max_points: usize,
     /// Each pattern cell is drawn as `pattern_scale` × `pattern_scale` image pixels. Default 4.
     pub pattern_scale: usize,
@@ -46,9 +47,9 @@ impl Default for RecordOptions {
     fn default() -> Self {
         Self {
             arena_every_s: 5.0,
-            trajectory_every_ticks: 20,
+            trajectory_every_ticks: 50,
             trajectory_step_px: 2.0,
-            trajectory_max_points: 1000,
+            trajectory_max_points: 500,
             pattern_scale: 4,
             every_ticks: 1,
         }
