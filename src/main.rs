@@ -4,6 +4,12 @@ use clap::Parser;
 use std::error::Error as _;
 
 fn main() {
+    // Die quietly on a closed pipe (`spark-rover … | head`) instead of panicking in println!.
+    #[cfg(unix)]
+    // SAFETY: restoring the default disposition of SIGPIPE before any other thread exists.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+    }
     let cli = spark_rover::cli::Cli::parse();
     if let Err(err) = spark_rover::cli::dispatch(cli) {
         eprintln!("error: {err}");
