@@ -9,6 +9,7 @@ use rand::Rng;
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
+use crate::perception::{project_to_simplex, ActionSpace, Simplex3, SimplexConfig};
 use crate::sim::{Command, Observation, SensorRole};
 
 /// The behaviours' constants. The chapter gives the shapes (7.12–7.14), not the gains; these
@@ -96,51 +97,67 @@ impl Modulation {
         Ok(Self { k_o, k_a, k_p })
     }
 
-    /// Drawn uniformly on the simplex (7.15): the gaps between two sorted uniforms.
-    pub fn sample(rng: &mut impl Rng) -> Self {
-        let a: f32 = rng.random();
-        let b: f32 = rng.random();
-        let (lo, hi) = if a <= b { (a, b) } else { (b, a) };
-        Self {
-            k_o: lo,
-            k_a: hi - lo,
-            k_p: 1.0 - hi,
-        }
+    /// Drawn uniformly on the simplex (7.15), by [`Simplex3::uniform`] (the one simplex
+    /// implementation, shared with the action network).
+    pub fn sample<R: Rng + ?Sized>(rng: &mut R) -> Self {
+        Self::from(Simplex3::uniform(rng))
     }
 
     /// The Euclidean projection of any `(k_o, k_a, k_p)` onto the simplex (used after the
-    /// Appendix II exploration step). Non-finite inputs give the uniform modulation.
+    /// Appendix II exploration step), by [`project_to_simplex`]. Non-finite inputs give the
+    /// uniform modulation.
     pub fn project(k: [f32; 3]) -> Self {
-        if k.iter().any(|v| !v.is_finite()) {
-            return Self::uniform();
-        }
-        let mut s = k;
-        s.sort_by(|a, b| b.total_cmp(a));
-        let mut cum = 0.0;
-        let mut theta = 0.0;
-        for (i, v) in s.iter().enumerate() {
-            cum += v;
-            let t = (cum - 1.0) / (i as f32 + 1.0);
-            if *v - t > 0.0 {
-                theta = t;
-            }
-        }
-        let p = |v: f32| (v - theta).max(0.0);
-        let (o, a, pp) = (p(k[0]), p(k[1]), p(k[2]));
-        let sum = o + a + pp;
-        if sum <= 0.0 {
-            return Self::uniform();
-        }
-        Self {
-            k_o: o / sum,
-            k_a: a / sum,
-            k_p: pp / sum,
-        }
+        let mut k = k.map(f64::from);
+        project_to_simplex(&mut k);
+        Self::from(Simplex3(k))
+    }
+
+    /// As a point of the action network's simplex.
+    pub fn to_simplex(self) -> Simplex3 {
+        Simplex3([self.k_o, self.k_a, self.k_p].map(f64::from))
     }
 
     /// `AF = k_o·Ao + k_a·Aa + k_p·Ap` (7.16), unclamped.
     pub fn combine(&self, a: &BasicActions) -> f32 {
         self.k_o * a.optomotor_rad + self.k_a * a.avoidance_rad + self.k_p * a.phonotaxis_rad
+    }
+}
+
+impl From<Simplex3> for Modulation {
+    /// `(k_o, k_a, k_p)` from a simplex point, renormalised in f32 (a point whose weights sum
+    /// to 0 gives the uniform modulation).
+    fn from(s: Simplex3) -> Self {
+        let k = s.0.map(|v| if v.is_finite() { v.max(0.0) } else { 0.0 });
+        let sum: f64 = k.iter().sum();
+        if !(sum > 0.0) {
+            return Self::uniform();
+        }
+        Self {
+            k_o: (k[0] / sum) as f32,
+            k_a: (k[1] / sum) as f32,
+            k_p: (k[2] / sum) as f32,
+        }
+    }
+}
+
+impl From<Modulation> for Simplex3 {
+    fn from(m: Modulation) -> Self {
+        m.to_simplex()
+    }
+}
+
+/// The action network learns modulations directly (§7.6.2): every operation goes through
+/// [`Simplex3`], the one simplex implementation.
+impl ActionSpace for Modulation {
+    type Config = SimplexConfig;
+    fn random<R: Rng + ?Sized>(cfg: &SimplexConfig, rng: &mut R) -> Self {
+        Self::from(Simplex3::random(cfg, rng))
+    }
+    fn explore<R: Rng + ?Sized>(&self, a_q: f64, cfg: &SimplexConfig, rng: &mut R) -> Self {
+        Self::from(self.to_simplex().explore(a_q, cfg, rng))
+    }
+    fn blend(&self, executed: &Self, rho: f64) -> Self {
+        Self::from(self.to_simplex().blend(&executed.to_simplex(), rho))
     }
 }
 
