@@ -288,3 +288,6 @@ pub fn dispersion(path: &Path, curves: &[DispersionCurve]) -> Result<()> {
             .map_err(plot_err)?;
     })
 }
+
+#[path = "plot_spark.rs"]
+pub mod spark;

@@ -4,13 +4,17 @@ use clap::Subcommand;
 
 use crate::error::{Error, Result};
 
+mod spark;
+
+pub use spark::SparkArgs;
+
 /// The experiments.
 #[derive(Debug, Subcommand)]
 pub enum ExperimentCommand {
     /// Table 7.2 (§7.4): learning, test in the same arena, test in an unknown arena.
     Representation,
     /// Table 7.3 (§7.7): fixed, random and learned modulation of the basic behaviours.
-    Spark,
+    Spark(SparkArgs),
 }
 
 /// Run an experiment.
@@ -19,8 +23,6 @@ pub fn run(cmd: ExperimentCommand) -> Result<()> {
         ExperimentCommand::Representation => Err(Error::InvalidParam(
             "experiment representation is not implemented yet".into(),
         )),
-        ExperimentCommand::Spark => Err(Error::InvalidParam(
-            "experiment spark is not implemented yet".into(),
-        )),
+        ExperimentCommand::Spark(args) => spark::run(args),
     }
 }

@@ -5,7 +5,10 @@ use std::path::PathBuf;
 use clap::Args;
 use serde::Serialize;
 
-use crate::control::{controller_by_name, Episode, EpisodeLimits, TraceWriter, CONTROLLERS};
+use crate::control::{
+    controller_by_name, Controller, Episode, EpisodeLimits, SparkBrain, SparkController,
+    TraceWriter, CONTROLLERS,
+};
 use crate::error::{Error, Result};
 use crate::sim::{Arena, World};
 
@@ -24,7 +27,8 @@ pub struct RunArgs {
     /// Arena file (RON), e.g. arenas/spark-testing.ron.
     #[arg(long, value_name = "FILE")]
     pub arena: PathBuf,
-    /// Controller name: basic | random.
+    /// Controller name: basic | random | spark (a fresh, learning SPARK brain unless
+    /// --load-brain).
     #[arg(long, value_name = "NAME", default_value = "basic")]
     pub controller: String,
     /// Seed of every random stream (targets, controller).
@@ -42,6 +46,15 @@ pub struct RunArgs {
     /// Print the summary as JSON.
     #[arg(long)]
     pub json: bool,
+    /// spark: start from this brain (RON, e.g. from `experiment spark --save-brain`).
+    #[arg(long, value_name = "FILE.ron")]
+    pub load_brain: Option<PathBuf>,
+    /// spark: write the brain at the end of the episode (RON).
+    #[arg(long, value_name = "FILE.ron")]
+    pub save_brain: Option<PathBuf>,
+    /// spark: freeze learning and exploration (execute the learned modulations).
+    #[arg(long)]
+    pub frozen: bool,
 }
 
 /// The `--json` summary.
@@ -65,21 +78,44 @@ pub fn run(args: RunArgs) -> Result<()> {
         (None, Some(k)) => EpisodeLimits::targets(k),
         (None, None) => EpisodeLimits::ticks(10_000),
     };
-    let mut controller = controller_by_name(&args.controller, args.seed)?;
+    let is_spark = args.controller == "spark";
+    if !is_spark && (args.load_brain.is_some() || args.save_brain.is_some() || args.frozen) {
+        return Err(Error::InvalidParam(
+            "--load-brain, --save-brain and --frozen need --controller spark".into(),
+        ));
+    }
+    let mut boxed;
+    let mut spark: Option<SparkController> = None;
+    let controller: &mut dyn Controller = if is_spark {
+        let brain = match &args.load_brain {
+            Some(path) => SparkBrain::load(path)?,
+            None => SparkBrain::new(Default::default())?,
+        };
+        let c = spark.insert(SparkController::from_brain(brain, args.seed)?);
+        c.set_learning(!args.frozen);
+        c
+    } else {
+        boxed = controller_by_name(&args.controller, args.seed)?;
+        boxed.as_mut()
+    };
     debug_assert!(CONTROLLERS.contains(&controller.name()));
     let arena = Arena::load(&args.arena)?;
     let mut world = World::new(&arena, args.seed)?;
     let summary = match &args.trace {
         Some(path) => {
             let mut trace = TraceWriter::create(path)?;
-            Episode::run(&mut world, controller.as_mut(), limits, &mut trace)?
+            Episode::run(&mut world, controller, limits, &mut trace)?
         }
-        None => Episode::run(&mut world, controller.as_mut(), limits, &mut ())?,
+        None => Episode::run(&mut world, controller, limits, &mut ())?,
     };
+    let name = controller.name().to_string();
+    if let (Some(path), Some(c)) = (&args.save_brain, &spark) {
+        c.brain().save(path)?;
+    }
     if args.json {
         return super::print_json(&RunSummary {
             arena: &arena.name,
-            controller: controller.name(),
+            controller: &name,
             seed: args.seed,
             ticks: summary.ticks,
             targets_found: summary.targets_found,
@@ -93,7 +129,7 @@ pub fn run(args: RunArgs) -> Result<()> {
         "arena {} ({}), controller {}, seed {}",
         arena.name,
         args.arena.display(),
-        controller.name(),
+        name,
         args.seed
     );
     println!(

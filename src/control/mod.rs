@@ -6,11 +6,16 @@
 
 mod baselines;
 mod episode;
+mod spark;
 mod trace;
 
 pub use baselines::{BasicController, RandomController};
 pub use episode::{
     Episode, EpisodeLimits, EpisodeObserver, EpisodeSummary, TargetTally, TickRecord,
+};
+pub use spark::{
+    failure_policy_by_name, SparkBrain, SparkController, SparkParams, SparkStep, SPARK_INPUTS,
+    STREAM_SPARK_SENSING,
 };
 pub use trace::TraceWriter;
 
@@ -30,13 +35,15 @@ pub trait Controller {
 }
 
 /// Names of the controllers [`controller_by_name`] knows.
-pub const CONTROLLERS: [&str; 2] = ["basic", "random"];
+pub const CONTROLLERS: [&str; 3] = ["basic", "random", "spark"];
 
 /// A controller by name, seeded with `seed` (each controller draws from its own stream).
 pub fn controller_by_name(name: &str, seed: u64) -> Result<Box<dyn Controller>> {
     match name {
         "basic" => Ok(Box::new(BasicController::default())),
         "random" => Ok(Box::new(RandomController::new(seed))),
+        // A fresh, learning SPARK brain (`run --load-brain` gives a learned one).
+        "spark" => Ok(Box::new(SparkController::new(seed)?)),
         _ => Err(Error::InvalidParam(format!(
             "unknown controller {name:?} (known: {})",
             CONTROLLERS.join(", ")

@@ -1,1 +1,599 @@
-//! Experiment 2 (§7.7, Table 7.3): SPARK behaviour modulation. (Issue 5.)
+//! The SPARK protocol and Table 7.3 (§7.7; SPEC §7): learn the behaviour modulation in the
+//! learning arena, test it every 30 000 actions in the testing arena, and compare fixed,
+//! random and learned modulation on the same test.
+//!
+//! - Learning (§7.7.2): `spark-learning.ron`, a found target reappears at a random free place;
+//!   stop when the mean a_q over the last 1000 emerged patterns is below 1e-4, or after 5000
+//!   targets (or, a safety cap of this implementation, after `max_learning_actions`).
+//! - Tests (§7.7.3): before learning, every 30 000 actions and once at the end, 10 target
+//!   findings in `spark-testing.ron` (one per numbered position, visited in order) with a
+//!   frozen copy of the brain. Each target has an action cap: a target not found within it
+//!   is a failure, counted with the cap's actions, and ends that test (the numbered sequence
+//!   cannot move on).
+//! - Table 7.3: the final test of the learned brain against the fixed modulation (1/3 each,
+//!   `basic`) and the random one (`random`), each on a fresh testing world of the same seed.
+//!
+//! Metrics are per target attempted: mean actions and mean collisions per target.
+
+use std::collections::VecDeque;
+use std::sync::atomic::{AtomicU64, Ordering};
+
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+use super::{mean_ci95, MeanCi};
+use crate::behaviour::Modulation;
+use crate::control::{
+    BasicController, Controller, RandomController, SparkBrain, SparkController, SparkParams,
+};
+use crate::error::{Error, Result};
+use crate::sim::{Arena, World};
+
+/// The protocol's constants (§7.7.2, §7.7.3).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SparkProtocolParams {
+    /// Test every this many learning actions; default 30 000 (§7.7.3).
+    pub test_every_actions: u64,
+    /// Target findings per test; default 10 (one per numbered position, §7.7.3).
+    pub test_targets: u64,
+    /// A test target not found within this many actions is a failure; default 2000 (the
+    /// baselines need ≈ 80).
+    pub test_target_action_cap: u64,
+    /// Stop learning after this many targets; default 5000 (§7.7.2).
+    pub max_targets: u64,
+    /// The a_q stop: mean a_q over the last `a_q_window` emerged patterns below `a_q_stop`;
+    /// defaults 1000 and 1e-4 (§7.7.2).
+    pub a_q_window: usize,
+    /// See `a_q_window`.
+    pub a_q_stop: f64,
+    /// Safety cap on the learning actions (this implementation's); default 1 500 000.
+    pub max_learning_actions: u64,
+    /// Fig. 7.20 keeps the modulations of the first and the last this many actions; default
+    /// 30 000.
+    pub record_actions: usize,
+    /// The controller's constants.
+    pub spark: SparkParams,
+}
+
+impl Default for SparkProtocolParams {
+    fn default() -> Self {
+        Self {
+            test_every_actions: 30_000,
+            test_targets: 10,
+            test_target_action_cap: 2000,
+            max_targets: 5000,
+            a_q_window: 1000,
+            a_q_stop: 1e-4,
+            max_learning_actions: 1_500_000,
+            record_actions: 30_000,
+            spark: SparkParams::default(),
+        }
+    }
+}
+
+impl SparkProtocolParams {
+    /// Check the protocol's values.
+    pub fn validate(&self) -> Result<()> {
+        let bad = |what: &str| Error::InvalidParam(format!("SPARK protocol: {what} must be ≥ 1"));
+        if self.test_every_actions == 0 {
+            return Err(bad("test_every_actions"));
+        }
+        if self.test_targets == 0 {
+            return Err(bad("test_targets"));
+        }
+        if self.test_target_action_cap == 0 {
+            return Err(bad("test_target_action_cap"));
+        }
+        if self.max_targets == 0 {
+            return Err(bad("max_targets"));
+        }
+        if self.a_q_window == 0 {
+            return Err(bad("a_q_window"));
+        }
+        if !(self.a_q_stop.is_finite()) {
+            return Err(Error::InvalidParam(
+                "SPARK protocol: a_q_stop must be finite".into(),
+            ));
+        }
+        self.spark.validate()
+    }
+}
+
+/// One target of a test.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub struct TestTarget {
+    /// The target's number.
+    pub number: u32,
+    /// Actions spent on it (the cap when not found).
+    pub actions: u64,
+    /// Collision starts meanwhile.
+    pub collisions: u64,
+    /// Whether it was found within the cap.
+    pub found: bool,
+}
+
+/// One test: up to `test_targets` target findings in the testing arena.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct TestOutcome {
+    /// Every target attempted, in order.
+    pub targets: Vec<TestTarget>,
+    /// Mean actions per target attempted.
+    pub actions_per_target: f64,
+    /// Mean collisions per target attempted.
+    pub collisions_per_target: f64,
+    /// Targets not found within the cap (at most 1: a failure ends the test).
+    pub failures: u64,
+    /// Rover positions (x, y) px, one per action, when asked for.
+    #[serde(skip_serializing_if = "Vec::is_empty", default)]
+    pub trajectory: Vec<(f32, f32)>,
+}
+
+/// Run one test of `controller` in a fresh world of `arena`.
+pub fn run_test(
+    arena: &Arena,
+    seed: u64,
+    controller: &mut dyn Controller,
+    targets: u64,
+    action_cap: u64,
+    record_trajectory: bool,
+) -> Result<TestOutcome> {
+    let mut world = World::new(arena, seed)?;
+    let mut out = Vec::new();
+    let mut trajectory = Vec::new();
+    if record_trajectory {
+        let p = world.pose();
+        trajectory.push((p.x_px, p.y_px));
+    }
+    let mut obs = world.observation().clone();
+    let mut failures = 0;
+    'targets: for _ in 0..targets {
+        let start_collisions = world.collisions_total();
+        let number = world.observation().target_number.unwrap_or(0);
+        for k in 1..=action_cap {
+            obs.clone_from(world.observation());
+            let cmd = world.clamp_command(&controller.act(&obs));
+            let outcome = world.step(&cmd);
+            if record_trajectory {
+                trajectory.push((outcome.pose.x_px, outcome.pose.y_px));
+            }
+            if let Some(n) = outcome.target_reached {
+                controller.on_target_reached(n);
+                out.push(TestTarget {
+                    number: n,
+                    actions: k,
+                    collisions: world.collisions_total() - start_collisions,
+                    found: true,
+                });
+                continue 'targets;
+            }
+        }
+        failures += 1;
+        out.push(TestTarget {
+            number,
+            actions: action_cap,
+            collisions: world.collisions_total() - start_collisions,
+            found: false,
+        });
+        break;
+    }
+    controller.on_episode_end();
+    let n = out.len().max(1) as f64;
+    Ok(TestOutcome {
+        actions_per_target: out.iter().map(|t| t.actions).sum::<u64>() as f64 / n,
+        collisions_per_target: out.iter().map(|t| t.collisions).sum::<u64>() as f64 / n,
+        targets: out,
+        failures,
+        trajectory,
+    })
+}
+
+/// Why learning stopped.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum StoppedBy {
+    /// Mean a_q over the last emerged patterns fell below the threshold.
+    #[serde(rename = "a_q")]
+    AQ,
+    /// The target count was reached.
+    Targets,
+    /// The safety cap on learning actions.
+    Actions,
+}
+
+/// The learning phase of one seed.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct LearningSummary {
+    /// Actions learned.
+    pub actions: u64,
+    /// Targets found while learning.
+    pub targets: u64,
+    /// Collisions while learning.
+    pub collisions: u64,
+    /// What stopped it.
+    pub stopped_by: StoppedBy,
+    /// Mean a_q over the last emerged patterns at the stop.
+    pub final_mean_a_q: f64,
+    /// Patterns stored at the end.
+    pub patterns: usize,
+    /// Patterns inserted in all (Pnew).
+    pub insertions: u64,
+}
+
+/// A test of the learning curve.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct TestPoint {
+    /// Learning actions before this test.
+    pub after_actions: u64,
+    /// The test.
+    pub outcome: TestOutcome,
+}
+
+/// A recorded modulation of Fig. 7.20: the executed (k_o, k_a, k_p) and its pattern.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct ModulationSample {
+    /// The pattern code that chose it.
+    pub code: u64,
+    /// The modulation executed.
+    pub k: [f32; 3],
+}
+
+/// Everything one seed produced.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct SeedRun {
+    /// The seed.
+    pub seed: u64,
+    /// The learning phase.
+    pub learning: LearningSummary,
+    /// The tests, the last one after the stop.
+    pub tests: Vec<TestPoint>,
+    /// Table 7.3: the final test of fixed, random and learned.
+    pub fixed: TestOutcome,
+    /// See `fixed`.
+    pub random: TestOutcome,
+    /// See `fixed`.
+    pub learned: TestOutcome,
+    /// Fig. 7.20: modulations of the first `record_actions` actions (when recorded).
+    #[serde(skip)]
+    pub first_modulations: Vec<ModulationSample>,
+    /// Fig. 7.20: modulations of the last `record_actions` actions (when recorded).
+    #[serde(skip)]
+    pub last_modulations: Vec<ModulationSample>,
+    /// The learned brain.
+    #[serde(skip)]
+    pub brain: Option<SparkBrain>,
+}
+
+/// The two arenas of the protocol.
+#[derive(Debug, Clone)]
+pub struct SparkArenas {
+    /// `spark-learning.ron` (Fig. 7.19a).
+    pub learning: Arena,
+    /// `spark-testing.ron` (Fig. 7.19b).
+    pub testing: Arena,
+}
+
+/// Run the whole protocol for one seed. `record` keeps the figures' data (modulations,
+/// trajectories) and the brain; `on_target` is called after every learning target.
+pub fn run_seed(
+    arenas: &SparkArenas,
+    params: &SparkProtocolParams,
+    seed: u64,
+    record: bool,
+    on_target: &(dyn Fn() + Sync),
+) -> Result<SeedRun> {
+    params.validate()?;
+    let p = params;
+    let mut controller = SparkController::from_brain(SparkBrain::new(p.spark.clone())?, seed)?;
+    let mut world = World::new(&arenas.learning, seed)?;
+    let test_brain = |brain: &SparkBrain, trajectory: bool| -> Result<TestOutcome> {
+        let mut c = SparkController::from_brain(brain.clone(), seed)?;
+        c.set_learning(false);
+        run_test(
+            &arenas.testing,
+            seed,
+            &mut c,
+            p.test_targets,
+            p.test_target_action_cap,
+            trajectory,
+        )
+    };
+    let mut tests = vec![TestPoint {
+        after_actions: 0,
+        outcome: test_brain(controller.brain(), false)?,
+    }];
+    let mut window: VecDeque<f64> = VecDeque::with_capacity(p.a_q_window);
+    let mut window_sum = 0.0;
+    let mut first = Vec::new();
+    let mut last: VecDeque<ModulationSample> = VecDeque::new();
+    let mut obs = world.observation().clone();
+    let mut actions = 0u64;
+    let mut targets = 0u64;
+    let stopped_by = loop {
+        if targets >= p.max_targets {
+            break StoppedBy::Targets;
+        }
+        if actions >= p.max_learning_actions {
+            break StoppedBy::Actions;
+        }
+        obs.clone_from(world.observation());
+        let cmd = world.clamp_command(&controller.act(&obs));
+        let outcome = world.step(&cmd);
+        actions += 1;
+        if let Some(n) = outcome.target_reached {
+            controller.on_target_reached(n);
+            targets += 1;
+            on_target();
+        }
+        if let Some(step) = controller.last_step() {
+            if window.len() == p.a_q_window {
+                window_sum -= window.pop_front().unwrap_or(0.0);
+            }
+            window.push_back(step.a_q);
+            window_sum += step.a_q;
+            if record {
+                let m = step.modulation;
+                let s = ModulationSample {
+                    code: step.code,
+                    k: [m.k_o, m.k_a, m.k_p],
+                };
+                if first.len() < p.record_actions {
+                    first.push(s);
+                }
+                if last.len() == p.record_actions {
+                    last.pop_front();
+                }
+                last.push_back(s);
+            }
+        }
+        if actions.is_multiple_of(p.test_every_actions) {
+            tests.push(TestPoint {
+                after_actions: actions,
+                outcome: test_brain(controller.brain(), false)?,
+            });
+        }
+        if window.len() == p.a_q_window && window_sum / (p.a_q_window as f64) < p.a_q_stop {
+            break StoppedBy::AQ;
+        }
+    };
+    let final_mean_a_q = window_sum / window.len().max(1) as f64;
+    let learned = test_brain(controller.brain(), record)?;
+    if tests.last().map(|t| t.after_actions) != Some(actions) {
+        tests.push(TestPoint {
+            after_actions: actions,
+            outcome: TestOutcome {
+                trajectory: Vec::new(),
+                ..learned.clone()
+            },
+        });
+    }
+    let fixed = run_test(
+        &arenas.testing,
+        seed,
+        &mut BasicController::new(p.spark.behaviours.clone(), Modulation::uniform()),
+        p.test_targets,
+        p.test_target_action_cap,
+        record,
+    )?;
+    let random = run_test(
+        &arenas.testing,
+        seed,
+        &mut RandomController::with_params(p.spark.behaviours.clone(), seed),
+        p.test_targets,
+        p.test_target_action_cap,
+        record,
+    )?;
+    let brain = controller.into_brain();
+    Ok(SeedRun {
+        seed,
+        learning: LearningSummary {
+            actions,
+            targets,
+            collisions: world.collisions_total(),
+            stopped_by,
+            final_mean_a_q,
+            patterns: brain.patterns.slots().len(),
+            insertions: brain.patterns.insertions,
+        },
+        tests,
+        fixed,
+        random,
+        learned,
+        first_modulations: first,
+        last_modulations: last.into_iter().collect(),
+        brain: record.then_some(brain),
+    })
+}
+
+/// Mean ± CI of actions and collisions per target.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct TableCell {
+    /// Mean actions per target.
+    pub actions: MeanCi,
+    /// Mean collisions per target.
+    pub collisions: MeanCi,
+    /// Test targets not found within the cap, summed over seeds.
+    pub failures: u64,
+}
+
+impl TableCell {
+    fn of<'a>(tests: impl Iterator<Item = &'a TestOutcome> + Clone) -> Self {
+        let a: Vec<f64> = tests.clone().map(|t| t.actions_per_target).collect();
+        let c: Vec<f64> = tests.clone().map(|t| t.collisions_per_target).collect();
+        Self {
+            actions: mean_ci95(&a),
+            collisions: mean_ci95(&c),
+            failures: tests.map(|t| t.failures).sum(),
+        }
+    }
+}
+
+/// Table 7.3 over the seeds.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Table73 {
+    /// Fixed modulation (1/3, 1/3, 1/3).
+    pub fixed: TableCell,
+    /// Modulation redrawn every action.
+    pub random: TableCell,
+    /// The learned modulation.
+    pub learned: TableCell,
+}
+
+/// The learning phase over the seeds.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct LearningStats {
+    /// Actions learned.
+    pub actions: MeanCi,
+    /// Targets found while learning.
+    pub targets: MeanCi,
+    /// What stopped learning, per seed.
+    pub stopped_by: Vec<StoppedBy>,
+}
+
+/// One point of the test curve over the seeds that reached it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct CurvePoint {
+    /// Learning actions before the test.
+    pub after_actions: u64,
+    /// Mean actions per target.
+    pub actions: MeanCi,
+    /// Mean collisions per target.
+    pub collisions: MeanCi,
+    /// Failed targets summed over seeds.
+    pub failures: u64,
+}
+
+/// The acceptance ratios of issue 5: learned / min(fixed, random).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Acceptance {
+    /// Learned mean actions per target over the smaller baseline mean (bound 0.35).
+    pub actions_ratio: f64,
+    /// Learned mean collisions per target over the smaller baseline mean (bound 0.25).
+    pub collisions_ratio: f64,
+    /// actions_ratio ≤ 0.35.
+    pub actions_ok: bool,
+    /// collisions_ratio ≤ 0.25.
+    pub collisions_ok: bool,
+    /// The last test point's mean actions per target is below the first one's.
+    pub curve_improves: bool,
+}
+
+/// The experiment over several seeds.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct SparkReport {
+    /// The seeds.
+    pub seeds: Vec<u64>,
+    /// Table 7.3.
+    pub table_7_3: Table73,
+    /// The learning phase.
+    pub learning: LearningStats,
+    /// The test curve, over the seeds that reached each test.
+    pub tests: Vec<CurvePoint>,
+    /// The acceptance ratios.
+    pub acceptance: Acceptance,
+    /// Each seed's own results.
+    pub per_seed: Vec<SeedRun>,
+    /// Wall-clock time of the whole run, s.
+    pub elapsed_s: f64,
+}
+
+/// Aggregate seed runs into the report; the test curve takes the tests at multiples of
+/// `test_every_actions` (a seed's extra test at its stop stays in its `per_seed` record).
+pub fn report(runs: Vec<SeedRun>, test_every_actions: u64, elapsed_s: f64) -> SparkReport {
+    let table = Table73 {
+        fixed: TableCell::of(runs.iter().map(|r| &r.fixed)),
+        random: TableCell::of(runs.iter().map(|r| &r.random)),
+        learned: TableCell::of(runs.iter().map(|r| &r.learned)),
+    };
+    let mut after: Vec<u64> = runs
+        .iter()
+        .flat_map(|r| r.tests.iter().map(|t| t.after_actions))
+        .collect();
+    after.sort_unstable();
+    after.dedup();
+    let period = test_every_actions.max(1);
+    let tests: Vec<CurvePoint> = after
+        .into_iter()
+        .filter(|a| a.is_multiple_of(period))
+        .map(|a| {
+            let outs: Vec<&TestOutcome> = runs
+                .iter()
+                .filter_map(|r| r.tests.iter().find(|t| t.after_actions == a))
+                .map(|t| &t.outcome)
+                .collect();
+            let cell = TableCell::of(outs.iter().copied());
+            CurvePoint {
+                after_actions: a,
+                actions: cell.actions,
+                collisions: cell.collisions,
+                failures: cell.failures,
+            }
+        })
+        .collect();
+    let base_a = table.fixed.actions.mean.min(table.random.actions.mean);
+    let base_c = table
+        .fixed
+        .collisions
+        .mean
+        .min(table.random.collisions.mean);
+    let actions_ratio = table.learned.actions.mean / base_a;
+    let collisions_ratio = if base_c > 0.0 {
+        table.learned.collisions.mean / base_c
+    } else if table.learned.collisions.mean > 0.0 {
+        f64::INFINITY
+    } else {
+        0.0
+    };
+    let curve_improves = match (tests.first(), tests.last()) {
+        (Some(a), Some(b)) if tests.len() > 1 => b.actions.mean < a.actions.mean,
+        _ => false,
+    };
+    let acceptance = Acceptance {
+        actions_ratio,
+        collisions_ratio,
+        actions_ok: actions_ratio <= 0.35,
+        collisions_ok: collisions_ratio <= 0.25,
+        curve_improves,
+    };
+    let la: Vec<f64> = runs.iter().map(|r| r.learning.actions as f64).collect();
+    let lt: Vec<f64> = runs.iter().map(|r| r.learning.targets as f64).collect();
+    SparkReport {
+        seeds: runs.iter().map(|r| r.seed).collect(),
+        table_7_3: table,
+        learning: LearningStats {
+            actions: mean_ci95(&la),
+            targets: mean_ci95(&lt),
+            stopped_by: runs.iter().map(|r| r.learning.stopped_by).collect(),
+        },
+        tests,
+        acceptance,
+        per_seed: runs,
+        elapsed_s,
+    }
+}
+
+/// Run the protocol for every seed in parallel (rayon). The first seed keeps the figures'
+/// data. `progress` is called after every learning target of any seed.
+pub fn run_seeds(
+    arenas: &SparkArenas,
+    params: &SparkProtocolParams,
+    seeds: &[u64],
+    progress: &(dyn Fn(u64) + Sync),
+) -> Result<SparkReport> {
+    params.validate()?;
+    if seeds.is_empty() {
+        return Err(Error::InvalidParam("at least one seed".into()));
+    }
+    let start = std::time::Instant::now();
+    let done = AtomicU64::new(0);
+    let tick = || progress(done.fetch_add(1, Ordering::Relaxed) + 1);
+    let runs: Result<Vec<SeedRun>> = seeds
+        .par_iter()
+        .enumerate()
+        .map(|(i, &seed)| run_seed(arenas, params, seed, i == 0, &tick))
+        .collect();
+    Ok(report(
+        runs?,
+        params.test_every_actions,
+        start.elapsed().as_secs_f64(),
+    ))
+}

@@ -1,0 +1,182 @@
+//! `spark-rover experiment spark`: the SPARK protocol and Table 7.3 (§7.7).
+
+use std::io::IsTerminal;
+use std::path::PathBuf;
+
+use clap::Args;
+use indicatif::{ProgressBar, ProgressStyle};
+
+use crate::control::failure_policy_by_name;
+use crate::error::{Error, Result};
+use crate::experiment::spark::{run_seeds, SparkArenas, SparkProtocolParams, SparkReport};
+use crate::sim::Arena;
+
+/// Arguments of `spark-rover experiment spark`.
+#[derive(Debug, Args)]
+#[command(after_help = "\
+Examples:
+  spark-rover experiment spark --seed 1
+  spark-rover experiment spark --seeds 8 --out figs/ --json > table73.json
+  spark-rover experiment spark --seed 3 --save-brain brain.ron
+
+Seeds run in parallel; a progress bar shows on a terminal (never with --json). --out writes
+fig7_20_modulation.png, fig7_21_trajectories.png and test_curve.png (of the first seed, and of
+all seeds for the curve). --save-brain writes the first seed's learned brain (RON); load it with
+`spark-rover run --controller spark --load-brain FILE`.")]
+pub struct SparkArgs {
+    /// Run one seed.
+    #[arg(long, value_name = "S", conflicts_with = "seeds")]
+    pub seed: Option<u64>,
+    /// Run seeds 1..=N.
+    #[arg(long, value_name = "N")]
+    pub seeds: Option<u64>,
+    /// Learning arena (Fig. 7.19a).
+    #[arg(long, value_name = "FILE", default_value = "arenas/spark-learning.ron")]
+    pub learning_arena: PathBuf,
+    /// Testing arena (Fig. 7.19b).
+    #[arg(long, value_name = "FILE", default_value = "arenas/spark-testing.ron")]
+    pub testing_arena: PathBuf,
+    /// Stop learning after this many targets (§7.7.2: 5000).
+    #[arg(long, value_name = "K", default_value_t = 5000)]
+    pub max_targets: u64,
+    /// Test every this many learning actions (§7.7.3: 30000).
+    #[arg(long, value_name = "N", default_value_t = 30_000)]
+    pub test_every: u64,
+    /// η_a of (7.42), how fast a_q shrinks per emergence.
+    #[arg(long, value_name = "ETA", default_value_t = 0.001)]
+    pub eta_a: f64,
+    /// After DRF ≤ 0: keep (the weights; SPARK's default, see SparkParams) | replace (by a
+    /// random modulation).
+    #[arg(long, value_name = "POLICY", default_value = "keep")]
+    pub failure: String,
+    /// Write the figures into this folder.
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+    /// Write the first seed's learned brain to this RON file.
+    #[arg(long, value_name = "FILE.ron")]
+    pub save_brain: Option<PathBuf>,
+    /// Print the report as JSON (no progress bar).
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// Run the experiment.
+pub fn run(args: SparkArgs) -> Result<()> {
+    let seeds: Vec<u64> = match (args.seed, args.seeds) {
+        (Some(s), _) => vec![s],
+        (None, Some(0)) => return Err(Error::InvalidParam("--seeds must be ≥ 1".into())),
+        (None, Some(n)) => (1..=n).collect(),
+        (None, None) => vec![1],
+    };
+    let mut params = SparkProtocolParams {
+        max_targets: args.max_targets,
+        test_every_actions: args.test_every,
+        ..SparkProtocolParams::default()
+    };
+    params.spark.action.eta_a = args.eta_a;
+    params.spark.action.failure = failure_policy_by_name(&args.failure)?;
+    params.validate()?;
+    let arenas = SparkArenas {
+        learning: Arena::load(&args.learning_arena)?,
+        testing: Arena::load(&args.testing_arena)?,
+    };
+    let figures = match &args.out {
+        Some(dir) => {
+            std::fs::create_dir_all(dir).map_err(|e| Error::Unwritable {
+                path: dir.clone(),
+                reason: e.to_string(),
+            })?;
+            let paths = crate::plot::spark::FigurePaths::in_dir(dir);
+            paths.check()?;
+            Some(paths)
+        }
+        None => None,
+    };
+    if let Some(path) = &args.save_brain {
+        // Fail before the work, not after it.
+        std::fs::write(path, b"").map_err(|e| Error::Unwritable {
+            path: path.clone(),
+            reason: e.to_string(),
+        })?;
+    }
+    let bar = (!args.json && std::io::stderr().is_terminal()).then(|| {
+        let bar = ProgressBar::new(params.max_targets * seeds.len() as u64);
+        if let Ok(style) =
+            ProgressStyle::with_template("{elapsed_precise} [{bar:40}] {pos}/{len} targets {msg}")
+        {
+            bar.set_style(style.progress_chars("=> "));
+        }
+        bar.set_message(format!("learning, {} seed(s)", seeds.len()));
+        bar
+    });
+    let progress = |_done: u64| {
+        if let Some(b) = &bar {
+            b.inc(1);
+        }
+    };
+    let report = run_seeds(&arenas, &params, &seeds, &progress)?;
+    if let Some(b) = &bar {
+        b.finish_and_clear();
+    }
+    if let (Some(path), Some(brain)) = (
+        &args.save_brain,
+        report.per_seed.first().and_then(|r| r.brain.as_ref()),
+    ) {
+        brain.save(path)?;
+    }
+    if let Some(paths) = &figures {
+        crate::plot::spark::draw_all(paths, &report, &arenas.testing)?;
+    }
+    if args.json {
+        return crate::cli::print_json(&report);
+    }
+    print_table(&report);
+    Ok(())
+}
+
+fn print_table(r: &SparkReport) {
+    let t = &r.table_7_3;
+    println!(
+        "Table 7.3 over {} seed(s) {:?} (per target, mean ± 95 % CI):",
+        r.seeds.len(),
+        r.seeds
+    );
+    println!(
+        "{:<10} {:>20} {:>20} {:>9}",
+        "", "actions", "collisions", "failures"
+    );
+    for (name, c) in [
+        ("fixed", t.fixed),
+        ("random", t.random),
+        ("learned", t.learned),
+    ] {
+        println!(
+            "{name:<10} {:>20} {:>20} {:>9}",
+            format!("{:.1}", c.actions),
+            format!("{:.2}", c.collisions),
+            c.failures
+        );
+    }
+    println!("(chapter: actions 166.8 / 176.3 / 28, collisions 95.4 / 40.7 / 5)");
+    let l = &r.learning;
+    println!(
+        "learning: {:.0} actions, {:.0} targets; stopped by {:?}",
+        l.actions, l.targets, l.stopped_by
+    );
+    println!("test curve (after actions: actions/target, collisions/target, n):");
+    for p in &r.tests {
+        println!(
+            "  {:>8}: {:>16} {:>14} n={}",
+            p.after_actions,
+            format!("{:.1}", p.actions),
+            format!("{:.2}", p.collisions),
+            p.actions.n
+        );
+    }
+    let a = &r.acceptance;
+    println!(
+        "acceptance: actions ratio {:.3} (≤ 0.35: {}), collisions ratio {:.3} (≤ 0.25: {}), curve improves: {}",
+        a.actions_ratio, a.actions_ok, a.collisions_ratio, a.collisions_ok, a.curve_improves
+    );
+    println!("elapsed {:.1} s", r.elapsed_s);
+}

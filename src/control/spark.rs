@@ -1,0 +1,503 @@
+//! The SPARK controller (§7.6, Appendix II; SPEC §2, §7): the RD-CNN pattern modulates the basic
+//! behaviours instead of choosing the action.
+//!
+//! Each control tick:
+//! 1. the front, left, right distance readings and the target phase (all scaled to [−1, 1]) go
+//!    through one [`SensingNeuron`] each (7.9–7.11);
+//! 2. their outputs are the first-layer initial states of the RD-CNN (γ = 20) with the SPARK
+//!    cell map of SPEC §2 — Front → C(1,1), Right → C(1,4), Left → C(4,1), C(4,4) = 0,
+//!    phase → C(2,3) and C(3,2), every other cell 0 — and every second-layer cell drawn from
+//!    U[−0.005, 0.005];
+//! 3. the settled pattern's code selects an element of the [`PatternVector`], which holds a
+//!    modulation `(k_o, k_a, k_p)` on the simplex (drawn uniformly at its first occurrence,
+//!    7.15) with its search amplitude a_q and mean reward increase b_q;
+//! 4. the executed modulation (explored by a_q·λ and projected back onto the simplex while
+//!    learning, 7.44) weighs the basic behaviours: `AF = k_o·Ao + k_a·Aa + k_p·Ap` (7.16), then
+//!    the fixed forward step.
+//!
+//! Learning, at the next tick: the reward RF (7.17) of the new observation, DRF = RF(t) −
+//! RF(t−1); the element that chose the last action learns by Appendix II (7.45, 7.46, 7.41),
+//! and when DRF < 0 every sensing neuron learns on the input that led to that action (§7.3.4).
+//! A target reached changes the phase without any action's merit, so no DRF is formed across
+//! it. All of that lives in a [`SparkBrain`], which saves to and loads from RON; learning and
+//! exploration can be frozen ([`SparkController::set_learning`]).
+
+use std::path::Path;
+
+use rand::Rng;
+use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
+
+use super::Controller;
+use crate::behaviour::{BehaviourParams, Modulation, SparkBehaviours};
+use crate::cnn::{RdCnn, RdCnnParams};
+use crate::error::{Error, Result};
+use crate::perception::{
+    drf, reward_spark, ActionElement, ActionParams, FailurePolicy, PatternVector, SensingNeuron,
+    Simplex3, SimplexConfig, SparkRewardGains,
+};
+use crate::sim::{
+    rng_stream, Command, Observation, SensorRole, STREAM_CNN_INIT, STREAM_CONTROLLER,
+};
+
+/// ChaCha8 stream of the sensing neurons' learning draws (7.9): its own concern, so that
+/// exploration and CNN noise keep their draws when the afferent learning changes.
+pub const STREAM_SPARK_SENSING: u64 = 12;
+
+/// The four sensors of the SPARK rover, in the order of [`SparkBrain::sensing`].
+pub const SPARK_INPUTS: [&str; 4] = ["front", "left", "right", "phase"];
+
+/// The constants of the SPARK controller. The chapter's values where it gives them, this
+/// implementation's documented choices where it does not.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SparkParams {
+    /// The RD-CNN: the chapter's parameters with γ = 20 (§7.2, "both robot controllers").
+    pub cnn: RdCnnParams,
+    /// Half-width of the uniform second-layer initial state, U[−x, x]; default 0.005 (SPEC §2).
+    pub x2_noise: f64,
+    /// Capacity of the pattern vector; default 64 (SPEC §3).
+    pub pattern_capacity: usize,
+    /// The action network's learning constants (Appendix II). Default: the shared defaults
+    /// (a_init 1, a_∞ 0, ρ_b 0.1) except
+    /// - η_a = 0.001 (7.42): a_q then falls below the stop threshold 1e-4 of §7.7.2 after
+    ///   ≈ 9200 emergences of a pattern, so learning spans several 30 000-action tests as in
+    ///   the chapter (with η_a = 0.05 it would stop after ≈ 180 emergences, a few thousand
+    ///   actions);
+    /// - [`FailurePolicy::Keep`] after DRF ≤ 0. About half of SPARK's actions have DRF ≤ 0
+    ///   (every step that turns or loses phase), so replacing the modulation by a random one
+    ///   each time keeps every pattern's modulation uniformly scattered on the simplex, unlike
+    ///   the concentrated regions of Fig. 7.20b; measured over seeds 1–8 it also left frozen
+    ///   brains stuck against obstacles (2 failed test targets, 559 ± 744 actions per target,
+    ///   against 74.6 ± 0.8 with Keep). `experiment spark --failure replace` runs the other
+    ///   reading.
+    pub action: ActionParams,
+    /// Exploration width of the modulation: each λ component's standard deviation (7.44);
+    /// default 0.2.
+    pub exploration: SimplexConfig,
+    /// The reward's gains (7.17): h_o = 1, h_a = 10, h_p = 10, c_F = 2 > c_L = c_R = 1.
+    pub reward: SparkRewardGains,
+    /// The basic behaviours (7.12–7.14) and the fixed forward step.
+    pub behaviours: BehaviourParams,
+}
+
+impl Default for SparkParams {
+    fn default() -> Self {
+        Self {
+            cnn: RdCnnParams::with_gamma(20.0),
+            x2_noise: 0.005,
+            pattern_capacity: 64,
+            action: ActionParams {
+                eta_a: 0.001,
+                failure: FailurePolicy::Keep,
+                ..ActionParams::default()
+            },
+            exploration: SimplexConfig::default(),
+            reward: SparkRewardGains::default(),
+            behaviours: BehaviourParams::default(),
+        }
+    }
+}
+
+impl SparkParams {
+    /// Check every value a user can set.
+    pub fn validate(&self) -> Result<()> {
+        self.cnn.validate()?;
+        let bad = |what: &str, v: f64| Error::InvalidParam(format!("SPARK {what} = {v}"));
+        if !(self.x2_noise >= 0.0 && self.x2_noise.is_finite()) {
+            return Err(bad("x2_noise", self.x2_noise));
+        }
+        if self.pattern_capacity == 0 {
+            return Err(bad("pattern_capacity", 0.0));
+        }
+        let a = &self.action;
+        for (what, v) in [
+            ("a_init", a.a_init),
+            ("eta_a", a.eta_a),
+            ("a_inf", a.a_inf),
+            ("rho_b", a.rho_b),
+            ("exploration sigma", self.exploration.sigma),
+        ] {
+            if !(v >= 0.0 && v.is_finite()) {
+                return Err(bad(what, v));
+            }
+        }
+        if a.eta_a > 1.0 {
+            return Err(bad("eta_a", a.eta_a));
+        }
+        Ok(())
+    }
+}
+
+/// What the SPARK controller learns: one sensing neuron per input and the pattern vector of
+/// modulations. Saves to and loads from RON.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SparkBrain {
+    /// The constants it learned with.
+    pub params: SparkParams,
+    /// Sensing neurons for front, left, right, phase ([`SPARK_INPUTS`]).
+    pub sensing: [SensingNeuron; 4],
+    /// The pattern vector: per code, the modulation (as a simplex point) with a_q and b_q.
+    pub patterns: PatternVector<ActionElement<Simplex3>>,
+    /// Actions learned so far (iterations of the pattern vector's clock).
+    pub actions: u64,
+}
+
+impl SparkBrain {
+    /// A fresh brain: flat sensing neurons (all levels 0, Fig. 7.10), an empty pattern vector.
+    pub fn new(params: SparkParams) -> Result<Self> {
+        params.validate()?;
+        Ok(Self {
+            sensing: Default::default(),
+            patterns: PatternVector::new(params.pattern_capacity),
+            actions: 0,
+            params,
+        })
+    }
+
+    /// The brain as RON text.
+    pub fn to_ron(&self) -> Result<String> {
+        ron::ser::to_string_pretty(self, ron::ser::PrettyConfig::default())
+            .map_err(|e| Error::InvalidParam(format!("cannot serialise the brain: {e}")))
+    }
+
+    /// A brain from RON text; `origin` names it in errors.
+    pub fn from_ron(text: &str, origin: &str) -> Result<Self> {
+        let brain: Self = ron::from_str(text)
+            .map_err(|e| Error::InvalidParam(format!("{origin}: not a SPARK brain: {e}")))?;
+        brain.params.validate()?;
+        Ok(brain)
+    }
+
+    /// Write the brain to a RON file.
+    pub fn save(&self, path: &Path) -> Result<()> {
+        let text = self.to_ron()?;
+        std::fs::write(path, text).map_err(|e| Error::Unwritable {
+            path: path.to_path_buf(),
+            reason: e.to_string(),
+        })
+    }
+
+    /// Read a brain from a RON file.
+    pub fn load(path: &Path) -> Result<Self> {
+        let text = std::fs::read_to_string(path).map_err(|source| Error::Unreadable {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        Self::from_ron(&text, &path.display().to_string())
+    }
+
+    /// The learned modulation of `code`, if the pattern is stored.
+    pub fn modulation_of(&self, code: u64) -> Option<Modulation> {
+        self.patterns
+            .find(code)
+            .map(|i| Modulation::from(self.patterns.slots()[i].data.w))
+    }
+}
+
+/// What the controller did at its last tick, for the protocol's statistics and figures.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SparkStep {
+    /// The emerged pattern's code.
+    pub code: u64,
+    /// Whether the code was new to the pattern vector.
+    pub new_pattern: bool,
+    /// The executed modulation.
+    pub modulation: Modulation,
+    /// a_q of the emerged element after its emergence (7.42).
+    pub a_q: f64,
+    /// The reward RF (7.17) of the observation acted on.
+    pub rf: f64,
+    /// DRF used to learn from the previous action (`None` on the first tick after a reset).
+    pub drf: Option<f64>,
+}
+
+/// The action awaiting its reward.
+#[derive(Debug, Clone, Copy)]
+struct Pending {
+    code: u64,
+    executed: Simplex3,
+    inputs: [f64; 4],
+}
+
+/// The SPARK controller: sensors → sensing neurons → RD-CNN → pattern → modulation → action.
+#[derive(Debug, Clone)]
+pub struct SparkController {
+    brain: SparkBrain,
+    cnn: RdCnn,
+    behaviours: SparkBehaviours,
+    learning: bool,
+    rng_explore: ChaCha8Rng,
+    rng_cnn: ChaCha8Rng,
+    rng_sensing: ChaCha8Rng,
+    previous_rf: Option<f64>,
+    pending: Option<Pending>,
+    last: Option<SparkStep>,
+    settle_failures: u64,
+}
+
+impl SparkController {
+    /// A fresh, learning controller with default parameters, seeded from `seed`.
+    pub fn new(seed: u64) -> Result<Self> {
+        Self::from_brain(SparkBrain::new(SparkParams::default())?, seed)
+    }
+
+    /// A learning controller around `brain`, its random streams from `seed`: exploration and
+    /// new modulations on [`STREAM_CONTROLLER`], the CNN's second layer on [`STREAM_CNN_INIT`],
+    /// sensing-neuron learning on [`STREAM_SPARK_SENSING`].
+    pub fn from_brain(brain: SparkBrain, seed: u64) -> Result<Self> {
+        brain.params.validate()?;
+        let cnn = RdCnn::new(brain.params.cnn)?;
+        if cnn.cells() != 16 {
+            return Err(Error::InvalidParam(format!(
+                "the SPARK cell map needs a 4×4 RD-CNN, not {}×{}",
+                brain.params.cnn.rows, brain.params.cnn.cols
+            )));
+        }
+        Ok(Self {
+            behaviours: SparkBehaviours::new(brain.params.behaviours.clone()),
+            brain,
+            cnn,
+            learning: true,
+            rng_explore: rng_stream(seed, STREAM_CONTROLLER),
+            rng_cnn: rng_stream(seed, STREAM_CNN_INIT),
+            rng_sensing: rng_stream(seed, STREAM_SPARK_SENSING),
+            previous_rf: None,
+            pending: None,
+            last: None,
+            settle_failures: 0,
+        })
+    }
+
+    /// Turn learning and exploration on or off (off: the learned modulation is executed as is,
+    /// nothing changes in the brain except the pattern vector's occurrence lags).
+    pub fn set_learning(&mut self, on: bool) {
+        self.learning = on;
+        self.pending = None;
+    }
+
+    /// Whether it learns.
+    pub fn learning(&self) -> bool {
+        self.learning
+    }
+
+    /// The brain.
+    pub fn brain(&self) -> &SparkBrain {
+        &self.brain
+    }
+
+    /// The brain, consuming the controller.
+    pub fn into_brain(self) -> SparkBrain {
+        self.brain
+    }
+
+    /// What happened at the last tick.
+    pub fn last_step(&self) -> Option<SparkStep> {
+        self.last
+    }
+
+    /// Settles that failed (input rejected): the tick then used the uniform modulation.
+    pub fn settle_failures(&self) -> u64 {
+        self.settle_failures
+    }
+
+    /// The four scaled inputs (front, left, right, phase); a missing phase reads 0.
+    pub fn inputs(obs: &Observation) -> [f64; 4] {
+        [
+            f64::from(obs.scaled(SensorRole::Front)),
+            f64::from(obs.scaled(SensorRole::Left)),
+            f64::from(obs.scaled(SensorRole::Right)),
+            f64::from(obs.target_phase.map_or(0.0, |p| p.scaled)),
+        ]
+    }
+
+    /// The SPARK cell map (SPEC §2): first-layer initial states from the sensing neurons'
+    /// outputs `[front, left, right, phase]`, cell index c = 4·(i−1) + (j−1).
+    pub fn cell_map(sn: [f64; 4]) -> [f64; 16] {
+        let mut x1 = [0.0; 16];
+        let [front, left, right, phase] = sn;
+        x1[0] = front; // C(1,1)
+        x1[3] = right; // C(1,4)
+        x1[12] = left; // C(4,1)
+        x1[6] = phase; // C(2,3)
+        x1[9] = phase; // C(3,2)
+        x1
+    }
+
+    fn reward(&self, inputs: &[f64; 4]) -> f64 {
+        reward_spark(
+            f64::from(self.behaviours.previous_turn_rad()),
+            inputs[0],
+            inputs[1],
+            inputs[2],
+            inputs[3],
+            &self.brain.params.reward,
+        )
+    }
+
+    /// Learn from the reward change the pending action brought (Appendix II, §7.3.4).
+    fn learn(&mut self, pending: Pending, drf: f64) {
+        let params = self.brain.params.action;
+        let cfg = self.brain.params.exploration;
+        if let Some(i) = self.brain.patterns.find(pending.code) {
+            let el = &mut self.brain.patterns.slot_mut(i).data;
+            el.learn(&pending.executed, drf, &params, &cfg, &mut self.rng_explore);
+        }
+        if drf < 0.0 {
+            for (sn, &x) in self.brain.sensing.iter_mut().zip(&pending.inputs) {
+                sn.learn(x, &mut self.rng_sensing);
+            }
+        }
+    }
+}
+
+impl Controller for SparkController {
+    fn name(&self) -> &str {
+        "spark"
+    }
+
+    fn act(&mut self, obs: &Observation) -> Command {
+        let inputs = Self::inputs(obs);
+        let rf = self.reward(&inputs);
+        let d = self.previous_rf.map(|p| drf(rf, Some(p)));
+        if let (Some(p), Some(d)) = (self.pending.take(), d) {
+            if self.learning {
+                self.learn(p, d);
+            }
+        }
+        self.previous_rf = Some(rf);
+
+        let sn = [0, 1, 2, 3].map(|k| self.brain.sensing[k].output(inputs[k]));
+        let x1 = Self::cell_map(sn);
+        let noise = self.brain.params.x2_noise;
+        let mut x2 = [0.0; 16];
+        if noise > 0.0 {
+            for v in &mut x2 {
+                *v = self.rng_cnn.random_range(-noise..=noise);
+            }
+        }
+        let basic = self.behaviours.propose(obs);
+        let Ok(settled) = self.cnn.settle(&x1, &x2) else {
+            self.settle_failures += 1;
+            self.last = None;
+            return self.behaviours.act(&Modulation::uniform(), &basic);
+        };
+        let code = settled.pattern.code;
+        let now = self.brain.actions;
+        let params = self.brain.params.action;
+        let cfg = self.brain.params.exploration;
+        let rng = &mut self.rng_explore;
+        let (i, new_pattern) = self
+            .brain
+            .patterns
+            .observe(code, now, || ActionElement::new(&params, &cfg, rng));
+        let el = &mut self.brain.patterns.slot_mut(i).data;
+        if self.learning {
+            el.emerged(&params);
+        }
+        let executed = el.propose(self.learning, &cfg, &mut self.rng_explore);
+        let a_q = el.a_q;
+        self.brain.actions += 1;
+        let modulation = Modulation::from(executed);
+        if self.learning {
+            self.pending = Some(Pending {
+                code,
+                executed,
+                inputs,
+            });
+        }
+        self.last = Some(SparkStep {
+            code,
+            new_pattern,
+            modulation,
+            a_q,
+            rf,
+            drf: d,
+        });
+        self.behaviours.act(&modulation, &basic)
+    }
+
+    fn on_target_reached(&mut self, _number: u32) {
+        // The phase jumps to the next target: no action earned that reward change.
+        self.previous_rf = None;
+        self.pending = None;
+    }
+
+    fn on_episode_end(&mut self) {
+        self.behaviours.reset();
+        self.previous_rf = None;
+        self.pending = None;
+    }
+}
+
+/// [`FailurePolicy`] by name, for command lines: `replace` or `keep`.
+pub fn failure_policy_by_name(name: &str) -> Result<FailurePolicy> {
+    match name {
+        "replace" => Ok(FailurePolicy::ReplaceRandom),
+        "keep" => Ok(FailurePolicy::Keep),
+        _ => Err(Error::InvalidParam(format!(
+            "unknown failure policy {name:?} (known: replace, keep)"
+        ))),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn cell_map_follows_spec_2() {
+        let x1 = SparkController::cell_map([0.1, 0.2, 0.3, 0.4]);
+        assert_eq!(x1[0], 0.1);
+        assert_eq!(x1[12], 0.2);
+        assert_eq!(x1[3], 0.3);
+        assert_eq!((x1[6], x1[9]), (0.4, 0.4));
+        assert_eq!(x1[15], 0.0);
+        assert_eq!(x1.iter().filter(|v| **v != 0.0).count(), 5);
+    }
+
+    #[test]
+    fn brain_round_trips_through_ron() {
+        let mut c = SparkController::new(3).unwrap();
+        let obs = Observation::default();
+        for _ in 0..50 {
+            c.act(&obs);
+        }
+        let brain = c.into_brain();
+        assert!(!brain.patterns.slots().is_empty());
+        let text = brain.to_ron().unwrap();
+        let back = SparkBrain::from_ron(&text, "test").unwrap();
+        assert_eq!(back, brain);
+        assert!(SparkBrain::from_ron("(nonsense)", "x").is_err());
+    }
+
+    #[test]
+    fn frozen_controller_does_not_change_the_brain() {
+        let mut c = SparkController::new(5).unwrap();
+        let obs = Observation::default();
+        for _ in 0..20 {
+            c.act(&obs);
+        }
+        c.set_learning(false);
+        let before = c.brain().clone();
+        for _ in 0..20 {
+            c.act(&obs);
+        }
+        let after = c.brain();
+        assert_eq!(after.sensing, before.sensing);
+        for (a, b) in after.patterns.slots().iter().zip(before.patterns.slots()) {
+            assert_eq!(a.data, b.data);
+        }
+    }
+
+    #[test]
+    fn modulations_stay_on_the_simplex() {
+        let mut c = SparkController::new(9).unwrap();
+        let obs = Observation::default();
+        for _ in 0..100 {
+            c.act(&obs);
+            let m = c.last_step().unwrap().modulation;
+            assert!(m.k_o >= 0.0 && m.k_a >= 0.0 && m.k_p >= 0.0);
+            assert!((m.k_o + m.k_a + m.k_p - 1.0).abs() < 1e-5);
+        }
+    }
+}
