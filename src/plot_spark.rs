@@ -87,7 +87,8 @@ pub fn modulation_ternary(
     let mut ranked: Vec<(u64, usize)> = freq.into_iter().collect();
     ranked.sort_by(|a, b| b.1.cmp(&a.1).then(a.0.cmp(&b.0)));
     let rank: HashMap<u64, usize> = ranked.iter().enumerate().map(|(i, p)| (p.0, i)).collect();
-    const SHOWN: usize = 8;
+    // Rank 7's colour is grey: stop before it, grey is for the other patterns.
+    const SHOWN: usize = 7;
     let colour = |code: u64| match rank.get(&code) {
         Some(&r) if r < SHOWN => pattern_colour(r),
         _ => RGBColor(170, 170, 170),
@@ -142,6 +143,30 @@ pub fn modulation_ternary(
                         .map(|s| Circle::new(ternary(s.k), 2, colour(s.code).mix(0.35).filled())),
                 )
                 .map_err(plot_err)?;
+            // Each frequent pattern's mean modulation in this window, as a ring: in the last
+            // window a converged pattern's points all coincide.
+            for (code, _) in ranked.iter().take(SHOWN) {
+                let pts: Vec<(f64, f64)> = samples
+                    .iter()
+                    .filter(|s| s.code == *code)
+                    .map(|s| ternary(s.k))
+                    .collect();
+                if pts.is_empty() {
+                    continue;
+                }
+                let n = pts.len() as f64;
+                let m = (
+                    pts.iter().map(|p| p.0).sum::<f64>() / n,
+                    pts.iter().map(|p| p.1).sum::<f64>() / n,
+                );
+                let c = colour(*code);
+                chart
+                    .draw_series([
+                        Circle::new(m, 9, c.stroke_width(3)),
+                        Circle::new(m, 3, c.filled()),
+                    ])
+                    .map_err(plot_err)?;
+            }
         }
         legend
             .draw(&Text::new(
@@ -171,6 +196,13 @@ pub fn modulation_ternary(
             .draw(&Text::new(
                 "grey: other patterns",
                 (8, 100 + SHOWN as i32 * 26),
+                (FONT_FAMILY, 14),
+            ))
+            .map_err(plot_err)?;
+        legend
+            .draw(&Text::new(
+                "ring: a pattern's mean",
+                (8, 126 + SHOWN as i32 * 26),
                 (FONT_FAMILY, 14),
             ))
             .map_err(plot_err)?;
