@@ -408,6 +408,14 @@ pub fn test_curve(path: &Path, report: &SparkReport) -> Result<()> {
                 .fold(0.0f64, f64::max)
                 * 1.4
                 + 1e-3;
+            // A failed test target costs the whole action cap and would flatten the rest of
+            // the curve: the axis stops at 3× the baselines and the failures are written out.
+            let is_actions = name.starts_with("actions");
+            let hi = if is_actions {
+                hi.min(3.0 * fixed.max(random).max(1e-3))
+            } else {
+                hi
+            };
             let mut chart = ChartBuilder::on(area)
                 .margin(15)
                 .x_label_area_size(40)
@@ -437,7 +445,8 @@ pub fn test_curve(path: &Path, report: &SparkReport) -> Result<()> {
             let c = pattern_colour(2);
             chart
                 .draw_series(LineSeries::new(
-                    pts.iter().map(|p| (p.after_actions as f64, get(p).mean)),
+                    pts.iter()
+                        .map(|p| (p.after_actions as f64, get(p).mean.min(hi))),
                     c.stroke_width(2),
                 ))
                 .map_err(plot_err)?
@@ -448,13 +457,26 @@ pub fn test_curve(path: &Path, report: &SparkReport) -> Result<()> {
                     let m = get(p);
                     ErrorBar::new_vertical(
                         p.after_actions as f64,
-                        (m.mean - m.ci95).max(0.0),
-                        m.mean,
-                        m.mean + m.ci95,
+                        (m.mean - m.ci95).clamp(0.0, hi),
+                        m.mean.min(hi),
+                        (m.mean + m.ci95).min(hi),
                         c.filled(),
                         6,
                     )
                 }))
+                .map_err(plot_err)?;
+            chart
+                .draw_series(
+                    pts.iter()
+                        .filter(|p| is_actions && p.failures > 0)
+                        .map(|p| {
+                            Text::new(
+                                format!("← {} target failed (mean {:.0})", p.failures, get(p).mean),
+                                (p.after_actions as f64 + 0.01 * x_max, hi * 0.6),
+                                (FONT_FAMILY, 13).into_font().color(&RED),
+                            )
+                        }),
+                )
                 .map_err(plot_err)?;
             let f = pattern_colour(3);
             chart

@@ -14,7 +14,7 @@ pub enum ExperimentCommand {
     /// Table 7.2 (§7.4): learning, test in the same arena, test in an unknown arena.
     Representation,
     /// Table 7.3 (§7.7): fixed, random and learned modulation of the basic behaviours.
-    Spark(SparkArgs),
+    Spark(Box<SparkArgs>),
 }
 
 /// Run an experiment.
@@ -23,6 +23,6 @@ pub fn run(cmd: ExperimentCommand) -> Result<()> {
         ExperimentCommand::Representation => Err(Error::InvalidParam(
             "experiment representation is not implemented yet".into(),
         )),
-        ExperimentCommand::Spark(args) => spark::run(args),
+        ExperimentCommand::Spark(args) => spark::run(*args),
     }
 }

@@ -116,6 +116,8 @@ impl SparkParams {
             ("a_inf", a.a_inf),
             ("rho_b", a.rho_b),
             ("exploration sigma", self.exploration.sigma),
+            ("reward c_front", self.reward.c_front),
+            ("reward c_side", self.reward.c_side),
         ] {
             if !(v >= 0.0 && v.is_finite()) {
                 return Err(bad(what, v));

@@ -49,6 +49,16 @@ pub struct SparkArgs {
     /// random modulation).
     #[arg(long, value_name = "POLICY", default_value = "keep")]
     pub failure: String,
+    /// c_F of (7.17): the front sensor's weight in r_F (the chapter prints no value; it says
+    /// only that the front weighs most).
+    #[arg(long, value_name = "C", default_value_t = 2.0)]
+    pub c_front: f64,
+    /// c_L = c_R of (7.17): the side sensors' weight.
+    #[arg(long, value_name = "C", default_value_t = 1.0)]
+    pub c_side: f64,
+    /// Safety cap on the learning actions of each seed.
+    #[arg(long, value_name = "N", default_value_t = 1_500_000)]
+    pub max_actions: u64,
     /// Write the figures into this folder.
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
@@ -71,8 +81,11 @@ pub fn run(args: SparkArgs) -> Result<()> {
     let mut params = SparkProtocolParams {
         max_targets: args.max_targets,
         test_every_actions: args.test_every,
+        max_learning_actions: args.max_actions,
         ..SparkProtocolParams::default()
     };
+    params.spark.reward.c_front = args.c_front;
+    params.spark.reward.c_side = args.c_side;
     params.spark.action.eta_a = args.eta_a;
     params.spark.action.failure = failure_policy_by_name(&args.failure)?;
     params.validate()?;
