@@ -266,7 +266,7 @@ pub fn trajectories(
         let root = root
             .titled(
                 &format!(
-                    "Fig. 7.21: test trajectories in {} (seed {seed})",
+                    "Fig. 7.21: test trajectories in {} (seed {seed}); × a collision",
                     arena.name
                 ),
                 (FONT_FAMILY, 20),
@@ -336,6 +336,11 @@ pub fn trajectories(
                     )))
                     .map_err(plot_err)?;
             }
+            chart
+                .draw_series(out.collision_points.iter().map(|p| {
+                    Cross::new((f64::from(p.0), f64::from(p.1)), 6, BLACK.stroke_width(2))
+                }))
+                .map_err(plot_err)?;
             let s = (
                 f64::from(arena.rover.position_px.0),
                 f64::from(arena.rover.position_px.1),

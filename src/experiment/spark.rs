@@ -126,6 +126,9 @@ pub struct TestOutcome {
     /// Rover positions (x, y) px, one per action, when asked for.
     #[serde(skip_serializing_if = "Vec::is_empty", default)]
     pub trajectory: Vec<(f32, f32)>,
+    /// Rover positions (x, y) px after each action that started a collision, when asked for.
+    #[serde(skip_serializing_if = "Vec::is_empty", default)]
+    pub collision_points: Vec<(f32, f32)>,
 }
 
 /// Run one test of `controller` in a fresh world of `arena`.
@@ -140,6 +143,7 @@ pub fn run_test(
     let mut world = World::new(arena, seed)?;
     let mut out = Vec::new();
     let mut trajectory = Vec::new();
+    let mut collision_points = Vec::new();
     if record_trajectory {
         let p = world.pose();
         trajectory.push((p.x_px, p.y_px));
@@ -155,6 +159,9 @@ pub fn run_test(
             let outcome = world.step(&cmd);
             if record_trajectory {
                 trajectory.push((outcome.pose.x_px, outcome.pose.y_px));
+                if outcome.collisions_started > 0 {
+                    collision_points.push((outcome.pose.x_px, outcome.pose.y_px));
+                }
             }
             if let Some(n) = outcome.target_reached {
                 controller.on_target_reached(n);
@@ -184,6 +191,7 @@ pub fn run_test(
         targets: out,
         failures,
         trajectory,
+        collision_points,
     })
 }
 
@@ -362,6 +370,7 @@ pub fn run_seed(
             after_actions: actions,
             outcome: TestOutcome {
                 trajectory: Vec::new(),
+                collision_points: Vec::new(),
                 ..learned.clone()
             },
         });
