@@ -75,6 +75,27 @@ fn experiment_json_figures_and_brain_round_trip() {
     ]);
     assert_eq!(r["controller"], "spark");
     assert_eq!(r["targets_found"], 2);
+    // The saved brain, tested again by the experiment with no learning, gives seed 1's
+    // learned result.
+    let again = json(&[
+        "experiment",
+        "spark",
+        "--seed",
+        "1",
+        "--load-brain",
+        brain.to_str().unwrap(),
+        "--max-actions",
+        "0",
+        "--json",
+    ]);
+    assert_eq!(
+        again["learning"]["stopped_by"],
+        serde_json::json!(["actions"])
+    );
+    assert_eq!(
+        again["per_seed"][0]["learned"]["targets"],
+        v["per_seed"][0]["learned"]["targets"]
+    );
 }
 
 #[test]

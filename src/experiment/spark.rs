@@ -289,9 +289,27 @@ pub fn run_seed(
     record: bool,
     on_target: &(dyn Fn() + Sync),
 ) -> Result<SeedRun> {
+    run_seed_from(arenas, params, None, seed, record, on_target)
+}
+
+/// [`run_seed`] starting from `initial` (a saved brain, learning on with its own constants)
+/// instead of a fresh brain of `params.spark`. With `max_learning_actions = 0` this only tests
+/// the brain against the baselines.
+pub fn run_seed_from(
+    arenas: &SparkArenas,
+    params: &SparkProtocolParams,
+    initial: Option<&SparkBrain>,
+    seed: u64,
+    record: bool,
+    on_target: &(dyn Fn() + Sync),
+) -> Result<SeedRun> {
     params.validate()?;
     let p = params;
-    let mut controller = SparkController::from_brain(SparkBrain::new(p.spark.clone())?, seed)?;
+    let brain = match initial {
+        Some(b) => b.clone(),
+        None => SparkBrain::new(p.spark.clone())?,
+    };
+    let mut controller = SparkController::from_brain(brain, seed)?;
     let mut world = World::new(&arenas.learning, seed)?;
     let test_brain = |brain: &SparkBrain, trajectory: bool| -> Result<TestOutcome> {
         let mut c = SparkController::from_brain(brain.clone(), seed)?;
@@ -580,11 +598,12 @@ pub fn report(runs: Vec<SeedRun>, test_every_actions: u64, elapsed_s: f64) -> Sp
     }
 }
 
-/// Run the protocol for every seed in parallel (rayon). The first seed keeps the figures'
-/// data. `progress` is called after every learning target of any seed.
+/// Run the protocol for every seed in parallel (rayon), each from a fresh brain or from
+/// `initial`. The first seed keeps the figures' data. `progress` is called after every learning target of any seed.
 pub fn run_seeds(
     arenas: &SparkArenas,
     params: &SparkProtocolParams,
+    initial: Option<&SparkBrain>,
     seeds: &[u64],
     progress: &(dyn Fn(u64) + Sync),
 ) -> Result<SparkReport> {
@@ -598,7 +617,7 @@ pub fn run_seeds(
     let runs: Result<Vec<SeedRun>> = seeds
         .par_iter()
         .enumerate()
-        .map(|(i, &seed)| run_seed(arenas, params, seed, i == 0, &tick))
+        .map(|(i, &seed)| run_seed_from(arenas, params, initial, seed, i == 0, &tick))
         .collect();
     Ok(report(
         runs?,

@@ -6,7 +6,7 @@ use std::path::PathBuf;
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 
-use crate::control::failure_policy_by_name;
+use crate::control::{failure_policy_by_name, SparkBrain};
 use crate::error::{Error, Result};
 use crate::experiment::spark::{run_seeds, SparkArenas, SparkProtocolParams, SparkReport};
 use crate::sim::Arena;
@@ -18,6 +18,7 @@ Examples:
   spark-rover experiment spark --seed 1
   spark-rover experiment spark --seeds 8 --out figs/ --json > table73.json
   spark-rover experiment spark --seed 3 --save-brain brain.ron
+  spark-rover experiment spark --seeds 8 --load-brain brain.ron --max-actions 0
 
 Seeds run in parallel; a progress bar shows on a terminal (never with --json). --out writes
 fig7_20_modulation.png, fig7_21_trajectories.png and test_curve.png (of the first seed, and of
@@ -62,6 +63,10 @@ pub struct SparkArgs {
     /// Write the figures into this folder.
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
+    /// Start every seed from this brain (RON) instead of a fresh one; with --max-actions 0
+    /// this only tests it against the baselines.
+    #[arg(long, value_name = "FILE.ron")]
+    pub load_brain: Option<PathBuf>,
     /// Write the first seed's learned brain to this RON file.
     #[arg(long, value_name = "FILE.ron")]
     pub save_brain: Option<PathBuf>,
@@ -89,6 +94,10 @@ pub fn run(args: SparkArgs) -> Result<()> {
     params.spark.action.eta_a = args.eta_a;
     params.spark.action.failure = failure_policy_by_name(&args.failure)?;
     params.validate()?;
+    let initial = match &args.load_brain {
+        Some(path) => Some(SparkBrain::load(path)?),
+        None => None,
+    };
     let arenas = SparkArenas {
         learning: Arena::load(&args.learning_arena)?,
         testing: Arena::load(&args.testing_arena)?,
@@ -127,7 +136,7 @@ pub fn run(args: SparkArgs) -> Result<()> {
             b.inc(1);
         }
     };
-    let report = run_seeds(&arenas, &params, &seeds, &progress)?;
+    let report = run_seeds(&arenas, &params, initial.as_ref(), &seeds, &progress)?;
     if let Some(b) = &bar {
         b.finish_and_clear();
     }
