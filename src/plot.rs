@@ -340,3 +340,6 @@ pub fn subset_bars(path: &Path, panels: &[SubsetBars]) -> Result<()> {
         }
     })
 }
+
+#[path = "plot_spark.rs"]
+pub mod spark;
