@@ -4,11 +4,15 @@ use clap::Subcommand;
 
 use crate::error::{Error, Result};
 
+mod representation;
+
+pub use representation::RepresentationArgs;
+
 /// The experiments.
 #[derive(Debug, Subcommand)]
 pub enum ExperimentCommand {
     /// Table 7.2 (§7.4): learning, test in the same arena, test in an unknown arena.
-    Representation,
+    Representation(RepresentationArgs),
     /// Table 7.3 (§7.7): fixed, random and learned modulation of the basic behaviours.
     Spark,
 }
@@ -16,9 +20,7 @@ pub enum ExperimentCommand {
 /// Run an experiment.
 pub fn run(cmd: ExperimentCommand) -> Result<()> {
     match cmd {
-        ExperimentCommand::Representation => Err(Error::InvalidParam(
-            "experiment representation is not implemented yet".into(),
-        )),
+        ExperimentCommand::Representation(args) => representation::run(args),
         ExperimentCommand::Spark => Err(Error::InvalidParam(
             "experiment spark is not implemented yet".into(),
         )),

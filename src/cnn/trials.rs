@@ -211,6 +211,46 @@ pub fn basins(cnn: &RdCnn, res: usize, seed: u64) -> Result<BasinMap> {
     })
 }
 
+/// A basin map like [`basins`], but with the first-layer state of each sample given by
+/// `x1_of(right, left)` for the swept (Right, Left) inputs in [−1, 1]² (Fig. 7.15: the inputs
+/// pass through learned sensing neurons). Same layout and shared x2 draw as [`basins`].
+pub fn basins_with<F>(cnn: &RdCnn, res: usize, seed: u64, x1_of: F) -> Result<BasinMap>
+where
+    F: Fn(f64, f64) -> Vec<f64>,
+{
+    if res < 2 {
+        return Err(Error::InvalidParam(format!(
+            "res must be at least 2 (got {res})"
+        )));
+    }
+    let cells = cnn.cells();
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let x2 = x2_noise(&mut rng, cells);
+    let mut trials = Vec::with_capacity(res * res);
+    for r in 0..res {
+        for c in 0..res {
+            let x1 = x1_of(sweep_value(c, res), -sweep_value(r, res));
+            if x1.len() != cells {
+                return Err(Error::InvalidParam(format!(
+                    "x1 has {} cells, the grid {cells}",
+                    x1.len()
+                )));
+            }
+            trials.push(Initial { x1, x2: x2.clone() });
+        }
+    }
+    let settled: Vec<_> = trials
+        .par_iter()
+        .map(|t| cnn.settle(&t.x1, &t.x2).map(|s| s.pattern.code))
+        .collect::<Result<_>>()?;
+    let histogram = histogram(cnn, &trials)?;
+    Ok(BasinMap {
+        res,
+        codes: settled,
+        histogram,
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -285,5 +325,23 @@ mod tests {
             }
         }
         assert!(comp * 10 >= total * 7, "{comp}/{total} complementary");
+    }
+
+    #[test]
+    fn basins_with_the_raw_corners_is_fig_7_8() {
+        let cnn = RdCnn::new(RdCnnParams::with_gamma(20.0)).unwrap();
+        let raw = basins(&cnn, 21, 3).unwrap();
+        let via = basins_with(&cnn, 21, 3, |right, left| {
+            let mut x1 = vec![0.0; 16];
+            x1[3] = right;
+            x1[12] = left;
+            x1
+        })
+        .unwrap();
+        assert_eq!(raw, via);
+        // A constant map (flat sensing neurons) gives one input state everywhere.
+        let flat = basins_with(&cnn, 21, 3, |_, _| vec![0.0; 16]).unwrap();
+        assert_eq!(flat.distinct(), 1);
+        assert!(basins_with(&cnn, 21, 3, |_, _| vec![0.0; 3]).is_err());
     }
 }

@@ -6,11 +6,17 @@
 
 mod baselines;
 mod episode;
+mod representation;
 mod trace;
 
 pub use baselines::{BasicController, RandomController};
 pub use episode::{
     Episode, EpisodeLimits, EpisodeObserver, EpisodeSummary, TargetTally, TickRecord,
+};
+pub use representation::{
+    RandomMotorController, ReprCounters, ReprMode, ReprRewardParams, ReprSensor, ReprStep,
+    RepresentationBrain, RepresentationController, RepresentationParams, STREAM_SEARCH,
+    STREAM_SENSING,
 };
 pub use trace::TraceWriter;
 
@@ -30,13 +36,14 @@ pub trait Controller {
 }
 
 /// Names of the controllers [`controller_by_name`] knows.
-pub const CONTROLLERS: [&str; 2] = ["basic", "random"];
+pub const CONTROLLERS: [&str; 3] = ["basic", "random", "representation"];
 
 /// A controller by name, seeded with `seed` (each controller draws from its own stream).
 pub fn controller_by_name(name: &str, seed: u64) -> Result<Box<dyn Controller>> {
     match name {
         "basic" => Ok(Box::new(BasicController::default())),
         "random" => Ok(Box::new(RandomController::new(seed))),
+        "representation" => Ok(Box::new(RepresentationController::new(seed)?)),
         _ => Err(Error::InvalidParam(format!(
             "unknown controller {name:?} (known: {})",
             CONTROLLERS.join(", ")

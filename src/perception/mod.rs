@@ -6,6 +6,7 @@
 //! (step, turn) per pattern, the SPARK controller a modulation of the basic behaviours.
 
 mod action;
+mod memory;
 mod pattern_vector;
 mod reward;
 mod sensing;
@@ -13,6 +14,10 @@ mod sensing;
 pub use action::{
     project_to_simplex, ActionElement, ActionParams, ActionSpace, FailurePolicy, MotorAction,
     MotorConfig, Simplex3, SimplexConfig,
+};
+pub use memory::{
+    object_difference, objects_difference, Memory, MemoryEntry, MemoryParams, MemoryStats, Replay,
+    SensedObject, StoredSequence,
 };
 pub use pattern_vector::{PatternSlot, PatternVector};
 pub use reward::{drf, reward_representation, reward_spark, SparkRewardGains};

@@ -1,0 +1,447 @@
+//! The memory block, the contextual layer (§7.3.5, Fig. 7.9, SPEC §5): a short-term memory of
+//! the last emerged patterns with the sensed "objects" that led to them, promoted to a bounded
+//! long-term memory when a target is reached; each iteration the current objects are matched
+//! against the stored ones and, when the best match differs by less than 50 %, the stored
+//! sequence is followed. Reaching the target raises the sequence's reliability `valid`; not
+//! reaching it, or touching an obstacle, lowers it; under a threshold the sequence is cleared.
+//!
+//! **The matching metric** (the chapter does not give one): the difference between two sets of
+//! objects is the mean, over the sensors, of a per-sensor difference in [0, 1]: 1 when the
+//! attributes differ (one sees something, the other nothing, or different colours), 0 when both
+//! see nothing, else |d − d'| with both distances in units of the sensor's range.
+//!
+//! **Following a sequence**: the stored sequence holds the action executed after each pattern;
+//! following it from the matched entry executes those actions in order (block S of Fig. 7.9).
+
+use std::collections::VecDeque;
+
+use serde::{Deserialize, Serialize};
+
+/// What one sensor sees (§7.3.5's objects): the distance of the closest obstacle, in units of
+/// the sensor's range ([0, 1]), and its attribute (`None` when nothing is in range).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct SensedObject {
+    /// Distance in units of the sensor's range, [0, 1].
+    pub distance: f64,
+    /// Attribute (colour id) of the closest obstacle, `None` when nothing is seen.
+    pub attribute: Option<u32>,
+}
+
+impl SensedObject {
+    /// A sensor that sees nothing.
+    pub const NOTHING: SensedObject = SensedObject {
+        distance: 1.0,
+        attribute: None,
+    };
+}
+
+/// The difference between two sensors' objects, in [0, 1] (see the module doc).
+pub fn object_difference(a: &SensedObject, b: &SensedObject) -> f64 {
+    match (a.attribute, b.attribute) {
+        (None, None) => 0.0,
+        (Some(x), Some(y)) if x == y => (a.distance - b.distance).abs().min(1.0),
+        _ => 1.0,
+    }
+}
+
+/// The difference between two object sets: the mean of [`object_difference`] over the sensors;
+/// sets of different lengths differ by 1.
+pub fn objects_difference(a: &[SensedObject], b: &[SensedObject]) -> f64 {
+    if a.len() != b.len() || a.is_empty() {
+        return 1.0;
+    }
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| object_difference(x, y))
+        .sum::<f64>()
+        / a.len() as f64
+}
+
+/// One remembered iteration: the pattern that emerged (`None` during random search), the
+/// objects that led to it and the action executed after it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct MemoryEntry<A> {
+    /// Pattern code (7.6), `None` when no pattern drove the action (random search).
+    pub code: Option<u64>,
+    /// The sensed objects.
+    pub objects: Vec<SensedObject>,
+    /// The action executed.
+    pub action: A,
+}
+
+/// A successful sequence in the LTM with its reliability.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct StoredSequence<A> {
+    /// The entries, oldest first; the last one reached the target.
+    pub entries: Vec<MemoryEntry<A>>,
+    /// Reliability ("valid" of Fig. 7.9), in [0, 1].
+    pub valid: f64,
+}
+
+/// Constants of the memory block (§7.3.5). Defaults in each field's doc.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct MemoryParams {
+    /// The contextual layer is on (matching and replay). Recording and promotion happen either
+    /// way, so a brain learned with it off can be tested with it on. Default true.
+    pub enabled: bool,
+    /// STM length: the last 20 emerged patterns (§7.3.5). Default 20.
+    pub stm_len: usize,
+    /// LTM capacity in sequences; when full a new sequence replaces the least valid. Default 32.
+    pub ltm_capacity: usize,
+    /// A match is taken when the best difference is below this (the chapter's 50 %). Default 0.5.
+    pub match_threshold: f64,
+    /// `valid` of a newly promoted sequence. Default 0.5.
+    pub valid_init: f64,
+    /// `valid` rises by this when following the sequence reaches a target. Default 0.1.
+    pub valid_up: f64,
+    /// `valid` falls by this when the sequence ends without a target. Default 0.15.
+    pub valid_down: f64,
+    /// … and by this when following it touches an obstacle (then following stops). Default 0.25.
+    pub valid_down_collision: f64,
+    /// Under this `valid` the sequence is cleared. Default 0.2.
+    pub clear_threshold: f64,
+}
+
+impl Default for MemoryParams {
+    fn default() -> Self {
+        Self {
+            enabled: true,
+            stm_len: 20,
+            ltm_capacity: 32,
+            match_threshold: 0.5,
+            valid_init: 0.5,
+            valid_up: 0.1,
+            valid_down: 0.15,
+            valid_down_collision: 0.25,
+            clear_threshold: 0.2,
+        }
+    }
+}
+
+/// A sequence being followed: which LTM slot and the next entry to execute.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Replay {
+    /// LTM slot.
+    pub sequence: usize,
+    /// Next entry to execute.
+    pub next: usize,
+}
+
+/// Counters of what the memory did.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub struct MemoryStats {
+    /// Sequences promoted to the LTM.
+    pub promotions: u64,
+    /// Replays started.
+    pub replays: u64,
+    /// Replays that reached a target.
+    pub replay_successes: u64,
+    /// Replays that ended without a target or touched an obstacle.
+    pub replay_failures: u64,
+    /// Sequences cleared under the threshold.
+    pub cleared: u64,
+}
+
+/// The memory block: STM, LTM, the sequence being followed.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Memory<A> {
+    /// Constants.
+    pub params: MemoryParams,
+    stm: VecDeque<MemoryEntry<A>>,
+    ltm: Vec<StoredSequence<A>>,
+    replay: Option<Replay>,
+    /// Slots that failed in the current cycle and are not matched again until a target.
+    #[serde(default)]
+    tried: Vec<usize>,
+    /// What happened so far.
+    #[serde(default)]
+    pub stats: MemoryStats,
+}
+
+impl<A: Clone> Memory<A> {
+    /// An empty memory.
+    pub fn new(params: MemoryParams) -> Self {
+        Self {
+            params,
+            stm: VecDeque::new(),
+            ltm: Vec::new(),
+            replay: None,
+            tried: Vec::new(),
+            stats: MemoryStats::default(),
+        }
+    }
+
+    /// The STM, oldest first.
+    pub fn stm(&self) -> &VecDeque<MemoryEntry<A>> {
+        &self.stm
+    }
+
+    /// The LTM.
+    pub fn ltm(&self) -> &[StoredSequence<A>] {
+        &self.ltm
+    }
+
+    /// The sequence being followed.
+    pub fn replay(&self) -> Option<Replay> {
+        self.replay
+    }
+
+    /// Record one iteration in the STM, dropping the oldest beyond `stm_len`.
+    pub fn record(&mut self, entry: MemoryEntry<A>) {
+        self.stm.push_back(entry);
+        while self.stm.len() > self.params.stm_len.max(1) {
+            self.stm.pop_front();
+        }
+    }
+
+    /// The best match of `objects` in the LTM: (slot, entry, difference), skipping the slots
+    /// that failed in this cycle.
+    pub fn best_match(&self, objects: &[SensedObject]) -> Option<(usize, usize, f64)> {
+        let mut best: Option<(usize, usize, f64)> = None;
+        for (s, seq) in self.ltm.iter().enumerate() {
+            if self.tried.contains(&s) {
+                continue;
+            }
+            // The last entry is the one that reached the target: nothing follows it.
+            for (k, e) in seq.entries.iter().enumerate() {
+                let d = objects_difference(objects, &e.objects);
+                if best.is_none_or(|b| d < b.2) {
+                    best = Some((s, k, d));
+                }
+            }
+        }
+        best
+    }
+
+    /// The action to execute this iteration from memory, if the contextual layer is on and a
+    /// stored sequence is followed (continued, or started because the best match of `objects`
+    /// differs by less than the threshold). `None` lets the low-level layer act.
+    pub fn act(&mut self, objects: &[SensedObject]) -> Option<A> {
+        if !self.params.enabled {
+            return None;
+        }
+        if self.replay.is_none() {
+            if let Some((s, k, d)) = self.best_match(objects) {
+                if d < self.params.match_threshold {
+                    self.replay = Some(Replay {
+                        sequence: s,
+                        next: k,
+                    });
+                    self.stats.replays += 1;
+                }
+            }
+        }
+        let r = self.replay?;
+        let seq = self.ltm.get(r.sequence)?;
+        match seq.entries.get(r.next) {
+            Some(e) => {
+                let a = e.action.clone();
+                self.replay = Some(Replay {
+                    next: r.next + 1,
+                    ..r
+                });
+                Some(a)
+            }
+            None => {
+                // Ran out of entries without reaching a target.
+                self.replay_failed(self.params.valid_down);
+                None
+            }
+        }
+    }
+
+    /// Following the current sequence touched an obstacle: lower `valid`, stop following.
+    pub fn collided(&mut self) {
+        if self.replay.is_some() {
+            self.replay_failed(self.params.valid_down_collision);
+        }
+    }
+
+    fn replay_failed(&mut self, by: f64) {
+        if let Some(r) = self.replay.take() {
+            self.stats.replay_failures += 1;
+            self.tried.push(r.sequence);
+            if let Some(seq) = self.ltm.get_mut(r.sequence) {
+                seq.valid -= by;
+                if seq.valid < self.params.clear_threshold {
+                    self.ltm.remove(r.sequence);
+                    self.stats.cleared += 1;
+                    // Slot indices above the removed one shift down.
+                    self.tried.retain(|&t| t != r.sequence);
+                    for t in &mut self.tried {
+                        if *t > r.sequence {
+                            *t -= 1;
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    /// A target was reached: a followed sequence gains `valid`; otherwise the STM is promoted
+    /// to the LTM (replacing the least valid sequence when full). The STM is emptied.
+    pub fn target_reached(&mut self) {
+        if let Some(r) = self.replay.take() {
+            self.stats.replay_successes += 1;
+            if let Some(seq) = self.ltm.get_mut(r.sequence) {
+                seq.valid = (seq.valid + self.params.valid_up).min(1.0);
+            }
+        } else if !self.stm.is_empty() {
+            let seq = StoredSequence {
+                entries: self.stm.iter().cloned().collect(),
+                valid: self.params.valid_init,
+            };
+            self.stats.promotions += 1;
+            if self.ltm.len() < self.params.ltm_capacity.max(1) {
+                self.ltm.push(seq);
+            } else if let Some((i, _)) = self
+                .ltm
+                .iter()
+                .enumerate()
+                .min_by(|a, b| a.1.valid.total_cmp(&b.1.valid))
+            {
+                self.ltm[i] = seq;
+            }
+        }
+        self.stm.clear();
+        self.tried.clear();
+    }
+
+    /// Forget the STM and any sequence being followed (a new episode); the LTM stays.
+    pub fn reset_episode(&mut self) {
+        self.stm.clear();
+        self.replay = None;
+        self.tried.clear();
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn obj(d: f64, a: Option<u32>) -> SensedObject {
+        SensedObject {
+            distance: d,
+            attribute: a,
+        }
+    }
+
+    fn entry(i: u64, d: f64) -> MemoryEntry<u64> {
+        MemoryEntry {
+            code: Some(i),
+            objects: vec![obj(d, Some(0)), obj(1.0, None)],
+            action: i,
+        }
+    }
+
+    #[test]
+    fn the_metric_counts_attribute_mismatch_as_one() {
+        assert_eq!(object_difference(&obj(0.2, None), &obj(0.9, None)), 0.0);
+        assert_eq!(
+            object_difference(&obj(0.2, Some(1)), &obj(0.2, Some(2))),
+            1.0
+        );
+        assert_eq!(object_difference(&obj(0.2, Some(1)), &obj(1.0, None)), 1.0);
+        assert!((object_difference(&obj(0.2, Some(1)), &obj(0.5, Some(1))) - 0.3).abs() < 1e-12);
+        let a = [obj(0.2, Some(1)), obj(1.0, None)];
+        let b = [obj(0.6, Some(1)), obj(0.5, Some(3))];
+        assert!((objects_difference(&a, &b) - 0.7).abs() < 1e-12);
+        assert_eq!(objects_difference(&a, &b[..1]), 1.0);
+    }
+
+    #[test]
+    fn stm_keeps_the_last_20() {
+        let mut m = Memory::new(MemoryParams::default());
+        for i in 0..35 {
+            m.record(entry(i, 0.5));
+        }
+        assert_eq!(m.stm().len(), 20);
+        assert_eq!(m.stm().front().map(|e| e.action), Some(15));
+        assert_eq!(m.stm().back().map(|e| e.action), Some(34));
+    }
+
+    #[test]
+    fn reaching_a_target_promotes_the_stm_and_replay_follows_it() {
+        let mut m = Memory::new(MemoryParams::default());
+        for i in 0..5 {
+            m.record(entry(i, 0.1 * i as f64));
+        }
+        m.target_reached();
+        assert_eq!(m.ltm().len(), 1);
+        assert_eq!(m.ltm()[0].entries.len(), 5);
+        assert_eq!(m.ltm()[0].valid, 0.5);
+        assert!(m.stm().is_empty());
+        // Objects close to entry 2 (distance 0.2): follow from there.
+        let here = [obj(0.22, Some(0)), obj(1.0, None)];
+        assert_eq!(m.act(&here), Some(2));
+        assert_eq!(m.act(&[]), Some(3));
+        assert_eq!(m.act(&[]), Some(4));
+        m.target_reached();
+        assert!((m.ltm()[0].valid - 0.6).abs() < 1e-12);
+        assert_eq!(
+            m.ltm().len(),
+            1,
+            "a followed sequence is not promoted again"
+        );
+        assert_eq!(m.stats.replay_successes, 1);
+        // Nothing close enough: no replay.
+        let far = [obj(0.5, Some(7)), obj(0.5, Some(7))];
+        assert_eq!(m.act(&far), None);
+    }
+
+    #[test]
+    fn failures_lower_validity_and_clear_the_sequence() {
+        let mut m = Memory::new(MemoryParams::default());
+        m.record(entry(0, 0.3));
+        m.record(entry(1, 0.3));
+        m.target_reached();
+        let here = [obj(0.3, Some(0)), obj(1.0, None)];
+        // Followed to its end without a target: 0.5 − 0.15.
+        assert_eq!(m.act(&here), Some(0));
+        assert_eq!(m.act(&here), Some(1));
+        assert_eq!(m.act(&here), None);
+        assert!((m.ltm()[0].valid - 0.35).abs() < 1e-12);
+        // Not matched again in the same cycle.
+        assert_eq!(m.act(&here), None);
+        m.target_reached(); // a target by other means: a new cycle (and a promotion of nothing)
+        assert_eq!(m.ltm().len(), 1);
+        // A collision while following: 0.35 − 0.25 < 0.2 → cleared.
+        assert_eq!(m.act(&here), Some(0));
+        m.collided();
+        assert!(m.ltm().is_empty());
+        assert_eq!(m.stats.cleared, 1);
+        assert_eq!(m.stats.replay_failures, 2);
+    }
+
+    #[test]
+    fn a_full_ltm_replaces_the_least_valid_and_off_means_no_replay() {
+        let p = MemoryParams {
+            ltm_capacity: 2,
+            ..Default::default()
+        };
+        let mut m = Memory::new(p);
+        for i in 0..2 {
+            m.record(entry(i, 0.5));
+            m.target_reached();
+        }
+        // Make slot 1 more valid by a successful replay.
+        m.tried.push(0);
+        assert_eq!(m.act(&[obj(0.5, Some(0)), obj(1.0, None)]), Some(1));
+        m.target_reached();
+        assert!((m.ltm()[1].valid - 0.6).abs() < 1e-12);
+        m.record(entry(9, 0.5));
+        m.target_reached();
+        assert_eq!(m.ltm().len(), 2);
+        assert_eq!(
+            m.ltm()[0].entries[0].action,
+            9,
+            "the least valid was replaced"
+        );
+        let mut off = Memory::new(MemoryParams {
+            enabled: false,
+            ..p
+        });
+        off.ltm = m.ltm.clone();
+        assert_eq!(off.act(&[obj(0.5, Some(0)), obj(1.0, None)]), None);
+    }
+}
