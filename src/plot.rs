@@ -130,6 +130,23 @@ macro_rules! on_backend {
 
 /// Fig. 7.8: the basin map, one colour per pattern, with a legend of the most frequent ones.
 pub fn basin_map(path: &Path, map: &BasinMap, title: &str) -> Result<()> {
+    basin_map_labelled(
+        path,
+        map,
+        title,
+        "x1 of C(1,4) (Right)",
+        "x1 of C(4,1) (Left)",
+    )
+}
+
+/// [`basin_map`] with other axis labels (Fig. 7.15 sweeps sensor inputs, not cell states).
+pub fn basin_map_labelled(
+    path: &Path,
+    map: &BasinMap,
+    title: &str,
+    x_desc: &str,
+    y_desc: &str,
+) -> Result<()> {
     let rank: std::collections::HashMap<u64, usize> = map
         .histogram
         .patterns
@@ -151,8 +168,8 @@ pub fn basin_map(path: &Path, map: &BasinMap, title: &str) -> Result<()> {
         chart
             .configure_mesh()
             .disable_mesh()
-            .x_desc("x1 of C(1,4) (Right)")
-            .y_desc("x1 of C(4,1) (Left)")
+            .x_desc(x_desc)
+            .y_desc(y_desc)
             .label_style((FONT_FAMILY, 14))
             .draw()
             .map_err(plot_err)?;
@@ -288,3 +305,6 @@ pub fn dispersion(path: &Path, curves: &[DispersionCurve]) -> Result<()> {
             .map_err(plot_err)?;
     })
 }
+
+mod repr;
+pub use repr::{actions_map, new_patterns_per_interval, sensing_neurons, trajectory};

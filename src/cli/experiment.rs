@@ -12,7 +12,7 @@ pub use representation::RepresentationArgs;
 #[derive(Debug, Subcommand)]
 pub enum ExperimentCommand {
     /// Table 7.2 (§7.4): learning, test in the same arena, test in an unknown arena.
-    Representation(RepresentationArgs),
+    Representation(Box<RepresentationArgs>),
     /// Table 7.3 (§7.7): fixed, random and learned modulation of the basic behaviours.
     Spark,
 }
@@ -20,7 +20,7 @@ pub enum ExperimentCommand {
 /// Run an experiment.
 pub fn run(cmd: ExperimentCommand) -> Result<()> {
     match cmd {
-        ExperimentCommand::Representation(args) => representation::run(args),
+        ExperimentCommand::Representation(args) => representation::run(*args),
         ExperimentCommand::Spark => Err(Error::InvalidParam(
             "experiment spark is not implemented yet".into(),
         )),

@@ -5,7 +5,10 @@ use std::path::PathBuf;
 use clap::Args;
 use serde::Serialize;
 
-use crate::control::{controller_by_name, Episode, EpisodeLimits, TraceWriter, CONTROLLERS};
+use crate::control::{
+    controller_by_name, Controller, Episode, EpisodeLimits, ReprMode, RepresentationBrain,
+    RepresentationController, TraceWriter, CONTROLLERS,
+};
 use crate::error::{Error, Result};
 use crate::sim::{Arena, World};
 
@@ -24,7 +27,7 @@ pub struct RunArgs {
     /// Arena file (RON), e.g. arenas/spark-testing.ron.
     #[arg(long, value_name = "FILE")]
     pub arena: PathBuf,
-    /// Controller name: basic | random.
+    /// Controller name: basic | random | representation.
     #[arg(long, value_name = "NAME", default_value = "basic")]
     pub controller: String,
     /// Seed of every random stream (targets, controller).
@@ -42,6 +45,18 @@ pub struct RunArgs {
     /// Print the summary as JSON.
     #[arg(long)]
     pub json: bool,
+    /// `representation` only: start from this learned brain (RON) instead of a newborn one.
+    #[arg(long, value_name = "FILE.ron")]
+    pub load_brain: Option<PathBuf>,
+    /// `representation` only: write the brain (RON) after the episode.
+    #[arg(long, value_name = "FILE.ron")]
+    pub save_brain: Option<PathBuf>,
+    /// `representation` only: no exploration, no learning (the test phases of §7.4).
+    #[arg(long)]
+    pub frozen: bool,
+    /// `representation` only: switch the contextual layer (memory block, §7.3.5) off.
+    #[arg(long)]
+    pub no_context: bool,
 }
 
 /// The `--json` summary.
@@ -65,21 +80,59 @@ pub fn run(args: RunArgs) -> Result<()> {
         (None, Some(k)) => EpisodeLimits::targets(k),
         (None, None) => EpisodeLimits::ticks(10_000),
     };
-    let mut controller = controller_by_name(&args.controller, args.seed)?;
+    let repr_flags =
+        args.load_brain.is_some() || args.save_brain.is_some() || args.frozen || args.no_context;
+    if repr_flags && args.controller != "representation" {
+        return Err(Error::InvalidParam(
+            "--load-brain, --save-brain, --frozen and --no-context need --controller representation"
+                .into(),
+        ));
+    }
+    let mut repr: Option<RepresentationController> = None;
+    let mut other: Option<Box<dyn Controller>> = None;
+    if args.controller == "representation" {
+        let brain = match &args.load_brain {
+            Some(p) => RepresentationBrain::load(p)?,
+            None => RepresentationBrain::new(Default::default()),
+        };
+        let mode = if args.frozen {
+            ReprMode::Frozen
+        } else {
+            ReprMode::Learning
+        };
+        let mut c = RepresentationController::with_brain(brain, mode, args.seed)?;
+        if args.no_context {
+            c.set_context(false);
+        }
+        repr = Some(c);
+    } else {
+        other = Some(controller_by_name(&args.controller, args.seed)?);
+    }
+    let controller: &mut dyn Controller = match (&mut repr, &mut other) {
+        (Some(c), _) => c,
+        (None, Some(c)) => c.as_mut(),
+        (None, None) => return Err(Error::InvalidParam("no controller".into())),
+    };
     debug_assert!(CONTROLLERS.contains(&controller.name()));
     let arena = Arena::load(&args.arena)?;
     let mut world = World::new(&arena, args.seed)?;
     let summary = match &args.trace {
         Some(path) => {
             let mut trace = TraceWriter::create(path)?;
-            Episode::run(&mut world, controller.as_mut(), limits, &mut trace)?
+            Episode::run(&mut world, &mut *controller, limits, &mut trace)?
         }
-        None => Episode::run(&mut world, controller.as_mut(), limits, &mut ())?,
+        None => Episode::run(&mut world, &mut *controller, limits, &mut ())?,
     };
+    let name = controller.name().to_string();
+    if let Some(path) = &args.save_brain {
+        if let Some(c) = &repr {
+            c.brain().save(path)?;
+        }
+    }
     if args.json {
         return super::print_json(&RunSummary {
             arena: &arena.name,
-            controller: controller.name(),
+            controller: &name,
             seed: args.seed,
             ticks: summary.ticks,
             targets_found: summary.targets_found,
@@ -93,7 +146,7 @@ pub fn run(args: RunArgs) -> Result<()> {
         "arena {} ({}), controller {}, seed {}",
         arena.name,
         args.arena.display(),
-        controller.name(),
+        name,
         args.seed
     );
     println!(

@@ -133,7 +133,9 @@ impl Default for ReprRewardParams {
 pub struct RepresentationParams {
     /// γ of the RD-CNN (7.3): 20, the 39-pattern regime of Fig. 7.8 (SPEC §1).
     pub gamma: f64,
-    /// Capacity of the pattern vector (SPEC §3). Default 64.
+    /// Capacity of the pattern vector (§7.3.2 gives none). Default 512: with SPEC §3's 64 the
+    /// six inputs make more patterns than fit, LRU eviction never stops and Pnew never falls
+    /// (measured: about 8 new patterns per cycle after 400 cycles, against 0.1 with 512).
     pub pattern_capacity: usize,
     /// The action network's learning constants (Appendix II).
     pub action: ActionParams,
@@ -154,7 +156,7 @@ impl Default for RepresentationParams {
     fn default() -> Self {
         Self {
             gamma: 20.0,
-            pattern_capacity: 64,
+            pattern_capacity: 512,
             action: ActionParams::default(),
             motor: MotorConfig::default(),
             reward: ReprRewardParams::default(),

@@ -6,11 +6,13 @@ use std::path::{Path, PathBuf};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 
-use crate::control::RepresentationBrain;
+use crate::cnn::{trials, RdCnn, RdCnnParams};
+use crate::control::{ReprSensor, RepresentationBrain, RepresentationParams};
 use crate::error::{Error, Result};
 use crate::experiment::representation::{
     cycles_per_seed, report, run_seeds, ReprArenas, ReprExperimentParams, ReprReport, SeedResult,
 };
+use crate::plot;
 
 /// Arguments of `experiment representation`.
 #[derive(Debug, Args)]
@@ -66,6 +68,13 @@ pub struct RepresentationArgs {
     /// Skip phase 1 and test this brain (RON) for every seed.
     #[arg(long, value_name = "FILE.ron")]
     pub load_brain: Option<PathBuf>,
+    /// The controller's constants as a RON `RepresentationParams` (fields not given keep their
+    /// defaults is not supported: give the whole struct; see `--print-params`).
+    #[arg(long, value_name = "FILE.ron")]
+    pub params: Option<PathBuf>,
+    /// Print the default controller constants as RON and exit.
+    #[arg(long)]
+    pub print_params: bool,
     /// Print one JSON document.
     #[arg(long)]
     pub json: bool,
@@ -94,12 +103,32 @@ pub fn run(a: RepresentationArgs) -> Result<()> {
     if a.basin_res < 2 {
         return Err(Error::InvalidParam("--basin-res must be ≥ 2".into()));
     }
+    if a.print_params {
+        let text = ron::ser::to_string_pretty(
+            &RepresentationParams::default(),
+            ron::ser::PrettyConfig::default(),
+        )
+        .map_err(|e| Error::InvalidParam(e.to_string()))?;
+        println!("{text}");
+        return Ok(());
+    }
+    let controller = match &a.params {
+        Some(p) => {
+            let text = std::fs::read_to_string(p).map_err(|source| Error::Unreadable {
+                path: p.clone(),
+                source,
+            })?;
+            ron::from_str(&text)
+                .map_err(|e| Error::InvalidParam(format!("params {}: {e}", p.display())))?
+        }
+        None => RepresentationParams::default(),
+    };
     let params = ReprExperimentParams {
+        controller,
         learning_cycles: a.cycles,
         test_cycles: a.test_cycles,
         cycle_cap: a.cycle_cap,
         basin_res: a.basin_res,
-        ..Default::default()
     };
     if let Some(dir) = &a.out {
         std::fs::create_dir_all(dir).map_err(|e| Error::Unwritable {
@@ -151,7 +180,84 @@ fn figures(
     params: &ReprExperimentParams,
     results: &[SeedResult],
 ) -> Result<()> {
-    let _ = (dir, arenas, params, results);
+    let first = results.first();
+    // Fig. 7.13: every seed's series and their mean.
+    let per_seed: Vec<Vec<f64>> = results
+        .iter()
+        .filter_map(|r| r.learning.as_ref())
+        .map(|l| {
+            l.cycles
+                .chunks(5)
+                .filter(|c| c.len() == 5)
+                .map(|c| c.iter().map(|c| c.new_patterns as f64).sum::<f64>() / 5.0)
+                .collect()
+        })
+        .collect();
+    if !per_seed.is_empty() {
+        let n = per_seed.iter().map(Vec::len).min().unwrap_or(0);
+        let mean: Vec<f64> = (0..n)
+            .map(|i| per_seed.iter().map(|s| s[i]).sum::<f64>() / per_seed.len() as f64)
+            .collect();
+        plot::new_patterns_per_interval(&dir.join("fig7_13_new_patterns.png"), &mean, &per_seed)?;
+    }
+    let Some(r) = first else { return Ok(()) };
+    if let Some(brain) = &r.brain {
+        let named: Vec<(String, _)> = ReprSensor::ALL
+            .iter()
+            .zip(&brain.sensing)
+            .map(|(s, n)| (format!("{} ({:?})", s.label(), s), n.clone()))
+            .collect();
+        plot::sensing_neurons(&dir.join("fig7_14_sensing_neurons.png"), &named)?;
+        plot::actions_map(
+            &dir.join("fig7_16_actions.png"),
+            brain.patterns.slots(),
+            brain.params.max_step_px,
+        )?;
+        let cnn = RdCnn::new(RdCnnParams::with_gamma(brain.params.gamma))?;
+        let before = trials::basins(&cnn, params.basin_res, r.seed)?;
+        plot::basin_map(
+            &dir.join("fig7_8_basins_before.png"),
+            &before,
+            &format!(
+                "Fig. 7.8 — before learning: raw C(1,4), C(4,1), {} patterns",
+                before.distinct()
+            ),
+        )?;
+    }
+    if let Some(map) = &r.basins_after_map {
+        plot::basin_map_labelled(
+            &dir.join("fig7_15_basins_after.png"),
+            map,
+            &format!(
+                "Fig. 7.15 — after learning (seed {}): {} patterns",
+                r.seed,
+                map.distinct()
+            ),
+            "Right sensor input (through its SN)",
+            "Left sensor input (through its SN)",
+        )?;
+    }
+    // Fig. 7.17: the first recorded phase-2 cycle of at least 30 iterations (else the longest).
+    let trajs = &r.phase2_no_context.trajectories;
+    let pick = trajs
+        .iter()
+        .position(|t| t.len() > 30)
+        .or_else(|| (0..trajs.len()).max_by_key(|&i| trajs[i].len()));
+    if let Some(i) = pick {
+        let pts: Vec<(f32, f32, Option<u64>)> =
+            trajs[i].iter().map(|p| (p.x_px, p.y_px, p.code)).collect();
+        plot::trajectory(
+            &dir.join("fig7_17_trajectory.png"),
+            &arenas.learning,
+            &pts,
+            &format!(
+                "Fig. 7.17 — phase 2, seed {}, cycle {} ({} iterations)",
+                r.seed,
+                i + 1,
+                pts.len() - 1
+            ),
+        )?;
+    }
     Ok(())
 }
 

@@ -1,0 +1,356 @@
+//! The representation experiment's figures (§7.4): Fig. 7.13 (new patterns per 5-cycle
+//! interval), Fig. 7.14 (the learned sensing neurons), Fig. 7.16 (the learned action of every
+//! pattern), Fig. 7.17 (a cycle's trajectory with its most frequent patterns). Fig. 7.15 is
+//! [`super::basin_map_labelled`].
+
+use std::collections::HashMap;
+use std::path::Path;
+
+use plotters::prelude::*;
+
+use super::{check_output, pattern_colour, plot_err, register_font, Format, FONT_FAMILY};
+use crate::error::Result;
+use crate::perception::{ActionElement, MotorAction, PatternSlot, SensingNeuron};
+use crate::sim::{Arena, ObstacleShape};
+
+/// Fig. 7.13: mean new patterns per cycle in each 5-cycle interval; `mean` over seeds (bold)
+/// and each seed's series (faint).
+pub fn new_patterns_per_interval(path: &Path, mean: &[f64], per_seed: &[Vec<f64>]) -> Result<()> {
+    let n = mean.len().max(1);
+    let top = per_seed
+        .iter()
+        .flatten()
+        .chain(mean)
+        .copied()
+        .filter(|v| v.is_finite())
+        .fold(0.1f64, f64::max);
+    on_backend!(path, (900, 500), |root| {
+        root.fill(&WHITE).map_err(plot_err)?;
+        let mut chart = ChartBuilder::on(&root)
+            .caption(
+                format!(
+                    "Fig. 7.13 — new patterns per cycle, 5-cycle intervals ({} seeds; bold = mean)",
+                    per_seed.len()
+                ),
+                (FONT_FAMILY, 18),
+            )
+            .margin(12)
+            .x_label_area_size(40)
+            .y_label_area_size(55)
+            .build_cartesian_2d(0f64..(5 * n) as f64, 0f64..top * 1.05)
+            .map_err(plot_err)?;
+        chart
+            .configure_mesh()
+            .x_desc("learning cycle")
+            .y_desc("mean new patterns per cycle")
+            .label_style((FONT_FAMILY, 14))
+            .draw()
+            .map_err(plot_err)?;
+        for s in per_seed {
+            chart
+                .draw_series(LineSeries::new(
+                    s.iter()
+                        .enumerate()
+                        .map(|(i, v)| (5.0 * i as f64 + 2.5, *v)),
+                    RGBColor(150, 170, 210).stroke_width(1),
+                ))
+                .map_err(plot_err)?;
+        }
+        chart
+            .draw_series(LineSeries::new(
+                mean.iter()
+                    .enumerate()
+                    .map(|(i, v)| (5.0 * i as f64 + 2.5, *v)),
+                RGBColor(20, 60, 160).stroke_width(2),
+            ))
+            .map_err(plot_err)?;
+    })
+}
+
+/// Fig. 7.14: the six learned staircases (F, R / L, B / T, O).
+pub fn sensing_neurons(path: &Path, neurons: &[(String, SensingNeuron)]) -> Result<()> {
+    on_backend!(path, (900, 900), |root| {
+        root.fill(&WHITE).map_err(plot_err)?;
+        let root = root
+            .titled(
+                "Fig. 7.14 — learned sensing-neuron activations (level against input)",
+                (FONT_FAMILY, 20),
+            )
+            .map_err(plot_err)?;
+        let panels = root.split_evenly((3, 2));
+        for (panel, (name, sn)) in panels.iter().zip(neurons) {
+            let (lo, hi) = sn
+                .levels
+                .iter()
+                .fold((0.0f64, 0.0f64), |(a, b), &v| (a.min(v), b.max(v)));
+            let pad = ((hi - lo) * 0.1).max(0.1);
+            let mut chart = ChartBuilder::on(panel)
+                .caption(name.as_str(), (FONT_FAMILY, 16))
+                .margin(8)
+                .x_label_area_size(30)
+                .y_label_area_size(50)
+                .build_cartesian_2d(-1f64..1f64, (lo - pad)..(hi + pad))
+                .map_err(plot_err)?;
+            chart
+                .configure_mesh()
+                .label_style((FONT_FAMILY, 12))
+                .draw()
+                .map_err(plot_err)?;
+            let mut pts = Vec::new();
+            for (i, &l) in sn.levels.iter().enumerate() {
+                let x0 = -1.0 + 0.2 * i as f64;
+                pts.push((x0, l));
+                pts.push((x0 + 0.2, l));
+            }
+            chart
+                .draw_series(LineSeries::new(pts, RGBColor(20, 60, 160).stroke_width(2)))
+                .map_err(plot_err)?;
+            chart
+                .draw_series(LineSeries::new([(-1.0, 0.0), (1.0, 0.0)], BLACK.mix(0.3)))
+                .map_err(plot_err)?;
+        }
+    })
+}
+
+/// Fig. 7.16: each stored pattern's learned action as the displacement it makes from the origin
+/// (forward = up, a left turn = left), `max_step_px` for module 1; point size grows with how
+/// often the pattern emerged.
+pub fn actions_map(
+    path: &Path,
+    slots: &[PatternSlot<ActionElement<MotorAction>>],
+    max_step_px: f64,
+) -> Result<()> {
+    let r = max_step_px * 1.1;
+    let max_count = slots.iter().map(|s| s.count).max().unwrap_or(1).max(1) as f64;
+    on_backend!(path, (700, 700), |root| {
+        root.fill(&WHITE).map_err(plot_err)?;
+        let mut chart = ChartBuilder::on(&root)
+            .caption(
+                format!(
+                    "Fig. 7.16 — learned actions of the {} stored patterns",
+                    slots.len()
+                ),
+                (FONT_FAMILY, 18),
+            )
+            .margin(12)
+            .x_label_area_size(40)
+            .y_label_area_size(50)
+            .build_cartesian_2d(-r..r, -r * 0.2..r)
+            .map_err(plot_err)?;
+        chart
+            .configure_mesh()
+            .x_desc("sideways, px (left < 0)")
+            .y_desc("forward, px")
+            .label_style((FONT_FAMILY, 14))
+            .draw()
+            .map_err(plot_err)?;
+        let xy = |a: &MotorAction| {
+            let d = a.module * max_step_px;
+            (-d * a.phase_rad.sin(), d * a.phase_rad.cos())
+        };
+        chart
+            .draw_series(
+                slots.iter().map(|s| {
+                    PathElement::new([(0.0, 0.0), xy(&s.data.w)], RGBColor(150, 170, 210))
+                }),
+            )
+            .map_err(plot_err)?;
+        chart
+            .draw_series(slots.iter().map(|s| {
+                let size = 2.0 + 6.0 * (s.count as f64 / max_count).sqrt();
+                Circle::new(xy(&s.data.w), size as i32, BLUE.filled())
+            }))
+            .map_err(plot_err)?;
+        chart
+            .draw_series(std::iter::once(Circle::new((0.0, 0.0), 4, BLACK.filled())))
+            .map_err(plot_err)?;
+    })
+}
+
+/// Fig. 7.17: the arena, one cycle's trajectory coloured by the pattern that drove each action
+/// (grey: random search or memory), and the 4×4 layouts of the most frequent patterns.
+pub fn trajectory(
+    path: &Path,
+    arena: &Arena,
+    points: &[(f32, f32, Option<u64>)],
+    title: &str,
+) -> Result<()> {
+    let mut counts: HashMap<u64, usize> = HashMap::new();
+    for (_, _, c) in points {
+        if let Some(c) = c {
+            *counts.entry(*c).or_default() += 1;
+        }
+    }
+    let mut ranked: Vec<(u64, usize)> = counts.into_iter().collect();
+    ranked.sort_by(|a, b| b.1.cmp(&a.1).then(a.0.cmp(&b.0)));
+    let shown = ranked.len().min(6);
+    let rank: HashMap<u64, usize> = ranked
+        .iter()
+        .take(shown)
+        .enumerate()
+        .map(|(i, (c, _))| (*c, i))
+        .collect();
+    let colour_of = |c: &Option<u64>| match c.and_then(|c| rank.get(&c)) {
+        Some(&r) => pattern_colour(r),
+        None => RGBColor(160, 160, 160),
+    };
+    let (w, h) = (f64::from(arena.size_px.0), f64::from(arena.size_px.1));
+    on_backend!(path, (1000, 700), |root| {
+        root.fill(&WHITE).map_err(plot_err)?;
+        let (left, right) = root.split_horizontally(700);
+        let mut chart = ChartBuilder::on(&left)
+            .caption(title, (FONT_FAMILY, 16))
+            .margin(10)
+            .x_label_area_size(30)
+            .y_label_area_size(40)
+            .build_cartesian_2d(0f64..w, 0f64..h)
+            .map_err(plot_err)?;
+        chart
+            .configure_mesh()
+            .disable_mesh()
+            .label_style((FONT_FAMILY, 12))
+            .draw()
+            .map_err(plot_err)?;
+        let obstacle = RGBColor(90, 90, 90).filled();
+        for o in &arena.obstacles {
+            match &o.shape {
+                ObstacleShape::Circle {
+                    center_px,
+                    radius_px,
+                } => {
+                    let pts: Vec<(f64, f64)> = (0..48)
+                        .map(|k| {
+                            let t = k as f64 / 48.0 * std::f64::consts::TAU;
+                            (
+                                f64::from(center_px.0) + f64::from(*radius_px) * t.cos(),
+                                f64::from(center_px.1) + f64::from(*radius_px) * t.sin(),
+                            )
+                        })
+                        .collect();
+                    chart
+                        .draw_series(std::iter::once(Polygon::new(pts, obstacle)))
+                        .map_err(plot_err)?;
+                }
+                ObstacleShape::Rect {
+                    center_px,
+                    half_extents_px,
+                    angle_rad,
+                } => {
+                    let (s, c) = f64::from(*angle_rad).sin_cos();
+                    let (hx, hy) = (f64::from(half_extents_px.0), f64::from(half_extents_px.1));
+                    let pts: Vec<(f64, f64)> = [(-hx, -hy), (hx, -hy), (hx, hy), (-hx, hy)]
+                        .iter()
+                        .map(|(x, y)| {
+                            (
+                                f64::from(center_px.0) + c * x - s * y,
+                                f64::from(center_px.1) + s * x + c * y,
+                            )
+                        })
+                        .collect();
+                    chart
+                        .draw_series(std::iter::once(Polygon::new(pts, obstacle)))
+                        .map_err(plot_err)?;
+                }
+                ObstacleShape::Polygon { points_px } => {
+                    let pts: Vec<(f64, f64)> = points_px
+                        .iter()
+                        .map(|p| (f64::from(p.0), f64::from(p.1)))
+                        .collect();
+                    chart
+                        .draw_series(std::iter::once(Polygon::new(pts, obstacle)))
+                        .map_err(plot_err)?;
+                }
+            }
+        }
+        for t in &arena.targets {
+            let c = (f64::from(t.position_px.0), f64::from(t.position_px.1));
+            let ring = |r: f64| -> Vec<(f64, f64)> {
+                (0..=64)
+                    .map(|k| {
+                        let a = k as f64 / 64.0 * std::f64::consts::TAU;
+                        (c.0 + r * a.cos(), c.1 + r * a.sin())
+                    })
+                    .collect()
+            };
+            chart
+                .draw_series(std::iter::once(PathElement::new(
+                    ring(f64::from(t.visibility_radius_px)),
+                    RGBColor(230, 160, 40).mix(0.6),
+                )))
+                .map_err(plot_err)?;
+            chart
+                .draw_series(std::iter::once(Polygon::new(
+                    ring(f64::from(t.reach_radius_px)),
+                    RGBColor(230, 120, 20).filled(),
+                )))
+                .map_err(plot_err)?;
+        }
+        chart
+            .draw_series(points.windows(2).map(|p| {
+                PathElement::new(
+                    [
+                        (f64::from(p[0].0), f64::from(p[0].1)),
+                        (f64::from(p[1].0), f64::from(p[1].1)),
+                    ],
+                    colour_of(&p[0].2).stroke_width(2),
+                )
+            }))
+            .map_err(plot_err)?;
+        chart
+            .draw_series(points.iter().map(|p| {
+                Circle::new(
+                    (f64::from(p.0), f64::from(p.1)),
+                    2,
+                    colour_of(&p.2).filled(),
+                )
+            }))
+            .map_err(plot_err)?;
+        if let Some(p) = points.first() {
+            chart
+                .draw_series(std::iter::once(Cross::new(
+                    (f64::from(p.0), f64::from(p.1)),
+                    6,
+                    BLACK.stroke_width(2),
+                )))
+                .map_err(plot_err)?;
+        }
+        right
+            .draw(&Text::new(
+                "most frequent patterns",
+                (10, 20),
+                (FONT_FAMILY, 16),
+            ))
+            .map_err(plot_err)?;
+        for (i, (code, n)) in ranked.iter().take(shown).enumerate() {
+            let y0 = 45 + i as i32 * 105;
+            right
+                .draw(&Rectangle::new(
+                    [(10, y0), (24, y0 + 14)],
+                    pattern_colour(i).filled(),
+                ))
+                .map_err(plot_err)?;
+            right
+                .draw(&Text::new(
+                    format!("{code} ({n}×)"),
+                    (30, y0),
+                    (FONT_FAMILY, 14),
+                ))
+                .map_err(plot_err)?;
+            // The 4×4 layout, bit c = 4(i−1) + (j−1) (7.6): black = y1 > 0.
+            for cell in 0..16 {
+                let (r, c) = (cell / 4, cell % 4);
+                let on = code >> cell & 1 == 1;
+                let (x, y) = (30 + c * 18, y0 + 20 + r * 18);
+                right
+                    .draw(&Rectangle::new(
+                        [(x, y), (x + 17, y + 17)],
+                        if on { BLACK.filled() } else { WHITE.filled() },
+                    ))
+                    .map_err(plot_err)?;
+                right
+                    .draw(&Rectangle::new([(x, y), (x + 17, y + 17)], BLACK.mix(0.5)))
+                    .map_err(plot_err)?;
+            }
+        }
+    })
+}
