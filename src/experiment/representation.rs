@@ -6,7 +6,8 @@
 //! the same learned brain, once without and once with the contextual layer (§7.3.5); an untrained
 //! baseline (a random action every iteration, nothing learned) runs in both for scale. Every
 //! cycle ends: one that reaches `cycle_cap` iterations is cut there, counted as a failure, and
-//! enters Nsteps at the cap (so Nsteps is a lower bound when failures occur).
+//! enters Nsteps at the cap (so Nsteps is a lower bound when failures occur); the rover then
+//! restarts from the arena's start pose (`restart_on_cap`).
 //!
 //! The basins of Fig. 7.15 are counted by sweeping the Right and Left inputs over [−1, 1]²
 //! through the learned sensing neurons, the other inputs fixed at F = B = +1 (nothing seen),
@@ -41,6 +42,10 @@ pub struct ReprExperimentParams {
     pub cycle_cap: u64,
     /// Samples per axis of the basin maps (Figs. 7.8, 7.15). Default 61.
     pub basin_res: usize,
+    /// After a cycle cut at the cap, the rover restarts from the arena's start pose (a fresh
+    /// world; what the controller learned stays). Without it a frozen robot stuck in a corner
+    /// fails every remaining cycle. Default true.
+    pub restart_on_cap: bool,
     /// The controller's constants.
     pub controller: RepresentationParams,
 }
@@ -52,6 +57,7 @@ impl Default for ReprExperimentParams {
             test_cycles: 100,
             cycle_cap: 2000,
             basin_res: 61,
+            restart_on_cap: true,
             controller: RepresentationParams::default(),
         }
     }
@@ -109,15 +115,16 @@ enum Driver<'a> {
 
 /// Run `cycles` cycles in `world`.
 fn run_cycles(
-    world: &mut World,
+    arena: &Arena,
+    seed: u64,
     driver: &mut Driver<'_>,
-    cycles: usize,
-    cap: u64,
+    (cycles, cap, restart): (usize, u64, bool),
     record: usize,
     progress: Option<&ProgressBar>,
-) -> PhaseRun {
+) -> Result<PhaseRun> {
     let start = Instant::now();
-    let collisions0 = world.collisions_total();
+    let mut world = World::new(arena, seed)?;
+    let mut collisions = 0;
     let mut logs = Vec::with_capacity(cycles);
     let mut trajectories = Vec::new();
     let counters = |d: &Driver<'_>| match d {
@@ -173,6 +180,15 @@ fn run_cycles(
             new_patterns: counters(driver).new_patterns - before,
             capped: !reached,
         });
+        if !reached && restart {
+            // A failed cycle: the rover starts again from the arena's start pose.
+            collisions += world.collisions_total();
+            world = World::new(arena, seed)?;
+            match driver {
+                Driver::Brain(c) => c.on_episode_end(),
+                Driver::Random(c) => c.on_episode_end(),
+            }
+        }
         if let Some(pb) = progress {
             pb.inc(1);
         }
@@ -183,16 +199,16 @@ fn run_cycles(
     }
     let n = logs.len().max(1) as f64;
     let c1 = counters(driver);
-    PhaseRun {
+    Ok(PhaseRun {
         nsteps: logs.iter().map(|c| c.iterations as f64).sum::<f64>() / n,
         pnew: logs.iter().map(|c| c.new_patterns as f64).sum::<f64>() / n,
         failures: logs.iter().filter(|c| c.capped).count() as u64,
-        collisions: world.collisions_total() - collisions0,
+        collisions: collisions + world.collisions_total(),
         from_memory: c1.from_memory - c0.from_memory,
         seconds: start.elapsed().as_secs_f64(),
         cycles: logs,
         trajectories,
-    }
+    })
 }
 
 /// Everything one seed produced.
@@ -282,15 +298,18 @@ pub fn learn(
         ReprMode::Learning,
         seed,
     )?;
-    let mut world = World::new(arena, seed)?;
     let run = run_cycles(
-        &mut world,
+        arena,
+        seed,
         &mut Driver::Brain(&mut c),
-        params.learning_cycles,
-        params.cycle_cap,
+        (
+            params.learning_cycles,
+            params.cycle_cap,
+            params.restart_on_cap,
+        ),
         0,
         progress,
-    );
+    )?;
     Ok((c.into_brain(), run))
 }
 
@@ -306,15 +325,14 @@ pub fn test(
 ) -> Result<PhaseRun> {
     let mut c = RepresentationController::with_brain(brain.clone(), ReprMode::Frozen, seed)?;
     c.set_context(context);
-    let mut world = World::new(arena, seed)?;
-    Ok(run_cycles(
-        &mut world,
+    run_cycles(
+        arena,
+        seed,
         &mut Driver::Brain(&mut c),
-        params.test_cycles,
-        params.cycle_cap,
+        (params.test_cycles, params.cycle_cap, params.restart_on_cap),
         record,
         progress,
-    ))
+    )
 }
 
 /// The untrained baseline in `arena`.
@@ -324,15 +342,14 @@ pub fn baseline(
     seed: u64,
     progress: Option<&ProgressBar>,
 ) -> Result<PhaseRun> {
-    let mut world = World::new(arena, seed)?;
-    Ok(run_cycles(
-        &mut world,
+    run_cycles(
+        arena,
+        seed,
         &mut Driver::Random(Box::new(RandomMotorController::new(seed))),
-        params.test_cycles,
-        params.cycle_cap,
+        (params.test_cycles, params.cycle_cap, params.restart_on_cap),
         0,
         progress,
-    ))
+    )
 }
 
 /// Cycles one seed runs (for a progress bar).

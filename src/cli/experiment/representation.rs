@@ -42,6 +42,10 @@ pub struct RepresentationArgs {
     /// Iterations after which a cycle is cut and counted as a failure.
     #[arg(long, value_name = "N", default_value_t = 2000)]
     pub cycle_cap: u64,
+    /// After a capped cycle keep going from where the rover is (default: restart from the start
+    /// pose).
+    #[arg(long)]
+    pub no_restart: bool,
     /// Samples per axis of the basin maps.
     #[arg(long, value_name = "N", default_value_t = 61)]
     pub basin_res: usize,
@@ -129,6 +133,7 @@ pub fn run(a: RepresentationArgs) -> Result<()> {
         test_cycles: a.test_cycles,
         cycle_cap: a.cycle_cap,
         basin_res: a.basin_res,
+        restart_on_cap: !a.no_restart,
     };
     if let Some(dir) = &a.out {
         std::fs::create_dir_all(dir).map_err(|e| Error::Unwritable {
