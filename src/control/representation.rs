@@ -38,6 +38,11 @@ pub const STREAM_SENSING: u64 = 4;
 /// ChaCha8 stream of the random search with no target visible (§7.3.1).
 pub const STREAM_SEARCH: u64 = 5;
 
+/// The attribute of the target-distance object in the memory block's object list.
+pub const TARGET_DISTANCE_ATTRIBUTE: u32 = u32::MAX;
+/// The attribute of the target-orientation object.
+pub const TARGET_ORIENTATION_ATTRIBUTE: u32 = u32::MAX - 1;
+
 /// The representation layer's sensors, in the order of [`RepresentationBrain::sensing`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 pub enum ReprSensor {
@@ -386,9 +391,13 @@ impl RepresentationController {
         reward_representation(&d, &r.k, d_t, phi, r.h_d, r.h_a)
     }
 
-    /// The objects of §7.3.5: each obstacle sensor's closest obstacle.
+    /// The objects of §7.3.5: each obstacle sensor's closest obstacle (distance in range units,
+    /// its attribute), then the target as two objects — its distance in visibility-radius units
+    /// with attribute [`TARGET_DISTANCE_ATTRIBUTE`] and its orientation mapped to [0, 1] with
+    /// [`TARGET_ORIENTATION_ATTRIBUTE`] — both "nothing" when no target is visible. A stored
+    /// successful sequence is relative to the target, so the target must match too.
     pub fn objects(obs: &Observation) -> Vec<SensedObject> {
-        OBSTACLE_ROLES
+        let mut v: Vec<SensedObject> = OBSTACLE_ROLES
             .iter()
             .map(|role| {
                 obs.distance_by_role(*role)
@@ -397,7 +406,17 @@ impl RepresentationController {
                         attribute: s.attribute,
                     })
             })
-            .collect()
+            .collect();
+        let t = obs.target_range.filter(|t| t.visible);
+        v.push(t.map_or(SensedObject::NOTHING, |t| SensedObject {
+            distance: (f64::from(t.distance_scaled) + 1.0) / 2.0,
+            attribute: Some(TARGET_DISTANCE_ATTRIBUTE),
+        }));
+        v.push(t.map_or(SensedObject::NOTHING, |t| SensedObject {
+            distance: (f64::from(t.orientation.scaled) + 1.0) / 2.0,
+            attribute: Some(TARGET_ORIENTATION_ATTRIBUTE),
+        }));
+        v
     }
 
     fn touching(&self, obs: &Observation) -> bool {
@@ -490,7 +509,15 @@ impl Controller for RepresentationController {
         let now = self.brain.iterations;
         let params = self.brain.params;
 
-        let (action, slot, code, from_memory) = if let Some(a) = self.brain.memory.act(&objects) {
+        // The stored sequences are made of emerged patterns, which need a visible target: with
+        // none visible the memory is not consulted (and a followed sequence is lost).
+        let remembered = if visible {
+            self.brain.memory.act(&objects)
+        } else {
+            self.brain.memory.lost();
+            None
+        };
+        let (action, slot, code, from_memory) = if let Some(a) = remembered {
             self.counters.from_memory += 1;
             (a, None, None, true)
         } else if !visible {
@@ -515,11 +542,15 @@ impl Controller for RepresentationController {
             let a = element.propose(explore, &params.motor, &mut self.rng_explore);
             (a, Some(slot), Some(code), false)
         };
-        self.brain.memory.record(MemoryEntry {
-            code,
-            objects,
-            action,
-        });
+        // The STM holds the emerged patterns (§7.3.5): random-search and replayed steps are
+        // not recorded.
+        if code.is_some() {
+            self.brain.memory.record(MemoryEntry {
+                code,
+                objects,
+                action,
+            });
+        }
         self.pending = Some(Pending {
             rf,
             slot,

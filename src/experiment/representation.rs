@@ -29,6 +29,7 @@ use crate::control::{
     RepresentationParams,
 };
 use crate::error::{Error, Result};
+use crate::perception::MemoryStats;
 use crate::sim::{Arena, World};
 
 /// Protocol constants. Defaults in each field's doc.
@@ -100,6 +101,9 @@ pub struct PhaseRun {
     pub collisions: u64,
     /// Iterations the memory block drove.
     pub from_memory: u64,
+    /// What the memory block did in this run (promotions, replays, successes, failures,
+    /// clearings).
+    pub memory: MemoryStats,
     /// Wall-clock seconds.
     pub seconds: f64,
     /// The recorded trajectory of each of the first few cycles, when asked.
@@ -132,6 +136,11 @@ fn run_cycles(
         Driver::Random(_) => Default::default(),
     };
     let c0 = counters(driver);
+    let memory_stats = |d: &Driver<'_>| match d {
+        Driver::Brain(c) => c.brain().memory.stats,
+        Driver::Random(_) => MemoryStats::default(),
+    };
+    let m0 = memory_stats(driver);
     for k in 0..cycles {
         let before = counters(driver).new_patterns;
         let mut n = 0;
@@ -199,12 +208,20 @@ fn run_cycles(
     }
     let n = logs.len().max(1) as f64;
     let c1 = counters(driver);
+    let m1 = memory_stats(driver);
     Ok(PhaseRun {
         nsteps: logs.iter().map(|c| c.iterations as f64).sum::<f64>() / n,
         pnew: logs.iter().map(|c| c.new_patterns as f64).sum::<f64>() / n,
         failures: logs.iter().filter(|c| c.capped).count() as u64,
         collisions: collisions + world.collisions_total(),
         from_memory: c1.from_memory - c0.from_memory,
+        memory: MemoryStats {
+            promotions: m1.promotions - m0.promotions,
+            replays: m1.replays - m0.replays,
+            replay_successes: m1.replay_successes - m0.replay_successes,
+            replay_failures: m1.replay_failures - m0.replay_failures,
+            cleared: m1.cleared - m0.cleared,
+        },
         seconds: start.elapsed().as_secs_f64(),
         cycles: logs,
         trajectories,

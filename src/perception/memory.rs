@@ -78,6 +78,19 @@ pub struct StoredSequence<A> {
     pub valid: f64,
 }
 
+/// How a matched sequence is followed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub enum ReplayMode {
+    /// Execute the stored actions in order from the matched entry, whatever is sensed.
+    OpenLoop,
+    /// Each iteration, match the objects again against the next `track_window` entries of the
+    /// followed sequence and execute the best one's action; when none differs by less than the
+    /// threshold the expectation failed (Neisser's cycle, §7.3.5) and following stops, lowering
+    /// `valid`.
+    #[default]
+    Tracking,
+}
+
 /// Constants of the memory block (§7.3.5). Defaults in each field's doc.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct MemoryParams {
@@ -86,7 +99,8 @@ pub struct MemoryParams {
     pub enabled: bool,
     /// STM length: the last 20 emerged patterns (§7.3.5). Default 20.
     pub stm_len: usize,
-    /// LTM capacity in sequences; when full a new sequence replaces the least valid. Default 32.
+    /// LTM capacity in sequences; when full a new sequence replaces the least valid (the oldest
+    /// among equals). Default 32.
     pub ltm_capacity: usize,
     /// A match is taken when the best difference is below this (the chapter's 50 %). Default 0.5.
     pub match_threshold: f64,
@@ -100,6 +114,16 @@ pub struct MemoryParams {
     pub valid_down_collision: f64,
     /// Under this `valid` the sequence is cleared. Default 0.2.
     pub clear_threshold: f64,
+    /// How a matched sequence is followed. Default [`ReplayMode::Tracking`].
+    #[serde(default)]
+    pub replay: ReplayMode,
+    /// Entries ahead searched by [`ReplayMode::Tracking`]. Default 5.
+    #[serde(default = "default_track_window")]
+    pub track_window: usize,
+}
+
+fn default_track_window() -> usize {
+    5
 }
 
 impl Default for MemoryParams {
@@ -114,6 +138,8 @@ impl Default for MemoryParams {
             valid_down: 0.15,
             valid_down_collision: 0.25,
             clear_threshold: 0.2,
+            replay: ReplayMode::Tracking,
+            track_window: 5,
         }
     }
 }
@@ -233,6 +259,25 @@ impl<A: Clone> Memory<A> {
         }
         let r = self.replay?;
         let seq = self.ltm.get(r.sequence)?;
+        let next = match self.params.replay {
+            ReplayMode::OpenLoop => Some(r.next),
+            ReplayMode::Tracking => seq
+                .entries
+                .iter()
+                .enumerate()
+                .skip(r.next)
+                .take(self.params.track_window.max(1))
+                .map(|(k, e)| (k, objects_difference(objects, &e.objects)))
+                .min_by(|a, b| a.1.total_cmp(&b.1))
+                .filter(|(_, d)| *d < self.params.match_threshold)
+                .map(|(k, _)| k),
+        };
+        let Some(next) = next else {
+            // The sensed objects no longer match what the sequence expects.
+            self.replay_failed(self.params.valid_down);
+            return None;
+        };
+        let r = Replay { next, ..r };
         match seq.entries.get(r.next) {
             Some(e) => {
                 let a = e.action.clone();
@@ -247,6 +292,14 @@ impl<A: Clone> Memory<A> {
                 self.replay_failed(self.params.valid_down);
                 None
             }
+        }
+    }
+
+    /// The situation the followed sequence is about has gone (e.g. the target is no longer
+    /// visible): lower `valid` by `valid_down`, stop following.
+    pub fn lost(&mut self) {
+        if self.replay.is_some() {
+            self.replay_failed(self.params.valid_down);
         }
     }
 
@@ -292,16 +345,18 @@ impl<A: Clone> Memory<A> {
                 valid: self.params.valid_init,
             };
             self.stats.promotions += 1;
-            if self.ltm.len() < self.params.ltm_capacity.max(1) {
-                self.ltm.push(seq);
-            } else if let Some((i, _)) = self
-                .ltm
-                .iter()
-                .enumerate()
-                .min_by(|a, b| a.1.valid.total_cmp(&b.1.valid))
-            {
-                self.ltm[i] = seq;
+            if self.ltm.len() >= self.params.ltm_capacity.max(1) {
+                // The least valid goes; among equals the oldest (the LTM is kept oldest first).
+                if let Some((i, _)) = self
+                    .ltm
+                    .iter()
+                    .enumerate()
+                    .min_by(|a, b| a.1.valid.total_cmp(&b.1.valid))
+                {
+                    self.ltm.remove(i);
+                }
             }
+            self.ltm.push(seq);
         }
         self.stm.clear();
         self.tried.clear();
@@ -318,6 +373,25 @@ impl<A: Clone> Memory<A> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn tracking_follows_the_best_entry_ahead_and_stops_when_lost() {
+        let mut m = Memory::new(MemoryParams::default());
+        for i in 0..6 {
+            m.record(entry(i, 0.1 * i as f64));
+        }
+        m.target_reached();
+        let at = |d: f64| [obj(d, Some(0)), obj(1.0, None)];
+        assert_eq!(m.act(&at(0.0)), Some(0));
+        // The robot moved faster than the sequence: skip ahead to the matching entry.
+        assert_eq!(m.act(&at(0.3)), Some(3));
+        // Never backwards: entry 1 matches best overall, but only entries ≥ 4 are searched.
+        assert_eq!(m.act(&at(0.1)), Some(4));
+        // Lost: nothing ahead within 50 %.
+        assert_eq!(m.act(&[obj(0.5, Some(9)), obj(0.5, Some(9))]), None);
+        assert!((m.ltm()[0].valid - 0.35).abs() < 1e-12);
+        assert_eq!(m.replay(), None);
+    }
 
     fn obj(d: f64, a: Option<u32>) -> SensedObject {
         SensedObject {
@@ -362,7 +436,10 @@ mod tests {
 
     #[test]
     fn reaching_a_target_promotes_the_stm_and_replay_follows_it() {
-        let mut m = Memory::new(MemoryParams::default());
+        let mut m = Memory::new(MemoryParams {
+            replay: ReplayMode::OpenLoop,
+            ..Default::default()
+        });
         for i in 0..5 {
             m.record(entry(i, 0.1 * i as f64));
         }
@@ -391,7 +468,10 @@ mod tests {
 
     #[test]
     fn failures_lower_validity_and_clear_the_sequence() {
-        let mut m = Memory::new(MemoryParams::default());
+        let mut m = Memory::new(MemoryParams {
+            replay: ReplayMode::OpenLoop,
+            ..Default::default()
+        });
         m.record(entry(0, 0.3));
         m.record(entry(1, 0.3));
         m.target_reached();
@@ -417,6 +497,7 @@ mod tests {
     fn a_full_ltm_replaces_the_least_valid_and_off_means_no_replay() {
         let p = MemoryParams {
             ltm_capacity: 2,
+            replay: ReplayMode::OpenLoop,
             ..Default::default()
         };
         let mut m = Memory::new(p);
@@ -432,11 +513,17 @@ mod tests {
         m.record(entry(9, 0.5));
         m.target_reached();
         assert_eq!(m.ltm().len(), 2);
+        assert_eq!(m.ltm()[0].entries[0].action, 1, "the more valid one stays");
         assert_eq!(
-            m.ltm()[0].entries[0].action,
+            m.ltm()[1].entries[0].action,
             9,
             "the least valid was replaced"
         );
+        // Among equally valid sequences the oldest goes (after 9 is cleared of its tie).
+        m.record(entry(10, 0.5));
+        m.target_reached();
+        let kept: Vec<u64> = m.ltm().iter().map(|s| s.entries[0].action).collect();
+        assert_eq!(kept, vec![1, 10]);
         let mut off = Memory::new(MemoryParams {
             enabled: false,
             ..p

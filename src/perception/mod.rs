@@ -17,7 +17,7 @@ pub use action::{
 };
 pub use memory::{
     object_difference, objects_difference, Memory, MemoryEntry, MemoryParams, MemoryStats, Replay,
-    SensedObject, StoredSequence,
+    ReplayMode, SensedObject, StoredSequence,
 };
 pub use pattern_vector::{PatternSlot, PatternVector};
 pub use reward::{drf, reward_representation, reward_spark, SparkRewardGains};
