@@ -220,6 +220,8 @@ fn run_cycles(
             replays: m1.replays - m0.replays,
             replay_successes: m1.replay_successes - m0.replay_successes,
             replay_failures: m1.replay_failures - m0.replay_failures,
+            replay_target_lost: m1.replay_target_lost - m0.replay_target_lost,
+            replay_collisions: m1.replay_collisions - m0.replay_collisions,
             cleared: m1.cleared - m0.cleared,
         },
         seconds: start.elapsed().as_secs_f64(),

@@ -164,6 +164,12 @@ pub struct MemoryStats {
     pub replay_successes: u64,
     /// Replays that ended without a target or touched an obstacle.
     pub replay_failures: u64,
+    /// … of which: the target went out of sight.
+    #[serde(default)]
+    pub replay_target_lost: u64,
+    /// … of which: touched an obstacle.
+    #[serde(default)]
+    pub replay_collisions: u64,
     /// Sequences cleared under the threshold.
     pub cleared: u64,
 }
@@ -299,6 +305,7 @@ impl<A: Clone> Memory<A> {
     /// visible): lower `valid` by `valid_down`, stop following.
     pub fn lost(&mut self) {
         if self.replay.is_some() {
+            self.stats.replay_target_lost += 1;
             self.replay_failed(self.params.valid_down);
         }
     }
@@ -306,6 +313,7 @@ impl<A: Clone> Memory<A> {
     /// Following the current sequence touched an obstacle: lower `valid`, stop following.
     pub fn collided(&mut self) {
         if self.replay.is_some() {
+            self.stats.replay_collisions += 1;
             self.replay_failed(self.params.valid_down_collision);
         }
     }
