@@ -2,17 +2,19 @@
 
 use clap::Subcommand;
 
-use crate::error::{Error, Result};
+use crate::error::Result;
 
+mod representation;
 mod spark;
 
+pub use representation::RepresentationArgs;
 pub use spark::SparkArgs;
 
 /// The experiments.
 #[derive(Debug, Subcommand)]
 pub enum ExperimentCommand {
     /// Table 7.2 (§7.4): learning, test in the same arena, test in an unknown arena.
-    Representation,
+    Representation(Box<RepresentationArgs>),
     /// Table 7.3 (§7.7): fixed, random and learned modulation of the basic behaviours.
     Spark(Box<SparkArgs>),
 }
@@ -20,9 +22,7 @@ pub enum ExperimentCommand {
 /// Run an experiment.
 pub fn run(cmd: ExperimentCommand) -> Result<()> {
     match cmd {
-        ExperimentCommand::Representation => Err(Error::InvalidParam(
-            "experiment representation is not implemented yet".into(),
-        )),
+        ExperimentCommand::Representation(args) => representation::run(*args),
         ExperimentCommand::Spark(args) => spark::run(*args),
     }
 }

@@ -6,8 +6,9 @@ use clap::Args;
 use serde::Serialize;
 
 use crate::control::{
-    controller_by_name, Controller, Episode, EpisodeLimits, Observers, SparkBrain, SparkController,
-    TraceWriter, CONTROLLERS,
+    controller_by_name, Controller, Episode, EpisodeLimits, Observers, ReprMode,
+    RepresentationBrain, RepresentationController, SparkBrain, SparkController, TraceWriter,
+    CONTROLLERS,
 };
 use crate::error::{Error, Result};
 use crate::record::{self, McapObserver, RecordOptions, RunMetadata};
@@ -30,8 +31,8 @@ pub struct RunArgs {
     /// Arena file (RON), e.g. arenas/spark-testing.ron.
     #[arg(long, value_name = "FILE")]
     pub arena: PathBuf,
-    /// Controller name: basic | random | spark (a fresh, learning SPARK brain unless
-    /// --load-brain).
+    /// Controller name: basic | random | representation | spark (a fresh, learning brain
+    /// unless --load-brain).
     #[arg(long, value_name = "NAME", default_value = "basic")]
     pub controller: String,
     /// Seed of every random stream (targets, controller).
@@ -58,15 +59,19 @@ pub struct RunArgs {
     /// Print the summary as JSON.
     #[arg(long)]
     pub json: bool,
-    /// spark: start from this brain (RON, e.g. from `experiment spark --save-brain`).
+    /// representation | spark: start from this learned brain (RON, e.g. from `experiment …
+    /// --save-brain`) instead of a newborn one.
     #[arg(long, value_name = "FILE.ron")]
     pub load_brain: Option<PathBuf>,
-    /// spark: write the brain at the end of the episode (RON).
+    /// representation | spark: write the brain (RON) after the episode.
     #[arg(long, value_name = "FILE.ron")]
     pub save_brain: Option<PathBuf>,
-    /// spark: freeze learning and exploration (execute the learned modulations).
+    /// representation | spark: no exploration, no learning (the test phases).
     #[arg(long)]
     pub frozen: bool,
+    /// representation only: switch the contextual layer (memory block, §7.3.5) off.
+    #[arg(long)]
+    pub no_context: bool,
 }
 
 /// The `--json` summary.
@@ -90,25 +95,54 @@ pub fn run(args: RunArgs) -> Result<()> {
         (None, Some(k)) => EpisodeLimits::targets(k),
         (None, None) => EpisodeLimits::ticks(10_000),
     };
-    let is_spark = args.controller == "spark";
-    if !is_spark && (args.load_brain.is_some() || args.save_brain.is_some() || args.frozen) {
+    let learns = matches!(args.controller.as_str(), "representation" | "spark");
+    if !learns && (args.load_brain.is_some() || args.save_brain.is_some() || args.frozen) {
         return Err(Error::InvalidParam(
-            "--load-brain, --save-brain and --frozen need --controller spark".into(),
+            "--load-brain, --save-brain and --frozen need --controller representation or spark"
+                .into(),
         ));
     }
-    let mut boxed;
+    if args.no_context && args.controller != "representation" {
+        return Err(Error::InvalidParam(
+            "--no-context needs --controller representation".into(),
+        ));
+    }
+    let mut repr: Option<RepresentationController> = None;
     let mut spark: Option<SparkController> = None;
-    let controller: &mut dyn Controller = if is_spark {
-        let brain = match &args.load_brain {
-            Some(path) => SparkBrain::load(path)?,
-            None => SparkBrain::new(Default::default())?,
-        };
-        let c = spark.insert(SparkController::from_brain(brain, args.seed)?);
-        c.set_learning(!args.frozen);
-        c
-    } else {
-        boxed = controller_by_name(&args.controller, args.seed)?;
-        boxed.as_mut()
+    let mut other: Option<Box<dyn Controller>> = None;
+    match args.controller.as_str() {
+        "representation" => {
+            let brain = match &args.load_brain {
+                Some(p) => RepresentationBrain::load(p)?,
+                None => RepresentationBrain::new(Default::default()),
+            };
+            let mode = if args.frozen {
+                ReprMode::Frozen
+            } else {
+                ReprMode::Learning
+            };
+            let mut c = RepresentationController::with_brain(brain, mode, args.seed)?;
+            if args.no_context {
+                c.set_context(false);
+            }
+            repr = Some(c);
+        }
+        "spark" => {
+            let brain = match &args.load_brain {
+                Some(path) => SparkBrain::load(path)?,
+                None => SparkBrain::new(Default::default())?,
+            };
+            let mut c = SparkController::from_brain(brain, args.seed)?;
+            c.set_learning(!args.frozen);
+            spark = Some(c);
+        }
+        name => other = Some(controller_by_name(name, args.seed)?),
+    }
+    let controller: &mut dyn Controller = match (&mut repr, &mut spark, &mut other) {
+        (Some(c), _, _) => c,
+        (_, Some(c), _) => c,
+        (_, _, Some(c)) => c.as_mut(),
+        _ => return Err(Error::InvalidParam("no controller".into())),
     };
     debug_assert!(CONTROLLERS.contains(&controller.name()));
     let arena = Arena::load(&args.arena)?;
@@ -153,8 +187,13 @@ pub fn run(args: RunArgs) -> Result<()> {
     let summary = Episode::run(&mut world, controller, limits, &mut observers)?;
     drop(observers);
     let name = controller.name().to_string();
-    if let (Some(path), Some(c)) = (&args.save_brain, &spark) {
-        c.brain().save(path)?;
+    if let Some(path) = &args.save_brain {
+        if let Some(c) = &spark {
+            c.brain().save(path)?;
+        }
+        if let Some(c) = &repr {
+            c.brain().save(path)?;
+        }
     }
     let recorded = recorder.as_ref().and_then(|r| r.summary());
     if let Some(r) = recorded {

@@ -6,12 +6,18 @@
 
 mod baselines;
 mod episode;
+mod representation;
 mod spark;
 mod trace;
 
 pub use baselines::{BasicController, RandomController};
 pub use episode::{
     Episode, EpisodeLimits, EpisodeObserver, EpisodeSummary, Observers, TargetTally, TickRecord,
+};
+pub use representation::{
+    RandomMotorController, ReprCounters, ReprMode, ReprRewardParams, ReprSensor, ReprStep,
+    RepresentationBrain, RepresentationController, RepresentationParams, STREAM_SEARCH,
+    STREAM_SENSING,
 };
 pub use spark::{
     failure_policy_by_name, SparkBrain, SparkController, SparkParams, SparkStep, SPARK_INPUTS,
@@ -59,13 +65,14 @@ pub trait Controller {
 }
 
 /// Names of the controllers [`controller_by_name`] knows.
-pub const CONTROLLERS: [&str; 3] = ["basic", "random", "spark"];
+pub const CONTROLLERS: [&str; 4] = ["basic", "random", "representation", "spark"];
 
 /// A controller by name, seeded with `seed` (each controller draws from its own stream).
 pub fn controller_by_name(name: &str, seed: u64) -> Result<Box<dyn Controller>> {
     match name {
         "basic" => Ok(Box::new(BasicController::default())),
         "random" => Ok(Box::new(RandomController::new(seed))),
+        "representation" => Ok(Box::new(RepresentationController::new(seed)?)),
         // A fresh, learning SPARK brain (`run --load-brain` gives a learned one).
         "spark" => Ok(Box::new(SparkController::new(seed)?)),
         _ => Err(Error::InvalidParam(format!(
