@@ -4,8 +4,8 @@ use clap::Subcommand;
 
 use crate::error::Result;
 
-mod representation;
-mod spark;
+pub mod representation;
+pub mod spark;
 
 pub use representation::RepresentationArgs;
 pub use spark::SparkArgs;

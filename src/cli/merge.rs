@@ -1,45 +1,59 @@
-//! `spark-rover merge FILES…`: the statistics of a sharded sweep from its shards' JSON lines.
+//! `spark-rover merge FILES…`: the report of a sharded sweep from its shards' JSON lines, with
+//! the same statistics as the unsharded run.
 
 use std::path::PathBuf;
 
 use clap::Args;
 
+use super::experiment::{representation, spark};
 use crate::error::{Error, Result};
 use crate::experiment::sweep;
 
 /// Arguments of `spark-rover merge`.
 #[derive(Debug, Args)]
 #[command(after_help = "\
-Example (a Slurm array of 4 shards, then one merge):
-  spark-rover experiment spark --seeds 32 --shard ${SLURM_ARRAY_TASK_ID}/4 --out shard-${SLURM_ARRAY_TASK_ID}
-  spark-rover merge shard-*/seeds.jsonl --json")]
+Example (a Slurm array of 4 shards over 32 seeds, then one merge):
+  #SBATCH --array=1-4
+  spark-rover experiment spark --seeds 32 --shard ${SLURM_ARRAY_TASK_ID}/4 \\
+      --shard-out shard-${SLURM_ARRAY_TASK_ID}.jsonl
+  # after the array:
+  spark-rover merge shard-*.jsonl --json > table73.json")]
 pub struct MergeArgs {
-    /// JSON-lines files written by `--shard I/N` runs.
+    /// JSON-lines files written by `experiment … --shard I/N --shard-out FILE`.
     #[arg(required = true, value_name = "FILES")]
     pub files: Vec<PathBuf>,
-    /// Print one JSON document instead of a table.
+    /// Print one JSON document (as the experiment's --json) instead of a table.
     #[arg(long)]
     pub json: bool,
 }
 
 /// Merge the shards.
 pub fn run(args: MergeArgs) -> Result<()> {
-    if args.files.is_empty() {
-        return Err(Error::InvalidParam("give at least one file".into()));
-    }
-    let stats = sweep::merge(&args.files)?;
-    if args.json {
-        return super::print_json(&stats);
-    }
-    println!(
-        "{} ({}) over {} seeds: {:?}",
-        stats.experiment,
-        stats.config,
-        stats.seeds.len(),
-        stats.seeds
-    );
-    for (k, m) in &stats.metrics {
-        println!("  {k:<40} {m:.3}");
+    let first = args
+        .files
+        .first()
+        .ok_or_else(|| Error::InvalidParam("give at least one file".into()))?;
+    match sweep::experiment_of(first)?.as_str() {
+        spark::SHARD_EXPERIMENT => {
+            let report = spark::merge(&args.files)?;
+            if args.json {
+                return super::print_json(&report);
+            }
+            spark::print_report(&report);
+        }
+        representation::SHARD_EXPERIMENT => {
+            let report = representation::merge(&args.files)?;
+            if args.json {
+                return super::print_json(&report);
+            }
+            representation::print_report(&report);
+        }
+        other => {
+            return Err(Error::InvalidParam(format!(
+                "{}: unknown experiment {other:?}",
+                first.display()
+            )))
+        }
     }
     Ok(())
 }

@@ -123,11 +123,12 @@ pub struct TestOutcome {
     pub collisions_per_target: f64,
     /// Targets not found within the cap (at most 1: a failure ends the test).
     pub failures: u64,
-    /// Rover positions (x, y) px, one per action, when asked for.
-    #[serde(skip_serializing_if = "Vec::is_empty", default)]
+    /// Rover positions (x, y) px, one per action, when asked for (figure data: not in the
+    /// JSON, so a seed's record is the same whichever seed of a sweep kept the figures).
+    #[serde(skip)]
     pub trajectory: Vec<(f32, f32)>,
     /// Rover positions (x, y) px after each action that started a collision, when asked for.
-    #[serde(skip_serializing_if = "Vec::is_empty", default)]
+    #[serde(skip)]
     pub collision_points: Vec<(f32, f32)>,
 }
 

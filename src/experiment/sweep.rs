@@ -1,17 +1,16 @@
-//! Multi-seed sweeps that scale out: seeds run in parallel on this machine (rayon), and
-//! `--shard I/N` runs only every N-th seed, writing one JSON line per seed, so a job-array
-//! engine (a Slurm array, a Kubernetes indexed Job) can spread a sweep over machines;
-//! [`merge`] turns the lines back into exactly the statistics of the unsharded run.
+//! Multi-seed sweeps that scale out: seeds run in parallel on this machine (rayon, in the
+//! experiments), and `--shard I/N` runs only every N-th seed and writes its per-seed results as
+//! JSON lines, so a job-array engine (a Slurm array, a Kubernetes indexed Job) can spread a
+//! sweep over machines; `spark-rover merge` reads the lines back and computes the report from
+//! them with the same function as the unsharded run, so the statistics are identical.
 
-use std::collections::BTreeMap;
 use std::io::{BufRead, Write};
 use std::path::Path;
 use std::str::FromStr;
 
-use rayon::prelude::*;
+use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
 
-use super::stats::{mean_ci95, MeanCi};
 use crate::error::{Error, Result};
 
 /// Shard `index` (1-based) of `count`.
@@ -54,108 +53,41 @@ impl Shard {
     }
 }
 
-/// The result of one seed: named scalar metrics (and named series), tagged with the sweep it
-/// belongs to so that lines of different sweeps are never merged together.
+/// One line of a shard file: a seed's result, tagged with its experiment and settings so that
+/// lines of different sweeps are never merged together.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct SeedResult {
-    /// The experiment's name.
+pub struct Line<T> {
+    /// The experiment's name (`spark`, `representation`).
     pub experiment: String,
-    /// Every setting that changes the result except the seed (checked equal on merge).
+    /// Every setting that changes the result except the seed, as JSON (checked equal on merge).
     pub config: String,
     /// The seed.
     pub seed: u64,
-    /// Scalar metrics, averaged over seeds with a 95 % CI.
-    pub metrics: BTreeMap<String, f64>,
-    /// Series (curves), averaged point by point over seeds.
-    #[serde(default)]
-    pub series: BTreeMap<String, Vec<f64>>,
-}
-
-/// The statistics of a sweep: every metric's mean ± 95 % CI and every series' pointwise mean.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct SweepStats {
-    pub experiment: String,
-    pub config: String,
-    pub seeds: Vec<u64>,
-    pub metrics: BTreeMap<String, MeanCi>,
-    pub series: BTreeMap<String, Vec<f64>>,
-}
-
-/// Run `f` for every seed in parallel; results come back in seed order.
-pub fn run_seeds<F>(seeds: &[u64], f: F) -> Result<Vec<SeedResult>>
-where
-    F: Fn(u64) -> Result<SeedResult> + Sync,
-{
-    seeds.par_iter().map(|&s| f(s)).collect()
-}
-
-/// Aggregate per-seed results (in any order) into the sweep's statistics.
-pub fn aggregate(results: &[SeedResult]) -> Result<SweepStats> {
-    let first = results
-        .first()
-        .ok_or_else(|| Error::InvalidParam("no seed results to aggregate".into()))?;
-    let mut sorted: Vec<&SeedResult> = results.iter().collect();
-    sorted.sort_by_key(|r| r.seed);
-    for w in sorted.windows(2) {
-        if w[0].seed == w[1].seed {
-            return Err(Error::InvalidParam(format!(
-                "seed {} appears twice",
-                w[0].seed
-            )));
-        }
-    }
-    for r in &sorted {
-        if r.experiment != first.experiment || r.config != first.config {
-            return Err(Error::InvalidParam(format!(
-                "seed {} belongs to another sweep ({} / {}) than seed {} ({} / {})",
-                r.seed, r.experiment, r.config, first.seed, first.experiment, first.config
-            )));
-        }
-    }
-    let mut metrics = BTreeMap::new();
-    for key in first.metrics.keys() {
-        let xs: Vec<f64> = sorted
-            .iter()
-            .map(|r| {
-                r.metrics.get(key).copied().ok_or_else(|| {
-                    Error::InvalidParam(format!("seed {} has no metric {key}", r.seed))
-                })
-            })
-            .collect::<Result<_>>()?;
-        metrics.insert(key.clone(), mean_ci95(&xs));
-    }
-    let mut series = BTreeMap::new();
-    for (key, s0) in &first.series {
-        let len = sorted
-            .iter()
-            .map(|r| r.series.get(key).map_or(0, Vec::len))
-            .min()
-            .unwrap_or(0)
-            .min(s0.len());
-        let mean = (0..len)
-            .map(|i| sorted.iter().map(|r| r.series[key][i]).sum::<f64>() / sorted.len() as f64)
-            .collect();
-        series.insert(key.clone(), mean);
-    }
-    Ok(SweepStats {
-        experiment: first.experiment.clone(),
-        config: first.config.clone(),
-        seeds: sorted.iter().map(|r| r.seed).collect(),
-        metrics,
-        series,
-    })
+    /// What the seed produced.
+    pub result: T,
 }
 
 /// Write per-seed results as JSON lines (through a temporary file renamed at the end).
-pub fn write_lines(path: &Path, results: &[SeedResult]) -> Result<()> {
+pub fn write_lines<T: Serialize>(
+    path: &Path,
+    experiment: &str,
+    config: &str,
+    results: &[(u64, &T)],
+) -> Result<()> {
     let tmp = path.with_extension("jsonl.partial");
     let unwritable = |e: std::io::Error| Error::Unwritable {
         path: path.to_path_buf(),
         reason: e.to_string(),
     };
     let mut f = std::io::BufWriter::new(std::fs::File::create(&tmp).map_err(unwritable)?);
-    for r in results {
-        let line = serde_json::to_string(r).map_err(|e| Error::Io(std::io::Error::other(e)))?;
+    for (seed, result) in results {
+        let line = serde_json::to_string(&Line {
+            experiment: experiment.to_string(),
+            config: config.to_string(),
+            seed: *seed,
+            result: *result,
+        })
+        .map_err(|e| Error::Io(std::io::Error::other(e)))?;
         writeln!(f, "{line}").map_err(unwritable)?;
     }
     f.flush().map_err(unwritable)?;
@@ -163,9 +95,35 @@ pub fn write_lines(path: &Path, results: &[SeedResult]) -> Result<()> {
     std::fs::rename(&tmp, path).map_err(unwritable)
 }
 
-/// Read the JSON-lines results of one or more shards.
-pub fn read_lines(paths: &[impl AsRef<Path>]) -> Result<Vec<SeedResult>> {
-    let mut out = Vec::new();
+/// The experiment named by the first line of `path`.
+pub fn experiment_of(path: &Path) -> Result<String> {
+    #[derive(Deserialize)]
+    struct Head {
+        experiment: String,
+    }
+    let f = std::fs::File::open(path).map_err(|e| Error::Unreadable {
+        path: path.to_path_buf(),
+        source: e,
+    })?;
+    let mut first = String::new();
+    std::io::BufReader::new(f)
+        .read_line(&mut first)
+        .map_err(|e| Error::Unreadable {
+            path: path.to_path_buf(),
+            source: e,
+        })?;
+    serde_json::from_str::<Head>(&first)
+        .map(|h| h.experiment)
+        .map_err(|e| Error::InvalidParam(format!("{}: not a shard file: {e}", path.display())))
+}
+
+/// Read the lines of one or more shard files: every line of `experiment` with one `config`,
+/// no seed twice, sorted by seed.
+pub fn read_lines<T: DeserializeOwned>(
+    paths: &[impl AsRef<Path>],
+    experiment: &str,
+) -> Result<(String, Vec<Line<T>>)> {
+    let mut out: Vec<Line<T>> = Vec::new();
     for p in paths {
         let p = p.as_ref();
         let f = std::fs::File::open(p).map_err(|e| Error::Unreadable {
@@ -180,50 +138,68 @@ pub fn read_lines(paths: &[impl AsRef<Path>]) -> Result<Vec<SeedResult>> {
             if line.trim().is_empty() {
                 continue;
             }
-            let r: SeedResult = serde_json::from_str(&line).map_err(|e| {
-                Error::InvalidParam(format!("{}:{}: not a seed result: {e}", p.display(), n + 1))
+            let l: Line<T> = serde_json::from_str(&line).map_err(|e| {
+                Error::InvalidParam(format!(
+                    "{}:{}: not a {experiment} result: {e}",
+                    p.display(),
+                    n + 1
+                ))
             })?;
-            out.push(r);
+            out.push(l);
         }
     }
-    Ok(out)
-}
-
-/// Merge shard files into the sweep's statistics.
-pub fn merge(paths: &[impl AsRef<Path>]) -> Result<SweepStats> {
-    aggregate(&read_lines(paths)?)
+    let first = out
+        .first()
+        .ok_or_else(|| Error::InvalidParam("the shard files hold no results".into()))?;
+    let config = first.config.clone();
+    for l in &out {
+        if l.experiment != experiment || l.config != config {
+            return Err(Error::InvalidParam(format!(
+                "seed {} belongs to another sweep ({}, other settings) than the first line",
+                l.seed, l.experiment
+            )));
+        }
+    }
+    out.sort_by_key(|l| l.seed);
+    if let Some(w) = out.windows(2).find(|w| w[0].seed == w[1].seed) {
+        return Err(Error::InvalidParam(format!(
+            "seed {} appears twice",
+            w[0].seed
+        )));
+    }
+    Ok((config, out))
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    fn fake(seed: u64) -> Result<SeedResult> {
-        let x = (seed as f64 * 1.618).sin();
-        Ok(SeedResult {
-            experiment: "fake".into(),
-            config: "c".into(),
-            seed,
-            metrics: [("a".to_string(), x), ("b".to_string(), x * x)].into(),
-            series: [("curve".to_string(), vec![x, 2.0 * x, 3.0])].into(),
-        })
-    }
+    use crate::experiment::mean_ci95;
 
     #[test]
     fn shards_merged_equal_the_unsharded_statistics_exactly() {
         let seeds: Vec<u64> = (1..=10).collect();
-        let whole = aggregate(&run_seeds(&seeds, fake).unwrap()).unwrap();
+        let value = |s: u64| (s as f64 * 1.618).sin() * 1e3;
+        let whole = mean_ci95(&seeds.iter().map(|&s| value(s)).collect::<Vec<_>>());
         let dir = tempfile::tempdir().unwrap();
         let mut files = Vec::new();
         for i in 1..=3 {
             let shard: Shard = format!("{i}/3").parse().unwrap();
             let path = dir.path().join(format!("shard{i}.jsonl"));
-            write_lines(&path, &run_seeds(&shard.select(&seeds), fake).unwrap()).unwrap();
+            let mine: Vec<(u64, f64)> = shard
+                .select(&seeds)
+                .iter()
+                .map(|&s| (s, value(s)))
+                .collect();
+            let refs: Vec<(u64, &f64)> = mine.iter().map(|(s, v)| (*s, v)).collect();
+            write_lines(&path, "fake", "{}", &refs).unwrap();
             files.push(path);
         }
-        // Any order of files.
         files.reverse();
-        assert_eq!(merge(&files).unwrap(), whole);
+        assert_eq!(experiment_of(&files[0]).unwrap(), "fake");
+        let (_, lines) = read_lines::<f64>(&files, "fake").unwrap();
+        let merged = mean_ci95(&lines.iter().map(|l| l.result).collect::<Vec<_>>());
+        assert_eq!(merged, whole);
+        assert_eq!(lines.iter().map(|l| l.seed).collect::<Vec<_>>(), seeds);
     }
 
     #[test]
@@ -241,14 +217,15 @@ mod tests {
 
     #[test]
     fn mixed_or_duplicated_results_are_refused() {
-        let mut a = fake(1).unwrap();
-        let b = fake(1).unwrap();
-        assert!(aggregate(&[a.clone(), b]).is_err());
-        let mut c = fake(2).unwrap();
-        c.config = "other".into();
-        assert!(aggregate(&[a.clone(), c]).is_err());
-        a.metrics.clear();
-        assert!(aggregate(&[fake(3).unwrap(), a]).is_err());
-        assert!(aggregate(&[]).is_err());
+        let dir = tempfile::tempdir().unwrap();
+        let (a, b) = (dir.path().join("a.jsonl"), dir.path().join("b.jsonl"));
+        write_lines(&a, "fake", "{}", &[(1, &1.0)]).unwrap();
+        write_lines(&b, "fake", "{}", &[(1, &2.0)]).unwrap();
+        assert!(read_lines::<f64>(&[&a, &b], "fake").is_err());
+        write_lines(&b, "fake", "{\"other\":1}", &[(2, &2.0)]).unwrap();
+        assert!(read_lines::<f64>(&[&a, &b], "fake").is_err());
+        assert!(read_lines::<f64>(&[&a], "spark").is_err());
+        std::fs::write(&b, "not json\n").unwrap();
+        assert!(read_lines::<f64>(&[&b], "fake").is_err());
     }
 }

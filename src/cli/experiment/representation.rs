@@ -12,6 +12,7 @@ use crate::error::{Error, Result};
 use crate::experiment::representation::{
     cycles_per_seed, report, run_seeds, ReprArenas, ReprExperimentParams, ReprReport, SeedResult,
 };
+use crate::experiment::sweep::{self, Shard};
 use crate::plot;
 
 /// Arguments of `experiment representation`.
@@ -82,6 +83,13 @@ pub struct RepresentationArgs {
     /// Print one JSON document.
     #[arg(long)]
     pub json: bool,
+    /// Run only shard I of N of the seeds (every N-th, from the I-th) and write their results
+    /// as JSON lines to --shard-out; `spark-rover merge` computes the report from the shards.
+    #[arg(long, value_name = "I/N", requires = "shard_out", conflicts_with_all = ["out", "save_brain", "load_brain"])]
+    pub shard: Option<Shard>,
+    /// Where `--shard` writes its per-seed results (JSON lines).
+    #[arg(long, value_name = "FILE.jsonl", requires = "shard")]
+    pub shard_out: Option<PathBuf>,
 }
 
 fn brain_path(base: &Path, seed: u64, many: bool) -> PathBuf {
@@ -96,10 +104,39 @@ fn brain_path(base: &Path, seed: u64, many: bool) -> PathBuf {
 }
 
 /// Run the experiment.
+/// The experiment's name in shard files.
+pub const SHARD_EXPERIMENT: &str = "representation";
+
+/// The settings a shard file records (every one that changes a seed's result).
+fn shard_config(params: &ReprExperimentParams) -> Result<String> {
+    serde_json::to_string(params).map_err(|e| Error::Io(std::io::Error::other(e)))
+}
+
+/// The report of a sharded sweep, from its shard files: the same statistics as the
+/// unsharded run.
+pub fn merge(files: &[PathBuf]) -> Result<ReprReport> {
+    let (config, lines) = sweep::read_lines::<SeedResult>(files, SHARD_EXPERIMENT)?;
+    let params: ReprExperimentParams = serde_json::from_str(&config)
+        .map_err(|e| Error::InvalidParam(format!("shard settings: {e}")))?;
+    Ok(report(
+        &params,
+        lines.into_iter().map(|l| l.result).collect(),
+    ))
+}
+
+/// Print a report as a table.
+pub fn print_report(r: &ReprReport) {
+    print_table(r)
+}
+
 pub fn run(a: RepresentationArgs) -> Result<()> {
     let seeds: Vec<u64> = match a.seed {
         Some(s) => vec![s],
         None => (0..a.seeds as u64).collect(),
+    };
+    let seeds = match a.shard {
+        Some(shard) => shard.select(&seeds),
+        None => seeds,
     };
     if seeds.is_empty() {
         return Err(Error::InvalidParam("--seeds must be ≥ 1".into()));
@@ -148,7 +185,11 @@ pub fn run(a: RepresentationArgs) -> Result<()> {
         .map(RepresentationBrain::load)
         .transpose()?;
     let total = cycles_per_seed(&params, loaded.is_none()) * seeds.len() as u64;
-    let progress = std::io::stderr().is_terminal().then(|| {
+    if let Some(path) = &a.shard_out {
+        // Fail before the work, not after it.
+        sweep::write_lines::<()>(path, SHARD_EXPERIMENT, "", &[])?;
+    }
+    let progress = (!a.json && std::io::stderr().is_terminal()).then(|| {
         let pb = ProgressBar::new(total);
         if let Ok(style) =
             ProgressStyle::with_template("{bar:40} {pos}/{len} cycles  {elapsed} (eta {eta})")
@@ -170,6 +211,19 @@ pub fn run(a: RepresentationArgs) -> Result<()> {
     }
     if let Some(dir) = &a.out {
         figures(dir, &arenas, &params, &results)?;
+    }
+    if let Some(path) = &a.shard_out {
+        let lines: Vec<(u64, &SeedResult)> = results.iter().map(|r| (r.seed, r)).collect();
+        sweep::write_lines(path, SHARD_EXPERIMENT, &shard_config(&params)?, &lines)?;
+        if !a.json {
+            println!(
+                "shard: {} seed(s) {:?} written to {}",
+                lines.len(),
+                seeds,
+                path.display()
+            );
+            return Ok(());
+        }
     }
     let rep = report(&params, results);
     if a.json {

@@ -8,7 +8,8 @@ use indicatif::{ProgressBar, ProgressStyle};
 
 use crate::control::{failure_policy_by_name, SparkBrain};
 use crate::error::{Error, Result};
-use crate::experiment::spark::{run_seeds, SparkArenas, SparkProtocolParams, SparkReport};
+use crate::experiment::spark::{run_seeds, SeedRun, SparkArenas, SparkProtocolParams, SparkReport};
+use crate::experiment::sweep::{self, Shard};
 use crate::sim::Arena;
 
 /// Arguments of `spark-rover experiment spark`.
@@ -73,6 +74,40 @@ pub struct SparkArgs {
     /// Print the report as JSON (no progress bar).
     #[arg(long)]
     pub json: bool,
+    /// Run only shard I of N of the seeds (every N-th, from the I-th) and write their results
+    /// as JSON lines to --shard-out; `spark-rover merge` computes the report from the shards.
+    #[arg(long, value_name = "I/N", requires = "shard_out", conflicts_with_all = ["out", "save_brain", "load_brain"])]
+    pub shard: Option<Shard>,
+    /// Where `--shard` writes its per-seed results (JSON lines).
+    #[arg(long, value_name = "FILE.jsonl", requires = "shard")]
+    pub shard_out: Option<PathBuf>,
+}
+
+/// The experiment's name in shard files.
+pub const SHARD_EXPERIMENT: &str = "spark";
+
+/// The settings a shard file records (every one that changes a seed's result).
+fn shard_config(params: &SparkProtocolParams) -> Result<String> {
+    serde_json::to_string(params).map_err(|e| Error::Io(std::io::Error::other(e)))
+}
+
+/// The report of a sharded sweep, from its shard files: the same statistics as the
+/// unsharded run (only `elapsed_s` is 0).
+pub fn merge(files: &[PathBuf]) -> Result<SparkReport> {
+    let (config, lines) = sweep::read_lines::<SeedRun>(files, SHARD_EXPERIMENT)?;
+    let params: SparkProtocolParams = serde_json::from_str(&config)
+        .map_err(|e| Error::InvalidParam(format!("shard settings: {e}")))?;
+    let runs = lines.into_iter().map(|l| l.result).collect();
+    Ok(crate::experiment::spark::report(
+        runs,
+        params.test_every_actions,
+        0.0,
+    ))
+}
+
+/// Print a report as a table.
+pub fn print_report(r: &SparkReport) {
+    print_table(r)
 }
 
 /// Run the experiment.
@@ -83,6 +118,15 @@ pub fn run(args: SparkArgs) -> Result<()> {
         (None, Some(n)) => (1..=n).collect(),
         (None, None) => vec![1],
     };
+    let seeds = match args.shard {
+        Some(shard) => shard.select(&seeds),
+        None => seeds,
+    };
+    if seeds.is_empty() {
+        return Err(Error::InvalidParam(
+            "this shard has no seeds (more shards than seeds)".into(),
+        ));
+    }
     let mut params = SparkProtocolParams {
         max_targets: args.max_targets,
         test_every_actions: args.test_every,
@@ -114,6 +158,10 @@ pub fn run(args: SparkArgs) -> Result<()> {
         }
         None => None,
     };
+    if let Some(path) = &args.shard_out {
+        // Fail before the work, not after it.
+        sweep::write_lines::<()>(path, SHARD_EXPERIMENT, "", &[])?;
+    }
     if let Some(path) = &args.save_brain {
         // Fail before the work, not after it.
         std::fs::write(path, b"").map_err(|e| Error::Unwritable {
@@ -148,6 +196,19 @@ pub fn run(args: SparkArgs) -> Result<()> {
     }
     if let Some(paths) = &figures {
         crate::plot::spark::draw_all(paths, &report, &arenas.testing)?;
+    }
+    if let Some(path) = &args.shard_out {
+        let lines: Vec<(u64, &SeedRun)> = report.per_seed.iter().map(|r| (r.seed, r)).collect();
+        sweep::write_lines(path, SHARD_EXPERIMENT, &shard_config(&params)?, &lines)?;
+        if !args.json {
+            println!(
+                "shard: {} seed(s) {:?} written to {}",
+                lines.len(),
+                report.seeds,
+                path.display()
+            );
+            return Ok(());
+        }
     }
     if args.json {
         return crate::cli::print_json(&report);

@@ -1,0 +1,136 @@
+//! Sweeps that scale out: shards 1/3, 2/3, 3/3 merged give exactly the unsharded report (every
+//! number but wall-clock timings), for both experiments.
+
+use std::process::Command;
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_spark-rover"))
+}
+
+fn arena(name: &str) -> String {
+    format!("{}/arenas/{name}", env!("CARGO_MANIFEST_DIR"))
+}
+
+/// Drop wall-clock fields (`seconds`, `elapsed_s`), which differ between any two runs.
+fn without_timings(v: &mut serde_json::Value) {
+    match v {
+        serde_json::Value::Object(m) => {
+            m.remove("seconds");
+            m.remove("elapsed_s");
+            m.values_mut().for_each(without_timings);
+        }
+        serde_json::Value::Array(a) => a.iter_mut().for_each(without_timings),
+        _ => {}
+    }
+}
+
+fn json(cmd: &mut Command) -> serde_json::Value {
+    let out = cmd.output().unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let mut v = serde_json::from_slice(&out.stdout).unwrap();
+    without_timings(&mut v);
+    v
+}
+
+fn check(experiment: &str, args: &[String]) {
+    let whole = json(
+        bin()
+            .args(["experiment", experiment])
+            .args(args)
+            .arg("--json"),
+    );
+    let dir = tempfile::tempdir().unwrap();
+    let mut files = Vec::new();
+    for i in [3, 1, 2] {
+        let f = dir.path().join(format!("shard{i}.jsonl"));
+        let out = bin()
+            .args(["experiment", experiment])
+            .args(args)
+            .args(["--shard", &format!("{i}/3"), "--shard-out"])
+            .arg(&f)
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        files.push(f);
+    }
+    let merged = json(bin().arg("merge").args(&files).arg("--json"));
+    assert_eq!(merged, whole, "{experiment}");
+}
+
+#[test]
+fn spark_shards_merge_to_the_unsharded_report() {
+    let args: Vec<String> = [
+        "--learning-arena",
+        &arena("spark-learning.ron"),
+        "--testing-arena",
+        &arena("spark-testing.ron"),
+        "--seeds",
+        "4",
+        "--max-targets",
+        "20",
+        "--test-every",
+        "1000",
+        "--max-actions",
+        "2000",
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .collect();
+    check("spark", &args);
+}
+
+#[test]
+fn representation_shards_merge_to_the_unsharded_report() {
+    let args: Vec<String> = [
+        "--learning-arena",
+        &arena("representation-learning.ron"),
+        "--unknown-arena",
+        &arena("representation-unknown.ron"),
+        "--seeds",
+        "4",
+        "--cycles",
+        "15",
+        "--test-cycles",
+        "4",
+        "--basin-res",
+        "9",
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .collect();
+    check("representation", &args);
+}
+
+#[test]
+fn bad_shards_and_mixed_files_exit_2() {
+    let out = bin()
+        .args([
+            "experiment",
+            "spark",
+            "--shard",
+            "4/3",
+            "--shard-out",
+            "/tmp/x.jsonl",
+        ])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let dir = tempfile::tempdir().unwrap();
+    let f = dir.path().join("junk.jsonl");
+    std::fs::write(&f, "{\"experiment\": \"nope\"}\n").unwrap();
+    let out = bin().arg("merge").arg(&f).output().unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let out = bin()
+        .args(["merge", "/nonexistent.jsonl"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+}
