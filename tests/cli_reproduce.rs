@@ -26,10 +26,26 @@ fn quick_reproduction_writes_the_report_and_figures() {
         "Fig. 7.6",
         "Fig. 7.8",
         "(7.4, 7.5, Figs. 7.3, 7.7)",
+        "Table 7.2",
+        "Table 7.3",
     ] {
         assert!(md.contains(title), "{title} missing");
     }
-    assert!(!md.contains("They differ"), "{md}");
+    // The Turing results agree with the chapter (the experiments' verdicts are computed too,
+    // and may say they differ).
+    let turing = &md[md.find("## Turing").unwrap()..md.find("## Table 7.2").unwrap()];
+    assert!(!turing.contains("They differ"), "{turing}");
+    // One recording per controller, each a finished MCAP file named in the report.
+    for rec in [
+        "basic-spark-testing.mcap",
+        "random-spark-testing.mcap",
+        "spark-learned-spark-testing.mcap",
+        "representation-learned-unknown.mcap",
+    ] {
+        let bytes = std::fs::read(dir.path().join(rec)).unwrap();
+        assert_eq!(&bytes[..8], b"\x89MCAP0\r\n", "{rec}");
+        assert!(md.contains(rec), "{rec} not named in the report");
+    }
     // Every figure the report shows exists and is a PNG.
     for line in md.lines().filter(|l| l.starts_with("![")) {
         let file = &line[line.find("](").unwrap() + 2..line.len() - 1];

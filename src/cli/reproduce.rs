@@ -45,6 +45,8 @@ pub struct Budget {
     pub trials: usize,
     /// Samples per axis of Fig. 7.8.
     pub res: usize,
+    /// Shortened experiment protocols (a smoke test).
+    pub quick: bool,
 }
 
 impl Budget {
@@ -57,12 +59,14 @@ impl Budget {
                 seeds: args.seeds.min(3),
                 trials: 400,
                 res: 51,
+                quick: true,
             }
         } else {
             Budget {
                 seeds: args.seeds,
                 trials: 1000,
                 res: 101,
+                quick: false,
             }
         })
     }
@@ -92,7 +96,7 @@ fn prepare_out(dir: &Path) -> Result<()> {
 pub fn run(args: ReproduceArgs) -> Result<()> {
     let budget = Budget::of(&args)?;
     prepare_out(&args.out)?;
-    let bar = progress(4);
+    let bar = progress(6);
     let mut report = Report {
         preamble: vec![
             format!(
@@ -118,6 +122,24 @@ pub fn run(args: ReproduceArgs) -> Result<()> {
     bar.set_message("Fig. 7.8");
     report.sections.push(basins_section(&args.out, budget)?);
     bar.inc(1);
+    bar.set_message("Table 7.2 (representation layer)");
+    let repr = representation_section(&args.out, budget)?;
+    report.sections.push(repr.0);
+    bar.inc(1);
+    bar.set_message("Table 7.3 (SPARK)");
+    let spark = spark_section(&args.out, budget)?;
+    report.sections.push(spark.0);
+    bar.inc(1);
+    bar.set_message("recordings");
+    let recordings = record_episodes(&args.out, repr.1, spark.1)?;
+    report.preamble.push(format!(
+        "Recordings (open in Foxglove with `assets/foxglove-layout.json`): {}.",
+        recordings
+            .iter()
+            .map(|r| format!("`{r}`"))
+            .collect::<Vec<_>>()
+            .join(", ")
+    ));
     bar.finish_and_clear();
     report.write(&args.out)?;
     for s in &report.sections {
@@ -388,4 +410,363 @@ fn basins_section(out: &Path, b: Budget) -> Result<Section> {
         ),
         command: "spark-rover turing basins --gamma 20 --res 101 --plot basins.png".into(),
     })
+}
+
+/// An arena of the repository: `arenas/NAME` from the working folder, else from the crate's
+/// own folder (so `reproduce` works from anywhere in a checkout).
+fn arena_path(name: &str) -> PathBuf {
+    let here = Path::new("arenas").join(name);
+    if here.exists() {
+        here
+    } else {
+        Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("arenas")
+            .join(name)
+    }
+}
+
+fn figures_in(out: &Path, prefix: &str) -> Vec<String> {
+    let mut names: Vec<String> = std::fs::read_dir(out)
+        .map(|d| {
+            d.filter_map(|e| e.ok())
+                .map(|e| e.file_name().to_string_lossy().to_string())
+                .filter(|n| n.starts_with(prefix) && n.ends_with(".png"))
+                .collect()
+        })
+        .unwrap_or_default();
+    names.sort();
+    names
+}
+
+fn representation_section(
+    out: &Path,
+    b: Budget,
+) -> Result<(Section, Option<crate::control::RepresentationBrain>)> {
+    use crate::experiment::representation::{report, run_seeds, ReprArenas, ReprExperimentParams};
+    let arenas = ReprArenas::load(
+        &arena_path("representation-learning.ron"),
+        &arena_path("representation-unknown.ron"),
+    )?;
+    let params = if b.quick {
+        ReprExperimentParams {
+            learning_cycles: 150,
+            test_cycles: 20,
+            basin_res: 31,
+            ..ReprExperimentParams::default()
+        }
+    } else {
+        ReprExperimentParams::default()
+    };
+    let seeds: Vec<u64> = (0..b.seeds).collect();
+    let results = run_seeds(&arenas, &params, &seeds, None, None)?;
+    super::experiment::representation::figures(out, &arenas, &params, &results)?;
+    let brain = results.first().and_then(|r| r.brain.clone());
+    let r = report(&params, results);
+    let t = &r.table_7_2;
+    let cell = |p: &crate::experiment::representation::PhaseStats| {
+        (
+            format!("{:.1}", p.nsteps),
+            format!("{:.3}", p.pnew),
+            p.failures,
+        )
+    };
+    let cols = [
+        (
+            "phase 2, no context",
+            cell(&t.phase2.no_context),
+            "97.2",
+            "0.013",
+        ),
+        ("phase 2, context", cell(&t.phase2.context), "92.7", "0"),
+        (
+            "phase 3, no context",
+            cell(&t.phase3.no_context),
+            "176.0",
+            "0.026",
+        ),
+        (
+            "phase 3, context",
+            cell(&t.phase3.context),
+            "135.0",
+            "0.015",
+        ),
+    ];
+    let rows: Vec<Vec<String>> = cols
+        .iter()
+        .map(|(name, (n, p, f), cn, cp)| {
+            vec![
+                name.to_string(),
+                cn.to_string(),
+                n.clone(),
+                cp.to_string(),
+                p.clone(),
+                f.to_string(),
+            ]
+        })
+        .collect();
+    let base2 = r.baseline.phase2.nsteps;
+    let ratio = t.phase2.no_context.nsteps.mean / base2.mean;
+    let context_helps = t.phase3.context.nsteps.mean + t.phase3.context.nsteps.ci95
+        < t.phase3.no_context.nsteps.mean - t.phase3.no_context.nsteps.ci95;
+    let learning = r.learning.as_ref();
+    let falls = learning.map(|l| (l.pnew_first_50.mean, l.pnew_last_200.mean));
+    let ours = format!(
+        "{} seeds, {} learning cycles, {} test cycles per phase; mean ± 95 % CI.\n\n{}\n\
+         Untrained baseline (random actions): Nsteps {:.1} in phase 2, {:.1} in phase 3. \
+         New patterns per cycle: first 50 cycles {}, last 200 {}. Basins of the Right × Left \
+         sweep: {:.1} before learning, {:.1} after (the chapter: 39 → 15).",
+        r.seeds.len(),
+        params.learning_cycles,
+        params.test_cycles,
+        markdown_table(
+            &[
+                "",
+                "chapter Nsteps",
+                "ours Nsteps",
+                "chapter Pnew",
+                "ours Pnew",
+                "capped cycles"
+            ],
+            &rows
+        ),
+        base2,
+        r.baseline.phase3.nsteps,
+        learning.map_or("—".into(), |l| format!("{:.2}", l.pnew_first_50)),
+        learning.map_or("—".into(), |l| format!("{:.3}", l.pnew_last_200)),
+        r.basins.before,
+        r.basins.after,
+    );
+    let learns = falls.is_some_and(|(a, z)| z <= a / 5.0)
+        && r.basins.after < r.basins.before
+        && ratio <= 0.5;
+    let verdict = format!(
+        "{}: new patterns per cycle go from {} to {} (first 50 vs last 200 cycles), the \
+         basins from {:.0} to {:.0}, and phase-2 Nsteps is {:.2} of the untrained baseline's. \
+         Our Nsteps are {:.1}× the chapter's in phase 2 (most of a cycle is random search \
+         outside the targets' visibility regions), and the contextual layer {} phase-3 Nsteps \
+         ({:.1} → {:.1}), where the chapter found 176 → 135.",
+        if learns {
+            "Learning works as in the chapter"
+        } else {
+            "Learning falls short of the chapter"
+        },
+        falls.map_or("—".into(), |f| format!("{:.2}", f.0)),
+        falls.map_or("—".into(), |f| format!("{:.3}", f.1)),
+        r.basins.before,
+        r.basins.after,
+        ratio,
+        t.phase2.no_context.nsteps.mean / 97.2,
+        if context_helps {
+            "lowers"
+        } else {
+            "does not significantly lower"
+        },
+        t.phase3.no_context.nsteps.mean,
+        t.phase3.context.nsteps.mean,
+    );
+    Ok((
+        Section {
+            title: "Table 7.2 — the representation layer drives the action (§7.4, Figs. 7.13–7.17)"
+                .into(),
+            chapter: "Phase 2 Nsteps 97.2 / 92.7 and Pnew 0.013 / 0 without / with the contextual \
+                      layer; phase 3 (unknown arena) 176.0 / 135.0 and 0.026 / 0.015; new \
+                      patterns per cycle fall below 0.1 after 200 cycles; 39 basins become 15."
+                .into(),
+            ours,
+            figures: [figures_in(out, "fig7_8_"), figures_in(out, "fig7_1")].concat(),
+            verdict,
+            command: format!(
+                "spark-rover experiment representation --seeds {} --out figs",
+                b.seeds
+            ),
+        },
+        brain,
+    ))
+}
+
+fn spark_section(out: &Path, b: Budget) -> Result<(Section, Option<crate::control::SparkBrain>)> {
+    use crate::experiment::spark::{run_seeds, SparkArenas, SparkProtocolParams};
+    let arenas = SparkArenas {
+        learning: crate::sim::Arena::load(arena_path("spark-learning.ron"))?,
+        testing: crate::sim::Arena::load(arena_path("spark-testing.ron"))?,
+    };
+    let params = if b.quick {
+        SparkProtocolParams {
+            max_targets: 300,
+            test_every_actions: 10_000,
+            ..SparkProtocolParams::default()
+        }
+    } else {
+        SparkProtocolParams::default()
+    };
+    let seeds: Vec<u64> = (1..=b.seeds).collect();
+    let r = run_seeds(&arenas, &params, None, &seeds, &|_| {})?;
+    let paths = crate::plot::spark::FigurePaths::in_dir(out);
+    crate::plot::spark::draw_all(&paths, &r, &arenas.testing)?;
+    let t = &r.table_7_3;
+    let rows: Vec<Vec<String>> = [
+        ("fixed (1/3 each)", t.fixed, "166.8", "95.4"),
+        ("random", t.random, "176.3", "40.7"),
+        ("learned", t.learned, "28", "5"),
+    ]
+    .iter()
+    .map(|(n, c, ca, cc)| {
+        vec![
+            n.to_string(),
+            ca.to_string(),
+            format!("{:.1}", c.actions),
+            cc.to_string(),
+            format!("{:.2}", c.collisions),
+            c.failures.to_string(),
+        ]
+    })
+    .collect();
+    let curve: Vec<String> = r
+        .tests
+        .iter()
+        .map(|p| format!("{}: {:.1}", p.after_actions, p.actions.mean))
+        .collect();
+    let a = &r.acceptance;
+    let ours = format!(
+        "{} seeds; learning {:.0} actions, {:.0} targets, stopped by {}; per target, mean ± 95 % CI.\n\n{}\n\
+         Test curve (actions learned: actions per target): {}.",
+        r.seeds.len(),
+        r.learning.actions.mean,
+        r.learning.targets.mean,
+        {
+            let by_targets = r
+                .learning
+                .stopped_by
+                .iter()
+                .filter(|s| format!("{s:?}").to_lowercase().contains("target"))
+                .count();
+            format!(
+                "the target cap in {by_targets} of {} seeds, the a_q criterion in the others",
+                r.learning.stopped_by.len()
+            )
+        },
+        markdown_table(
+            &["modulation", "chapter actions", "ours actions", "chapter collisions", "ours collisions", "failed targets"],
+            &rows
+        ),
+        curve.join(", ")
+    );
+    let best_baseline_collisions = t.fixed.collisions.mean.min(t.random.collisions.mean);
+    let verdict = format!(
+        "{}. Learned needs {:.2}× the actions of the better baseline (the chapter: 0.17×) and \
+         collides {:.1}× as often (the chapter: 0.12×); the test curve {} as learning \
+         proceeds. Our baselines collide far less than the chapter's ({:.2} collisions per \
+         target at best, against 95.4 and 40.7): the potential-field avoidance keeps even the \
+         fixed mix safe in these arenas; and the straight-line bound of this test is ≈ 68 \
+         actions per target at the 3 px step, against the chapter's 28 for the learned robot.",
+        if a.actions_ok && a.collisions_ok {
+            "They agree"
+        } else {
+            "They differ"
+        },
+        a.actions_ratio,
+        a.collisions_ratio,
+        if a.curve_improves {
+            "improves"
+        } else {
+            "does not improve"
+        },
+        best_baseline_collisions
+    );
+    Ok((
+        Section {
+            title: "Table 7.3 — SPARK behaviour modulation (§7.7, Figs. 7.20, 7.21)".into(),
+            chapter: "Actions per target 166.8 / 176.3 / 28 and collisions per target 95.4 / \
+                      40.7 / 5 for fixed / random / learned modulation."
+                .into(),
+            ours,
+            figures: [
+                "fig7_20_modulation.png",
+                "fig7_21_trajectories.png",
+                "test_curve.png",
+            ]
+            .iter()
+            .filter(|f| out.join(f).exists())
+            .map(|f| f.to_string())
+            .collect(),
+            verdict,
+            command: format!(
+                "spark-rover experiment spark --seeds {} --out figs",
+                b.seeds
+            ),
+        },
+        r.per_seed.first().and_then(|s| s.brain.clone()),
+    ))
+}
+
+/// One recording per controller on the testing arenas: basic, random and the learned SPARK
+/// brain on `spark-testing.ron` (10 targets), the learned representation brain on
+/// `representation-unknown.ron` (a fixed number of ticks).
+fn record_episodes(
+    out: &Path,
+    repr: Option<crate::control::RepresentationBrain>,
+    spark: Option<crate::control::SparkBrain>,
+) -> Result<Vec<String>> {
+    use crate::control::{
+        controller_by_name, Controller, Episode, EpisodeLimits, ReprMode, RepresentationController,
+        SparkController,
+    };
+    use crate::record::{McapObserver, RecordOptions, RunMetadata};
+    use crate::sim::{Arena, World};
+    let mut done = Vec::new();
+    let mut episode = |file: &str,
+                       arena_file: &str,
+                       controller: &mut dyn Controller,
+                       limits: EpisodeLimits|
+     -> Result<()> {
+        let arena = Arena::load(arena_path(arena_file))?;
+        let mut world = World::new(&arena, 1)?;
+        let meta = RunMetadata {
+            arena: arena.name.clone(),
+            controller: controller.name().to_string(),
+            seed: 1,
+            version: env!("CARGO_PKG_VERSION").to_string(),
+            parameters: [("made_by".to_string(), "spark-rover reproduce".to_string())].into(),
+        };
+        let mut rec = McapObserver::create(
+            &out.join(file),
+            true,
+            &meta,
+            &arena,
+            &world,
+            RecordOptions::default(),
+        )?;
+        Episode::run(&mut world, controller, limits, &mut rec)?;
+        done.push(file.to_string());
+        Ok(())
+    };
+    for name in ["basic", "random"] {
+        let mut c = controller_by_name(name, 1)?;
+        episode(
+            &format!("{name}-spark-testing.mcap"),
+            "spark-testing.ron",
+            c.as_mut(),
+            EpisodeLimits::targets(10),
+        )?;
+    }
+    if let Some(brain) = spark {
+        let mut c = SparkController::from_brain(brain, 1)?;
+        c.set_learning(false);
+        episode(
+            "spark-learned-spark-testing.mcap",
+            "spark-testing.ron",
+            &mut c,
+            EpisodeLimits::targets(10),
+        )?;
+    }
+    if let Some(brain) = repr {
+        let mut c = RepresentationController::with_brain(brain, ReprMode::Frozen, 1)?;
+        episode(
+            "representation-learned-unknown.mcap",
+            "representation-unknown.ron",
+            &mut c,
+            EpisodeLimits::ticks(3000),
+        )?;
+    }
+    Ok(done)
 }

@@ -233,7 +233,7 @@ pub fn run(a: RepresentationArgs) -> Result<()> {
     Ok(())
 }
 
-fn figures(
+pub fn figures(
     dir: &Path,
     arenas: &ReprArenas,
     params: &ReprExperimentParams,
