@@ -42,6 +42,15 @@ pub struct Telemetry {
 }
 
 impl Telemetry {
+    /// The 4×4 pattern of `code` (7.6) as first-layer signs, y1 = +1 where the bit is set and
+    /// −1 elsewhere: the Turing pattern as the chapter draws it.
+    pub fn set_pattern_4x4(&mut self, code: u64) {
+        let y1 = (0..16)
+            .map(|c| if code >> c & 1 == 1 { 1.0 } else { -1.0 })
+            .collect();
+        self.pattern = Some((4, 4, y1, code));
+    }
+
     /// Empty it, keeping the allocations.
     pub fn clear(&mut self) {
         self.pattern = None;

@@ -495,6 +495,20 @@ impl Controller for RepresentationController {
         "representation"
     }
 
+    fn telemetry(&self, out: &mut super::Telemetry) {
+        let Some(l) = &self.last else { return };
+        if let Some(code) = l.code {
+            out.set_pattern_4x4(code);
+            out.scalars.push(("pattern_code", code as f64));
+        }
+        out.scalars.extend([
+            ("rf", l.rf),
+            ("from_memory", l.from_memory as u8 as f64),
+            ("action_module", l.action.module),
+            ("action_phase_rad", l.action.phase_rad),
+        ]);
+    }
+
     fn act(&mut self, obs: &Observation) -> Command {
         let rf = self.reward(obs);
         self.learn_previous(rf);

@@ -357,6 +357,25 @@ impl Controller for SparkController {
         "spark"
     }
 
+    fn telemetry(&self, out: &mut super::Telemetry) {
+        let Some(l) = &self.last else { return };
+        out.set_pattern_4x4(l.code);
+        out.scalars.extend([
+            ("rf", l.rf),
+            ("drf", l.drf.unwrap_or(0.0)),
+            ("pattern_code", l.code as f64),
+            ("new_pattern", l.new_pattern as u8 as f64),
+            ("a_q", l.a_q),
+            ("k_o", l.modulation.k_o as f64),
+            ("k_a", l.modulation.k_a as f64),
+            ("k_p", l.modulation.k_p as f64),
+        ]);
+        if l.new_pattern {
+            out.events
+                .push(("new_pattern", format!("new pattern {}", l.code)));
+        }
+    }
+
     fn act(&mut self, obs: &Observation) -> Command {
         let inputs = Self::inputs(obs);
         let rf = self.reward(&inputs);
