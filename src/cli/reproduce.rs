@@ -640,10 +640,12 @@ fn spark_section(out: &Path, b: Budget) -> Result<(Section, Option<crate::contro
                 .iter()
                 .filter(|s| format!("{s:?}").to_lowercase().contains("target"))
                 .count();
-            format!(
-                "the target cap in {by_targets} of {} seeds, the a_q criterion in the others",
-                r.learning.stopped_by.len()
-            )
+            let n = r.learning.stopped_by.len();
+            if by_targets == n {
+                format!("the 5000-target cap in all {n} seeds (never the a_q criterion)")
+            } else {
+                format!("the target cap in {by_targets} of {n} seeds, the a_q criterion in the others")
+            }
         },
         markdown_table(
             &["modulation", "chapter actions", "ours actions", "chapter collisions", "ours collisions", "failed targets"],
