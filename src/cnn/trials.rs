@@ -118,20 +118,32 @@ pub fn subset_trials(
 
 /// Settle every trial (in parallel) and count the patterns, most frequent first (ties by code).
 pub fn histogram(cnn: &RdCnn, trials: &[Initial]) -> Result<Histogram> {
+    Ok(count(&settle_all(cnn, trials)?))
+}
+
+/// Settle every trial in parallel: (code, saturated, converged) in trial order.
+fn settle_all(cnn: &RdCnn, trials: &[Initial]) -> Result<Vec<(u64, bool, bool)>> {
     check_trials(trials.len())?;
-    let settled: Vec<_> = trials
+    trials
         .par_iter()
-        .map(|t| cnn.settle(&t.x1, &t.x2))
-        .collect::<Result<_>>()?;
+        .map(|t| {
+            cnn.settle(&t.x1, &t.x2)
+                .map(|s| (s.pattern.code, s.saturated, s.converged))
+        })
+        .collect()
+}
+
+/// The histogram of settled trials, most frequent first (ties by code).
+fn count(settled: &[(u64, bool, bool)]) -> Histogram {
     let mut counts: HashMap<u64, (usize, bool)> = HashMap::new();
     let mut converged = 0;
-    for s in &settled {
-        converged += s.converged as usize;
-        let e = counts.entry(s.pattern.code).or_insert((0, true));
+    for &(code, saturated, conv) in settled {
+        converged += conv as usize;
+        let e = counts.entry(code).or_insert((0, true));
         e.0 += 1;
-        e.1 &= s.saturated;
+        e.1 &= saturated;
     }
-    let total = trials.len();
+    let total = settled.len();
     let mut patterns: Vec<_> = counts
         .into_iter()
         .map(|(code, (count, saturated))| PatternCount {
@@ -142,11 +154,11 @@ pub fn histogram(cnn: &RdCnn, trials: &[Initial]) -> Result<Histogram> {
         })
         .collect();
     patterns.sort_by(|a, b| b.count.cmp(&a.count).then(a.code.cmp(&b.code)));
-    Ok(Histogram {
+    Histogram {
         trials: total,
         converged,
         patterns,
-    })
+    }
 }
 
 /// Fig. 7.8's basin map: x1 of C(1,N) (horizontal) and C(M,1) (vertical) swept over [−1, 1]² on
@@ -179,35 +191,20 @@ pub fn sweep_value(i: usize, res: usize) -> f64 {
 
 /// Compute Fig. 7.8's basin map.
 pub fn basins(cnn: &RdCnn, res: usize, seed: u64) -> Result<BasinMap> {
-    if res < 2 {
-        return Err(Error::InvalidParam(format!(
-            "res must be at least 2 (got {res})"
-        )));
-    }
     let p = cnn.params();
     let (rows, cols) = (p.rows, p.cols);
+    if rows < 2 || cols < 2 {
+        return Err(Error::InvalidParam(
+            "basins need at least 2 rows and 2 columns".into(),
+        ));
+    }
     let corners = corner_cells(rows, cols);
     let (right, left) = (corners[1], corners[2]);
-    let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let x2 = x2_noise(&mut rng, rows * cols);
-    let mut trials = Vec::with_capacity(res * res);
-    for r in 0..res {
-        for c in 0..res {
-            let mut x1 = vec![0.0; rows * cols];
-            x1[right] = sweep_value(c, res);
-            x1[left] = -sweep_value(r, res);
-            trials.push(Initial { x1, x2: x2.clone() });
-        }
-    }
-    let codes: Vec<u64> = trials
-        .par_iter()
-        .map(|t| cnn.settle(&t.x1, &t.x2).map(|s| s.pattern.code))
-        .collect::<Result<_>>()?;
-    let histogram = histogram(cnn, &trials)?;
-    Ok(BasinMap {
-        res,
-        codes,
-        histogram,
+    basins_with(cnn, res, seed, |r, l| {
+        let mut x1 = vec![0.0; rows * cols];
+        x1[right] = r;
+        x1[left] = l;
+        x1
     })
 }
 
@@ -239,15 +236,12 @@ where
             trials.push(Initial { x1, x2: x2.clone() });
         }
     }
-    let settled: Vec<_> = trials
-        .par_iter()
-        .map(|t| cnn.settle(&t.x1, &t.x2).map(|s| s.pattern.code))
-        .collect::<Result<_>>()?;
-    let histogram = histogram(cnn, &trials)?;
+    // Settle once: the map's codes and its histogram come from the same results.
+    let settled = settle_all(cnn, &trials)?;
     Ok(BasinMap {
         res,
-        codes: settled,
-        histogram,
+        codes: settled.iter().map(|s| s.0).collect(),
+        histogram: count(&settled),
     })
 }
 
