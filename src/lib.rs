@@ -28,6 +28,7 @@ pub mod experiment;
 pub mod perception;
 pub mod plot;
 pub mod record;
+pub mod ronfile;
 pub mod sim;
 
 pub use error::Error;

@@ -215,27 +215,12 @@ impl RepresentationBrain {
 
     /// Write the brain as RON.
     pub fn save(&self, path: &Path) -> Result<()> {
-        let text =
-            ron::ser::to_string_pretty(self, ron::ser::PrettyConfig::default()).map_err(|e| {
-                Error::Unwritable {
-                    path: path.to_path_buf(),
-                    reason: e.to_string(),
-                }
-            })?;
-        std::fs::write(path, text).map_err(|e| Error::Unwritable {
-            path: path.to_path_buf(),
-            reason: e.to_string(),
-        })
+        crate::ronfile::save(path, self)
     }
 
     /// Read a brain written by [`Self::save`].
     pub fn load(path: &Path) -> Result<Self> {
-        let text = std::fs::read_to_string(path).map_err(|source| Error::Unreadable {
-            path: path.to_path_buf(),
-            source,
-        })?;
-        ron::from_str(&text)
-            .map_err(|e| Error::InvalidParam(format!("brain {}: {e}", path.display())))
+        crate::ronfile::load(path, "representation brain")
     }
 }
 

@@ -158,34 +158,26 @@ impl SparkBrain {
 
     /// The brain as RON text.
     pub fn to_ron(&self) -> Result<String> {
-        ron::ser::to_string_pretty(self, ron::ser::PrettyConfig::default())
-            .map_err(|e| Error::InvalidParam(format!("cannot serialise the brain: {e}")))
+        crate::ronfile::to_string(self)
     }
 
     /// A brain from RON text; `origin` names it in errors.
     pub fn from_ron(text: &str, origin: &str) -> Result<Self> {
-        let brain: Self = ron::from_str(text)
-            .map_err(|e| Error::InvalidParam(format!("{origin}: not a SPARK brain: {e}")))?;
+        let brain: Self = crate::ronfile::from_str(text, origin, "SPARK brain")?;
         brain.params.validate()?;
         Ok(brain)
     }
 
     /// Write the brain to a RON file.
     pub fn save(&self, path: &Path) -> Result<()> {
-        let text = self.to_ron()?;
-        std::fs::write(path, text).map_err(|e| Error::Unwritable {
-            path: path.to_path_buf(),
-            reason: e.to_string(),
-        })
+        crate::ronfile::save(path, self)
     }
 
     /// Read a brain from a RON file.
     pub fn load(path: &Path) -> Result<Self> {
-        let text = std::fs::read_to_string(path).map_err(|source| Error::Unreadable {
-            path: path.to_path_buf(),
-            source,
-        })?;
-        Self::from_ron(&text, &path.display().to_string())
+        let brain: Self = crate::ronfile::load(path, "SPARK brain")?;
+        brain.params.validate()?;
+        Ok(brain)
     }
 
     /// The learned modulation of `code`, if the pattern is stored.

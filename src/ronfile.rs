@@ -1,0 +1,65 @@
+//! Reading and writing the RON files users keep (learned brains, controller constants): one
+//! place for the error mapping, and a write that never leaves half a file under the final name.
+
+use std::path::Path;
+
+use serde::de::DeserializeOwned;
+use serde::Serialize;
+
+use crate::error::{Error, Result};
+
+/// `value` as pretty RON.
+pub fn to_string<T: Serialize>(value: &T) -> Result<String> {
+    ron::ser::to_string_pretty(value, ron::ser::PrettyConfig::default())
+        .map_err(|e| Error::InvalidParam(format!("cannot serialise as RON: {e}")))
+}
+
+/// Write `value` to `path` as RON, through a temporary file renamed at the end.
+pub fn save<T: Serialize>(path: &Path, value: &T) -> Result<()> {
+    let text = to_string(value)?;
+    let unwritable = |e: std::io::Error| Error::Unwritable {
+        path: path.to_path_buf(),
+        reason: e.to_string(),
+    };
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().to_string())
+        .unwrap_or_default();
+    let tmp = path.with_file_name(format!(".{name}.partial"));
+    std::fs::write(&tmp, text).map_err(unwritable)?;
+    std::fs::rename(&tmp, path).map_err(unwritable)
+}
+
+/// Read a `what` (named in errors) from the RON file `path`.
+pub fn load<T: DeserializeOwned>(path: &Path, what: &str) -> Result<T> {
+    let text = std::fs::read_to_string(path).map_err(|source| Error::Unreadable {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    from_str(&text, &path.display().to_string(), what)
+}
+
+/// Parse a `what` from RON `text`; `origin` names the text in errors.
+pub fn from_str<T: DeserializeOwned>(text: &str, origin: &str, what: &str) -> Result<T> {
+    ron::from_str(text).map_err(|e| Error::InvalidParam(format!("{origin}: not a {what}: {e}")))
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn round_trip_and_errors() {
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("v.ron");
+        super::save(&p, &vec![1.5f64, -2.0]).unwrap();
+        assert_eq!(
+            super::load::<Vec<f64>>(&p, "list").unwrap(),
+            vec![1.5, -2.0]
+        );
+        assert!(!dir.path().join(".v.ron.partial").exists());
+        std::fs::write(&p, "(").unwrap();
+        let e = super::load::<Vec<f64>>(&p, "list").unwrap_err().to_string();
+        assert!(e.contains("not a list"), "{e}");
+        assert!(super::load::<Vec<f64>>(&dir.path().join("none.ron"), "list").is_err());
+        assert!(super::save(&dir.path().join("no/such/dir.ron"), &1).is_err());
+    }
+}
