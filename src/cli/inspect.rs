@@ -9,6 +9,12 @@ use crate::record::inspect::inspect;
 
 /// Arguments of `inspect`.
 #[derive(Debug, Args)]
+#[command(after_help = "\
+Examples:
+  spark-rover run --arena arenas/spark-testing.ron --controller basic --targets 10 \\
+      --record recordings/basic.mcap
+  spark-rover inspect recordings/basic.mcap
+  spark-rover inspect recordings/basic.mcap --json")]
 pub struct InspectArgs {
     /// The MCAP recording to read.
     pub file: PathBuf,

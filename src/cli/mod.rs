@@ -14,7 +14,18 @@ pub mod turing;
 
 /// spark-rover: action-oriented perception with Turing patterns (Arena, Lombardo, Patanè, ch. 7).
 #[derive(Debug, Parser)]
-#[command(name = "spark-rover", version, about, long_about = None)]
+#[command(
+    name = "spark-rover",
+    version,
+    about,
+    long_about = None,
+    after_help = "\
+Start here:
+  spark-rover reproduce                 every result of the chapter → reproduction/REPORT.md
+  spark-rover turing table              Table 7.1
+  spark-rover run --arena arenas/spark-testing.ron --controller basic --targets 10
+Each subcommand's --help has examples. Exit codes: 0 ok, 1 failure, 2 bad input."
+)]
 pub struct Cli {
     #[command(subcommand)]
     pub command: Command,
