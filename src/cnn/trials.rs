@@ -48,9 +48,20 @@ pub struct Histogram {
     pub patterns: Vec<PatternCount>,
 }
 
+/// The most trials one histogram takes (memory for the initial conditions grows with it).
+pub const MAX_TRIALS: usize = 10_000_000;
+
+/// The largest basin-map resolution (res² settles).
+pub const MAX_RES: usize = 2001;
+
 fn check_trials(trials: usize) -> Result<()> {
     if trials == 0 {
         return Err(Error::InvalidParam("trials must be at least 1".into()));
+    }
+    if trials > MAX_TRIALS {
+        return Err(Error::InvalidParam(format!(
+            "at most {MAX_TRIALS} trials (got {trials})"
+        )));
     }
     Ok(())
 }
@@ -215,9 +226,9 @@ pub fn basins_with<F>(cnn: &RdCnn, res: usize, seed: u64, x1_of: F) -> Result<Ba
 where
     F: Fn(f64, f64) -> Vec<f64>,
 {
-    if res < 2 {
+    if !(2..=MAX_RES).contains(&res) {
         return Err(Error::InvalidParam(format!(
-            "res must be at least 2 (got {res})"
+            "res must be between 2 and {MAX_RES} (got {res})"
         )));
     }
     let cells = cnn.cells();
