@@ -33,7 +33,55 @@ fn robot_inputs(count: usize, seed: u64) -> Vec<trials::Initial> {
         .collect()
 }
 
+/// The median over inputs of each input's settle time (best of `reps` runs): criterion's
+/// figures below average over the inputs, this is the median the issue asks for.
+fn median_over_inputs(
+    cnn: &RdCnn,
+    inputs: &[trials::Initial],
+    reps: usize,
+    euler: bool,
+) -> std::time::Duration {
+    let mut per_input: Vec<std::time::Duration> = inputs
+        .iter()
+        .map(|t| {
+            (0..reps)
+                .map(|_| {
+                    let start = std::time::Instant::now();
+                    let s = if euler {
+                        cnn.settle_euler(&t.x1, &t.x2, 0.004)
+                    } else {
+                        cnn.settle(&t.x1, &t.x2)
+                    };
+                    std::hint::black_box(s.unwrap().pattern);
+                    start.elapsed()
+                })
+                .min()
+                .unwrap_or_default()
+        })
+        .collect();
+    per_input.sort();
+    per_input[per_input.len() / 2]
+}
+
 fn bench(c: &mut Criterion) {
+    for (name, gamma, inputs) in [
+        (
+            "table_7_1_gamma5",
+            5.0,
+            trials::random_trials(16, 64, 7).unwrap(),
+        ),
+        ("robot_gamma20", 20.0, robot_inputs(64, 7)),
+    ] {
+        let cnn = RdCnn::new(RdCnnParams::with_gamma(gamma)).unwrap();
+        let fast = median_over_inputs(&cnn, &inputs, 200, false);
+        let euler = median_over_inputs(&cnn, &inputs, 3, true);
+        println!(
+            "median over 64 inputs, {name}: fast {:.2} µs, euler dt 0.004 {:.1} µs, ratio {:.0}×",
+            fast.as_secs_f64() * 1e6,
+            euler.as_secs_f64() * 1e6,
+            euler.as_secs_f64() / fast.as_secs_f64()
+        );
+    }
     let cases = [
         (
             "table_7_1_gamma5",
