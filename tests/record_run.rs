@@ -106,3 +106,49 @@ fn an_existing_file_or_an_unwritable_folder_fails_before_the_episode() {
         .unwrap();
     assert_eq!(out.status.code(), Some(2));
 }
+
+#[test]
+fn experiment_spark_records_its_final_test_episodes() {
+    let dir = tempfile::tempdir().unwrap();
+    let rec = dir.path().join("rec");
+    let arena = |n: &str| format!("{}/arenas/{n}", env!("CARGO_MANIFEST_DIR"));
+    let report = json(bin().args([
+        "experiment",
+        "spark",
+        "--seed",
+        "2",
+        "--max-targets",
+        "20",
+        "--test-every",
+        "1000",
+        "--max-actions",
+        "2000",
+        "--json",
+        "--learning-arena",
+        &arena("spark-learning.ron"),
+        "--testing-arena",
+        &arena("spark-testing.ron"),
+        "--record-dir",
+        rec.to_str().unwrap(),
+    ]));
+    let seed = &report["per_seed"][0];
+    for (name, key) in [
+        ("basic", "fixed"),
+        ("random", "random"),
+        ("spark", "learned"),
+    ] {
+        let file = rec.join(format!("spark-test-{name}-seed2.mcap"));
+        let inspected = json(bin().args(["inspect", file.to_str().unwrap(), "--json"]));
+        let found = seed[key]["targets"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .filter(|t| t["found"] == true)
+            .count() as u64;
+        assert_eq!(
+            inspected["targets_reached"].as_u64().unwrap(),
+            found,
+            "{name}: {inspected}"
+        );
+    }
+}

@@ -142,6 +142,76 @@ pub fn run_test(
     record_trajectory: bool,
 ) -> Result<TestOutcome> {
     let mut world = World::new(arena, seed)?;
+    run_test_in(
+        &mut world,
+        controller,
+        targets,
+        action_cap,
+        record_trajectory,
+        &mut (),
+    )
+}
+
+/// A test recorded to `dir/spark-test-{name}-seed{seed}.mcap` when `dir` is set.
+fn run_test_recorded(
+    arena: &Arena,
+    seed: u64,
+    controller: &mut dyn Controller,
+    p: &SparkProtocolParams,
+    record_trajectory: bool,
+    dir: Option<&std::path::Path>,
+) -> Result<TestOutcome> {
+    let mut world = World::new(arena, seed)?;
+    let Some(dir) = dir else {
+        return run_test_in(
+            &mut world,
+            controller,
+            p.test_targets,
+            p.test_target_action_cap,
+            record_trajectory,
+            &mut (),
+        );
+    };
+    let meta = crate::record::RunMetadata {
+        arena: arena.name.clone(),
+        controller: controller.name().to_string(),
+        seed,
+        version: env!("CARGO_PKG_VERSION").to_string(),
+        parameters: [
+            ("experiment".to_string(), "spark".to_string()),
+            ("phase".to_string(), "final test".to_string()),
+        ]
+        .into(),
+    };
+    let file = dir.join(format!("spark-test-{}-seed{seed}.mcap", controller.name()));
+    let mut rec = crate::record::McapObserver::create(
+        &file,
+        true,
+        &meta,
+        arena,
+        &world,
+        crate::record::RecordOptions::default(),
+    )?;
+    run_test_in(
+        &mut world,
+        controller,
+        p.test_targets,
+        p.test_target_action_cap,
+        record_trajectory,
+        &mut rec,
+    )
+}
+
+/// Run one test in `world`, calling `observer` after every tick.
+fn run_test_in(
+    world: &mut World,
+    controller: &mut dyn Controller,
+    targets: u64,
+    action_cap: u64,
+    record_trajectory: bool,
+    observer: &mut dyn crate::control::EpisodeObserver,
+) -> Result<TestOutcome> {
+    let start_tick = world.tick();
     let mut out = Vec::new();
     let mut trajectory = Vec::new();
     let mut collision_points = Vec::new();
@@ -158,6 +228,19 @@ pub fn run_test(
             obs.clone_from(world.observation());
             let cmd = world.clamp_command(&controller.act(&obs));
             let outcome = world.step(&cmd);
+            if let Some(n) = outcome.target_reached {
+                controller.on_target_reached(n);
+            }
+            observer.on_tick(
+                world,
+                &crate::control::TickRecord {
+                    observation: &obs,
+                    command: cmd,
+                    outcome,
+                    collisions_total: world.collisions_total(),
+                    controller: &*controller,
+                },
+            )?;
             if record_trajectory {
                 trajectory.push((outcome.pose.x_px, outcome.pose.y_px));
                 if outcome.collisions_started > 0 {
@@ -165,7 +248,6 @@ pub fn run_test(
                 }
             }
             if let Some(n) = outcome.target_reached {
-                controller.on_target_reached(n);
                 out.push(TestTarget {
                     number: n,
                     actions: k,
@@ -185,6 +267,20 @@ pub fn run_test(
         break;
     }
     controller.on_episode_end();
+    let found = out.iter().filter(|t| t.found).count() as u64;
+    observer.on_episode_end(
+        world,
+        &crate::control::EpisodeSummary {
+            ticks: world.tick() - start_tick,
+            targets_found: found,
+            collisions: world.collisions_total(),
+            actions_per_target: None,
+            collisions_per_target: None,
+            per_target: Vec::new(),
+            hit_tick_cap: failures > 0,
+            interrupted: false,
+        },
+    )?;
     let n = out.len().max(1) as f64;
     Ok(TestOutcome {
         actions_per_target: out.iter().map(|t| t.actions).sum::<u64>() as f64 / n,
@@ -279,6 +375,9 @@ pub struct SparkArenas {
     pub learning: Arena,
     /// `spark-testing.ron` (Fig. 7.19b).
     pub testing: Arena,
+    /// Record the final test episodes of fixed, random and learned (one MCAP file each,
+    /// `spark-test-{controller}-seed{S}.mcap`) into this folder, if set.
+    pub record_dir: Option<std::path::PathBuf>,
 }
 
 /// Run the whole protocol for one seed. `record` keeps the figures' data (modulations,
@@ -383,7 +482,18 @@ pub fn run_seed_from(
         }
     };
     let final_mean_a_q = window_sum / window.len().max(1) as f64;
-    let learned = test_brain(controller.brain(), record)?;
+    let learned = {
+        let mut c = SparkController::from_brain(controller.brain().clone(), seed)?;
+        c.set_learning(false);
+        run_test_recorded(
+            &arenas.testing,
+            seed,
+            &mut c,
+            p,
+            record,
+            arenas.record_dir.as_deref(),
+        )?
+    };
     if tests.last().map(|t| t.after_actions) != Some(actions) {
         tests.push(TestPoint {
             after_actions: actions,
@@ -394,21 +504,21 @@ pub fn run_seed_from(
             },
         });
     }
-    let fixed = run_test(
+    let fixed = run_test_recorded(
         &arenas.testing,
         seed,
         &mut BasicController::new(p.spark.behaviours.clone(), Modulation::uniform()),
-        p.test_targets,
-        p.test_target_action_cap,
+        p,
         record,
+        arenas.record_dir.as_deref(),
     )?;
-    let random = run_test(
+    let random = run_test_recorded(
         &arenas.testing,
         seed,
         &mut RandomController::with_params(p.spark.behaviours.clone(), seed),
-        p.test_targets,
-        p.test_target_action_cap,
+        p,
         record,
+        arenas.record_dir.as_deref(),
     )?;
     let brain = controller.into_brain();
     Ok(SeedRun {

@@ -20,6 +20,7 @@ Examples:
   spark-rover experiment spark --seeds 8 --out figs/ --json > table73.json
   spark-rover experiment spark --seed 3 --save-brain brain.ron
   spark-rover experiment spark --seeds 8 --load-brain brain.ron --max-actions 0
+  spark-rover experiment spark --seed 1 --record-dir recordings/
 
 Seeds run in parallel; a progress bar shows on a terminal (never with --json). --out writes
 fig7_20_modulation.png, fig7_21_trajectories.png and test_curve.png (of the first seed, and of
@@ -78,6 +79,10 @@ pub struct SparkArgs {
     /// as JSON lines to --shard-out; `spark-rover merge` computes the report from the shards.
     #[arg(long, value_name = "I/N", requires = "shard_out", conflicts_with_all = ["out", "save_brain", "load_brain"])]
     pub shard: Option<Shard>,
+    /// Record the final test episodes (fixed, random, learned) of every seed to MCAP files
+    /// `spark-test-{controller}-seed{S}.mcap` in this folder (created if missing).
+    #[arg(long, value_name = "DIR")]
+    pub record_dir: Option<PathBuf>,
     /// Where `--shard` writes its per-seed results (JSON lines).
     #[arg(long, value_name = "FILE.jsonl", requires = "shard")]
     pub shard_out: Option<PathBuf>,
@@ -142,7 +147,21 @@ pub fn run(args: SparkArgs) -> Result<()> {
         Some(path) => Some(SparkBrain::load(path)?),
         None => None,
     };
+    if let Some(dir) = &args.record_dir {
+        // Fail before the work, not after it.
+        std::fs::create_dir_all(dir).map_err(|e| Error::Unwritable {
+            path: dir.clone(),
+            reason: e.to_string(),
+        })?;
+        let probe = dir.join(".spark-rover-probe");
+        std::fs::write(&probe, b"").map_err(|e| Error::Unwritable {
+            path: dir.clone(),
+            reason: e.to_string(),
+        })?;
+        let _ = std::fs::remove_file(probe);
+    }
     let arenas = SparkArenas {
+        record_dir: args.record_dir.clone(),
         learning: Arena::load(&args.learning_arena)?,
         testing: Arena::load(&args.testing_arena)?,
     };
