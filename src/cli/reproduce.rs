@@ -84,18 +84,10 @@ fn progress(len: u64) -> ProgressBar {
     bar
 }
 
-fn prepare_out(dir: &Path) -> Result<()> {
-    std::fs::create_dir_all(dir).map_err(|e| Error::Unwritable {
-        path: dir.to_path_buf(),
-        reason: e.to_string(),
-    })?;
-    plot::check_output(&dir.join("probe.png")).map(|_| ())
-}
-
 /// Run the reproduction.
 pub fn run(args: ReproduceArgs) -> Result<()> {
     let budget = Budget::of(&args)?;
-    prepare_out(&args.out)?;
+    super::prepare_dir(&args.out)?;
     let bar = progress(6);
     let mut report = Report {
         preamble: vec![

@@ -173,10 +173,7 @@ pub fn run(a: RepresentationArgs) -> Result<()> {
         restart_on_cap: !a.no_restart,
     };
     if let Some(dir) = &a.out {
-        std::fs::create_dir_all(dir).map_err(|e| Error::Unwritable {
-            path: dir.clone(),
-            reason: e.to_string(),
-        })?;
+        crate::cli::prepare_dir(dir)?;
     }
     let arenas = ReprArenas::load(&a.learning_arena, &a.unknown_arena)?;
     let loaded = a

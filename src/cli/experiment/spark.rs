@@ -148,17 +148,7 @@ pub fn run(args: SparkArgs) -> Result<()> {
         None => None,
     };
     if let Some(dir) = &args.record_dir {
-        // Fail before the work, not after it.
-        std::fs::create_dir_all(dir).map_err(|e| Error::Unwritable {
-            path: dir.clone(),
-            reason: e.to_string(),
-        })?;
-        let probe = dir.join(".spark-rover-probe");
-        std::fs::write(&probe, b"").map_err(|e| Error::Unwritable {
-            path: dir.clone(),
-            reason: e.to_string(),
-        })?;
-        let _ = std::fs::remove_file(probe);
+        crate::cli::prepare_dir(dir)?;
     }
     let arenas = SparkArenas {
         record_dir: args.record_dir.clone(),
@@ -167,10 +157,7 @@ pub fn run(args: SparkArgs) -> Result<()> {
     };
     let figures = match &args.out {
         Some(dir) => {
-            std::fs::create_dir_all(dir).map_err(|e| Error::Unwritable {
-                path: dir.clone(),
-                reason: e.to_string(),
-            })?;
+            crate::cli::prepare_dir(dir)?;
             let paths = crate::plot::spark::FigurePaths::in_dir(dir);
             paths.check()?;
             Some(paths)
