@@ -158,17 +158,9 @@ pub(crate) fn arena_update(
                 }),
                 color: Some(c),
             }),
-            ShapeKind::Circle { radius_px } => e.cylinders.push(CylinderPrimitive {
-                pose: Some(pose(p.x_px, p.y_px, 0.5 * SOLID_HEIGHT_PX, 0.0)),
-                size: Some(Vector3 {
-                    x: 2.0 * radius_px,
-                    y: 2.0 * radius_px,
-                    z: SOLID_HEIGHT_PX,
-                }),
-                bottom_scale: 1.0,
-                top_scale: 1.0,
-                color: Some(c),
-            }),
+            ShapeKind::Circle { radius_px } => {
+                e.cylinders.push(disc(p.x_px, p.y_px, *radius_px, c))
+            }
             ShapeKind::Polygon { points_px } => e.lines.push(LinePrimitive {
                 r#type: line_primitive::Type::LineLoop as i32,
                 pose: Some(pose(p.x_px, p.y_px, 0.5 * SOLID_HEIGHT_PX, p.angle_rad)),
@@ -223,12 +215,10 @@ pub(crate) fn arena_update(
     }
 }
 
-/// The rover body (a disc) and its heading (an arrow), in the `rover` frame.
-pub(crate) fn rover_update(time_ns: u64, radius_px: f64) -> SceneUpdate {
-    let mut e = entity(time_ns, frames::ROVER, "rover");
-    e.frame_locked = true;
-    e.cylinders.push(CylinderPrimitive {
-        pose: Some(pose(0.0, 0.0, 0.5 * SOLID_HEIGHT_PX, 0.0)),
+/// A disc of `radius_px` centred at (x, y), standing on the floor.
+fn disc(x_px: f64, y_px: f64, radius_px: f64, c: Color) -> CylinderPrimitive {
+    CylinderPrimitive {
+        pose: Some(pose(x_px, y_px, 0.5 * SOLID_HEIGHT_PX, 0.0)),
         size: Some(Vector3 {
             x: 2.0 * radius_px,
             y: 2.0 * radius_px,
@@ -236,8 +226,16 @@ pub(crate) fn rover_update(time_ns: u64, radius_px: f64) -> SceneUpdate {
         }),
         bottom_scale: 1.0,
         top_scale: 1.0,
-        color: Some(color(0.15, 0.35, 0.90, 0.9)),
-    });
+        color: Some(c),
+    }
+}
+
+/// The rover body (a disc) and its heading (an arrow), in the `rover` frame.
+pub(crate) fn rover_update(time_ns: u64, radius_px: f64) -> SceneUpdate {
+    let mut e = entity(time_ns, frames::ROVER, "rover");
+    e.frame_locked = true;
+    e.cylinders
+        .push(disc(0.0, 0.0, radius_px, color(0.15, 0.35, 0.90, 0.9)));
     e.arrows.push(ArrowPrimitive {
         pose: Some(pose(0.0, 0.0, SOLID_HEIGHT_PX + 1.0, 0.0)),
         shaft_length: 1.2 * radius_px,

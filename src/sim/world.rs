@@ -521,16 +521,15 @@ impl World {
             y_px: centre.y,
             heading_rad: heading,
         };
-        // The nearest enabled target (the only enabled one under NumberedSequence).
-        let nearest = self
-            .targets
-            .iter()
-            .filter(|t| t.enabled)
-            .map(|t| {
+        // Enabled targets with their distance and position.
+        let enabled = || {
+            self.targets.iter().filter(|t| t.enabled).map(|t| {
                 let tp = Vector::new(t.position_px.0, t.position_px.1);
                 ((tp - centre).length(), tp, t)
             })
-            .min_by(|a, b| a.0.total_cmp(&b.0));
+        };
+        // The nearest enabled target (the only enabled one under NumberedSequence).
+        let nearest = enabled().min_by(|a, b| a.0.total_cmp(&b.0));
         self.obs.target_number = nearest.map(|(_, _, t)| t.number);
         self.obs.target_phase = if self.suite.target_phase {
             nearest.map(|(_, tp, _)| angle_reading(bearing_rad(centre, heading, tp)))
@@ -539,14 +538,7 @@ impl World {
         };
         self.obs.target_range = if self.suite.target_range {
             // The nearest enabled target whose visibility region contains the rover.
-            let visible = self
-                .targets
-                .iter()
-                .filter(|t| t.enabled)
-                .map(|t| {
-                    let tp = Vector::new(t.position_px.0, t.position_px.1);
-                    ((tp - centre).length(), tp, t)
-                })
+            let visible = enabled()
                 .filter(|(d, _, t)| *d <= t.visibility_radius_px)
                 .min_by(|a, b| a.0.total_cmp(&b.0));
             Some(match visible {
