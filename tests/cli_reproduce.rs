@@ -1,11 +1,8 @@
 //! `spark-rover reproduce --quick` end to end: the report and its figures are written, every
 //! section names its regeneration command, and bad input exits 2.
 
-use std::process::Command;
-
-fn bin() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_spark-rover"))
-}
+mod common;
+use common::bin;
 
 #[test]
 fn quick_reproduction_writes_the_report_and_figures() {

@@ -3,13 +3,8 @@
 
 use std::process::Command;
 
-fn bin() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_spark-rover"))
-}
-
-fn arena(name: &str) -> String {
-    format!("{}/arenas/{name}", env!("CARGO_MANIFEST_DIR"))
-}
+mod common;
+use common::{arena, bin, json_of};
 
 /// Drop wall-clock fields (`seconds`, `elapsed_s`), which differ between any two runs.
 fn without_timings(v: &mut serde_json::Value) {
@@ -25,13 +20,7 @@ fn without_timings(v: &mut serde_json::Value) {
 }
 
 fn json(cmd: &mut Command) -> serde_json::Value {
-    let out = cmd.output().unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let mut v = serde_json::from_slice(&out.stdout).unwrap();
+    let mut v = json_of(cmd);
     without_timings(&mut v);
     v
 }

@@ -1,23 +1,8 @@
 //! `experiment spark` and `run --controller spark` end to end: the JSON shape of issue 5, the
 //! figures, brains saved by the experiment and loaded by `run`, bad input → exit 2.
 
-use std::process::Command;
-
-fn bin() -> Command {
-    let mut c = Command::new(env!("CARGO_BIN_EXE_spark-rover"));
-    c.current_dir(env!("CARGO_MANIFEST_DIR"));
-    c
-}
-
-fn json(args: &[&str]) -> serde_json::Value {
-    let out = bin().args(args).output().unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    serde_json::from_slice(&out.stdout).unwrap()
-}
+mod common;
+use common::{bin, json};
 
 #[test]
 fn experiment_json_figures_and_brain_round_trip() {

@@ -1,20 +1,7 @@
 //! The `turing` subcommands end to end: JSON shapes, acceptance bounds, bad input → exit 2.
 
-use std::process::Command;
-
-fn bin() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_spark-rover"))
-}
-
-fn json(args: &[&str]) -> serde_json::Value {
-    let out = bin().args(args).output().unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    serde_json::from_slice(&out.stdout).unwrap()
-}
+mod common;
+use common::{bin, json};
 
 #[test]
 fn modes_reports_conditions_k2_and_unstable_counts() {

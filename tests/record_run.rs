@@ -1,27 +1,14 @@
 //! `run --record` end to end: a real episode recorded, read back by `inspect`, counting the same
 //! targets and collisions as the run; same seed → byte-identical files; bad paths exit 2.
 
-use std::process::Command;
-
-fn bin() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_spark-rover"))
-}
-
-fn json(cmd: &mut Command) -> serde_json::Value {
-    let out = cmd.output().unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    serde_json::from_slice(&out.stdout).unwrap()
-}
+mod common;
+use common::{arena, bin, json_of as json};
 
 fn record(path: &std::path::Path, controller: &str, seed: &str) -> serde_json::Value {
     json(bin().args([
         "run",
         "--arena",
-        concat!(env!("CARGO_MANIFEST_DIR"), "/arenas/spark-testing.ron"),
+        &arena("spark-testing.ron"),
         "--controller",
         controller,
         "--seed",
@@ -77,7 +64,8 @@ fn an_existing_file_or_an_unwritable_folder_fails_before_the_episode() {
     let dir = tempfile::tempdir().unwrap();
     let a = dir.path().join("a.mcap");
     std::fs::write(&a, b"keep me").unwrap();
-    let arena = concat!(env!("CARGO_MANIFEST_DIR"), "/arenas/spark-testing.ron");
+    let arena = arena("spark-testing.ron");
+    let arena = arena.as_str();
     let out = bin()
         .args([
             "run",
@@ -111,7 +99,6 @@ fn an_existing_file_or_an_unwritable_folder_fails_before_the_episode() {
 fn experiment_spark_records_its_final_test_episodes() {
     let dir = tempfile::tempdir().unwrap();
     let rec = dir.path().join("rec");
-    let arena = |n: &str| format!("{}/arenas/{n}", env!("CARGO_MANIFEST_DIR"));
     let report = json(bin().args([
         "experiment",
         "spark",

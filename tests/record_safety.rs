@@ -1,7 +1,5 @@
 //! Nothing lost, nothing half-written: temporary names, --force, unwritable paths, bad input.
 
-use std::process::Command;
-
 use spark_rover::record::{self, synthetic, McapRecorder, RunMetadata};
 use spark_rover::Error;
 
@@ -127,9 +125,8 @@ fn the_interrupt_flag_starts_clear() {
     assert!(!record::interrupted());
 }
 
-fn bin() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_spark-rover"))
-}
+mod common;
+use common::bin;
 
 #[test]
 fn inspect_cli_reports_and_rejects_bad_files_with_exit_code_2() {

@@ -2,7 +2,7 @@
 //! of new patterns; learning is deterministic; the experiment's JSON has the issue's shape.
 
 use std::path::PathBuf;
-use std::process::Command;
+mod common;
 
 use spark_rover::control::{Controller, ReprMode, RepresentationBrain, RepresentationController};
 use spark_rover::experiment::representation::{learn, ReprExperimentParams};
@@ -79,8 +79,7 @@ fn a_frozen_brain_does_not_change_but_still_drives() {
 fn experiment_json_has_the_issue_shape() {
     let dir = tempfile::tempdir().unwrap();
     let brain = dir.path().join("b.ron");
-    let out = Command::new(env!("CARGO_BIN_EXE_spark-rover"))
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
+    let out = common::bin()
         .args([
             "experiment",
             "representation",
@@ -121,8 +120,7 @@ fn experiment_json_has_the_issue_shape() {
     // One brain per seed; it loads back and tests without relearning.
     let b0 = dir.path().join("b-seed0.ron");
     assert!(RepresentationBrain::load(&b0).is_ok());
-    let out = Command::new(env!("CARGO_BIN_EXE_spark-rover"))
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
+    let out = common::bin()
         .args([
             "experiment",
             "representation",
@@ -146,8 +144,7 @@ fn experiment_json_has_the_issue_shape() {
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert!(v["learning"].is_null());
     // `run` knows the controller and its brain flags.
-    let out = Command::new(env!("CARGO_BIN_EXE_spark-rover"))
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
+    let out = common::bin()
         .args([
             "run",
             "--arena",
@@ -170,8 +167,7 @@ fn experiment_json_has_the_issue_shape() {
         String::from_utf8_lossy(&out.stderr)
     );
     assert!(RepresentationBrain::load(&dir.path().join("again.ron")).is_ok());
-    let out = Command::new(env!("CARGO_BIN_EXE_spark-rover"))
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
+    let out = common::bin()
         .args([
             "run",
             "--arena",
