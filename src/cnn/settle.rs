@@ -19,6 +19,11 @@
 //!
 //! Anything else (slow, non-saturated steady states) is integrated until max |ẋ| < tolerance or
 //! the time cap. [`RdCnn::settle_euler`] is the plain explicit-Euler reference.
+//!
+//! The hot loop is single precision, its matrix–vector products fused multiply-adds in a fixed
+//! order (see `acc4`). A 4 × 4 grid runs, by CPU, a hand-written AVX-512 kernel (each layer one
+//! register, `settle_avx512.rs`), the portable loop compiled for AVX2 + FMA, or the portable
+//! loop as is; all three give bit-identical results, and a test checks it.
 
 use nalgebra::DMatrix;
 
@@ -26,6 +31,10 @@ use super::laplacian::Laplacian;
 use super::params::{RdCnnParams, MAX_CELLS};
 use super::pattern::Pattern;
 use crate::error::{Error, Result};
+
+#[cfg(target_arch = "x86_64")]
+#[path = "settle_avx512.rs"]
+mod avx512;
 
 /// See [`RdCnn::max_level`]: the time after which the step ladder loses a rung, in time units.
 pub const LATE_SETTLE_TIME: f64 = 40.0;
@@ -82,6 +91,9 @@ pub struct RdCnn {
     step1: Vec<EtdMatrices>,
     /// The same for the second layer.
     step2: Vec<EtdMatrices>,
+    /// Both layers' matrices per rung, aligned for the AVX-512 kernel (4 × 4 grids only).
+    #[cfg(target_arch = "x86_64")]
+    packed16: Vec<Box<avx512::Packed16>>,
     /// x1* = eq1·y1 in the region "layer 1 saturated, layer 2 linear", column-major.
     eq1: Vec<f64>,
     /// x2* = eq2·y1 in that region, column-major.
@@ -131,11 +143,6 @@ fn to_col_major(m: &DMatrix<f64>) -> Vec<f64> {
 /// steady-state tolerance.
 type F = f32;
 
-/// Arithmetic the matrix–vector products need.
-trait Scalar: Copy + Default + std::ops::Mul<Output = Self> + std::ops::AddAssign {}
-impl Scalar for f32 {}
-impl Scalar for f64 {}
-
 /// max without NaN bookkeeping (the states are finite): compiles to one `maxps`.
 #[inline(always)]
 fn fmax<T: PartialOrd>(a: T, b: T) -> T {
@@ -146,46 +153,12 @@ fn fmax<T: PartialOrd>(a: T, b: T) -> T {
     }
 }
 
-/// `out = m·x` for a column-major `n × n` matrix, size known at compile time: vectorised,
-/// with the columns taken four at a time (the terms of each output are still added in column
-/// order, as in [`matvec`]).
+/// `out = m·x` for a column-major `n × n` matrix in double precision (the equilibrium jump;
+/// not in the hot loop).
 #[inline(always)]
-fn matvec_fixed<T: Scalar, const N: usize>(m: &[T], x: &[T], out: &mut [T]) {
-    let out: &mut [T; N] = out.try_into().expect("length N");
-    *out = [T::default(); N];
-    matvec_acc_fixed::<T, N>(m, x, out);
-}
-
-/// `out += m·x` for a column-major `n × n` matrix, size known at compile time.
-#[inline(always)]
-fn matvec_acc_fixed<T: Scalar, const N: usize>(m: &[T], x: &[T], out: &mut [T]) {
-    let (cols, _) = m.as_chunks::<N>();
-    let x: &[T; N] = x.try_into().expect("length N");
-    let out: &mut [T; N] = out.try_into().expect("length N");
-    // A local accumulator stays in registers across the columns.
-    let mut acc = *out;
-    let (quads, rest) = cols.as_chunks::<4>();
-    let (xq, xr) = x.as_chunks::<4>();
-    for (q, xj) in quads.iter().zip(xq) {
-        for i in 0..N {
-            acc[i] += q[0][i] * xj[0];
-            acc[i] += q[1][i] * xj[1];
-            acc[i] += q[2][i] * xj[2];
-            acc[i] += q[3][i] * xj[3];
-        }
-    }
-    for (col, &xj) in rest.iter().zip(xr) {
-        for i in 0..N {
-            acc[i] += col[i] * xj;
-        }
-    }
-    *out = acc;
-}
-
-/// `out += m·x` for a column-major `n × n` matrix.
-#[inline(always)]
-fn matvec_acc<T: Scalar>(m: &[T], x: &[T], out: &mut [T]) {
+fn matvec64(m: &[f64], x: &[f64], out: &mut [f64]) {
     let n = x.len();
+    out.fill(0.0);
     for (col, &xj) in m.chunks_exact(n).zip(x) {
         for (o, &a) in out.iter_mut().zip(col) {
             *o += a * xj;
@@ -193,31 +166,43 @@ fn matvec_acc<T: Scalar>(m: &[T], x: &[T], out: &mut [T]) {
     }
 }
 
-/// `out = m·x` for a column-major `n × n` matrix: a sum of scaled columns, which vectorises and
-/// adds the terms of each output in the same order on every CPU.
+/// Four partial sums of `m·x` for a column-major `n × n` matrix: column `j` goes to
+/// `acc[j mod 4]` (counted within this matrix), each as one fused multiply-add, in column order.
+///
+/// This order is the contract every path keeps (the portable one, its AVX2 instance, and the
+/// hand-written AVX-512 kernel), so that their results are bit-identical; four independent sums
+/// also keep the multiply-add latency off the critical path.
 #[inline(always)]
-fn matvec<T: Scalar>(m: &[T], x: &[T], out: &mut [T]) {
-    out.fill(T::default());
-    matvec_acc(m, x, out);
-}
-
-/// `out = m·x`, with the size fixed at compile time unless `N` is [`MAX_CELLS`].
-#[inline(always)]
-fn mv_n<T: Scalar, const N: usize>(m: &[T], x: &[T], out: &mut [T]) {
-    if N == MAX_CELLS {
-        matvec(m, x, out)
-    } else {
-        matvec_fixed::<T, N>(m, x, out)
+fn acc4<const N: usize>(n: usize, m: &[F], x: &[F], acc: &mut [[F; N]; 4]) {
+    let mut j = 0;
+    while j + 4 <= n {
+        for (k, a) in acc.iter_mut().enumerate() {
+            let col = &m[(j + k) * n..(j + k + 1) * n];
+            let xj = x[j + k];
+            for i in 0..n {
+                a[i] = col[i].mul_add(xj, a[i]);
+            }
+        }
+        j += 4;
+    }
+    for (k, a) in acc.iter_mut().enumerate().take(n - j) {
+        let col = &m[(j + k) * n..(j + k + 1) * n];
+        let xj = x[j + k];
+        for i in 0..n {
+            a[i] = col[i].mul_add(xj, a[i]);
+        }
     }
 }
 
-/// `out += m·x`, with the size fixed at compile time unless `N` is [`MAX_CELLS`].
+/// `out = Σ m·x` over `terms`, summed as [`acc4`] describes, then `(acc0 + acc1) + (acc2 + acc3)`.
 #[inline(always)]
-fn mv_acc_n<T: Scalar, const N: usize>(m: &[T], x: &[T], out: &mut [T]) {
-    if N == MAX_CELLS {
-        matvec_acc(m, x, out)
-    } else {
-        matvec_acc_fixed::<T, N>(m, x, out)
+fn matvec_sum<const N: usize>(n: usize, terms: &[(&[F], &[F])], out: &mut [F]) {
+    let mut acc = [[0.0 as F; N]; 4];
+    for &(m, x) in terms {
+        acc4::<N>(n, m, x, &mut acc);
+    }
+    for i in 0..n {
+        out[i] = (acc[0][i] + acc[1][i]) + (acc[2][i] + acc[3][i]);
     }
 }
 
@@ -254,6 +239,66 @@ fn snap_gain(s: f64, b: f64) -> f64 {
     s.abs() * ((-t).exp() - (b * t).exp()) / (-1.0 - b)
 }
 
+/// The equilibrium jump of [`RdCnn::settle`]: the last region's equilibrium and margins.
+struct Snap<const N: usize> {
+    /// The region whose equilibrium was last computed (sign bits of x1), and its margins.
+    cand: Option<(u64, f64, f64)>,
+    e1: [f64; N],
+    e2: [f64; N],
+}
+
+impl<const N: usize> Snap<N> {
+    fn new() -> Self {
+        Self {
+            cand: None,
+            e1: [0.0; N],
+            e2: [0.0; N],
+        }
+    }
+
+    /// With the state (u, v) in the region "layer 1 saturated (signs `signs`), layer 2 linear":
+    /// may the settle jump to that region's equilibrium (now in `e1`, `e2`)?
+    #[inline(never)]
+    fn try_jump(&mut self, cnn: &RdCnn, n: usize, u: &[F], v: &[F], signs: u64) -> bool {
+        if !cnn.snap_gain.is_finite() {
+            return false;
+        }
+        if self.cand.map(|(s, _, _)| s) != Some(signs) {
+            let mut sign1 = [0.0f64; N];
+            for (sc, &uc) in sign1.iter_mut().zip(u) {
+                *sc = if uc > 0.0 { 1.0 } else { -1.0 };
+            }
+            matvec64(&cnn.eq1, &sign1[..n], &mut self.e1[..n]);
+            matvec64(&cnn.eq2, &sign1[..n], &mut self.e2[..n]);
+            let (mut m1, mut m2) = (f64::INFINITY, f64::INFINITY);
+            for ((&e1, &e2), &sc) in self.e1.iter().zip(&self.e2).zip(&sign1).take(n) {
+                m1 = m1.min(e1 * sc - 1.0);
+                m2 = m2.min(1.0 - e2.abs());
+            }
+            self.cand = Some((signs, m1, m2));
+        }
+        let Some((_, m1, m2)) = self.cand else {
+            return false;
+        };
+        let (mut dist1, mut dist2) = (0.0f64, 0.0f64);
+        for c in 0..n {
+            dist1 = fmax(dist1, (u[c] as f64 - self.e1[c]).abs());
+            dist2 = fmax(dist2, (v[c] as f64 - self.e2[c]).abs());
+        }
+        // The flow there keeps |δx2(t)| ≤ |δx2(0)| and |δx1(t)| ≤ |δx1(0)| + gain·|δx2(0)|
+        // (see `snap_gain`).
+        m1 > 0.0 && m2 > 0.0 && dist2 < m2 && dist1 + cnn.snap_gain * dist2 < m1
+    }
+
+    /// The settled result at the equilibrium [`try_jump`](Self::try_jump) accepted.
+    fn finish(&self, cnn: &RdCnn, n: usize, t: f64, steps: u32) -> Settled {
+        let (mut f1, mut f2) = ([0.0; N], [0.0; N]);
+        let (e1, e2) = (&self.e1[..n], &self.e2[..n]);
+        let res = cnn.derivative(e1, e2, &mut f1[..n], &mut f2[..n]);
+        cnn.finish(e1, e2, t, steps, res < cnn.params.tolerance)
+    }
+}
+
 impl RdCnn {
     /// Validate `params` and precompute the integrator's matrices.
     pub fn new(params: RdCnnParams) -> Result<Self> {
@@ -274,14 +319,24 @@ impl RdCnn {
             steps_h.push(steps_h.last().unwrap() * ratio);
         }
         let eig = l.clone().symmetric_eigen();
-        let step1 = steps_h
+        let step1: Vec<_> = steps_h
             .iter()
             .map(|&h| EtdMatrices::new(&eig, params.d1(), h))
             .collect();
-        let step2 = steps_h
+        let step2: Vec<_> = steps_h
             .iter()
             .map(|&h| EtdMatrices::new(&eig, params.d2(), h))
             .collect();
+        #[cfg(target_arch = "x86_64")]
+        let packed16 = if n == 16 {
+            step1
+                .iter()
+                .zip(&step2)
+                .map(|(l1, l2)| avx512::Packed16::new(l1, l2))
+                .collect()
+        } else {
+            Vec::new()
+        };
         // Equilibrium of the region "layer 1 saturated, layer 2 linear".
         let a2 = inv(
             &eye * (params.mu - params.epsilon) + &l * params.d2(),
@@ -297,6 +352,8 @@ impl RdCnn {
             steps_h,
             step1,
             step2,
+            #[cfg(target_arch = "x86_64")]
+            packed16,
             eq1: to_col_major(&g1),
             eq2: to_col_major(&g2),
             snap_gain: snap_gain(params.s, params.mu - params.epsilon),
@@ -379,19 +436,29 @@ impl RdCnn {
         self.check_input(x1, x2)?;
         if self.n == 16 {
             #[cfg(target_arch = "x86_64")]
-            if std::arch::is_x86_feature_detected!("avx2") {
-                // SAFETY: the CPU supports AVX2, checked just above.
-                return Ok(unsafe { self.settle_16_avx2(x1, x2) });
+            {
+                if std::arch::is_x86_feature_detected!("avx512f")
+                    && std::arch::is_x86_feature_detected!("avx512dq")
+                {
+                    // SAFETY: the CPU supports AVX-512F and DQ, checked just above.
+                    return Ok(unsafe { self.settle_16_avx512(x1, x2) });
+                }
+                if std::arch::is_x86_feature_detected!("avx2")
+                    && std::arch::is_x86_feature_detected!("fma")
+                {
+                    // SAFETY: the CPU supports AVX2 and FMA, checked just above.
+                    return Ok(unsafe { self.settle_16_avx2(x1, x2) });
+                }
             }
             return Ok(self.settle_core::<16>(x1, x2));
         }
         Ok(self.settle_core::<MAX_CELLS>(x1, x2))
     }
 
-    /// The 4×4 case compiled for AVX2. The arithmetic is the same as the portable path's (no
-    /// reordering, no fused multiply-add), so the results are bit-identical.
+    /// The 4×4 case compiled for AVX2 and FMA. The arithmetic is the same as the portable
+    /// path's (no reordering; the same fused multiply-adds), so the results are bit-identical.
     #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2")]
+    #[target_feature(enable = "avx2,fma")]
     unsafe fn settle_16_avx2(&self, x1: &[f64], x2: &[f64]) -> Settled {
         self.settle_core::<16>(x1, x2)
     }
@@ -401,10 +468,6 @@ impl RdCnn {
     #[inline(always)]
     fn settle_core<const N: usize>(&self, x1: &[f64], x2: &[f64]) -> Settled {
         let n = if N == MAX_CELLS { self.n } else { N };
-        // Plain functions, not closures, so that they inline into the AVX2 instance.
-        let mv = mv_n::<F, N>;
-        let mv_acc = mv_acc_n::<F, N>;
-        let mv64 = mv_n::<f64, N>;
         let p = &self.params;
         let (a1, a2) = ((1.0 + p.mu + p.epsilon) as F, (1.0 + p.mu - p.epsilon) as F);
         // The reaction term N(x) of (7.1) without the −x (which the exponential takes).
@@ -418,13 +481,10 @@ impl RdCnn {
             v[c] = x2[c] as F;
         }
         let (mut r1, mut r2) = ([0.0 as F; N], [0.0 as F; N]);
-        let mut sign1 = [0.0f64; N];
-        let (mut e1, mut e2) = ([0.0f64; N], [0.0f64; N]);
         let (mut old1, mut old2) = ([0.0 as F; N], [0.0 as F; N]);
         // Change of the reaction over a step (ETD2's correction).
         let (mut d1, mut d2) = ([0.0 as F; N], [0.0 as F; N]);
-        // The region whose equilibrium was last computed (sign bits of x1), and its margins.
-        let mut cand: Option<(u64, f64, f64)> = None;
+        let mut snap = Snap::<N>::new();
         let mut level = 0usize;
         let mut steps = 0u32;
         let mut t = 0.0;
@@ -436,34 +496,8 @@ impl RdCnn {
                 in_region &= u[c].abs() >= 1.0 && v[c].abs() < 1.0;
                 signs |= ((u[c] > 0.0) as u64) << c;
             }
-            if in_region && self.snap_gain.is_finite() {
-                if cand.map(|(s, _, _)| s) != Some(signs) {
-                    for c in 0..n {
-                        sign1[c] = if u[c] > 0.0 { 1.0 } else { -1.0 };
-                    }
-                    mv64(&self.eq1, &sign1[..n], &mut e1[..n]);
-                    mv64(&self.eq2, &sign1[..n], &mut e2[..n]);
-                    let (mut m1, mut m2) = (f64::INFINITY, f64::INFINITY);
-                    for c in 0..n {
-                        m1 = m1.min(e1[c] * sign1[c] - 1.0);
-                        m2 = m2.min(1.0 - e2[c].abs());
-                    }
-                    cand = Some((signs, m1, m2));
-                }
-                if let Some((_, m1, m2)) = cand {
-                    let (mut dist1, mut dist2) = (0.0f64, 0.0f64);
-                    for c in 0..n {
-                        dist1 = fmax(dist1, (u[c] as f64 - e1[c]).abs());
-                        dist2 = fmax(dist2, (v[c] as f64 - e2[c]).abs());
-                    }
-                    // The flow there keeps |δx2(t)| ≤ |δx2(0)| and
-                    // |δx1(t)| ≤ |δx1(0)| + gain·|δx2(0)| (see `snap_gain`).
-                    if m1 > 0.0 && m2 > 0.0 && dist2 < m2 && dist1 + self.snap_gain * dist2 < m1 {
-                        let (mut f1, mut f2) = ([0.0; N], [0.0; N]);
-                        let res = self.derivative(&e1[..n], &e2[..n], &mut f1[..n], &mut f2[..n]);
-                        return self.finish(&e1[..n], &e2[..n], t, steps, res < p.tolerance);
-                    }
-                }
+            if in_region && snap.try_jump(self, n, &u[..n], &v[..n], signs) {
+                return snap.finish(self, n, t, steps);
             }
             if t >= p.time_cap {
                 let (w1, w2) = widen::<N>(&u, &v);
@@ -477,17 +511,23 @@ impl RdCnn {
             let tol_step = p.step_tolerance as F;
             let (m1, m2) = (&self.step1[level], &self.step2[level]);
             reaction(&u[..n], &v[..n], &mut r1[..n], &mut r2[..n]);
-            mv(&m1.exp, &u[..n], &mut old1[..n]);
-            mv_acc(&m1.phi1, &r1[..n], &mut old1[..n]);
-            mv(&m2.exp, &v[..n], &mut old2[..n]);
-            mv_acc(&m2.phi1, &r2[..n], &mut old2[..n]);
+            matvec_sum::<N>(
+                n,
+                &[(&m1.exp, &u[..n]), (&m1.phi1, &r1[..n])],
+                &mut old1[..n],
+            );
+            matvec_sum::<N>(
+                n,
+                &[(&m2.exp, &v[..n]), (&m2.phi1, &r2[..n])],
+                &mut old2[..n],
+            );
             reaction(&old1[..n], &old2[..n], &mut d1[..n], &mut d2[..n]);
             for c in 0..n {
                 d1[c] -= r1[c];
                 d2[c] -= r2[c];
             }
-            mv(&m1.phi2, &d1[..n], &mut r1[..n]);
-            mv(&m2.phi2, &d2[..n], &mut r2[..n]);
+            matvec_sum::<N>(n, &[(&m1.phi2, &d1[..n])], &mut r1[..n]);
+            matvec_sum::<N>(n, &[(&m2.phi2, &d2[..n])], &mut r2[..n]);
             let mut err: F = 0.0;
             for c in 0..n {
                 err = fmax(fmax(err, r1[c].abs()), r2[c].abs());
@@ -503,20 +543,27 @@ impl RdCnn {
                 u[c] = nu;
                 v[c] = nv;
             }
-            let moved = moved as f64 / h;
             steps += 1;
             t += h;
             if err < 0.25 * tol_step && level + 1 < self.max_level(t) {
                 level += 1;
             }
-            if moved < p.tolerance {
+            if moved as f64 / h < p.tolerance {
                 let (w1, w2) = widen::<N>(&u, &v);
-                let (mut f1, mut f2) = ([0.0; N], [0.0; N]);
-                if self.derivative(&w1[..n], &w2[..n], &mut f1[..n], &mut f2[..n]) < p.tolerance {
-                    return self.finish(&w1[..n], &w2[..n], t, steps, true);
+                if let Some(done) = self.finish_if_steady(&w1[..n], &w2[..n], t, steps) {
+                    return done;
                 }
             }
         }
+    }
+
+    /// The settled result at (x1, x2) if max |ẋ| < tolerance there.
+    #[inline(never)]
+    fn finish_if_steady(&self, x1: &[f64], x2: &[f64], t: f64, steps: u32) -> Option<Settled> {
+        let (mut f1, mut f2) = ([0.0; MAX_CELLS], [0.0; MAX_CELLS]);
+        let n = self.n;
+        (self.derivative(x1, x2, &mut f1[..n], &mut f2[..n]) < self.params.tolerance)
+            .then(|| self.finish(x1, x2, t, steps, true))
     }
 
     /// The plain reference: explicit Euler at step `dt` until max |ẋ| < tolerance or the time cap.
@@ -635,14 +682,37 @@ mod tests {
 
     #[test]
     fn portable_and_specialised_paths_agree_bit_for_bit() {
-        let cnn = RdCnn::new(RdCnnParams::default()).unwrap();
-        for t in trials::random_trials(16, 20, 5).unwrap() {
-            let a = cnn.settle(&t.x1, &t.x2).unwrap();
-            let b = cnn.settle_core::<16>(&t.x1, &t.x2);
-            let c = cnn.settle_core::<MAX_CELLS>(&t.x1, &t.x2);
-            assert_eq!(a.x1(), b.x1());
-            assert_eq!(a.x1(), c.x1());
-            assert_eq!((a.steps, a.time), (c.steps, c.time));
+        for (gamma, inputs) in [
+            (5.0, trials::random_trials(16, 40, 5).unwrap()),
+            (20.0, robot_inputs(40, 6)),
+        ] {
+            let cnn = RdCnn::new(RdCnnParams::with_gamma(gamma)).unwrap();
+            for t in &inputs {
+                let portable = cnn.settle_core::<MAX_CELLS>(&t.x1, &t.x2);
+                let mut others = vec![cnn.settle(&t.x1, &t.x2).unwrap()];
+                others.push(cnn.settle_core::<16>(&t.x1, &t.x2));
+                #[cfg(target_arch = "x86_64")]
+                {
+                    if std::arch::is_x86_feature_detected!("avx512f")
+                        && std::arch::is_x86_feature_detected!("avx512dq")
+                    {
+                        others.push(unsafe { cnn.settle_16_avx512(&t.x1, &t.x2) });
+                    }
+                    if std::arch::is_x86_feature_detected!("avx2")
+                        && std::arch::is_x86_feature_detected!("fma")
+                    {
+                        others.push(unsafe { cnn.settle_16_avx2(&t.x1, &t.x2) });
+                    }
+                }
+                for other in &others {
+                    assert_eq!(portable.x1(), other.x1());
+                    assert_eq!(portable.x2(), other.x2());
+                    assert_eq!(
+                        (portable.steps, portable.time, portable.converged),
+                        (other.steps, other.time, other.converged)
+                    );
+                }
+            }
         }
     }
 
