@@ -138,4 +138,105 @@ fn experiment_spark_records_its_final_test_episodes() {
             "{name}: {inspected}"
         );
     }
+    // The learning run, sampled every 100th tick by default, still counts every target.
+    let learning = rec.join("spark-learning-spark-seed2.mcap");
+    let inspected = json(bin().args(["inspect", learning.to_str().unwrap(), "--json"]));
+    assert_eq!(
+        inspected["targets_reached"], seed["learning"]["targets"],
+        "{inspected}"
+    );
+    assert_eq!(
+        inspected["metadata"]["spark-rover"]["param.record_every"],
+        "100"
+    );
+    // One file per periodic test of the learned brain.
+    for t in seed["tests"].as_array().unwrap() {
+        let after = t["after_actions"].as_u64().unwrap();
+        let file = rec.join(format!("spark-test-after{after}-spark-seed2.mcap"));
+        // The last entry is the final test, recorded as spark-test-spark-seed2.mcap.
+        if after != seed["learning"]["actions"].as_u64().unwrap() {
+            assert!(file.exists(), "{} missing", file.display());
+        }
+    }
+}
+
+#[test]
+fn experiment_representation_records_each_phase_without_changing_its_results() {
+    let dir = tempfile::tempdir().unwrap();
+    let rec = dir.path().join("rec");
+    let args = [
+        "experiment",
+        "representation",
+        "--seed",
+        "3",
+        "--cycles",
+        "60",
+        "--test-cycles",
+        "5",
+        "--basin-res",
+        "11",
+        // Short enough that some cycles are cut and restart in a fresh world: the recording's
+        // clock must carry on across it.
+        "--cycle-cap",
+        "120",
+        "--json",
+    ];
+    let plain = json(bin().args(args));
+    let recorded =
+        json(
+            bin()
+                .args(args)
+                .args(["--record-dir", rec.to_str().unwrap(), "--record-every", "7"]),
+        );
+    let strip = |mut v: serde_json::Value| {
+        fn walk(v: &mut serde_json::Value) {
+            match v {
+                serde_json::Value::Object(m) => {
+                    m.remove("seconds");
+                    m.remove("elapsed_s");
+                    m.values_mut().for_each(walk);
+                }
+                serde_json::Value::Array(a) => a.iter_mut().for_each(walk),
+                _ => {}
+            }
+        }
+        walk(&mut v);
+        v
+    };
+    let seed = recorded["per_seed"][0].clone();
+    assert_eq!(strip(plain), strip(recorded));
+    let restarts: u64 = ["learning", "phase2_no_context", "baseline_phase2"]
+        .iter()
+        .map(|k| seed[k]["failures"].as_u64().unwrap())
+        .sum();
+    assert!(
+        restarts > 0,
+        "no cycle was cut: the test does not cover restarts"
+    );
+    for (phase, key, controller) in [
+        ("learning", "learning", "representation"),
+        ("phase2", "phase2_no_context", "representation"),
+        ("phase2-context", "phase2_context", "representation"),
+        ("phase3", "phase3_no_context", "representation"),
+        ("phase3-context", "phase3_context", "representation"),
+        ("baseline-phase2", "baseline_phase2", "random-motor"),
+        ("baseline-phase3", "baseline_phase3", "random-motor"),
+    ] {
+        let file = rec.join(format!("representation-{phase}-{controller}-seed3.mcap"));
+        let inspected = json(bin().args(["inspect", file.to_str().unwrap(), "--json"]));
+        let run = &seed[key];
+        let cycles = run["cycles"].as_array().unwrap().len() as u64;
+        let found = cycles - run["failures"].as_u64().unwrap();
+        assert_eq!(
+            inspected["targets_reached"].as_u64(),
+            Some(found),
+            "{phase}"
+        );
+        assert_eq!(inspected["collisions"], run["collisions"], "{phase}");
+        let every = if phase == "learning" { "7" } else { "1" };
+        assert_eq!(
+            inspected["metadata"]["spark-rover"]["param.record_every"], every,
+            "{phase}"
+        );
+    }
 }

@@ -24,7 +24,7 @@ fn a_short_learning_run_lowers_pnew_and_is_deterministic() {
         ..Default::default()
     };
     let a = arena("representation-learning.ron");
-    let (brain, run) = learn(&a, &params, 7, None).unwrap();
+    let (brain, run) = learn(&a, &params, 7, None, None).unwrap();
     assert_eq!(run.cycles.len(), 100);
     let pnew = |r: std::ops::Range<usize>| {
         run.cycles[r.clone()]
@@ -44,7 +44,7 @@ fn a_short_learning_run_lowers_pnew_and_is_deterministic() {
         .iter()
         .any(|s| s.levels.iter().any(|&l| l != 0.0)));
     // Same seed, same brain.
-    let (again, _) = learn(&a, &params, 7, None).unwrap();
+    let (again, _) = learn(&a, &params, 7, None, None).unwrap();
     assert_eq!(brain, again);
 }
 
@@ -55,7 +55,7 @@ fn a_frozen_brain_does_not_change_but_still_drives() {
         ..Default::default()
     };
     let a = arena("representation-learning.ron");
-    let (brain, _) = learn(&a, &params, 1, None).unwrap();
+    let (brain, _) = learn(&a, &params, 1, None, None).unwrap();
     let mut c = RepresentationController::with_brain(brain.clone(), ReprMode::Frozen, 2).unwrap();
     c.set_context(false);
     let mut world = World::new(&a, 2).unwrap();

@@ -49,7 +49,7 @@ fn arenas() -> SparkArenas {
     SparkArenas {
         learning: load("spark-learning"),
         testing: load("spark-testing"),
-        record_dir: None,
+        record: None,
     }
 }
 

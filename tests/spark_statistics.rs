@@ -21,7 +21,7 @@ fn runs() -> Vec<SeedRun> {
     let arenas = SparkArenas {
         learning: load("spark-learning"),
         testing: load("spark-testing"),
-        record_dir: None,
+        record: None,
     };
     let params = SparkProtocolParams {
         max_learning_actions: 30_000,

@@ -581,7 +581,7 @@ fn spark_section(out: &Path, b: Budget) -> Result<(Section, Option<crate::contro
     let arenas = SparkArenas {
         learning: crate::sim::Arena::load(arena_path("spark-learning.ron"))?,
         testing: crate::sim::Arena::load(arena_path("spark-testing.ron"))?,
-        record_dir: None,
+        record: None,
     };
     let params = if b.quick {
         SparkProtocolParams {

@@ -1,6 +1,7 @@
 //! The chapter's experimental protocols and multi-seed statistics: the representation layer's
 //! Table 7.2 (§7.4) and SPARK's Table 7.3 (§7.7).
 
+pub mod recording;
 pub mod report;
 pub mod representation;
 pub mod spark;

@@ -21,12 +21,13 @@ use indicatif::ProgressBar;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
+use super::recording::{MaybeRecording, RecordPlan};
 use super::{mean_ci95, MeanCi};
 use crate::cnn::trials::{self, BasinMap};
 use crate::cnn::{RdCnn, RdCnnParams};
 use crate::control::{
     Controller, RandomMotorController, ReprMode, RepresentationBrain, RepresentationController,
-    RepresentationParams,
+    RepresentationParams, TickRecord,
 };
 use crate::error::{Error, Result};
 use crate::perception::MemoryStats;
@@ -117,7 +118,21 @@ enum Driver<'a> {
     Random(Box<RandomMotorController>),
 }
 
-/// Run `cycles` cycles in `world`.
+/// Which recording a phase writes: `plan`'s file for `phase` of the experiment's `seed`.
+#[derive(Debug, Clone, Copy)]
+pub struct PhaseRecording<'a> {
+    /// Where and how.
+    pub plan: &'a RecordPlan,
+    /// The phase's name in the file name.
+    pub phase: &'a str,
+    /// A learning phase (recorded every `plan.learning_every` ticks) or a test (every tick).
+    pub learning: bool,
+    /// The experiment's seed (not the phase's derived one).
+    pub seed: u64,
+}
+
+/// Run `cycles` cycles in `world`, recorded to `recording` (the whole phase as one episode,
+/// across the fresh worlds of restarts).
 fn run_cycles(
     arena: &Arena,
     seed: u64,
@@ -125,9 +140,31 @@ fn run_cycles(
     (cycles, cap, restart): (usize, u64, bool),
     record: usize,
     progress: Option<&ProgressBar>,
+    recording: Option<PhaseRecording<'_>>,
 ) -> Result<PhaseRun> {
     let start = Instant::now();
     let mut world = World::new(arena, seed)?;
+    let mut rec = MaybeRecording::new(
+        recording
+            .map(|r| {
+                let name = match driver {
+                    Driver::Brain(c) => c.name().to_string(),
+                    Driver::Random(c) => c.name().to_string(),
+                };
+                r.plan.open(
+                    "representation",
+                    r.phase,
+                    &name,
+                    r.seed,
+                    arena,
+                    &world,
+                    r.learning,
+                )
+            })
+            .transpose()?,
+    );
+    let mut ticks = 0u64;
+    let mut found = 0u64;
     let mut collisions = 0;
     let mut logs = Vec::with_capacity(cycles);
     let mut trajectories = Vec::new();
@@ -166,11 +203,29 @@ fn run_cycles(
             let cmd = world.clamp_command(&cmd);
             let out = world.step(&cmd);
             n += 1;
+            ticks += 1;
             if let Some(number) = out.target_reached {
                 match driver {
                     Driver::Brain(c) => c.on_target_reached(number),
                     Driver::Random(c) => c.on_target_reached(number),
                 }
+                found += 1;
+            }
+            let controller: &dyn Controller = match driver {
+                Driver::Brain(c) => &**c,
+                Driver::Random(c) => &**c,
+            };
+            rec.observer().on_tick(
+                &world,
+                &TickRecord {
+                    observation: &obs,
+                    command: cmd,
+                    outcome: out,
+                    collisions_total: world.collisions_total(),
+                    controller,
+                },
+            )?;
+            if out.target_reached.is_some() {
                 reached = true;
                 break;
             }
@@ -206,6 +261,7 @@ fn run_cycles(
         Driver::Brain(c) => c.on_episode_end(),
         Driver::Random(c) => c.on_episode_end(),
     }
+    rec.finish(&world, ticks, found)?;
     let n = logs.len().max(1) as f64;
     let c1 = counters(driver);
     let m1 = memory_stats(driver);
@@ -272,6 +328,11 @@ pub struct ReprArenas {
     pub learning: Arena,
     /// Phase 3 (Fig. 7.12b).
     pub unknown: Arena,
+    /// Record the episodes to MCAP, if set: phase 1 (`representation-learning-…`, every
+    /// [`RecordPlan::learning_every`]-th tick) and each test phase at full rate
+    /// (`representation-{phase2,phase2-context,phase3,phase3-context}-representation-seed{S}`,
+    /// `representation-baseline-{phase2,phase3}-random-motor-seed{S}`).
+    pub record: Option<RecordPlan>,
 }
 
 impl ReprArenas {
@@ -280,6 +341,7 @@ impl ReprArenas {
         Ok(Self {
             learning: Arena::load(learning)?,
             unknown: Arena::load(unknown)?,
+            record: None,
         })
     }
 }
@@ -308,6 +370,7 @@ pub fn learn(
     params: &ReprExperimentParams,
     seed: u64,
     progress: Option<&ProgressBar>,
+    recording: Option<PhaseRecording<'_>>,
 ) -> Result<(RepresentationBrain, PhaseRun)> {
     let mut cp = params.controller;
     // Phase 1 records and promotes sequences but does not follow them.
@@ -328,11 +391,13 @@ pub fn learn(
         ),
         0,
         progress,
+        recording,
     )?;
     Ok((c.into_brain(), run))
 }
 
 /// A frozen test run of `brain` in `arena`, with or without the contextual layer.
+#[allow(clippy::too_many_arguments)]
 pub fn test(
     arena: &Arena,
     brain: &RepresentationBrain,
@@ -341,6 +406,7 @@ pub fn test(
     seed: u64,
     record: usize,
     progress: Option<&ProgressBar>,
+    recording: Option<PhaseRecording<'_>>,
 ) -> Result<PhaseRun> {
     let mut c = RepresentationController::with_brain(brain.clone(), ReprMode::Frozen, seed)?;
     c.set_context(context);
@@ -351,6 +417,7 @@ pub fn test(
         (params.test_cycles, params.cycle_cap, params.restart_on_cap),
         record,
         progress,
+        recording,
     )
 }
 
@@ -360,6 +427,7 @@ pub fn baseline(
     params: &ReprExperimentParams,
     seed: u64,
     progress: Option<&ProgressBar>,
+    recording: Option<PhaseRecording<'_>>,
 ) -> Result<PhaseRun> {
     run_cycles(
         arena,
@@ -368,6 +436,7 @@ pub fn baseline(
         (params.test_cycles, params.cycle_cap, params.restart_on_cap),
         0,
         progress,
+        recording,
     )
 }
 
@@ -388,11 +457,24 @@ pub fn run_seed(
     let (brain, learning) = match loaded {
         Some(b) => (b.clone(), None),
         None => {
-            let (b, run) = learn(&arenas.learning, params, phase_seed(seed, 1), progress)?;
+            let (b, run) = learn(
+                &arenas.learning,
+                params,
+                phase_seed(seed, 1),
+                progress,
+                arenas.record.as_ref().map(|plan| PhaseRecording {
+                    plan,
+                    phase: "learning",
+                    learning: true,
+                    seed,
+                }),
+            )?;
             (b, Some(run))
         }
     };
+    let plan = arenas.record.as_ref();
     let t = |arena: &Arena, context: bool, phase: u64, record: usize| {
+        let name = format!("phase{phase}{}", if context { "-context" } else { "" });
         test(
             arena,
             &brain,
@@ -401,14 +483,35 @@ pub fn run_seed(
             phase_seed(seed, phase),
             record,
             progress,
+            plan.map(|plan| PhaseRecording {
+                plan,
+                phase: &name,
+                learning: false,
+                seed,
+            }),
         )
     };
     let phase2_no_context = t(&arenas.learning, false, 2, 5)?;
     let phase2_context = t(&arenas.learning, true, 2, 0)?;
     let phase3_no_context = t(&arenas.unknown, false, 3, 0)?;
     let phase3_context = t(&arenas.unknown, true, 3, 0)?;
-    let baseline_phase2 = baseline(&arenas.learning, params, phase_seed(seed, 2), progress)?;
-    let baseline_phase3 = baseline(&arenas.unknown, params, phase_seed(seed, 3), progress)?;
+    let b = |arena: &Arena, phase: u64| {
+        let name = format!("baseline-phase{phase}");
+        baseline(
+            arena,
+            params,
+            phase_seed(seed, phase),
+            progress,
+            plan.map(|plan| PhaseRecording {
+                plan,
+                phase: &name,
+                learning: false,
+                seed,
+            }),
+        )
+    };
+    let baseline_phase2 = b(&arenas.learning, 2)?;
+    let baseline_phase3 = b(&arenas.unknown, 3)?;
     let cnn = RdCnn::new(RdCnnParams::with_gamma(brain.params.gamma))?;
     let before = trials::basins(&cnn, params.basin_res, seed)?;
     let after = learned_basins(&brain, params.basin_res, seed)?;

@@ -21,6 +21,7 @@ use std::sync::atomic::{AtomicU64, Ordering};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
+use super::recording::{MaybeRecording, RecordPlan};
 use super::{mean_ci95, MeanCi};
 use crate::behaviour::Modulation;
 use crate::control::{
@@ -152,53 +153,38 @@ pub fn run_test(
     )
 }
 
-/// A test recorded to `dir/spark-test-{name}-seed{seed}.mcap` when `dir` is set.
+/// A test, recorded as `spark-{phase}-{controller}-seed{seed}.mcap` when `plan` is set.
 fn run_test_recorded(
     arena: &Arena,
     seed: u64,
     controller: &mut dyn Controller,
     p: &SparkProtocolParams,
     record_trajectory: bool,
-    dir: Option<&std::path::Path>,
+    plan: Option<&RecordPlan>,
+    phase: &str,
 ) -> Result<TestOutcome> {
     let mut world = World::new(arena, seed)?;
-    let Some(dir) = dir else {
-        return run_test_in(
-            &mut world,
-            controller,
-            p.test_targets,
-            p.test_target_action_cap,
-            record_trajectory,
-            &mut (),
-        );
-    };
-    let meta = crate::record::RunMetadata {
-        arena: arena.name.clone(),
-        controller: controller.name().to_string(),
-        seed,
-        version: env!("CARGO_PKG_VERSION").to_string(),
-        parameters: [
-            ("experiment".to_string(), "spark".to_string()),
-            ("phase".to_string(), "final test".to_string()),
-        ]
-        .into(),
-    };
-    let file = dir.join(format!("spark-test-{}-seed{seed}.mcap", controller.name()));
-    let mut rec = crate::record::McapObserver::create(
-        &file,
-        true,
-        &meta,
-        arena,
-        &world,
-        crate::record::RecordOptions::default(),
-    )?;
+    let mut rec = MaybeRecording::new(
+        plan.map(|plan| {
+            plan.open(
+                "spark",
+                phase,
+                controller.name(),
+                seed,
+                arena,
+                &world,
+                false,
+            )
+        })
+        .transpose()?,
+    );
     run_test_in(
         &mut world,
         controller,
         p.test_targets,
         p.test_target_action_cap,
         record_trajectory,
-        &mut rec,
+        rec.observer(),
     )
 }
 
@@ -375,9 +361,11 @@ pub struct SparkArenas {
     pub learning: Arena,
     /// `spark-testing.ron` (Fig. 7.19b).
     pub testing: Arena,
-    /// Record the final test episodes of fixed, random and learned (one MCAP file each,
-    /// `spark-test-{controller}-seed{S}.mcap`) into this folder, if set.
-    pub record_dir: Option<std::path::PathBuf>,
+    /// Record the episodes to MCAP, if set: the learning run (`spark-learning-spark-seed{S}`,
+    /// every [`RecordPlan::learning_every`]-th tick), each periodic test of the learned brain
+    /// (`spark-test-after{A}-spark-seed{S}`, after A learning actions) and the final tests of
+    /// fixed, random and learned (`spark-test-{basic,random,spark}-seed{S}`).
+    pub record: Option<RecordPlan>,
 }
 
 /// Run the whole protocol for one seed. `record` keeps the figures' data (modulations,
@@ -411,22 +399,38 @@ pub fn run_seed_from(
     };
     let mut controller = SparkController::from_brain(brain, seed)?;
     let mut world = World::new(&arenas.learning, seed)?;
-    let test_brain = |brain: &SparkBrain, trajectory: bool| -> Result<TestOutcome> {
+    let plan = arenas.record.as_ref();
+    let test_brain = |brain: &SparkBrain, after: u64| -> Result<TestOutcome> {
         let mut c = SparkController::from_brain(brain.clone(), seed)?;
         c.set_learning(false);
-        run_test(
+        run_test_recorded(
             &arenas.testing,
             seed,
             &mut c,
-            p.test_targets,
-            p.test_target_action_cap,
-            trajectory,
+            p,
+            false,
+            plan,
+            &format!("test-after{after}"),
         )
     };
     let mut tests = vec![TestPoint {
         after_actions: 0,
-        outcome: test_brain(controller.brain(), false)?,
+        outcome: test_brain(controller.brain(), 0)?,
     }];
+    let mut learning_rec = MaybeRecording::new(
+        plan.map(|plan| {
+            plan.open(
+                "spark",
+                "learning",
+                controller.name(),
+                seed,
+                &arenas.learning,
+                &world,
+                true,
+            )
+        })
+        .transpose()?,
+    );
     let mut window: VecDeque<f64> = VecDeque::with_capacity(p.a_q_window);
     let mut window_sum = 0.0;
     let mut first = Vec::new();
@@ -450,6 +454,16 @@ pub fn run_seed_from(
             targets += 1;
             on_target();
         }
+        learning_rec.observer().on_tick(
+            &world,
+            &crate::control::TickRecord {
+                observation: &obs,
+                command: cmd,
+                outcome,
+                collisions_total: world.collisions_total(),
+                controller: &controller,
+            },
+        )?;
         if let Some(step) = controller.last_step() {
             if window.len() == p.a_q_window {
                 window_sum -= window.pop_front().unwrap_or(0.0);
@@ -474,25 +488,19 @@ pub fn run_seed_from(
         if actions.is_multiple_of(p.test_every_actions) {
             tests.push(TestPoint {
                 after_actions: actions,
-                outcome: test_brain(controller.brain(), false)?,
+                outcome: test_brain(controller.brain(), actions)?,
             });
         }
         if window.len() == p.a_q_window && window_sum / (p.a_q_window as f64) < p.a_q_stop {
             break StoppedBy::AQ;
         }
     };
+    learning_rec.finish(&world, actions, targets)?;
     let final_mean_a_q = window_sum / window.len().max(1) as f64;
     let learned = {
         let mut c = SparkController::from_brain(controller.brain().clone(), seed)?;
         c.set_learning(false);
-        run_test_recorded(
-            &arenas.testing,
-            seed,
-            &mut c,
-            p,
-            record,
-            arenas.record_dir.as_deref(),
-        )?
+        run_test_recorded(&arenas.testing, seed, &mut c, p, record, plan, "test")?
     };
     if tests.last().map(|t| t.after_actions) != Some(actions) {
         tests.push(TestPoint {
@@ -510,7 +518,8 @@ pub fn run_seed_from(
         &mut BasicController::new(p.spark.behaviours.clone(), Modulation::uniform()),
         p,
         record,
-        arenas.record_dir.as_deref(),
+        plan,
+        "test",
     )?;
     let random = run_test_recorded(
         &arenas.testing,
@@ -518,7 +527,8 @@ pub fn run_seed_from(
         &mut RandomController::with_params(p.spark.behaviours.clone(), seed),
         p,
         record,
-        arenas.record_dir.as_deref(),
+        plan,
+        "test",
     )?;
     let brain = controller.into_brain();
     Ok(SeedRun {

@@ -114,8 +114,16 @@ fn target_marks(world: &World, just_reached: Option<u32>) -> Vec<TargetMark> {
 }
 
 /// Records an episode to MCAP, one frame per tick.
+///
+/// An episode may span several worlds (an experiment that restarts the rover in a fresh world
+/// after a failed cycle): the recording's tick and time then continue from the last tick
+/// instead of going back to zero.
 pub struct McapObserver {
     recorder: Option<McapRecorder>,
+    /// Added to the world's tick, so that a restarted world continues the recording's clock.
+    tick_offset: u64,
+    /// The last tick recorded (with the offset).
+    last_tick: Option<u64>,
     telemetry: Telemetry,
     targets_so_far: u64,
     last_targets: Vec<TargetMark>,
@@ -138,6 +146,8 @@ impl McapObserver {
         let recorder = McapRecorder::create_with_options(path, force, metadata, &scene, options)?;
         Ok(Self {
             recorder: Some(recorder),
+            tick_offset: 0,
+            last_tick: None,
             telemetry: Telemetry::default(),
             targets_so_far: 0,
             last_targets,
@@ -243,9 +253,18 @@ impl McapObserver {
             self.last_targets = t.clone();
         }
         scalars.insert("targets".into(), self.targets_so_far as f64);
+        let mut tick = world.tick() + self.tick_offset;
+        if let Some(last) = self.last_tick {
+            if tick <= last {
+                // A fresh world: continue the clock.
+                self.tick_offset = last + 1 - world.tick();
+                tick = last + 1;
+            }
+        }
+        self.last_tick = Some(tick);
         TickFrame {
-            tick: world.tick(),
-            time_s: world.tick() as f64 * world.params().dt_s as f64,
+            tick,
+            time_s: tick as f64 * world.params().dt_s as f64,
             pose: Pose2 {
                 x_px: x,
                 y_px: y,

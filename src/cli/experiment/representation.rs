@@ -23,6 +23,7 @@ Examples:
   spark-rover experiment representation --seed 3 --cycles 200 --json
   spark-rover experiment representation --seed 0 --save-brain brain.ron
   spark-rover experiment representation --seeds 8 --load-brain brain.ron   # phases 2-3 only
+  spark-rover experiment representation --seed 1 --record-dir recordings/ --record-every 50
 
 Phase 1 learns for --cycles cycles; phases 2 and 3 and the untrained baseline run --test-cycles
 cycles each. A cycle longer than --cycle-cap iterations is cut, counted as a failure and enters
@@ -90,6 +91,17 @@ pub struct RepresentationArgs {
     /// Where `--shard` writes its per-seed results (JSON lines).
     #[arg(long, value_name = "FILE.jsonl", requires = "shard")]
     pub shard_out: Option<PathBuf>,
+    /// Record every seed's phases to MCAP files in this folder (created if missing), one per
+    /// phase: `representation-learning-representation-seed{S}.mcap` (phase 1, see
+    /// --record-every), `representation-{phase2,phase2-context,phase3,phase3-context}-representation-seed{S}.mcap`
+    /// and `representation-baseline-{phase2,phase3}-random-motor-seed{S}.mcap`, at full rate.
+    #[arg(long, value_name = "DIR")]
+    pub record_dir: Option<PathBuf>,
+    /// With --record-dir: phase 1 records the rover, rays, pattern and scalars of every K-th
+    /// tick (events of every tick).
+    #[arg(long, value_name = "K", default_value_t = crate::experiment::recording::DEFAULT_LEARNING_EVERY,
+          value_parser = clap::value_parser!(u64).range(1..), requires = "record_dir")]
+    pub record_every: u64,
 }
 
 fn brain_path(base: &Path, seed: u64, many: bool) -> PathBuf {
@@ -175,7 +187,17 @@ pub fn run(a: RepresentationArgs) -> Result<()> {
     if let Some(dir) = &a.out {
         crate::cli::prepare_dir(dir)?;
     }
-    let arenas = ReprArenas::load(&a.learning_arena, &a.unknown_arena)?;
+    if let Some(dir) = &a.record_dir {
+        crate::cli::prepare_dir(dir)?;
+    }
+    let mut arenas = ReprArenas::load(&a.learning_arena, &a.unknown_arena)?;
+    arenas.record = a
+        .record_dir
+        .clone()
+        .map(|dir| crate::experiment::recording::RecordPlan {
+            dir,
+            learning_every: a.record_every,
+        });
     let loaded = a
         .load_brain
         .as_deref()

@@ -8,6 +8,7 @@ use indicatif::{ProgressBar, ProgressStyle};
 
 use crate::control::{failure_policy_by_name, SparkBrain};
 use crate::error::{Error, Result};
+use crate::experiment::recording::RecordPlan;
 use crate::experiment::spark::{run_seeds, SeedRun, SparkArenas, SparkProtocolParams, SparkReport};
 use crate::experiment::sweep::{self, Shard};
 use crate::sim::Arena;
@@ -79,10 +80,17 @@ pub struct SparkArgs {
     /// as JSON lines to --shard-out; `spark-rover merge` computes the report from the shards.
     #[arg(long, value_name = "I/N", requires = "shard_out", conflicts_with_all = ["out", "save_brain", "load_brain"])]
     pub shard: Option<Shard>,
-    /// Record the final test episodes (fixed, random, learned) of every seed to MCAP files
-    /// `spark-test-{controller}-seed{S}.mcap` in this folder (created if missing).
+    /// Record every seed's episodes to MCAP files in this folder (created if missing): the
+    /// learning run `spark-learning-spark-seed{S}.mcap` (see --record-every), each periodic
+    /// test of the learned brain `spark-test-after{A}-spark-seed{S}.mcap` and the final tests
+    /// `spark-test-{basic,random,spark}-seed{S}.mcap` (fixed, random, learned), all at full rate.
     #[arg(long, value_name = "DIR")]
     pub record_dir: Option<PathBuf>,
+    /// With --record-dir: the learning run records the rover, rays, pattern and scalars of
+    /// every K-th tick (events of every tick).
+    #[arg(long, value_name = "K", default_value_t = crate::experiment::recording::DEFAULT_LEARNING_EVERY,
+          value_parser = clap::value_parser!(u64).range(1..), requires = "record_dir")]
+    pub record_every: u64,
     /// Where `--shard` writes its per-seed results (JSON lines).
     #[arg(long, value_name = "FILE.jsonl", requires = "shard")]
     pub shard_out: Option<PathBuf>,
@@ -151,7 +159,10 @@ pub fn run(args: SparkArgs) -> Result<()> {
         crate::cli::prepare_dir(dir)?;
     }
     let arenas = SparkArenas {
-        record_dir: args.record_dir.clone(),
+        record: args.record_dir.clone().map(|dir| RecordPlan {
+            dir,
+            learning_every: args.record_every,
+        }),
         learning: Arena::load(&args.learning_arena)?,
         testing: Arena::load(&args.testing_arena)?,
     };
