@@ -452,7 +452,20 @@ impl RdCnn {
             }
             return Ok(self.settle_core::<16>(x1, x2));
         }
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
+        {
+            // SAFETY: the CPU supports AVX2 and FMA, checked just above.
+            return Ok(unsafe { self.settle_any_avx2(x1, x2) });
+        }
         Ok(self.settle_core::<MAX_CELLS>(x1, x2))
+    }
+
+    /// Any grid, compiled for AVX2 and FMA (the fused multiply-adds in hardware, not libm).
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    unsafe fn settle_any_avx2(&self, x1: &[f64], x2: &[f64]) -> Settled {
+        self.settle_core::<MAX_CELLS>(x1, x2)
     }
 
     /// The 4×4 case compiled for AVX2 and FMA. The arithmetic is the same as the portable
