@@ -1,7 +1,6 @@
 //! The recorder as an episode observer: turns the world and the controller's telemetry into
 //! [`TickFrame`]s each tick (the glue between `sim`/`control` and the plain-data recorder).
 
-use std::collections::BTreeMap;
 use std::path::Path;
 
 use super::{
@@ -11,7 +10,8 @@ use super::{
 };
 use crate::control::{EpisodeObserver, EpisodeSummary, Telemetry, TickRecord};
 use crate::error::Result;
-use crate::sim::{Arena, ObstacleShape, World};
+use crate::sim::TargetState as TargetStateOfWorld;
+use crate::sim::{Arena, DistanceSensorSpec, ObstacleShape, RoverPose, World};
 
 /// The arena as a scene: the implied border walls (outside the arena), the extra walls, the
 /// obstacles with their attributes and the targets.
@@ -92,32 +92,202 @@ pub fn arena_scene(arena: &Arena, world: &World) -> ArenaScene {
     }
 }
 
+fn target_mark(t: &TargetStateOfWorld, just_reached: Option<u32>) -> TargetMark {
+    TargetMark {
+        number: t.number,
+        x_px: t.position_px.0 as f64,
+        y_px: t.position_px.1 as f64,
+        reach_radius_px: t.reach_radius_px as f64,
+        visibility_radius_px: t.visibility_radius_px as f64,
+        state: if just_reached == Some(t.number) {
+            TargetState::Reached
+        } else if t.enabled {
+            TargetState::Active
+        } else {
+            TargetState::Disabled
+        },
+    }
+}
+
 fn target_marks(world: &World, just_reached: Option<u32>) -> Vec<TargetMark> {
     world
         .targets()
         .iter()
-        .map(|t| TargetMark {
-            number: t.number,
-            x_px: t.position_px.0 as f64,
-            y_px: t.position_px.1 as f64,
-            reach_radius_px: t.reach_radius_px as f64,
-            visibility_radius_px: t.visibility_radius_px as f64,
-            state: if just_reached == Some(t.number) {
-                TargetState::Reached
-            } else if t.enabled {
-                TargetState::Active
-            } else {
-                TargetState::Disabled
-            },
-        })
+        .map(|t| target_mark(t, just_reached))
         .collect()
 }
 
+/// Whether the world's targets still look like `marks` (compared without allocating).
+fn same_marks(world: &World, marks: &[TargetMark]) -> bool {
+    let targets = world.targets();
+    targets.len() == marks.len()
+        && targets
+            .iter()
+            .zip(marks)
+            .all(|(t, m)| target_mark(t, None) == *m)
+}
+
+/// One tick as the episode's thread copies it: what [`FrameBuilder`] needs to build the
+/// [`TickFrame`] on the writer's side, so the episode does not pay for the frame's strings,
+/// rays and maps. Filled again in place when the writer hands it back.
+#[derive(Debug, Default)]
+pub(crate) struct RawTick {
+    pub(crate) tick: u64,
+    pub(crate) time_s: f64,
+    /// The pose after the tick.
+    pose: RoverPose,
+    /// The pose the observation was taken at (the start of the tick).
+    seen: RoverPose,
+    /// Raw and scaled reading of each distance sensor, in the suite's order.
+    distance: Vec<(f32, f32)>,
+    /// The target phase reading: angle and scaled value.
+    phase: Option<(f32, f32)>,
+    telemetry: Telemetry,
+    turn_rad: f32,
+    step_px: f32,
+    collisions_total: u64,
+    collisions_started: u32,
+    target_reached: Option<u32>,
+    targets_changed: Option<Vec<TargetMark>>,
+}
+
+/// The static part of the frames (sensor layout, rover radius) and the one running count
+/// (targets so far): turns [`RawTick`]s into [`TickFrame`]s, in order, on the writer's side.
+#[derive(Debug)]
+pub(crate) struct FrameBuilder {
+    radius_px: f64,
+    sensors: Vec<DistanceSensorSpec>,
+    targets_so_far: u64,
+}
+
+impl FrameBuilder {
+    fn new(world: &World) -> Self {
+        Self {
+            radius_px: world.arena().rover.radius_px as f64,
+            sensors: world.sensor_suite().distance.clone(),
+            targets_so_far: 0,
+        }
+    }
+
+    /// The frame of `raw`, written into `frame` (whose allocations are reused where they
+    /// can be; the result is the same as a fresh frame).
+    pub(crate) fn build(&mut self, raw: &RawTick, frame: &mut TickFrame) {
+        let (x, y, heading) = (
+            raw.pose.x_px as f64,
+            raw.pose.y_px as f64,
+            raw.pose.heading_rad as f64,
+        );
+        let radius = self.radius_px;
+        // The observation the controller acted on was taken at the start of the tick; the
+        // rays are drawn from the pose it was taken at.
+        let (sx, sy, sh) = (
+            raw.seen.x_px as f64,
+            raw.seen.y_px as f64,
+            raw.seen.heading_rad as f64,
+        );
+        frame.rays.clear();
+        let mut sensors = std::mem::take(&mut frame.sensors);
+        sensors.truncate(0);
+        for (spec, &(raw_px, scaled)) in self.sensors.iter().zip(&raw.distance) {
+            let n = spec.rays.max(1);
+            for k in 0..n {
+                let f = if n == 1 {
+                    0.5
+                } else {
+                    k as f64 / (n - 1) as f64
+                };
+                let a = sh + spec.angle_rad as f64 + (2.0 * f - 1.0) * spec.half_cone_rad as f64;
+                frame.rays.push(Ray {
+                    origin_px: (sx + radius * a.cos(), sy + radius * a.sin()),
+                    angle_rad: a,
+                    length_px: raw_px as f64,
+                    range_px: spec.range_px as f64,
+                    hit: raw_px < spec.range_px,
+                });
+            }
+            sensors.push(SensorReading {
+                name: spec.role.name().to_string(),
+                raw_px: raw_px as f64,
+                scaled: scaled as f64,
+            });
+        }
+        if let Some((angle_rad, scaled)) = raw.phase {
+            sensors.push(SensorReading {
+                name: "phase".into(),
+                raw_px: angle_rad as f64,
+                scaled: scaled as f64,
+            });
+        }
+        frame.sensors = sensors;
+        let scalars = &mut frame.scalars;
+        scalars.clear();
+        for (k, v) in &raw.telemetry.scalars {
+            scalars.insert(k.to_string(), *v);
+        }
+        scalars.insert("turn_rad".into(), raw.turn_rad as f64);
+        scalars.insert("step_px".into(), raw.step_px as f64);
+        scalars.insert("collisions".into(), raw.collisions_total as f64);
+        frame.events.clear();
+        frame
+            .events
+            .extend(raw.telemetry.events.iter().map(|(kind, message)| Event {
+                kind: match *kind {
+                    "new_pattern" => EventKind::NewPattern,
+                    "ltm_promotion" => EventKind::LtmPromotion,
+                    "ltm_replay" => EventKind::LtmReplay,
+                    _ => EventKind::Info,
+                },
+                message: message.clone(),
+            }));
+        for _ in 0..raw.collisions_started {
+            frame.events.push(Event {
+                kind: EventKind::Collision,
+                message: format!("collision at ({x:.1}, {y:.1})"),
+            });
+        }
+        if let Some(n) = raw.target_reached {
+            self.targets_so_far += 1;
+            frame.events.push(Event {
+                kind: EventKind::TargetReached,
+                message: format!("target {n} reached"),
+            });
+        }
+        frame.targets_changed.clone_from(&raw.targets_changed);
+        frame
+            .scalars
+            .insert("targets".into(), self.targets_so_far as f64);
+        frame.tick = raw.tick;
+        frame.time_s = raw.time_s;
+        frame.pose = Pose2 {
+            x_px: x,
+            y_px: y,
+            angle_rad: heading,
+        };
+        frame.rover_radius_px = radius;
+        match (&raw.telemetry.pattern, &mut frame.pattern) {
+            (None, p) => *p = None,
+            (Some((rows, cols, y1, code)), Some(p)) => {
+                (p.rows, p.cols, p.code) = (*rows, *cols, *code);
+                p.y1.clone_from(y1);
+            }
+            (Some((rows, cols, y1, code)), p) => {
+                *p = Some(PatternFrame {
+                    rows: *rows,
+                    cols: *cols,
+                    y1: y1.clone(),
+                    code: *code,
+                })
+            }
+        }
+    }
+}
+
 /// Records an episode to MCAP, one frame per tick.
+///
+/// On the episode's thread it only copies the tick (a [`RawTick`], allocation-free once the
+/// writer hands ticks back); the frame is built on the recorder's writer thread.
 pub struct McapObserver {
     recorder: Option<McapRecorder>,
-    telemetry: Telemetry,
-    targets_so_far: u64,
     last_targets: Vec<TargetMark>,
     summary: Option<RecordingSummary>,
 }
@@ -135,11 +305,11 @@ impl McapObserver {
     ) -> Result<Self> {
         let scene = arena_scene(arena, world);
         let last_targets = scene.targets.clone();
-        let recorder = McapRecorder::create_with_options(path, force, metadata, &scene, options)?;
+        let builder = FrameBuilder::new(world);
+        let recorder =
+            McapRecorder::create_inner(path, force, metadata, &scene, options, Some(builder))?;
         Ok(Self {
             recorder: Some(recorder),
-            telemetry: Telemetry::default(),
-            targets_so_far: 0,
             last_targets,
             summary: None,
         })
@@ -149,133 +319,45 @@ impl McapObserver {
     pub fn summary(&self) -> Option<&RecordingSummary> {
         self.summary.as_ref()
     }
+}
 
-    fn frame(&mut self, world: &World, r: &TickRecord<'_>) -> TickFrame {
-        let pose = r.outcome.pose;
-        let (x, y, heading) = (pose.x_px as f64, pose.y_px as f64, pose.heading_rad as f64);
-        let radius = world.arena().rover.radius_px as f64;
-        // The observation the controller acted on was taken at the start of the tick; the
-        // rays are drawn from the pose it was taken at.
+impl RawTick {
+    /// Copy the tick `r` of `world` into `self`, reusing its allocations; `last_targets` are
+    /// the target marks last recorded, updated when they changed.
+    fn fill(&mut self, world: &World, r: &TickRecord<'_>, last_targets: &mut Vec<TargetMark>) {
         let seen = r.observation;
-        let (sx, sy, sh) = (
-            seen.pose.x_px as f64,
-            seen.pose.y_px as f64,
-            seen.pose.heading_rad as f64,
-        );
-        let mut rays = Vec::new();
-        let mut sensors = Vec::new();
-        for (spec, reading) in world.sensor_suite().distance.iter().zip(&seen.distance) {
-            let n = spec.rays.max(1);
-            for k in 0..n {
-                let f = if n == 1 {
-                    0.5
-                } else {
-                    k as f64 / (n - 1) as f64
-                };
-                let a = sh + spec.angle_rad as f64 + (2.0 * f - 1.0) * spec.half_cone_rad as f64;
-                rays.push(Ray {
-                    origin_px: (sx + radius * a.cos(), sy + radius * a.sin()),
-                    angle_rad: a,
-                    length_px: reading.raw_px as f64,
-                    range_px: spec.range_px as f64,
-                    hit: reading.raw_px < spec.range_px,
-                });
-            }
-            sensors.push(SensorReading {
-                name: spec.role.name().to_string(),
-                raw_px: reading.raw_px as f64,
-                scaled: reading.scaled as f64,
-            });
-        }
-        if let Some(phase) = &seen.target_phase {
-            sensors.push(SensorReading {
-                name: "phase".into(),
-                raw_px: phase.angle_rad as f64,
-                scaled: phase.scaled as f64,
-            });
-        }
+        self.tick = world.tick();
+        self.time_s = world.tick() as f64 * world.params().dt_s as f64;
+        self.pose = r.outcome.pose;
+        self.seen = seen.pose;
+        self.distance.clear();
+        self.distance
+            .extend(seen.distance.iter().map(|d| (d.raw_px, d.scaled)));
+        self.phase = seen.target_phase.as_ref().map(|p| (p.angle_rad, p.scaled));
         self.telemetry.clear();
         r.controller.telemetry(&mut self.telemetry);
-        let mut scalars: BTreeMap<String, f64> = self
-            .telemetry
-            .scalars
-            .iter()
-            .map(|(k, v)| (k.to_string(), *v))
-            .collect();
-        scalars.insert("turn_rad".into(), r.command.turn_rad as f64);
-        scalars.insert("step_px".into(), r.command.step_px as f64);
-        scalars.insert("collisions".into(), r.collisions_total as f64);
-        let mut events: Vec<Event> = self
-            .telemetry
-            .events
-            .iter()
-            .map(|(kind, message)| Event {
-                kind: match *kind {
-                    "new_pattern" => EventKind::NewPattern,
-                    "ltm_promotion" => EventKind::LtmPromotion,
-                    "ltm_replay" => EventKind::LtmReplay,
-                    _ => EventKind::Info,
-                },
-                message: message.clone(),
-            })
-            .collect();
-        for _ in 0..r.outcome.collisions_started {
-            events.push(Event {
-                kind: EventKind::Collision,
-                message: format!("collision at ({x:.1}, {y:.1})"),
-            });
-        }
-        let mut targets_changed = None;
-        if let Some(n) = r.outcome.target_reached {
-            self.targets_so_far += 1;
-            events.push(Event {
-                kind: EventKind::TargetReached,
-                message: format!("target {n} reached"),
-            });
-            targets_changed = Some(target_marks(world, Some(n)));
-        } else {
-            let now = target_marks(world, None);
-            if now != self.last_targets {
-                targets_changed = Some(now);
-            }
-        }
-        if let Some(t) = &targets_changed {
-            self.last_targets = t.clone();
-        }
-        scalars.insert("targets".into(), self.targets_so_far as f64);
-        TickFrame {
-            tick: world.tick(),
-            time_s: world.tick() as f64 * world.params().dt_s as f64,
-            pose: Pose2 {
-                x_px: x,
-                y_px: y,
-                angle_rad: heading,
-            },
-            rover_radius_px: radius,
-            rays,
-            sensors,
-            pattern: self
-                .telemetry
-                .pattern
-                .as_ref()
-                .map(|(rows, cols, y1, code)| PatternFrame {
-                    rows: *rows,
-                    cols: *cols,
-                    y1: y1.clone(),
-                    code: *code,
-                }),
-            scalars,
-            events,
-            targets_changed,
+        self.turn_rad = r.command.turn_rad;
+        self.step_px = r.command.step_px;
+        self.collisions_total = r.collisions_total;
+        self.collisions_started = r.outcome.collisions_started;
+        self.target_reached = r.outcome.target_reached;
+        self.targets_changed = match r.outcome.target_reached {
+            Some(n) => Some(target_marks(world, Some(n))),
+            None if !same_marks(world, last_targets) => Some(target_marks(world, None)),
+            None => None,
+        };
+        if let Some(t) = &self.targets_changed {
+            last_targets.clone_from(t);
         }
     }
 }
 
 impl EpisodeObserver for McapObserver {
     fn on_tick(&mut self, world: &World, record: &TickRecord<'_>) -> Result<()> {
-        let frame = self.frame(world, record);
         if let Some(rec) = self.recorder.as_mut() {
-            rec.record(&frame)?;
+            let mut raw = rec.spare_raw();
+            raw.fill(world, record, &mut self.last_targets);
+            rec.record_raw(raw)?;
         }
         Ok(())
     }

@@ -4,7 +4,10 @@
 use std::fs::File;
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::mpsc::{self, Receiver, Sender, SyncSender};
 use std::sync::Arc;
+use std::thread::JoinHandle;
 
 use foxglove::messages::{log, FrameTransform, Log, RawImage, SceneUpdate};
 use foxglove::{
@@ -13,6 +16,7 @@ use foxglove::{
 };
 use serde::Serialize;
 
+use super::episode::{FrameBuilder, RawTick};
 use super::scene::{self, quantize};
 use super::watched::{FirstError, WatchedWriter};
 use super::{
@@ -41,6 +45,10 @@ pub struct RecordOptions {
     /// only (the first call included); the other calls still write their events and target
     /// changes, so counts stay right. Default 1 (full rate).
     pub every_ticks: u64,
+    /// Build, encode, compress and write the messages on a writer thread of the recording's
+    /// own, so that [`McapRecorder::record`] only hands the tick off. Default true; false runs
+    /// all of it inside `record` (same bytes; for measuring the writer's work alone).
+    pub writer_thread: bool,
 }
 
 impl Default for RecordOptions {
@@ -52,6 +60,7 @@ impl Default for RecordOptions {
             trajectory_max_points: 500,
             pattern_scale: 4,
             every_ticks: 1,
+            writer_thread: true,
         }
     }
 }
@@ -130,25 +139,59 @@ pub fn partial_path(path: &Path) -> Option<PathBuf> {
     Some(partial)
 }
 
-/// Records one episode to an MCAP file. See the [module docs](super) for the topics.
-///
-/// Lifecycle: [`create`](Self::create) (fails early on a bad path), [`record`](Self::record)
-/// once per tick, [`finish`](Self::finish) to close and rename. Dropping it without `finish`
-/// (an error, a panic) deletes the temporary file: nothing appears under the final name.
-pub struct McapRecorder {
-    final_path: PathBuf,
-    partial_path: PathBuf,
-    force: bool,
+/// Ticks handed to the writer thread at once: one channel operation (and at most one wake-up of
+/// the writer) per batch instead of per tick.
+const BATCH_TICKS: usize = 64;
+/// Batches queued for the writer before [`McapRecorder::record`] waits for it: when the writer
+/// is slower than the episode, the episode runs at the writer's pace from here on.
+const BATCHES_IN_FLIGHT: usize = 16;
+/// At most this many processed episode ticks are kept for reuse.
+const SPARE_TICKS: usize = BATCH_TICKS * (BATCHES_IN_FLIGHT + 2);
+
+/// One tick for the writer: a finished frame (the public [`McapRecorder::record`]), or the
+/// compact tick of [`super::McapObserver`], which the writer turns into a frame itself.
+pub(crate) enum Work {
+    Frame(TickFrame),
+    Raw(RawTick),
+}
+
+impl Work {
+    fn tick(&self) -> u64 {
+        match self {
+            Work::Frame(f) => f.tick,
+            Work::Raw(r) => r.tick,
+        }
+    }
+
+    fn time_s(&self) -> f64 {
+        match self {
+            Work::Frame(f) => f.time_s,
+            Work::Raw(r) => r.time_s,
+        }
+    }
+}
+
+/// What the writer reports when it is done.
+struct WriterDone {
+    /// The closed file's size, or why closing failed.
+    closed: Result<u64>,
+    messages: u64,
+    targets_reached: u64,
+    collisions: u64,
+}
+
+/// Everything that builds, encodes and writes the messages: runs on the writer thread (or
+/// inside [`McapRecorder::record`] without one), in tick order, so the bytes do not depend on
+/// where it runs.
+struct Writer {
     options: RecordOptions,
     // Kept alive for the channels' sake; one context per file keeps recordings independent.
     _context: Arc<Context>,
     handle: Option<McapWriterHandle<WatchedWriter<BufWriter<File>>>>,
-    write_error: FirstError,
     channels: Channels,
     scene: ArenaScene,
     targets: Vec<TargetMark>,
-    first_ns: Option<u64>,
-    last_ns: u64,
+    started: bool,
     next_arena_ns: u64,
     rover_radius_px: Option<f64>,
     trajectory_px: Vec<(f64, f64)>,
@@ -157,6 +200,300 @@ pub struct McapRecorder {
     messages: u64,
     targets_reached: u64,
     collisions: u64,
+    /// Turns the observer's compact ticks into frames.
+    builder: Option<FrameBuilder>,
+    /// The frame built from the last compact tick, reused.
+    scratch: TickFrame,
+}
+
+impl Writer {
+    fn work(&mut self, work: &mut Work) -> Result<()> {
+        match work {
+            Work::Frame(frame) => self.write(frame),
+            Work::Raw(raw) => {
+                let builder = self
+                    .builder
+                    .as_mut()
+                    .ok_or_else(|| Error::Record("no frame builder".to_string()))?;
+                let mut frame = std::mem::take(&mut self.scratch);
+                builder.build(raw, &mut frame);
+                let written = self.write(&frame);
+                self.scratch = frame;
+                written
+            }
+        }
+    }
+
+    /// One tick's messages; the tick's time was checked by [`McapRecorder::record`].
+    fn write(&mut self, frame: &TickFrame) -> Result<()> {
+        let ns = (frame.time_s * 1e9).round() as u64;
+        let first = !self.started;
+        self.started = true;
+
+        // The arena and the rover body: on the first tick, periodically, and on changes.
+        if let Some(targets) = &frame.targets_changed {
+            self.targets.clone_from(targets);
+        }
+        let periodic = first || ns >= self.next_arena_ns;
+        if periodic || frame.targets_changed.is_some() {
+            let update = scene::arena_update(ns, &self.scene, &self.targets);
+            self.channels.arena.log_with_time(&update, ns);
+            self.messages += 1;
+            if periodic {
+                let period_ns = (self.options.arena_every_s.max(0.0) * 1e9) as u64;
+                self.next_arena_ns = ns.saturating_add(period_ns.max(1));
+            }
+        }
+        if periodic || self.rover_radius_px != Some(frame.rover_radius_px) {
+            self.rover_radius_px = Some(frame.rover_radius_px);
+            let update = scene::rover_update(ns, frame.rover_radius_px);
+            self.channels.rover.log_with_time(&update, ns);
+            self.messages += 1;
+        }
+
+        self.push_trajectory(frame.pose.x_px, frame.pose.y_px);
+        if self.ticks.is_multiple_of(self.options.every_ticks.max(1)) {
+            self.write_sampled(frame, ns, periodic)?;
+        }
+
+        for event in &frame.events {
+            let level = match event.kind {
+                EventKind::Collision => log::Level::Warning,
+                _ => log::Level::Info,
+            };
+            match event.kind {
+                EventKind::TargetReached => self.targets_reached += 1,
+                EventKind::Collision => self.collisions += 1,
+                _ => {}
+            }
+            let msg = Log {
+                timestamp: Some(scene::timestamp(ns)),
+                level: level as i32,
+                message: event.message.clone(),
+                name: event.kind.as_str().to_string(),
+                file: String::new(),
+                line: 0,
+            };
+            self.channels.events.log_with_time(&msg, ns);
+            self.messages += 1;
+        }
+
+        self.ticks += 1;
+        Ok(())
+    }
+
+    /// The per-tick topics of a sampled tick (see [`RecordOptions::every_ticks`]).
+    fn write_sampled(&mut self, frame: &TickFrame, ns: u64, periodic: bool) -> Result<()> {
+        self.channels
+            .tf
+            .log_with_time(&scene::rover_transform(ns, frame.pose), ns);
+        self.messages += 1;
+
+        let every = self.options.trajectory_every_ticks.max(1);
+        if periodic || self.sampled.is_multiple_of(every) {
+            let update = scene::trajectory_update(ns, &self.trajectory_px);
+            self.channels.trajectory.log_with_time(&update, ns);
+            self.messages += 1;
+        }
+
+        if !frame.rays.is_empty() {
+            let update = scene::rays_update(ns, frame.pose, &frame.rays);
+            self.channels.rays.log_with_time(&update, ns);
+            self.messages += 1;
+        }
+
+        if !frame.sensors.is_empty() {
+            log_json(&self.channels.readings, &ReadingsDoc(frame), ns)?;
+            self.messages += 1;
+        }
+
+        if let Some(pattern) = &frame.pattern {
+            let image = scene::pattern_image(ns, pattern, self.options.pattern_scale);
+            self.channels.pattern.log_with_time(&image, ns);
+            self.messages += 1;
+        }
+
+        log_json(&self.channels.scalars, &ScalarsDoc(frame), ns)?;
+        self.messages += 1;
+
+        self.sampled += 1;
+        Ok(())
+    }
+
+    fn push_trajectory(&mut self, x_px: f64, y_px: f64) {
+        if !(x_px.is_finite() && y_px.is_finite()) {
+            return;
+        }
+        let p = (quantize(x_px), quantize(y_px));
+        if let Some(&(lx, ly)) = self.trajectory_px.last() {
+            if (p.0 - lx).hypot(p.1 - ly) < self.options.trajectory_step_px {
+                return;
+            }
+        }
+        self.trajectory_px.push(p);
+        if self.trajectory_px.len() > self.options.trajectory_max_points.max(2) {
+            let last = self.trajectory_px.len() - 1;
+            let mut i = 0usize;
+            self.trajectory_px.retain(|_| {
+                let keep = i.is_multiple_of(2) || i == last;
+                i += 1;
+                keep
+            });
+        }
+    }
+
+    /// Closes the MCAP writer and the file (flushed and synced); the file's size.
+    fn close(&mut self) -> Result<u64> {
+        let handle = self
+            .handle
+            .take()
+            .ok_or_else(|| Error::Record("recording already closed".to_string()))?;
+        handle
+            .close()
+            .map_err(record_error)
+            .and_then(|w| {
+                w.into_inner()
+                    .into_inner()
+                    .map_err(|e| Error::Io(e.into_error()))
+            })
+            .and_then(|mut file| {
+                file.flush()?;
+                file.sync_all()?;
+                Ok(file.metadata()?.len())
+            })
+    }
+
+    fn done(mut self) -> WriterDone {
+        WriterDone {
+            closed: self.close(),
+            messages: self.messages,
+            targets_reached: self.targets_reached,
+            collisions: self.collisions,
+        }
+    }
+}
+
+impl Drop for Writer {
+    fn drop(&mut self) {
+        if let Some(handle) = self.handle.take() {
+            // Not closed by `done`: release the SDK's writer; the recorder deletes the file.
+            let _ = handle.close();
+        }
+    }
+}
+
+fn log_json(channel: &RawChannel, doc: &impl Serialize, ns: u64) -> Result<()> {
+    let bytes = serde_json::to_vec(doc).map_err(record_error)?;
+    channel.log_with_meta(&bytes, PartialMetadata { log_time: Some(ns) });
+    Ok(())
+}
+
+/// The writer thread: batches in order until the recorder hangs up, then close the file.
+/// After a failure (or when the recorder is dropped unfinished) the remaining ticks are
+/// skipped, but batches are still taken and handed back, so the recorder never waits forever.
+fn writer_main(
+    mut writer: Writer,
+    batches: Receiver<Vec<Work>>,
+    spent: Sender<Vec<Work>>,
+    error: FirstError,
+    abort: Arc<AtomicBool>,
+) -> WriterDone {
+    while let Ok(mut batch) = batches.recv() {
+        for work in batch.iter_mut() {
+            if error.failed() || abort.load(Ordering::Relaxed) {
+                break;
+            }
+            if let Err(e) = writer.work(work) {
+                error.set_message(e.to_string());
+            }
+        }
+        // Frames are dropped here, off the episode's thread; compact ticks go back for reuse.
+        batch.retain(|w| matches!(w, Work::Raw(_)));
+        let _ = spent.send(batch);
+    }
+    if abort.load(Ordering::Relaxed) {
+        // Dropped unfinished: the file is deleted anyway, skip the flush and sync.
+        drop(writer);
+        return WriterDone {
+            closed: Err(Error::Record("recording dropped unfinished".to_string())),
+            messages: 0,
+            targets_reached: 0,
+            collisions: 0,
+        };
+    }
+    writer.done()
+}
+
+/// The episode's side of the writer thread.
+struct Handoff {
+    /// The batch being filled.
+    pending: Vec<Work>,
+    /// `None` once the recorder hung up.
+    batches: Option<SyncSender<Vec<Work>>>,
+    spent: Receiver<Vec<Work>>,
+    thread: Option<JoinHandle<WriterDone>>,
+    abort: Arc<AtomicBool>,
+}
+
+impl Handoff {
+    /// Hands the pending batch to the writer (waiting while [`BATCHES_IN_FLIGHT`] are queued)
+    /// and starts a new one, reusing a spent batch's allocation and its compact ticks.
+    fn send(&mut self, spare: &mut Vec<Work>) -> std::result::Result<(), ()> {
+        let mut next = None;
+        while let Ok(mut batch) = self.spent.try_recv() {
+            let room = SPARE_TICKS.saturating_sub(spare.len());
+            if room > 0 {
+                let n = batch.len().min(room);
+                spare.extend(batch.drain(..n));
+            }
+            batch.clear();
+            next.get_or_insert(batch);
+        }
+        let next = next.unwrap_or_else(|| Vec::with_capacity(BATCH_TICKS));
+        let batch = std::mem::replace(&mut self.pending, next);
+        match &self.batches {
+            Some(tx) => tx.send(batch).map_err(|_| ()),
+            None => Err(()),
+        }
+    }
+
+    /// Sends what is pending, hangs up and waits for the writer; `None` if it panicked.
+    fn join(&mut self, spare: &mut Vec<Work>) -> Option<WriterDone> {
+        if !self.pending.is_empty() {
+            let _ = self.send(spare);
+        }
+        self.batches = None;
+        self.thread.take()?.join().ok()
+    }
+}
+
+enum Mode {
+    Inline(Box<Writer>),
+    Thread(Handoff),
+}
+
+/// Records one episode to an MCAP file. See the [module docs](super) for the topics.
+///
+/// Lifecycle: [`create`](Self::create) (fails early on a bad path), [`record`](Self::record)
+/// once per tick, [`finish`](Self::finish) to close and rename. Dropping it without `finish`
+/// (an error, a panic) deletes the temporary file: nothing appears under the final name.
+///
+/// By default ([`RecordOptions::writer_thread`]) the messages are built, encoded, compressed
+/// and written by a writer thread of the recorder's own: `record` checks the tick's time and
+/// hands the tick off. The writer takes the ticks in order and zstd stays single-threaded, so
+/// the bytes are the same as without the thread.
+pub struct McapRecorder {
+    final_path: PathBuf,
+    partial_path: PathBuf,
+    force: bool,
+    write_error: FirstError,
+    /// `None` once finished.
+    mode: Option<Mode>,
+    /// Processed compact ticks, for [`Self::spare_raw`].
+    spare: Vec<Work>,
+    first_ns: Option<u64>,
+    last_ns: u64,
+    ticks: u64,
 }
 
 impl std::fmt::Debug for McapRecorder {
@@ -258,7 +595,20 @@ impl McapRecorder {
         scene: &ArenaScene,
         options: RecordOptions,
     ) -> Result<Self> {
-        let final_path = path.as_ref().to_path_buf();
+        Self::create_inner(path.as_ref(), force, metadata, scene, options, None)
+    }
+
+    /// [`create_with_options`](Self::create_with_options) for [`super::McapObserver`], whose
+    /// compact ticks `builder` turns into frames on the writer's side.
+    pub(crate) fn create_inner(
+        path: &Path,
+        force: bool,
+        metadata: &RunMetadata,
+        scene: &ArenaScene,
+        options: RecordOptions,
+        builder: Option<FrameBuilder>,
+    ) -> Result<Self> {
+        let final_path = path.to_path_buf();
         let unwritable = |reason: String| Error::Unwritable {
             path: final_path.clone(),
             reason,
@@ -275,43 +625,59 @@ impl McapRecorder {
             path: partial_path.clone(),
             reason: e.to_string(),
         })?;
+        let write_error = FirstError::default();
+        let opened = Self::open_writer(file, &write_error, metadata, scene, &options, builder)
+            .and_then(|writer| Self::start(writer, &write_error, options.writer_thread));
+        match opened {
+            Ok(mode) => Ok(Self {
+                final_path,
+                partial_path,
+                force,
+                write_error,
+                mode: Some(mode),
+                spare: Vec::new(),
+                first_ns: None,
+                last_ns: 0,
+                ticks: 0,
+            }),
+            Err(e) => {
+                let _ = std::fs::remove_file(&partial_path);
+                Err(e)
+            }
+        }
+    }
 
+    fn open_writer(
+        file: File,
+        write_error: &FirstError,
+        metadata: &RunMetadata,
+        scene: &ArenaScene,
+        options: &RecordOptions,
+        builder: Option<FrameBuilder>,
+    ) -> Result<Writer> {
         // Single-threaded zstd: the multi-threaded compressor's output depends on the number
         // of cores, which would break "same frames, same bytes" across machines.
         let write_options = McapWriteOptions::new()
             .compression(Some(McapCompression::Zstd))
             .compression_threads(0)
             .compression_level(1);
-        let write_error = FirstError::default();
         let context = Context::new();
-        let channels = Channels::new(&context);
+        let channels = Channels::new(&context)?;
         let handle = context
             .mcap_writer_with_options(write_options)
             .create(WatchedWriter::new(
                 BufWriter::new(file),
                 write_error.clone(),
             ))
-            .map_err(record_error);
-        let (channels, handle) = match (channels, handle) {
-            (Ok(c), Ok(h)) => (c, h),
-            (Err(e), _) | (_, Err(e)) => {
-                let _ = std::fs::remove_file(&partial_path);
-                return Err(e);
-            }
-        };
-        let recorder = Self {
-            final_path,
-            partial_path,
-            force,
-            options,
+            .map_err(record_error)?;
+        let writer = Writer {
+            options: options.clone(),
             _context: context,
             handle: Some(handle),
-            write_error,
             channels,
             scene: scene.clone(),
             targets: scene.targets.clone(),
-            first_ns: None,
-            last_ns: 0,
+            started: false,
             next_arena_ns: 0,
             rover_radius_px: None,
             trajectory_px: Vec::new(),
@@ -320,13 +686,36 @@ impl McapRecorder {
             messages: 0,
             targets_reached: 0,
             collisions: 0,
+            builder,
+            scratch: TickFrame::default(),
         };
-        if let Some(handle) = &recorder.handle {
+        if let Some(handle) = &writer.handle {
             handle
                 .write_metadata(METADATA_NAME, metadata.to_map())
                 .map_err(record_error)?;
         }
-        Ok(recorder)
+        Ok(writer)
+    }
+
+    fn start(writer: Writer, write_error: &FirstError, thread: bool) -> Result<Mode> {
+        if !thread {
+            return Ok(Mode::Inline(Box::new(writer)));
+        }
+        let (batches, batches_rx) = mpsc::sync_channel(BATCHES_IN_FLIGHT);
+        let (spent_tx, spent) = mpsc::channel();
+        let abort = Arc::new(AtomicBool::new(false));
+        let (error, stop) = (write_error.clone(), abort.clone());
+        let thread = std::thread::Builder::new()
+            .name("mcap-writer".to_string())
+            .spawn(move || writer_main(writer, batches_rx, spent_tx, error, stop))
+            .map_err(|e| Error::Record(format!("cannot start the writer thread: {e}")))?;
+        Ok(Mode::Thread(Handoff {
+            pending: Vec::with_capacity(BATCH_TICKS),
+            batches: Some(batches),
+            spent,
+            thread: Some(thread),
+            abort,
+        }))
     }
 
     /// The final path of the recording.
@@ -341,123 +730,84 @@ impl McapRecorder {
 
     /// Records one tick. `frame.time_s` must be finite, ≥ 0 and not before the previous tick's.
     ///
-    /// The SDK's channels do not report write failures, so the file's writer remembers the
-    /// first one: the tick after it fails with [`Error::Record`], and so does
-    /// [`finish`](Self::finish), which then deletes the file instead of publishing it.
+    /// With the writer thread this checks the time, copies the frame and hands it off; see
+    /// [`record_owned`](Self::record_owned) to move it instead. Write failures are reported
+    /// late: the SDK's channels do not report them, so the file's writer remembers the first
+    /// one, and the writer thread any other failure: the next call fails with
+    /// [`Error::Record`], and so does [`finish`](Self::finish), which then deletes the file
+    /// instead of publishing it.
     pub fn record(&mut self, frame: &TickFrame) -> Result<()> {
-        if let Some(e) = self.write_error.get() {
-            return Err(self.write_failed(e));
+        self.check()?;
+        self.submit(Work::Frame(frame.clone()))
+    }
+
+    /// [`record`](Self::record), moving the frame to the writer instead of copying it.
+    pub fn record_owned(&mut self, frame: TickFrame) -> Result<()> {
+        self.submit(Work::Frame(frame))
+    }
+
+    /// A processed compact tick to fill again (its allocations reused), or a new one.
+    pub(crate) fn spare_raw(&mut self) -> RawTick {
+        while let Some(work) = self.spare.pop() {
+            if let Work::Raw(raw) = work {
+                return raw;
+            }
         }
-        if !(frame.time_s >= 0.0) || !frame.time_s.is_finite() {
+        RawTick::default()
+    }
+
+    /// [`record`](Self::record) for [`super::McapObserver`]'s compact ticks.
+    pub(crate) fn record_raw(&mut self, raw: RawTick) -> Result<()> {
+        self.submit(Work::Raw(raw))
+    }
+
+    /// The first failure of the writer, if any.
+    fn check(&self) -> Result<()> {
+        match self.write_error.get() {
+            Some(e) => Err(self.write_failed(e)),
+            None => Ok(()),
+        }
+    }
+
+    fn submit(&mut self, mut work: Work) -> Result<()> {
+        self.check()?;
+        let (tick, time_s) = (work.tick(), work.time_s());
+        if !(time_s >= 0.0) || !time_s.is_finite() {
             return Err(Error::InvalidParam(format!(
-                "tick {}: time_s = {} is not a finite time ≥ 0",
-                frame.tick, frame.time_s
+                "tick {tick}: time_s = {time_s} is not a finite time ≥ 0"
             )));
         }
-        let ns = (frame.time_s * 1e9).round() as u64;
+        let ns = (time_s * 1e9).round() as u64;
         if self.first_ns.is_some() && ns < self.last_ns {
             return Err(Error::InvalidParam(format!(
-                "tick {}: time_s = {} goes back in time",
-                frame.tick, frame.time_s
+                "tick {tick}: time_s = {time_s} goes back in time"
             )));
         }
-        let first = self.first_ns.is_none();
+        match self.mode.as_mut() {
+            None => return Err(Error::Record("recording already closed".to_string())),
+            Some(Mode::Inline(writer)) => {
+                let written = writer.work(&mut work);
+                if matches!(work, Work::Raw(_)) && self.spare.len() < SPARE_TICKS {
+                    self.spare.push(work);
+                }
+                if let Err(e) = written {
+                    self.write_error.set_message(e.to_string());
+                    return Err(e);
+                }
+            }
+            Some(Mode::Thread(handoff)) => {
+                handoff.pending.push(work);
+                if handoff.pending.len() >= BATCH_TICKS && handoff.send(&mut self.spare).is_err() {
+                    self.check()?;
+                    return Err(Error::Record(
+                        "the recording's writer thread stopped".into(),
+                    ));
+                }
+            }
+        }
         self.first_ns.get_or_insert(ns);
         self.last_ns = ns;
-
-        // The arena and the rover body: on the first tick, periodically, and on changes.
-        if let Some(targets) = &frame.targets_changed {
-            self.targets.clone_from(targets);
-        }
-        let periodic = first || ns >= self.next_arena_ns;
-        if periodic || frame.targets_changed.is_some() {
-            let update = scene::arena_update(ns, &self.scene, &self.targets);
-            self.channels.arena.log_with_time(&update, ns);
-            self.messages += 1;
-            if periodic {
-                let period_ns = (self.options.arena_every_s.max(0.0) * 1e9) as u64;
-                self.next_arena_ns = ns.saturating_add(period_ns.max(1));
-            }
-        }
-        if periodic || self.rover_radius_px != Some(frame.rover_radius_px) {
-            self.rover_radius_px = Some(frame.rover_radius_px);
-            let update = scene::rover_update(ns, frame.rover_radius_px);
-            self.channels.rover.log_with_time(&update, ns);
-            self.messages += 1;
-        }
-
-        self.push_trajectory(frame.pose.x_px, frame.pose.y_px);
-        if self.ticks.is_multiple_of(self.options.every_ticks.max(1)) {
-            self.record_sampled(frame, ns, periodic)?;
-        }
-
-        for event in &frame.events {
-            let level = match event.kind {
-                EventKind::Collision => log::Level::Warning,
-                _ => log::Level::Info,
-            };
-            match event.kind {
-                EventKind::TargetReached => self.targets_reached += 1,
-                EventKind::Collision => self.collisions += 1,
-                _ => {}
-            }
-            let msg = Log {
-                timestamp: Some(scene::timestamp(ns)),
-                level: level as i32,
-                message: event.message.clone(),
-                name: event.kind.as_str().to_string(),
-                file: String::new(),
-                line: 0,
-            };
-            self.channels.events.log_with_time(&msg, ns);
-            self.messages += 1;
-        }
-
         self.ticks += 1;
-        Ok(())
-    }
-
-    /// The per-tick topics of a sampled tick (see [`RecordOptions::every_ticks`]).
-    fn record_sampled(&mut self, frame: &TickFrame, ns: u64, periodic: bool) -> Result<()> {
-        self.channels
-            .tf
-            .log_with_time(&scene::rover_transform(ns, frame.pose), ns);
-        self.messages += 1;
-
-        let every = self.options.trajectory_every_ticks.max(1);
-        if periodic || self.sampled.is_multiple_of(every) {
-            let update = scene::trajectory_update(ns, &self.trajectory_px);
-            self.channels.trajectory.log_with_time(&update, ns);
-            self.messages += 1;
-        }
-
-        if !frame.rays.is_empty() {
-            let update = scene::rays_update(ns, frame.pose, &frame.rays);
-            self.channels.rays.log_with_time(&update, ns);
-            self.messages += 1;
-        }
-
-        if !frame.sensors.is_empty() {
-            self.log_json(&self.channels.readings, &ReadingsDoc(frame), ns)?;
-            self.messages += 1;
-        }
-
-        if let Some(pattern) = &frame.pattern {
-            let image = scene::pattern_image(ns, pattern, self.options.pattern_scale);
-            self.channels.pattern.log_with_time(&image, ns);
-            self.messages += 1;
-        }
-
-        self.log_json(&self.channels.scalars, &ScalarsDoc(frame), ns)?;
-        self.messages += 1;
-
-        self.sampled += 1;
-        Ok(())
-    }
-
-    fn log_json(&self, channel: &RawChannel, doc: &impl Serialize, ns: u64) -> Result<()> {
-        let bytes = serde_json::to_vec(doc).map_err(record_error)?;
-        channel.log_with_meta(&bytes, PartialMetadata { log_time: Some(ns) });
         Ok(())
     }
 
@@ -468,56 +818,32 @@ impl McapRecorder {
         ))
     }
 
-    fn push_trajectory(&mut self, x_px: f64, y_px: f64) {
-        if !(x_px.is_finite() && y_px.is_finite()) {
-            return;
-        }
-        let p = (quantize(x_px), quantize(y_px));
-        if let Some(&(lx, ly)) = self.trajectory_px.last() {
-            if (p.0 - lx).hypot(p.1 - ly) < self.options.trajectory_step_px {
-                return;
-            }
-        }
-        self.trajectory_px.push(p);
-        if self.trajectory_px.len() > self.options.trajectory_max_points.max(2) {
-            let last = self.trajectory_px.len() - 1;
-            let mut i = 0usize;
-            self.trajectory_px.retain(|_| {
-                let keep = i.is_multiple_of(2) || i == last;
-                i += 1;
-                keep
-            });
-        }
-    }
-
-    /// Closes the file, moves it to its final name and returns what it holds.
+    /// Closes the file, moves it to its final name and returns what it holds. With the writer
+    /// thread, waits for it to write the ticks still queued.
     ///
     /// Fails with [`Error::AlreadyExists`] if, without `force`, a file appeared under the final
     /// name meanwhile; the recording is then left under its temporary name.
     pub fn finish(mut self) -> Result<RecordingSummary> {
-        let handle = self
-            .handle
+        let mode = self
+            .mode
             .take()
             .ok_or_else(|| Error::Record("recording already closed".to_string()))?;
-        let closed = handle
-            .close()
-            .map_err(record_error)
-            .and_then(|w| {
-                w.into_inner()
-                    .into_inner()
-                    .map_err(|e| Error::Io(e.into_error()))
-            })
-            .and_then(|mut file| {
-                file.flush()?;
-                file.sync_all()?;
-                Ok(file.metadata()?.len())
-            });
+        let done = match mode {
+            Mode::Inline(writer) => Ok(writer.done()),
+            Mode::Thread(mut handoff) => handoff
+                .join(&mut self.spare)
+                .ok_or_else(|| Error::Record("the recording's writer thread panicked".into())),
+        };
+        let closed = done.and_then(|d| {
+            let counts = (d.messages, d.targets_reached, d.collisions);
+            d.closed.map(|bytes| (bytes, counts))
+        });
         let closed = match (closed, self.write_error.get()) {
             (Ok(_), Some(e)) => Err(self.write_failed(e)),
             (closed, _) => closed,
         };
-        let bytes = match closed {
-            Ok(bytes) => bytes,
+        let (bytes, (messages, targets_reached, collisions)) = match closed {
+            Ok(closed) => closed,
             Err(e) => {
                 let _ = std::fs::remove_file(&self.partial_path);
                 return Err(e);
@@ -536,20 +862,27 @@ impl McapRecorder {
         Ok(RecordingSummary {
             path: self.final_path.clone(),
             ticks: self.ticks,
-            messages: self.messages,
+            messages,
             bytes,
             duration_s: (self.last_ns.saturating_sub(first)) as f64 * 1e-9,
-            targets_reached: self.targets_reached,
-            collisions: self.collisions,
+            targets_reached,
+            collisions,
         })
     }
 }
 
 impl Drop for McapRecorder {
     fn drop(&mut self) {
-        if let Some(handle) = self.handle.take() {
-            // Not finished: close the SDK's writer, then delete the unfinished file.
-            let _ = handle.close();
+        if let Some(mode) = self.mode.take() {
+            // Not finished: stop the writer (it skips what is queued), then delete the file.
+            match mode {
+                Mode::Inline(writer) => drop(writer),
+                Mode::Thread(mut handoff) => {
+                    handoff.abort.store(true, Ordering::Relaxed);
+                    handoff.pending.clear();
+                    let _ = handoff.join(&mut self.spare);
+                }
+            }
             let _ = std::fs::remove_file(&self.partial_path);
         }
     }

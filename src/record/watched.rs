@@ -1,28 +1,51 @@
 //! A writer that remembers its first I/O error. The SDK's channels log write failures and go
 //! on, so without this a failed write in the middle of an episode could still end up renamed
 //! under the final name; with it, [`super::McapRecorder`] stops at the next tick and never
-//! publishes the file.
+//! publishes the file. The writer thread records its other failures here too.
 
 use std::io::{self, Seek, SeekFrom, Write};
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex};
 
-/// The first error seen, shared between the writer (owned by the SDK) and the recorder.
+/// The first error seen, shared between the writer (owned by the SDK, on the writer thread)
+/// and the recorder; [`failed`](Self::failed) is one atomic load, cheap enough for every tick.
 #[derive(Debug, Clone, Default)]
-pub(crate) struct FirstError(Arc<Mutex<Option<String>>>);
+pub(crate) struct FirstError(Arc<Inner>);
+
+#[derive(Debug, Default)]
+struct Inner {
+    failed: AtomicBool,
+    message: Mutex<Option<String>>,
+}
 
 impl FirstError {
+    /// Whether any write, seek or recorded step failed.
+    pub(crate) fn failed(&self) -> bool {
+        self.0.failed.load(Ordering::Acquire)
+    }
+
     /// The first error's message, if any write or seek failed.
     pub(crate) fn get(&self) -> Option<String> {
+        if !self.failed() {
+            return None;
+        }
         self.0
+            .message
             .lock()
             .map_or_else(|p| p.into_inner().clone(), |g| g.clone())
     }
 
-    fn set(&self, e: &io::Error) {
-        let mut guard = self.0.lock().unwrap_or_else(|p| p.into_inner());
+    /// Remember `message` unless an earlier error is already kept.
+    pub(crate) fn set_message(&self, message: String) {
+        let mut guard = self.0.message.lock().unwrap_or_else(|p| p.into_inner());
         if guard.is_none() {
-            *guard = Some(e.to_string());
+            *guard = Some(message);
         }
+        self.0.failed.store(true, Ordering::Release);
+    }
+
+    fn set(&self, e: &io::Error) {
+        self.set_message(e.to_string());
     }
 }
 
@@ -95,6 +118,9 @@ mod tests {
         assert!(w.write_all(b"abcd").is_ok());
         assert_eq!(error.get(), None);
         assert!(w.write_all(b"efgh").is_err());
+        assert_eq!(error.get().as_deref(), Some("disk full"));
+        assert!(error.failed());
+        error.set_message("later".to_string());
         assert_eq!(error.get().as_deref(), Some("disk full"));
     }
 }

@@ -1,0 +1,193 @@
+//! What recording costs a real episode (issue 6: "recording costs ≤ 30 % of the tick time"):
+//! `basic` on `arenas/spark-testing.ron`, seed 1, [`TICKS`] control ticks, the same run three
+//! ways —
+//!
+//! - `without recording`: [`Episode::run`] with no observer;
+//! - `recording (writer thread)`: the default [`McapObserver`] at full rate; the episode's
+//!   thread builds a compact tick and hands it off, a writer thread builds the messages,
+//!   encodes, compresses and writes; the measurement ends when the file is closed (the writer
+//!   joined, the file synced and renamed);
+//! - `recording (inline writer)`: the same with [`RecordOptions::writer_thread`] off, so all
+//!   the recording work runs on the episode's thread: its cost over `without` is what the writer
+//!   costs in CPU per tick.
+//!
+//! Before criterion runs, the bench prints its own interleaved measurement (rounds of the three
+//! variants in turn, medians): wall time per tick, the ratio (with − without) / without, and the
+//! CPU time per tick of the episode's thread and of the whole process (episode + writer).
+//!
+//! `cargo bench --bench episode` (quick: `-- --warm-up-time 1 --measurement-time 3`).
+
+use std::hint::black_box;
+use std::path::Path;
+use std::time::{Duration, Instant};
+
+use criterion::{criterion_group, criterion_main, BatchSize, Criterion, Throughput};
+use spark_rover::control::{controller_by_name, Controller, Episode, EpisodeLimits};
+use spark_rover::record::{McapObserver, RecordOptions, RunMetadata};
+use spark_rover::sim::{Arena, World};
+
+/// Control ticks per episode.
+const TICKS: u64 = 10_000;
+/// Rounds of the printed interleaved measurement.
+const ROUNDS: usize = 7;
+
+fn arena() -> Arena {
+    Arena::load(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/arenas/spark-testing.ron"
+    ))
+    .expect("spark-testing.ron loads")
+}
+
+fn setup(arena: &Arena) -> (World, Box<dyn Controller>) {
+    (
+        World::new(arena, 1).expect("world"),
+        controller_by_name("basic", 1).expect("basic"),
+    )
+}
+
+fn metadata() -> RunMetadata {
+    RunMetadata {
+        arena: "spark-testing".into(),
+        controller: "basic".into(),
+        seed: 1,
+        version: "bench".into(),
+        parameters: Default::default(),
+    }
+}
+
+fn observer(path: &Path, arena: &Arena, world: &World, writer_thread: bool) -> McapObserver {
+    let options = RecordOptions {
+        writer_thread,
+        ..RecordOptions::default()
+    };
+    McapObserver::create(path, true, &metadata(), arena, world, options).expect("create")
+}
+
+fn run(world: &mut World, controller: &mut dyn Controller, rec: Option<&mut McapObserver>) -> u64 {
+    let summary = match rec {
+        Some(rec) => Episode::run(world, controller, EpisodeLimits::ticks(TICKS), rec),
+        None => Episode::run(world, controller, EpisodeLimits::ticks(TICKS), &mut ()),
+    }
+    .expect("episode");
+    black_box(summary.ticks)
+}
+
+/// CPU time of this thread or of the whole process, seconds.
+fn cpu_s(clock: libc::clockid_t) -> f64 {
+    let mut ts = libc::timespec {
+        tv_sec: 0,
+        tv_nsec: 0,
+    };
+    // SAFETY: `ts` is a valid timespec to write into; the clock ids are the standard ones.
+    unsafe { libc::clock_gettime(clock, &mut ts) };
+    ts.tv_sec as f64 + ts.tv_nsec as f64 * 1e-9
+}
+
+#[derive(Default)]
+struct Samples {
+    wall: Vec<f64>,
+    thread_cpu: Vec<f64>,
+    process_cpu: Vec<f64>,
+}
+
+fn median(v: &[f64]) -> f64 {
+    let mut v = v.to_vec();
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
+}
+
+/// Rounds of the three variants in turn; prints medians per tick and the ratios.
+fn interleaved(arena: &Arena, dir: &Path) {
+    let path = dir.join("interleaved.mcap");
+    let mut samples: [Samples; 3] = Default::default();
+    let mut bytes = 0;
+    for _ in 0..ROUNDS {
+        for (variant, s) in samples.iter_mut().enumerate() {
+            let (mut world, mut controller) = setup(arena);
+            let mut rec = (variant > 0).then(|| observer(&path, arena, &world, variant == 1));
+            let (t0, c0, p0) = (
+                Instant::now(),
+                cpu_s(libc::CLOCK_THREAD_CPUTIME_ID),
+                cpu_s(libc::CLOCK_PROCESS_CPUTIME_ID),
+            );
+            run(&mut world, controller.as_mut(), rec.as_mut());
+            let per_tick = |x: f64| x / TICKS as f64 * 1e6;
+            s.wall.push(per_tick(t0.elapsed().as_secs_f64()));
+            s.thread_cpu
+                .push(per_tick(cpu_s(libc::CLOCK_THREAD_CPUTIME_ID) - c0));
+            s.process_cpu
+                .push(per_tick(cpu_s(libc::CLOCK_PROCESS_CPUTIME_ID) - p0));
+            if let Some(summary) = rec.as_ref().and_then(|r| r.summary()) {
+                bytes = summary.bytes;
+            }
+        }
+    }
+    let names = [
+        "without recording",
+        "recording (writer thread)",
+        "recording (inline writer)",
+    ];
+    eprintln!(
+        "episode: basic on spark-testing.ron, {TICKS} ticks, median of {ROUNDS} interleaved rounds, µs per tick:"
+    );
+    let base = median(&samples[0].wall);
+    let base_cpu = median(&samples[0].process_cpu);
+    for (name, s) in names.iter().zip(&samples) {
+        let (wall, thread, process) = (
+            median(&s.wall),
+            median(&s.thread_cpu),
+            median(&s.process_cpu),
+        );
+        eprintln!(
+            "  {name:27} wall {wall:6.2} ({:+6.1} %)  episode-thread CPU {thread:6.2}  process CPU {process:6.2} ({:+6.1} %)",
+            100.0 * (wall - base) / base,
+            100.0 * (process - base_cpu) / base_cpu,
+        );
+    }
+    eprintln!(
+        "  file: {bytes} bytes, {:.0} bytes per tick",
+        bytes as f64 / TICKS as f64
+    );
+}
+
+fn episode(c: &mut Criterion) {
+    let arena = arena();
+    let dir = tempfile::tempdir().expect("temp dir");
+    interleaved(&arena, dir.path());
+
+    let mut group = c.benchmark_group("episode basic spark-testing");
+    group.throughput(Throughput::Elements(TICKS));
+    group.sample_size(10);
+    group.measurement_time(Duration::from_secs(10));
+    group.bench_function("without recording", |b| {
+        b.iter_batched(
+            || setup(&arena),
+            |(mut world, mut controller)| run(&mut world, controller.as_mut(), None),
+            BatchSize::PerIteration,
+        )
+    });
+    for (name, writer_thread) in [
+        ("recording (writer thread)", true),
+        ("recording (inline writer)", false),
+    ] {
+        let path = dir.path().join("criterion.mcap");
+        group.bench_function(name, |b| {
+            b.iter_batched(
+                || {
+                    let (world, controller) = setup(&arena);
+                    let rec = observer(&path, &arena, &world, writer_thread);
+                    (world, controller, rec)
+                },
+                |(mut world, mut controller, mut rec)| {
+                    run(&mut world, controller.as_mut(), Some(&mut rec))
+                },
+                BatchSize::PerIteration,
+            )
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, episode);
+criterion_main!(benches);
