@@ -2,13 +2,23 @@
 //! pattern, 11 scalars, the synthetic episode's events), and the bytes per tick it writes.
 //! Throughput is in ticks: time per tick = 1 / thrpt.
 //!
+//! - `incl. create+finish`: the whole recording, the writer thread joined and the file synced;
+//! - `record() only`: the calls alone with the writer thread (the default); the writer runs
+//!   meanwhile, and once its queue (1024 ticks) is full `record` waits for it;
+//! - `record() hand-off, queue not full`: 512 ticks, so `record` never waits: the episode's
+//!   cost of a tick (time check, frame copy, hand-off);
+//! - `inline writer, record() only`: [`RecordOptions::writer_thread`] off, so `record` does the
+//!   writer's work itself: what the writer thread spends per tick.
+//!
 //! `cargo bench --bench record`; compare against a saved baseline with
 //! `cargo bench --bench record -- --save-baseline before` then `-- --baseline before`.
 
 use criterion::{criterion_group, criterion_main, BatchSize, Criterion, Throughput};
-use spark_rover::record::{synthetic, McapRecorder, RunMetadata};
+use spark_rover::record::{synthetic, McapRecorder, RecordOptions, RunMetadata};
 
 const TICKS: u64 = 2000;
+/// Fewer ticks than the writer's queue holds, so `record` never waits for the writer.
+const HANDOFF_TICKS: usize = 512;
 
 fn record_ticks(c: &mut Criterion) {
     let dir = tempfile::tempdir().expect("temp dir");
@@ -46,18 +56,35 @@ fn record_ticks(c: &mut Criterion) {
     });
     // record() alone: creating the file is setup, and the recorder is dropped (closed and
     // deleted) outside the measurement, so the last partial chunk's compression is not counted.
-    group.bench_function("2000 ticks record() only", |b| {
-        let path = dir.path().join("bench_only.mcap");
+    let only = |b: &mut criterion::Bencher, name: &str, ticks: usize, writer_thread: bool| {
+        let path = dir.path().join(name);
+        let options = RecordOptions {
+            writer_thread,
+            ..RecordOptions::default()
+        };
         b.iter_batched(
-            || McapRecorder::create(&path, true, &metadata, &scene).expect("create"),
+            || {
+                McapRecorder::create_with_options(&path, true, &metadata, &scene, options.clone())
+                    .expect("create")
+            },
             |mut recorder| {
-                for frame in &frames {
+                for frame in &frames[..ticks] {
                     recorder.record(frame).expect("record");
                 }
                 recorder
             },
             BatchSize::PerIteration,
         )
+    };
+    group.bench_function("2000 ticks record() only", |b| {
+        only(b, "bench_only.mcap", TICKS as usize, true)
+    });
+    group.bench_function("2000 ticks inline writer, record() only", |b| {
+        only(b, "bench_inline.mcap", TICKS as usize, false)
+    });
+    group.throughput(Throughput::Elements(HANDOFF_TICKS as u64));
+    group.bench_function("512 ticks record() hand-off, queue not full", |b| {
+        only(b, "bench_handoff.mcap", HANDOFF_TICKS, true)
     });
     group.finish();
 }

@@ -158,6 +158,8 @@ pub(crate) struct FrameBuilder {
     radius_px: f64,
     sensors: Vec<DistanceSensorSpec>,
     targets_so_far: u64,
+    /// The controller's scalar names of the last frame, in order.
+    scalar_names: Vec<&'static str>,
 }
 
 impl FrameBuilder {
@@ -166,6 +168,7 @@ impl FrameBuilder {
             radius_px: world.arena().rover.radius_px as f64,
             sensors: world.sensor_suite().distance.clone(),
             targets_so_far: 0,
+            scalar_names: Vec::new(),
         }
     }
 
@@ -186,8 +189,24 @@ impl FrameBuilder {
             raw.seen.heading_rad as f64,
         );
         frame.rays.clear();
-        let mut sensors = std::mem::take(&mut frame.sensors);
-        sensors.truncate(0);
+        let mut n_sensors = 0;
+        let mut reading = |name: &str, raw_px: f64, scaled: f64| {
+            match frame.sensors.get_mut(n_sensors) {
+                Some(s) => {
+                    if s.name != name {
+                        s.name.clear();
+                        s.name.push_str(name);
+                    }
+                    (s.raw_px, s.scaled) = (raw_px, scaled);
+                }
+                None => frame.sensors.push(SensorReading {
+                    name: name.to_string(),
+                    raw_px,
+                    scaled,
+                }),
+            }
+            n_sensors += 1;
+        };
         for (spec, &(raw_px, scaled)) in self.sensors.iter().zip(&raw.distance) {
             let n = spec.rays.max(1);
             for k in 0..n {
@@ -205,28 +224,42 @@ impl FrameBuilder {
                     hit: raw_px < spec.range_px,
                 });
             }
-            sensors.push(SensorReading {
-                name: spec.role.name().to_string(),
-                raw_px: raw_px as f64,
-                scaled: scaled as f64,
-            });
+            reading(spec.role.name(), raw_px as f64, scaled as f64);
         }
         if let Some((angle_rad, scaled)) = raw.phase {
-            sensors.push(SensorReading {
-                name: "phase".into(),
-                raw_px: angle_rad as f64,
-                scaled: scaled as f64,
-            });
+            reading("phase", angle_rad as f64, scaled as f64);
         }
-        frame.sensors = sensors;
+        frame.sensors.truncate(n_sensors);
+        // The scalars: the controller's (a later duplicate wins), then the episode's own. The
+        // map keeps its keys from tick to tick: only the values are written while the names
+        // stay the same.
         let scalars = &mut frame.scalars;
-        scalars.clear();
-        for (k, v) in &raw.telemetry.scalars {
-            scalars.insert(k.to_string(), *v);
+        let same_names = raw.telemetry.scalars.len() == self.scalar_names.len()
+            && raw
+                .telemetry
+                .scalars
+                .iter()
+                .zip(&self.scalar_names)
+                .all(|((k, _), last)| k == last);
+        if !same_names {
+            scalars.clear();
+            self.scalar_names.clear();
+            self.scalar_names
+                .extend(raw.telemetry.scalars.iter().map(|(k, _)| *k));
         }
-        scalars.insert("turn_rad".into(), raw.turn_rad as f64);
-        scalars.insert("step_px".into(), raw.step_px as f64);
-        scalars.insert("collisions".into(), raw.collisions_total as f64);
+        let episode = [
+            ("turn_rad", raw.turn_rad as f64),
+            ("step_px", raw.step_px as f64),
+            ("collisions", raw.collisions_total as f64),
+        ];
+        for &(k, v) in raw.telemetry.scalars.iter().chain(&episode) {
+            match scalars.get_mut(k) {
+                Some(slot) => *slot = v,
+                None => {
+                    scalars.insert(k.to_string(), v);
+                }
+            }
+        }
         frame.events.clear();
         frame
             .events
@@ -253,9 +286,14 @@ impl FrameBuilder {
             });
         }
         frame.targets_changed.clone_from(&raw.targets_changed);
-        frame
-            .scalars
-            .insert("targets".into(), self.targets_so_far as f64);
+        match frame.scalars.get_mut("targets") {
+            Some(slot) => *slot = self.targets_so_far as f64,
+            None => {
+                frame
+                    .scalars
+                    .insert("targets".into(), self.targets_so_far as f64);
+            }
+        }
         frame.tick = raw.tick;
         frame.time_s = raw.time_s;
         frame.pose = Pose2 {

@@ -4,6 +4,9 @@
 //! control tick) and writes it with Foxglove's own message schemas (the `foxglove` SDK's
 //! `messages`, a per-file `Context`, `log_with_time`). Log time is the simulated time, never the
 //! wall clock, and zstd runs single-threaded, so the same frames always give the same bytes.
+//! The building, encoding, compression and writing run on a writer thread of each recording
+//! (in tick order, so the bytes are the same as without it); the episode's thread only copies
+//! the tick and hands it off.
 //!
 //! Topics:
 //! - `/arena` (`foxglove.SceneUpdate`, frame `world`): walls, obstacles coloured by attribute,

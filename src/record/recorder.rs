@@ -3,6 +3,7 @@
 
 use std::fs::File;
 use std::io::{BufWriter, Write};
+use std::marker::PhantomData;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc::{self, Receiver, Sender, SyncSender};
@@ -11,7 +12,7 @@ use std::thread::JoinHandle;
 
 use foxglove::messages::{log, FrameTransform, Log, RawImage, SceneUpdate};
 use foxglove::{
-    Channel, Context, McapCompression, McapWriteOptions, McapWriterHandle, PartialMetadata,
+    Context, Encode, McapCompression, McapWriteOptions, McapWriterHandle, PartialMetadata,
     RawChannel, Schema,
 };
 use serde::Serialize;
@@ -19,9 +20,7 @@ use serde::Serialize;
 use super::episode::{FrameBuilder, RawTick};
 use super::scene::{self, quantize};
 use super::watched::{FirstError, WatchedWriter};
-use super::{
-    topics, ArenaScene, EventKind, RunMetadata, SensorReading, TargetMark, TickFrame, METADATA_NAME,
-};
+use super::{topics, ArenaScene, EventKind, RunMetadata, TargetMark, TickFrame, METADATA_NAME};
 use crate::error::{Error, Result};
 
 /// How often the recorder republishes what does not change every tick.
@@ -87,16 +86,42 @@ pub struct RecordingSummary {
 const READINGS_SCHEMA: &str = r#"{"title":"spark_rover.SensorReadings","type":"object","properties":{"tick":{"type":"integer"},"time_s":{"type":"number"},"sensors":{"type":"object","additionalProperties":{"type":"object","properties":{"raw_px":{"type":"number"},"scaled":{"type":"number"}}}}}}"#;
 const SCALARS_SCHEMA: &str = r#"{"title":"spark_rover.ControllerScalars","type":"object","properties":{"tick":{"type":"integer"},"time_s":{"type":"number"}},"additionalProperties":{"type":["number","null"]}}"#;
 
+/// A channel of one of the SDK's message types (its schema, its encoding), logged through its
+/// raw channel after encoding into a buffer the writer reuses: the typed `Channel::log_*`
+/// encodes into a fresh stack buffer whose `BufMut` costs a capacity check per byte, which
+/// made prost's varints the largest part of a tick's encoding. Same bytes either way.
+struct Proto<T> {
+    raw: Arc<RawChannel>,
+    _message: PhantomData<fn(&T)>,
+}
+
+impl<T: Encode> Proto<T> {
+    fn new(context: &Arc<Context>, topic: &str) -> Self {
+        Self {
+            raw: context.channel_builder(topic).build::<T>().into_inner(),
+            _message: PhantomData,
+        }
+    }
+
+    fn log(&self, msg: &T, ns: u64, buf: &mut Vec<u8>) -> Result<()> {
+        buf.clear();
+        msg.encode(buf).map_err(record_error)?;
+        self.raw
+            .log_with_meta(buf, PartialMetadata { log_time: Some(ns) });
+        Ok(())
+    }
+}
+
 struct Channels {
-    arena: Channel<SceneUpdate>,
-    rover: Channel<SceneUpdate>,
-    tf: Channel<FrameTransform>,
-    trajectory: Channel<SceneUpdate>,
-    rays: Channel<SceneUpdate>,
+    arena: Proto<SceneUpdate>,
+    rover: Proto<SceneUpdate>,
+    tf: Proto<FrameTransform>,
+    trajectory: Proto<SceneUpdate>,
+    rays: Proto<SceneUpdate>,
     readings: Arc<RawChannel>,
-    pattern: Channel<RawImage>,
+    pattern: Proto<RawImage>,
     scalars: Arc<RawChannel>,
-    events: Channel<Log>,
+    events: Proto<Log>,
 }
 
 impl Channels {
@@ -110,23 +135,23 @@ impl Channels {
                 .map_err(|e| Error::Record(e.to_string()))
         };
         Ok(Self {
-            arena: context.channel_builder(topics::ARENA).build(),
-            rover: context.channel_builder(topics::ROVER).build(),
-            tf: context.channel_builder(topics::TF).build(),
-            trajectory: context.channel_builder(topics::TRAJECTORY).build(),
-            rays: context.channel_builder(topics::RAYS).build(),
+            arena: Proto::new(context, topics::ARENA),
+            rover: Proto::new(context, topics::ROVER),
+            tf: Proto::new(context, topics::TF),
+            trajectory: Proto::new(context, topics::TRAJECTORY),
+            rays: Proto::new(context, topics::RAYS),
             readings: json(
                 topics::READINGS,
                 "spark_rover.SensorReadings",
                 READINGS_SCHEMA,
             )?,
-            pattern: context.channel_builder(topics::PATTERN).build(),
+            pattern: Proto::new(context, topics::PATTERN),
             scalars: json(
                 topics::SCALARS,
                 "spark_rover.ControllerScalars",
                 SCALARS_SCHEMA,
             )?,
-            events: context.channel_builder(topics::EVENTS).build(),
+            events: Proto::new(context, topics::EVENTS),
         })
     }
 }
@@ -147,6 +172,26 @@ const BATCH_TICKS: usize = 64;
 const BATCHES_IN_FLIGHT: usize = 16;
 /// At most this many processed episode ticks are kept for reuse.
 const SPARE_TICKS: usize = BATCH_TICKS * (BATCHES_IN_FLIGHT + 2);
+
+/// Every this many ticks the writer starts the writeback of what it wrote so far.
+const WRITEBACK_TICKS: u64 = 1024;
+
+/// Starts writing the file's dirty pages to disk without waiting for it, so the `sync_all` in
+/// [`McapRecorder::finish`] finds little left to write: without it, a recording's whole file
+/// is still in the page cache at the end, and the episode waits for all of it there.
+#[cfg(target_os = "linux")]
+fn start_writeback(file: &File) {
+    use std::os::fd::AsRawFd;
+    // SAFETY: a valid open descriptor; SYNC_FILE_RANGE_WRITE only starts the writeback of
+    // the whole file (offset 0, length 0 = to the end). A failure here is harmless: the
+    // final sync still writes everything.
+    unsafe {
+        libc::sync_file_range(file.as_raw_fd(), 0, 0, libc::SYNC_FILE_RANGE_WRITE);
+    }
+}
+
+#[cfg(not(target_os = "linux"))]
+fn start_writeback(_file: &File) {}
 
 /// One tick for the writer: a finished frame (the public [`McapRecorder::record`]), or the
 /// compact tick of [`super::McapObserver`], which the writer turns into a frame itself.
@@ -204,6 +249,13 @@ struct Writer {
     builder: Option<FrameBuilder>,
     /// The frame built from the last compact tick, reused.
     scratch: TickFrame,
+    /// The encoding buffer, reused.
+    buf: Vec<u8>,
+    /// The per-tick messages, rewritten in place each tick.
+    tf: FrameTransform,
+    rays: scene::RaysUpdate,
+    /// The file again, to start its writeback now and then (see [`start_writeback`]).
+    writeback: Option<File>,
 }
 
 impl Writer {
@@ -237,7 +289,7 @@ impl Writer {
         let periodic = first || ns >= self.next_arena_ns;
         if periodic || frame.targets_changed.is_some() {
             let update = scene::arena_update(ns, &self.scene, &self.targets);
-            self.channels.arena.log_with_time(&update, ns);
+            self.channels.arena.log(&update, ns, &mut self.buf)?;
             self.messages += 1;
             if periodic {
                 let period_ns = (self.options.arena_every_s.max(0.0) * 1e9) as u64;
@@ -247,7 +299,7 @@ impl Writer {
         if periodic || self.rover_radius_px != Some(frame.rover_radius_px) {
             self.rover_radius_px = Some(frame.rover_radius_px);
             let update = scene::rover_update(ns, frame.rover_radius_px);
-            self.channels.rover.log_with_time(&update, ns);
+            self.channels.rover.log(&update, ns, &mut self.buf)?;
             self.messages += 1;
         }
 
@@ -274,46 +326,56 @@ impl Writer {
                 file: String::new(),
                 line: 0,
             };
-            self.channels.events.log_with_time(&msg, ns);
+            self.channels.events.log(&msg, ns, &mut self.buf)?;
             self.messages += 1;
         }
 
         self.ticks += 1;
+        if self.ticks.is_multiple_of(WRITEBACK_TICKS) {
+            if let Some(file) = &self.writeback {
+                start_writeback(file);
+            }
+        }
         Ok(())
     }
 
     /// The per-tick topics of a sampled tick (see [`RecordOptions::every_ticks`]).
     fn write_sampled(&mut self, frame: &TickFrame, ns: u64, periodic: bool) -> Result<()> {
-        self.channels
-            .tf
-            .log_with_time(&scene::rover_transform(ns, frame.pose), ns);
+        scene::set_rover_transform(&mut self.tf, ns, frame.pose);
+        self.channels.tf.log(&self.tf, ns, &mut self.buf)?;
         self.messages += 1;
 
         let every = self.options.trajectory_every_ticks.max(1);
         if periodic || self.sampled.is_multiple_of(every) {
             let update = scene::trajectory_update(ns, &self.trajectory_px);
-            self.channels.trajectory.log_with_time(&update, ns);
+            self.channels.trajectory.log(&update, ns, &mut self.buf)?;
             self.messages += 1;
         }
 
         if !frame.rays.is_empty() {
-            let update = scene::rays_update(ns, frame.pose, &frame.rays);
-            self.channels.rays.log_with_time(&update, ns);
+            self.rays.set(ns, frame.pose, &frame.rays);
+            self.channels
+                .rays
+                .log(&self.rays.update, ns, &mut self.buf)?;
             self.messages += 1;
         }
 
         if !frame.sensors.is_empty() {
-            log_json(&self.channels.readings, &ReadingsDoc(frame), ns)?;
+            self.buf.clear();
+            json::readings(frame, &mut self.buf);
+            log_raw(&self.channels.readings, &self.buf, ns);
             self.messages += 1;
         }
 
         if let Some(pattern) = &frame.pattern {
             let image = scene::pattern_image(ns, pattern, self.options.pattern_scale);
-            self.channels.pattern.log_with_time(&image, ns);
+            self.channels.pattern.log(&image, ns, &mut self.buf)?;
             self.messages += 1;
         }
 
-        log_json(&self.channels.scalars, &ScalarsDoc(frame), ns)?;
+        self.buf.clear();
+        json::scalars(frame, &mut self.buf);
+        log_raw(&self.channels.scalars, &self.buf, ns);
         self.messages += 1;
 
         self.sampled += 1;
@@ -382,10 +444,8 @@ impl Drop for Writer {
     }
 }
 
-fn log_json(channel: &RawChannel, doc: &impl Serialize, ns: u64) -> Result<()> {
-    let bytes = serde_json::to_vec(doc).map_err(record_error)?;
-    channel.log_with_meta(&bytes, PartialMetadata { log_time: Some(ns) });
-    Ok(())
+fn log_raw(channel: &RawChannel, bytes: &[u8], ns: u64) {
+    channel.log_with_meta(bytes, PartialMetadata { log_time: Some(ns) });
 }
 
 /// The writer thread: batches in order until the recorder hangs up, then close the file.
@@ -510,68 +570,6 @@ fn record_error(e: impl std::fmt::Display) -> Error {
     Error::Record(e.to_string())
 }
 
-/// `/controller/scalars`: `{tick, time_s, pattern_code?, NAME: value…}`; non-finite values are
-/// written as `null` (serde_json's rule); scalars named `tick` or `time_s` are left out, and
-/// `pattern_code` is added from the pattern only when the controller did not supply one.
-struct ScalarsDoc<'a>(&'a TickFrame);
-
-impl Serialize for ScalarsDoc<'_> {
-    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
-        use serde::ser::SerializeMap;
-        let frame = self.0;
-        let mut map = serializer.serialize_map(None)?;
-        map.serialize_entry("tick", &frame.tick)?;
-        map.serialize_entry("time_s", &frame.time_s)?;
-        if let Some(pattern) = &frame.pattern {
-            if !frame.scalars.contains_key("pattern_code") {
-                map.serialize_entry("pattern_code", &pattern.code)?;
-            }
-        }
-        for (key, value) in &frame.scalars {
-            if key != "tick" && key != "time_s" {
-                map.serialize_entry(key, value)?;
-            }
-        }
-        map.end()
-    }
-}
-
-/// `/sensors/readings`: `{tick, time_s, sensors: {NAME: {raw_px, scaled}}}`.
-struct ReadingsDoc<'a>(&'a TickFrame);
-
-impl Serialize for ReadingsDoc<'_> {
-    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
-        use serde::ser::SerializeMap;
-        struct Sensors<'a>(&'a [SensorReading]);
-        impl Serialize for Sensors<'_> {
-            fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
-                let mut map = serializer.serialize_map(Some(self.0.len()))?;
-                for s in self.0 {
-                    map.serialize_entry(
-                        &s.name,
-                        &Reading {
-                            raw_px: s.raw_px,
-                            scaled: s.scaled,
-                        },
-                    )?;
-                }
-                map.end()
-            }
-        }
-        #[derive(Serialize)]
-        struct Reading {
-            raw_px: f64,
-            scaled: f64,
-        }
-        let frame = self.0;
-        let mut map = serializer.serialize_map(Some(3))?;
-        map.serialize_entry("tick", &frame.tick)?;
-        map.serialize_entry("time_s", &frame.time_s)?;
-        map.serialize_entry("sensors", &Sensors(&frame.sensors))?;
-        map.end()
-    }
-}
-
 impl McapRecorder {
     /// Opens a recording at `path` with the default [`RecordOptions`].
     ///
@@ -661,6 +659,7 @@ impl McapRecorder {
             .compression(Some(McapCompression::Zstd))
             .compression_threads(0)
             .compression_level(1);
+        let writeback = file.try_clone().ok();
         let context = Context::new();
         let channels = Channels::new(&context)?;
         let handle = context
@@ -688,6 +687,10 @@ impl McapRecorder {
             collisions: 0,
             builder,
             scratch: TickFrame::default(),
+            buf: Vec::with_capacity(64 * 1024),
+            tf: FrameTransform::default(),
+            rays: scene::RaysUpdate::default(),
+            writeback,
         };
         if let Some(handle) = &writer.handle {
             handle
@@ -884,6 +887,172 @@ impl Drop for McapRecorder {
                 }
             }
             let _ = std::fs::remove_file(&self.partial_path);
+        }
+    }
+}
+
+/// The two JSON topics, written straight into the encoding buffer: the same bytes as
+/// serializing the documents with serde_json (which writes every number and string here, so
+/// the number format and the escaping are serde_json's), without its per-entry overhead.
+mod json {
+    use super::TickFrame;
+
+    fn number(buf: &mut Vec<u8>, v: impl serde::Serialize) {
+        // Writing into a Vec cannot fail, and numbers always serialize (non-finite as null).
+        let _ = serde_json::to_writer(&mut *buf, &v);
+    }
+
+    fn key(buf: &mut Vec<u8>, k: &str) {
+        let _ = serde_json::to_writer(&mut *buf, k);
+        buf.push(b':');
+    }
+
+    /// `/controller/scalars`: `{tick, time_s, pattern_code?, NAME: value…}`; non-finite values
+    /// are written as `null` (serde_json's rule); scalars named `tick` or `time_s` are left
+    /// out, and `pattern_code` is added from the pattern only when the controller did not
+    /// supply one.
+    pub(super) fn scalars(frame: &TickFrame, buf: &mut Vec<u8>) {
+        buf.extend_from_slice(b"{\"tick\":");
+        number(buf, frame.tick);
+        buf.extend_from_slice(b",\"time_s\":");
+        number(buf, frame.time_s);
+        if let Some(pattern) = &frame.pattern {
+            if !frame.scalars.contains_key("pattern_code") {
+                buf.extend_from_slice(b",\"pattern_code\":");
+                number(buf, pattern.code);
+            }
+        }
+        for (k, v) in &frame.scalars {
+            if k != "tick" && k != "time_s" {
+                buf.push(b',');
+                key(buf, k);
+                number(buf, *v);
+            }
+        }
+        buf.push(b'}');
+    }
+
+    /// `/sensors/readings`: `{tick, time_s, sensors: {NAME: {raw_px, scaled}}}`.
+    pub(super) fn readings(frame: &TickFrame, buf: &mut Vec<u8>) {
+        buf.extend_from_slice(b"{\"tick\":");
+        number(buf, frame.tick);
+        buf.extend_from_slice(b",\"time_s\":");
+        number(buf, frame.time_s);
+        buf.extend_from_slice(b",\"sensors\":{");
+        for (i, s) in frame.sensors.iter().enumerate() {
+            if i > 0 {
+                buf.push(b',');
+            }
+            key(buf, &s.name);
+            buf.extend_from_slice(b"{\"raw_px\":");
+            number(buf, s.raw_px);
+            buf.extend_from_slice(b",\"scaled\":");
+            number(buf, s.scaled);
+            buf.push(b'}');
+        }
+        buf.extend_from_slice(b"}}");
+    }
+
+    #[cfg(test)]
+    mod tests {
+        use crate::record::{SensorReading, TickFrame};
+        use serde::Serialize;
+
+        // The documents as they were first written, with serde: the reference for the bytes.
+        /// `/controller/scalars`: `{tick, time_s, pattern_code?, NAME: value…}`; non-finite values are
+        /// written as `null` (serde_json's rule); scalars named `tick` or `time_s` are left out, and
+        /// `pattern_code` is added from the pattern only when the controller did not supply one.
+        pub(super) struct ScalarsDoc<'a>(&'a TickFrame);
+
+        impl Serialize for ScalarsDoc<'_> {
+            fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+                use serde::ser::SerializeMap;
+                let frame = self.0;
+                let mut map = serializer.serialize_map(None)?;
+                map.serialize_entry("tick", &frame.tick)?;
+                map.serialize_entry("time_s", &frame.time_s)?;
+                if let Some(pattern) = &frame.pattern {
+                    if !frame.scalars.contains_key("pattern_code") {
+                        map.serialize_entry("pattern_code", &pattern.code)?;
+                    }
+                }
+                for (key, value) in &frame.scalars {
+                    if key != "tick" && key != "time_s" {
+                        map.serialize_entry(key, value)?;
+                    }
+                }
+                map.end()
+            }
+        }
+
+        /// `/sensors/readings`: `{tick, time_s, sensors: {NAME: {raw_px, scaled}}}`.
+        pub(super) struct ReadingsDoc<'a>(&'a TickFrame);
+
+        impl Serialize for ReadingsDoc<'_> {
+            fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+                use serde::ser::SerializeMap;
+                struct Sensors<'a>(&'a [SensorReading]);
+                impl Serialize for Sensors<'_> {
+                    fn serialize<S: serde::Serializer>(
+                        &self,
+                        serializer: S,
+                    ) -> Result<S::Ok, S::Error> {
+                        let mut map = serializer.serialize_map(Some(self.0.len()))?;
+                        for s in self.0 {
+                            map.serialize_entry(
+                                &s.name,
+                                &Reading {
+                                    raw_px: s.raw_px,
+                                    scaled: s.scaled,
+                                },
+                            )?;
+                        }
+                        map.end()
+                    }
+                }
+                #[derive(Serialize)]
+                struct Reading {
+                    raw_px: f64,
+                    scaled: f64,
+                }
+                let frame = self.0;
+                let mut map = serializer.serialize_map(Some(3))?;
+                map.serialize_entry("tick", &frame.tick)?;
+                map.serialize_entry("time_s", &frame.time_s)?;
+                map.serialize_entry("sensors", &Sensors(&frame.sensors))?;
+                map.end()
+            }
+        }
+
+        #[test]
+        fn the_json_documents_equal_serde_json_s() {
+            let mut frames: Vec<TickFrame> =
+                (0..300).map(crate::record::synthetic::frame).collect();
+            let mut odd = crate::record::synthetic::frame(7);
+            odd.scalars.insert("RF".into(), f64::INFINITY);
+            odd.scalars.insert("tick".into(), 3.0);
+            odd.scalars.insert("quote\"and\\back\u{1}".into(), -0.0);
+            odd.scalars.insert("pattern_code".into(), 1e300);
+            odd.sensors.push(SensorReading {
+                name: "naïve \"x\"".into(),
+                raw_px: f64::NAN,
+                scaled: 1e-310,
+            });
+            odd.time_s = 1234.5678901234567;
+            frames.push(odd);
+            let mut none = crate::record::synthetic::frame(8);
+            none.pattern = None;
+            none.sensors.clear();
+            none.scalars.clear();
+            frames.push(none);
+            for frame in &frames {
+                let mut buf = Vec::new();
+                super::scalars(frame, &mut buf);
+                assert_eq!(buf, serde_json::to_vec(&ScalarsDoc(frame)).unwrap());
+                buf.clear();
+                super::readings(frame, &mut buf);
+                assert_eq!(buf, serde_json::to_vec(&ReadingsDoc(frame)).unwrap());
+            }
         }
     }
 }

@@ -267,46 +267,86 @@ pub(crate) fn rover_transform(time_ns: u64, pose2: Pose2) -> FrameTransform {
 
 /// The rays in the `rover` frame (world rays are moved into the body frame), coloured by
 /// their length over their range: one line list per colour step, so no per-point colours.
+#[cfg(test)]
 pub(crate) fn rays_update(time_ns: u64, pose2: Pose2, rays: &[Ray]) -> SceneUpdate {
-    let (sin, cos) = (-pose2.angle_rad).sin_cos();
-    let to_rover = |x: f64, y: f64| {
-        let (dx, dy) = (x - pose2.x_px, y - pose2.y_px);
-        point(
-            quantize(cos * dx - sin * dy),
-            quantize(sin * dx + cos * dy),
-            0.0,
-        )
-    };
-    let mut buckets: [Vec<Point3>; DISTANCE_STEPS + 1] = Default::default();
-    for ray in rays {
-        let (ox, oy) = ray.origin_px;
-        let (s, c) = ray.angle_rad.sin_cos();
-        let bucket = &mut buckets[distance_step(ray.length_px / ray.range_px)];
-        bucket.push(to_rover(ox, oy));
-        bucket.push(to_rover(ox + c * ray.length_px, oy + s * ray.length_px));
-    }
-    let mut e = entity(time_ns, frames::ROVER, "rays");
-    e.frame_locked = true;
-    for (step, points) in buckets.into_iter().enumerate() {
-        if points.is_empty() {
-            continue;
+    let mut update = RaysUpdate::default();
+    update.set(time_ns, pose2, rays);
+    update.update
+}
+
+/// [`rays_update`] kept between ticks: [`set`](Self::set) rewrites the message in place, its
+/// strings and point lists reused, so a tick's rays cost no allocation. The message equals
+/// what [`rays_update`] builds for the same input.
+#[derive(Debug, Default)]
+pub(crate) struct RaysUpdate {
+    /// The message of the last [`set`](Self::set).
+    pub(crate) update: SceneUpdate,
+    buckets: [Vec<Point3>; DISTANCE_STEPS + 1],
+    spare: Vec<Vec<Point3>>,
+}
+
+impl RaysUpdate {
+    pub(crate) fn set(&mut self, time_ns: u64, pose2: Pose2, rays: &[Ray]) {
+        let (sin, cos) = (-pose2.angle_rad).sin_cos();
+        let to_rover = |x: f64, y: f64| {
+            let (dx, dy) = (x - pose2.x_px, y - pose2.y_px);
+            point(
+                quantize(cos * dx - sin * dy),
+                quantize(sin * dx + cos * dy),
+                0.0,
+            )
+        };
+        for ray in rays {
+            let (ox, oy) = ray.origin_px;
+            let (s, c) = ray.angle_rad.sin_cos();
+            let bucket = &mut self.buckets[distance_step(ray.length_px / ray.range_px)];
+            bucket.push(to_rover(ox, oy));
+            bucket.push(to_rover(ox + c * ray.length_px, oy + s * ray.length_px));
         }
-        e.lines.push(LinePrimitive {
-            r#type: line_primitive::Type::LineList as i32,
-            // No pose and z = 0: default fields cost no bytes (the floor is below z = 0).
-            pose: None,
-            thickness: 2.0,
-            scale_invariant: true,
-            points,
-            color: Some(step_color(step)),
-            colors: Vec::new(),
-            indices: Vec::new(),
-        });
+        if self.update.entities.is_empty() {
+            let mut e = entity(time_ns, frames::ROVER, "rays");
+            e.frame_locked = true;
+            self.update.entities.push(e);
+        }
+        let e = &mut self.update.entities[0];
+        e.timestamp = Some(timestamp(time_ns));
+        for mut line in e.lines.drain(..) {
+            line.points.clear();
+            self.spare.push(line.points);
+        }
+        for (step, points) in self.buckets.iter_mut().enumerate() {
+            if points.is_empty() {
+                continue;
+            }
+            let next = self.spare.pop().unwrap_or_default();
+            e.lines.push(LinePrimitive {
+                r#type: line_primitive::Type::LineList as i32,
+                // No pose and z = 0: default fields cost no bytes (the floor is below z = 0).
+                pose: None,
+                thickness: 2.0,
+                scale_invariant: true,
+                points: std::mem::replace(points, next),
+                color: Some(step_color(step)),
+                colors: Vec::new(),
+                indices: Vec::new(),
+            });
+        }
     }
-    SceneUpdate {
-        deletions: Vec::new(),
-        entities: vec![e],
+}
+
+/// [`rover_transform`] written into `t`, keeping its frame-id strings.
+pub(crate) fn set_rover_transform(t: &mut FrameTransform, time_ns: u64, pose2: Pose2) {
+    if t.parent_frame_id != frames::WORLD || t.child_frame_id != frames::ROVER {
+        *t = rover_transform(time_ns, pose2);
+        return;
     }
+    t.timestamp = Some(timestamp(time_ns));
+    t.translation = Some(Vector3 {
+        x: pose2.x_px,
+        y: pose2.y_px,
+        z: 0.0,
+    });
+    t.rotation = Some(yaw(pose2.angle_rad));
 }
 
 /// The trajectory so far as one line strip in the `world` frame.
@@ -426,6 +466,22 @@ mod tests {
         assert_eq!((line.points[0].x, line.points[0].y), (0.0, 0.0));
         assert_eq!((line.points[1].x, line.points[1].y), (10.0, 0.0));
         assert_eq!(line.color, Some(step_color(4)));
+    }
+
+    #[test]
+    fn the_reused_rays_and_transform_equal_fresh_ones() {
+        let mut rays = RaysUpdate::default();
+        let mut tf = FrameTransform::default();
+        for tick in [0u64, 1, 57, 200, 201] {
+            let frame = crate::record::synthetic::frame(tick);
+            // Fewer rays now and then, so buckets empty and fill again.
+            let n = if tick % 2 == 0 { frame.rays.len() } else { 4 };
+            let ns = tick * 50_000_000;
+            rays.set(ns, frame.pose, &frame.rays[..n]);
+            assert_eq!(rays.update, rays_update(ns, frame.pose, &frame.rays[..n]));
+            set_rover_transform(&mut tf, ns, frame.pose);
+            assert_eq!(tf, rover_transform(ns, frame.pose));
+        }
     }
 
     #[test]
