@@ -3,10 +3,11 @@
 //! random baselines on the same seeds and the same test in `spark-testing.ron`.
 //!
 //! What holds, measured: the learned controller needs fewer actions per target than both
-//! baselines. What does not hold: it collides *more* than both (it learns to favour
-//! phonotaxis, the reward's largest term, and grazes obstacles that the fixed 1/3 avoidance
-//! weight keeps clear of); that test is kept, `#[ignore]`d with the measured numbers, so
-//! that `cargo test --release -- --ignored` shows where the reproduction stands.
+//! baselines. What does not hold after this short run: it collides *more* than both (with
+//! the default c_F = 40, c_L = c_R = 20 it reaches the fixed baseline's 0.10 per target only
+//! after the whole protocol, README "SPARK"); that test is kept, `#[ignore]`d with the
+//! measured numbers, so that `cargo test --release -- --ignored` shows where the
+//! reproduction stands.
 
 use spark_rover::experiment::mean_ci95;
 use spark_rover::experiment::spark::{run_seed, SeedRun, SparkArenas, SparkProtocolParams};
@@ -50,7 +51,7 @@ fn learned_needs_fewer_actions_per_target_than_fixed_and_random() {
         ]
     });
     eprintln!("actions per target: fixed {fixed:.1}, random {random:.1}, learned {learned:.1}");
-    // Measured 74.4 against 80.0 and 81.4; the bound leaves a margin of one action.
+    // Measured 75.6 against 80.0 and 81.4; the bound leaves a margin of one action.
     assert!(
         learned < fixed.min(random) - 1.0,
         "fixed {fixed}, random {random}, learned {learned}"
@@ -58,7 +59,7 @@ fn learned_needs_fewer_actions_per_target_than_fixed_and_random() {
 }
 
 #[test]
-#[ignore = "does not hold: measured collisions per target fixed 0.10, random 0.20, learned 0.47 \
+#[ignore = "does not hold: measured collisions per target fixed 0.10, random 0.20, learned 0.28 \
             (seeds 11-14, 30 000 learning actions); see the module doc"]
 fn learned_collides_less_than_fixed_and_random() {
     let runs = runs();

@@ -36,9 +36,17 @@ pub struct SparkRewardGains {
     pub h_a: f64,
     /// h_p, the phonotaxis term's gain. Default 10.
     pub h_p: f64,
-    /// c_F, the front sensor's weight in r_F (the front weighs most). Default 2.
+    /// c_F, the front sensor's weight in r_F. Default 40.
+    ///
+    /// The chapter prints no value; it says the obstacle terms weigh more than the target's
+    /// ("crucial to preserve the robot integrity") and the front sensor most. With c_F = 40 the
+    /// front term h_a·r_F equals the largest target term (h_p·1) at ≈ 9 px from an obstacle
+    /// (D_F ≈ −0.54), so obstacles dominate the reward once they are close; the former default
+    /// c_F = 2 let the target term dominate down to ≈ 1 px, and the learned modulation then
+    /// favoured phonotaxis and grazed obstacles (README, "SPARK").
     pub c_front: f64,
-    /// c_L = c_R, the side sensors' weight. Default 1.
+    /// c_L = c_R, the side sensors' weight. Default 20 (half the front's, as the side range
+    /// is half the front's): the side term equals the largest target term at ≈ 4 px.
     pub c_side: f64,
 }
 
@@ -48,8 +56,8 @@ impl Default for SparkRewardGains {
             h_o: 1.0,
             h_a: 10.0,
             h_p: 10.0,
-            c_front: 2.0,
-            c_side: 1.0,
+            c_front: 40.0,
+            c_side: 20.0,
         }
     }
 }
@@ -93,17 +101,23 @@ mod tests {
     #[test]
     fn spark_reward_matches_7_17() {
         let g = SparkRewardGains::default();
+        let e16 = (-16.0f64).exp();
         // Nothing near (D = +1), heading at the target, no previous turn: only e^−16 terms.
         let far = reward_spark(0.0, 1.0, 1.0, 1.0, 0.0, &g);
-        assert!(far.abs() < 1e-5);
-        // Touching in front (D = −1): −h_a·c_F.
+        assert!((far + 10.0 * (40.0 + 2.0 * 20.0) * e16).abs() < 1e-12);
+        assert!(far.abs() < 1e-3);
+        // Touching in front (D = −1): −h_a·c_F (and the sides' e^−16 terms).
         let touch = reward_spark(0.0, -1.0, 1.0, 1.0, 0.0, &g);
-        assert!((touch + 10.0 * 2.0).abs() < 1e-5);
+        assert!((touch + 10.0 * 40.0 + 10.0 * 40.0 * e16).abs() < 1e-9);
+        // The front term matches the largest target term (h_p·1 = 10) ≈ 9 px from an
+        // obstacle: D_F = 2·9.2/40 − 1.
+        let front_9px = reward_spark(0.0, 2.0 * 9.22 / 40.0 - 1.0, 1.0, 1.0, 0.0, &g);
+        assert!((front_9px + 10.0).abs() < 0.05, "{front_9px}");
         // The front weighs more than a side.
         assert!(
             reward_spark(0.0, -0.5, 1.0, 1.0, 0.0, &g) < reward_spark(0.0, 1.0, -0.5, 1.0, 0.0, &g)
         );
-        assert!((reward_spark(0.3, 1.0, 1.0, 1.0, -0.5, &g) - (-0.3 - 5.0)).abs() < 1e-5);
+        assert!((reward_spark(0.3, 1.0, 1.0, 1.0, -0.5, &g) - (-0.3 - 5.0)).abs() < 1e-3);
         assert_eq!(drf(2.0, None), 0.0);
         assert_eq!(drf(2.0, Some(3.0)), -1.0);
     }

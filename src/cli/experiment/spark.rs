@@ -54,11 +54,12 @@ pub struct SparkArgs {
     #[arg(long, value_name = "POLICY", default_value = "keep")]
     pub failure: String,
     /// c_F of (7.17): the front sensor's weight in r_F (the chapter prints no value; it says
-    /// only that the front weighs most).
-    #[arg(long, value_name = "C", default_value_t = 2.0)]
+    /// the obstacle terms weigh more than the target's, the front most: at 40 the front term
+    /// matches the largest target term ≈ 9 px from an obstacle).
+    #[arg(long, value_name = "C", default_value_t = 40.0)]
     pub c_front: f64,
     /// c_L = c_R of (7.17): the side sensors' weight.
-    #[arg(long, value_name = "C", default_value_t = 1.0)]
+    #[arg(long, value_name = "C", default_value_t = 20.0)]
     pub c_side: f64,
     /// Safety cap on the learning actions of each seed.
     #[arg(long, value_name = "N", default_value_t = 1_500_000)]
