@@ -216,9 +216,11 @@ impl FrameBuilder {
                     k as f64 / (n - 1) as f64
                 };
                 let a = sh + spec.angle_rad as f64 + (2.0 * f - 1.0) * spec.half_cone_rad as f64;
+                // Cast from the centre, measured from the surface (`sim::sensors`).
                 frame.rays.push(Ray {
-                    origin_px: (sx + radius * a.cos(), sy + radius * a.sin()),
+                    origin_px: (sx, sy),
                     angle_rad: a,
+                    start_px: radius,
                     length_px: raw_px as f64,
                     range_px: spec.range_px as f64,
                     hit: raw_px < spec.range_px,

@@ -10,8 +10,9 @@
 //!
 //! Topics:
 //! - `/arena` (`foxglove.SceneUpdate`, frame `world`): walls, obstacles coloured by attribute,
-//!   targets coloured by state with their number; republished every
-//!   [`RecordOptions::arena_every_s`] of simulated time and whenever the targets change.
+//!   targets coloured by state with their number; republished whole every
+//!   [`RecordOptions::arena_every_s`] of simulated time, and the changed targets alone (same
+//!   entity ids) whenever targets change.
 //! - `/tf` (`foxglove.FrameTransform`): `world` → `rover` each tick.
 //! - `/rover` (`foxglove.SceneUpdate`, frame `rover`): body disc and heading arrow.
 //! - `/rover/trajectory` (`foxglove.SceneUpdate`, frame `world`): the path so far as a line strip.
@@ -174,13 +175,21 @@ pub struct ArenaScene {
     pub targets: Vec<TargetMark>,
 }
 
-/// One distance-sensor ray, in the world frame.
+/// One distance-sensor ray, in the world frame. It is drawn from `origin_px` to
+/// `start_px + length_px` along `angle_rad`, coloured by `length_px / range_px`.
+///
+/// Rays of one tick that start at the same point (the rover's sensors cast them from its
+/// centre) share that point in the recording.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Ray {
     /// Start point, world pixels.
     pub origin_px: (f64, f64),
     /// Direction, world radians.
     pub angle_rad: f64,
+    /// Where along the ray, from `origin_px`, the measured length starts, pixels: the rover's
+    /// radius for a ray cast from its centre whose length is measured from its surface, 0 for
+    /// a ray measured from its origin.
+    pub start_px: f64,
     /// Measured length (to the hit, or the range when nothing was hit), pixels.
     pub length_px: f64,
     /// The sensor's maximum range, pixels.

@@ -29,8 +29,10 @@ pub struct RecordOptions {
     /// Period of the `/arena` and `/rover` republication, seconds of simulated time, so that a
     /// backward seek in Foxglove still finds them. Default 5 s.
     pub arena_every_s: f64,
-    /// Period of the `/rover/trajectory` publication, ticks. Default 50 (5 s at 0.1 s a tick):
-    /// the whole path is republished each time, so this sets most of the file size.
+    /// Period of the `/rover/trajectory` publication, ticks: on the first recorded tick, then
+    /// on the first recorded tick at least this many ticks after the last publication.
+    /// Default 100 (10 s at 0.1 s a tick): the whole path is republished each time, so that a
+    /// backward seek still shows it.
     pub trajectory_every_ticks: u64,
     /// A trajectory point is kept when the rover moved at least this far from the last kept
     /// one, pixels. Default 2 px.
@@ -54,7 +56,7 @@ impl Default for RecordOptions {
     fn default() -> Self {
         Self {
             arena_every_s: 5.0,
-            trajectory_every_ticks: 50,
+            trajectory_every_ticks: 100,
             trajectory_step_px: 2.0,
             trajectory_max_points: 500,
             pattern_scale: 4,
@@ -242,6 +244,8 @@ struct Writer {
     trajectory_px: Vec<(f64, f64)>,
     ticks: u64,
     sampled: u64,
+    /// The tick (counted as [`Self::ticks`]) of the last `/rover/trajectory`.
+    trajectory_tick: Option<u64>,
     messages: u64,
     targets_reached: u64,
     collisions: u64,
@@ -282,19 +286,39 @@ impl Writer {
         let first = !self.started;
         self.started = true;
 
-        // The arena and the rover body: on the first tick, periodically, and on changes.
+        // The arena and the rover body: on the first tick and periodically the whole arena;
+        // when targets change, only the targets that changed (the same entity ids, so
+        // Foxglove replaces them and keeps the rest).
+        let periodic = first || ns >= self.next_arena_ns;
+        let mut whole = periodic;
+        let mut changed = None;
         if let Some(targets) = &frame.targets_changed {
+            if targets.len() == self.targets.len() {
+                let update = scene::targets_update(
+                    ns,
+                    targets
+                        .iter()
+                        .zip(&self.targets)
+                        .filter(|(new, old)| new != old)
+                        .map(|(new, _)| new),
+                );
+                changed = Some(update).filter(|u| !u.entities.is_empty());
+            } else {
+                whole = true;
+            }
             self.targets.clone_from(targets);
         }
-        let periodic = first || ns >= self.next_arena_ns;
-        if periodic || frame.targets_changed.is_some() {
+        if whole {
             let update = scene::arena_update(ns, &self.scene, &self.targets);
             self.channels.arena.log(&update, ns, &mut self.buf)?;
             self.messages += 1;
-            if periodic {
-                let period_ns = (self.options.arena_every_s.max(0.0) * 1e9) as u64;
-                self.next_arena_ns = ns.saturating_add(period_ns.max(1));
-            }
+        } else if let Some(update) = changed {
+            self.channels.arena.log(&update, ns, &mut self.buf)?;
+            self.messages += 1;
+        }
+        if periodic {
+            let period_ns = (self.options.arena_every_s.max(0.0) * 1e9) as u64;
+            self.next_arena_ns = ns.saturating_add(period_ns.max(1));
         }
         if periodic || self.rover_radius_px != Some(frame.rover_radius_px) {
             self.rover_radius_px = Some(frame.rover_radius_px);
@@ -305,7 +329,7 @@ impl Writer {
 
         self.push_trajectory(frame.pose.x_px, frame.pose.y_px);
         if self.ticks.is_multiple_of(self.options.every_ticks.max(1)) {
-            self.write_sampled(frame, ns, periodic)?;
+            self.write_sampled(frame, ns)?;
         }
 
         for event in &frame.events {
@@ -340,13 +364,17 @@ impl Writer {
     }
 
     /// The per-tick topics of a sampled tick (see [`RecordOptions::every_ticks`]).
-    fn write_sampled(&mut self, frame: &TickFrame, ns: u64, periodic: bool) -> Result<()> {
+    fn write_sampled(&mut self, frame: &TickFrame, ns: u64) -> Result<()> {
         scene::set_rover_transform(&mut self.tf, ns, frame.pose);
         self.channels.tf.log(&self.tf, ns, &mut self.buf)?;
         self.messages += 1;
 
         let every = self.options.trajectory_every_ticks.max(1);
-        if periodic || self.sampled.is_multiple_of(every) {
+        let due = self
+            .trajectory_tick
+            .is_none_or(|last| self.ticks >= last + every);
+        if due {
+            self.trajectory_tick = Some(self.ticks);
             let update = scene::trajectory_update(ns, &self.trajectory_px);
             self.channels.trajectory.log(&update, ns, &mut self.buf)?;
             self.messages += 1;
@@ -682,6 +710,7 @@ impl McapRecorder {
             trajectory_px: Vec::new(),
             ticks: 0,
             sampled: 0,
+            trajectory_tick: None,
             messages: 0,
             targets_reached: 0,
             collisions: 0,
@@ -902,6 +931,19 @@ mod json {
         let _ = serde_json::to_writer(&mut *buf, &v);
     }
 
+    /// A real number with the precision of an `f32` (its shortest round-trip form): the
+    /// readings and the command are `f32` to begin with, and seven significant digits are
+    /// more than a plot shows, while f64's seventeen made most of these documents. Values
+    /// beyond the `f32` range keep their `f64` form; non-finite values are `null`.
+    fn real(buf: &mut Vec<u8>, v: f64) {
+        let f = v as f32;
+        if f.is_finite() || !v.is_finite() {
+            number(buf, f);
+        } else {
+            number(buf, v);
+        }
+    }
+
     fn key(buf: &mut Vec<u8>, k: &str) {
         let _ = serde_json::to_writer(&mut *buf, k);
         buf.push(b':');
@@ -915,7 +957,7 @@ mod json {
         buf.extend_from_slice(b"{\"tick\":");
         number(buf, frame.tick);
         buf.extend_from_slice(b",\"time_s\":");
-        number(buf, frame.time_s);
+        real(buf, frame.time_s);
         if let Some(pattern) = &frame.pattern {
             if !frame.scalars.contains_key("pattern_code") {
                 buf.extend_from_slice(b",\"pattern_code\":");
@@ -926,7 +968,7 @@ mod json {
             if k != "tick" && k != "time_s" {
                 buf.push(b',');
                 key(buf, k);
-                number(buf, *v);
+                real(buf, *v);
             }
         }
         buf.push(b'}');
@@ -937,7 +979,7 @@ mod json {
         buf.extend_from_slice(b"{\"tick\":");
         number(buf, frame.tick);
         buf.extend_from_slice(b",\"time_s\":");
-        number(buf, frame.time_s);
+        real(buf, frame.time_s);
         buf.extend_from_slice(b",\"sensors\":{");
         for (i, s) in frame.sensors.iter().enumerate() {
             if i > 0 {
@@ -945,9 +987,9 @@ mod json {
             }
             key(buf, &s.name);
             buf.extend_from_slice(b"{\"raw_px\":");
-            number(buf, s.raw_px);
+            real(buf, s.raw_px);
             buf.extend_from_slice(b",\"scaled\":");
-            number(buf, s.scaled);
+            real(buf, s.scaled);
             buf.push(b'}');
         }
         buf.extend_from_slice(b"}}");
@@ -958,7 +1000,22 @@ mod json {
         use crate::record::{SensorReading, TickFrame};
         use serde::Serialize;
 
-        // The documents as they were first written, with serde: the reference for the bytes.
+        /// A real as the documents write it: the `f32` value, or the `f64` one beyond the
+        /// `f32` range.
+        struct Real(f64);
+
+        impl Serialize for Real {
+            fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+                let f = self.0 as f32;
+                if f.is_finite() || !self.0.is_finite() {
+                    f.serialize(serializer)
+                } else {
+                    self.0.serialize(serializer)
+                }
+            }
+        }
+
+        // The documents written with serde: the reference for the bytes.
         /// `/controller/scalars`: `{tick, time_s, pattern_code?, NAME: value…}`; non-finite values are
         /// written as `null` (serde_json's rule); scalars named `tick` or `time_s` are left out, and
         /// `pattern_code` is added from the pattern only when the controller did not supply one.
@@ -970,7 +1027,7 @@ mod json {
                 let frame = self.0;
                 let mut map = serializer.serialize_map(None)?;
                 map.serialize_entry("tick", &frame.tick)?;
-                map.serialize_entry("time_s", &frame.time_s)?;
+                map.serialize_entry("time_s", &Real(frame.time_s))?;
                 if let Some(pattern) = &frame.pattern {
                     if !frame.scalars.contains_key("pattern_code") {
                         map.serialize_entry("pattern_code", &pattern.code)?;
@@ -978,7 +1035,7 @@ mod json {
                 }
                 for (key, value) in &frame.scalars {
                     if key != "tick" && key != "time_s" {
-                        map.serialize_entry(key, value)?;
+                        map.serialize_entry(key, &Real(*value))?;
                     }
                 }
                 map.end()
@@ -1002,8 +1059,8 @@ mod json {
                             map.serialize_entry(
                                 &s.name,
                                 &Reading {
-                                    raw_px: s.raw_px,
-                                    scaled: s.scaled,
+                                    raw_px: Real(s.raw_px),
+                                    scaled: Real(s.scaled),
                                 },
                             )?;
                         }
@@ -1012,13 +1069,13 @@ mod json {
                 }
                 #[derive(Serialize)]
                 struct Reading {
-                    raw_px: f64,
-                    scaled: f64,
+                    raw_px: Real,
+                    scaled: Real,
                 }
                 let frame = self.0;
                 let mut map = serializer.serialize_map(Some(3))?;
                 map.serialize_entry("tick", &frame.tick)?;
-                map.serialize_entry("time_s", &frame.time_s)?;
+                map.serialize_entry("time_s", &Real(frame.time_s))?;
                 map.serialize_entry("sensors", &Sensors(&frame.sensors))?;
                 map.end()
             }
@@ -1033,6 +1090,8 @@ mod json {
             odd.scalars.insert("tick".into(), 3.0);
             odd.scalars.insert("quote\"and\\back\u{1}".into(), -0.0);
             odd.scalars.insert("pattern_code".into(), 1e300);
+            odd.scalars.insert("tiny".into(), 1e-45);
+            odd.scalars.insert("big".into(), -3.5e38);
             odd.sensors.push(SensorReading {
                 name: "naïve \"x\"".into(),
                 raw_px: f64::NAN,

@@ -178,41 +178,59 @@ pub(crate) fn arena_update(
         entities.push(e);
     }
 
-    for target in targets {
-        let mut e = entity(time_ns, frames::WORLD, &format!("target/{}", target.number));
-        let c = target_color(target.state);
-        let faint = Color { a: 0.15, ..c };
-        for (radius, col, z) in [
-            (target.visibility_radius_px, faint, 0.1),
-            (target.reach_radius_px, c, 0.2),
-        ] {
-            e.cylinders.push(CylinderPrimitive {
-                pose: Some(pose(target.x_px, target.y_px, z, 0.0)),
-                size: Some(Vector3 {
-                    x: 2.0 * radius,
-                    y: 2.0 * radius,
-                    z: 0.1,
-                }),
-                bottom_scale: 1.0,
-                top_scale: 1.0,
-                color: Some(col),
-            });
-        }
-        e.texts.push(TextPrimitive {
-            pose: Some(pose(target.x_px, target.y_px, 1.0, 0.0)),
-            billboard: true,
-            font_size: 14.0,
-            scale_invariant: true,
-            color: Some(color(0.0, 0.0, 0.0, 1.0)),
-            text: target.number.to_string(),
-        });
-        entities.push(e);
-    }
+    entities.extend(targets.iter().map(|t| target_entity(time_ns, t)));
 
     SceneUpdate {
         deletions: Vec::new(),
         entities,
     }
+}
+
+/// Only the given targets, in the `world` frame: an update of `/arena` that replaces these
+/// entities (same ids) and leaves the walls, obstacles and the other targets as they are.
+pub(crate) fn targets_update<'a>(
+    time_ns: u64,
+    targets: impl IntoIterator<Item = &'a TargetMark>,
+) -> SceneUpdate {
+    SceneUpdate {
+        deletions: Vec::new(),
+        entities: targets
+            .into_iter()
+            .map(|t| target_entity(time_ns, t))
+            .collect(),
+    }
+}
+
+/// A target: its visibility and reach discs coloured by state, and its number.
+fn target_entity(time_ns: u64, target: &TargetMark) -> SceneEntity {
+    let mut e = entity(time_ns, frames::WORLD, &format!("target/{}", target.number));
+    let c = target_color(target.state);
+    let faint = Color { a: 0.15, ..c };
+    for (radius, col, z) in [
+        (target.visibility_radius_px, faint, 0.1),
+        (target.reach_radius_px, c, 0.2),
+    ] {
+        e.cylinders.push(CylinderPrimitive {
+            pose: Some(pose(target.x_px, target.y_px, z, 0.0)),
+            size: Some(Vector3 {
+                x: 2.0 * radius,
+                y: 2.0 * radius,
+                z: 0.1,
+            }),
+            bottom_scale: 1.0,
+            top_scale: 1.0,
+            color: Some(col),
+        });
+    }
+    e.texts.push(TextPrimitive {
+        pose: Some(pose(target.x_px, target.y_px, 1.0, 0.0)),
+        billboard: true,
+        font_size: 14.0,
+        scale_invariant: true,
+        color: Some(color(0.0, 0.0, 0.0, 1.0)),
+        text: target.number.to_string(),
+    });
+    e
 }
 
 /// A disc of `radius_px` centred at (x, y), standing on the floor.
@@ -267,6 +285,7 @@ pub(crate) fn rover_transform(time_ns: u64, pose2: Pose2) -> FrameTransform {
 
 /// The rays in the `rover` frame (world rays are moved into the body frame), coloured by
 /// their length over their range: one line list per colour step, so no per-point colours.
+/// Rays of a step that start at the same point share it through the line's `indices`.
 #[cfg(test)]
 pub(crate) fn rays_update(time_ns: u64, pose2: Pose2, rays: &[Ray]) -> SceneUpdate {
     let mut update = RaysUpdate::default();
@@ -274,15 +293,25 @@ pub(crate) fn rays_update(time_ns: u64, pose2: Pose2, rays: &[Ray]) -> SceneUpda
     update.update
 }
 
+/// One colour step's line list being built: its points, and its indices while a start point
+/// is shared.
+#[derive(Debug, Default)]
+struct Bucket {
+    points: Vec<Point3>,
+    indices: Vec<u32>,
+    /// The index of the last start point.
+    last_start: Option<u32>,
+}
+
 /// [`rays_update`] kept between ticks: [`set`](Self::set) rewrites the message in place, its
-/// strings and point lists reused, so a tick's rays cost no allocation. The message equals
-/// what [`rays_update`] builds for the same input.
+/// strings, point and index lists reused, so a tick's rays cost no allocation. The message
+/// equals what [`rays_update`] builds for the same input.
 #[derive(Debug, Default)]
 pub(crate) struct RaysUpdate {
     /// The message of the last [`set`](Self::set).
     pub(crate) update: SceneUpdate,
-    buckets: [Vec<Point3>; DISTANCE_STEPS + 1],
-    spare: Vec<Vec<Point3>>,
+    buckets: [Bucket; DISTANCE_STEPS + 1],
+    spare: Vec<(Vec<Point3>, Vec<u32>)>,
 }
 
 impl RaysUpdate {
@@ -299,9 +328,21 @@ impl RaysUpdate {
         for ray in rays {
             let (ox, oy) = ray.origin_px;
             let (s, c) = ray.angle_rad.sin_cos();
-            let bucket = &mut self.buckets[distance_step(ray.length_px / ray.range_px)];
-            bucket.push(to_rover(ox, oy));
-            bucket.push(to_rover(ox + c * ray.length_px, oy + s * ray.length_px));
+            let reach = ray.start_px + ray.length_px;
+            let b = &mut self.buckets[distance_step(ray.length_px / ray.range_px)];
+            let start = to_rover(ox, oy);
+            let shared = b.last_start.filter(|&i| b.points[i as usize] == start);
+            let i = match shared {
+                Some(i) => i,
+                None => {
+                    b.points.push(start);
+                    (b.points.len() - 1) as u32
+                }
+            };
+            b.last_start = Some(i);
+            b.points.push(to_rover(ox + c * reach, oy + s * reach));
+            b.indices
+                .extend_from_slice(&[i, (b.points.len() - 1) as u32]);
         }
         if self.update.entities.is_empty() {
             let mut e = entity(time_ns, frames::ROVER, "rays");
@@ -312,23 +353,29 @@ impl RaysUpdate {
         e.timestamp = Some(timestamp(time_ns));
         for mut line in e.lines.drain(..) {
             line.points.clear();
-            self.spare.push(line.points);
+            line.indices.clear();
+            self.spare.push((line.points, line.indices));
         }
-        for (step, points) in self.buckets.iter_mut().enumerate() {
-            if points.is_empty() {
+        for (step, b) in self.buckets.iter_mut().enumerate() {
+            b.last_start = None;
+            if b.points.is_empty() {
                 continue;
             }
-            let next = self.spare.pop().unwrap_or_default();
+            if b.indices.len() == b.points.len() {
+                // Nothing shared: the indices would be 0, 1, 2, …, the default.
+                b.indices.clear();
+            }
+            let (points, indices) = self.spare.pop().unwrap_or_default();
             e.lines.push(LinePrimitive {
                 r#type: line_primitive::Type::LineList as i32,
                 // No pose and z = 0: default fields cost no bytes (the floor is below z = 0).
                 pose: None,
                 thickness: 2.0,
                 scale_invariant: true,
-                points: std::mem::replace(points, next),
+                points: std::mem::replace(&mut b.points, points),
                 color: Some(step_color(step)),
                 colors: Vec::new(),
-                indices: Vec::new(),
+                indices: std::mem::replace(&mut b.indices, indices),
             });
         }
     }
@@ -457,6 +504,7 @@ mod tests {
         let ray = Ray {
             origin_px: (100.0, 50.0),
             angle_rad: std::f64::consts::FRAC_PI_2,
+            start_px: 0.0,
             length_px: 10.0,
             range_px: 20.0,
             hit: true,
@@ -466,6 +514,32 @@ mod tests {
         assert_eq!((line.points[0].x, line.points[0].y), (0.0, 0.0));
         assert_eq!((line.points[1].x, line.points[1].y), (10.0, 0.0));
         assert_eq!(line.color, Some(step_color(4)));
+    }
+
+    #[test]
+    fn rays_from_one_point_share_it_and_reach_past_their_start() {
+        let pose2 = Pose2::default();
+        // Two rays cast from the centre, measured from a 5 px surface; the same colour step.
+        let ray = |angle_rad: f64| Ray {
+            origin_px: (0.0, 0.0),
+            angle_rad,
+            start_px: 5.0,
+            length_px: 10.0,
+            range_px: 20.0,
+            hit: true,
+        };
+        let update = rays_update(0, pose2, &[ray(0.0), ray(std::f64::consts::FRAC_PI_2)]);
+        let line = &update.entities[0].lines[0];
+        let xy: Vec<_> = line.points.iter().map(|p| (p.x, p.y)).collect();
+        assert_eq!(xy, [(0.0, 0.0), (15.0, 0.0), (0.0, 15.0)]);
+        assert_eq!(line.indices, [0, 1, 0, 2]);
+        assert_eq!(line.color, Some(step_color(4)));
+        // Rays from different points need no indices.
+        let mut apart = ray(0.0);
+        apart.origin_px = (1.0, 0.0);
+        let update = rays_update(0, pose2, &[ray(0.0), apart]);
+        assert!(update.entities[0].lines[0].indices.is_empty());
+        assert_eq!(update.entities[0].lines[0].points.len(), 4);
     }
 
     #[test]

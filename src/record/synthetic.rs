@@ -116,6 +116,7 @@ pub fn frame(tick: u64) -> TickFrame {
                     pose.y_px + radius_px * (pose.angle_rad + mount_rad).sin(),
                 ),
                 angle_rad,
+                start_px: 0.0,
                 length_px,
                 range_px,
                 hit,
