@@ -11,8 +11,9 @@
 //!   the recording work runs on the episode's thread: its cost over `without` is what the writer
 //!   costs in CPU per tick.
 //!
-//! Before criterion runs, the bench prints its own interleaved measurement (rounds of the three
-//! variants in turn, medians): wall time per tick, the ratio (with − without) / without, and the
+//! Before criterion runs, the bench prints its own interleaved measurement (rounds of the
+//! variants in turn, medians; also recording every 10th tick, and all of it again for the
+//! `spark` controller, whose ticks settle the RD-CNN and record its pattern): wall time per tick, the ratio (with − without) / without, and the
 //! CPU time per tick of the episode's thread and of the whole process (episode + writer).
 //!
 //! `cargo bench --bench episode` (quick: `-- --warm-up-time 1 --measurement-time 3`).
@@ -40,16 +41,20 @@ fn arena() -> Arena {
 }
 
 fn setup(arena: &Arena) -> (World, Box<dyn Controller>) {
+    setup_with(arena, "basic")
+}
+
+fn setup_with(arena: &Arena, controller: &str) -> (World, Box<dyn Controller>) {
     (
         World::new(arena, 1).expect("world"),
-        controller_by_name("basic", 1).expect("basic"),
+        controller_by_name(controller, 1).expect("controller"),
     )
 }
 
 fn metadata() -> RunMetadata {
     RunMetadata {
         arena: "spark-testing".into(),
-        controller: "basic".into(),
+        controller: "bench".into(),
         seed: 1,
         version: "bench".into(),
         parameters: Default::default(),
@@ -57,8 +62,19 @@ fn metadata() -> RunMetadata {
 }
 
 fn observer(path: &Path, arena: &Arena, world: &World, writer_thread: bool) -> McapObserver {
+    observer_every(path, arena, world, writer_thread, 1)
+}
+
+fn observer_every(
+    path: &Path,
+    arena: &Arena,
+    world: &World,
+    writer_thread: bool,
+    every_ticks: u64,
+) -> McapObserver {
     let options = RecordOptions {
         writer_thread,
+        every_ticks,
         ..RecordOptions::default()
     };
     McapObserver::create(path, true, &metadata(), arena, world, options).expect("create")
@@ -97,15 +113,26 @@ fn median(v: &[f64]) -> f64 {
     v[v.len() / 2]
 }
 
-/// Rounds of the three variants in turn; prints medians per tick and the ratios.
-fn interleaved(arena: &Arena, dir: &Path) {
+/// The variants of the interleaved measurement: name, and the recording (writer thread,
+/// every K-th tick) if any.
+const VARIANTS: [(&str, Option<(bool, u64)>); 4] = [
+    ("without recording", None),
+    ("recording (writer thread)", Some((true, 1))),
+    ("recording (inline writer)", Some((false, 1))),
+    ("recording every 10th tick", Some((true, 10))),
+];
+
+/// Rounds of the variants in turn for `controller`; prints medians per tick and the ratios.
+fn interleaved(arena: &Arena, dir: &Path, controller_name: &str) {
     let path = dir.join("interleaved.mcap");
-    let mut samples: [Samples; 3] = Default::default();
-    let mut bytes = 0;
+    let mut samples: [Samples; VARIANTS.len()] = Default::default();
+    let mut bytes = [0u64; VARIANTS.len()];
     for _ in 0..ROUNDS {
         for (variant, s) in samples.iter_mut().enumerate() {
-            let (mut world, mut controller) = setup(arena);
-            let mut rec = (variant > 0).then(|| observer(&path, arena, &world, variant == 1));
+            let (mut world, mut controller) = setup_with(arena, controller_name);
+            let mut rec = VARIANTS[variant]
+                .1
+                .map(|(thread, every)| observer_every(&path, arena, &world, thread, every));
             let (t0, c0, p0) = (
                 Instant::now(),
                 cpu_s(libc::CLOCK_THREAD_CPUTIME_ID),
@@ -119,42 +146,35 @@ fn interleaved(arena: &Arena, dir: &Path) {
             s.process_cpu
                 .push(per_tick(cpu_s(libc::CLOCK_PROCESS_CPUTIME_ID) - p0));
             if let Some(summary) = rec.as_ref().and_then(|r| r.summary()) {
-                bytes = summary.bytes;
+                bytes[variant] = summary.bytes;
             }
         }
     }
-    let names = [
-        "without recording",
-        "recording (writer thread)",
-        "recording (inline writer)",
-    ];
     eprintln!(
-        "episode: basic on spark-testing.ron, {TICKS} ticks, median of {ROUNDS} interleaved rounds, µs per tick:"
+        "episode: {controller_name} on spark-testing.ron, {TICKS} ticks, median of {ROUNDS} interleaved rounds, µs per tick:"
     );
     let base = median(&samples[0].wall);
     let base_cpu = median(&samples[0].process_cpu);
-    for (name, s) in names.iter().zip(&samples) {
+    for (((name, _), s), bytes) in VARIANTS.iter().zip(&samples).zip(bytes) {
         let (wall, thread, process) = (
             median(&s.wall),
             median(&s.thread_cpu),
             median(&s.process_cpu),
         );
         eprintln!(
-            "  {name:27} wall {wall:6.2} ({:+6.1} %)  episode-thread CPU {thread:6.2}  process CPU {process:6.2} ({:+6.1} %)",
+            "  {name:27} wall {wall:6.2} ({:+6.1} %)  episode-thread CPU {thread:6.2}  process CPU {process:6.2} ({:+6.1} %)  {:4.0} bytes/tick",
             100.0 * (wall - base) / base,
             100.0 * (process - base_cpu) / base_cpu,
+            bytes as f64 / TICKS as f64,
         );
     }
-    eprintln!(
-        "  file: {bytes} bytes, {:.0} bytes per tick",
-        bytes as f64 / TICKS as f64
-    );
 }
 
 fn episode(c: &mut Criterion) {
     let arena = arena();
     let dir = tempfile::tempdir().expect("temp dir");
-    interleaved(&arena, dir.path());
+    interleaved(&arena, dir.path(), "basic");
+    interleaved(&arena, dir.path(), "spark");
 
     let mut group = c.benchmark_group("episode basic spark-testing");
     group.throughput(Throughput::Elements(TICKS));
