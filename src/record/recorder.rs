@@ -178,22 +178,37 @@ const SPARE_TICKS: usize = BATCH_TICKS * (BATCHES_IN_FLIGHT + 2);
 /// Every this many ticks the writer starts the writeback of what it wrote so far.
 const WRITEBACK_TICKS: u64 = 1024;
 
-/// Starts writing the file's dirty pages to disk without waiting for it, so the `sync_all` in
-/// [`McapRecorder::finish`] finds little left to write: without it, a recording's whole file
-/// is still in the page cache at the end, and the episode waits for all of it there.
+/// Starts writing the file's dirty pages from byte `from` to its current end to disk without
+/// waiting for it, so the `sync_all` in [`McapRecorder::finish`] finds little left to write
+/// (without it, a recording's whole file is still in the page cache at the end, and the episode
+/// waits for all of it there). Returns the end, where the next call starts: each call covers
+/// only what was written since the last, because a whole-file range makes the kernel walk all
+/// the file's pages every time (kernel time growing with the recording's length).
 #[cfg(target_os = "linux")]
-fn start_writeback(file: &File) {
+fn start_writeback(file: &File, from: u64) -> u64 {
     use std::os::fd::AsRawFd;
-    // SAFETY: a valid open descriptor; SYNC_FILE_RANGE_WRITE only starts the writeback of
-    // the whole file (offset 0, length 0 = to the end). A failure here is harmless: the
-    // final sync still writes everything.
-    unsafe {
-        libc::sync_file_range(file.as_raw_fd(), 0, 0, libc::SYNC_FILE_RANGE_WRITE);
+    let Ok(end) = file.metadata().map(|m| m.len()) else {
+        return from;
+    };
+    if end > from {
+        // SAFETY: a valid open descriptor; SYNC_FILE_RANGE_WRITE only starts the writeback
+        // of the given range. A failure here is harmless: the final sync writes everything.
+        unsafe {
+            libc::sync_file_range(
+                file.as_raw_fd(),
+                from as libc::off64_t,
+                (end - from) as libc::off64_t,
+                libc::SYNC_FILE_RANGE_WRITE,
+            );
+        }
     }
+    end
 }
 
 #[cfg(not(target_os = "linux"))]
-fn start_writeback(_file: &File) {}
+fn start_writeback(_file: &File, from: u64) -> u64 {
+    from
+}
 
 /// One tick for the writer: a finished frame (the public [`McapRecorder::record`]), or the
 /// compact tick of [`super::McapObserver`], which the writer turns into a frame itself.
@@ -260,6 +275,8 @@ struct Writer {
     rays: scene::RaysUpdate,
     /// The file again, to start its writeback now and then (see [`start_writeback`]).
     writeback: Option<File>,
+    /// Where the next writeback starts: the file's end at the last one.
+    written_back: u64,
 }
 
 impl Writer {
@@ -357,7 +374,7 @@ impl Writer {
         self.ticks += 1;
         if self.ticks.is_multiple_of(WRITEBACK_TICKS) {
             if let Some(file) = &self.writeback {
-                start_writeback(file);
+                self.written_back = start_writeback(file, self.written_back);
             }
         }
         Ok(())
@@ -720,6 +737,7 @@ impl McapRecorder {
             tf: FrameTransform::default(),
             rays: scene::RaysUpdate::default(),
             writeback,
+            written_back: 0,
         };
         if let Some(handle) = &writer.handle {
             handle
