@@ -11,8 +11,8 @@
 //!   the recording work runs on the episode's thread: its cost over `without` is what the writer
 //!   costs in CPU per tick.
 //!
-//! Before criterion runs, the bench prints its own interleaved measurement (rounds of the
-//! variants in turn, medians; also recording every 10th tick, and all of it again for the
+//! Before criterion runs, the bench prints its own interleaved measurement (21 rounds of the
+//! variants in turn, medians and the best round — the shared machine's noise only ever adds; also recording every 10th tick, and all of it again for the
 //! `spark` controller, whose ticks settle the RD-CNN and record its pattern): wall time per tick, the ratio (with − without) / without, and the
 //! CPU time per tick of the episode's thread and of the whole process (episode + writer).
 //!
@@ -30,7 +30,7 @@ use spark_rover::sim::{Arena, World};
 /// Control ticks per episode.
 const TICKS: u64 = 10_000;
 /// Rounds of the printed interleaved measurement.
-const ROUNDS: usize = 7;
+const ROUNDS: usize = 21;
 
 fn arena() -> Arena {
     Arena::load(concat!(
@@ -155,15 +155,19 @@ fn interleaved(arena: &Arena, dir: &Path, controller_name: &str) {
     );
     let base = median(&samples[0].wall);
     let base_cpu = median(&samples[0].process_cpu);
+    let best = |v: &[f64]| v.iter().copied().fold(f64::INFINITY, f64::min);
+    let base_best = best(&samples[0].wall);
     for (((name, _), s), bytes) in VARIANTS.iter().zip(&samples).zip(bytes) {
         let (wall, thread, process) = (
             median(&s.wall),
             median(&s.thread_cpu),
             median(&s.process_cpu),
         );
+        let wall_best = best(&s.wall);
         eprintln!(
-            "  {name:27} wall {wall:6.2} ({:+6.1} %)  episode-thread CPU {thread:6.2}  process CPU {process:6.2} ({:+6.1} %)  {:4.0} bytes/tick",
+            "  {name:27} wall {wall:6.2} ({:+6.1} %)  best {wall_best:6.2} ({:+6.1} %)  episode-thread CPU {thread:6.2}  process CPU {process:6.2} ({:+6.1} %)  {:4.0} bytes/tick",
             100.0 * (wall - base) / base,
+            100.0 * (wall_best - base_best) / base_best,
             100.0 * (process - base_cpu) / base_cpu,
             bytes as f64 / TICKS as f64,
         );
