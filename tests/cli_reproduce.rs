@@ -7,15 +7,10 @@ use common::bin;
 #[test]
 fn quick_reproduction_writes_the_report_and_figures() {
     let dir = tempfile::tempdir().unwrap();
-    let out = bin()
-        .args(["reproduce", "--quick", "--out"])
-        .arg(dir.path())
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+    common::succeed(
+        bin()
+            .args(["reproduce", "--quick", "--out"])
+            .arg(dir.path()),
     );
     let md = std::fs::read_to_string(dir.path().join("REPORT.md")).unwrap();
     for title in [

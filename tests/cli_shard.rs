@@ -4,20 +4,7 @@
 use std::process::Command;
 
 mod common;
-use common::{arena, bin, json_of};
-
-/// Drop wall-clock fields (`seconds`, `elapsed_s`), which differ between any two runs.
-fn without_timings(v: &mut serde_json::Value) {
-    match v {
-        serde_json::Value::Object(m) => {
-            m.remove("seconds");
-            m.remove("elapsed_s");
-            m.values_mut().for_each(without_timings);
-        }
-        serde_json::Value::Array(a) => a.iter_mut().for_each(without_timings),
-        _ => {}
-    }
-}
+use common::{arena, bin, json_of, without_timings};
 
 fn json(cmd: &mut Command) -> serde_json::Value {
     let mut v = json_of(cmd);
@@ -36,17 +23,12 @@ fn check(experiment: &str, args: &[String]) {
     let mut files = Vec::new();
     for i in [3, 1, 2] {
         let f = dir.path().join(format!("shard{i}.jsonl"));
-        let out = bin()
-            .args(["experiment", experiment])
-            .args(args)
-            .args(["--shard", &format!("{i}/3"), "--shard-out"])
-            .arg(&f)
-            .output()
-            .unwrap();
-        assert!(
-            out.status.success(),
-            "{}",
-            String::from_utf8_lossy(&out.stderr)
+        common::succeed(
+            bin()
+                .args(["experiment", experiment])
+                .args(args)
+                .args(["--shard", &format!("{i}/3"), "--shard-out"])
+                .arg(&f),
         );
         files.push(f);
     }

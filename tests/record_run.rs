@@ -189,18 +189,7 @@ fn experiment_representation_records_each_phase_without_changing_its_results() {
                 .args(["--record-dir", rec.to_str().unwrap(), "--record-every", "7"]),
         );
     let strip = |mut v: serde_json::Value| {
-        fn walk(v: &mut serde_json::Value) {
-            match v {
-                serde_json::Value::Object(m) => {
-                    m.remove("seconds");
-                    m.remove("elapsed_s");
-                    m.values_mut().for_each(walk);
-                }
-                serde_json::Value::Array(a) => a.iter_mut().for_each(walk),
-                _ => {}
-            }
-        }
-        walk(&mut v);
+        common::without_timings(&mut v);
         v
     };
     let seed = recorded["per_seed"][0].clone();

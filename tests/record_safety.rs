@@ -1,15 +1,11 @@
 //! Nothing lost, nothing half-written: temporary names, --force, unwritable paths, bad input.
 
-use spark_rover::record::{self, synthetic, McapRecorder, RunMetadata};
+use spark_rover::record::{self, synthetic, McapRecorder};
 use spark_rover::Error;
 
-fn meta() -> RunMetadata {
-    RunMetadata {
-        arena: "synthetic".into(),
-        controller: "fake".into(),
-        ..Default::default()
-    }
-}
+mod common;
+use common::bin;
+use common::synthetic_metadata as meta;
 
 #[test]
 fn the_file_appears_only_when_finished() {
@@ -125,9 +121,6 @@ fn the_interrupt_flag_starts_clear() {
     assert!(!record::interrupted());
 }
 
-mod common;
-use common::bin;
-
 #[test]
 fn inspect_cli_reports_and_rejects_bad_files_with_exit_code_2() {
     let dir = tempfile::tempdir().unwrap();
@@ -138,24 +131,12 @@ fn inspect_cli_reports_and_rejects_bad_files_with_exit_code_2() {
     }
     let summary = rec.finish().unwrap();
 
-    let out = bin()
-        .arg("inspect")
-        .arg(&path)
-        .arg("--json")
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let doc: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let doc = common::json_of(bin().arg("inspect").arg(&path).arg("--json"));
     assert_eq!(doc["targets_reached"], summary.targets_reached);
     assert_eq!(doc["collisions"], summary.collisions);
     assert_eq!(doc["messages"], summary.messages);
 
-    let out = bin().arg("inspect").arg(&path).output().unwrap();
-    assert!(out.status.success());
+    let out = common::succeed(bin().arg("inspect").arg(&path));
     assert!(String::from_utf8_lossy(&out.stdout).contains("/controller/scalars"));
 
     let missing = dir.path().join("missing.mcap");

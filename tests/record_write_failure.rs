@@ -1,16 +1,11 @@
 //! A write failure on the writer thread stops the recording: the next `record()` or `finish()`
 //! fails, and no file is left, neither under the final name nor the temporary one.
 
-use spark_rover::record::{self, synthetic, McapRecorder, RecordOptions, RunMetadata};
+use spark_rover::record::{self, synthetic, McapRecorder, RecordOptions};
 use spark_rover::Error;
 
-fn meta() -> RunMetadata {
-    RunMetadata {
-        arena: "synthetic".into(),
-        controller: "fake".into(),
-        ..Default::default()
-    }
-}
+mod common;
+use common::synthetic_metadata as meta;
 
 /// Writes beyond `RLIMIT_FSIZE` fail with EFBIG (SIGXFSZ ignored). This binary holds only this
 /// test, so the limit cannot disturb another test's files.

@@ -2,15 +2,10 @@
 //! the same bytes with and without it (a write failure on the writer thread:
 //! `record_write_failure.rs`).
 
-use spark_rover::record::{synthetic, McapRecorder, RecordOptions, RunMetadata};
+use spark_rover::record::{synthetic, McapRecorder, RecordOptions};
 
-fn meta() -> RunMetadata {
-    RunMetadata {
-        arena: "synthetic".into(),
-        controller: "fake".into(),
-        ..Default::default()
-    }
-}
+mod common;
+use common::synthetic_metadata as meta;
 
 fn options(writer_thread: bool) -> RecordOptions {
     RecordOptions {

@@ -79,30 +79,24 @@ fn a_frozen_brain_does_not_change_but_still_drives() {
 fn experiment_json_has_the_issue_shape() {
     let dir = tempfile::tempdir().unwrap();
     let brain = dir.path().join("b.ron");
-    let out = common::bin()
-        .args([
-            "experiment",
-            "representation",
-            "--seeds",
-            "2",
-            "--cycles",
-            "10",
-            "--test-cycles",
-            "3",
-            "--basin-res",
-            "11",
-            "--json",
-            "--save-brain",
-        ])
-        .arg(&brain)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+    let v = common::json_of(
+        common::bin()
+            .args([
+                "experiment",
+                "representation",
+                "--seeds",
+                "2",
+                "--cycles",
+                "10",
+                "--test-cycles",
+                "3",
+                "--basin-res",
+                "11",
+                "--json",
+                "--save-brain",
+            ])
+            .arg(&brain),
     );
-    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(v["seeds"], serde_json::json!([0, 1]));
     for phase in ["phase2", "phase3"] {
         for ctx in ["no_context", "context"] {
@@ -120,51 +114,40 @@ fn experiment_json_has_the_issue_shape() {
     // One brain per seed; it loads back and tests without relearning.
     let b0 = dir.path().join("b-seed0.ron");
     assert!(RepresentationBrain::load(&b0).is_ok());
-    let out = common::bin()
-        .args([
-            "experiment",
-            "representation",
-            "--seed",
-            "4",
-            "--test-cycles",
-            "2",
-            "--basin-res",
-            "11",
-            "--json",
-            "--load-brain",
-        ])
-        .arg(&b0)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+    let v = common::json_of(
+        common::bin()
+            .args([
+                "experiment",
+                "representation",
+                "--seed",
+                "4",
+                "--test-cycles",
+                "2",
+                "--basin-res",
+                "11",
+                "--json",
+                "--load-brain",
+            ])
+            .arg(&b0),
     );
-    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert!(v["learning"].is_null());
     // `run` knows the controller and its brain flags.
-    let out = common::bin()
-        .args([
-            "run",
-            "--arena",
-            "arenas/representation-learning.ron",
-            "--controller",
-            "representation",
-            "--frozen",
-            "--ticks",
-            "200",
-            "--load-brain",
-        ])
-        .arg(&b0)
-        .arg("--save-brain")
-        .arg(dir.path().join("again.ron"))
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+    common::succeed(
+        common::bin()
+            .args([
+                "run",
+                "--arena",
+                "arenas/representation-learning.ron",
+                "--controller",
+                "representation",
+                "--frozen",
+                "--ticks",
+                "200",
+                "--load-brain",
+            ])
+            .arg(&b0)
+            .arg("--save-brain")
+            .arg(dir.path().join("again.ron")),
     );
     assert!(RepresentationBrain::load(&dir.path().join("again.ron")).is_ok());
     let out = common::bin()

@@ -8,6 +8,8 @@
 //! SPARK_ROVER_BLESS=1 cargo test --release --test sim_golden
 //! ```
 
+mod common;
+
 use std::collections::BTreeMap;
 
 use serde::{Deserialize, Serialize};
@@ -61,38 +63,7 @@ fn compute() -> BTreeMap<String, Entry> {
 
 #[test]
 fn collisions_match_the_golden_file() {
-    let now = compute();
-    if std::env::var_os("SPARK_ROVER_BLESS").is_some() {
-        let text = serde_json::to_string_pretty(&now).unwrap() + "\n";
-        std::fs::write(GOLDEN, text).unwrap();
-        eprintln!("wrote {GOLDEN}");
-        return;
-    }
-    let text = std::fs::read_to_string(GOLDEN).unwrap_or_else(|e| {
-        panic!(
-            "cannot read {GOLDEN} ({e}); create it with \
-             SPARK_ROVER_BLESS=1 cargo test --release --test sim_golden"
-        )
+    common::check_golden(GOLDEN, "sim_golden", "behaviour", &compute(), |now| {
+        serde_json::to_string_pretty(now).unwrap() + "\n"
     });
-    let golden: BTreeMap<String, Entry> = serde_json::from_str(&text).unwrap();
-    let mut diffs = Vec::new();
-    for key in golden
-        .keys()
-        .chain(now.keys())
-        .collect::<std::collections::BTreeSet<_>>()
-    {
-        if golden.get(key) != now.get(key) {
-            diffs.push(format!(
-                "{key}: golden {:?}, now {:?}",
-                golden.get(key),
-                now.get(key)
-            ));
-        }
-    }
-    assert!(
-        diffs.is_empty(),
-        "behaviour changed; if deliberate, regenerate with \
-         SPARK_ROVER_BLESS=1 cargo test --release --test sim_golden\n{}",
-        diffs.join("\n")
-    );
 }

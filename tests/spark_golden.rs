@@ -10,7 +10,9 @@
 //! SPARK_ROVER_BLESS=1 cargo test --release --test spark_golden
 //! ```
 
-use std::collections::{BTreeMap, BTreeSet};
+mod common;
+
+use std::collections::BTreeMap;
 
 use serde::{Deserialize, Serialize};
 use spark_rover::experiment::spark::{
@@ -86,33 +88,12 @@ fn compute() -> BTreeMap<String, Entry> {
 
 #[test]
 fn spark_counts_match_the_golden_file() {
-    let now = compute();
-    if std::env::var_os("SPARK_ROVER_BLESS").is_some() {
-        let text = serde_json::to_string(&now).unwrap().replace("},", "},\n") + "\n";
-        std::fs::write(GOLDEN, text).unwrap();
-        eprintln!("wrote {GOLDEN}");
-        return;
-    }
-    let text = std::fs::read_to_string(GOLDEN).unwrap_or_else(|e| {
-        panic!(
-            "cannot read {GOLDEN} ({e}); create it with \
-             SPARK_ROVER_BLESS=1 cargo test --release --test spark_golden"
-        )
-    });
-    let golden: BTreeMap<String, Entry> = serde_json::from_str(&text).unwrap();
-    let diffs: Vec<String> = golden
-        .keys()
-        .chain(now.keys())
-        .collect::<BTreeSet<_>>()
-        .into_iter()
-        .filter(|k| golden.get(*k) != now.get(*k))
-        .map(|k| format!("{k}: golden {:?}, now {:?}", golden.get(k), now.get(k)))
-        .collect();
-    assert!(
-        diffs.is_empty(),
-        "SPARK behaviour changed; if deliberate, regenerate with \
-         SPARK_ROVER_BLESS=1 cargo test --release --test spark_golden\n{}",
-        diffs.join("\n")
+    common::check_golden(
+        GOLDEN,
+        "spark_golden",
+        "SPARK behaviour",
+        &compute(),
+        |now| serde_json::to_string(now).unwrap().replace("},", "},\n") + "\n",
     );
 }
 

@@ -35,3 +35,61 @@ pub fn json(args: &[&str]) -> serde_json::Value {
 pub fn arena(name: &str) -> String {
     format!("{}/arenas/{name}", env!("CARGO_MANIFEST_DIR"))
 }
+
+/// Drop wall-clock fields (`seconds`, `elapsed_s`), which differ between any two runs.
+pub fn without_timings(v: &mut serde_json::Value) {
+    match v {
+        serde_json::Value::Object(m) => {
+            m.remove("seconds");
+            m.remove("elapsed_s");
+            m.values_mut().for_each(without_timings);
+        }
+        serde_json::Value::Array(a) => a.iter_mut().for_each(without_timings),
+        _ => {}
+    }
+}
+
+/// Compare `now` with the golden map in `path`, or, with `SPARK_ROVER_BLESS` set, write `now`
+/// there as `text(now)`. Fails listing every key whose entry differs, and says how to
+/// regenerate the file (`cargo test --release --test TEST` with the variable set).
+pub fn check_golden<E>(
+    path: &str,
+    test: &str,
+    what: &str,
+    now: &std::collections::BTreeMap<String, E>,
+    text: impl Fn(&std::collections::BTreeMap<String, E>) -> String,
+) where
+    E: serde::de::DeserializeOwned + PartialEq + std::fmt::Debug,
+{
+    let regenerate = format!("SPARK_ROVER_BLESS=1 cargo test --release --test {test}");
+    if std::env::var_os("SPARK_ROVER_BLESS").is_some() {
+        std::fs::write(path, text(now)).unwrap();
+        eprintln!("wrote {path}");
+        return;
+    }
+    let golden_text = std::fs::read_to_string(path)
+        .unwrap_or_else(|e| panic!("cannot read {path} ({e}); create it with {regenerate}"));
+    let golden: std::collections::BTreeMap<String, E> = serde_json::from_str(&golden_text).unwrap();
+    let diffs: Vec<String> = golden
+        .keys()
+        .chain(now.keys())
+        .collect::<std::collections::BTreeSet<_>>()
+        .into_iter()
+        .filter(|k| golden.get(*k) != now.get(*k))
+        .map(|k| format!("{k}: golden {:?}, now {:?}", golden.get(k), now.get(k)))
+        .collect();
+    assert!(
+        diffs.is_empty(),
+        "{what} changed; if deliberate, regenerate with {regenerate}\n{}",
+        diffs.join("\n")
+    );
+}
+
+/// The metadata the recorder tests give their synthetic episodes.
+pub fn synthetic_metadata() -> spark_rover::record::RunMetadata {
+    spark_rover::record::RunMetadata {
+        arena: "synthetic".into(),
+        controller: "fake".into(),
+        ..Default::default()
+    }
+}
