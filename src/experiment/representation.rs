@@ -118,6 +118,16 @@ enum Driver<'a> {
     Random(Box<RandomMotorController>),
 }
 
+impl Driver<'_> {
+    /// The driving controller, whichever it is.
+    fn controller(&mut self) -> &mut dyn Controller {
+        match self {
+            Driver::Brain(c) => &mut **c,
+            Driver::Random(c) => &mut **c,
+        }
+    }
+}
+
 /// Which recording a phase writes: `plan`'s file for `phase` of the experiment's `seed`.
 #[derive(Debug, Clone, Copy)]
 pub struct PhaseRecording<'a> {
@@ -129,6 +139,18 @@ pub struct PhaseRecording<'a> {
     pub learning: bool,
     /// The experiment's seed (not the phase's derived one).
     pub seed: u64,
+}
+
+impl<'a> PhaseRecording<'a> {
+    /// The recording of `phase` of the experiment's `seed` when there is a `plan`.
+    fn of(plan: Option<&'a RecordPlan>, phase: &'a str, learning: bool, seed: u64) -> Option<Self> {
+        plan.map(|plan| Self {
+            plan,
+            phase,
+            learning,
+            seed,
+        })
+    }
 }
 
 /// Run `cycles` cycles in `world`, recorded to `recording` (the whole phase as one episode,
@@ -147,14 +169,10 @@ fn run_cycles(
     let mut rec = MaybeRecording::new(
         recording
             .map(|r| {
-                let name = match driver {
-                    Driver::Brain(c) => c.name().to_string(),
-                    Driver::Random(c) => c.name().to_string(),
-                };
                 r.plan.open(
                     "representation",
                     r.phase,
-                    &name,
+                    driver.controller().name(),
                     r.seed,
                     arena,
                     &world,
@@ -185,10 +203,7 @@ fn run_cycles(
         let mut traj = Vec::new();
         while n < cap {
             let obs = world.observation().clone();
-            let cmd = match driver {
-                Driver::Brain(c) => c.act(&obs),
-                Driver::Random(c) => c.act(&obs),
-            };
+            let cmd = driver.controller().act(&obs);
             if k < record {
                 let code = match driver {
                     Driver::Brain(c) => c.last_step().and_then(|s| s.code),
@@ -205,16 +220,10 @@ fn run_cycles(
             n += 1;
             ticks += 1;
             if let Some(number) = out.target_reached {
-                match driver {
-                    Driver::Brain(c) => c.on_target_reached(number),
-                    Driver::Random(c) => c.on_target_reached(number),
-                }
+                driver.controller().on_target_reached(number);
                 found += 1;
             }
-            let controller: &dyn Controller = match driver {
-                Driver::Brain(c) => &**c,
-                Driver::Random(c) => &**c,
-            };
+            let controller: &dyn Controller = driver.controller();
             rec.observer().on_tick(
                 &world,
                 &TickRecord {
@@ -248,19 +257,13 @@ fn run_cycles(
             // A failed cycle: the rover starts again from the arena's start pose.
             collisions += world.collisions_total();
             world = World::new(arena, seed)?;
-            match driver {
-                Driver::Brain(c) => c.on_episode_end(),
-                Driver::Random(c) => c.on_episode_end(),
-            }
+            driver.controller().on_episode_end();
         }
         if let Some(pb) = progress {
             pb.inc(1);
         }
     }
-    match driver {
-        Driver::Brain(c) => c.on_episode_end(),
-        Driver::Random(c) => c.on_episode_end(),
-    }
+    driver.controller().on_episode_end();
     rec.finish(&world, ticks, found)?;
     let n = logs.len().max(1) as f64;
     let c1 = counters(driver);
@@ -462,12 +465,7 @@ pub fn run_seed(
                 params,
                 phase_seed(seed, 1),
                 progress,
-                arenas.record.as_ref().map(|plan| PhaseRecording {
-                    plan,
-                    phase: "learning",
-                    learning: true,
-                    seed,
-                }),
+                PhaseRecording::of(arenas.record.as_ref(), "learning", true, seed),
             )?;
             (b, Some(run))
         }
@@ -483,12 +481,7 @@ pub fn run_seed(
             phase_seed(seed, phase),
             record,
             progress,
-            plan.map(|plan| PhaseRecording {
-                plan,
-                phase: &name,
-                learning: false,
-                seed,
-            }),
+            PhaseRecording::of(plan, &name, false, seed),
         )
     };
     let phase2_no_context = t(&arenas.learning, false, 2, 5)?;
@@ -502,12 +495,7 @@ pub fn run_seed(
             params,
             phase_seed(seed, phase),
             progress,
-            plan.map(|plan| PhaseRecording {
-                plan,
-                phase: &name,
-                learning: false,
-                seed,
-            }),
+            PhaseRecording::of(plan, &name, false, seed),
         )
     };
     let baseline_phase2 = b(&arenas.learning, 2)?;

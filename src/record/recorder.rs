@@ -962,6 +962,14 @@ mod json {
         }
     }
 
+    /// The start both documents share: `{"tick":…,"time_s":…`.
+    fn open_with_time(frame: &TickFrame, buf: &mut Vec<u8>) {
+        buf.extend_from_slice(b"{\"tick\":");
+        number(buf, frame.tick);
+        buf.extend_from_slice(b",\"time_s\":");
+        real(buf, frame.time_s);
+    }
+
     fn key(buf: &mut Vec<u8>, k: &str) {
         let _ = serde_json::to_writer(&mut *buf, k);
         buf.push(b':');
@@ -972,10 +980,7 @@ mod json {
     /// out, and `pattern_code` is added from the pattern only when the controller did not
     /// supply one.
     pub(super) fn scalars(frame: &TickFrame, buf: &mut Vec<u8>) {
-        buf.extend_from_slice(b"{\"tick\":");
-        number(buf, frame.tick);
-        buf.extend_from_slice(b",\"time_s\":");
-        real(buf, frame.time_s);
+        open_with_time(frame, buf);
         if let Some(pattern) = &frame.pattern {
             if !frame.scalars.contains_key("pattern_code") {
                 buf.extend_from_slice(b",\"pattern_code\":");
@@ -994,10 +999,7 @@ mod json {
 
     /// `/sensors/readings`: `{tick, time_s, sensors: {NAME: {raw_px, scaled}}}`.
     pub(super) fn readings(frame: &TickFrame, buf: &mut Vec<u8>) {
-        buf.extend_from_slice(b"{\"tick\":");
-        number(buf, frame.tick);
-        buf.extend_from_slice(b",\"time_s\":");
-        real(buf, frame.time_s);
+        open_with_time(frame, buf);
         buf.extend_from_slice(b",\"sensors\":{");
         for (i, s) in frame.sensors.iter().enumerate() {
             if i > 0 {
