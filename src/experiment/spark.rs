@@ -133,26 +133,6 @@ pub struct TestOutcome {
     pub collision_points: Vec<(f32, f32)>,
 }
 
-/// Run one test of `controller` in a fresh world of `arena`.
-pub fn run_test(
-    arena: &Arena,
-    seed: u64,
-    controller: &mut dyn Controller,
-    targets: u64,
-    action_cap: u64,
-    record_trajectory: bool,
-) -> Result<TestOutcome> {
-    let mut world = World::new(arena, seed)?;
-    run_test_in(
-        &mut world,
-        controller,
-        targets,
-        action_cap,
-        record_trajectory,
-        &mut (),
-    )
-}
-
 /// A test, recorded as `spark-{phase}-{controller}-seed{seed}.mcap` when `plan` is set.
 fn run_test_recorded(
     arena: &Arena,
