@@ -11,10 +11,13 @@
 //!   the recording work runs on the episode's thread: its cost over `without` is what the writer
 //!   costs in CPU per tick.
 //!
-//! Before criterion runs, the bench prints its own interleaved measurement (21 rounds of the
-//! variants in turn, medians and the best round — the shared machine's noise only ever adds; also recording every 10th tick, and all of it again for the
-//! `spark` controller, whose ticks settle the RD-CNN and record its pattern): wall time per tick, the ratio (with − without) / without, and the
-//! CPU time per tick of the episode's thread and of the whole process (episode + writer).
+//! Before criterion runs, the bench prints its own interleaved measurement: 21 rounds of the
+//! variants in turn (also recording every 10th tick, and all of it again for the `spark`
+//! controller, whose ticks settle the RD-CNN and record its pattern). For each variant: the
+//! median wall time per tick and its ratio (with − without) / without; the median of the
+//! per-round ratios ("paired": slow drifts of the load cancel within a round); the best round
+//! (the shared machine's noise only ever adds); the CPU time per tick of the episode's thread
+//! and of the whole process (episode + writer).
 //!
 //! `cargo bench --bench episode` (quick: `-- --warm-up-time 1 --measurement-time 3`).
 
@@ -62,7 +65,7 @@ fn metadata() -> RunMetadata {
 }
 
 fn observer(path: &Path, arena: &Arena, world: &World, writer_thread: bool) -> McapObserver {
-    observer_every(path, arena, world, writer_thread, 1)
+    observer_every(path, arena, world, writer_thread, 1, true)
 }
 
 fn observer_every(
@@ -71,10 +74,12 @@ fn observer_every(
     world: &World,
     writer_thread: bool,
     every_ticks: u64,
+    compressed: bool,
 ) -> McapObserver {
     let options = RecordOptions {
         writer_thread,
         every_ticks,
+        compressed,
         ..RecordOptions::default()
     };
     McapObserver::create(path, true, &metadata(), arena, world, options).expect("create")
@@ -114,12 +119,17 @@ fn median(v: &[f64]) -> f64 {
 }
 
 /// The variants of the interleaved measurement: name, and the recording (writer thread,
-/// every K-th tick) if any.
-const VARIANTS: [(&str, Option<(bool, u64)>); 4] = [
+/// every K-th tick, compressed) if any. `inline, uncompressed` is the floor of the writer's
+/// work with the SDK and `mcap`: all of it but the compression.
+/// A recording variant: writer thread, every K-th tick, compressed.
+type Recording = (bool, u64, bool);
+
+const VARIANTS: [(&str, Option<Recording>); 5] = [
     ("without recording", None),
-    ("recording (writer thread)", Some((true, 1))),
-    ("recording (inline writer)", Some((false, 1))),
-    ("recording every 10th tick", Some((true, 10))),
+    ("recording (writer thread)", Some((true, 1, true))),
+    ("recording (inline writer)", Some((false, 1, true))),
+    ("inline, uncompressed", Some((false, 1, false))),
+    ("recording every 10th tick", Some((true, 10, true))),
 ];
 
 /// Rounds of the variants in turn for `controller`; prints medians per tick and the ratios.
@@ -130,9 +140,9 @@ fn interleaved(arena: &Arena, dir: &Path, controller_name: &str) {
     for _ in 0..ROUNDS {
         for (variant, s) in samples.iter_mut().enumerate() {
             let (mut world, mut controller) = setup_with(arena, controller_name);
-            let mut rec = VARIANTS[variant]
-                .1
-                .map(|(thread, every)| observer_every(&path, arena, &world, thread, every));
+            let mut rec = VARIANTS[variant].1.map(|(thread, every, compressed)| {
+                observer_every(&path, arena, &world, thread, every, compressed)
+            });
             let (t0, c0, p0) = (
                 Instant::now(),
                 cpu_s(libc::CLOCK_THREAD_CPUTIME_ID),
@@ -164,9 +174,18 @@ fn interleaved(arena: &Arena, dir: &Path, controller_name: &str) {
             median(&s.process_cpu),
         );
         let wall_best = best(&s.wall);
+        // The ratio within each round (the variant against `without` run just before it),
+        // then its median: slow drifts of the machine's load cancel within a round.
+        let paired: Vec<f64> = s
+            .wall
+            .iter()
+            .zip(&samples[0].wall)
+            .map(|(w, b)| (w - b) / b)
+            .collect();
         eprintln!(
-            "  {name:27} wall {wall:6.2} ({:+6.1} %)  best {wall_best:6.2} ({:+6.1} %)  episode-thread CPU {thread:6.2}  process CPU {process:6.2} ({:+6.1} %)  {:4.0} bytes/tick",
+            "  {name:27} wall {wall:6.2} ({:+6.1} %, paired {:+6.1} %)  best {wall_best:6.2} ({:+6.1} %)  episode-thread CPU {thread:6.2}  process CPU {process:6.2} ({:+6.1} %)  {:4.0} bytes/tick",
             100.0 * (wall - base) / base,
+            100.0 * median(&paired),
             100.0 * (wall_best - base_best) / base_best,
             100.0 * (process - base_cpu) / base_cpu,
             bytes as f64 / TICKS as f64,

@@ -220,3 +220,39 @@ fn recordings_made_in_parallel_threads_are_identical() {
         assert!(std::fs::read(p).unwrap() == expected, "{}", p.display());
     }
 }
+
+#[test]
+fn an_uncompressed_recording_holds_the_same_messages() {
+    let dir = tempfile::tempdir().unwrap();
+    let (zstd, plain) = (dir.path().join("zstd.mcap"), dir.path().join("plain.mcap"));
+    record_episode(&zstd, 300);
+    let options = record::RecordOptions {
+        compressed: false,
+        ..Default::default()
+    };
+    let mut recorder =
+        McapRecorder::create_with_options(&plain, false, &metadata(), &synthetic::scene(), options)
+            .unwrap();
+    for tick in 0..300 {
+        recorder.record(&synthetic::frame(tick)).unwrap();
+    }
+    recorder.finish().unwrap();
+    let messages = |path: &Path| -> Vec<(String, u64, Vec<u8>)> {
+        let bytes = std::fs::read(path).unwrap();
+        mcap::MessageStream::new(&bytes)
+            .unwrap()
+            .map(|m| {
+                let m = m.unwrap();
+                (m.channel.topic.clone(), m.log_time, m.data.into_owned())
+            })
+            .collect()
+    };
+    let (a, b) = (messages(&zstd), messages(&plain));
+    assert!(!a.is_empty());
+    assert!(a == b, "the messages differ");
+    let (za, pa) = (
+        std::fs::metadata(&zstd).unwrap().len(),
+        std::fs::metadata(&plain).unwrap().len(),
+    );
+    assert!(pa > 2 * za, "uncompressed {pa} bytes against {za}");
+}

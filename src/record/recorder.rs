@@ -50,6 +50,9 @@ pub struct RecordOptions {
     /// own, so that [`McapRecorder::record`] only hands the tick off. Default true; false runs
     /// all of it inside `record` (same bytes; for measuring the writer's work alone).
     pub writer_thread: bool,
+    /// Compress the chunks with zstd (level 1). Default true; false writes them uncompressed:
+    /// about 5 times the bytes for about half the writer's work (see `benches/episode.rs`).
+    pub compressed: bool,
 }
 
 impl Default for RecordOptions {
@@ -62,6 +65,7 @@ impl Default for RecordOptions {
             pattern_scale: 4,
             every_ticks: 1,
             writer_thread: true,
+            compressed: true,
         }
     }
 }
@@ -701,7 +705,7 @@ impl McapRecorder {
         // Single-threaded zstd: the multi-threaded compressor's output depends on the number
         // of cores, which would break "same frames, same bytes" across machines.
         let write_options = McapWriteOptions::new()
-            .compression(Some(McapCompression::Zstd))
+            .compression(options.compressed.then_some(McapCompression::Zstd))
             .compression_threads(0)
             .compression_level(1);
         let writeback = file.try_clone().ok();
