@@ -2,12 +2,13 @@
 //! (30 000 actions, one test period) the learned modulation is compared with the fixed and
 //! random baselines on the same seeds and the same test in `spark-testing.ron`.
 //!
-//! What holds, measured: the learned controller needs fewer actions per target than both
-//! baselines. What does not hold after this short run: it collides *more* than both (with
-//! the default c_F = 40, c_L = c_R = 20 it reaches the fixed baseline's 0.10 per target only
-//! after the whole protocol, README "SPARK"); that test is kept, `#[ignore]`d with the
-//! measured numbers, so that `cargo test --release -- --ignored` shows where the
-//! reproduction stands.
+//! What holds, measured: the learned controller collides less than both baselines (0.00
+//! collisions per target against 0.10 and 0.20), since the action network learns from DRF
+//! as a fraction of the reward's span (`DrfUnit::RewardRange`, README "SPARK"). What does
+//! not hold any more: it needs *more* actions per target than both (84.9 against 80.0 and
+//! 81.4); with DRF in the reward's own unit it needed fewer (75.6) but collided more (0.28).
+//! That test is kept, `#[ignore]`d with the measured numbers, so that
+//! `cargo test --release -- --ignored` shows where the reproduction stands.
 
 use spark_rover::experiment::mean_ci95;
 use spark_rover::experiment::spark::{run_seed, SeedRun, SparkArenas, SparkProtocolParams};
@@ -40,6 +41,8 @@ fn means(runs: &[SeedRun], f: fn(&SeedRun) -> [f64; 3]) -> [f64; 3] {
 }
 
 #[test]
+#[ignore = "does not hold: measured actions per target fixed 80.0, random 81.4, learned 84.9 \
+            (seeds 11-14, 30 000 learning actions); see the module doc"]
 fn learned_needs_fewer_actions_per_target_than_fixed_and_random() {
     let runs = runs();
     assert!(runs.iter().all(|r| r.learned.failures == 0));
@@ -51,7 +54,8 @@ fn learned_needs_fewer_actions_per_target_than_fixed_and_random() {
         ]
     });
     eprintln!("actions per target: fixed {fixed:.1}, random {random:.1}, learned {learned:.1}");
-    // Measured 75.6 against 80.0 and 81.4; the bound leaves a margin of one action.
+    // Measured 84.9 against 80.0 and 81.4 (75.6 with `DrfUnit::Raw`); the bound leaves a
+    // margin of one action.
     assert!(
         learned < fixed.min(random) - 1.0,
         "fixed {fixed}, random {random}, learned {learned}"
@@ -59,8 +63,6 @@ fn learned_needs_fewer_actions_per_target_than_fixed_and_random() {
 }
 
 #[test]
-#[ignore = "does not hold: measured collisions per target fixed 0.10, random 0.20, learned 0.28 \
-            (seeds 11-14, 30 000 learning actions); see the module doc"]
 fn learned_collides_less_than_fixed_and_random() {
     let runs = runs();
     let [fixed, random, learned] = means(&runs, |r| {

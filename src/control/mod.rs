@@ -20,8 +20,8 @@ pub use representation::{
     STREAM_SENSING,
 };
 pub use spark::{
-    failure_policy_by_name, SparkBrain, SparkController, SparkParams, SparkStep, SPARK_INPUTS,
-    STREAM_SPARK_SENSING,
+    drf_unit_by_name, failure_policy_by_name, DrfUnit, SparkBrain, SparkController, SparkParams,
+    SparkStep, SPARK_INPUTS, STREAM_SPARK_SENSING,
 };
 pub use trace::TraceWriter;
 

@@ -44,6 +44,25 @@ use crate::sim::{
 /// exploration and CNN noise keep their draws when the afferent learning changes.
 pub const STREAM_SPARK_SENSING: u64 = 12;
 
+/// The unit DRF is measured in when the action network learns from it (7.45, 7.46, 7.41).
+///
+/// Only ρ = min(DRF − b_q, 1) of (7.46) depends on it: the signs, the comparison with b_q and
+/// the sensing neurons' learning (DRF < 0) are the same in any unit.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub enum DrfUnit {
+    /// The reward's own unit. The chapter's cap ρ ≤ 1 then binds on most large reward changes:
+    /// near obstacles |DRF| is tens to hundreds (h_a·c_F = 400), so ρ = 1 on about a fifth of
+    /// the actions there (two thirds of the updates), each replacing the modulation by the
+    /// explored one whatever the size of the improvement. The default of brain files written
+    /// before [`DrfUnit::RewardRange`] existed.
+    #[default]
+    Raw,
+    /// DRF as a fraction of the span of RF ([`SparkRewardGains::range`], ≈ 811 with the
+    /// defaults), so DRF ∈ [−1, 1] and ρ is proportional to the improvement, the cap at 1
+    /// acting only on the "very high" PI that (7.46) describes. SPARK's default.
+    RewardRange,
+}
+
 /// The four sensors of the SPARK rover, in the order of [`SparkBrain::sensing`].
 pub const SPARK_INPUTS: [&str; 4] = ["front", "left", "right", "phase"];
 
@@ -78,6 +97,17 @@ pub struct SparkParams {
     pub reward: SparkRewardGains,
     /// The basic behaviours (7.12–7.14) and the fixed forward step.
     pub behaviours: BehaviourParams,
+    /// The unit of DRF in the action network's learning; default
+    /// [`DrfUnit::RewardRange`]. (7.46) caps ρ = DRF − b_q at 1 "to avoid that, if PI results
+    /// very high, ρ becomes greater than one"; in the reward's own unit that cap is the common
+    /// case near obstacles, so the learning ignores how large an improvement was, and in the
+    /// patterns that emerge both near obstacles and in free space (the sensing neurons settle
+    /// into an "anything in range" step) the many small free-space updates toward phonotaxis
+    /// outweigh the rare large near-obstacle ones toward avoidance (README, "SPARK").
+    /// Measured over seeds 1–8 (whole protocol): collisions per target 0.10 ± 0.09 with
+    /// [`DrfUnit::Raw`], 0.00 ± 0.00 with [`DrfUnit::RewardRange`].
+    #[serde(default)]
+    pub drf_unit: DrfUnit,
 }
 
 impl Default for SparkParams {
@@ -94,6 +124,7 @@ impl Default for SparkParams {
             exploration: SimplexConfig::default(),
             reward: SparkRewardGains::default(),
             behaviours: BehaviourParams::default(),
+            drf_unit: DrfUnit::RewardRange,
         }
     }
 }
@@ -126,7 +157,19 @@ impl SparkParams {
         if a.eta_a > 1.0 {
             return Err(bad("eta_a", a.eta_a));
         }
+        let unit = self.drf_unit_size();
+        if !(unit > 0.0 && unit.is_finite()) {
+            return Err(bad("DRF unit (the span of RF)", unit));
+        }
         Ok(())
+    }
+
+    /// The size of [`SparkParams::drf_unit`] in reward units: 1, or the span of RF.
+    pub fn drf_unit_size(&self) -> f64 {
+        match self.drf_unit {
+            DrfUnit::Raw => 1.0,
+            DrfUnit::RewardRange => self.reward.range(f64::from(self.behaviours.max_turn_rad)),
+        }
     }
 }
 
@@ -328,13 +371,21 @@ impl SparkController {
         )
     }
 
-    /// Learn from the reward change the pending action brought (Appendix II, §7.3.4).
+    /// Learn from the reward change the pending action brought (Appendix II, §7.3.4); the
+    /// action network sees DRF in [`SparkParams::drf_unit`].
     fn learn(&mut self, pending: Pending, drf: f64) {
         let params = self.brain.params.action;
         let cfg = self.brain.params.exploration;
+        let unit = self.brain.params.drf_unit_size();
         if let Some(i) = self.brain.patterns.find(pending.code) {
             let el = &mut self.brain.patterns.slot_mut(i).data;
-            el.learn(&pending.executed, drf, &params, &cfg, &mut self.rng_explore);
+            el.learn(
+                &pending.executed,
+                drf / unit,
+                &params,
+                &cfg,
+                &mut self.rng_explore,
+            );
         }
         if drf < 0.0 {
             for (sn, &x) in self.brain.sensing.iter_mut().zip(&pending.inputs) {
@@ -439,6 +490,17 @@ impl Controller for SparkController {
         self.behaviours.reset();
         self.previous_rf = None;
         self.pending = None;
+    }
+}
+
+/// [`DrfUnit`] by name, for command lines: `range` or `raw`.
+pub fn drf_unit_by_name(name: &str) -> Result<DrfUnit> {
+    match name {
+        "range" => Ok(DrfUnit::RewardRange),
+        "raw" => Ok(DrfUnit::Raw),
+        _ => Err(Error::InvalidParam(format!(
+            "unknown DRF unit {name:?} (known: range, raw)"
+        ))),
     }
 }
 

@@ -62,6 +62,16 @@ impl Default for SparkRewardGains {
     }
 }
 
+impl SparkRewardGains {
+    /// The span of RF (7.17): every term is ≤ 0, and RF runs from 0 (no turn, nothing in
+    /// range, heading at the target) down to −(h_o·max_turn + h_a·(c_F + 2·c_S) + h_p)
+    /// (largest turn, every sensor touching, target behind). A DRF divided by it lies in
+    /// [−1, 1].
+    pub fn range(&self, max_turn_rad: f64) -> f64 {
+        self.h_o * max_turn_rad.abs() + self.h_a * (self.c_front + 2.0 * self.c_side) + self.h_p
+    }
+}
+
 /// (7.17): RF = h_o·r_o + h_a·(r_F + r_L + r_R) + h_p·r_p with r_o = −|AF(t−1)|,
 /// r_X = −c_X·e^(−8(D_X+1)) (D scaled to [−1, 1]) and r_p = −|p| (p scaled to [−1, 1]).
 pub fn reward_spark(
@@ -118,6 +128,11 @@ mod tests {
             reward_spark(0.0, -0.5, 1.0, 1.0, 0.0, &g) < reward_spark(0.0, 1.0, -0.5, 1.0, 0.0, &g)
         );
         assert!((reward_spark(0.3, 1.0, 1.0, 1.0, -0.5, &g) - (-0.3 - 5.0)).abs() < 1e-3);
+        // The span: 1·π/4 + 10·(40 + 2·20) + 10 ≈ 810.8, and no RF falls below −span.
+        let span = g.range(std::f64::consts::FRAC_PI_4);
+        assert!((span - (std::f64::consts::FRAC_PI_4 + 810.0)).abs() < 1e-12);
+        let worst = reward_spark(std::f64::consts::FRAC_PI_4, -1.0, -1.0, -1.0, 1.0, &g);
+        assert!((worst + span).abs() < 1e-9);
         assert_eq!(drf(2.0, None), 0.0);
         assert_eq!(drf(2.0, Some(3.0)), -1.0);
     }

@@ -6,7 +6,7 @@ use std::path::PathBuf;
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 
-use crate::control::{failure_policy_by_name, SparkBrain};
+use crate::control::{drf_unit_by_name, failure_policy_by_name, SparkBrain};
 use crate::error::{Error, Result};
 use crate::experiment::recording::RecordPlan;
 use crate::experiment::spark::{run_seeds, SeedRun, SparkArenas, SparkProtocolParams, SparkReport};
@@ -53,6 +53,10 @@ pub struct SparkArgs {
     /// random modulation).
     #[arg(long, value_name = "POLICY", default_value = "keep")]
     pub failure: String,
+    /// The unit of DRF when the modulations learn (7.46's ρ = min(DRF − b_q, 1)): range (a
+    /// fraction of RF's span, SPARK's default, see SparkParams) | raw (the reward's own unit).
+    #[arg(long, value_name = "UNIT", default_value = "range")]
+    pub drf_unit: String,
     /// c_F of (7.17): the front sensor's weight in r_F (the chapter prints no value; it says
     /// the obstacle terms weigh more than the target's, the front most: at 40 the front term
     /// matches the largest target term ≈ 9 px from an obstacle).
@@ -151,6 +155,7 @@ pub fn run(args: SparkArgs) -> Result<()> {
     params.spark.reward.c_side = args.c_side;
     params.spark.action.eta_a = args.eta_a;
     params.spark.action.failure = failure_policy_by_name(&args.failure)?;
+    params.spark.drf_unit = drf_unit_by_name(&args.drf_unit)?;
     params.validate()?;
     let initial = match &args.load_brain {
         Some(path) => Some(SparkBrain::load(path)?),
