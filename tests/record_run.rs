@@ -60,37 +60,6 @@ fn a_recorded_episode_inspects_to_the_same_counts_and_is_reproducible() {
 }
 
 #[test]
-fn record_uncompressed_writes_the_same_episode_bigger() {
-    let dir = tempfile::tempdir().unwrap();
-    let (zstd, plain) = (dir.path().join("z.mcap"), dir.path().join("p.mcap"));
-    let run = record(&zstd, "basic", "1");
-    json(bin().args([
-        "run",
-        "--arena",
-        &arena("spark-testing.ron"),
-        "--controller",
-        "basic",
-        "--seed",
-        "1",
-        "--targets",
-        "10",
-        "--json",
-        "--record",
-        plain.to_str().unwrap(),
-        "--record-uncompressed",
-    ]));
-    let inspect =
-        |p: &std::path::Path| json(bin().args(["inspect", p.to_str().unwrap(), "--json"]));
-    let (z, p) = (inspect(&zstd), inspect(&plain));
-    for key in ["messages", "targets_reached", "collisions"] {
-        assert_eq!(z[key], p[key], "{key}");
-    }
-    assert_eq!(p["targets_reached"], run["targets_found"]);
-    let size = |p: &std::path::Path| std::fs::metadata(p).unwrap().len();
-    assert!(size(&plain) > 3 * size(&zstd));
-}
-
-#[test]
 fn an_existing_file_or_an_unwritable_folder_fails_before_the_episode() {
     let dir = tempfile::tempdir().unwrap();
     let a = dir.path().join("a.mcap");

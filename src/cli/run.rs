@@ -53,10 +53,6 @@ pub struct RunArgs {
     /// Record the per-tick topics every K ticks only (events are always recorded).
     #[arg(long, value_name = "K", default_value_t = 1, requires = "record")]
     pub record_every: u64,
-    /// Write the recording's chunks uncompressed: about half the recording's CPU time for
-    /// about 5 times the bytes (compress later with the `mcap` CLI if need be).
-    #[arg(long, requires = "record")]
-    pub record_uncompressed: bool,
     /// Overwrite an existing recording.
     #[arg(long, requires = "record")]
     pub force: bool,
@@ -173,7 +169,6 @@ pub fn run(args: RunArgs) -> Result<()> {
             };
             let options = RecordOptions {
                 every_ticks: args.record_every,
-                compressed: !args.record_uncompressed,
                 ..RecordOptions::default()
             };
             Some(McapObserver::create(

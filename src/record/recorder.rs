@@ -50,8 +50,9 @@ pub struct RecordOptions {
     /// own, so that [`McapRecorder::record`] only hands the tick off. Default true; false runs
     /// all of it inside `record` (same bytes; for measuring the writer's work alone).
     pub writer_thread: bool,
-    /// Compress the chunks with zstd (level 1). Default true; false writes them uncompressed:
-    /// about 5 times the bytes for about half the writer's work (see `benches/episode.rs`).
+    /// Compress the chunks with zstd (level 1). Default true; false writes them uncompressed,
+    /// about 5 times the bytes: `benches/episode.rs` measures with it what the writer costs
+    /// without any compression (44 % fewer instructions, but only 10–25 % less CPU time here).
     pub compressed: bool,
 }
 
