@@ -93,7 +93,7 @@ pub struct SparkParams {
     /// Exploration width of the modulation: each λ component's standard deviation (7.44);
     /// default 0.2.
     pub exploration: SimplexConfig,
-    /// The reward's gains (7.17): h_o = 1, h_a = 10, h_p = 10, c_F = 2 > c_L = c_R = 1.
+    /// The reward's gains (7.17): h_o = 1, h_a = 10, h_p = 10, c_F = 40 > c_L = c_R = 20.
     pub reward: SparkRewardGains,
     /// The basic behaviours (7.12–7.14) and the fixed forward step.
     pub behaviours: BehaviourParams,
