@@ -4,7 +4,7 @@
 use std::process::Command;
 
 mod common;
-use common::{arena, bin, json_of, without_timings};
+use common::{arena, bin, json_of, short_spark_protocol, without_timings};
 
 fn json(cmd: &mut Command) -> serde_json::Value {
     let mut v = json_of(cmd);
@@ -38,23 +38,8 @@ fn check(experiment: &str, args: &[String]) {
 
 #[test]
 fn spark_shards_merge_to_the_unsharded_report() {
-    let args: Vec<String> = [
-        "--learning-arena",
-        &arena("spark-learning.ron"),
-        "--testing-arena",
-        &arena("spark-testing.ron"),
-        "--seeds",
-        "4",
-        "--max-targets",
-        "20",
-        "--test-every",
-        "1000",
-        "--max-actions",
-        "2000",
-    ]
-    .iter()
-    .map(|s| s.to_string())
-    .collect();
+    let mut args = short_spark_protocol();
+    args.extend(["--seeds".to_string(), "4".to_string()]);
     check("spark", &args);
 }
 

@@ -22,8 +22,17 @@ fn metadata() -> RunMetadata {
 }
 
 fn record_episode(path: &Path, ticks: u64) -> RecordingSummary {
+    record_episode_with(path, ticks, record::RecordOptions::default())
+}
+
+fn record_episode_with(
+    path: &Path,
+    ticks: u64,
+    options: record::RecordOptions,
+) -> RecordingSummary {
     let mut recorder =
-        McapRecorder::create(path, false, &metadata(), &synthetic::scene()).expect("create");
+        McapRecorder::create_with_options(path, false, &metadata(), &synthetic::scene(), options)
+            .expect("create");
     for tick in 0..ticks {
         recorder.record(&synthetic::frame(tick)).expect("record");
     }
@@ -179,13 +188,7 @@ fn recording_every_k_ticks_keeps_every_event() {
         every_ticks: 10,
         ..Default::default()
     };
-    let mut recorder =
-        McapRecorder::create_with_options(&path, false, &metadata(), &synthetic::scene(), options)
-            .unwrap();
-    for tick in 0..TICKS {
-        recorder.record(&synthetic::frame(tick)).unwrap();
-    }
-    let summary = recorder.finish().unwrap();
+    let summary = record_episode_with(&path, TICKS, options);
     let report = record::inspect::inspect(&path).unwrap();
     let count = |topic: &str| {
         report
@@ -230,13 +233,7 @@ fn an_uncompressed_recording_holds_the_same_messages() {
         compressed: false,
         ..Default::default()
     };
-    let mut recorder =
-        McapRecorder::create_with_options(&plain, false, &metadata(), &synthetic::scene(), options)
-            .unwrap();
-    for tick in 0..300 {
-        recorder.record(&synthetic::frame(tick)).unwrap();
-    }
-    recorder.finish().unwrap();
+    record_episode_with(&plain, 300, options);
     let messages = |path: &Path| -> Vec<(String, u64, Vec<u8>)> {
         let bytes = std::fs::read(path).unwrap();
         mcap::MessageStream::new(&bytes)

@@ -2,7 +2,7 @@
 //! targets and collisions as the run; same seed → byte-identical files; bad paths exit 2.
 
 mod common;
-use common::{arena, bin, json_of as json};
+use common::{arena, bin, json_of as json, short_spark_protocol};
 
 fn record(path: &std::path::Path, controller: &str, seed: &str) -> serde_json::Value {
     json(bin().args([
@@ -99,25 +99,12 @@ fn an_existing_file_or_an_unwritable_folder_fails_before_the_episode() {
 fn experiment_spark_records_its_final_test_episodes() {
     let dir = tempfile::tempdir().unwrap();
     let rec = dir.path().join("rec");
-    let report = json(bin().args([
-        "experiment",
-        "spark",
-        "--seed",
-        "2",
-        "--max-targets",
-        "20",
-        "--test-every",
-        "1000",
-        "--max-actions",
-        "2000",
-        "--json",
-        "--learning-arena",
-        &arena("spark-learning.ron"),
-        "--testing-arena",
-        &arena("spark-testing.ron"),
-        "--record-dir",
-        rec.to_str().unwrap(),
-    ]));
+    let report = json(
+        bin()
+            .args(["experiment", "spark", "--seed", "2", "--json"])
+            .args(short_spark_protocol())
+            .args(["--record-dir", rec.to_str().unwrap()]),
+    );
     let seed = &report["per_seed"][0];
     for (name, key) in [
         ("basic", "fixed"),

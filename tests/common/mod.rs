@@ -36,6 +36,26 @@ pub fn arena(name: &str) -> String {
     format!("{}/arenas/{name}", env!("CARGO_MANIFEST_DIR"))
 }
 
+/// `experiment spark` arguments for a short protocol on the shipped arenas: 20 learning
+/// targets at most, a test every 1000 actions, 2000 learning actions at most.
+pub fn short_spark_protocol() -> Vec<String> {
+    [
+        "--learning-arena",
+        &arena("spark-learning.ron"),
+        "--testing-arena",
+        &arena("spark-testing.ron"),
+        "--max-targets",
+        "20",
+        "--test-every",
+        "1000",
+        "--max-actions",
+        "2000",
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .collect()
+}
+
 /// Drop wall-clock fields (`seconds`, `elapsed_s`), which differ between any two runs.
 pub fn without_timings(v: &mut serde_json::Value) {
     match v {
