@@ -1,5 +1,6 @@
-//! Golden regression: ticks and collisions of `basic` and `random` on both SPARK arenas for a
-//! few seeds, pinned in `tests/golden/collisions.json`. Any change in physics, sensors,
+//! Golden regression: ticks and collisions (actions in contact, and contact starts beside
+//! them) of `basic` and `random` on both SPARK arenas for a few seeds, pinned in
+//! `tests/golden/collisions.json`. Any change in physics, sensors,
 //! behaviours or arenas shows up here.
 //!
 //! Regenerate (after a deliberate change, and say why in the commit):
@@ -29,6 +30,7 @@ struct Entry {
     ticks: u64,
     targets_found: u64,
     collisions: u64,
+    contact_starts: u64,
     collisions_per_target: Vec<u64>,
 }
 
@@ -52,6 +54,7 @@ fn compute() -> BTreeMap<String, Entry> {
                         ticks: s.ticks,
                         targets_found: s.targets_found,
                         collisions: s.collisions,
+                        contact_starts: world.contact_starts_total(),
                         collisions_per_target: s.per_target.iter().map(|t| t.collisions).collect(),
                     },
                 );

@@ -2,7 +2,9 @@
 //! determinism (issue 3 acceptance).
 
 use spark_rover::control::{controller_by_name, Episode, EpisodeLimits, TraceWriter};
-use spark_rover::sim::{Arena, Command, SensorRole, World};
+use spark_rover::sim::{
+    Arena, CollisionCount, Command, ContactResponse, RoverPose, SensorRole, World, WorldParams,
+};
 
 /// A 300 × 300 arena with one block whose left face is at x = 130, the rover at (100, 150)
 /// facing +x (front reading 130 − 105 = 25 px), and the given targets and rule.
@@ -98,7 +100,11 @@ fn full_speed_into_a_wall_stops_at_it_with_one_collision() {
     assert!((x - 125.0).abs() < 0.5, "stopped at x = {x}");
     assert!(max_x < 125.5, "went through to x = {max_x}");
     assert_eq!(starts, 1, "collision starts");
-    assert_eq!(world.collisions_total(), 1);
+    assert_eq!(world.contact_starts_total(), 1);
+    // Steps 1 and 2 are free (100 → 120), step 3 meets the face, steps 4–30 push against it:
+    // 28 actions in contact, the default collision count.
+    assert_eq!(world.contact_actions_total(), 28);
+    assert_eq!(world.collisions_total(), 28);
     let front = world
         .observation()
         .distance_by_role(SensorRole::Front)
@@ -377,4 +383,101 @@ fn a_re_enabled_target_counts_again_only_after_leaving_it() {
     // Sit in it, then leave backwards (-x) and come back.
     let reached = drive(&mut world, &[(0.0, 0.0, 5), (pi, 5.0, 4), (pi, 5.0, 4)]);
     assert_eq!(reached, vec![1, 1]);
+}
+
+fn world_with(arena: &Arena, contact: ContactResponse, collisions: CollisionCount) -> World {
+    let params = WorldParams {
+        contact,
+        collisions,
+        ..WorldParams::default()
+    };
+    World::with_params(arena, params, 0).unwrap()
+}
+
+/// Heading 30° up into the face at x = 130 from (100, 150): where does the rover go once it
+/// touches?
+fn oblique_push(world: &mut World) -> (RoverPose, RoverPose, u64) {
+    world.step(&Command {
+        turn_rad: std::f32::consts::PI / 6.0,
+        step_px: 0.0,
+    });
+    let mut touched = None;
+    let mut in_contact = 0;
+    for _ in 0..12 {
+        let out = world.step(&Command {
+            turn_rad: 0.0,
+            step_px: 10.0,
+        });
+        in_contact += u64::from(out.in_contact);
+        if out.in_contact && touched.is_none() {
+            touched = Some(out.pose);
+        }
+    }
+    (touched.expect("reaches the face"), world.pose(), in_contact)
+}
+
+#[test]
+fn a_step_into_an_obstacle_stops_where_it_touches_and_does_not_slide() {
+    let arena = block_arena(far_target(), "NumberedSequence");
+    let mut world = world_with(
+        &arena,
+        ContactResponse::Stop,
+        CollisionCount::ActionsInContact,
+    );
+    let (touched, end, in_contact) = oblique_push(&mut world);
+    assert!((touched.x_px - 125.0).abs() < 0.5, "touched at {touched:?}");
+    // Each push sinks up to the 0.1 px tolerance, which the solver pushes back out along the
+    // normal: a creep of ≈ 0.05 px per action, against 10 px steps (and > 20 px when sliding).
+    let moved = ((end.x_px - touched.x_px).powi(2) + (end.y_px - touched.y_px).powi(2)).sqrt();
+    assert!(
+        moved < 1.0,
+        "moved from {touched:?} to {end:?} while pushing"
+    );
+    assert_eq!(world.collisions_total(), in_contact);
+    assert_eq!(world.contact_starts_total(), 1);
+
+    // The reading before issue 12: the frictionless disc slides up the face, and one contact
+    // start is one collision.
+    let mut world = world_with(
+        &arena,
+        ContactResponse::Slide,
+        CollisionCount::ContactStarts,
+    );
+    let (touched, end, _) = oblique_push(&mut world);
+    assert!(
+        end.y_px - touched.y_px > 20.0,
+        "slid from {touched:?} to {end:?}"
+    );
+    assert_eq!(world.collisions_total(), world.contact_starts_total());
+}
+
+#[test]
+fn a_step_along_a_face_it_touches_goes_on() {
+    // The block's top face is y = 200; the rover touches it from above (0.05 px away, within
+    // the 0.1 px tolerance) and drives along it, and then slightly into it at a corner.
+    let text = r#"(
+        size_px: (300.0, 300.0),
+        wall_attribute: 9,
+        obstacles: [
+            (shape: Rect(center_px: (140.0, 150.0), half_extents_px: (10.0, 50.0)), attribute: 7),
+        ],
+        targets: [(number: 1, position_px: (250.0, 280.0))],
+        rover: (position_px: (120.0, 205.05), heading_rad: 0.0, radius_px: 5.0),
+        target_rule: NumberedSequence,
+        sensors: (preset: "spark"),
+    )"#;
+    let arena = Arena::from_ron_str(text, "ledge").unwrap();
+    let mut world = World::new(&arena, 0).unwrap();
+    let out = world.step(&Command {
+        turn_rad: 0.0,
+        step_px: 10.0,
+    });
+    assert!(out.in_contact);
+    assert!((out.pose.x_px - 130.0).abs() < 0.01, "{:?}", out.pose);
+    // A glancing step (0.5° into the face) still goes its full length past the corner.
+    let out = world.step(&Command {
+        turn_rad: -0.5_f32.to_radians(),
+        step_px: 10.0,
+    });
+    assert!((out.pose.x_px - 140.0).abs() < 0.01, "{:?}", out.pose);
 }

@@ -16,11 +16,18 @@ use crate::sim::{Command, Observation, SensorRole};
 /// defaults are this implementation's choice.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct BehaviourParams {
-    /// The fixed forward step of every action, px; default 3 (a few px: 100 steps cross a
-    /// third of the 300 px arena, comparable with the chapter's 28–177 actions per target).
+    /// The fixed forward step of every action, px; default 10, one rover diameter (SPEC §7).
+    /// The chapter's learned robot finds a target of the testing arena in 28 actions (Table
+    /// 7.3); its start-to-target distances average ≈ 214 px, so a step needs ≥ 7.3 px on a
+    /// straight line and ≈ 9.5 px on the 1.3× path a good controller takes. The reading before
+    /// issue 12 was 3 px, where no controller can take fewer than ≈ 68 actions.
     pub step_px: f32,
     /// Largest executed rotation per action, rad; default π/4.
     pub max_turn_rad: f32,
+    /// How far each basic behaviour may propose to turn; default
+    /// [`BehaviourLimit::TurnLimit`] (SPEC §7).
+    #[serde(default)]
+    pub limit: BehaviourLimit,
     /// Largest avoidance rotation, rad; default π/2 (7.13).
     pub avoid_max_rad: f32,
     /// Weight of the front proximity in the avoidance field; default 1 (7.13).
@@ -33,12 +40,30 @@ pub struct BehaviourParams {
     pub phonotaxis_max_rad: f32,
 }
 
+/// How far each basic behaviour may propose to turn.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "snake_case")]
+pub enum BehaviourLimit {
+    /// Every proposed rotation (Ao, Aa, Ap) is limited to the executed turn limit
+    /// [`BehaviourParams::max_turn_rad`]: the robot turns at most that much per action
+    /// whatever a behaviour asks, so at contact the behaviours can balance (avoidance against
+    /// phonotaxis and the optomotor reflex), which is how the chapter's fixed robot "takes a
+    /// lot of time to reach the target and suffer[s] from many collisions" (Fig. 7.21).
+    #[default]
+    TurnLimit,
+    /// Each behaviour keeps its own limit ([`BehaviourParams::avoid_max_rad`],
+    /// [`BehaviourParams::phonotaxis_max_rad`]), so a saturated avoidance (π/2) always
+    /// outweighs phonotaxis (the reading before issue 12).
+    Own,
+}
+
 impl Default for BehaviourParams {
     fn default() -> Self {
         use std::f32::consts::PI;
         Self {
-            step_px: 3.0,
+            step_px: 10.0,
             max_turn_rad: PI / 4.0,
+            limit: BehaviourLimit::TurnLimit,
             avoid_max_rad: PI / 2.0,
             avoid_front_gain: 1.0,
             avoid_side_gain: 1.0,
@@ -219,7 +244,7 @@ impl SparkBehaviours {
     /// gives `Ap = 0`; a missing distance sensor reads "nothing in range".
     pub fn propose(&self, obs: &Observation) -> BasicActions {
         let phase = obs.target_phase.map_or(0.0, |p| p.scaled);
-        BasicActions {
+        let a = BasicActions {
             optomotor_rad: optomotor_rad(self.previous_turn_rad),
             avoidance_rad: avoidance_rad(
                 &self.params,
@@ -228,6 +253,18 @@ impl SparkBehaviours {
                 obs.scaled(SensorRole::Right),
             ),
             phonotaxis_rad: phonotaxis_rad(&self.params, phase),
+        };
+        match self.params.limit {
+            BehaviourLimit::Own => a,
+            BehaviourLimit::TurnLimit => {
+                let m = self.params.max_turn_rad;
+                let lim = |v: f32| v.clamp(-m, m);
+                BasicActions {
+                    optomotor_rad: lim(a.optomotor_rad),
+                    avoidance_rad: lim(a.avoidance_rad),
+                    phonotaxis_rad: lim(a.phonotaxis_rad),
+                }
+            }
         }
     }
 

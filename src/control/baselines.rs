@@ -2,6 +2,7 @@
 //! redrawn uniformly on the simplex at every action (§7.7.3).
 
 use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
 
 use super::Controller;
 use crate::behaviour::{BehaviourParams, Modulation, SparkBehaviours};
@@ -44,13 +45,28 @@ impl Controller for BasicController {
     }
 }
 
-/// `random`: the basic behaviours with a modulation redrawn uniformly on the simplex at every
-/// action, from the controller's own ChaCha8 stream of the seed.
+/// When [`RandomController`] draws a new modulation.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum RandomRedraw {
+    /// Before every action.
+    #[default]
+    EveryAction,
+    /// At the start and after every target reached or given up: one random modulation per
+    /// target.
+    EveryTarget,
+}
+
+/// `random`: the basic behaviours with a modulation drawn uniformly on the simplex, before
+/// every action or once per target ([`RandomRedraw`]), from the controller's own ChaCha8
+/// stream of the seed.
 #[derive(Debug, Clone)]
 pub struct RandomController {
     behaviours: SparkBehaviours,
     rng: ChaCha8Rng,
     last: Modulation,
+    redraw: RandomRedraw,
+    drawn: bool,
 }
 
 impl RandomController {
@@ -65,7 +81,15 @@ impl RandomController {
             behaviours: SparkBehaviours::new(params),
             rng: rng_stream(seed, STREAM_CONTROLLER),
             last: Modulation::uniform(),
+            redraw: RandomRedraw::EveryAction,
+            drawn: false,
         }
+    }
+
+    /// Draw the modulation as `redraw` says.
+    pub fn with_redraw(mut self, redraw: RandomRedraw) -> Self {
+        self.redraw = redraw;
+        self
     }
 
     /// The modulation drawn for the last action.
@@ -80,12 +104,24 @@ impl Controller for RandomController {
     }
 
     fn act(&mut self, obs: &Observation) -> Command {
-        self.last = Modulation::sample(&mut self.rng);
+        if self.redraw == RandomRedraw::EveryAction || !self.drawn {
+            self.last = Modulation::sample(&mut self.rng);
+            self.drawn = true;
+        }
         let a = self.behaviours.propose(obs);
         self.behaviours.act(&self.last, &a)
     }
 
+    fn on_target_reached(&mut self, _number: u32) {
+        self.drawn = false;
+    }
+
+    fn on_target_abandoned(&mut self) {
+        self.drawn = false;
+    }
+
     fn on_episode_end(&mut self) {
         self.behaviours.reset();
+        self.drawn = false;
     }
 }

@@ -50,16 +50,17 @@ pub const STREAM_SPARK_SENSING: u64 = 12;
 /// the sensing neurons' learning (DRF < 0) are the same in any unit.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 pub enum DrfUnit {
-    /// The reward's own unit. The chapter's cap ρ ≤ 1 then binds on most large reward changes:
-    /// near obstacles |DRF| is tens to hundreds (h_a·c_F = 400), so ρ = 1 on about a fifth of
-    /// the actions there (two thirds of the updates), each replacing the modulation by the
-    /// explored one whatever the size of the improvement. The default of brain files written
-    /// before [`DrfUnit::RewardRange`] existed.
+    /// The reward's own unit, as (7.46) writes ρ = DRF − b_q with no scale: SPARK's default
+    /// (SPEC §7). The cap ρ ≤ 1 then binds on most large reward changes near obstacles
+    /// (|DRF| up to h_a·c_F = 400), each replacing the modulation by the explored one; in free
+    /// space, where |DRF| is a fraction of one, ρ is proportional to the improvement, so the
+    /// free-space modulation learns phonotaxis. Also the default of brain files written before
+    /// [`DrfUnit::RewardRange`] existed.
     #[default]
     Raw,
     /// DRF as a fraction of the span of RF ([`SparkRewardGains::range`], ≈ 811 with the
-    /// defaults), so DRF ∈ [−1, 1] and ρ is proportional to the improvement, the cap at 1
-    /// acting only on the "very high" PI that (7.46) describes. SPARK's default.
+    /// defaults), so DRF ∈ [−1, 1] (the reading of issue 5). In free space the median |DRF| is
+    /// ≈ 0.28, so ρ ≈ 3e-4 and the free-space modulation never leaves its first random draw.
     RewardRange,
 }
 
@@ -97,8 +98,9 @@ pub struct SparkParams {
     pub reward: SparkRewardGains,
     /// The basic behaviours (7.12–7.14) and the fixed forward step.
     pub behaviours: BehaviourParams,
-    /// The unit of DRF in the action network's learning; default
-    /// [`DrfUnit::RewardRange`]. (7.46) caps ρ = DRF − b_q at 1 "to avoid that, if PI results
+    /// The unit of DRF in the action network's learning; default [`DrfUnit::Raw`], the
+    /// reward's own unit (the reading of issue 12, see [`DrfUnit`]). Under issue 5's task
+    /// (3 px step, sliding contacts) [`DrfUnit::RewardRange`] was chosen because (7.46) caps ρ = DRF − b_q at 1 "to avoid that, if PI results
     /// very high, ρ becomes greater than one"; in the reward's own unit that cap is the common
     /// case near obstacles, so the learning ignores how large an improvement was, and in the
     /// patterns that emerge both near obstacles and in free space (the sensing neurons settle
@@ -124,7 +126,7 @@ impl Default for SparkParams {
             exploration: SimplexConfig::default(),
             reward: SparkRewardGains::default(),
             behaviours: BehaviourParams::default(),
-            drf_unit: DrfUnit::RewardRange,
+            drf_unit: DrfUnit::Raw,
         }
     }
 }
@@ -270,6 +272,7 @@ pub struct SparkController {
     pending: Option<Pending>,
     last: Option<SparkStep>,
     settle_failures: u64,
+    name: &'static str,
 }
 
 impl SparkController {
@@ -302,7 +305,15 @@ impl SparkController {
             pending: None,
             last: None,
             settle_failures: 0,
+            name: "spark",
         })
+    }
+
+    /// The same controller under another name (recordings and traces are named by it): the
+    /// untrained brain as Table 7.3's random baseline is `random`.
+    pub fn named(mut self, name: &'static str) -> Self {
+        self.name = name;
+        self
     }
 
     /// Turn learning and exploration on or off (off: the learned modulation is executed as is,
@@ -397,7 +408,7 @@ impl SparkController {
 
 impl Controller for SparkController {
     fn name(&self) -> &str {
-        "spark"
+        self.name
     }
 
     fn telemetry(&self, out: &mut super::Telemetry) {
@@ -482,6 +493,11 @@ impl Controller for SparkController {
 
     fn on_target_reached(&mut self, _number: u32) {
         // The phase jumps to the next target: no action earned that reward change.
+        self.previous_rf = None;
+        self.pending = None;
+    }
+
+    fn on_target_abandoned(&mut self) {
         self.previous_rf = None;
         self.pending = None;
     }

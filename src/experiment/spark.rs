@@ -7,11 +7,12 @@
 //!   targets (or, a safety cap of this implementation, after `max_learning_actions`).
 //! - Tests (§7.7.3): before learning, every 30 000 actions and once at the end, 10 target
 //!   findings in `spark-testing.ron` (one per numbered position, visited in order) with a
-//!   frozen copy of the brain. Each target has an action cap: a target not found within it
-//!   is a failure, counted with the cap's actions, and ends that test (the numbered sequence
-//!   cannot move on).
+//!   frozen copy of the brain. Each target has an action cap (1000): a target not found within
+//!   it is capped, counted with the cap's actions and its collisions, and the test moves on to
+//!   the next numbered target ([`CappedTarget`]).
 //! - Table 7.3: the final test of the learned brain against the fixed modulation (1/3 each,
-//!   `basic`) and the random one (`random`), each on a fresh testing world of the same seed.
+//!   `basic`) and the random one (`random`, [`RandomReading`]), each on a fresh testing world
+//!   of the same seed.
 //!
 //! Metrics are per target attempted: mean actions and mean collisions per target.
 
@@ -25,10 +26,49 @@ use super::recording::{MaybeRecording, RecordPlan};
 use super::{mean_ci95, MeanCi};
 use crate::behaviour::Modulation;
 use crate::control::{
-    BasicController, Controller, RandomController, SparkBrain, SparkController, SparkParams,
+    BasicController, Controller, RandomController, RandomRedraw, SparkBrain, SparkController,
+    SparkParams,
 };
 use crate::error::{Error, Result};
-use crate::sim::{Arena, World};
+use crate::sim::{Arena, World, WorldParams};
+
+/// What a test does with a target not found within its action cap.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "snake_case")]
+pub enum CappedTarget {
+    /// Count it (the cap's actions and its collisions) and move on to the next numbered
+    /// target, so every test attempts all its targets and a pinned robot's 1000 actions weigh
+    /// in its mean, as the chapter's fixed and random robots' "lot of time" does (SPEC §7).
+    #[default]
+    MoveOn,
+    /// Count it and end the test there (the reading before issue 12).
+    EndTest,
+}
+
+/// Which reading of Table 7.3's "randomly chosen modulation parameters" (§7.7.3) the random
+/// baseline runs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "snake_case")]
+pub enum RandomReading {
+    /// A modulation drawn uniformly on the simplex before every action (the reading before
+    /// issue 12).
+    EveryAction,
+    /// One modulation drawn per target: the default, chosen by the chapter's printed numbers
+    /// and words. Table 7.3's random robot is as slow as the fixed one (176.3 against 166.8
+    /// actions per target) and Fig. 7.21 says both "take a lot of time to reach the target
+    /// and suffer from many collisions". Measured over seeds 1–16 (against fixed 175.3
+    /// actions, 139.4 collisions): one draw per target 211.2 ± 47.4 / 134.6 ± 38.4, a draw
+    /// every action 50.4 ± 5.8 / 11.9 ± 4.0, the untrained brain 50.1 ± 4.7 / 11.2 ± 3.1 — only
+    /// this reading is as slow as the fixed mix. (The learned robot, 28.4 ± 0.9 / 1.8 ± 0.9, is
+    /// below all three.)
+    #[default]
+    EveryTarget,
+    /// The untrained brain: each pattern's modulation drawn at its first occurrence (7.15)
+    /// and never learned, as "at the beginning of the learning phase, the robot randomly
+    /// modulates the basic behaviors due to the random initialization of the modulation
+    /// parameters" (§7.7.2).
+    UntrainedBrain,
+}
 
 /// The protocol's constants (§7.7.2, §7.7.3).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -37,9 +77,17 @@ pub struct SparkProtocolParams {
     pub test_every_actions: u64,
     /// Target findings per test; default 10 (one per numbered position, §7.7.3).
     pub test_targets: u64,
-    /// A test target not found within this many actions is a failure; default 2000 (the
-    /// baselines need ≈ 80).
+    /// A test target not found within this many actions is capped; default 1000 (SPEC §7).
     pub test_target_action_cap: u64,
+    /// What a test does with a capped target; default [`CappedTarget::MoveOn`].
+    #[serde(default)]
+    pub capped_target: CappedTarget,
+    /// The random baseline's reading; default [`RandomReading::EveryTarget`].
+    #[serde(default)]
+    pub random: RandomReading,
+    /// The world's constants (contact response, collision counting) for learning and tests.
+    #[serde(default)]
+    pub world: WorldParams,
     /// Stop learning after this many targets; default 5000 (§7.7.2).
     pub max_targets: u64,
     /// The a_q stop: mean a_q over the last `a_q_window` emerged patterns below `a_q_stop`;
@@ -61,7 +109,10 @@ impl Default for SparkProtocolParams {
         Self {
             test_every_actions: 30_000,
             test_targets: 10,
-            test_target_action_cap: 2000,
+            test_target_action_cap: 1000,
+            capped_target: CappedTarget::MoveOn,
+            random: RandomReading::EveryTarget,
+            world: WorldParams::default(),
             max_targets: 5000,
             a_q_window: 1000,
             a_q_stop: 1e-4,
@@ -73,6 +124,23 @@ impl Default for SparkProtocolParams {
 }
 
 impl SparkProtocolParams {
+    /// Switch every reading issue 12 changed back to issue 5's: 3 px step, sliding contacts
+    /// counted by their starts, behaviours at their own limits, DRF in units of RF's span, the
+    /// random modulation redrawn every action, a 2000-action cap that ends the test.
+    pub fn apply_issue5_readings(&mut self) {
+        use crate::behaviour::BehaviourLimit;
+        use crate::control::DrfUnit;
+        use crate::sim::{CollisionCount, ContactResponse};
+        self.spark.behaviours.step_px = 3.0;
+        self.spark.behaviours.limit = BehaviourLimit::Own;
+        self.spark.drf_unit = DrfUnit::RewardRange;
+        self.world.contact = ContactResponse::Slide;
+        self.world.collisions = CollisionCount::ContactStarts;
+        self.random = RandomReading::EveryAction;
+        self.capped_target = CappedTarget::EndTest;
+        self.test_target_action_cap = 2000;
+    }
+
     /// Check the protocol's values.
     pub fn validate(&self) -> Result<()> {
         let bad = |what: &str| Error::InvalidParam(format!("SPARK protocol: {what} must be ≥ 1"));
@@ -107,8 +175,11 @@ pub struct TestTarget {
     pub number: u32,
     /// Actions spent on it (the cap when not found).
     pub actions: u64,
-    /// Collision starts meanwhile.
+    /// Collisions meanwhile (as [`WorldParams::collisions`] counts them).
     pub collisions: u64,
+    /// Contact starts meanwhile (Rapier's `Started` edges), reported beside `collisions`.
+    #[serde(default)]
+    pub contact_starts: u64,
     /// Whether it was found within the cap.
     pub found: bool,
 }
@@ -122,7 +193,10 @@ pub struct TestOutcome {
     pub actions_per_target: f64,
     /// Mean collisions per target attempted.
     pub collisions_per_target: f64,
-    /// Targets not found within the cap (at most 1: a failure ends the test).
+    /// Mean contact starts per target attempted.
+    #[serde(default)]
+    pub contact_starts_per_target: f64,
+    /// Targets not found within the cap (capped targets).
     pub failures: u64,
     /// Rover positions (x, y) px, one per action, when asked for (figure data: not in the
     /// JSON, so a seed's record is the same whichever seed of a sweep kept the figures).
@@ -143,7 +217,7 @@ fn run_test_recorded(
     plan: Option<&RecordPlan>,
     phase: &str,
 ) -> Result<TestOutcome> {
-    let mut world = World::new(arena, seed)?;
+    let mut world = World::with_params(arena, p.world.clone(), seed)?;
     let mut rec = MaybeRecording::new(
         plan.map(|plan| {
             plan.open(
@@ -158,22 +232,14 @@ fn run_test_recorded(
         })
         .transpose()?,
     );
-    run_test_in(
-        &mut world,
-        controller,
-        p.test_targets,
-        p.test_target_action_cap,
-        record_trajectory,
-        rec.observer(),
-    )
+    run_test_in(&mut world, controller, p, record_trajectory, rec.observer())
 }
 
 /// Run one test in `world`, calling `observer` after every tick.
 fn run_test_in(
     world: &mut World,
     controller: &mut dyn Controller,
-    targets: u64,
-    action_cap: u64,
+    p: &SparkProtocolParams,
     record_trajectory: bool,
     observer: &mut dyn crate::control::EpisodeObserver,
 ) -> Result<TestOutcome> {
@@ -186,9 +252,11 @@ fn run_test_in(
         trajectory.push((p.x_px, p.y_px));
     }
     let mut obs = world.observation().clone();
+    let (targets, action_cap) = (p.test_targets, p.test_target_action_cap);
     let mut failures = 0;
     'targets: for _ in 0..targets {
         let start_collisions = world.collisions_total();
+        let start_starts = world.contact_starts_total();
         let number = world.observation().target_number.unwrap_or(0);
         for k in 1..=action_cap {
             obs.clone_from(world.observation());
@@ -209,7 +277,7 @@ fn run_test_in(
             )?;
             if record_trajectory {
                 trajectory.push((outcome.pose.x_px, outcome.pose.y_px));
-                if outcome.collisions_started > 0 {
+                if outcome.in_contact {
                     collision_points.push((outcome.pose.x_px, outcome.pose.y_px));
                 }
             }
@@ -218,6 +286,7 @@ fn run_test_in(
                     number: n,
                     actions: k,
                     collisions: world.collisions_total() - start_collisions,
+                    contact_starts: world.contact_starts_total() - start_starts,
                     found: true,
                 });
                 continue 'targets;
@@ -228,9 +297,13 @@ fn run_test_in(
             number,
             actions: action_cap,
             collisions: world.collisions_total() - start_collisions,
+            contact_starts: world.contact_starts_total() - start_starts,
             found: false,
         });
-        break;
+        if p.capped_target == CappedTarget::EndTest || !world.skip_target() {
+            break;
+        }
+        controller.on_target_abandoned();
     }
     controller.on_episode_end();
     let found = out.iter().filter(|t| t.found).count() as u64;
@@ -251,6 +324,7 @@ fn run_test_in(
     Ok(TestOutcome {
         actions_per_target: out.iter().map(|t| t.actions).sum::<u64>() as f64 / n,
         collisions_per_target: out.iter().map(|t| t.collisions).sum::<u64>() as f64 / n,
+        contact_starts_per_target: out.iter().map(|t| t.contact_starts).sum::<u64>() as f64 / n,
         targets: out,
         failures,
         trajectory,
@@ -288,6 +362,10 @@ pub struct LearningSummary {
     pub patterns: usize,
     /// Patterns inserted in all (Pnew).
     pub insertions: u64,
+    /// The longest run of consecutive learning actions in contact with a wall or obstacle
+    /// (a robot pinned while learning, issue 12).
+    #[serde(default)]
+    pub longest_contact_run: u64,
 }
 
 /// A test of the learning curve.
@@ -378,7 +456,7 @@ pub fn run_seed_from(
         None => SparkBrain::new(p.spark.clone())?,
     };
     let mut controller = SparkController::from_brain(brain, seed)?;
-    let mut world = World::new(&arenas.learning, seed)?;
+    let mut world = World::with_params(&arenas.learning, p.world.clone(), seed)?;
     let plan = arenas.record.as_ref();
     let test_brain = |brain: &SparkBrain, after: u64| -> Result<TestOutcome> {
         let mut c = SparkController::from_brain(brain.clone(), seed)?;
@@ -418,6 +496,7 @@ pub fn run_seed_from(
     let mut obs = world.observation().clone();
     let mut actions = 0u64;
     let mut targets = 0u64;
+    let (mut contact_run, mut longest_contact_run) = (0u64, 0u64);
     let stopped_by = loop {
         if targets >= p.max_targets {
             break StoppedBy::Targets;
@@ -429,6 +508,12 @@ pub fn run_seed_from(
         let cmd = world.clamp_command(&controller.act(&obs));
         let outcome = world.step(&cmd);
         actions += 1;
+        contact_run = if outcome.in_contact {
+            contact_run + 1
+        } else {
+            0
+        };
+        longest_contact_run = longest_contact_run.max(contact_run);
         if let Some(n) = outcome.target_reached {
             controller.on_target_reached(n);
             targets += 1;
@@ -501,10 +586,35 @@ pub fn run_seed_from(
         plan,
         "test",
     )?;
+    let mut random_controller: Box<dyn Controller> = match p.random {
+        RandomReading::EveryAction | RandomReading::EveryTarget => Box::new(
+            RandomController::with_params(p.spark.behaviours.clone(), seed).with_redraw(
+                if p.random == RandomReading::EveryAction {
+                    RandomRedraw::EveryAction
+                } else {
+                    RandomRedraw::EveryTarget
+                },
+            ),
+        ),
+        RandomReading::UntrainedBrain => {
+            let brain = match initial {
+                Some(b) => SparkBrain {
+                    patterns: crate::perception::PatternVector::new(b.params.pattern_capacity),
+                    sensing: Default::default(),
+                    actions: 0,
+                    params: b.params.clone(),
+                },
+                None => SparkBrain::new(p.spark.clone())?,
+            };
+            let mut c = SparkController::from_brain(brain, seed)?.named("random");
+            c.set_learning(false);
+            Box::new(c)
+        }
+    };
     let random = run_test_recorded(
         &arenas.testing,
         seed,
-        &mut RandomController::with_params(p.spark.behaviours.clone(), seed),
+        random_controller.as_mut(),
         p,
         record,
         plan,
@@ -521,6 +631,7 @@ pub fn run_seed_from(
             final_mean_a_q,
             patterns: brain.patterns.slots().len(),
             insertions: brain.patterns.insertions,
+            longest_contact_run,
         },
         tests,
         fixed,
@@ -560,7 +671,7 @@ impl TableCell {
 pub struct Table73 {
     /// Fixed modulation (1/3, 1/3, 1/3).
     pub fixed: TableCell,
-    /// Modulation redrawn every action.
+    /// Random modulation ([`RandomReading`]).
     pub random: TableCell,
     /// The learned modulation.
     pub learned: TableCell,
@@ -590,17 +701,24 @@ pub struct CurvePoint {
     pub failures: u64,
 }
 
-/// The acceptance ratios of issue 5: learned / min(fixed, random).
+/// Issue 12's acceptance: learned against fixed and random (Table 7.3: learned / fixed is
+/// 0.17 in actions and 0.05 in collisions).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Acceptance {
-    /// Learned mean actions per target over the smaller baseline mean (bound 0.35).
+    /// Learned mean actions per target over fixed's (bound 0.35).
     pub actions_ratio: f64,
-    /// Learned mean collisions per target over the smaller baseline mean (bound 0.25).
+    /// Learned mean collisions per target over fixed's (bound 0.25).
     pub collisions_ratio: f64,
     /// actions_ratio ≤ 0.35.
     pub actions_ok: bool,
     /// collisions_ratio ≤ 0.25.
     pub collisions_ok: bool,
+    /// Learned below random in actions, the two 95 % CIs apart.
+    pub below_random_actions: bool,
+    /// Learned below random in collisions, the two 95 % CIs apart.
+    pub below_random_collisions: bool,
+    /// Seeds whose final learned test had a capped target (bound 1).
+    pub seeds_with_capped_learned_target: usize,
     /// The last test point's mean actions per target is below the first one's.
     pub curve_improves: bool,
 }
@@ -657,12 +775,8 @@ pub fn report(runs: Vec<SeedRun>, test_every_actions: u64, elapsed_s: f64) -> Sp
             }
         })
         .collect();
-    let base_a = table.fixed.actions.mean.min(table.random.actions.mean);
-    let base_c = table
-        .fixed
-        .collisions
-        .mean
-        .min(table.random.collisions.mean);
+    let base_a = table.fixed.actions.mean;
+    let base_c = table.fixed.collisions.mean;
     let actions_ratio = table.learned.actions.mean / base_a;
     let collisions_ratio = if base_c > 0.0 {
         table.learned.collisions.mean / base_c
@@ -675,11 +789,15 @@ pub fn report(runs: Vec<SeedRun>, test_every_actions: u64, elapsed_s: f64) -> Sp
         (Some(a), Some(b)) if tests.len() > 1 => b.actions.mean < a.actions.mean,
         _ => false,
     };
+    let apart_below = |l: &MeanCi, r: &MeanCi| l.mean + l.ci95 < r.mean - r.ci95;
     let acceptance = Acceptance {
         actions_ratio,
         collisions_ratio,
         actions_ok: actions_ratio <= 0.35,
         collisions_ok: collisions_ratio <= 0.25,
+        below_random_actions: apart_below(&table.learned.actions, &table.random.actions),
+        below_random_collisions: apart_below(&table.learned.collisions, &table.random.collisions),
+        seeds_with_capped_learned_target: runs.iter().filter(|r| r.learned.failures > 0).count(),
         curve_improves,
     };
     let la: Vec<f64> = runs.iter().map(|r| r.learning.actions as f64).collect();

@@ -146,7 +146,8 @@ pub(crate) struct RawTick {
     turn_rad: f32,
     step_px: f32,
     collisions_total: u64,
-    collisions_started: u32,
+    /// Collisions this tick as the world counts them (an action in contact, or contact starts).
+    collisions_counted: u32,
     target_reached: Option<u32>,
     targets_changed: Option<Vec<TargetMark>>,
 }
@@ -274,7 +275,7 @@ impl FrameBuilder {
                 },
                 message: message.clone(),
             }));
-        for _ in 0..raw.collisions_started {
+        for _ in 0..raw.collisions_counted {
             frame.events.push(Event {
                 kind: EventKind::Collision,
                 message: format!("collision at ({x:.1}, {y:.1})"),
@@ -396,7 +397,10 @@ impl RawTick {
         self.turn_rad = r.command.turn_rad;
         self.step_px = r.command.step_px;
         self.collisions_total = r.collisions_total;
-        self.collisions_started = r.outcome.collisions_started;
+        self.collisions_counted = match world.params().collisions {
+            crate::sim::CollisionCount::ActionsInContact => u32::from(r.outcome.in_contact),
+            crate::sim::CollisionCount::ContactStarts => r.outcome.collisions_started,
+        };
         self.target_reached = r.outcome.target_reached;
         self.targets_changed = match r.outcome.target_reached {
             Some(n) => Some(target_marks(world, Some(n))),

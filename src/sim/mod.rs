@@ -25,7 +25,10 @@ pub use sensors::{
     DistanceReading, DistanceSensorSpec, Observation, RoverPose, SensorRole, SensorSuite,
     TargetRangeReading, DEFAULT_HALF_CONE_RAD, DEFAULT_RAYS_PER_CONE, REPRESENTATION_RANGE_PX,
 };
-pub use world::{Command, StepOutcome, TargetState, World, WorldParams, MAX_SUBSTEPS};
+pub use world::{
+    CollisionCount, Command, ContactResponse, StepOutcome, TargetState, World, WorldParams,
+    MAX_SUBSTEPS,
+};
 
 /// ChaCha8 stream of the world's target placement (`ReappearRandomFree`).
 pub const STREAM_TARGETS: u64 = 1;

@@ -22,6 +22,7 @@ use std::sync::atomic::{AtomicU32, Ordering};
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
 use rapier2d::math::{Real, Vector};
+use rapier2d::parry::query::ShapeCastOptions;
 use rapier2d::prelude::*;
 use serde::{Deserialize, Serialize};
 
@@ -55,6 +56,58 @@ pub struct WorldParams {
     pub respawn_clearance_px: f32,
     /// … and at least this distance from the rover; default 60 px.
     pub respawn_min_distance_px: f32,
+    /// What a step does when the rover meets a wall or obstacle; default
+    /// [`ContactResponse::Stop`] (SPEC §8).
+    #[serde(default)]
+    pub contact: ContactResponse,
+    /// What [`World::collisions_total`] counts; default [`CollisionCount::ActionsInContact`]
+    /// (SPEC §8). Both counts are always kept ([`World::contact_actions_total`],
+    /// [`World::contact_starts_total`]).
+    #[serde(default)]
+    pub collisions: CollisionCount,
+    /// The contact tolerance, px; default 0.1 (half Rapier's 0.2 px contact prediction
+    /// distance). Under [`ContactResponse::Stop`] a step stops where it would sink more than
+    /// this into a wall or obstacle (so a glancing step that only grazes a corner goes on, as
+    /// in a pixel world, where a move is refused only if the rover would overlap something);
+    /// the rover is touching, for [`CollisionCount::ActionsInContact`], when within this
+    /// distance of a wall or obstacle (any response).
+    #[serde(default = "default_contact_gap_px")]
+    pub contact_gap_px: f32,
+}
+
+fn default_contact_gap_px() -> f32 {
+    0.1
+}
+
+/// What a step does when the rover meets a wall or obstacle.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "snake_case")]
+pub enum ContactResponse {
+    /// The step stops where the rover touches: each physics substep first casts the rover's
+    /// disc along its motion through Rapier's query pipeline and moves only up to the time of
+    /// impact, then the step ends. A step into what the rover already touches does not move
+    /// it; a step away from it does. The chapter's world is pixels, where a move into an
+    /// obstacle is refused; a frictionless disc instead slides free of every trap, and the
+    /// chapter's fixed robot is pinned (95.4 collisions in 166.8 actions, Table 7.3).
+    #[default]
+    Stop,
+    /// The solver resolves the contact and the frictionless disc slides along what it meets
+    /// for the rest of the step (the reading before issue 12).
+    Slide,
+}
+
+/// What counts as one collision.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "snake_case")]
+pub enum CollisionCount {
+    /// An action during which the rover touches a wall or obstacle (after any of its physics
+    /// substeps): 95.4 collisions in 166.8 actions (Table 7.3) can only count actions in
+    /// contact, not contact starts.
+    #[default]
+    ActionsInContact,
+    /// Rapier's `CollisionEvent::Started` edges between the rover and a wall or obstacle (the
+    /// reading before issue 12).
+    ContactStarts,
 }
 
 impl Default for WorldParams {
@@ -68,6 +121,9 @@ impl Default for WorldParams {
             solver_iterations: 4,
             respawn_clearance_px: 15.0,
             respawn_min_distance_px: 60.0,
+            contact: ContactResponse::Stop,
+            collisions: CollisionCount::ActionsInContact,
+            contact_gap_px: default_contact_gap_px(),
         }
     }
 }
@@ -91,6 +147,7 @@ impl WorldParams {
         if !(self.respawn_clearance_px.is_finite() && self.respawn_clearance_px >= 0.0) {
             p.push("world params: respawn_clearance_px must be ≥ 0".into());
         }
+        pos("contact_gap_px", self.contact_gap_px, &mut p);
         if !(self.respawn_min_distance_px.is_finite() && self.respawn_min_distance_px >= 0.0) {
             p.push("world params: respawn_min_distance_px must be ≥ 0".into());
         }
@@ -112,6 +169,8 @@ pub struct Command {
 pub struct StepOutcome {
     /// `CollisionEvent::Started` edges between the rover and walls or obstacles this tick.
     pub collisions_started: u32,
+    /// Whether the rover touched a wall or obstacle during this action (after any substep).
+    pub in_contact: bool,
     /// The number of the target reached this tick, if any.
     pub target_reached: Option<u32>,
     /// The rover's pose after the tick.
@@ -187,6 +246,7 @@ pub struct World {
     suite: SensorSuite,
     physics: PhysicsWorld,
     rover_body: RigidBodyHandle,
+    rover_shape: Ball,
     rover_radius_px: f32,
     heading_rad: f32,
     targets: Vec<TargetState>,
@@ -198,7 +258,8 @@ pub struct World {
     events: CollisionCounter,
     tick: u64,
     time_s: f64,
-    collisions_total: u64,
+    contact_starts_total: u64,
+    contact_actions_total: u64,
     collisions_since_target: u64,
     targets_found: u64,
     obs: Observation,
@@ -215,6 +276,12 @@ impl World {
     pub fn with_params(arena: &Arena, params: WorldParams, seed: u64) -> Result<World, ArenaError> {
         let mut problems = arena.problems();
         problems.extend(params.problems());
+        if params.contact_gap_px >= arena.rover.radius_px {
+            problems.push(format!(
+                "world params: contact_gap_px ({}) must be below the rover's radius ({})",
+                params.contact_gap_px, arena.rover.radius_px
+            ));
+        }
         if !problems.is_empty() {
             return Err(ArenaError::Invalid {
                 file: arena.name.clone(),
@@ -251,7 +318,13 @@ impl World {
             .lock_rotations()
             .linear_damping(0.0)
             .can_sleep(false)
-            .soft_ccd_prediction(params.max_step_px)
+            // Under Stop the substeps' shape casts keep the disc from passing through
+            // anything; soft CCD's speculative contacts would only widen what counts as a
+            // contact.
+            .soft_ccd_prediction(match params.contact {
+                ContactResponse::Slide => params.max_step_px,
+                ContactResponse::Stop => 0.0,
+            })
             .build();
         let rover_body = physics.bodies.insert(body);
         let co = ColliderBuilder::ball(r.radius_px)
@@ -285,12 +358,15 @@ impl World {
             }
         }
 
+        let gap = params.contact_gap_px;
         let mut world = World {
             arena: arena.clone(),
             params,
             suite,
             physics,
             rover_body,
+            // The disc the Stop response casts: the rover less the contact tolerance.
+            rover_shape: Ball::new(r.radius_px - gap),
             rover_radius_px: r.radius_px,
             heading_rad: wrap_angle_rad(r.heading_rad),
             targets,
@@ -302,7 +378,8 @@ impl World {
             },
             tick: 0,
             time_s: 0.0,
-            collisions_total: 0,
+            contact_starts_total: 0,
+            contact_actions_total: 0,
             collisions_since_target: 0,
             targets_found: 0,
             obs: Observation::default(),
@@ -351,12 +428,27 @@ impl World {
         self.tick
     }
 
-    /// Collision starts in the episode so far.
+    /// Collisions in the episode so far, as [`WorldParams::collisions`] counts them.
     pub fn collisions_total(&self) -> u64 {
-        self.collisions_total
+        match self.params.collisions {
+            CollisionCount::ActionsInContact => self.contact_actions_total,
+            CollisionCount::ContactStarts => self.contact_starts_total,
+        }
     }
 
-    /// Collision starts since the last target was reached (or the start).
+    /// Actions during which the rover touched a wall or obstacle, in the episode so far.
+    pub fn contact_actions_total(&self) -> u64 {
+        self.contact_actions_total
+    }
+
+    /// Contact starts (Rapier's `CollisionEvent::Started` with a wall or obstacle) in the
+    /// episode so far.
+    pub fn contact_starts_total(&self) -> u64 {
+        self.contact_starts_total
+    }
+
+    /// Collisions (as [`World::collisions_total`] counts them) since the last target was
+    /// reached (or the start).
     pub fn collisions_since_target(&self) -> u64 {
         self.collisions_since_target
     }
@@ -399,14 +491,27 @@ impl World {
         self.physics.integration_parameters.dt = dt;
         let (s, c) = self.heading_rad.sin_cos();
         let v = Vector::new(c, s) * (cmd.step_px / self.params.dt_s);
+        let mut in_contact = false;
         for _ in 0..substeps {
-            self.physics.bodies[self.rover_body].set_linvel(v, true);
+            let v_sub = match self.params.contact {
+                ContactResponse::Slide => v,
+                ContactResponse::Stop => self.unobstructed_velocity(v, dt),
+            };
+            self.physics.bodies[self.rover_body].set_linvel(v_sub, true);
             self.physics.step_with_events(&(), &self.events);
+            in_contact |= self.touching();
+            if self.params.contact == ContactResponse::Stop && v_sub != v {
+                break;
+            }
         }
         self.physics.bodies[self.rover_body].set_linvel(Vector::ZERO, false);
         let collisions = self.events.started.swap(0, Ordering::Relaxed);
-        self.collisions_total += u64::from(collisions);
-        self.collisions_since_target += u64::from(collisions);
+        self.contact_starts_total += u64::from(collisions);
+        self.contact_actions_total += u64::from(in_contact);
+        self.collisions_since_target += match self.params.collisions {
+            CollisionCount::ActionsInContact => u64::from(in_contact),
+            CollisionCount::ContactStarts => u64::from(collisions),
+        };
         self.tick += 1;
         self.time_s += f64::from(self.params.dt_s);
 
@@ -414,9 +519,67 @@ impl World {
         self.update_observation();
         StepOutcome {
             collisions_started: collisions,
+            in_contact,
             target_reached,
             pose: self.obs.pose,
         }
+    }
+
+    /// The velocity that moves the rover along `v` for `dt` s but no further than where it
+    /// would sink more than [`WorldParams::contact_gap_px`] into a wall or obstacle (a shape
+    /// cast of its disc, less that tolerance, through the query pipeline; a motion away from
+    /// what it touches is free).
+    fn unobstructed_velocity(&self, v: Vector, dt: f32) -> Vector {
+        let filter = QueryFilter::default()
+            .exclude_rigid_body(self.rover_body)
+            .exclude_sensors();
+        let query = self.physics.query_pipeline_with_filter(filter);
+        let pose = Pose::from_translation(self.rover_centre());
+        let options = ShapeCastOptions {
+            max_time_of_impact: dt,
+            target_distance: 0.0,
+            stop_at_penetration: false,
+            compute_impact_geometry_on_penetration: false,
+        };
+        match query.cast_shape(&pose, v, &self.rover_shape, options) {
+            Some((_, hit)) if hit.time_of_impact < dt => v * (hit.time_of_impact / dt),
+            _ => v,
+        }
+    }
+
+    /// Whether the rover is within [`WorldParams::contact_gap_px`] of a wall or obstacle:
+    /// an intersection test of its inflated disc through the query pipeline, at the pose the
+    /// last substep left. (Rapier's narrow phase, which raises the contact events, runs at
+    /// the start of each physics step, so after a control tick its contacts describe the pose
+    /// before the last substep; the `Started` edges are still counted beside this.)
+    fn touching(&self) -> bool {
+        let filter = QueryFilter::default()
+            .exclude_rigid_body(self.rover_body)
+            .exclude_sensors();
+        let query = self.physics.query_pipeline_with_filter(filter);
+        let inflated = Ball::new(self.rover_radius_px + self.params.contact_gap_px);
+        let pose = Pose::from_translation(self.rover_centre());
+        let touching = query
+            .intersect_shape(pose, &inflated)
+            .any(|(_, c)| c.user_data >> KIND_SHIFT == KIND_SOLID);
+        touching
+    }
+
+    /// Give up the active target of a [`TargetRule::NumberedSequence`] and enable the next one
+    /// (a test's capped target, SPEC §7); not counted as found. Returns whether the rule
+    /// allowed it (other rules have no "next" target).
+    pub fn skip_target(&mut self) -> bool {
+        if self.arena.target_rule != TargetRule::NumberedSequence || self.targets.is_empty() {
+            return false;
+        }
+        self.sequence_index = (self.sequence_index + 1) % self.targets.len();
+        for (i, t) in self.targets.iter_mut().enumerate() {
+            t.enabled = i == self.sequence_index;
+        }
+        self.just_reached = None;
+        self.collisions_since_target = 0;
+        self.update_observation();
+        true
     }
 
     fn rover_centre(&self) -> Vector {

@@ -6,12 +6,15 @@ use std::path::PathBuf;
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 
-use crate::control::{drf_unit_by_name, failure_policy_by_name, SparkBrain};
+use crate::behaviour::BehaviourLimit;
+use crate::control::{drf_unit_by_name, failure_policy_by_name, DrfUnit, SparkBrain};
 use crate::error::{Error, Result};
 use crate::experiment::recording::RecordPlan;
-use crate::experiment::spark::{run_seeds, SeedRun, SparkArenas, SparkProtocolParams, SparkReport};
+use crate::experiment::spark::{
+    run_seeds, CappedTarget, RandomReading, SeedRun, SparkArenas, SparkProtocolParams, SparkReport,
+};
 use crate::experiment::sweep::{self, Shard};
-use crate::sim::Arena;
+use crate::sim::{Arena, CollisionCount, ContactResponse};
 
 /// Arguments of `spark-rover experiment spark`.
 #[derive(Debug, Args)]
@@ -53,10 +56,35 @@ pub struct SparkArgs {
     /// random modulation).
     #[arg(long, value_name = "POLICY", default_value = "keep")]
     pub failure: String,
-    /// The unit of DRF when the modulations learn (7.46's ρ = min(DRF − b_q, 1)): range (a
-    /// fraction of RF's span, SPARK's default, see SparkParams) | raw (the reward's own unit).
-    #[arg(long, value_name = "UNIT", default_value = "range")]
+    /// The unit of DRF when the modulations learn (7.46's ρ = min(DRF − b_q, 1)): raw (the
+    /// reward's own unit, SPARK's default, see SparkParams) | range (a fraction of RF's span,
+    /// the reading before issue 12).
+    #[arg(long, value_name = "UNIT", default_value = "raw")]
     pub drf_unit: String,
+    /// The forward step of every action, px [default: 10, one rover diameter; 3 before
+    /// issue 12].
+    #[arg(long, value_name = "PX")]
+    pub step: Option<f32>,
+    /// What a step does at a wall or obstacle [default: stop].
+    #[arg(long, value_enum, value_name = "RESPONSE")]
+    pub contact: Option<ContactResponse>,
+    /// What counts as a collision [default: actions-in-contact].
+    #[arg(long, value_enum, value_name = "COUNT")]
+    pub collisions: Option<CollisionCount>,
+    /// How far each basic behaviour may propose to turn [default: turn-limit].
+    #[arg(long, value_enum, value_name = "LIMIT")]
+    pub behaviour_limit: Option<BehaviourLimit>,
+    /// Table 7.3's random baseline [default: untrained-brain].
+    #[arg(long, value_enum, value_name = "READING")]
+    pub random: Option<RandomReading>,
+    /// A test target not found within the cap (1000 actions) [default: move-on].
+    #[arg(long, value_enum, value_name = "WHAT")]
+    pub capped_target: Option<CappedTarget>,
+    /// All the readings as they were before issue 12 (3 px step, sliding contacts, contact
+    /// starts, behaviours at their own limits, DRF in RF's span,, the random modulation redrawn every action, a capped target ends the test at
+    /// 2000 actions); the flags above override single readings.
+    #[arg(long)]
+    pub issue5_readings: bool,
     /// c_F of (7.17): the front sensor's weight in r_F (the chapter prints no value; it says
     /// the obstacle terms weigh more than the target's, the front most: at 40 the front term
     /// matches the largest target term ≈ 9 px from an obstacle).
@@ -156,6 +184,30 @@ pub fn run(args: SparkArgs) -> Result<()> {
     params.spark.action.eta_a = args.eta_a;
     params.spark.action.failure = failure_policy_by_name(&args.failure)?;
     params.spark.drf_unit = drf_unit_by_name(&args.drf_unit)?;
+    if args.issue5_readings {
+        params.apply_issue5_readings();
+        if args.drf_unit == "raw" {
+            params.spark.drf_unit = DrfUnit::RewardRange;
+        }
+    }
+    if let Some(step) = args.step {
+        params.spark.behaviours.step_px = step;
+    }
+    if let Some(c) = args.contact {
+        params.world.contact = c;
+    }
+    if let Some(c) = args.collisions {
+        params.world.collisions = c;
+    }
+    if let Some(l) = args.behaviour_limit {
+        params.spark.behaviours.limit = l;
+    }
+    if let Some(r) = args.random {
+        params.random = r;
+    }
+    if let Some(c) = args.capped_target {
+        params.capped_target = c;
+    }
     params.validate()?;
     let initial = match &args.load_brain {
         Some(path) => Some(SparkBrain::load(path)?),
@@ -249,7 +301,7 @@ fn print_table(r: &SparkReport) {
     );
     println!(
         "{:<10} {:>20} {:>20} {:>9}",
-        "", "actions", "collisions", "failures"
+        "", "actions", "collisions", "capped"
     );
     for (name, c) in [
         ("fixed", t.fixed),
@@ -281,8 +333,12 @@ fn print_table(r: &SparkReport) {
     }
     let a = &r.acceptance;
     println!(
-        "acceptance: actions ratio {:.3} (≤ 0.35: {}), collisions ratio {:.3} (≤ 0.25: {}), curve improves: {}",
-        a.actions_ratio, a.actions_ok, a.collisions_ratio, a.collisions_ok, a.curve_improves
+        "learned / fixed: actions {:.3} (chapter 0.17), collisions {:.3} (chapter 0.05)",
+        a.actions_ratio, a.collisions_ratio
+    );
+    println!(
+        "learned below random with the 95 % CIs apart: actions {}, collisions {}; seeds with a capped learned test target: {}",
+        a.below_random_actions, a.below_random_collisions, a.seeds_with_capped_learned_target
     );
     println!("elapsed {:.1} s", r.elapsed_s);
 }
