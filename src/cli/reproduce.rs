@@ -631,7 +631,7 @@ fn spark_section(out: &Path, b: Budget) -> Result<(Section, Option<crate::contro
                 .learning
                 .stopped_by
                 .iter()
-                .filter(|s| format!("{s:?}").to_lowercase().contains("target"))
+                .filter(|s| **s == crate::experiment::spark::StoppedBy::Targets)
                 .count();
             let n = r.learning.stopped_by.len();
             if by_targets == n {
@@ -641,32 +641,40 @@ fn spark_section(out: &Path, b: Budget) -> Result<(Section, Option<crate::contro
             }
         },
         markdown_table(
-            &["modulation", "chapter actions", "ours actions", "chapter collisions", "ours collisions", "failed targets"],
+            &["modulation", "chapter actions", "ours actions", "chapter collisions", "ours collisions", "capped targets"],
             &rows
         ),
         curve.join(", ")
     );
-    let best_baseline_collisions = t.fixed.collisions.mean.min(t.random.collisions.mean);
+    let yes_no = |b: bool| if b { "yes" } else { "no" };
     let verdict = format!(
-        "{}. Learned needs {:.2}× the actions of the better baseline (the chapter: 0.17×) and \
-         collides {:.1}× as often (the chapter: 0.12×); the test curve {} as learning \
-         proceeds. Our baselines collide far less than the chapter's ({:.2} collisions per \
-         target at best, against 95.4 and 40.7): the potential-field avoidance keeps even the \
-         fixed mix safe in these arenas; and the straight-line bound of this test is ≈ 68 \
-         actions per target at the 3 px step, against the chapter's 28 for the learned robot.",
-        if a.actions_ok && a.collisions_ok {
+        "{}. Learned needs {:.2}× the actions of the fixed mix (the chapter: 0.17×, the bound \
+         0.35×) and collides {:.3}× as often (the chapter: 0.05×, the bound 0.25×); below random \
+         with the 95 % CIs apart: actions {}, collisions {}; seeds with a capped learned test \
+         target: {}; the test curve {} as learning proceeds. The task follows the chapter's: a \
+         10 px step, a rover that stops where it touches (no sliding), collisions counted as \
+         actions in contact (contact starts per target: fixed {:.1}, random {:.1}, learned \
+         {:.2}), every behaviour within the 45° turn limit, the random modulation drawn once \
+         per target (docs/readings.md).",
+        if a.actions_ok && a.collisions_ok && a.below_random_actions && a.below_random_collisions
+        {
             "They agree"
         } else {
             "They differ"
         },
         a.actions_ratio,
         a.collisions_ratio,
+        yes_no(a.below_random_actions),
+        yes_no(a.below_random_collisions),
+        a.seeds_with_capped_learned_target,
         if a.curve_improves {
             "improves"
         } else {
             "does not improve"
         },
-        best_baseline_collisions
+        mean_of(r.per_seed.iter().map(|s| s.fixed.contact_starts_per_target)),
+        mean_of(r.per_seed.iter().map(|s| s.random.contact_starts_per_target)),
+        mean_of(r.per_seed.iter().map(|s| s.learned.contact_starts_per_target)),
     );
     Ok((
         Section {
@@ -764,4 +772,14 @@ fn record_episodes(
         )?;
     }
     Ok(done)
+}
+
+/// The mean of some values (0 for none).
+fn mean_of(v: impl Iterator<Item = f64>) -> f64 {
+    let (n, sum) = v.fold((0usize, 0.0), |(n, s), x| (n + 1, s + x));
+    if n == 0 {
+        0.0
+    } else {
+        sum / n as f64
+    }
 }
