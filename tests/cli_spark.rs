@@ -104,3 +104,14 @@ fn bad_input_exits_2() {
         assert_eq!(out.status.code(), Some(2), "{args:?}");
     }
 }
+
+#[test]
+fn readme_readings_table_is_the_code_s() {
+    let readme =
+        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/README.md")).unwrap();
+    let table = spark_rover::experiment::spark::readings_table();
+    assert!(
+        readme.contains(&table),
+        "README's SPARK readings table differs from experiment::spark::READINGS; paste:\n{table}"
+    );
+}

@@ -622,7 +622,8 @@ fn spark_section(out: &Path, b: Budget) -> Result<(Section, Option<crate::contro
     let a = &r.acceptance;
     let ours = format!(
         "{} seeds; learning {:.0} actions, {:.0} targets, stopped by {}; per target, mean ± 95 % CI.\n\n{}\n\
-         Test curve (actions learned: actions per target): {}.",
+         Test curve (actions learned: actions per target): {}.\n\nThe task's readings \
+         (docs/readings.md has each one's measured effect):\n\n{}",
         r.seeds.len(),
         r.learning.actions.mean,
         r.learning.targets.mean,
@@ -644,7 +645,8 @@ fn spark_section(out: &Path, b: Budget) -> Result<(Section, Option<crate::contro
             &["modulation", "chapter actions", "ours actions", "chapter collisions", "ours collisions", "capped targets"],
             &rows
         ),
-        curve.join(", ")
+        curve.join(", "),
+        crate::experiment::spark::readings_table()
     );
     let yes_no = |b: bool| if b { "yes" } else { "no" };
     let verdict = format!(
@@ -656,8 +658,7 @@ fn spark_section(out: &Path, b: Budget) -> Result<(Section, Option<crate::contro
          actions in contact (contact starts per target: fixed {:.1}, random {:.1}, learned \
          {:.2}), every behaviour within the 45° turn limit, the random modulation drawn once \
          per target (docs/readings.md).",
-        if a.actions_ok && a.collisions_ok && a.below_random_actions && a.below_random_collisions
-        {
+        if a.actions_ok && a.collisions_ok && a.below_random_actions && a.below_random_collisions {
             "They agree"
         } else {
             "They differ"
@@ -673,8 +674,16 @@ fn spark_section(out: &Path, b: Budget) -> Result<(Section, Option<crate::contro
             "does not improve"
         },
         mean_of(r.per_seed.iter().map(|s| s.fixed.contact_starts_per_target)),
-        mean_of(r.per_seed.iter().map(|s| s.random.contact_starts_per_target)),
-        mean_of(r.per_seed.iter().map(|s| s.learned.contact_starts_per_target)),
+        mean_of(
+            r.per_seed
+                .iter()
+                .map(|s| s.random.contact_starts_per_target)
+        ),
+        mean_of(
+            r.per_seed
+                .iter()
+                .map(|s| s.learned.contact_starts_per_target)
+        ),
     );
     Ok((
         Section {

@@ -32,6 +32,68 @@ use crate::control::{
 use crate::error::{Error, Result};
 use crate::sim::{Arena, World, WorldParams};
 
+/// One reading of the SPARK task where the chapter is silent or ours differed (issue 12): the
+/// default, the chapter's words it rests on, and how to run the old one. README's and
+/// REPORT's readings tables are this list (a test checks README's).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Reading {
+    /// The default reading and the field that holds it (Markdown).
+    pub reading: &'static str,
+    /// The chapter's words or numbers it follows (Markdown).
+    pub chapter: &'static str,
+    /// The flag that runs the old reading (Markdown).
+    pub old: &'static str,
+}
+
+/// The readings of the SPARK task ([`Reading`]).
+pub const READINGS: &[Reading] = &[
+    Reading {
+        reading: "10 px step, one rover diameter (`BehaviourParams::step_px`)",
+        chapter: "learned robot: 28 actions per target (Table 7.3) over ≈ 214 px",
+        old: "`--step 3`",
+    },
+    Reading {
+        reading: "every behaviour within the 45° turn limit (`BehaviourLimit::TurnLimit`)",
+        chapter: "fixed and random \"take a lot of time to reach the target and suffer from many collisions\" (Fig. 7.21)",
+        old: "`--behaviour-limit own`",
+    },
+    Reading {
+        reading: "a step stops where it touches, no sliding (`ContactResponse::Stop`)",
+        chapter: "95.4 collisions in 166.8 actions: the fixed robot sits pinned",
+        old: "`--contact slide`",
+    },
+    Reading {
+        reading: "a collision = an action in contact, contact starts beside it (`CollisionCount`)",
+        chapter: "\"average number of collisions needed to find a target\"",
+        old: "`--collisions contact-starts`",
+    },
+    Reading {
+        reading: "ρ from DRF in the reward's unit (`DrfUnit::Raw`)",
+        chapter: "ρ = DRF − b_q, capped at 1 (7.46)",
+        old: "`--drf-unit range`",
+    },
+    Reading {
+        reading: "test target capped at 1000 actions, the test moves on (`CappedTarget::MoveOn`)",
+        chapter: "\"10 target findings\" per test",
+        old: "`--capped-target end-test`",
+    },
+    Reading {
+        reading: "random modulation drawn once per target (`RandomReading::EveryTarget`)",
+        chapter: "\"randomly chosen modulation parameters\"; random 176.3 ≈ fixed 166.8 actions",
+        old: "`--random every-action`, `--random untrained-brain`",
+    },
+];
+
+/// [`READINGS`] as a Markdown table.
+pub fn readings_table() -> String {
+    let mut t =
+        String::from("| reading (default) | the chapter's words | old reading |\n|---|---|---|\n");
+    for r in READINGS {
+        t.push_str(&format!("| {} | {} | {} |\n", r.reading, r.chapter, r.old));
+    }
+    t
+}
+
 /// What a test does with a target not found within its action cap.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, clap::ValueEnum)]
 #[serde(rename_all = "snake_case")]
