@@ -36,6 +36,9 @@ pub enum Error {
     /// Drawing a figure failed after its path was checked.
     #[error("plotting failed: {0}")]
     Plot(String),
+    /// SIGINT or SIGTERM stopped the work ([`crate::interrupt`]); `main` exits 130 or 143.
+    #[error("interrupted: {0}")]
+    Interrupted(String),
     /// An I/O failure while working.
     #[error("I/O error: {0}")]
     Io(#[from] std::io::Error),
@@ -52,6 +55,7 @@ impl Error {
             | Error::Unreadable { .. }
             | Error::Arena(_) => 2,
             Error::Plot(_) | Error::Record(_) | Error::Io(_) => 1,
+            Error::Interrupted(_) => crate::interrupt::exit_code().unwrap_or(130),
         }
     }
 }

@@ -25,6 +25,8 @@ pub mod cnn;
 pub mod control;
 pub mod error;
 pub mod experiment;
+pub mod interrupt;
+pub mod output;
 pub mod perception;
 pub mod plot;
 pub mod record;

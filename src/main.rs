@@ -1,4 +1,5 @@
-//! The `spark-rover` binary: parse, dispatch, map errors to exit codes (0 ok, 1 failure, 2 bad input).
+//! The `spark-rover` binary: parse, dispatch, map errors to exit codes (0 ok, 1 failure, 2 bad input,
+//! 130 / 143 after SIGINT / SIGTERM).
 
 use clap::Parser;
 use std::error::Error as _;
@@ -11,13 +12,20 @@ fn main() {
         libc::signal(libc::SIGPIPE, libc::SIG_DFL);
     }
     let cli = spark_rover::cli::Cli::parse();
-    if let Err(err) = spark_rover::cli::dispatch(cli) {
+    let result = spark_rover::cli::dispatch(cli);
+    if let Err(err) = &result {
         eprintln!("error: {err}");
         let mut source = err.source();
         while let Some(cause) = source {
             eprintln!("  caused by: {cause}");
             source = cause.source();
         }
+    }
+    // Stopped by SIGINT / SIGTERM: 130 / 143, whatever the work returned.
+    if let Some(code) = spark_rover::interrupt::exit_code() {
+        std::process::exit(code);
+    }
+    if let Err(err) = result {
         std::process::exit(err.exit_code());
     }
 }

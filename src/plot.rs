@@ -112,19 +112,24 @@ fn hsl_to_rgb(h: f64, s: f64, l: f64) -> (u8, u8, u8) {
 macro_rules! on_backend {
     ($path:expr, $size:expr, |$root:ident| $body:block) => {{
         register_font();
-        match check_output($path)? {
+        let format = check_output($path)?;
+        // Drawn into a unique temporary file with the same extension, renamed when complete
+        // (crate::output): a failed draw or a full disk leaves no half figure.
+        let tmp = crate::output::temp_file_keeping_extension($path)?.into_temp_path();
+        let tmp_path: &Path = &tmp;
+        match format {
             Format::Png => {
-                let $root = BitMapBackend::new($path, $size).into_drawing_area();
+                let $root = BitMapBackend::new(tmp_path, $size).into_drawing_area();
                 $body
                 $root.present().map_err(plot_err)?;
             }
             Format::Svg => {
-                let $root = SVGBackend::new($path, $size).into_drawing_area();
+                let $root = SVGBackend::new(tmp_path, $size).into_drawing_area();
                 $body
                 $root.present().map_err(plot_err)?;
             }
         }
-        Ok(())
+        crate::output::persist(tmp, $path, true)
     }};
 }
 

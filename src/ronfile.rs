@@ -14,20 +14,12 @@ pub fn to_string<T: Serialize>(value: &T) -> Result<String> {
         .map_err(|e| Error::InvalidParam(format!("cannot serialise as RON: {e}")))
 }
 
-/// Write `value` to `path` as RON, through a temporary file renamed at the end.
+/// Write `value` to `path` as RON, through a uniquely named temporary file renamed at the end
+/// ([`crate::output::write_atomic`]); replaces an existing file (the command line checked the
+/// path against `--force` before any work).
 pub fn save<T: Serialize>(path: &Path, value: &T) -> Result<()> {
     let text = to_string(value)?;
-    let unwritable = |e: std::io::Error| Error::Unwritable {
-        path: path.to_path_buf(),
-        reason: e.to_string(),
-    };
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().to_string())
-        .unwrap_or_default();
-    let tmp = path.with_file_name(format!(".{name}.partial"));
-    std::fs::write(&tmp, text).map_err(unwritable)?;
-    std::fs::rename(&tmp, path).map_err(unwritable)
+    crate::output::write_atomic(path, true, text.as_bytes())
 }
 
 /// Read a `what` (named in errors) from the RON file `path`.
@@ -56,6 +48,7 @@ mod tests {
             vec![1.5, -2.0]
         );
         assert!(!dir.path().join(".v.ron.partial").exists());
+        assert!(crate::output::partials_of(&p).is_empty());
         std::fs::write(&p, "(").unwrap();
         let e = super::load::<Vec<f64>>(&p, "list").unwrap_err().to_string();
         assert!(e.contains("not a list"), "{e}");

@@ -44,7 +44,7 @@ fn every_message_decodes_with_its_schema_and_time_never_goes_back() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("episode.mcap");
     let summary = record_episode(&path, TICKS);
-    assert!(!record::partial_path(&path).unwrap().exists());
+    assert!(record::partial_paths(&path).is_empty());
     let data = std::fs::read(&path).unwrap();
     assert_eq!(summary.bytes, data.len() as u64);
 

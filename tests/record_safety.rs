@@ -17,7 +17,7 @@ fn the_file_appears_only_when_finished() {
     assert!(!path.exists());
     rec.finish().unwrap();
     assert!(path.exists());
-    assert!(!record::partial_path(&path).unwrap().exists());
+    assert!(record::partial_paths(&path).is_empty());
 }
 
 #[test]
@@ -31,7 +31,7 @@ fn dropping_without_finish_leaves_nothing() {
         }
     }
     assert!(!path.exists());
-    assert!(!record::partial_path(&path).unwrap().exists());
+    assert!(record::partial_paths(&path).is_empty());
     assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0);
 }
 
@@ -52,7 +52,7 @@ fn a_panic_mid_episode_leaves_no_final_file() {
     });
     assert!(result.is_err());
     assert!(!path.exists());
-    assert!(!record::partial_path(&path).unwrap().exists());
+    assert!(record::partial_paths(&path).is_empty());
 }
 
 #[test]

@@ -60,5 +60,5 @@ fn a_write_failure_on_the_writer_thread_fails_the_recording_and_leaves_no_file()
     let err = finished.unwrap_err();
     assert!(matches!(err, Error::Record(_)), "{err}");
     assert!(!path.exists());
-    assert!(!record::partial_path(&path).unwrap().exists());
+    assert!(record::partial_paths(&path).is_empty());
 }

@@ -24,7 +24,9 @@ Start here:
   spark-rover reproduce                 every result of the chapter → reproduction/REPORT.md
   spark-rover turing table              Table 7.1
   spark-rover run --arena arenas/spark-testing.ron --controller basic --targets 10
-Each subcommand's --help has examples. Exit codes: 0 ok, 1 failure, 2 bad input."
+Each subcommand's --help has examples. Exit codes: 0 ok, 1 failure, 2 bad input, 130 / 143
+after SIGINT / SIGTERM (run, experiment and reproduce stop at the next tick and close their
+files, marked interrupted; a second signal exits at once)."
 )]
 pub struct Cli {
     #[command(subcommand)]
@@ -52,6 +54,13 @@ pub enum Command {
 
 /// Run the parsed command line.
 pub fn dispatch(cli: Cli) -> Result<()> {
+    if matches!(
+        cli.command,
+        Command::Run(_) | Command::Experiment(_) | Command::Reproduce(_)
+    ) {
+        // These poll the flag at every tick; the others keep the default (die at once).
+        crate::interrupt::install()?;
+    }
     match cli.command {
         Command::Turing(cmd) => turing::run(cmd),
         Command::Inspect(args) => inspect::run(args),

@@ -17,13 +17,14 @@ use crate::plot;
 
 /// Arguments of `spark-rover reproduce`.
 #[derive(Debug, Args)]
-#[command(after_help = "\
+#[command(after_help = concat!("\
 Examples:
   spark-rover reproduce                       # everything, into ./reproduction
   spark-rover reproduce --quick --out /tmp/r  # fewer trials and seeds, under a minute
 
 Writes DIR/REPORT.md (one section per result: the chapter's numbers beside ours, the figure,
-a sentence on where they agree, the command that regenerates the section) and the figures.")]
+a sentence on where they agree, the command that regenerates the section) and the figures.
+", crate::output::policy_help!()))]
 pub struct ReproduceArgs {
     /// Output folder (created if missing).
     #[arg(long, value_name = "DIR", default_value = "reproduction")]
@@ -34,6 +35,9 @@ pub struct ReproduceArgs {
     /// Fewer trials and seeds: a smoke test in under a minute.
     #[arg(long)]
     pub quick: bool,
+    /// Replace an earlier reproduction in --out (its REPORT.md, figures and recordings).
+    #[arg(long)]
+    pub force: bool,
 }
 
 /// The sizes of one reproduction.
@@ -84,9 +88,24 @@ fn progress(len: u64) -> ProgressBar {
     bar
 }
 
+/// [`Error::Interrupted`] once SIGINT or SIGTERM arrived: the reproduction stops between
+/// sections (the experiments' episodes stop at their next tick, their recordings closed).
+fn stop_if_interrupted() -> Result<()> {
+    if crate::interrupt::interrupted() {
+        return Err(Error::Interrupted(
+            "the reproduction stopped; REPORT.md was not written".into(),
+        ));
+    }
+    Ok(())
+}
+
 /// Run the reproduction.
 pub fn run(args: ReproduceArgs) -> Result<()> {
     let budget = Budget::of(&args)?;
+    // An earlier reproduction is kept unless --force (crate::output).
+    crate::output::check_dir(&args.out, args.force, |name| {
+        name == "REPORT.md" || name.ends_with(".png") || name.ends_with(".mcap")
+    })?;
     super::prepare_dir(&args.out)?;
     let bar = progress(6);
     let mut report = Report {
@@ -105,23 +124,29 @@ pub fn run(args: ReproduceArgs) -> Result<()> {
     bar.set_message("Turing analysis");
     report.sections.push(modes_section(&args.out)?);
     bar.inc(1);
+    stop_if_interrupted()?;
     bar.set_message("Table 7.1");
     report.sections.push(table_section(budget)?);
     bar.inc(1);
+    stop_if_interrupted()?;
     bar.set_message("Fig. 7.6");
     report.sections.push(subsets_section(&args.out, budget)?);
     bar.inc(1);
+    stop_if_interrupted()?;
     bar.set_message("Fig. 7.8");
     report.sections.push(basins_section(&args.out, budget)?);
     bar.inc(1);
+    stop_if_interrupted()?;
     bar.set_message("Table 7.2 (representation layer)");
     let repr = representation_section(&args.out, budget)?;
     report.sections.push(repr.0);
     bar.inc(1);
+    stop_if_interrupted()?;
     bar.set_message("Table 7.3 (SPARK)");
     let spark = spark_section(&args.out, budget)?;
     report.sections.push(spark.0);
     bar.inc(1);
+    stop_if_interrupted()?;
     bar.set_message("recordings");
     let recordings = record_episodes(&args.out, repr.1, spark.1)?;
     report.preamble.push(format!(
@@ -133,6 +158,8 @@ pub fn run(args: ReproduceArgs) -> Result<()> {
             .join(", ")
     ));
     bar.finish_and_clear();
+    // An interrupted reproduction writes no REPORT.md: its sections would be cut short.
+    stop_if_interrupted()?;
     report.write(&args.out)?;
     for s in &report.sections {
         println!("== {}\n{}\n", s.title, s.ours);

@@ -11,12 +11,12 @@ use crate::control::{
     CONTROLLERS,
 };
 use crate::error::{Error, Result};
-use crate::record::{self, McapObserver, RecordOptions, RunMetadata};
+use crate::record::{McapObserver, RecordOptions, RunMetadata};
 use crate::sim::{Arena, World};
 
 /// Arguments of `spark-rover run`.
 #[derive(Debug, Args)]
-#[command(after_help = "\
+#[command(after_help = concat!("\
 Examples:
   spark-rover run --arena arenas/spark-testing.ron --controller basic --targets 10
   spark-rover run --arena arenas/spark-learning.ron --controller random --seed 7 \\
@@ -26,7 +26,8 @@ Examples:
 
 Without --ticks or --targets the episode runs 10000 ticks. With --targets the episode is capped
 at 1000000 ticks. The trace has one JSON object per tick (pandas: read_json(path, lines=True)).
-Exit codes: 0 ok, 1 failure while running, 2 bad input (arena, controller, paths).")]
+Exit codes: 0 ok, 1 failure while running, 2 bad input (arena, controller, paths).
+", crate::output::policy_help!()))]
 pub struct RunArgs {
     /// Arena file (RON), e.g. arenas/spark-testing.ron.
     #[arg(long, value_name = "FILE")]
@@ -53,8 +54,8 @@ pub struct RunArgs {
     /// Record the per-tick topics every K ticks only (events are always recorded).
     #[arg(long, value_name = "K", default_value_t = 1, requires = "record")]
     pub record_every: u64,
-    /// Overwrite an existing recording.
-    #[arg(long, requires = "record")]
+    /// Replace existing output files (--record, --trace, --save-brain).
+    #[arg(long)]
     pub force: bool,
     /// Print the summary as JSON.
     #[arg(long)]
@@ -85,6 +86,10 @@ struct RunSummary<'a> {
     collisions: u64,
     actions_per_target: Option<f64>,
     collisions_per_target: Option<f64>,
+    /// Present (true) only when SIGINT or SIGTERM stopped the episode: an uninterrupted run's
+    /// JSON is unchanged.
+    #[serde(skip_serializing_if = "std::ops::Not::not")]
+    interrupted: bool,
 }
 
 /// Run one episode.
@@ -107,6 +112,17 @@ pub fn run(args: RunArgs) -> Result<()> {
             "--no-context needs --controller representation".into(),
         ));
     }
+    if args.record_every == 0 {
+        return Err(Error::InvalidParam("--record-every must be ≥ 1".into()));
+    }
+    // Every output checked before any work (crate::output).
+    crate::output::Outputs::new(args.force)
+        .input(Some(&args.arena))
+        .input(args.load_brain.as_deref())
+        .file(args.trace.as_deref())
+        .file(args.record.as_deref())
+        .file(args.save_brain.as_deref())
+        .check()?;
     let mut repr: Option<RepresentationController> = None;
     let mut spark: Option<SparkController> = None;
     let mut other: Option<Box<dyn Controller>> = None;
@@ -148,13 +164,13 @@ pub fn run(args: RunArgs) -> Result<()> {
     let arena = Arena::load(&args.arena)?;
     let mut world = World::new(&arena, args.seed)?;
     // Open every output before the episode runs, so a bad path fails before any work.
-    let mut trace = args.trace.as_deref().map(TraceWriter::create).transpose()?;
+    let mut trace = args
+        .trace
+        .as_deref()
+        .map(|p| TraceWriter::create_with(p, args.force))
+        .transpose()?;
     let mut recorder = match &args.record {
         Some(path) => {
-            if args.record_every == 0 {
-                return Err(Error::InvalidParam("--record-every must be ≥ 1".into()));
-            }
-            record::install_interrupt_handler()?;
             let metadata = RunMetadata {
                 arena: arena.name.clone(),
                 controller: controller.name().to_string(),
@@ -208,7 +224,7 @@ pub fn run(args: RunArgs) -> Result<()> {
         }
     }
     if summary.interrupted && !args.json {
-        println!("interrupted by Ctrl-C: the summary covers the ticks run so far");
+        println!("interrupted (SIGINT or SIGTERM): the summary covers the ticks run so far");
     }
     if args.json {
         return super::print_json(&RunSummary {
@@ -220,6 +236,7 @@ pub fn run(args: RunArgs) -> Result<()> {
             collisions: summary.collisions,
             actions_per_target: summary.actions_per_target,
             collisions_per_target: summary.collisions_per_target,
+            interrupted: summary.interrupted,
         });
     }
     let opt = |v: Option<f64>| v.map_or("-".to_string(), |v| format!("{v:.1}"));

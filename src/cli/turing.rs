@@ -147,6 +147,9 @@ pub struct BasinsArgs {
     /// Draw the basin map to this PNG or SVG file.
     #[arg(long)]
     pub plot: Option<PathBuf>,
+    /// Replace an existing --plot file.
+    #[arg(long)]
+    pub force: bool,
     #[command(flatten)]
     pub model: ModelArgs,
     /// Print one JSON document instead of a table.
@@ -166,6 +169,9 @@ pub struct DispersionArgs {
     /// The PNG or SVG file to draw.
     #[arg(long)]
     pub plot: PathBuf,
+    /// Replace an existing --plot file.
+    #[arg(long)]
+    pub force: bool,
     #[command(flatten)]
     pub model: ModelArgs,
     /// Also print the curves' modes as one JSON document.
@@ -361,6 +367,7 @@ fn basins(a: BasinsArgs) -> Result<()> {
     }
     if let Some(path) = &a.plot {
         plot::check_output(path)?;
+        crate::output::check_file(path, a.force)?;
     }
     let cnn = RdCnn::new(p)?;
     let map = trials::basins(&cnn, a.res, a.seed)?;
@@ -408,6 +415,7 @@ fn dispersion(a: DispersionArgs) -> Result<()> {
         return Err(Error::InvalidParam("give at least one --gamma".into()));
     }
     plot::check_output(&a.plot)?;
+    crate::output::check_file(&a.plot, a.force)?;
     let mut curves = Vec::new();
     for &g in &a.gamma {
         let p = a.model.params(g)?;

@@ -110,7 +110,7 @@ pub struct EpisodeSummary {
     pub per_target: Vec<TargetTally>,
     /// Whether the tick cap stopped a target-count episode early.
     pub hit_tick_cap: bool,
-    /// Whether Ctrl-C ended the episode early (see [`crate::record::install_interrupt_handler`]).
+    /// Whether SIGINT or SIGTERM ended the episode early (see [`crate::interrupt`]).
     pub interrupted: bool,
 }
 
@@ -134,7 +134,7 @@ impl Episode {
         let start_tick = world.tick();
         let mut interrupted = false;
         while world.tick() - start_tick < limits.max_ticks {
-            if crate::record::interrupted() {
+            if crate::interrupt::interrupted() {
                 interrupted = true;
                 break;
             }

@@ -6,7 +6,6 @@
 //! the controller chose (`turn_rad`, `step_px`) and what the step did (`collisions`,
 //! `collisions_total`, `target_reached`, `x_after_px`, `y_after_px`).
 
-use std::fs::File;
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
 
@@ -16,23 +15,32 @@ use super::episode::{EpisodeObserver, EpisodeSummary, TickRecord};
 use crate::error::{Error, Result};
 use crate::sim::World;
 
-/// Writes the trace of an episode to a JSON Lines file.
+/// Writes the trace of an episode to a JSON Lines file, under a unique temporary name renamed
+/// onto the final one at the episode's end ([`crate::output`]): a failed or killed run leaves
+/// no cut trace under the final name.
 pub struct TraceWriter {
     path: PathBuf,
-    out: BufWriter<File>,
+    force: bool,
+    out: Option<BufWriter<tempfile::NamedTempFile>>,
 }
 
 impl TraceWriter {
-    /// Create (truncate) the trace file; an unwritable path is [`Error::Unwritable`].
+    /// Start a trace to `path`, replacing an existing file at the end (the command line checks
+    /// `--force` first); an unwritable path is [`Error::Unwritable`].
     pub fn create(path: impl AsRef<Path>) -> Result<Self> {
+        Self::create_with(path, true)
+    }
+
+    /// [`create`](Self::create); without `force` an existing file (also one that appeared
+    /// during the episode) is kept and the episode's end fails with [`Error::AlreadyExists`].
+    pub fn create_with(path: impl AsRef<Path>, force: bool) -> Result<Self> {
         let path = path.as_ref().to_path_buf();
-        let file = File::create(&path).map_err(|e| Error::Unwritable {
-            path: path.clone(),
-            reason: e.to_string(),
-        })?;
+        crate::output::check_file(&path, force)?;
+        let file = crate::output::temp_file(&path)?;
         Ok(Self {
             path,
-            out: BufWriter::new(file),
+            force,
+            out: Some(BufWriter::new(file)),
         })
     }
 
@@ -100,11 +108,21 @@ impl TraceWriter {
 impl EpisodeObserver for TraceWriter {
     fn on_tick(&mut self, _world: &World, record: &TickRecord<'_>) -> Result<()> {
         let line = Self::line(record);
-        serde_json::to_writer(&mut self.out, &line).map_err(|e| self.io(e))?;
-        self.out.write_all(b"\n").map_err(|e| self.io(e))
+        let Some(out) = self.out.as_mut() else {
+            return Err(self.io("the trace is already closed"));
+        };
+        let written = serde_json::to_writer(&mut *out, &line)
+            .map_err(std::io::Error::from)
+            .and_then(|()| out.write_all(b"\n"));
+        written.map_err(|e| self.io(e))
     }
 
     fn on_episode_end(&mut self, _world: &World, _summary: &EpisodeSummary) -> Result<()> {
-        self.out.flush().map_err(|e| self.io(e))
+        let Some(out) = self.out.take() else {
+            return Ok(());
+        };
+        let file = out.into_inner().map_err(|e| self.io(e.into_error()))?;
+        file.as_file().sync_data().map_err(|e| self.io(e))?;
+        crate::output::persist(file.into_temp_path(), &self.path, self.force)
     }
 }

@@ -107,7 +107,7 @@ impl MaybeRecording {
                 collisions_per_target: None,
                 per_target: Vec::new(),
                 hit_tick_cap: false,
-                interrupted: false,
+                interrupted: crate::interrupt::interrupted(),
             },
         )
     }

@@ -7,7 +7,7 @@ use std::path::Path;
 
 use serde::Serialize;
 
-use crate::error::{Error, Result};
+use crate::error::Result;
 
 /// One result of the chapter.
 #[derive(Debug, Clone, Serialize)]
@@ -69,15 +69,7 @@ impl Report {
     /// Write `DIR/REPORT.md` (through a temporary file, so a failure leaves no half report).
     pub fn write(&self, dir: &Path) -> Result<()> {
         let path = dir.join("REPORT.md");
-        let tmp = dir.join(".REPORT.md.partial");
-        std::fs::write(&tmp, self.to_markdown()).map_err(|e| Error::Unwritable {
-            path: tmp.clone(),
-            reason: e.to_string(),
-        })?;
-        std::fs::rename(&tmp, &path).map_err(|e| Error::Unwritable {
-            path,
-            reason: e.to_string(),
-        })
+        crate::output::write_atomic(&path, true, self.to_markdown().as_bytes())
     }
 }
 
@@ -145,5 +137,6 @@ mod tests {
         r.write(dir.path()).unwrap();
         assert!(dir.path().join("REPORT.md").exists());
         assert!(!dir.path().join(".REPORT.md.partial").exists());
+        assert!(crate::output::partials_of(&dir.path().join("REPORT.md")).is_empty());
     }
 }

@@ -197,11 +197,14 @@ fn run_cycles(
     };
     let m0 = memory_stats(driver);
     for k in 0..cycles {
+        if crate::interrupt::interrupted() {
+            break;
+        }
         let before = counters(driver).new_patterns;
         let mut n = 0;
         let mut reached = false;
         let mut traj = Vec::new();
-        while n < cap {
+        while n < cap && !crate::interrupt::interrupted() {
             let obs = world.observation().clone();
             let cmd = driver.controller().act(&obs);
             if k < record {
@@ -501,8 +504,14 @@ pub fn run_seed(
     let baseline_phase2 = b(&arenas.learning, 2)?;
     let baseline_phase3 = b(&arenas.unknown, 3)?;
     let cnn = RdCnn::new(RdCnnParams::with_gamma(brain.params.gamma))?;
-    let before = trials::basins(&cnn, params.basin_res, seed)?;
-    let after = learned_basins(&brain, params.basin_res, seed)?;
+    // After SIGINT / SIGTERM the report is marked interrupted: skip the long sweeps (2 × 2).
+    let res = if crate::interrupt::interrupted() {
+        2
+    } else {
+        params.basin_res
+    };
+    let before = trials::basins(&cnn, res, seed)?;
+    let after = learned_basins(&brain, res, seed)?;
     Ok(SeedResult {
         seed,
         learning,

@@ -321,6 +321,9 @@ fn run_test_in(
         let start_starts = world.contact_starts_total();
         let number = world.observation().target_number.unwrap_or(0);
         for k in 1..=action_cap {
+            if crate::interrupt::interrupted() {
+                break 'targets;
+            }
             obs.clone_from(world.observation());
             let cmd = world.clamp_command(&controller.act(&obs));
             let outcome = world.step(&cmd);
@@ -379,7 +382,7 @@ fn run_test_in(
             collisions_per_target: None,
             per_target: Vec::new(),
             hit_tick_cap: failures > 0,
-            interrupted: false,
+            interrupted: crate::interrupt::interrupted(),
         },
     )?;
     let n = out.len().max(1) as f64;
@@ -405,6 +408,8 @@ pub enum StoppedBy {
     Targets,
     /// The safety cap on learning actions.
     Actions,
+    /// SIGINT or SIGTERM ([`crate::interrupt`]).
+    Interrupted,
 }
 
 /// The learning phase of one seed.
@@ -560,6 +565,9 @@ pub fn run_seed_from(
     let mut targets = 0u64;
     let (mut contact_run, mut longest_contact_run) = (0u64, 0u64);
     let stopped_by = loop {
+        if crate::interrupt::interrupted() {
+            break StoppedBy::Interrupted;
+        }
         if targets >= p.max_targets {
             break StoppedBy::Targets;
         }

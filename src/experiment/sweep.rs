@@ -67,19 +67,19 @@ pub struct Line<T> {
     pub result: T,
 }
 
-/// Write per-seed results as JSON lines (through a temporary file renamed at the end).
+/// Write per-seed results as JSON lines (through a uniquely named temporary file renamed at
+/// the end, [`crate::output`]; replaces an existing file: the command line checked it first).
 pub fn write_lines<T: Serialize>(
     path: &Path,
     experiment: &str,
     config: &str,
     results: &[(u64, &T)],
 ) -> Result<()> {
-    let tmp = path.with_extension("jsonl.partial");
     let unwritable = |e: std::io::Error| Error::Unwritable {
         path: path.to_path_buf(),
         reason: e.to_string(),
     };
-    let mut f = std::io::BufWriter::new(std::fs::File::create(&tmp).map_err(unwritable)?);
+    let mut f = std::io::BufWriter::new(crate::output::temp_file(path)?);
     for (seed, result) in results {
         let line = serde_json::to_string(&Line {
             experiment: experiment.to_string(),
@@ -90,9 +90,9 @@ pub fn write_lines<T: Serialize>(
         .map_err(|e| Error::Io(std::io::Error::other(e)))?;
         writeln!(f, "{line}").map_err(unwritable)?;
     }
-    f.flush().map_err(unwritable)?;
-    drop(f);
-    std::fs::rename(&tmp, path).map_err(unwritable)
+    let tmp = f.into_inner().map_err(|e| unwritable(e.into_error()))?;
+    tmp.as_file().sync_data().map_err(unwritable)?;
+    crate::output::persist(tmp.into_temp_path(), path, true)
 }
 
 /// The experiment named by the first line of `path`.

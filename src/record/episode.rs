@@ -432,8 +432,11 @@ impl EpisodeObserver for McapObserver {
         Ok(())
     }
 
-    fn on_episode_end(&mut self, _world: &World, _summary: &EpisodeSummary) -> Result<()> {
-        if let Some(rec) = self.recorder.take() {
+    fn on_episode_end(&mut self, _world: &World, summary: &EpisodeSummary) -> Result<()> {
+        if let Some(mut rec) = self.recorder.take() {
+            if summary.interrupted {
+                rec.mark_interrupted();
+            }
             self.summary = Some(rec.finish()?);
         }
         Ok(())

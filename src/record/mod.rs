@@ -32,15 +32,19 @@ use serde::Serialize;
 
 pub mod episode;
 pub mod inspect;
-mod interrupt;
 mod recorder;
 mod scene;
 pub mod synthetic;
 mod watched;
 
+/// The signal flag, moved to the neutral [`crate::interrupt`]; kept here under its old names.
+pub use crate::interrupt::{
+    install as install_interrupt_handler, interrupted, reset as reset_interrupted,
+};
 pub use episode::{arena_scene, McapObserver};
-pub use interrupt::{install_interrupt_handler, interrupted, reset_interrupted};
-pub use recorder::{partial_path, McapRecorder, RecordOptions, RecordingSummary};
+pub use recorder::{
+    partial_paths, McapRecorder, RecordOptions, RecordingSummary, INTERRUPTED_METADATA,
+};
 
 /// The name of the MCAP metadata record holding [`RunMetadata`].
 pub const METADATA_NAME: &str = "spark-rover";

@@ -163,13 +163,14 @@ impl Channels {
     }
 }
 
-/// The temporary name a recording is written under: `.NAME.partial` in the same folder.
-pub fn partial_path(path: &Path) -> Option<PathBuf> {
-    let name = path.file_name()?.to_string_lossy();
-    let mut partial = path.to_path_buf();
-    partial.set_file_name(format!(".{name}.partial"));
-    Some(partial)
+/// The temporary files of recordings to `path` still present in its folder
+/// (`.NAME.XXXXXX.partial`, unique per recording; see [`crate::output`]).
+pub fn partial_paths(path: &Path) -> Vec<PathBuf> {
+    crate::output::partials_of(path)
 }
+
+/// The metadata record a recording stopped by SIGINT or SIGTERM ends with.
+pub const INTERRUPTED_METADATA: &str = "spark-rover.interrupted";
 
 /// Ticks handed to the writer thread at once: one channel operation (and at most one wake-up of
 /// the writer) per batch instead of per tick.
@@ -282,6 +283,9 @@ struct Writer {
     writeback: Option<File>,
     /// Where the next writeback starts: the file's end at the last one.
     written_back: u64,
+    /// Set by [`McapRecorder::mark_interrupted`]: closing then adds the
+    /// [`INTERRUPTED_METADATA`] record (an uninterrupted recording's bytes are unchanged).
+    interrupted: Arc<AtomicBool>,
 }
 
 impl Writer {
@@ -460,6 +464,12 @@ impl Writer {
             .handle
             .take()
             .ok_or_else(|| Error::Record("recording already closed".to_string()))?;
+        if self.interrupted.load(Ordering::SeqCst) {
+            let map = [("interrupted".to_string(), "true".to_string())].into();
+            handle
+                .write_metadata(INTERRUPTED_METADATA, map)
+                .map_err(record_error)?;
+        }
         handle
             .close()
             .map_err(record_error)
@@ -597,6 +607,7 @@ pub struct McapRecorder {
     partial_path: PathBuf,
     force: bool,
     write_error: FirstError,
+    interrupted: Arc<AtomicBool>,
     /// `None` once finished.
     mode: Option<Mode>,
     /// Processed compact ticks, for [`Self::spare_raw`].
@@ -667,21 +678,27 @@ impl McapRecorder {
         if final_path.exists() && !force {
             return Err(Error::AlreadyExists { path: final_path });
         }
-        let partial_path =
-            partial_path(&final_path).ok_or_else(|| unwritable("no file name".to_string()))?;
-        let file = File::create(&partial_path).map_err(|e| Error::Unwritable {
-            path: partial_path.clone(),
-            reason: e.to_string(),
-        })?;
+        // A unique temporary name: concurrent recordings to one path never share it.
+        let (file, partial_path) = crate::output::temp_file_kept(&final_path)?;
         let write_error = FirstError::default();
-        let opened = Self::open_writer(file, &write_error, metadata, scene, &options, builder)
-            .and_then(|writer| Self::start(writer, &write_error, options.writer_thread));
+        let interrupted = Arc::new(AtomicBool::new(false));
+        let opened = Self::open_writer(
+            file,
+            &write_error,
+            metadata,
+            scene,
+            &options,
+            builder,
+            &interrupted,
+        )
+        .and_then(|writer| Self::start(writer, &write_error, options.writer_thread));
         match opened {
             Ok(mode) => Ok(Self {
                 final_path,
                 partial_path,
                 force,
                 write_error,
+                interrupted,
                 mode: Some(mode),
                 spare: Vec::new(),
                 first_ns: None,
@@ -695,6 +712,7 @@ impl McapRecorder {
         }
     }
 
+    #[allow(clippy::too_many_arguments)]
     fn open_writer(
         file: File,
         write_error: &FirstError,
@@ -702,6 +720,7 @@ impl McapRecorder {
         scene: &ArenaScene,
         options: &RecordOptions,
         builder: Option<FrameBuilder>,
+        interrupted: &Arc<AtomicBool>,
     ) -> Result<Writer> {
         // Single-threaded zstd: the multi-threaded compressor's output depends on the number
         // of cores, which would break "same frames, same bytes" across machines.
@@ -743,6 +762,7 @@ impl McapRecorder {
             rays: scene::RaysUpdate::default(),
             writeback,
             written_back: 0,
+            interrupted: interrupted.clone(),
         };
         if let Some(handle) = &writer.handle {
             handle
@@ -776,6 +796,12 @@ impl McapRecorder {
     /// The final path of the recording.
     pub fn path(&self) -> &Path {
         &self.final_path
+    }
+
+    /// Marks the episode as stopped by a signal: [`finish`](Self::finish) then adds a metadata
+    /// record [`INTERRUPTED_METADATA`] `{interrupted: "true"}` before closing the file.
+    pub fn mark_interrupted(&mut self) {
+        self.interrupted.store(true, Ordering::SeqCst);
     }
 
     /// The temporary path written until [`finish`](Self::finish).
@@ -877,7 +903,7 @@ impl McapRecorder {
     /// thread, waits for it to write the ticks still queued.
     ///
     /// Fails with [`Error::AlreadyExists`] if, without `force`, a file appeared under the final
-    /// name meanwhile; the recording is then left under its temporary name.
+    /// name meanwhile (another run's, which is kept); the temporary file is then deleted.
     pub fn finish(mut self) -> Result<RecordingSummary> {
         let mode = self
             .mode
@@ -904,15 +930,9 @@ impl McapRecorder {
                 return Err(e);
             }
         };
-        if !self.force && self.final_path.exists() {
-            return Err(Error::AlreadyExists {
-                path: self.final_path.clone(),
-            });
-        }
-        std::fs::rename(&self.partial_path, &self.final_path).map_err(|e| Error::Unwritable {
-            path: self.final_path.clone(),
-            reason: e.to_string(),
-        })?;
+        // Without `force`, never replaces a file that appeared meanwhile (another run's): the
+        // temporary file is then deleted and the other file kept.
+        crate::output::persist_kept(&self.partial_path, &self.final_path, self.force)?;
         let first = self.first_ns.unwrap_or(0);
         Ok(RecordingSummary {
             path: self.final_path.clone(),

@@ -17,7 +17,7 @@ use crate::plot;
 
 /// Arguments of `experiment representation`.
 #[derive(Debug, Args)]
-#[command(after_help = "\
+#[command(after_help = concat!("\
 Examples:
   spark-rover experiment representation --seeds 8 --out figs
   spark-rover experiment representation --seed 3 --cycles 200 --json
@@ -27,7 +27,8 @@ Examples:
 
 Phase 1 learns for --cycles cycles; phases 2 and 3 and the untrained baseline run --test-cycles
 cycles each. A cycle longer than --cycle-cap iterations is cut, counted as a failure and enters
-Nsteps at the cap. Seeds run in parallel.")]
+Nsteps at the cap. Seeds run in parallel.
+", crate::output::policy_help!()))]
 pub struct RepresentationArgs {
     /// Run this one seed.
     #[arg(long, value_name = "S", conflicts_with = "seeds")]
@@ -102,7 +103,21 @@ pub struct RepresentationArgs {
     #[arg(long, value_name = "K", default_value_t = crate::experiment::recording::DEFAULT_LEARNING_EVERY,
           value_parser = clap::value_parser!(u64).range(1..), requires = "record_dir")]
     pub record_every: u64,
+    /// Replace existing output files (--save-brain, --shard-out, the figures in --out, the
+    /// recordings in --record-dir).
+    #[arg(long)]
+    pub force: bool,
 }
+
+/// The figures [`figures`] may write into its folder.
+const FIGURES: [&str; 6] = [
+    "fig7_13_new_patterns.png",
+    "fig7_14_sensing_neurons.png",
+    "fig7_16_actions.png",
+    "fig7_8_basins_before.png",
+    "fig7_15_basins_after.png",
+    "fig7_17_trajectory.png",
+];
 
 fn brain_path(base: &Path, seed: u64, many: bool) -> PathBuf {
     if !many {
@@ -184,11 +199,32 @@ pub fn run(a: RepresentationArgs) -> Result<()> {
         basin_res: a.basin_res,
         restart_on_cap: !a.no_restart,
     };
+    // Every output checked before any work (crate::output).
+    let mut outputs = crate::output::Outputs::new(a.force)
+        .input(Some(&a.learning_arena))
+        .input(Some(&a.unknown_arena))
+        .input(a.load_brain.as_deref())
+        .input(a.params.as_deref())
+        .file(a.shard_out.as_deref())
+        .dir(a.out.as_deref());
+    if let Some(base) = &a.save_brain {
+        for &s in &seeds {
+            outputs = outputs.file(Some(&brain_path(base, s, seeds.len() > 1)));
+        }
+    }
+    if let Some(dir) = &a.out {
+        outputs = outputs.files_in(dir, FIGURES.iter().map(|f| f.to_string()));
+    }
+    outputs.check()?;
     if let Some(dir) = &a.out {
         crate::cli::prepare_dir(dir)?;
     }
     if let Some(dir) = &a.record_dir {
         crate::cli::prepare_dir(dir)?;
+        let ours: Vec<String> = seeds.iter().map(|s| format!("-seed{s}.mcap")).collect();
+        crate::output::check_dir(dir, a.force, |name| {
+            name.starts_with("representation-") && ours.iter().any(|o| name.ends_with(o.as_str()))
+        })?;
     }
     let mut arenas = ReprArenas::load(&a.learning_arena, &a.unknown_arena)?;
     arenas.record = a
@@ -204,10 +240,6 @@ pub fn run(a: RepresentationArgs) -> Result<()> {
         .map(RepresentationBrain::load)
         .transpose()?;
     let total = cycles_per_seed(&params, loaded.is_none()) * seeds.len() as u64;
-    if let Some(path) = &a.shard_out {
-        // Fail before the work, not after it.
-        sweep::write_lines::<()>(path, SHARD_EXPERIMENT, "", &[])?;
-    }
     let progress = (!a.json && std::io::stderr().is_terminal()).then(|| {
         let pb = ProgressBar::new(total);
         if let Ok(style) =
@@ -221,12 +253,26 @@ pub fn run(a: RepresentationArgs) -> Result<()> {
     if let Some(pb) = &progress {
         pb.finish_and_clear();
     }
+    let interrupted = crate::interrupt::interrupted();
     if let Some(base) = &a.save_brain {
         for r in &results {
             if let Some(b) = &r.brain {
                 b.save(&brain_path(base, r.seed, results.len() > 1))?;
             }
         }
+    }
+    if interrupted {
+        // Cut-short results are not written as if complete (a merge would take them).
+        if a.out.is_some() || a.shard_out.is_some() {
+            eprintln!("spark-rover: interrupted: --out and --shard-out not written");
+        }
+        let rep = report(&params, results);
+        if a.json {
+            return super::spark::print_interrupted_json(&rep);
+        }
+        print_table(&rep);
+        println!("INTERRUPTED (SIGINT or SIGTERM): the results above are cut short");
+        return Ok(());
     }
     if let Some(dir) = &a.out {
         figures(dir, &arenas, &params, &results)?;

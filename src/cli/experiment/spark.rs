@@ -18,7 +18,7 @@ use crate::sim::{Arena, CollisionCount, ContactResponse};
 
 /// Arguments of `spark-rover experiment spark`.
 #[derive(Debug, Args)]
-#[command(after_help = "\
+#[command(after_help = concat!("\
 Examples:
   spark-rover experiment spark --seed 1
   spark-rover experiment spark --seeds 8 --out figs/ --json > table73.json
@@ -29,7 +29,8 @@ Examples:
 Seeds run in parallel; a progress bar shows on a terminal (never with --json). --out writes
 fig7_20_modulation.png, fig7_21_trajectories.png and test_curve.png (of the first seed, and of
 all seeds for the curve). --save-brain writes the first seed's learned brain (RON); load it with
-`spark-rover run --controller spark --load-brain FILE`.")]
+`spark-rover run --controller spark --load-brain FILE`.
+", crate::output::policy_help!()))]
 pub struct SparkArgs {
     /// Run one seed.
     #[arg(long, value_name = "S", conflicts_with = "seeds")]
@@ -127,6 +128,10 @@ pub struct SparkArgs {
     /// Where `--shard` writes its per-seed results (JSON lines).
     #[arg(long, value_name = "FILE.jsonl", requires = "shard")]
     pub shard_out: Option<PathBuf>,
+    /// Replace existing output files (--save-brain, --shard-out, the figures in --out, the
+    /// recordings in --record-dir).
+    #[arg(long)]
+    pub force: bool,
 }
 
 /// The experiment's name in shard files.
@@ -209,6 +214,28 @@ pub fn run(args: SparkArgs) -> Result<()> {
         params.capped_target = c;
     }
     params.validate()?;
+    // Every output checked before any work (crate::output).
+    let figure_paths = args
+        .out
+        .as_deref()
+        .map(crate::plot::spark::FigurePaths::in_dir);
+    crate::output::Outputs::new(args.force)
+        .input(Some(&args.learning_arena))
+        .input(Some(&args.testing_arena))
+        .input(args.load_brain.as_deref())
+        .file(args.save_brain.as_deref())
+        .file(args.shard_out.as_deref())
+        .file(figure_paths.as_ref().map(|p| p.modulation.as_path()))
+        .file(figure_paths.as_ref().map(|p| p.trajectories.as_path()))
+        .file(figure_paths.as_ref().map(|p| p.test_curve.as_path()))
+        .dir(args.out.as_deref())
+        .check()?;
+    if let Some(dir) = &args.record_dir {
+        let ours: Vec<String> = seeds.iter().map(|s| format!("-seed{s}.mcap")).collect();
+        crate::output::check_dir(dir, args.force, |name| {
+            name.starts_with("spark-") && ours.iter().any(|o| name.ends_with(o.as_str()))
+        })?;
+    }
     let initial = match &args.load_brain {
         Some(path) => Some(SparkBrain::load(path)?),
         None => None,
@@ -233,17 +260,6 @@ pub fn run(args: SparkArgs) -> Result<()> {
         }
         None => None,
     };
-    if let Some(path) = &args.shard_out {
-        // Fail before the work, not after it.
-        sweep::write_lines::<()>(path, SHARD_EXPERIMENT, "", &[])?;
-    }
-    if let Some(path) = &args.save_brain {
-        // Fail before the work, not after it.
-        std::fs::write(path, b"").map_err(|e| Error::Unwritable {
-            path: path.clone(),
-            reason: e.to_string(),
-        })?;
-    }
     let bar = (!args.json && std::io::stderr().is_terminal()).then(|| {
         let bar = ProgressBar::new(params.max_targets * seeds.len() as u64);
         if let Ok(style) =
@@ -263,11 +279,25 @@ pub fn run(args: SparkArgs) -> Result<()> {
     if let Some(b) = &bar {
         b.finish_and_clear();
     }
+    let interrupted = crate::interrupt::interrupted();
     if let (Some(path), Some(brain)) = (
         &args.save_brain,
         report.per_seed.first().and_then(|r| r.brain.as_ref()),
     ) {
+        // The brain learned so far is a valid brain, also after an interruption.
         brain.save(path)?;
+    }
+    if interrupted {
+        // Cut-short results are not written as if complete (a merge would take them).
+        if figures.is_some() || args.shard_out.is_some() {
+            eprintln!("spark-rover: interrupted: --out and --shard-out not written");
+        }
+        if args.json {
+            return print_interrupted_json(&report);
+        }
+        print_table(&report);
+        println!("INTERRUPTED (SIGINT or SIGTERM): the results above are cut short");
+        return Ok(());
     }
     if let Some(paths) = &figures {
         crate::plot::spark::draw_all(paths, &report, &arenas.testing)?;
@@ -290,6 +320,17 @@ pub fn run(args: SparkArgs) -> Result<()> {
     }
     print_table(&report);
     Ok(())
+}
+
+/// The report as JSON with `"interrupted": true` (the field exists only then, so an
+/// uninterrupted run's JSON is unchanged).
+pub(crate) fn print_interrupted_json<T: serde::Serialize>(report: &T) -> Result<()> {
+    let mut value =
+        serde_json::to_value(report).map_err(|e| Error::Io(std::io::Error::other(e)))?;
+    if let Some(map) = value.as_object_mut() {
+        map.insert("interrupted".into(), serde_json::Value::Bool(true));
+    }
+    crate::cli::print_json(&value)
 }
 
 fn print_table(r: &SparkReport) {

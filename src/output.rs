@@ -1,0 +1,354 @@
+//! The one output policy of every file spark-rover writes (recordings, traces, brains, shard
+//! files, figures, reports), issue 14:
+//!
+//! 1. **Checked before any work starts** ([`Outputs::check`]): the folder exists and is
+//!    writable, the path is not a folder, an existing file is kept unless `--force`, and no
+//!    output path equals an input path or another output path (compared canonicalised).
+//! 2. **Written under a unique temporary name in the target folder**
+//!    (`.NAME.XXXXXX.partial`, [`temp_file`]) and renamed onto the final name only when
+//!    complete ([`persist`]): two concurrent runs never share a temporary file, and a run that
+//!    fails or is killed leaves the previous file intact. Without `--force` the rename never
+//!    replaces a file that appeared meanwhile (another run's), so of two concurrent runs one
+//!    succeeds and the other refuses.
+
+use std::ffi::OsString;
+use std::fs::File;
+use std::path::{Path, PathBuf};
+
+use crate::error::{Error, Result};
+
+/// The policy in one paragraph, for the `--help` texts (`concat!`-able).
+macro_rules! policy_help {
+    () => {
+        "Outputs: each is checked before any work starts (folder writable, not an input, an \
+existing file kept unless --force), written under a unique temporary name .NAME.XXXXXX.partial \
+beside it and renamed when complete: a failed or killed run leaves the old file intact."
+    };
+}
+pub(crate) use policy_help;
+
+/// [`policy_help!`] as a constant.
+pub const POLICY_HELP: &str = policy_help!();
+
+fn unwritable(path: &Path, reason: impl std::fmt::Display) -> Error {
+    Error::Unwritable {
+        path: path.to_path_buf(),
+        reason: reason.to_string(),
+    }
+}
+
+/// The folder `path` is written into (`.` for a bare file name).
+pub fn parent_of(path: &Path) -> PathBuf {
+    match path.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+        _ => PathBuf::from("."),
+    }
+}
+
+/// `path` made absolute and canonical as far as it exists (its folder, when the file does not
+/// exist yet), for comparing outputs with inputs.
+pub fn canonical(path: &Path) -> PathBuf {
+    if let Ok(c) = path.canonicalize() {
+        return c;
+    }
+    match (parent_of(path).canonicalize(), path.file_name()) {
+        (Ok(dir), Some(name)) => dir.join(name),
+        _ => path.to_path_buf(),
+    }
+}
+
+/// Check one output file before any work: its folder exists and is writable, it is not a
+/// folder, and it does not exist unless `force`.
+pub fn check_file(path: &Path, force: bool) -> Result<()> {
+    if path.file_name().is_none() {
+        return Err(unwritable(path, "no file name"));
+    }
+    if path.is_dir() {
+        return Err(unwritable(path, "is a directory"));
+    }
+    let dir = parent_of(path);
+    if !dir.is_dir() {
+        return Err(unwritable(
+            path,
+            format!("folder {} does not exist", dir.display()),
+        ));
+    }
+    if path.exists() && !force {
+        return Err(Error::AlreadyExists {
+            path: path.to_path_buf(),
+        });
+    }
+    // Prove the folder writable without touching the file itself.
+    tempfile::Builder::new()
+        .prefix(".spark-rover-probe.")
+        .tempfile_in(&dir)
+        .map_err(|e| unwritable(path, e))?;
+    Ok(())
+}
+
+/// The outputs and inputs of one command, checked together before any work.
+#[derive(Debug, Default)]
+pub struct Outputs {
+    force: bool,
+    inputs: Vec<PathBuf>,
+    dirs: Vec<PathBuf>,
+    files: Vec<PathBuf>,
+}
+
+impl Outputs {
+    /// An empty set; `force` allows replacing existing files.
+    pub fn new(force: bool) -> Self {
+        Self {
+            force,
+            ..Self::default()
+        }
+    }
+
+    /// An input file (it may not be written).
+    pub fn input(mut self, path: Option<&Path>) -> Self {
+        self.inputs.extend(path.map(Path::to_path_buf));
+        self
+    }
+
+    /// An output folder, created if missing when checked.
+    pub fn dir(mut self, path: Option<&Path>) -> Self {
+        self.dirs.extend(path.map(Path::to_path_buf));
+        self
+    }
+
+    /// An output file.
+    pub fn file(mut self, path: Option<&Path>) -> Self {
+        self.files.extend(path.map(Path::to_path_buf));
+        self
+    }
+
+    /// Every output file of `names` in `dir`.
+    pub fn files_in(mut self, dir: &Path, names: impl IntoIterator<Item = String>) -> Self {
+        self.files.extend(names.into_iter().map(|n| dir.join(n)));
+        self
+    }
+
+    /// Apply the policy (after creating the output folders): every output writable, none
+    /// existing (unless `force`), none equal to an input or to another output.
+    pub fn check(&self) -> Result<()> {
+        for d in &self.dirs {
+            std::fs::create_dir_all(d).map_err(|e| unwritable(d, e))?;
+        }
+        let inputs: Vec<PathBuf> = self.inputs.iter().map(|p| canonical(p)).collect();
+        let mut seen: Vec<PathBuf> = Vec::new();
+        for f in &self.files {
+            let c = canonical(f);
+            if let Some(i) = inputs.iter().position(|i| *i == c) {
+                return Err(Error::InvalidParam(format!(
+                    "output {} is the input {}: it would be overwritten",
+                    f.display(),
+                    self.inputs[i].display()
+                )));
+            }
+            if seen.contains(&c) {
+                return Err(Error::InvalidParam(format!(
+                    "{} is given as two outputs",
+                    f.display()
+                )));
+            }
+            seen.push(c);
+            check_file(f, self.force)?;
+        }
+        Ok(())
+    }
+}
+
+/// Check an output folder before any work: unless `force`, no file in `dir` whose name
+/// `ours` claims (a file this command would write) may exist already.
+pub fn check_dir(dir: &Path, force: bool, ours: impl Fn(&str) -> bool) -> Result<()> {
+    if force || !dir.is_dir() {
+        return Ok(());
+    }
+    let entries = std::fs::read_dir(dir).map_err(|e| unwritable(dir, e))?;
+    let mut existing: Vec<PathBuf> = entries
+        .filter_map(|e| e.ok())
+        .filter(|e| ours(&e.file_name().to_string_lossy()))
+        .map(|e| e.path())
+        .collect();
+    existing.sort();
+    match existing.into_iter().next() {
+        Some(path) => Err(Error::AlreadyExists { path }),
+        None => Ok(()),
+    }
+}
+
+fn partial_prefix(path: &Path) -> Result<OsString> {
+    let name = path
+        .file_name()
+        .ok_or_else(|| unwritable(path, "no file name"))?;
+    let mut prefix = OsString::from(".");
+    prefix.push(name);
+    prefix.push(".");
+    Ok(prefix)
+}
+
+/// A new, uniquely named temporary file beside `path` (`.NAME.XXXXXX.partial`), deleted when
+/// dropped unless [`persist`]ed.
+pub fn temp_file(path: &Path) -> Result<tempfile::NamedTempFile> {
+    temp_file_with_suffix(path, ".partial")
+}
+
+/// [`temp_file`] whose name ends in `.partial.EXT` (EXT the final name's extension), for
+/// writers that choose the format by the extension (figures).
+pub fn temp_file_keeping_extension(path: &Path) -> Result<tempfile::NamedTempFile> {
+    let suffix = match path.extension() {
+        Some(ext) => format!(".partial.{}", ext.to_string_lossy()),
+        None => ".partial".to_string(),
+    };
+    temp_file_with_suffix(path, &suffix)
+}
+
+fn temp_file_with_suffix(path: &Path, suffix: &str) -> Result<tempfile::NamedTempFile> {
+    tempfile::Builder::new()
+        .prefix(&partial_prefix(path)?)
+        .suffix(suffix)
+        .tempfile_in(parent_of(path))
+        .map_err(|e| unwritable(path, e))
+}
+
+/// A uniquely named temporary file beside `path` that the caller deletes or renames itself
+/// (a recording's writer thread owns the file): its open handle and its path.
+pub fn temp_file_kept(path: &Path) -> Result<(File, PathBuf)> {
+    let (file, tmp) = temp_file(path)?.into_parts();
+    let kept = tmp.keep().map_err(|e| unwritable(path, e))?;
+    Ok((file, kept))
+}
+
+/// The temporary files of writes to `path` still present in its folder (`.NAME.*.partial*`):
+/// none once every writer finished or failed.
+pub fn partials_of(path: &Path) -> Vec<PathBuf> {
+    let Some(name) = path.file_name() else {
+        return Vec::new();
+    };
+    let prefix = format!(".{}.", name.to_string_lossy());
+    let Ok(entries) = std::fs::read_dir(parent_of(path)) else {
+        return Vec::new();
+    };
+    let mut found: Vec<PathBuf> = entries
+        .filter_map(|e| e.ok())
+        .filter(|e| {
+            let n = e.file_name().to_string_lossy().to_string();
+            n.starts_with(&prefix) && n.contains(".partial")
+        })
+        .map(|e| e.path())
+        .collect();
+    found.sort();
+    found
+}
+
+/// Rename the complete temporary file `tmp` onto `path`. Without `force` an existing file
+/// (for example one another run wrote meanwhile) is never replaced: the result is
+/// [`Error::AlreadyExists`] and `tmp` is deleted.
+pub fn persist(tmp: tempfile::TempPath, path: &Path, force: bool) -> Result<()> {
+    let done = if force {
+        tmp.persist(path)
+    } else {
+        tmp.persist_noclobber(path)
+    };
+    done.map_err(|e| {
+        if e.error.kind() == std::io::ErrorKind::AlreadyExists {
+            Error::AlreadyExists {
+                path: path.to_path_buf(),
+            }
+        } else {
+            unwritable(path, e.error)
+        }
+    })
+}
+
+/// [`persist`] for a temporary file made by [`temp_file_kept`].
+pub fn persist_kept(tmp: &Path, path: &Path, force: bool) -> Result<()> {
+    let tmp = tempfile::TempPath::try_from_path(tmp).map_err(|e| unwritable(path, e))?;
+    persist(tmp, path, force)
+}
+
+/// Write `bytes` to `path` through a unique temporary file renamed at the end (replacing an
+/// existing file only if `force`).
+pub fn write_atomic(path: &Path, force: bool, bytes: &[u8]) -> Result<()> {
+    use std::io::Write;
+    let mut tmp = temp_file(path)?;
+    tmp.write_all(bytes)
+        .and_then(|()| tmp.flush())
+        .and_then(|()| tmp.as_file().sync_data())
+        .map_err(|e| unwritable(path, e))?;
+    persist(tmp.into_temp_path(), path, force)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn partials(dir: &Path) -> Vec<String> {
+        std::fs::read_dir(dir)
+            .unwrap()
+            .filter_map(|e| e.ok())
+            .map(|e| e.file_name().to_string_lossy().to_string())
+            .filter(|n| n.contains(".partial"))
+            .collect()
+    }
+
+    #[test]
+    fn write_atomic_keeps_existing_files_without_force() {
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("a.txt");
+        write_atomic(&p, false, b"one").unwrap();
+        let e = write_atomic(&p, false, b"two").unwrap_err();
+        assert!(matches!(e, Error::AlreadyExists { .. }), "{e}");
+        assert_eq!(std::fs::read(&p).unwrap(), b"one");
+        write_atomic(&p, true, b"two").unwrap();
+        assert_eq!(std::fs::read(&p).unwrap(), b"two");
+        assert!(partials(dir.path()).is_empty());
+    }
+
+    #[test]
+    fn temporary_names_are_unique_and_dropped_ones_vanish() {
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("r.mcap");
+        let (a, b) = (temp_file(&p).unwrap(), temp_file(&p).unwrap());
+        assert_ne!(a.path(), b.path());
+        let name = a.path().file_name().unwrap().to_string_lossy().to_string();
+        assert!(
+            name.starts_with(".r.mcap.") && name.ends_with(".partial"),
+            "{name}"
+        );
+        drop((a, b));
+        assert!(partials(dir.path()).is_empty());
+        let f = temp_file_keeping_extension(&dir.path().join("f.png")).unwrap();
+        assert!(f.path().to_string_lossy().ends_with(".partial.png"));
+    }
+
+    #[test]
+    fn check_refuses_inputs_duplicates_missing_folders_and_existing_files() {
+        let dir = tempfile::tempdir().unwrap();
+        let input = dir.path().join("arena.ron");
+        std::fs::write(&input, "x").unwrap();
+        let same = dir.path().join(".").join("arena.ron");
+        let e = Outputs::new(true)
+            .input(Some(&input))
+            .file(Some(&same))
+            .check()
+            .unwrap_err();
+        assert!(e.to_string().contains("is the input"), "{e}");
+        let t = dir.path().join("t.jsonl");
+        let e = Outputs::new(false)
+            .file(Some(&t))
+            .file(Some(&t))
+            .check()
+            .unwrap_err();
+        assert!(e.to_string().contains("two outputs"), "{e}");
+        let e = Outputs::new(false)
+            .file(Some(&dir.path().join("no/such/x.ron")))
+            .check()
+            .unwrap_err();
+        assert!(e.to_string().contains("does not exist"), "{e}");
+        let e = Outputs::new(false).file(Some(&input)).check().unwrap_err();
+        assert!(matches!(e, Error::AlreadyExists { .. }), "{e}");
+        Outputs::new(false).file(Some(&t)).check().unwrap();
+        assert!(partials(dir.path()).is_empty());
+    }
+}
