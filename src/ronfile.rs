@@ -22,13 +22,17 @@ pub fn save<T: Serialize>(path: &Path, value: &T) -> Result<()> {
     crate::output::write_atomic(path, true, text.as_bytes())
 }
 
-/// Read a `what` (named in errors) from the RON file `path`.
-pub fn load<T: DeserializeOwned>(path: &Path, what: &str) -> Result<T> {
-    let text = std::fs::read_to_string(path).map_err(|source| Error::Unreadable {
+/// The text of the file `path` ([`Error::Unreadable`] if it cannot be read).
+pub fn read(path: &Path) -> Result<String> {
+    std::fs::read_to_string(path).map_err(|source| Error::Unreadable {
         path: path.to_path_buf(),
         source,
-    })?;
-    from_str(&text, &path.display().to_string(), what)
+    })
+}
+
+/// Read a `what` (named in errors) from the RON file `path`.
+pub fn load<T: DeserializeOwned>(path: &Path, what: &str) -> Result<T> {
+    from_str(&read(path)?, &path.display().to_string(), what)
 }
 
 /// Parse a `what` from RON `text`; `origin` names the text in errors.

@@ -8,6 +8,7 @@ use std::process::{Child, Command, Output, Stdio};
 use std::time::{Duration, Instant};
 
 use spark_rover::control::SparkBrain;
+use spark_rover::perception::Simplex3;
 
 mod common;
 use common::{arena, bin};
@@ -176,6 +177,97 @@ fn an_existing_shard_file_is_refused_without_force() {
         .unwrap();
     assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
     assert_eq!(std::fs::read_to_string(&shard).unwrap(), "precious\n");
+}
+
+// Case 3: brains validated at load, naming the field.
+fn spark_brain_with_patterns() -> SparkBrain {
+    let dir = tempfile::tempdir().unwrap();
+    let b = dir.path().join("b.ron");
+    common::succeed(
+        bin()
+            .args([
+                "run",
+                "--arena",
+                &arena("spark-testing.ron"),
+                "--controller",
+                "spark",
+                "--ticks",
+                "300",
+                "--save-brain",
+            ])
+            .arg(&b),
+    );
+    let brain = SparkBrain::load(&b).unwrap();
+    assert!(brain.patterns.slots().len() >= 2, "a brain with patterns");
+    brain
+}
+
+fn refused_with(text: &str, field: &str) {
+    let dir = tempfile::tempdir().unwrap();
+    let b = dir.path().join("bad.ron");
+    std::fs::write(&b, text).unwrap();
+    let out = bin()
+        .args([
+            "run",
+            "--arena",
+            &arena("spark-testing.ron"),
+            "--controller",
+            "spark",
+            "--ticks",
+            "10",
+            "--load-brain",
+        ])
+        .arg(&b)
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2), "{field}: {}", stderr(&out));
+    assert!(
+        stderr(&out).contains(field),
+        "{field} not named: {}",
+        stderr(&out)
+    );
+}
+
+#[test]
+fn bad_brains_exit_2_naming_the_field() {
+    let good = spark_brain_with_patterns();
+    let text = |b: &SparkBrain| b.to_ron().unwrap();
+    let mut b = good.clone();
+    b.patterns.slot_mut(1).data.a_q = f64::NAN;
+    refused_with(&text(&b), "patterns.slots[1].data.a_q");
+    let mut b = good.clone();
+    b.patterns.slot_mut(0).data.w = Simplex3([f64::INFINITY, 0.0, 0.0]);
+    refused_with(&text(&b), "patterns.slots[0].data.w");
+    let mut b = good.clone();
+    b.patterns.slot_mut(0).data.w = Simplex3([-0.2, 0.6, 0.6]);
+    refused_with(&text(&b), "patterns.slots[0].data.w.0[0]");
+    let mut b = good.clone();
+    b.patterns.slot_mut(0).data.a_q = -1.0;
+    refused_with(&text(&b), "patterns.slots[0].data.a_q");
+    let mut b = good.clone();
+    b.sensing[2].levels[4] = f64::NAN;
+    refused_with(&text(&b), "sensing[2].levels[4]");
+    let mut b = good.clone();
+    b.sensing[0].levels = [0.0, 0.5, 0.4, 0.6, 0.7, 0.8, 0.9, 1.0, 1.0, 1.0];
+    refused_with(&text(&b), "sensing[0].levels[2]");
+    let mut b = good.clone();
+    b.sensing[1].h = f64::NAN;
+    refused_with(&text(&b), "sensing[1].h");
+    let mut b = good.clone();
+    let code = b.patterns.slots()[0].code;
+    b.patterns.slot_mut(1).code = code;
+    refused_with(&text(&b), "patterns.slots[1].code");
+    let mut b = good.clone();
+    b.params.behaviours.step_px = f32::NAN;
+    refused_with(&text(&b), "params.behaviours.step_px");
+    // Unknown fields are refused like an arena's.
+    let t = text(&good).replacen("(", "(\n    bogus_field: 1,", 1);
+    refused_with(&t, "bogus_field");
+    // The good brain still loads.
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path().join("good.ron");
+    std::fs::write(&p, text(&good)).unwrap();
+    assert_eq!(SparkBrain::load(&p).unwrap(), good);
 }
 
 // Case 4: SIGINT and SIGTERM.

@@ -220,7 +220,50 @@ impl RepresentationBrain {
 
     /// Read a brain written by [`Self::save`].
     pub fn load(path: &Path) -> Result<Self> {
-        crate::ronfile::load(path, "representation brain")
+        let origin = path.display().to_string();
+        let text = crate::ronfile::read(path)?;
+        let brain: Self = super::brain_check::parse(&text, &origin, "representation brain")?;
+        brain.validate(&origin)?;
+        Ok(brain)
+    }
+
+    /// Check the brain (issue 14): positive sizes, sorted sensing levels, the pattern
+    /// vector's capacity and unique codes, each action in its range, a_q ≥ 0; errors name
+    /// the field.
+    pub fn validate(&self, origin: &str) -> Result<()> {
+        use super::brain_check as check;
+        let p = &self.params;
+        let max_turn = p.motor.max_turn_rad;
+        let mut checked = Ok(());
+        for (what, v) in [
+            ("params.gamma", p.gamma),
+            ("params.max_step_px", p.max_step_px),
+            ("params.motor.max_turn_rad", max_turn),
+        ] {
+            if !(v > 0.0 && v.is_finite()) && checked.is_ok() {
+                checked = Err((what.to_string(), format!("{v} is not > 0")));
+            }
+        }
+        if p.pattern_capacity == 0 && checked.is_ok() {
+            checked = Err(("params.pattern_capacity".into(), "0 is not ≥ 1".into()));
+        }
+        let checked = checked
+            .and_then(|()| check::sensing(&self.sensing))
+            .and_then(|()| {
+                check::patterns(&self.patterns, p.pattern_capacity, |w| {
+                    if !(w.module >= 0.0 && w.module <= 1.0) {
+                        return Err((".module".into(), format!("{} is not in [0, 1]", w.module)));
+                    }
+                    if !(w.phase_rad.abs() <= max_turn) {
+                        return Err((
+                            ".phase_rad".into(),
+                            format!("{} is beyond ±max_turn_rad ({max_turn})", w.phase_rad),
+                        ));
+                    }
+                    Ok(())
+                })
+            });
+        check::invariant(origin, "representation brain", checked)
     }
 }
 

@@ -206,11 +206,46 @@ impl SparkBrain {
         crate::ronfile::to_string(self)
     }
 
-    /// A brain from RON text; `origin` names it in errors.
+    /// A brain from RON text; `origin` names it in errors. Validated like an arena
+    /// ([`Self::validate`]).
     pub fn from_ron(text: &str, origin: &str) -> Result<Self> {
-        let brain: Self = crate::ronfile::from_str(text, origin, "SPARK brain")?;
-        brain.params.validate()?;
+        let brain: Self = super::brain_check::parse(text, origin, "SPARK brain")?;
+        brain.validate(origin)?;
         Ok(brain)
+    }
+
+    /// Check the brain: its parameters, sorted sensing levels, the pattern vector's capacity
+    /// and unique codes, each modulation on the simplex, a_q ≥ 0; errors name the field.
+    pub fn validate(&self, origin: &str) -> Result<()> {
+        use super::brain_check as check;
+        self.params.validate()?;
+        let b = &self.params.behaviours;
+        for (what, v) in [
+            ("params.behaviours.step_px", b.step_px),
+            ("params.behaviours.max_turn_rad", b.max_turn_rad),
+        ] {
+            if !(v >= 0.0 && v.is_finite()) {
+                return check::invariant(
+                    origin,
+                    "SPARK brain",
+                    Err((what.into(), format!("{v} is not ≥ 0"))),
+                );
+            }
+        }
+        let checked = check::sensing(&self.sensing).and_then(|()| {
+            check::patterns(&self.patterns, self.params.pattern_capacity, |w| {
+                let Simplex3(k) = *w;
+                if let Some(i) = k.iter().position(|v| !(*v >= 0.0 && *v <= 1.0)) {
+                    return Err((format!(".0[{i}]"), format!("{} is not in [0, 1]", k[i])));
+                }
+                let sum: f64 = k.iter().sum();
+                if (sum - 1.0).abs() > 1e-6 {
+                    return Err((".0".into(), format!("the weights sum to {sum}, not 1")));
+                }
+                Ok(())
+            })
+        });
+        check::invariant(origin, "SPARK brain", checked)
     }
 
     /// Write the brain to a RON file.
@@ -220,9 +255,8 @@ impl SparkBrain {
 
     /// Read a brain from a RON file.
     pub fn load(path: &Path) -> Result<Self> {
-        let brain: Self = crate::ronfile::load(path, "SPARK brain")?;
-        brain.params.validate()?;
-        Ok(brain)
+        let text = crate::ronfile::read(path)?;
+        Self::from_ron(&text, &path.display().to_string())
     }
 
     /// The learned modulation of `code`, if the pattern is stored.
