@@ -596,3 +596,38 @@ fn a_full_disk_leaves_no_output_under_its_final_name() {
     assert_ne!(out.status.code(), Some(0), "{}", stderr(&out));
     assert_eq!(names(d), vec!["filler".to_string()]);
 }
+
+// Case 7: a truncated recording.
+#[test]
+fn a_truncated_recording_is_called_truncated_and_recovered() {
+    let dir = tempfile::tempdir().unwrap();
+    let rec = dir.path().join("r.mcap");
+    common::succeed(
+        bin()
+            .args([
+                "run",
+                "--arena",
+                &arena("spark-testing.ron"),
+                "--ticks",
+                "3000",
+            ])
+            .arg("--record")
+            .arg(&rec),
+    );
+    let whole = inspect(&rec);
+    let bytes = std::fs::read(&rec).unwrap();
+    let cut = dir.path().join("cut.mcap");
+    std::fs::write(&cut, &bytes[..bytes.len() * 2 / 3]).unwrap();
+    let out = bin().arg("inspect").arg(&cut).output().unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(stderr(&out).contains("truncated"), "{}", stderr(&out));
+    assert!(stderr(&out).contains("--recover"), "{}", stderr(&out));
+    let got = common::json_of(bin().args(["inspect", "--recover", "--json"]).arg(&cut));
+    let n = got["messages"].as_u64().unwrap();
+    assert!(n > 0 && n < whole["messages"].as_u64().unwrap(), "{n}");
+    assert!(got["recovered"].as_str().unwrap().contains("truncated"));
+    assert_eq!(
+        got["metadata"]["spark-rover"],
+        whole["metadata"]["spark-rover"]
+    );
+}

@@ -55,7 +55,13 @@ pub struct InspectReport {
     pub targets_reached: u64,
     /// `collision` events.
     pub collisions: u64,
+    /// Only from [`recover`]: where the readable part of a truncated recording ends.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub recovered: Option<String>,
 }
+
+/// The first bytes of every MCAP file.
+const MAGIC: &[u8] = b"\x89MCAP0\r\n";
 
 fn bad(path: &Path, reason: impl std::fmt::Display) -> Error {
     Error::BadRecording {
@@ -77,13 +83,57 @@ pub fn inspect(path: impl AsRef<Path>) -> Result<InspectReport> {
 
 /// [`inspect`] on bytes already in memory; `path` is only used in the report and errors.
 pub fn inspect_bytes(path: &Path, data: &[u8]) -> Result<InspectReport> {
+    if data.starts_with(MAGIC) && !data.ends_with(MAGIC) {
+        return Err(bad(
+            path,
+            "truncated: the file ends before the recording was closed (killed, or the disk \
+             full); `spark-rover inspect --recover` reads the messages it holds",
+        ));
+    }
     let summary = mcap::Summary::read(data)
         .map_err(|e| bad(path, e))?
         .ok_or_else(|| bad(path, "no summary section (the file was not closed)"))?;
+    scan(path, data, Some(summary))
+}
 
+/// Reads what a truncated recording (a killed run's `.partial`, a full disk) holds: every
+/// record up to the first one cut off, without the summary the file never got.
+pub fn recover(path: impl AsRef<Path>) -> Result<InspectReport> {
+    let path = path.as_ref();
+    let data = std::fs::read(path).map_err(|source| Error::Unreadable {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    if !data.starts_with(MAGIC) {
+        return Err(bad(path, "not an MCAP file (no MCAP magic at its start)"));
+    }
+    scan(path, &data, None)
+}
+
+/// The report of `data`: the whole file with its `summary`, or (without one) every record up
+/// to the first that cannot be read, noted in [`InspectReport::recovered`].
+fn scan(path: &Path, data: &[u8], summary: Option<mcap::Summary>) -> Result<InspectReport> {
+    use mcap::read::Options;
+    let lenient = summary.is_none();
+    let options = if lenient {
+        Options::IgnoreEndMagic.into()
+    } else {
+        Default::default()
+    };
+    let mut stop: Option<String> = None;
     let mut metadata = BTreeMap::new();
-    for record in mcap::read::LinearReader::new(data).map_err(|e| bad(path, e))? {
-        if let mcap::records::Record::Metadata(m) = record.map_err(|e| bad(path, e))? {
+    for record in
+        mcap::read::LinearReader::new_with_options(data, options).map_err(|e| bad(path, e))?
+    {
+        let record = match record {
+            Ok(r) => r,
+            Err(e) if lenient => {
+                stop = Some(format!("the records end in a cut one ({e})"));
+                break;
+            }
+            Err(e) => return Err(bad(path, e)),
+        };
+        if let mcap::records::Record::Metadata(m) = record {
             metadata.insert(m.name, m.metadata);
         }
     }
@@ -91,8 +141,15 @@ pub fn inspect_bytes(path: &Path, data: &[u8]) -> Result<InspectReport> {
     let mut per_topic: BTreeMap<String, TopicReport> = BTreeMap::new();
     let mut events: BTreeMap<String, u64> = BTreeMap::new();
     let (mut start_ns, mut end_ns, mut messages) = (u64::MAX, 0u64, 0u64);
-    for message in mcap::MessageStream::new(data).map_err(|e| bad(path, e))? {
-        let message = message.map_err(|e| bad(path, e))?;
+    for message in mcap::MessageStream::new_with_options(data, options).map_err(|e| bad(path, e))? {
+        let message = match message {
+            Ok(m) => m,
+            Err(e) if lenient => {
+                stop.get_or_insert_with(|| format!("the messages end in a cut chunk ({e})"));
+                break;
+            }
+            Err(e) => return Err(bad(path, e)),
+        };
         messages += 1;
         start_ns = start_ns.min(message.log_time);
         end_ns = end_ns.max(message.log_time);
@@ -134,20 +191,30 @@ pub fn inspect_bytes(path: &Path, data: &[u8]) -> Result<InspectReport> {
         messages,
         topics: per_topic.into_values().collect(),
         metadata,
-        chunks: summary.chunk_indexes.len(),
-        has_message_indexes: summary
-            .chunk_indexes
-            .iter()
-            .all(|c| !c.message_index_offsets.is_empty()),
+        chunks: summary.as_ref().map_or(0, |s| s.chunk_indexes.len()),
+        has_message_indexes: summary.as_ref().is_some_and(|s| {
+            s.chunk_indexes
+                .iter()
+                .all(|c| !c.message_index_offsets.is_empty())
+        }),
         targets_reached: count(EventKind::TargetReached),
         collisions: count(EventKind::Collision),
         events,
+        recovered: lenient.then(|| {
+            format!(
+                "truncated recording: {messages} messages recovered; {}",
+                stop.unwrap_or_else(|| "no record is cut (the file only lacks its end)".into())
+            )
+        }),
     })
 }
 
 impl std::fmt::Display for InspectReport {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         writeln!(f, "file:        {}", self.path.display())?;
+        if let Some(note) = &self.recovered {
+            writeln!(f, "RECOVERED:   {note}")?;
+        }
         writeln!(f, "size:        {} bytes", self.bytes)?;
         writeln!(f, "duration:    {:.3} s", self.duration_s)?;
         writeln!(
