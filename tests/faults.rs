@@ -11,7 +11,7 @@ use spark_rover::control::SparkBrain;
 use spark_rover::perception::Simplex3;
 
 mod common;
-use common::{arena, bin};
+use common::{arena, bin, short_spark_protocol};
 
 fn spawn(cmd: &mut Command) -> Child {
     cmd.stdout(Stdio::piped())
@@ -630,4 +630,29 @@ fn a_truncated_recording_is_called_truncated_and_recovered() {
         got["metadata"]["spark-rover"],
         whole["metadata"]["spark-rover"]
     );
+}
+
+// Case 7: an incomplete set of shards.
+#[test]
+fn a_partial_merge_is_refused_unless_allowed() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut files = Vec::new();
+    for i in [1, 3] {
+        let f = dir.path().join(format!("s{i}.jsonl"));
+        common::succeed(
+            bin()
+                .args(["experiment", "spark", "--seeds", "3"])
+                .args(short_spark_protocol())
+                .args(["--shard", &format!("{i}/3"), "--shard-out"])
+                .arg(&f),
+        );
+        files.push(f);
+    }
+    let out = bin().arg("merge").args(&files).output().unwrap();
+    assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
+    assert!(stderr(&out).contains("2/3 missing"), "{}", stderr(&out));
+    let out = common::succeed(bin().arg("merge").args(&files).arg("--allow-partial"));
+    assert!(stderr(&out).contains("2/3"), "{}", stderr(&out));
+    let out = bin().args(["merge", "/dev/zero"]).output().unwrap();
+    assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
 }

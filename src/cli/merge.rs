@@ -25,6 +25,10 @@ pub struct MergeArgs {
     /// Print one JSON document (as the experiment's --json) instead of a table.
     #[arg(long)]
     pub json: bool,
+    /// Merge an incomplete set of shards (each line records its I/N): the missing shards are
+    /// named on stderr. Without it an incomplete set is an error.
+    #[arg(long)]
+    pub allow_partial: bool,
 }
 
 /// Merge the shards.
@@ -33,7 +37,29 @@ pub fn run(args: MergeArgs) -> Result<()> {
         .files
         .first()
         .ok_or_else(|| Error::InvalidParam("give at least one file".into()))?;
-    match sweep::experiment_of(first)?.as_str() {
+    let experiment = sweep::experiment_of(first)?;
+    let (_, lines) = sweep::read_lines::<serde::de::IgnoredAny>(&args.files, &experiment)?;
+    match (sweep::missing_shards(&lines), args.allow_partial) {
+        (Ok(missing), _) if missing.is_empty() => {}
+        (Ok(missing), allow) => {
+            let n = lines.first().and_then(|l| l.shard).map_or(0, |s| s.count);
+            let named = missing
+                .iter()
+                .map(|i| format!("{i}/{n}"))
+                .collect::<Vec<_>>()
+                .join(", ");
+            if !allow {
+                return Err(Error::InvalidParam(format!(
+                    "incomplete set of shards: {named} missing (merge them too, or pass \
+                     --allow-partial for the statistics of the shards given)"
+                )));
+            }
+            eprintln!("spark-rover: --allow-partial: shards {named} missing; the statistics cover the others");
+        }
+        (Err(e), false) => return Err(e),
+        (Err(e), true) => eprintln!("spark-rover: --allow-partial: {e}"),
+    }
+    match experiment.as_str() {
         spark::SHARD_EXPERIMENT => {
             let report = spark::merge(&args.files)?;
             if args.json {

@@ -63,6 +63,10 @@ pub struct Line<T> {
     pub config: String,
     /// The seed.
     pub seed: u64,
+    /// The shard I/N that wrote the line (absent in files written before issue 14), so that
+    /// `merge` can tell an incomplete set of shards.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub shard: Option<Shard>,
     /// What the seed produced.
     pub result: T,
 }
@@ -75,6 +79,17 @@ pub fn write_lines<T: Serialize>(
     config: &str,
     results: &[(u64, &T)],
 ) -> Result<()> {
+    write_shard_lines(path, experiment, config, None, results)
+}
+
+/// [`write_lines`] for shard `shard` of a sweep: each line records its I/N.
+pub fn write_shard_lines<T: Serialize>(
+    path: &Path,
+    experiment: &str,
+    config: &str,
+    shard: Option<Shard>,
+    results: &[(u64, &T)],
+) -> Result<()> {
     let unwritable = |e: std::io::Error| Error::Unwritable {
         path: path.to_path_buf(),
         reason: e.to_string(),
@@ -85,6 +100,7 @@ pub fn write_lines<T: Serialize>(
             experiment: experiment.to_string(),
             config: config.to_string(),
             seed: *seed,
+            shard,
             result: *result,
         })
         .map_err(|e| Error::Io(std::io::Error::other(e)))?;
@@ -95,16 +111,61 @@ pub fn write_lines<T: Serialize>(
     crate::output::persist(tmp.into_temp_path(), path, true)
 }
 
+/// Open a shard file for reading: a regular file (not `/dev/zero`, a folder or a pipe).
+fn open_shard_file(path: &Path) -> Result<std::fs::File> {
+    let f = std::fs::File::open(path).map_err(|e| Error::Unreadable {
+        path: path.to_path_buf(),
+        source: e,
+    })?;
+    match f.metadata() {
+        Ok(m) if m.is_file() => Ok(f),
+        Ok(_) => Err(Error::InvalidParam(format!(
+            "{}: not a shard file (not a regular file)",
+            path.display()
+        ))),
+        Err(e) => Err(Error::Unreadable {
+            path: path.to_path_buf(),
+            source: e,
+        }),
+    }
+}
+
+/// The shards missing from a set of lines: every line must record its I/N, all with one N;
+/// returns the indices I of 1..=N that wrote no line.
+pub fn missing_shards<T>(lines: &[Line<T>]) -> Result<Vec<u64>> {
+    let mut count = None;
+    let mut present = std::collections::BTreeSet::new();
+    for l in lines {
+        let Some(shard) = l.shard else {
+            return Err(Error::InvalidParam(format!(
+                "seed {}: its line does not record its shard I/N (written before issue 14), so \
+                 the set cannot be checked complete; use --allow-partial",
+                l.seed
+            )));
+        };
+        match count {
+            None => count = Some(shard.count),
+            Some(n) if n != shard.count => {
+                return Err(Error::InvalidParam(format!(
+                    "shards of different sweeps: {}/{} beside …/{n}",
+                    shard.index, shard.count
+                )))
+            }
+            Some(_) => {}
+        }
+        present.insert(shard.index);
+    }
+    let n = count.unwrap_or(0);
+    Ok((1..=n).filter(|i| !present.contains(i)).collect())
+}
+
 /// The experiment named by the first line of `path`.
 pub fn experiment_of(path: &Path) -> Result<String> {
     #[derive(Deserialize)]
     struct Head {
         experiment: String,
     }
-    let f = std::fs::File::open(path).map_err(|e| Error::Unreadable {
-        path: path.to_path_buf(),
-        source: e,
-    })?;
+    let f = open_shard_file(path)?;
     let mut first = String::new();
     std::io::BufReader::new(f)
         .read_line(&mut first)
@@ -126,10 +187,7 @@ pub fn read_lines<T: DeserializeOwned>(
     let mut out: Vec<Line<T>> = Vec::new();
     for p in paths {
         let p = p.as_ref();
-        let f = std::fs::File::open(p).map_err(|e| Error::Unreadable {
-            path: p.to_path_buf(),
-            source: e,
-        })?;
+        let f = open_shard_file(p)?;
         for (n, line) in std::io::BufReader::new(f).lines().enumerate() {
             let line = line.map_err(|e| Error::Unreadable {
                 path: p.to_path_buf(),
@@ -200,6 +258,25 @@ mod tests {
         let merged = mean_ci95(&lines.iter().map(|l| l.result).collect::<Vec<_>>());
         assert_eq!(merged, whole);
         assert_eq!(lines.iter().map(|l| l.seed).collect::<Vec<_>>(), seeds);
+    }
+
+    #[test]
+    fn missing_shards_are_named() {
+        let dir = tempfile::tempdir().unwrap();
+        let mut files = Vec::new();
+        for i in [1, 3] {
+            let path = dir.path().join(format!("s{i}.jsonl"));
+            let shard = Some(Shard { index: i, count: 4 });
+            write_shard_lines(&path, "fake", "{}", shard, &[(i, &1.0)]).unwrap();
+            files.push(path);
+        }
+        let (_, lines) = read_lines::<f64>(&files, "fake").unwrap();
+        assert_eq!(missing_shards(&lines).unwrap(), vec![2, 4]);
+        let old = dir.path().join("old.jsonl");
+        write_lines(&old, "fake", "{}", &[(9, &1.0)]).unwrap();
+        let (_, lines) = read_lines::<f64>(&[&old], "fake").unwrap();
+        assert!(missing_shards(&lines).is_err());
+        assert!(read_lines::<f64>(&[Path::new("/dev/zero")], "fake").is_err());
     }
 
     #[test]

@@ -279,7 +279,13 @@ pub fn run(a: RepresentationArgs) -> Result<()> {
     }
     if let Some(path) = &a.shard_out {
         let lines: Vec<(u64, &SeedResult)> = results.iter().map(|r| (r.seed, r)).collect();
-        sweep::write_lines(path, SHARD_EXPERIMENT, &shard_config(&params)?, &lines)?;
+        sweep::write_shard_lines(
+            path,
+            SHARD_EXPERIMENT,
+            &shard_config(&params)?,
+            a.shard,
+            &lines,
+        )?;
         if !a.json {
             println!(
                 "shard: {} seed(s) {:?} written to {}",

@@ -304,7 +304,13 @@ pub fn run(args: SparkArgs) -> Result<()> {
     }
     if let Some(path) = &args.shard_out {
         let lines: Vec<(u64, &SeedRun)> = report.per_seed.iter().map(|r| (r.seed, r)).collect();
-        sweep::write_lines(path, SHARD_EXPERIMENT, &shard_config(&params)?, &lines)?;
+        sweep::write_shard_lines(
+            path,
+            SHARD_EXPERIMENT,
+            &shard_config(&params)?,
+            args.shard,
+            &lines,
+        )?;
         if !args.json {
             println!(
                 "shard: {} seed(s) {:?} written to {}",
