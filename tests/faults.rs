@@ -656,3 +656,28 @@ fn a_partial_merge_is_refused_unless_allowed() {
     let out = bin().args(["merge", "/dev/zero"]).output().unwrap();
     assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
 }
+
+// Case 7: an arena beyond f32's precision.
+#[test]
+fn a_huge_arena_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = std::fs::read_to_string(arena("spark-testing.ron")).unwrap();
+    let big = regex_free_scale(&text);
+    let p = dir.path().join("huge.ron");
+    std::fs::write(&p, big).unwrap();
+    let out = bin()
+        .args(["run", "--ticks", "10", "--arena"])
+        .arg(&p)
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
+    assert!(stderr(&out).contains("f32"), "{}", stderr(&out));
+}
+
+/// The arena text with its `size_px` made 1e9 px wide.
+fn regex_free_scale(text: &str) -> String {
+    let start = text.find("size_px").expect("size_px");
+    let open = start + text[start..].find('(').unwrap();
+    let close = open + text[open..].find(')').unwrap();
+    format!("{}(1e9, 1e9{}", &text[..open], &text[close..])
+}

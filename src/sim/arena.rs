@@ -318,9 +318,62 @@ impl Arena {
         }
     }
 
+    /// Every coordinate and size of the arena's geometry, with where it is.
+    fn magnitudes(&self) -> Vec<(String, f32)> {
+        let mut m = vec![
+            ("size_px".to_string(), self.size_px.0),
+            ("size_px".to_string(), self.size_px.1),
+            ("border_thickness_px".to_string(), self.border_thickness_px),
+        ];
+        let mut pt = |at: String, p: PointPx| {
+            m.push((at.clone(), p.0));
+            m.push((at, p.1));
+        };
+        for (i, wall) in self.walls.iter().enumerate() {
+            pt(format!("walls[{i}].from_px"), wall.from_px);
+            pt(format!("walls[{i}].to_px"), wall.to_px);
+        }
+        for (i, o) in self.obstacles.iter().enumerate() {
+            match &o.shape {
+                ObstacleShape::Rect {
+                    center_px,
+                    half_extents_px,
+                    ..
+                } => {
+                    pt(format!("obstacles[{i}].center_px"), *center_px);
+                    pt(format!("obstacles[{i}].half_extents_px"), *half_extents_px);
+                }
+                ObstacleShape::Circle {
+                    center_px,
+                    radius_px,
+                } => {
+                    pt(format!("obstacles[{i}].center_px"), *center_px);
+                    pt(format!("obstacles[{i}].radius_px"), (*radius_px, 0.0));
+                }
+                ObstacleShape::Polygon { points_px } => {
+                    for (k, q) in points_px.iter().enumerate() {
+                        pt(format!("obstacles[{i}].points_px[{k}]"), *q);
+                    }
+                }
+            }
+        }
+        for (i, wall) in self.walls.iter().enumerate() {
+            m.push((format!("walls[{i}].thickness_px"), wall.thickness_px));
+        }
+        m
+    }
+
     /// Every problem found in the arena (empty when it is valid).
     pub fn problems(&self) -> Vec<String> {
         let mut p = Vec::new();
+        for (at, v) in self.magnitudes() {
+            if v.is_finite() && v.abs() > MAX_COORDINATE_PX {
+                p.push(format!(
+                    "{at}: {v} px is beyond ±{MAX_COORDINATE_PX} px, where f32 coordinates no \
+                     longer resolve the 0.1 px a step needs"
+                ));
+            }
+        }
         let (w, h) = self.size_px;
         let size_ok = w.is_finite() && h.is_finite() && w > 0.0 && h > 0.0;
         if !size_ok {
@@ -576,6 +629,10 @@ impl ObstacleShape {
         }
     }
 }
+
+/// The largest coordinate or size an arena may use, px: f32 spaces its values 0.0078 px
+/// apart at 1e5 px, fine enough for 0.1 px steps; at 1e9 px a step rounds to nothing.
+pub const MAX_COORDINATE_PX: f32 = 1e5;
 
 fn finite2(p: PointPx) -> bool {
     p.0.is_finite() && p.1.is_finite()
