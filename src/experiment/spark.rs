@@ -226,6 +226,13 @@ impl SparkProtocolParams {
                 "SPARK protocol: a_q_stop must be finite".into(),
             ));
         }
+        let step = self.spark.behaviours.step_px;
+        if !(step > 0.0 && step <= self.world.max_step_px) {
+            return Err(Error::InvalidParam(format!(
+                "SPARK step {step} px must be > 0 and ≤ the rover's full speed, {} px",
+                self.world.max_step_px
+            )));
+        }
         self.spark.validate()
     }
 }

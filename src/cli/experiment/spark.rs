@@ -65,23 +65,29 @@ pub struct SparkArgs {
     /// issue 12].
     #[arg(long, value_name = "PX")]
     pub step: Option<f32>,
-    /// What a step does at a wall or obstacle [default: stop].
-    #[arg(long, value_enum, value_name = "RESPONSE")]
+    /// What a step does at a wall or obstacle: stop (where it touches, no sliding; default) |
+    /// slide (the solver slides the disc along it; before issue 12).
+    #[arg(long, value_enum, value_name = "RESPONSE", hide_possible_values = true)]
     pub contact: Option<ContactResponse>,
-    /// What counts as a collision [default: actions-in-contact].
-    #[arg(long, value_enum, value_name = "COUNT")]
+    /// What counts as a collision: actions-in-contact (default) | contact-starts (before issue
+    /// 12). Both are reported.
+    #[arg(long, value_enum, value_name = "COUNT", hide_possible_values = true)]
     pub collisions: Option<CollisionCount>,
-    /// How far each basic behaviour may propose to turn [default: turn-limit].
-    #[arg(long, value_enum, value_name = "LIMIT")]
+    /// How far each basic behaviour may propose to turn: turn-limit (the executed 45°; default)
+    /// | own (avoidance and phonotaxis up to 90°; before issue 12).
+    #[arg(long, value_enum, value_name = "LIMIT", hide_possible_values = true)]
     pub behaviour_limit: Option<BehaviourLimit>,
-    /// Table 7.3's random baseline [default: untrained-brain].
-    #[arg(long, value_enum, value_name = "READING")]
+    /// Table 7.3's random baseline: every-target (one modulation drawn per target; default) |
+    /// every-action (redrawn before every action; before issue 12) | untrained-brain (each
+    /// pattern's first random draw, 7.15). docs/readings.md compares them.
+    #[arg(long, value_enum, value_name = "READING", hide_possible_values = true)]
     pub random: Option<RandomReading>,
-    /// A test target not found within the cap (1000 actions) [default: move-on].
-    #[arg(long, value_enum, value_name = "WHAT")]
+    /// A test target not found within the cap (1000 actions): move-on (count it, go to the next
+    /// target; default) | end-test (count it, end the test; before issue 12).
+    #[arg(long, value_enum, value_name = "WHAT", hide_possible_values = true)]
     pub capped_target: Option<CappedTarget>,
     /// All the readings as they were before issue 12 (3 px step, sliding contacts, contact
-    /// starts, behaviours at their own limits, DRF in RF's span,, the random modulation redrawn every action, a capped target ends the test at
+    /// starts, behaviours at their own limits, DRF in RF's span, the random modulation redrawn every action, a capped target ends the test at
     /// 2000 actions); the flags above override single readings.
     #[arg(long)]
     pub issue5_readings: bool,
