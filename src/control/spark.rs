@@ -88,8 +88,10 @@ pub struct SparkParams {
     ///   each time keeps every pattern's modulation uniformly scattered on the simplex, unlike
     ///   the concentrated regions of Fig. 7.20b; measured over seeds 1–8 it also left frozen
     ///   brains stuck against obstacles (2 failed test targets, 559 ± 744 actions per target,
-    ///   against 74.6 ± 0.8 with Keep). `experiment spark --failure replace` runs the other
-    ///   reading.
+    ///   against 74.6 ± 0.8 with Keep). Under issue 12's task (seeds 1–16) the same holds:
+    ///   Replace gives 74.0 ± 40.4 actions and 45.3 ± 41.6 collisions per target with 3 capped
+    ///   targets, Keep 28.4 ± 0.9 and 1.81 ± 0.92 with none. `experiment spark --failure
+    ///   replace` runs the other reading.
     pub action: ActionParams,
     /// Exploration width of the modulation: each λ component's standard deviation (7.44);
     /// default 0.2.
