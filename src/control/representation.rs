@@ -516,9 +516,13 @@ impl Controller for RepresentationController {
             self.brain.memory.lost();
             None
         };
-        let (action, slot, code, from_memory) = if let Some(a) = remembered {
+        // The pattern the STM records for this step: the emerged one, or the stored one a
+        // replay follows.
+        let mut recorded_code = None;
+        let (action, slot, code, from_memory) = if let Some(e) = remembered {
             self.counters.from_memory += 1;
-            (a, None, None, true)
+            recorded_code = e.code;
+            (e.action, None, None, true)
         } else if !visible {
             self.counters.search += 1;
             let a = MotorAction::random(&params.motor, &mut self.rng_search);
@@ -541,11 +545,12 @@ impl Controller for RepresentationController {
             let a = element.propose(explore, &params.motor, &mut self.rng_explore);
             (a, Some(slot), Some(code), false)
         };
-        // The STM holds the emerged patterns (§7.3.5): random-search and replayed steps are
+        // The STM holds the patterns the robot went through (§7.3.5), emerged or replayed, so
+        // that a sequence promoted after a partial replay has no hole; random-search steps are
         // not recorded.
-        if code.is_some() {
+        if code.is_some() || from_memory {
             self.brain.memory.record(MemoryEntry {
-                code,
+                code: code.or(recorded_code),
                 objects,
                 action,
             });
@@ -673,5 +678,83 @@ mod tests {
         assert!(RepresentationBrain::load(&dir.path().join("missing.ron")).is_err());
         std::fs::write(&path, "(nonsense").unwrap();
         assert!(RepresentationBrain::load(&path).is_err());
+    }
+
+    /// An observation with every obstacle sensor seeing attribute 1 at `front_px` (front) and
+    /// 20 px (the others), and a target visible 30 px ahead.
+    fn seen(front_px: f32) -> Observation {
+        use crate::sim::{AngleReading, DistanceReading, TargetRangeReading};
+        let d = |role, raw_px: f32| DistanceReading {
+            role,
+            raw_px,
+            scaled: 2.0 * raw_px / 40.0 - 1.0,
+            range_px: 40.0,
+            attribute: Some(1),
+        };
+        Observation {
+            distance: vec![
+                d(SensorRole::Front, front_px),
+                d(SensorRole::Left, 20.0),
+                d(SensorRole::Right, 20.0),
+                d(SensorRole::Back, 20.0),
+            ],
+            target_number: Some(1),
+            target_range: Some(TargetRangeReading {
+                visible: true,
+                distance_px: 30.0,
+                distance_scaled: -0.25,
+                orientation: AngleReading {
+                    angle_rad: 0.0,
+                    scaled: 0.0,
+                },
+            }),
+            ..Default::default()
+        }
+    }
+
+    #[test]
+    fn replayed_steps_are_recorded_so_a_promoted_sequence_has_no_hole() {
+        let mut c = RepresentationController::new(5).unwrap();
+        // A stored successful sequence of three steps, all at the objects of `seen(20)`.
+        let objects = RepresentationController::objects(&seen(20.0));
+        for code in [11u64, 12, 13] {
+            c.brain.memory.record(MemoryEntry {
+                code: Some(code),
+                objects: objects.clone(),
+                action: MotorAction {
+                    module: 0.5,
+                    phase_rad: 0.0,
+                },
+            });
+        }
+        c.brain.memory.target_reached();
+        let mut c =
+            RepresentationController::with_brain(c.into_brain(), ReprMode::Frozen, 5).unwrap();
+        c.set_context(true);
+        // Two replayed steps, then the target goes out of sight (the replay fails; a search
+        // step, not recorded), then it is seen again and the low-level layer acts (the failed
+        // sequence is not tried again in this cycle).
+        c.act(&seen(20.0));
+        c.act(&seen(20.0));
+        assert_eq!(c.counters().from_memory, 2);
+        let mut lost = seen(20.0);
+        if let Some(t) = lost.target_range.as_mut() {
+            t.visible = false;
+        }
+        c.act(&lost);
+        assert_eq!(c.brain().memory.stats.replay_failures, 1);
+        c.act(&seen(20.0));
+        assert_eq!(c.counters().from_memory, 2);
+        assert_eq!(c.counters().patterns_emerged, 1);
+        c.on_target_reached(1);
+        let ltm = c.brain().memory.ltm();
+        assert_eq!(ltm.len(), 2, "the partial replay's cycle was promoted");
+        let codes: Vec<Option<u64>> = ltm[1].entries.iter().map(|e| e.code).collect();
+        assert_eq!(
+            codes.len(),
+            3,
+            "both replayed steps and the emerged one: {codes:?}"
+        );
+        assert_eq!(&codes[..2], &[Some(11), Some(12)]);
     }
 }

@@ -69,6 +69,10 @@ pub struct MemoryEntry<A> {
     pub action: A,
 }
 
+/// The tolerance of `valid`'s comparisons with the clearing threshold: sums of the decimal
+/// steps (0.1, 0.15, 0.25) are not exact in binary floating point.
+pub const VALID_TOLERANCE: f64 = 1e-9;
+
 /// A successful sequence in the LTM with its reliability.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct StoredSequence<A> {
@@ -235,7 +239,8 @@ impl<A: Clone> Memory<A> {
                 continue;
             }
             // The last entry is the one that reached the target: nothing follows it.
-            for (k, e) in seq.entries.iter().enumerate() {
+            let followable = seq.entries.len().saturating_sub(1);
+            for (k, e) in seq.entries.iter().enumerate().take(followable) {
                 let d = objects_difference(objects, &e.objects);
                 if best.is_none_or(|b| d < b.2) {
                     best = Some((s, k, d));
@@ -247,8 +252,11 @@ impl<A: Clone> Memory<A> {
 
     /// The action to execute this iteration from memory, if the contextual layer is on and a
     /// stored sequence is followed (continued, or started because the best match of `objects`
-    /// differs by less than the threshold). `None` lets the low-level layer act.
-    pub fn act(&mut self, objects: &[SensedObject]) -> Option<A> {
+    /// differs by less than the threshold): the stored entry followed (its pattern code and
+    /// action). `None` lets the low-level layer act. The caller records the step it executes
+    /// in the STM ([`Self::record`]), replayed or not, so that a sequence promoted after a
+    /// partial replay has no hole.
+    pub fn act(&mut self, objects: &[SensedObject]) -> Option<MemoryEntry<A>> {
         if !self.params.enabled {
             return None;
         }
@@ -286,12 +294,12 @@ impl<A: Clone> Memory<A> {
         let r = Replay { next, ..r };
         match seq.entries.get(r.next) {
             Some(e) => {
-                let a = e.action.clone();
+                let e = e.clone();
                 self.replay = Some(Replay {
                     next: r.next + 1,
                     ..r
                 });
-                Some(a)
+                Some(e)
             }
             None => {
                 // Ran out of entries without reaching a target.
@@ -324,7 +332,9 @@ impl<A: Clone> Memory<A> {
             self.tried.push(r.sequence);
             if let Some(seq) = self.ltm.get_mut(r.sequence) {
                 seq.valid -= by;
-                if seq.valid < self.params.clear_threshold {
+                // Compare with a tolerance: 0.5 − 0.15 − 0.15 is 0.19999… in floating point,
+                // which would clear after two failures where the constants say three.
+                if seq.valid < self.params.clear_threshold - VALID_TOLERANCE {
                     self.ltm.remove(r.sequence);
                     self.stats.cleared += 1;
                     // Slot indices above the removed one shift down.
@@ -390,15 +400,19 @@ mod tests {
         }
         m.target_reached();
         let at = |d: f64| [obj(d, Some(0)), obj(1.0, None)];
-        assert_eq!(m.act(&at(0.0)), Some(0));
+        assert_eq!(acted(&mut m, &at(0.0)), Some(0));
         // The robot moved faster than the sequence: skip ahead to the matching entry.
-        assert_eq!(m.act(&at(0.3)), Some(3));
+        assert_eq!(acted(&mut m, &at(0.3)), Some(3));
         // Never backwards: entry 1 matches best overall, but only entries ≥ 4 are searched.
-        assert_eq!(m.act(&at(0.1)), Some(4));
+        assert_eq!(acted(&mut m, &at(0.1)), Some(4));
         // Lost: nothing ahead within 50 %.
-        assert_eq!(m.act(&[obj(0.5, Some(9)), obj(0.5, Some(9))]), None);
+        assert_eq!(acted(&mut m, &[obj(0.5, Some(9)), obj(0.5, Some(9))]), None);
         assert!((m.ltm()[0].valid - 0.35).abs() < 1e-12);
         assert_eq!(m.replay(), None);
+    }
+
+    fn acted(m: &mut Memory<u64>, objects: &[SensedObject]) -> Option<u64> {
+        m.act(objects).map(|e| e.action)
     }
 
     fn obj(d: f64, a: Option<u32>) -> SensedObject {
@@ -458,9 +472,9 @@ mod tests {
         assert!(m.stm().is_empty());
         // Objects close to entry 2 (distance 0.2): follow from there.
         let here = [obj(0.22, Some(0)), obj(1.0, None)];
-        assert_eq!(m.act(&here), Some(2));
-        assert_eq!(m.act(&[]), Some(3));
-        assert_eq!(m.act(&[]), Some(4));
+        assert_eq!(acted(&mut m, &here), Some(2));
+        assert_eq!(acted(&mut m, &[]), Some(3));
+        assert_eq!(acted(&mut m, &[]), Some(4));
         m.target_reached();
         assert!((m.ltm()[0].valid - 0.6).abs() < 1e-12);
         assert_eq!(
@@ -471,7 +485,7 @@ mod tests {
         assert_eq!(m.stats.replay_successes, 1);
         // Nothing close enough: no replay.
         let far = [obj(0.5, Some(7)), obj(0.5, Some(7))];
-        assert_eq!(m.act(&far), None);
+        assert_eq!(acted(&mut m, &far), None);
     }
 
     #[test]
@@ -485,16 +499,16 @@ mod tests {
         m.target_reached();
         let here = [obj(0.3, Some(0)), obj(1.0, None)];
         // Followed to its end without a target: 0.5 − 0.15.
-        assert_eq!(m.act(&here), Some(0));
-        assert_eq!(m.act(&here), Some(1));
-        assert_eq!(m.act(&here), None);
+        assert_eq!(acted(&mut m, &here), Some(0));
+        assert_eq!(acted(&mut m, &here), Some(1));
+        assert_eq!(acted(&mut m, &here), None);
         assert!((m.ltm()[0].valid - 0.35).abs() < 1e-12);
         // Not matched again in the same cycle.
-        assert_eq!(m.act(&here), None);
+        assert_eq!(acted(&mut m, &here), None);
         m.target_reached(); // a target by other means: a new cycle (and a promotion of nothing)
         assert_eq!(m.ltm().len(), 1);
         // A collision while following: 0.35 − 0.25 < 0.2 → cleared.
-        assert_eq!(m.act(&here), Some(0));
+        assert_eq!(acted(&mut m, &here), Some(0));
         m.collided();
         assert!(m.ltm().is_empty());
         assert_eq!(m.stats.cleared, 1);
@@ -509,17 +523,21 @@ mod tests {
             ..Default::default()
         };
         let mut m = Memory::new(p);
-        for i in 0..2 {
+        // Two entries each: the last entry of a sequence is never the start of a replay.
+        let promote = |m: &mut Memory<u64>, i: u64| {
+            m.record(entry(i, 0.5));
             m.record(entry(i, 0.5));
             m.target_reached();
+        };
+        for i in 0..2 {
+            promote(&mut m, i);
         }
         // Make slot 1 more valid by a successful replay.
         m.tried.push(0);
-        assert_eq!(m.act(&[obj(0.5, Some(0)), obj(1.0, None)]), Some(1));
+        assert_eq!(acted(&mut m, &[obj(0.5, Some(0)), obj(1.0, None)]), Some(1));
         m.target_reached();
         assert!((m.ltm()[1].valid - 0.6).abs() < 1e-12);
-        m.record(entry(9, 0.5));
-        m.target_reached();
+        promote(&mut m, 9);
         assert_eq!(m.ltm().len(), 2);
         assert_eq!(m.ltm()[0].entries[0].action, 1, "the more valid one stays");
         assert_eq!(
@@ -528,8 +546,7 @@ mod tests {
             "the least valid was replaced"
         );
         // Among equally valid sequences the oldest goes (after 9 is cleared of its tie).
-        m.record(entry(10, 0.5));
-        m.target_reached();
+        promote(&mut m, 10);
         let kept: Vec<u64> = m.ltm().iter().map(|s| s.entries[0].action).collect();
         assert_eq!(kept, vec![1, 10]);
         let mut off = Memory::new(MemoryParams {
@@ -537,6 +554,44 @@ mod tests {
             ..p
         });
         off.ltm = m.ltm.clone();
-        assert_eq!(off.act(&[obj(0.5, Some(0)), obj(1.0, None)]), None);
+        assert_eq!(acted(&mut off, &[obj(0.5, Some(0)), obj(1.0, None)]), None);
+    }
+
+    #[test]
+    fn best_match_never_starts_at_the_last_entry() {
+        // The last entry is the one that reached the target: nothing follows it, so a replay
+        // never starts there, however well it matches.
+        let mut m = Memory::new(MemoryParams::default());
+        m.record(entry(0, 0.0));
+        m.record(entry(1, 0.9));
+        m.target_reached();
+        let (s, k, _) = m.best_match(&[obj(0.9, Some(0)), obj(1.0, None)]).unwrap();
+        assert_eq!((s, k), (0, 0), "entry 1 matches exactly but is the last");
+        let mut one = Memory::new(MemoryParams::default());
+        one.record(entry(0, 0.5));
+        one.target_reached();
+        assert_eq!(one.best_match(&[obj(0.5, Some(0)), obj(1.0, None)]), None);
+    }
+
+    #[test]
+    fn a_sequence_is_cleared_after_three_failures_not_two() {
+        // valid 0.5, each failure −0.15, cleared under 0.2: 0.35, 0.20 (kept), 0.05 (cleared).
+        // In floating point 0.5 − 0.15 − 0.15 = 0.19999…, which cleared it after two.
+        let mut m = Memory::new(MemoryParams {
+            replay: ReplayMode::OpenLoop,
+            ..Default::default()
+        });
+        m.record(entry(0, 0.3));
+        m.record(entry(1, 0.3));
+        m.target_reached();
+        let here = [obj(0.3, Some(0)), obj(1.0, None)];
+        for failures in 1..=3 {
+            assert_eq!(acted(&mut m, &here), Some(0), "failure {failures}");
+            m.lost();
+            m.tried.clear(); // a new cycle
+            let left = m.ltm().len();
+            assert_eq!(left, usize::from(failures < 3), "after {failures} failures");
+        }
+        assert_eq!(m.stats.cleared, 1);
     }
 }
