@@ -16,7 +16,7 @@ pub use episode::{
 };
 pub use representation::{
     RandomMotorController, ReprCounters, ReprMode, ReprRewardParams, ReprSensor, ReprStep,
-    RepresentationBrain, RepresentationController, RepresentationParams, STREAM_SEARCH,
+    RepresentationBrain, RepresentationController, RepresentationParams, SearchStep, STREAM_SEARCH,
     STREAM_SENSING,
 };
 pub use spark::{

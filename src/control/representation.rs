@@ -26,8 +26,9 @@ use super::Controller;
 use crate::cnn::{trials::X2_NOISE, RdCnn, RdCnnParams};
 use crate::error::{Error, Result};
 use crate::perception::{
-    reward_representation, ActionElement, ActionParams, ActionSpace, Memory, MemoryEntry,
-    MemoryParams, MotorAction, MotorConfig, PatternVector, SensedObject, SensingNeuron,
+    reward_representation, ActionElement, ActionParams, ActionSpace, Consult, Follow, Memory,
+    MemoryEntry, MemoryParams, MotorAction, MotorConfig, PatternVector, SensedObject,
+    SensingNeuron,
 };
 use crate::sim::{
     rng_stream, Command, Observation, SensorRole, STREAM_CNN_INIT, STREAM_CONTROLLER,
@@ -133,6 +134,17 @@ impl Default for ReprRewardParams {
     }
 }
 
+/// The random search with no target visible (§7.3.1: "It is desirable that the robot performs
+/// a random search in absence of targets within the sensor range").
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, clap::ValueEnum)]
+pub enum SearchStep {
+    /// A random motor action: module U[0, 1] (half the full step on average) and a random turn.
+    #[default]
+    Uniform,
+    /// A random turn and the full step (SPEC §6).
+    Full,
+}
+
 /// Every constant of the representation controller. Defaults in each field's doc.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct RepresentationParams {
@@ -155,6 +167,13 @@ pub struct RepresentationParams {
     /// A distance sensor reading at or under this, px, counts as touching an obstacle for the
     /// memory block (the controller does not see the world's collision events). Default 0.5.
     pub contact_px: f64,
+    /// The random search's step. Default [`SearchStep::Uniform`].
+    #[serde(default)]
+    pub search: SearchStep,
+    /// Bound of the sensing neurons' levels, |θ| ≤ bound after every learning step; `None`
+    /// leaves (7.9)–(7.11) unbounded. Default `None`.
+    #[serde(default)]
+    pub sensing_bound: Option<f64>,
 }
 
 impl Default for RepresentationParams {
@@ -168,6 +187,8 @@ impl Default for RepresentationParams {
             memory: MemoryParams::default(),
             max_step_px: 10.0,
             contact_px: 0.5,
+            search: SearchStep::Uniform,
+            sensing_bound: None,
         }
     }
 }
@@ -443,7 +464,7 @@ impl RepresentationController {
         );
         if drf < 0.0 {
             for (sn, &input) in self.brain.sensing.iter_mut().zip(&p.inputs) {
-                sn.learn(input, &mut self.rng_sensing);
+                sn.learn_within(input, params.sensing_bound, &mut self.rng_sensing);
             }
         }
     }
@@ -510,7 +531,8 @@ impl Controller for RepresentationController {
 
         // The stored sequences are made of emerged patterns, which need a visible target: with
         // none visible the memory is not consulted (and a followed sequence is lost).
-        let remembered = if visible {
+        let consult = visible || params.memory.consult == Consult::EveryIteration;
+        let remembered = if consult {
             self.brain.memory.act(&objects)
         } else {
             self.brain.memory.lost();
@@ -522,10 +544,25 @@ impl Controller for RepresentationController {
         let (action, slot, code, from_memory) = if let Some(e) = remembered {
             self.counters.from_memory += 1;
             recorded_code = e.code;
-            (e.action, None, None, true)
+            let a = match params.memory.follow {
+                Follow::StoredActions => e.action,
+                Follow::StoredPatterns => e
+                    .code
+                    .and_then(|c| self.brain.patterns.find(c))
+                    .map_or(e.action, |i| self.brain.patterns.slots()[i].data.w),
+            };
+            (a, None, None, true)
         } else if !visible {
             self.counters.search += 1;
-            let a = MotorAction::random(&params.motor, &mut self.rng_search);
+            let a = match params.search {
+                SearchStep::Uniform => MotorAction::random(&params.motor, &mut self.rng_search),
+                SearchStep::Full => MotorAction {
+                    module: 1.0,
+                    phase_rad: self
+                        .rng_search
+                        .random_range(-params.motor.max_turn_rad..=params.motor.max_turn_rad),
+                },
+            };
             (a, None, None, false)
         } else {
             let code = self.perceive(&inputs);

@@ -48,6 +48,10 @@ pub struct ReprExperimentParams {
     /// world; what the controller learned stays). Without it a frozen robot stuck in a corner
     /// fails every remaining cycle. Default true.
     pub restart_on_cap: bool,
+    /// Every target's visibility radius in both arenas, px, replacing the arenas' own
+    /// (`None`: each arena's). Default `None`.
+    #[serde(default)]
+    pub visibility_radius_px: Option<f32>,
     /// The controller's constants.
     pub controller: RepresentationParams,
 }
@@ -60,6 +64,7 @@ impl Default for ReprExperimentParams {
             cycle_cap: 2000,
             basin_res: 61,
             restart_on_cap: true,
+            visibility_radius_px: None,
             controller: RepresentationParams::default(),
         }
     }
@@ -339,6 +344,20 @@ pub struct ReprArenas {
 }
 
 impl ReprArenas {
+    /// Both arenas with every target's visibility radius set to `radius_px`.
+    pub fn with_visibility_radius(&self, radius_px: f32) -> Self {
+        let mut a = self.clone();
+        for t in a
+            .learning
+            .targets
+            .iter_mut()
+            .chain(a.unknown.targets.iter_mut())
+        {
+            t.visibility_radius_px = radius_px;
+        }
+        a
+    }
+
     /// Load both.
     pub fn load(learning: &PathBuf, unknown: &PathBuf) -> Result<Self> {
         Ok(Self {
@@ -538,6 +557,19 @@ pub fn run_seeds(
     if params.cycle_cap == 0 {
         return Err(Error::InvalidParam("the cycle cap must be ≥ 1".into()));
     }
+    let resized;
+    let arenas = match params.visibility_radius_px {
+        Some(r) => {
+            if !(r.is_finite() && r > 0.0) {
+                return Err(Error::InvalidParam(format!(
+                    "the visibility radius must be > 0 px, got {r}"
+                )));
+            }
+            resized = arenas.with_visibility_radius(r);
+            &resized
+        }
+        None => arenas,
+    };
     seeds
         .par_iter()
         .map(|&s| run_seed(arenas, params, s, loaded, progress))

@@ -57,6 +57,79 @@ pub fn objects_difference(a: &[SensedObject], b: &[SensedObject]) -> f64 {
         / a.len() as f64
 }
 
+/// The difference between two object sets when a single differing object must fail the match:
+/// the maximum of [`object_difference`] over the sensors, ignoring sensors where both see
+/// nothing; when no sensor sees an object in both sets there is no evidence of a match and the
+/// difference is 1 (nothing but empty sensors agree). Sets of different lengths differ by 1.
+pub fn objects_max_difference(a: &[SensedObject], b: &[SensedObject]) -> f64 {
+    if a.len() != b.len() || a.is_empty() {
+        return 1.0;
+    }
+    let mut seen_in_both = false;
+    let mut max = 0.0f64;
+    for (x, y) in a.iter().zip(b) {
+        if x.attribute.is_some() && y.attribute.is_some() {
+            seen_in_both = true;
+        }
+        max = max.max(object_difference(x, y));
+    }
+    if seen_in_both {
+        max
+    } else {
+        1.0
+    }
+}
+
+/// How two object sets are compared (§7.3.5: the best match must differ "less than 50 %"; the
+/// chapter gives no metric).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, clap::ValueEnum)]
+pub enum MatchMetric {
+    /// The mean per-sensor difference ([`objects_difference`]). With four empty obstacle
+    /// sensors the difference is at most 2/6, so any open-space entry matches whatever the
+    /// target's distance and bearing.
+    #[default]
+    Mean,
+    /// The maximum per-sensor difference, ignoring agreeing empty sensors and failing when
+    /// nothing else agrees ([`objects_max_difference`]): one object that differs by half
+    /// fails the match.
+    MaxSeen,
+}
+
+impl MatchMetric {
+    /// The difference between two object sets, in [0, 1].
+    pub fn difference(self, a: &[SensedObject], b: &[SensedObject]) -> f64 {
+        match self {
+            MatchMetric::Mean => objects_difference(a, b),
+            MatchMetric::MaxSeen => objects_max_difference(a, b),
+        }
+    }
+}
+
+/// When the controller consults the memory (§7.3.5).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, clap::ValueEnum)]
+pub enum Consult {
+    /// Only while a target is visible (the stored sequences are of emerged patterns, which
+    /// need one); losing sight of the target ends a followed sequence.
+    #[default]
+    TargetVisible,
+    /// "At each iteration, the current positions of the objects are matched with the
+    /// positions stored in the LTM" (§7.3.5); a followed sequence ends when the objects no
+    /// longer match what it expects.
+    EveryIteration,
+}
+
+/// What following a stored sequence executes (§7.3.5).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, clap::ValueEnum)]
+pub enum Follow {
+    /// The action stored with each entry (the one executed when the sequence was recorded).
+    #[default]
+    StoredActions,
+    /// "The robot will try to follow the sequence of stored patterns" (§7.3.5): each entry's
+    /// pattern drives the action its element holds now (the stored action when the pattern
+    /// is no longer in the pattern vector or the entry has none).
+    StoredPatterns,
+}
+
 /// One remembered iteration: the pattern that emerged (`None` during random search), the
 /// objects that led to it and the action executed after it.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -124,6 +197,15 @@ pub struct MemoryParams {
     /// Entries ahead searched by [`ReplayMode::Tracking`]. Default 5.
     #[serde(default = "default_track_window")]
     pub track_window: usize,
+    /// How object sets are compared. Default [`MatchMetric::Mean`].
+    #[serde(default)]
+    pub metric: MatchMetric,
+    /// When the memory is consulted. Default [`Consult::TargetVisible`].
+    #[serde(default)]
+    pub consult: Consult,
+    /// What a followed sequence executes. Default [`Follow::StoredActions`].
+    #[serde(default)]
+    pub follow: Follow,
 }
 
 fn default_track_window() -> usize {
@@ -144,6 +226,9 @@ impl Default for MemoryParams {
             clear_threshold: 0.2,
             replay: ReplayMode::Tracking,
             track_window: 5,
+            metric: MatchMetric::Mean,
+            consult: Consult::TargetVisible,
+            follow: Follow::StoredActions,
         }
     }
 }
@@ -241,7 +326,7 @@ impl<A: Clone> Memory<A> {
             // The last entry is the one that reached the target: nothing follows it.
             let followable = seq.entries.len().saturating_sub(1);
             for (k, e) in seq.entries.iter().enumerate().take(followable) {
-                let d = objects_difference(objects, &e.objects);
+                let d = self.params.metric.difference(objects, &e.objects);
                 if best.is_none_or(|b| d < b.2) {
                     best = Some((s, k, d));
                 }
@@ -281,7 +366,7 @@ impl<A: Clone> Memory<A> {
                 .enumerate()
                 .skip(r.next)
                 .take(self.params.track_window.max(1))
-                .map(|(k, e)| (k, objects_difference(objects, &e.objects)))
+                .map(|(k, e)| (k, self.params.metric.difference(objects, &e.objects)))
                 .min_by(|a, b| a.1.total_cmp(&b.1))
                 .filter(|(_, d)| *d < self.params.match_threshold)
                 .map(|(k, _)| k),
@@ -593,5 +678,27 @@ mod tests {
             assert_eq!(left, usize::from(failures < 3), "after {failures} failures");
         }
         assert_eq!(m.stats.cleared, 1);
+    }
+
+    #[test]
+    fn the_max_metric_fails_when_only_empty_sensors_agree() {
+        let empty = [obj(1.0, None); 4];
+        // The mean lets two open-space situations match whatever the target does…
+        let a = [empty.as_slice(), &[obj(0.1, Some(7)), obj(0.5, Some(8))]].concat();
+        let b = [empty.as_slice(), &[obj(0.9, Some(7)), obj(1.0, Some(8))]].concat();
+        assert!(MatchMetric::Mean.difference(&a, &b) < 0.5);
+        // … the maximum does not: the target distance differs by 0.8.
+        assert!((MatchMetric::MaxSeen.difference(&a, &b) - 0.8).abs() < 1e-12);
+        // Nothing seen on either side: no evidence, no match.
+        assert_eq!(MatchMetric::MaxSeen.difference(&empty, &empty), 1.0);
+        assert_eq!(MatchMetric::Mean.difference(&empty, &empty), 0.0);
+        // One seen object that agrees is evidence; a single object off by more than half fails.
+        let c = [obj(0.3, Some(1)), obj(1.0, None)];
+        assert!(
+            (MatchMetric::MaxSeen.difference(&c, &[obj(0.4, Some(1)), obj(1.0, None)]) - 0.1).abs()
+                < 1e-12
+        );
+        assert!(MatchMetric::MaxSeen.difference(&c, &[obj(0.9, Some(1)), obj(1.0, None)]) > 0.5);
+        assert_eq!(MatchMetric::MaxSeen.difference(&c, &c[..1]), 1.0);
     }
 }

@@ -16,8 +16,9 @@ pub use action::{
     MotorConfig, Simplex3, SimplexConfig,
 };
 pub use memory::{
-    object_difference, objects_difference, Memory, MemoryEntry, MemoryParams, MemoryStats, Replay,
-    ReplayMode, SensedObject, StoredSequence,
+    object_difference, objects_difference, objects_max_difference, Consult, Follow, MatchMetric,
+    Memory, MemoryEntry, MemoryParams, MemoryStats, Replay, ReplayMode, SensedObject,
+    StoredSequence, VALID_TOLERANCE,
 };
 pub use pattern_vector::{PatternSlot, PatternVector};
 pub use reward::{drf, reward_representation, reward_spark, SparkRewardGains};

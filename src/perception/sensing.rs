@@ -63,6 +63,16 @@ impl SensingNeuron {
         }
         self.h *= Self::AGING;
     }
+
+    /// [`Self::learn`], then every level clamped to [−bound, bound] when a bound is given
+    /// (the clamp is monotone, so the staircase stays non-decreasing).
+    pub fn learn_within<R: Rng + ?Sized>(&mut self, input: f64, bound: Option<f64>, rng: &mut R) {
+        self.learn(input, rng);
+        if let Some(b) = bound {
+            let b = b.abs();
+            self.levels.iter_mut().for_each(|t| *t = t.clamp(-b, b));
+        }
+    }
 }
 
 #[cfg(test)]
@@ -117,5 +127,37 @@ mod tests {
                 assert!(lv[7..].iter().all(|&l| l == 0.0));
             }
         }
+    }
+
+    #[test]
+    fn bounded_levels_stay_within_the_bound_and_non_decreasing() {
+        let mut rng = ChaCha8Rng::seed_from_u64(2);
+        let mut sn = SensingNeuron::default();
+        for _ in 0..5000 {
+            // Inputs mostly in the top bin, as an obstacle sensor in open space.
+            let input = if rng.random_bool(0.9) {
+                1.0
+            } else {
+                rng.random_range(-1.0..=1.0)
+            };
+            sn.learn_within(input, Some(3.0), &mut rng);
+            assert!(
+                sn.levels.iter().all(|l| (-3.0..=3.0).contains(l)),
+                "{:?}",
+                sn.levels
+            );
+            assert!(sn.levels.windows(2).all(|w| w[0] <= w[1]));
+        }
+        let mut unbounded = SensingNeuron::default();
+        let mut rng = ChaCha8Rng::seed_from_u64(2);
+        let mut again = SensingNeuron::default();
+        let mut rng2 = ChaCha8Rng::seed_from_u64(2);
+        for _ in 0..100 {
+            let input = rng.random_range(-1.0..=1.0);
+            let _ = rng2.random_range(-1.0..=1.0);
+            unbounded.learn(input, &mut rng);
+            again.learn_within(input, None, &mut rng2);
+        }
+        assert_eq!(unbounded, again, "no bound is the unbounded rule");
     }
 }

@@ -7,12 +7,13 @@ use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 
 use crate::cnn::{trials, RdCnn, RdCnnParams};
-use crate::control::{ReprSensor, RepresentationBrain, RepresentationParams};
+use crate::control::{ReprSensor, RepresentationBrain, RepresentationParams, SearchStep};
 use crate::error::{Error, Result};
 use crate::experiment::representation::{
     cycles_per_seed, report, run_seeds, ReprArenas, ReprExperimentParams, ReprReport, SeedResult,
 };
 use crate::experiment::sweep::{self, Shard};
+use crate::perception::{Consult, Follow, MatchMetric};
 use crate::plot;
 
 /// Arguments of `experiment representation`.
@@ -81,6 +82,24 @@ pub struct RepresentationArgs {
     /// Print the default controller constants as RON and exit.
     #[arg(long)]
     pub print_params: bool,
+    /// The random search's step with no target visible (overrides the params).
+    #[arg(long, value_enum, value_name = "STEP")]
+    pub search: Option<SearchStep>,
+    /// How the memory compares object sets (overrides the params).
+    #[arg(long, value_enum, value_name = "METRIC")]
+    pub match_metric: Option<MatchMetric>,
+    /// When the memory is consulted (overrides the params).
+    #[arg(long, value_enum, value_name = "WHEN")]
+    pub consult: Option<Consult>,
+    /// What a followed sequence executes (overrides the params).
+    #[arg(long, value_enum, value_name = "WHAT")]
+    pub follow: Option<Follow>,
+    /// Bound of the sensing neurons' levels, a number > 0 or `none` (overrides the params).
+    #[arg(long, value_name = "B|none", value_parser = parse_bound)]
+    pub sensing_bound: Option<SensingBound>,
+    /// Every target's visibility radius in both arenas, px (default: each arena's own).
+    #[arg(long, value_name = "PX", value_parser = parse_radius)]
+    pub visibility_radius: Option<f32>,
     /// Print one JSON document.
     #[arg(long)]
     pub json: bool,
@@ -102,6 +121,27 @@ pub struct RepresentationArgs {
     #[arg(long, value_name = "K", default_value_t = crate::experiment::recording::DEFAULT_LEARNING_EVERY,
           value_parser = clap::value_parser!(u64).range(1..), requires = "record_dir")]
     pub record_every: u64,
+}
+
+/// `--sensing-bound`'s value: a bound, or none.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SensingBound(pub Option<f64>);
+
+fn parse_bound(s: &str) -> std::result::Result<SensingBound, String> {
+    if s.eq_ignore_ascii_case("none") {
+        return Ok(SensingBound(None));
+    }
+    match s.parse::<f64>() {
+        Ok(b) if b.is_finite() && b > 0.0 => Ok(SensingBound(Some(b))),
+        _ => Err(format!("expected a number > 0 or `none`, got {s:?}")),
+    }
+}
+
+fn parse_radius(s: &str) -> std::result::Result<f32, String> {
+    match s.parse::<f32>() {
+        Ok(r) if r.is_finite() && r > 0.0 => Ok(r),
+        _ => Err(format!("expected a radius > 0 px, got {s:?}")),
+    }
 }
 
 fn brain_path(base: &Path, seed: u64, many: bool) -> PathBuf {
@@ -176,8 +216,25 @@ pub fn run(a: RepresentationArgs) -> Result<()> {
         }
         None => RepresentationParams::default(),
     };
+    let mut controller: RepresentationParams = controller;
+    if let Some(v) = a.search {
+        controller.search = v;
+    }
+    if let Some(v) = a.match_metric {
+        controller.memory.metric = v;
+    }
+    if let Some(v) = a.consult {
+        controller.memory.consult = v;
+    }
+    if let Some(v) = a.follow {
+        controller.memory.follow = v;
+    }
+    if let Some(SensingBound(b)) = a.sensing_bound {
+        controller.sensing_bound = b;
+    }
     let params = ReprExperimentParams {
         controller,
+        visibility_radius_px: a.visibility_radius,
         learning_cycles: a.cycles,
         test_cycles: a.test_cycles,
         cycle_cap: a.cycle_cap,
