@@ -139,9 +139,11 @@ impl Default for ReprRewardParams {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, clap::ValueEnum)]
 pub enum SearchStep {
     /// A random motor action: module U[0, 1] (half the full step on average) and a random turn.
-    #[default]
+    /// Measured: phase-2 Nsteps 2.2× the chapter's, 93 % of it search.
     Uniform,
-    /// A random turn and the full step (SPEC §6).
+    /// A random turn and the full step (SPEC §6: "a random turn and the full step"): the
+    /// search covers the arena twice as fast, phase-2 Nsteps near the chapter's 97.2.
+    #[default]
     Full,
 }
 
@@ -167,11 +169,16 @@ pub struct RepresentationParams {
     /// A distance sensor reading at or under this, px, counts as touching an obstacle for the
     /// memory block (the controller does not see the world's collision events). Default 0.5.
     pub contact_px: f64,
-    /// The random search's step. Default [`SearchStep::Uniform`].
+    /// The random search's step with no target visible (§7.3.1: "It is desirable that the
+    /// robot performs a random search in absence of targets within the sensor range").
+    /// Default [`SearchStep::Full`].
     #[serde(default)]
     pub search: SearchStep,
     /// Bound of the sensing neurons' levels, |θ| ≤ bound after every learning step; `None`
-    /// leaves (7.9)–(7.11) unbounded. Default `None`.
+    /// leaves (7.9)–(7.11) unbounded, so the levels drift to ±100. Default `None`: bounding
+    /// them to ±3, the range of the initial conditions of Table 7.1 ("each x1 drawn from
+    /// {−3, 0, 3}"), made phase 2 worse (95.7 ± 4.6 → 113.7 ± 31.6 over 8 seeds) and phase 3
+    /// far worse (259 capped cycles against 35).
     #[serde(default)]
     pub sensing_bound: Option<f64>,
 }
@@ -187,7 +194,7 @@ impl Default for RepresentationParams {
             memory: MemoryParams::default(),
             max_step_px: 10.0,
             contact_px: 0.5,
-            search: SearchStep::Uniform,
+            search: SearchStep::Full,
             sensing_bound: None,
         }
     }

@@ -5,13 +5,18 @@
 //! sequence is followed. Reaching the target raises the sequence's reliability `valid`; not
 //! reaching it, or touching an obstacle, lowers it; under a threshold the sequence is cleared.
 //!
-//! **The matching metric** (the chapter does not give one): the difference between two sets of
-//! objects is the mean, over the sensors, of a per-sensor difference in [0, 1]: 1 when the
-//! attributes differ (one sees something, the other nothing, or different colours), 0 when both
-//! see nothing, else |d − d'| with both distances in units of the sensor's range.
+//! **The matching metric** (the chapter does not give one): a per-sensor difference in [0, 1]:
+//! 1 when the attributes differ (one sees something, the other nothing, or different colours),
+//! 0 when both see nothing, else |d − d'| with both distances in units of the sensor's range.
+//! Two object sets differ by the maximum over the sensors ([`MatchMetric::MaxSeen`]), and by 1
+//! when no sensor sees an object in both (nothing but empty sensors agree); the mean over the
+//! sensors ([`MatchMetric::Mean`], the first reading) lets any open-space entry match.
 //!
-//! **Following a sequence**: the stored sequence holds the action executed after each pattern;
-//! following it from the matched entry executes those actions in order (block S of Fig. 7.9).
+//! **Following a sequence**: the stored sequence holds the pattern that emerged at each step
+//! and the action executed after it; following it from the matched entry re-matches the objects
+//! within the next few entries ([`ReplayMode::Tracking`]) and executes the action the entry's
+//! pattern holds ([`Follow::StoredPatterns`]), or the stored action ([`Follow::StoredActions`]),
+//! block S of Fig. 7.9. The memory is consulted at every iteration ([`Consult`]).
 
 use std::collections::VecDeque;
 
@@ -87,11 +92,12 @@ pub enum MatchMetric {
     /// The mean per-sensor difference ([`objects_difference`]). With four empty obstacle
     /// sensors the difference is at most 2/6, so any open-space entry matches whatever the
     /// target's distance and bearing.
-    #[default]
     Mean,
     /// The maximum per-sensor difference, ignoring agreeing empty sensors and failing when
     /// nothing else agrees ([`objects_max_difference`]): one object that differs by half
-    /// fails the match.
+    /// fails the match ("When the best matching element of the LTM differs from the current
+    /// position less then 50 %", §7.3.5, read per object).
+    #[default]
     MaxSeen,
 }
 
@@ -110,11 +116,11 @@ impl MatchMetric {
 pub enum Consult {
     /// Only while a target is visible (the stored sequences are of emerged patterns, which
     /// need one); losing sight of the target ends a followed sequence.
-    #[default]
     TargetVisible,
     /// "At each iteration, the current positions of the objects are matched with the
     /// positions stored in the LTM" (§7.3.5); a followed sequence ends when the objects no
     /// longer match what it expects.
+    #[default]
     EveryIteration,
 }
 
@@ -122,11 +128,11 @@ pub enum Consult {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, clap::ValueEnum)]
 pub enum Follow {
     /// The action stored with each entry (the one executed when the sequence was recorded).
-    #[default]
     StoredActions,
     /// "The robot will try to follow the sequence of stored patterns" (§7.3.5): each entry's
     /// pattern drives the action its element holds now (the stored action when the pattern
     /// is no longer in the pattern vector or the entry has none).
+    #[default]
     StoredPatterns,
 }
 
@@ -197,13 +203,15 @@ pub struct MemoryParams {
     /// Entries ahead searched by [`ReplayMode::Tracking`]. Default 5.
     #[serde(default = "default_track_window")]
     pub track_window: usize,
-    /// How object sets are compared. Default [`MatchMetric::Mean`].
+    /// How object sets are compared. Default [`MatchMetric::MaxSeen`].
     #[serde(default)]
     pub metric: MatchMetric,
-    /// When the memory is consulted. Default [`Consult::TargetVisible`].
+    /// When the memory is consulted ("At each iteration", §7.3.5). Default
+    /// [`Consult::EveryIteration`].
     #[serde(default)]
     pub consult: Consult,
-    /// What a followed sequence executes. Default [`Follow::StoredActions`].
+    /// What a followed sequence executes ("the robot will try to follow the sequence of stored
+    /// patterns", §7.3.5). Default [`Follow::StoredPatterns`].
     #[serde(default)]
     pub follow: Follow,
 }
@@ -226,9 +234,9 @@ impl Default for MemoryParams {
             clear_threshold: 0.2,
             replay: ReplayMode::Tracking,
             track_window: 5,
-            metric: MatchMetric::Mean,
-            consult: Consult::TargetVisible,
-            follow: Follow::StoredActions,
+            metric: MatchMetric::MaxSeen,
+            consult: Consult::EveryIteration,
+            follow: Follow::StoredPatterns,
         }
     }
 }
