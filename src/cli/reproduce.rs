@@ -498,8 +498,8 @@ fn representation_section(
         .collect();
     let base2 = r.baseline.phase2.nsteps;
     let ratio = t.phase2.no_context.nsteps.mean / base2.mean;
-    let context_helps = t.phase3.context.nsteps.mean + t.phase3.context.nsteps.ci95
-        < t.phase3.no_context.nsteps.mean - t.phase3.no_context.nsteps.ci95;
+    let acc = r.acceptance;
+    let context_helps = acc.phase3_context_lowers;
     let learning = r.learning.as_ref();
     let falls = learning.map(|l| (l.pnew_first_50.mean, l.pnew_last_200.mean));
     let ours = format!(
@@ -534,9 +534,8 @@ fn representation_section(
     let verdict = format!(
         "{}: new patterns per cycle go from {} to {} (first 50 vs last 200 cycles), the \
          basins from {:.0} to {:.0}, and phase-2 Nsteps is {:.2} of the untrained baseline's. \
-         Our Nsteps are {:.1}× the chapter's in phase 2 (most of a cycle is random search \
-         outside the targets' visibility regions), and the contextual layer {} phase-3 Nsteps \
-         ({:.1} → {:.1}), where the chapter found 176 → 135.",
+         Our Nsteps are {:.1}× the chapter's in phase 2, and the contextual layer {} phase-3 \
+         Nsteps ({:.1} → {:.1}, lower in {} of {} seeds), where the chapter found 176 → 135.",
         if learns {
             "Learning works as in the chapter"
         } else {
@@ -555,6 +554,8 @@ fn representation_section(
         },
         t.phase3.no_context.nsteps.mean,
         t.phase3.context.nsteps.mean,
+        acc.phase3_paired_lower,
+        acc.seeds,
     );
     Ok((
         Section {

@@ -408,10 +408,10 @@ fn print_table(r: &ReprReport) {
         "", "ph.2 no cont.", "ph.2 + cont.", "ph.3 no cont.", "ph.3 + cont."
     );
     let cols = [
-        t.phase2.no_context,
-        t.phase2.context,
-        t.phase3.no_context,
-        t.phase3.context,
+        &t.phase2.no_context,
+        &t.phase2.context,
+        &t.phase3.no_context,
+        &t.phase3.context,
     ];
     let row = |name: &str, f: &dyn Fn(&crate::experiment::representation::PhaseStats) -> String| {
         let cells: Vec<String> = cols.iter().map(|c| format!("{:>18}", f(c))).collect();
@@ -420,6 +420,19 @@ fn print_table(r: &ReprReport) {
     row("Nsteps", &|c| format!("{:.1}", c.nsteps));
     row("Pnew", &|c| format!("{:.3}", c.pnew));
     row("failures", &|c| c.failures.to_string());
+    let windows = |c: &crate::experiment::representation::PhaseStats| {
+        c.pnew_per_window
+            .iter()
+            .map(|w| format!("{:.3}", w.mean))
+            .collect::<Vec<_>>()
+            .join(" / ")
+    };
+    println!(
+        "  Pnew per {}-cycle window, phase 3 without context: {}; with: {}",
+        crate::experiment::representation::PNEW_WINDOW_CYCLES,
+        windows(&t.phase3.no_context),
+        windows(&t.phase3.context)
+    );
     println!(
         "  untrained baseline Nsteps: phase 2 {:.1} ({} failures), phase 3 {:.1} ({} failures)",
         r.baseline.phase2.nsteps,
@@ -436,5 +449,22 @@ fn print_table(r: &ReprReport) {
     println!(
         "Basins (distinct patterns of the Right × Left sweep): before {:.1} (Fig. 7.8), after {:.1} (Fig. 7.15; the chapter 39 → 15)",
         r.basins.before, r.basins.after
+    );
+    let a = &r.acceptance;
+    let ok = |b: bool| if b { "yes" } else { "NO" };
+    println!(
+        "Acceptance (issue 13): phase-3 gain {:.1} > half the CI sum {:.1}: {}; lower in {} of {} seeds (≥ 3/4): {};\n  phase 2 with/without context within CIs: {}; phase 2 within 97 ± 30: {}; phase 3 above phase 2: {};\n  phase-2 Pnew ≤ 0.03: {}; basins fall: {}; all: {}",
+        a.phase3_context_gain,
+        a.phase3_half_ci_sum,
+        ok(a.phase3_context_lowers),
+        a.phase3_paired_lower,
+        a.seeds,
+        ok(a.phase3_paired_ok),
+        ok(a.phase2_context_within_ci),
+        ok(a.phase2_near_chapter),
+        ok(a.phase3_above_phase2),
+        ok(a.phase2_pnew_low),
+        ok(a.basins_fall),
+        ok(a.all)
     );
 }
