@@ -1,11 +1,12 @@
 //! The representation layer end to end (§7.4): a short fixed-seed learning run lowers the rate
-//! of new patterns; learning is deterministic; the experiment's JSON has the issue's shape.
+//! of new patterns; learning is deterministic; the experiment's JSON has the issue's shape; the
+//! contextual layer lowers phase-3 Nsteps in the gated unknown arena (Table 7.2).
 
 use std::path::PathBuf;
 mod common;
 
 use spark_rover::control::{Controller, ReprMode, RepresentationBrain, RepresentationController};
-use spark_rover::experiment::representation::{learn, ReprExperimentParams};
+use spark_rover::experiment::representation::{learn, run_seeds, ReprArenas, ReprExperimentParams};
 use spark_rover::sim::{Arena, World};
 
 fn arena(name: &str) -> Arena {
@@ -162,4 +163,39 @@ fn experiment_json_has_the_issue_shape() {
         .output()
         .unwrap();
     assert_eq!(out.status.code(), Some(2));
+}
+
+/// Table 7.2's main claim, "such a layer causes a large improvement in the phase 3": over the
+/// experiment's first eight seeds (`experiment representation --seeds 8`, each learning the
+/// full 1000 cycles), phase 3 in the gated unknown arena takes fewer steps with the contextual
+/// layer than without, in most seeds and on average.
+#[test]
+fn context_lowers_phase_3_nsteps_in_the_gated_arena() {
+    const SEEDS: u64 = 8;
+    let params = ReprExperimentParams::default();
+    let arenas = ReprArenas {
+        learning: arena("representation-learning.ron"),
+        unknown: arena("representation-unknown.ron"),
+        record: None,
+    };
+    let seeds: Vec<u64> = (0..SEEDS).collect();
+    let results = run_seeds(&arenas, &params, &seeds, None, None).unwrap();
+    let pairs: Vec<(f64, f64)> = results
+        .iter()
+        .map(|r| (r.phase3_no_context.nsteps, r.phase3_context.nsteps))
+        .collect();
+    let lower = pairs.iter().filter(|(off, on)| on < off).count();
+    let mean = |f: fn(&(f64, f64)) -> f64| pairs.iter().map(f).sum::<f64>() / pairs.len() as f64;
+    let (off, on) = (mean(|p| p.0), mean(|p| p.1));
+    eprintln!(
+        "phase 3 Nsteps without / with context, per seed: {pairs:.1?}; means {off:.1} / {on:.1}"
+    );
+    assert!(
+        lower >= 6,
+        "context lower in only {lower} of {SEEDS} seeds: {pairs:.1?}"
+    );
+    assert!(
+        on < 0.85 * off,
+        "mean Nsteps {off:.1} without, {on:.1} with context"
+    );
 }
