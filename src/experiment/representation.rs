@@ -31,7 +31,7 @@ use crate::control::{
 };
 use crate::error::{Error, Result};
 use crate::perception::MemoryStats;
-use crate::sim::{Arena, World};
+use crate::sim::{Arena, World, WorldParams};
 
 /// Protocol constants. Defaults in each field's doc.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -54,6 +54,10 @@ pub struct ReprExperimentParams {
     pub visibility_radius_px: Option<f32>,
     /// The controller's constants.
     pub controller: RepresentationParams,
+    /// The world's constants (contact response, collision counting), as for SPARK; default
+    /// [`WorldParams::default`]: a step stops where it touches (SPEC §8).
+    #[serde(default)]
+    pub world: WorldParams,
 }
 
 impl Default for ReprExperimentParams {
@@ -66,6 +70,7 @@ impl Default for ReprExperimentParams {
             restart_on_cap: true,
             visibility_radius_px: None,
             controller: RepresentationParams::default(),
+            world: WorldParams::default(),
         }
     }
 }
@@ -160,8 +165,10 @@ impl<'a> PhaseRecording<'a> {
 
 /// Run `cycles` cycles in `world`, recorded to `recording` (the whole phase as one episode,
 /// across the fresh worlds of restarts).
+#[allow(clippy::too_many_arguments)]
 fn run_cycles(
     arena: &Arena,
+    world_params: &WorldParams,
     seed: u64,
     driver: &mut Driver<'_>,
     (cycles, cap, restart): (usize, u64, bool),
@@ -170,7 +177,7 @@ fn run_cycles(
     recording: Option<PhaseRecording<'_>>,
 ) -> Result<PhaseRun> {
     let start = Instant::now();
-    let mut world = World::new(arena, seed)?;
+    let mut world = World::with_params(arena, world_params.clone(), seed)?;
     let mut rec = MaybeRecording::new(
         recording
             .map(|r| {
@@ -261,7 +268,7 @@ fn run_cycles(
         if !reached && restart {
             // A failed cycle: the rover starts again from the arena's start pose.
             collisions += world.collisions_total();
-            world = World::new(arena, seed)?;
+            world = World::with_params(arena, world_params.clone(), seed)?;
             driver.controller().on_episode_end();
         }
         if let Some(pb) = progress {
@@ -404,6 +411,7 @@ pub fn learn(
     )?;
     let run = run_cycles(
         arena,
+        &params.world,
         seed,
         &mut Driver::Brain(&mut c),
         (
@@ -434,6 +442,7 @@ pub fn test(
     c.set_context(context);
     run_cycles(
         arena,
+        &params.world,
         seed,
         &mut Driver::Brain(&mut c),
         (params.test_cycles, params.cycle_cap, params.restart_on_cap),
@@ -453,6 +462,7 @@ pub fn baseline(
 ) -> Result<PhaseRun> {
     run_cycles(
         arena,
+        &params.world,
         seed,
         &mut Driver::Random(Box::new(RandomMotorController::new(seed))),
         (params.test_cycles, params.cycle_cap, params.restart_on_cap),

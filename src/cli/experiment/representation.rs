@@ -85,6 +85,10 @@ pub struct RepresentationArgs {
     /// The random search's step with no target visible (overrides the params).
     #[arg(long, value_enum, value_name = "STEP")]
     pub search: Option<SearchStep>,
+    /// What a step does at a wall or obstacle: stop (where it touches, no sliding, SPEC §8;
+    /// default) | slide (the solver slides the disc along it; the world before issue 12).
+    #[arg(long, value_enum, value_name = "RESPONSE", hide_possible_values = true)]
+    pub contact: Option<crate::sim::ContactResponse>,
     /// How the memory compares object sets (overrides the params).
     #[arg(long, value_enum, value_name = "METRIC")]
     pub match_metric: Option<MatchMetric>,
@@ -240,6 +244,10 @@ pub fn run(a: RepresentationArgs) -> Result<()> {
         cycle_cap: a.cycle_cap,
         basin_res: a.basin_res,
         restart_on_cap: !a.no_restart,
+        world: crate::sim::WorldParams {
+            contact: a.contact.unwrap_or_default(),
+            ..Default::default()
+        },
     };
     if let Some(dir) = &a.out {
         crate::cli::prepare_dir(dir)?;
