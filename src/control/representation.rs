@@ -26,8 +26,9 @@ use super::Controller;
 use crate::cnn::{trials::X2_NOISE, RdCnn, RdCnnParams};
 use crate::error::{Error, Result};
 use crate::perception::{
-    reward_representation, ActionElement, ActionParams, ActionSpace, Memory, MemoryEntry,
-    MemoryParams, MotorAction, MotorConfig, PatternVector, SensedObject, SensingNeuron,
+    reward_representation, ActionElement, ActionParams, ActionSpace, Consult, Follow, Memory,
+    MemoryEntry, MemoryParams, MotorAction, MotorConfig, PatternVector, SensedObject,
+    SensingNeuron,
 };
 use crate::sim::{
     rng_stream, Command, Observation, SensorRole, STREAM_CNN_INIT, STREAM_CONTROLLER,
@@ -133,6 +134,19 @@ impl Default for ReprRewardParams {
     }
 }
 
+/// The random search with no target visible (§7.3.1: "It is desirable that the robot performs
+/// a random search in absence of targets within the sensor range").
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, clap::ValueEnum)]
+pub enum SearchStep {
+    /// A random motor action: module U[0, 1] (half the full step on average) and a random turn.
+    /// Measured: phase-2 Nsteps 2.2× the chapter's, 93 % of it search.
+    Uniform,
+    /// A random turn and the full step (SPEC §6: "a random turn and the full step"): the
+    /// search covers the arena twice as fast, phase-2 Nsteps near the chapter's 97.2.
+    #[default]
+    Full,
+}
+
 /// Every constant of the representation controller. Defaults in each field's doc.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct RepresentationParams {
@@ -155,6 +169,18 @@ pub struct RepresentationParams {
     /// A distance sensor reading at or under this, px, counts as touching an obstacle for the
     /// memory block (the controller does not see the world's collision events). Default 0.5.
     pub contact_px: f64,
+    /// The random search's step with no target visible (§7.3.1: "It is desirable that the
+    /// robot performs a random search in absence of targets within the sensor range").
+    /// Default [`SearchStep::Full`].
+    #[serde(default)]
+    pub search: SearchStep,
+    /// Bound of the sensing neurons' levels, |θ| ≤ bound after every learning step; `None`
+    /// leaves (7.9)–(7.11) unbounded, so the levels drift to ±100. Default `None`: bounding
+    /// them to ±3, the range of the initial conditions of Table 7.1 ("each x1 drawn from
+    /// {−3, 0, 3}"), made phase 2 worse (95.7 ± 4.6 → 113.7 ± 31.6 over 8 seeds) and phase 3
+    /// far worse (259 capped cycles against 35).
+    #[serde(default)]
+    pub sensing_bound: Option<f64>,
 }
 
 impl Default for RepresentationParams {
@@ -168,6 +194,8 @@ impl Default for RepresentationParams {
             memory: MemoryParams::default(),
             max_step_px: 10.0,
             contact_px: 0.5,
+            search: SearchStep::Full,
+            sensing_bound: None,
         }
     }
 }
@@ -443,7 +471,7 @@ impl RepresentationController {
         );
         if drf < 0.0 {
             for (sn, &input) in self.brain.sensing.iter_mut().zip(&p.inputs) {
-                sn.learn(input, &mut self.rng_sensing);
+                sn.learn_within(input, params.sensing_bound, &mut self.rng_sensing);
             }
         }
     }
@@ -510,18 +538,38 @@ impl Controller for RepresentationController {
 
         // The stored sequences are made of emerged patterns, which need a visible target: with
         // none visible the memory is not consulted (and a followed sequence is lost).
-        let remembered = if visible {
+        let consult = visible || params.memory.consult == Consult::EveryIteration;
+        let remembered = if consult {
             self.brain.memory.act(&objects)
         } else {
             self.brain.memory.lost();
             None
         };
-        let (action, slot, code, from_memory) = if let Some(a) = remembered {
+        // The pattern the STM records for this step: the emerged one, or the stored one a
+        // replay follows.
+        let mut recorded_code = None;
+        let (action, slot, code, from_memory) = if let Some(e) = remembered {
             self.counters.from_memory += 1;
+            recorded_code = e.code;
+            let a = match params.memory.follow {
+                Follow::StoredActions => e.action,
+                Follow::StoredPatterns => e
+                    .code
+                    .and_then(|c| self.brain.patterns.find(c))
+                    .map_or(e.action, |i| self.brain.patterns.slots()[i].data.w),
+            };
             (a, None, None, true)
         } else if !visible {
             self.counters.search += 1;
-            let a = MotorAction::random(&params.motor, &mut self.rng_search);
+            let a = match params.search {
+                SearchStep::Uniform => MotorAction::random(&params.motor, &mut self.rng_search),
+                SearchStep::Full => MotorAction {
+                    module: 1.0,
+                    phase_rad: self
+                        .rng_search
+                        .random_range(-params.motor.max_turn_rad..=params.motor.max_turn_rad),
+                },
+            };
             (a, None, None, false)
         } else {
             let code = self.perceive(&inputs);
@@ -541,11 +589,12 @@ impl Controller for RepresentationController {
             let a = element.propose(explore, &params.motor, &mut self.rng_explore);
             (a, Some(slot), Some(code), false)
         };
-        // The STM holds the emerged patterns (§7.3.5): random-search and replayed steps are
+        // The STM holds the patterns the robot went through (§7.3.5), emerged or replayed, so
+        // that a sequence promoted after a partial replay has no hole; random-search steps are
         // not recorded.
-        if code.is_some() {
+        if code.is_some() || from_memory {
             self.brain.memory.record(MemoryEntry {
-                code,
+                code: code.or(recorded_code),
                 objects,
                 action,
             });
@@ -673,5 +722,83 @@ mod tests {
         assert!(RepresentationBrain::load(&dir.path().join("missing.ron")).is_err());
         std::fs::write(&path, "(nonsense").unwrap();
         assert!(RepresentationBrain::load(&path).is_err());
+    }
+
+    /// An observation with every obstacle sensor seeing attribute 1 at `front_px` (front) and
+    /// 20 px (the others), and a target visible 30 px ahead.
+    fn seen(front_px: f32) -> Observation {
+        use crate::sim::{AngleReading, DistanceReading, TargetRangeReading};
+        let d = |role, raw_px: f32| DistanceReading {
+            role,
+            raw_px,
+            scaled: 2.0 * raw_px / 40.0 - 1.0,
+            range_px: 40.0,
+            attribute: Some(1),
+        };
+        Observation {
+            distance: vec![
+                d(SensorRole::Front, front_px),
+                d(SensorRole::Left, 20.0),
+                d(SensorRole::Right, 20.0),
+                d(SensorRole::Back, 20.0),
+            ],
+            target_number: Some(1),
+            target_range: Some(TargetRangeReading {
+                visible: true,
+                distance_px: 30.0,
+                distance_scaled: -0.25,
+                orientation: AngleReading {
+                    angle_rad: 0.0,
+                    scaled: 0.0,
+                },
+            }),
+            ..Default::default()
+        }
+    }
+
+    #[test]
+    fn replayed_steps_are_recorded_so_a_promoted_sequence_has_no_hole() {
+        let mut c = RepresentationController::new(5).unwrap();
+        // A stored successful sequence of three steps, all at the objects of `seen(20)`.
+        let objects = RepresentationController::objects(&seen(20.0));
+        for code in [11u64, 12, 13] {
+            c.brain.memory.record(MemoryEntry {
+                code: Some(code),
+                objects: objects.clone(),
+                action: MotorAction {
+                    module: 0.5,
+                    phase_rad: 0.0,
+                },
+            });
+        }
+        c.brain.memory.target_reached();
+        let mut c =
+            RepresentationController::with_brain(c.into_brain(), ReprMode::Frozen, 5).unwrap();
+        c.set_context(true);
+        // Two replayed steps, then the target goes out of sight (the replay fails; a search
+        // step, not recorded), then it is seen again and the low-level layer acts (the failed
+        // sequence is not tried again in this cycle).
+        c.act(&seen(20.0));
+        c.act(&seen(20.0));
+        assert_eq!(c.counters().from_memory, 2);
+        let mut lost = seen(20.0);
+        if let Some(t) = lost.target_range.as_mut() {
+            t.visible = false;
+        }
+        c.act(&lost);
+        assert_eq!(c.brain().memory.stats.replay_failures, 1);
+        c.act(&seen(20.0));
+        assert_eq!(c.counters().from_memory, 2);
+        assert_eq!(c.counters().patterns_emerged, 1);
+        c.on_target_reached(1);
+        let ltm = c.brain().memory.ltm();
+        assert_eq!(ltm.len(), 2, "the partial replay's cycle was promoted");
+        let codes: Vec<Option<u64>> = ltm[1].entries.iter().map(|e| e.code).collect();
+        assert_eq!(
+            codes.len(),
+            3,
+            "both replayed steps and the emerged one: {codes:?}"
+        );
+        assert_eq!(&codes[..2], &[Some(11), Some(12)]);
     }
 }
