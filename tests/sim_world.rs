@@ -317,7 +317,9 @@ fn same_seed_gives_identical_trace_bytes() {
         "front_scaled",
         "turn_rad",
         "step_px",
-        "collisions",
+        "in_contact",
+        "contact_starts",
+        "collisions_total",
         "target_reached",
     ] {
         assert!(first.get(key).is_some(), "trace line lacks {key}");

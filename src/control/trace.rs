@@ -3,8 +3,8 @@
 //!
 //! Each line is the state at the start of a tick — tick, `time_s`, pose, every distance sensor
 //! as `<role>_raw_px`, `<role>_scaled`, `<role>_attribute`, the target sensors — then the command
-//! the controller chose (`turn_rad`, `step_px`) and what the step did (`collisions`,
-//! `collisions_total`, `target_reached`, `x_after_px`, `y_after_px`).
+//! the controller chose (`turn_rad`, `step_px`) and what the step did (`in_contact`,
+//! `contact_starts`, `collisions_total` as the world counts collisions, `target_reached`, `x_after_px`, `y_after_px`).
 
 use std::fs::File;
 use std::io::{BufWriter, Write};
@@ -72,8 +72,9 @@ impl TraceWriter {
         }
         m.insert("turn_rad".into(), f(record.command.turn_rad));
         m.insert("step_px".into(), f(record.command.step_px));
+        m.insert("in_contact".into(), record.outcome.in_contact.into());
         m.insert(
-            "collisions".into(),
+            "contact_starts".into(),
             record.outcome.collisions_started.into(),
         );
         m.insert("collisions_total".into(), record.collisions_total.into());
