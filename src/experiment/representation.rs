@@ -31,7 +31,7 @@ use crate::control::{
 };
 use crate::error::{Error, Result};
 use crate::perception::MemoryStats;
-use crate::sim::{Arena, World};
+use crate::sim::{Arena, World, WorldParams};
 
 /// Protocol constants. Defaults in each field's doc.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -48,8 +48,16 @@ pub struct ReprExperimentParams {
     /// world; what the controller learned stays). Without it a frozen robot stuck in a corner
     /// fails every remaining cycle. Default true.
     pub restart_on_cap: bool,
+    /// Every target's visibility radius in both arenas, px, replacing the arenas' own
+    /// (`None`: each arena's). Default `None`.
+    #[serde(default)]
+    pub visibility_radius_px: Option<f32>,
     /// The controller's constants.
     pub controller: RepresentationParams,
+    /// The world's constants (contact response, collision counting), as for SPARK; default
+    /// [`WorldParams::default`]: a step stops where it touches (SPEC §8).
+    #[serde(default)]
+    pub world: WorldParams,
 }
 
 impl Default for ReprExperimentParams {
@@ -60,7 +68,9 @@ impl Default for ReprExperimentParams {
             cycle_cap: 2000,
             basin_res: 61,
             restart_on_cap: true,
+            visibility_radius_px: None,
             controller: RepresentationParams::default(),
+            world: WorldParams::default(),
         }
     }
 }
@@ -155,8 +165,10 @@ impl<'a> PhaseRecording<'a> {
 
 /// Run `cycles` cycles in `world`, recorded to `recording` (the whole phase as one episode,
 /// across the fresh worlds of restarts).
+#[allow(clippy::too_many_arguments)]
 fn run_cycles(
     arena: &Arena,
+    world_params: &WorldParams,
     seed: u64,
     driver: &mut Driver<'_>,
     (cycles, cap, restart): (usize, u64, bool),
@@ -165,7 +177,7 @@ fn run_cycles(
     recording: Option<PhaseRecording<'_>>,
 ) -> Result<PhaseRun> {
     let start = Instant::now();
-    let mut world = World::new(arena, seed)?;
+    let mut world = World::with_params(arena, world_params.clone(), seed)?;
     let mut rec = MaybeRecording::new(
         recording
             .map(|r| {
@@ -259,7 +271,7 @@ fn run_cycles(
         if !reached && restart {
             // A failed cycle: the rover starts again from the arena's start pose.
             collisions += world.collisions_total();
-            world = World::new(arena, seed)?;
+            world = World::with_params(arena, world_params.clone(), seed)?;
             driver.controller().on_episode_end();
         }
         if let Some(pb) = progress {
@@ -342,6 +354,20 @@ pub struct ReprArenas {
 }
 
 impl ReprArenas {
+    /// Both arenas with every target's visibility radius set to `radius_px`.
+    pub fn with_visibility_radius(&self, radius_px: f32) -> Self {
+        let mut a = self.clone();
+        for t in a
+            .learning
+            .targets
+            .iter_mut()
+            .chain(a.unknown.targets.iter_mut())
+        {
+            t.visibility_radius_px = radius_px;
+        }
+        a
+    }
+
     /// Load both.
     pub fn load(learning: &PathBuf, unknown: &PathBuf) -> Result<Self> {
         Ok(Self {
@@ -388,6 +414,7 @@ pub fn learn(
     )?;
     let run = run_cycles(
         arena,
+        &params.world,
         seed,
         &mut Driver::Brain(&mut c),
         (
@@ -418,6 +445,7 @@ pub fn test(
     c.set_context(context);
     run_cycles(
         arena,
+        &params.world,
         seed,
         &mut Driver::Brain(&mut c),
         (params.test_cycles, params.cycle_cap, params.restart_on_cap),
@@ -437,6 +465,7 @@ pub fn baseline(
 ) -> Result<PhaseRun> {
     run_cycles(
         arena,
+        &params.world,
         seed,
         &mut Driver::Random(Box::new(RandomMotorController::new(seed))),
         (params.test_cycles, params.cycle_cap, params.restart_on_cap),
@@ -547,34 +576,134 @@ pub fn run_seeds(
     if params.cycle_cap == 0 {
         return Err(Error::InvalidParam("the cycle cap must be ≥ 1".into()));
     }
+    let resized;
+    let arenas = match params.visibility_radius_px {
+        Some(r) => {
+            if !(r.is_finite() && r > 0.0) {
+                return Err(Error::InvalidParam(format!(
+                    "the visibility radius must be > 0 px, got {r}"
+                )));
+            }
+            resized = arenas.with_visibility_radius(r);
+            &resized
+        }
+        None => arenas,
+    };
     seeds
         .par_iter()
         .map(|&s| run_seed(arenas, params, s, loaded, progress))
         .collect()
 }
 
+/// The width, in cycles, of the windows of [`PhaseStats::pnew_per_window`].
+pub const PNEW_WINDOW_CYCLES: usize = 50;
+
 /// Nsteps and Pnew over seeds.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct PhaseStats {
     /// Mean iterations per cycle.
     pub nsteps: MeanCi,
     /// Mean new patterns per cycle.
     pub pnew: MeanCi,
+    /// Mean new patterns per cycle in each window of [`PNEW_WINDOW_CYCLES`] cycles (the last
+    /// may be shorter), so that a transient shows.
+    #[serde(default)]
+    pub pnew_per_window: Vec<MeanCi>,
     /// Cycles cut at the cap, summed over seeds.
     pub failures: u64,
 }
 
 fn stats(runs: &[&PhaseRun]) -> PhaseStats {
-    let v = |f: fn(&PhaseRun) -> f64| mean_ci95(&runs.iter().map(|r| f(r)).collect::<Vec<_>>());
+    let v =
+        |f: &dyn Fn(&PhaseRun) -> f64| mean_ci95(&runs.iter().map(|r| f(r)).collect::<Vec<_>>());
+    let n = runs.iter().map(|r| r.cycles.len()).min().unwrap_or(0);
+    let windows = n.div_ceil(PNEW_WINDOW_CYCLES);
     PhaseStats {
-        nsteps: v(|r| r.nsteps),
-        pnew: v(|r| r.pnew),
+        nsteps: v(&|r| r.nsteps),
+        pnew: v(&|r| r.pnew),
+        pnew_per_window: (0..windows)
+            .map(|w| {
+                let from = w * PNEW_WINDOW_CYCLES;
+                v(&|r| pnew_over(r, from..(from + PNEW_WINDOW_CYCLES).min(n)))
+            })
+            .collect(),
         failures: runs.iter().map(|r| r.failures).sum(),
     }
 }
 
-/// Without and with the contextual layer.
+/// The checks of issue 13's acceptance, computed from the report (each `bool` is one check).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct ReprAcceptance {
+    /// Phase-3 Nsteps without minus with the contextual layer.
+    pub phase3_context_gain: f64,
+    /// Half the sum of the two phase-3 95 % CIs.
+    pub phase3_half_ci_sum: f64,
+    /// The gain exceeds half the CI sum.
+    pub phase3_context_lowers: bool,
+    /// Seeds whose phase-3 Nsteps is lower with the contextual layer (paired).
+    pub phase3_paired_lower: usize,
+    /// Seeds run.
+    pub seeds: usize,
+    /// At least three quarters of the seeds are lower (12 of 16).
+    pub phase3_paired_ok: bool,
+    /// Phase-2 Nsteps with and without context agree within their CIs (the intervals
+    /// overlap).
+    pub phase2_context_within_ci: bool,
+    /// Phase-2 Nsteps without context is within 97 ± 30.
+    pub phase2_near_chapter: bool,
+    /// Phase-3 Nsteps is above phase 2's, without and with context.
+    pub phase3_above_phase2: bool,
+    /// Phase-2 Pnew is at most 0.03, without and with context.
+    pub phase2_pnew_low: bool,
+    /// Fewer basins after learning than before (Figs. 7.8, 7.15).
+    pub basins_fall: bool,
+    /// Every check above.
+    pub all: bool,
+}
+
+/// Issue 13's acceptance checks for a Table 7.2 and its seeds.
+pub fn acceptance(t: &Table72, basins: &BasinStats, results: &[SeedResult]) -> ReprAcceptance {
+    let (p2, p3) = (&t.phase2, &t.phase3);
+    let gain = p3.no_context.nsteps.mean - p3.context.nsteps.mean;
+    let half = 0.5 * (p3.no_context.nsteps.ci95 + p3.context.nsteps.ci95);
+    let lower = results
+        .iter()
+        .filter(|r| r.phase3_context.nsteps < r.phase3_no_context.nsteps)
+        .count();
+    let seeds = results.len();
+    let phase3_context_lowers = gain > half;
+    let phase3_paired_ok = seeds > 0 && 4 * lower >= 3 * seeds;
+    let phase2_context_within_ci = (p2.context.nsteps.mean - p2.no_context.nsteps.mean).abs()
+        <= p2.context.nsteps.ci95 + p2.no_context.nsteps.ci95;
+    let phase2_near_chapter = (p2.no_context.nsteps.mean - 97.0).abs() <= 30.0;
+    let phase3_above_phase2 = p3.no_context.nsteps.mean > p2.no_context.nsteps.mean
+        && p3.context.nsteps.mean > p2.context.nsteps.mean;
+    let phase2_pnew_low = p2.no_context.pnew.mean <= 0.03 && p2.context.pnew.mean <= 0.03;
+    let basins_fall = basins.after < basins.before;
+    ReprAcceptance {
+        phase3_context_gain: gain,
+        phase3_half_ci_sum: half,
+        phase3_context_lowers,
+        phase3_paired_lower: lower,
+        seeds,
+        phase3_paired_ok,
+        phase2_context_within_ci,
+        phase2_near_chapter,
+        phase3_above_phase2,
+        phase2_pnew_low,
+        basins_fall,
+        all: phase3_context_lowers
+            && phase3_paired_ok
+            && phase2_context_within_ci
+            && phase2_near_chapter
+            && phase3_above_phase2
+            && phase2_pnew_low
+            && basins_fall,
+    }
+}
+
+/// Without and with the contextual layer.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ContextPair {
     /// Contextual layer off.
     pub no_context: PhaseStats,
@@ -583,7 +712,7 @@ pub struct ContextPair {
 }
 
 /// Table 7.2.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Table72 {
     /// Test in the learning arena.
     pub phase2: ContextPair,
@@ -592,7 +721,7 @@ pub struct Table72 {
 }
 
 /// The baseline's Nsteps.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct BaselineStats {
     /// Learning arena.
     pub phase2: PhaseStats,
@@ -645,6 +774,8 @@ pub struct ReprReport {
     pub learning: Option<LearningStats>,
     /// Basin counts.
     pub basins: BasinStats,
+    /// Issue 13's acceptance checks.
+    pub acceptance: ReprAcceptance,
     /// Per-seed results.
     pub per_seed: Vec<SeedResult>,
 }
@@ -695,29 +826,32 @@ pub fn report(params: &ReprExperimentParams, results: Vec<SeedResult>) -> ReprRe
         .map(|r| (r.basins_before, r.basins_after))
         .collect();
     let n = per_seed.len().max(1) as f64;
+    let table_7_2 = Table72 {
+        phase2: ContextPair {
+            no_context: pick(|r| &r.phase2_no_context),
+            context: pick(|r| &r.phase2_context),
+        },
+        phase3: ContextPair {
+            no_context: pick(|r| &r.phase3_no_context),
+            context: pick(|r| &r.phase3_context),
+        },
+    };
+    let basins = BasinStats {
+        before: per_seed.iter().map(|p| p.0 as f64).sum::<f64>() / n,
+        after: per_seed.iter().map(|p| p.1 as f64).sum::<f64>() / n,
+        per_seed,
+    };
     ReprReport {
         seeds: results.iter().map(|r| r.seed).collect(),
         params: params.clone(),
-        table_7_2: Table72 {
-            phase2: ContextPair {
-                no_context: pick(|r| &r.phase2_no_context),
-                context: pick(|r| &r.phase2_context),
-            },
-            phase3: ContextPair {
-                no_context: pick(|r| &r.phase3_no_context),
-                context: pick(|r| &r.phase3_context),
-            },
-        },
+        acceptance: acceptance(&table_7_2, &basins, &results),
+        table_7_2,
         baseline: BaselineStats {
             phase2: pick(|r| &r.baseline_phase2),
             phase3: pick(|r| &r.baseline_phase3),
         },
         learning,
-        basins: BasinStats {
-            before: per_seed.iter().map(|p| p.0 as f64).sum::<f64>() / n,
-            after: per_seed.iter().map(|p| p.1 as f64).sum::<f64>() / n,
-            per_seed,
-        },
+        basins,
         per_seed: results,
     }
 }

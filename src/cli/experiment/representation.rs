@@ -7,12 +7,13 @@ use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 
 use crate::cnn::{trials, RdCnn, RdCnnParams};
-use crate::control::{ReprSensor, RepresentationBrain, RepresentationParams};
+use crate::control::{ReprSensor, RepresentationBrain, RepresentationParams, SearchStep};
 use crate::error::{Error, Result};
 use crate::experiment::representation::{
     cycles_per_seed, report, run_seeds, ReprArenas, ReprExperimentParams, ReprReport, SeedResult,
 };
 use crate::experiment::sweep::{self, Shard};
+use crate::perception::{Consult, Follow, MatchMetric};
 use crate::plot;
 
 /// Arguments of `experiment representation`.
@@ -82,6 +83,28 @@ pub struct RepresentationArgs {
     /// Print the default controller constants as RON and exit.
     #[arg(long)]
     pub print_params: bool,
+    /// The random search's step with no target visible (overrides the params).
+    #[arg(long, value_enum, value_name = "STEP")]
+    pub search: Option<SearchStep>,
+    /// What a step does at a wall or obstacle: stop (where it touches, no sliding, SPEC §8;
+    /// default) | slide (the solver slides the disc along it; the world before issue 12).
+    #[arg(long, value_enum, value_name = "RESPONSE", hide_possible_values = true)]
+    pub contact: Option<crate::sim::ContactResponse>,
+    /// How the memory compares object sets (overrides the params).
+    #[arg(long, value_enum, value_name = "METRIC")]
+    pub match_metric: Option<MatchMetric>,
+    /// When the memory is consulted (overrides the params).
+    #[arg(long, value_enum, value_name = "WHEN")]
+    pub consult: Option<Consult>,
+    /// What a followed sequence executes (overrides the params).
+    #[arg(long, value_enum, value_name = "WHAT")]
+    pub follow: Option<Follow>,
+    /// Bound of the sensing neurons' levels, a number > 0 or `none` (overrides the params).
+    #[arg(long, value_name = "B|none", value_parser = parse_bound)]
+    pub sensing_bound: Option<SensingBound>,
+    /// Every target's visibility radius in both arenas, px (default: each arena's own).
+    #[arg(long, value_name = "PX", value_parser = parse_radius)]
+    pub visibility_radius: Option<f32>,
     /// Print one JSON document.
     #[arg(long)]
     pub json: bool,
@@ -118,6 +141,27 @@ const FIGURES: [&str; 6] = [
     "fig7_15_basins_after.png",
     "fig7_17_trajectory.png",
 ];
+
+/// `--sensing-bound`'s value: a bound, or none.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SensingBound(pub Option<f64>);
+
+fn parse_bound(s: &str) -> std::result::Result<SensingBound, String> {
+    if s.eq_ignore_ascii_case("none") {
+        return Ok(SensingBound(None));
+    }
+    match s.parse::<f64>() {
+        Ok(b) if b.is_finite() && b > 0.0 => Ok(SensingBound(Some(b))),
+        _ => Err(format!("expected a number > 0 or `none`, got {s:?}")),
+    }
+}
+
+fn parse_radius(s: &str) -> std::result::Result<f32, String> {
+    match s.parse::<f32>() {
+        Ok(r) if r.is_finite() && r > 0.0 => Ok(r),
+        _ => Err(format!("expected a radius > 0 px, got {s:?}")),
+    }
+}
 
 fn brain_path(base: &Path, seed: u64, many: bool) -> PathBuf {
     if !many {
@@ -191,13 +235,34 @@ pub fn run(a: RepresentationArgs) -> Result<()> {
         }
         None => RepresentationParams::default(),
     };
+    let mut controller: RepresentationParams = controller;
+    if let Some(v) = a.search {
+        controller.search = v;
+    }
+    if let Some(v) = a.match_metric {
+        controller.memory.metric = v;
+    }
+    if let Some(v) = a.consult {
+        controller.memory.consult = v;
+    }
+    if let Some(v) = a.follow {
+        controller.memory.follow = v;
+    }
+    if let Some(SensingBound(b)) = a.sensing_bound {
+        controller.sensing_bound = b;
+    }
     let params = ReprExperimentParams {
         controller,
+        visibility_radius_px: a.visibility_radius,
         learning_cycles: a.cycles,
         test_cycles: a.test_cycles,
         cycle_cap: a.cycle_cap,
         basin_res: a.basin_res,
         restart_on_cap: !a.no_restart,
+        world: crate::sim::WorldParams {
+            contact: a.contact.unwrap_or_default(),
+            ..Default::default()
+        },
     };
     // Every output checked before any work (crate::output).
     let mut outputs = crate::output::Outputs::new(a.force)
@@ -403,10 +468,10 @@ fn print_table(r: &ReprReport) {
         "", "ph.2 no cont.", "ph.2 + cont.", "ph.3 no cont.", "ph.3 + cont."
     );
     let cols = [
-        t.phase2.no_context,
-        t.phase2.context,
-        t.phase3.no_context,
-        t.phase3.context,
+        &t.phase2.no_context,
+        &t.phase2.context,
+        &t.phase3.no_context,
+        &t.phase3.context,
     ];
     let row = |name: &str, f: &dyn Fn(&crate::experiment::representation::PhaseStats) -> String| {
         let cells: Vec<String> = cols.iter().map(|c| format!("{:>18}", f(c))).collect();
@@ -415,6 +480,19 @@ fn print_table(r: &ReprReport) {
     row("Nsteps", &|c| format!("{:.1}", c.nsteps));
     row("Pnew", &|c| format!("{:.3}", c.pnew));
     row("failures", &|c| c.failures.to_string());
+    let windows = |c: &crate::experiment::representation::PhaseStats| {
+        c.pnew_per_window
+            .iter()
+            .map(|w| format!("{:.3}", w.mean))
+            .collect::<Vec<_>>()
+            .join(" / ")
+    };
+    println!(
+        "  Pnew per {}-cycle window, phase 3 without context: {}; with: {}",
+        crate::experiment::representation::PNEW_WINDOW_CYCLES,
+        windows(&t.phase3.no_context),
+        windows(&t.phase3.context)
+    );
     println!(
         "  untrained baseline Nsteps: phase 2 {:.1} ({} failures), phase 3 {:.1} ({} failures)",
         r.baseline.phase2.nsteps,
@@ -431,5 +509,22 @@ fn print_table(r: &ReprReport) {
     println!(
         "Basins (distinct patterns of the Right × Left sweep): before {:.1} (Fig. 7.8), after {:.1} (Fig. 7.15; the chapter 39 → 15)",
         r.basins.before, r.basins.after
+    );
+    let a = &r.acceptance;
+    let ok = |b: bool| if b { "yes" } else { "NO" };
+    println!(
+        "Acceptance (issue 13): phase-3 gain {:.1} > half the CI sum {:.1}: {}; lower in {} of {} seeds (≥ 3/4): {};\n  phase 2 with/without context within CIs: {}; phase 2 within 97 ± 30: {}; phase 3 above phase 2: {};\n  phase-2 Pnew ≤ 0.03: {}; basins fall: {}; all: {}",
+        a.phase3_context_gain,
+        a.phase3_half_ci_sum,
+        ok(a.phase3_context_lowers),
+        a.phase3_paired_lower,
+        a.seeds,
+        ok(a.phase3_paired_ok),
+        ok(a.phase2_context_within_ci),
+        ok(a.phase2_near_chapter),
+        ok(a.phase3_above_phase2),
+        ok(a.phase2_pnew_low),
+        ok(a.basins_fall),
+        ok(a.all)
     );
 }
