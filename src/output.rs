@@ -20,9 +20,11 @@ use crate::error::{Error, Result};
 /// The policy in one paragraph, for the `--help` texts (`concat!`-able).
 macro_rules! policy_help {
     () => {
-        "Outputs: each is checked before any work starts (folder writable, not an input, an \
-existing file kept unless --force), written under a unique temporary name .NAME.XXXXXX.partial \
-beside it and renamed when complete: a failed or killed run leaves the old file intact."
+        "Outputs: each is checked before any work starts (folder writable, not an input, an
+existing file kept unless --force), written under a unique temporary name
+.NAME.XXXXXX.partial beside it and renamed when complete: a failed or killed run leaves the
+old file intact. SIGINT / SIGTERM stop at the next tick with the files closed, marked
+interrupted; exit 130 / 143."
     };
 }
 pub(crate) use policy_help;
