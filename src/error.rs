@@ -36,6 +36,9 @@ pub enum Error {
     /// Drawing a figure failed after its path was checked.
     #[error("plotting failed: {0}")]
     Plot(String),
+    /// A regression check found counts that differ from the golden file's.
+    #[error("regression: {0}")]
+    Regression(String),
     /// An I/O failure while working.
     #[error("I/O error: {0}")]
     Io(#[from] std::io::Error),
@@ -51,7 +54,7 @@ impl Error {
             | Error::BadRecording { .. }
             | Error::Unreadable { .. }
             | Error::Arena(_) => 2,
-            Error::Plot(_) | Error::Record(_) | Error::Io(_) => 1,
+            Error::Plot(_) | Error::Record(_) | Error::Regression(_) | Error::Io(_) => 1,
         }
     }
 }

@@ -1,7 +1,8 @@
 //! Golden regression: ticks and collisions (actions in contact, and contact starts beside
 //! them) of `basic` and `random` on both SPARK arenas for a few seeds, pinned in
-//! `tests/golden/collisions.json`. Any change in physics, sensors,
-//! behaviours or arenas shows up here.
+//! `tests/golden/collisions.json`. Any change in physics, sensors, behaviours or arenas shows
+//! up here. The episodes are run by `experiment::regress`, the code behind `spark-rover
+//! regress`, so the crate's own regression is the one users get.
 //!
 //! Regenerate (after a deliberate change, and say why in the commit):
 //!
@@ -11,62 +12,27 @@
 
 mod common;
 
-use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
 
-use serde::{Deserialize, Serialize};
-use spark_rover::control::{controller_by_name, Episode, EpisodeLimits};
-use spark_rover::sim::{Arena, World};
+use spark_rover::experiment::regress::{compute, RegressSpec};
 
 const GOLDEN: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/golden/collisions.json");
-const ARENAS: [&str; 2] = ["spark-learning", "spark-testing"];
-const CONTROLLERS: [&str; 2] = ["basic", "random"];
-const SEEDS: [u64; 3] = [1, 2, 3];
-/// Each episode: until 10 targets, capped at this many ticks.
-const TARGETS: u64 = 10;
-const TICK_CAP: u64 = 50_000;
-
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-struct Entry {
-    ticks: u64,
-    targets_found: u64,
-    collisions: u64,
-    contact_starts: u64,
-    collisions_per_target: Vec<u64>,
-}
-
-fn compute() -> BTreeMap<String, Entry> {
-    let mut out = BTreeMap::new();
-    for arena_name in ARENAS {
-        let path = format!("{}/arenas/{arena_name}.ron", env!("CARGO_MANIFEST_DIR"));
-        let arena = Arena::load(&path).unwrap();
-        for controller in CONTROLLERS {
-            for seed in SEEDS {
-                let mut world = World::new(&arena, seed).unwrap();
-                let mut c = controller_by_name(controller, seed).unwrap();
-                let limits = EpisodeLimits {
-                    max_ticks: TICK_CAP,
-                    targets: Some(TARGETS),
-                };
-                let s = Episode::run(&mut world, c.as_mut(), limits, &mut ()).unwrap();
-                out.insert(
-                    format!("{arena_name}/{controller}/seed{seed}"),
-                    Entry {
-                        ticks: s.ticks,
-                        targets_found: s.targets_found,
-                        collisions: s.collisions,
-                        contact_starts: world.contact_starts_total(),
-                        collisions_per_target: s.per_target.iter().map(|t| t.collisions).collect(),
-                    },
-                );
-            }
-        }
-    }
-    out
-}
 
 #[test]
 fn collisions_match_the_golden_file() {
-    common::check_golden(GOLDEN, "sim_golden", "behaviour", &compute(), |now| {
+    let spec = RegressSpec {
+        arenas: ["spark-learning", "spark-testing"]
+            .iter()
+            .map(|a| PathBuf::from(format!("arenas/{a}.ron")))
+            .collect(),
+        controllers: vec!["basic".into(), "random".into()],
+        seeds: vec![1, 2, 3],
+        targets: 10,
+        max_ticks: 50_000,
+        spark_brain: None,
+    };
+    let now = compute(&spec, Path::new(env!("CARGO_MANIFEST_DIR"))).unwrap();
+    common::check_golden(GOLDEN, "sim_golden", "behaviour", &now, |now| {
         serde_json::to_string_pretty(now).unwrap() + "\n"
     });
 }

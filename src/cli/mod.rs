@@ -8,6 +8,7 @@ use crate::error::Result;
 pub mod experiment;
 pub mod inspect;
 pub mod merge;
+pub mod regress;
 pub mod reproduce;
 pub mod run;
 pub mod turing;
@@ -45,6 +46,8 @@ pub enum Command {
     Reproduce(reproduce::ReproduceArgs),
     /// Merge the JSON-lines results of sharded sweeps into their statistics.
     Merge(merge::MergeArgs),
+    /// Collision regressions: bless the counts of fixed-seed episodes on your arenas, check later.
+    Regress(regress::RegressArgs),
     /// The chapter's experiments (Tables 7.2 and 7.3).
     #[command(subcommand)]
     Experiment(experiment::ExperimentCommand),
@@ -59,6 +62,7 @@ pub fn dispatch(cli: Cli) -> Result<()> {
         Command::Experiment(cmd) => experiment::run(cmd),
         Command::Reproduce(args) => reproduce::run(args),
         Command::Merge(args) => merge::run(args),
+        Command::Regress(args) => regress::run(args),
     }
 }
 

@@ -2,6 +2,7 @@
 //! Table 7.2 (§7.4) and SPARK's Table 7.3 (§7.7).
 
 pub mod recording;
+pub mod regress;
 pub mod report;
 pub mod representation;
 pub mod spark;

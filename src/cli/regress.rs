@@ -1,0 +1,170 @@
+//! `spark-rover regress`: collision regressions on the user's own arenas, controllers and
+//! brains (issue 17).
+
+use std::path::{Path, PathBuf};
+
+use clap::Args;
+
+use crate::error::{Error, Result};
+use crate::experiment::regress::{compute, differences, relative_to, Golden, RegressSpec};
+
+/// Arguments of `spark-rover regress`.
+#[derive(Debug, Args)]
+#[command(after_help = "\
+Examples:
+  # bless: run basic and random on two arenas for seeds 1-3 and keep the counts
+  spark-rover regress --golden my-collisions.json --bless \\
+      --arena arenas/spark-testing.ron --arena my-arena.ron \\
+      --controller basic --controller random --seeds 1-3 --targets 10
+  # check later (same settings, read from the file): exit 0 if every count is the same
+  spark-rover regress --golden my-collisions.json
+
+The golden file (JSON) holds the settings (arena and brain paths relative to its folder) and,
+per arena/controller/seed, the ticks, targets reached, collisions (actions in contact) and
+contact starts. Exit codes: 0 the counts agree (or blessed), 1 they differ (each difference is
+printed), 2 bad input.")]
+pub struct RegressArgs {
+    /// The golden file to check against, or to write with --bless.
+    #[arg(long, value_name = "FILE.json")]
+    pub golden: PathBuf,
+    /// Run the settings given here and write their counts to --golden (replacing it).
+    #[arg(long)]
+    pub bless: bool,
+    /// With --bless: an arena file (repeat for several).
+    #[arg(long = "arena", value_name = "FILE.ron", requires = "bless")]
+    pub arenas: Vec<PathBuf>,
+    /// With --bless: a controller, basic | random | spark | representation (repeat for several).
+    #[arg(long = "controller", value_name = "NAME", requires = "bless")]
+    pub controllers: Vec<String>,
+    /// With --bless: the seeds, as A-B or a comma list [default: 1-3].
+    #[arg(long, value_name = "LIST", requires = "bless")]
+    pub seeds: Option<String>,
+    /// With --bless: stop each episode after this many targets [default: 10].
+    #[arg(long, value_name = "K", requires = "bless")]
+    pub targets: Option<u64>,
+    /// With --bless: … or after this many ticks [default: 50000].
+    #[arg(long, value_name = "N", requires = "bless")]
+    pub max_ticks: Option<u64>,
+    /// With --bless: the `spark` controller runs this brain (RON), frozen.
+    #[arg(long, value_name = "FILE.ron", requires = "bless")]
+    pub spark_brain: Option<PathBuf>,
+    /// Print the result as JSON.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// Seeds from `A-B` or `a,b,c`.
+fn parse_seeds(text: &str) -> Result<Vec<u64>> {
+    let bad = || Error::InvalidParam(format!("--seeds {text:?}: expected A-B or a,b,c"));
+    if let Some((a, b)) = text.split_once('-') {
+        let (a, b): (u64, u64) = (
+            a.trim().parse().map_err(|_| bad())?,
+            b.trim().parse().map_err(|_| bad())?,
+        );
+        if a > b || b - a >= 100_000 {
+            return Err(bad());
+        }
+        return Ok((a..=b).collect());
+    }
+    text.split(',')
+        .map(|s| s.trim().parse().map_err(|_| bad()))
+        .collect()
+}
+
+fn folder_of(path: &Path) -> PathBuf {
+    match path.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+        _ => PathBuf::from("."),
+    }
+}
+
+/// Run the command.
+pub fn run(args: RegressArgs) -> Result<()> {
+    let base = folder_of(&args.golden);
+    if args.bless {
+        if args.arenas.is_empty() {
+            return Err(Error::InvalidParam(
+                "regress --bless: give at least one --arena".into(),
+            ));
+        }
+        let controllers = if args.controllers.is_empty() {
+            vec!["basic".to_string()]
+        } else {
+            args.controllers.clone()
+        };
+        crate::cli::prepare_dir(&base)?;
+        let spec = RegressSpec {
+            arenas: args.arenas.iter().map(|a| relative_to(&base, a)).collect(),
+            controllers,
+            seeds: parse_seeds(args.seeds.as_deref().unwrap_or("1-3"))?,
+            targets: args.targets.unwrap_or(10),
+            max_ticks: args.max_ticks.unwrap_or(50_000),
+            spark_brain: args.spark_brain.as_ref().map(|b| relative_to(&base, b)),
+        };
+        let counts = compute(&spec, &base)?;
+        let golden = Golden { spec, counts };
+        let text = serde_json::to_string_pretty(&golden)
+            .map_err(|e| Error::Io(std::io::Error::other(e)))?;
+        let tmp = base.join(format!(
+            ".{}.{}.partial",
+            args.golden
+                .file_name()
+                .map_or("golden".into(), |n| n.to_string_lossy()),
+            std::process::id()
+        ));
+        let unwritable = |e: std::io::Error| Error::Unwritable {
+            path: args.golden.clone(),
+            reason: e.to_string(),
+        };
+        std::fs::write(&tmp, text + "\n").map_err(unwritable)?;
+        std::fs::rename(&tmp, &args.golden).map_err(unwritable)?;
+        if args.json {
+            return crate::cli::print_json(&golden);
+        }
+        println!(
+            "blessed {} episodes into {}",
+            golden.counts.len(),
+            args.golden.display()
+        );
+        return Ok(());
+    }
+    let text = std::fs::read_to_string(&args.golden).map_err(|source| Error::Unreadable {
+        path: args.golden.clone(),
+        source,
+    })?;
+    let golden: Golden = serde_json::from_str(&text).map_err(|e| {
+        Error::InvalidParam(format!(
+            "{}: not a regress golden file: {e}",
+            args.golden.display()
+        ))
+    })?;
+    let now = compute(&golden.spec, &base)?;
+    let diffs = differences(&golden.counts, &now);
+    if args.json {
+        crate::cli::print_json(&serde_json::json!({
+            "golden": args.golden,
+            "episodes": now.len(),
+            "differences": diffs,
+        }))?;
+    } else if diffs.is_empty() {
+        println!(
+            "{}: all {} episodes agree",
+            args.golden.display(),
+            now.len()
+        );
+    } else {
+        for d in &diffs {
+            println!("{d}");
+        }
+    }
+    if diffs.is_empty() {
+        Ok(())
+    } else {
+        Err(Error::Regression(format!(
+            "{} of {} episodes differ from {}",
+            diffs.len(),
+            now.len().max(golden.counts.len()),
+            args.golden.display()
+        )))
+    }
+}
