@@ -4,7 +4,9 @@
 //! Each line is the state at the start of a tick — tick, `time_s`, pose, every distance sensor
 //! as `<role>_raw_px`, `<role>_scaled`, `<role>_attribute`, the target sensors — then the command
 //! the controller chose (`turn_rad`, `step_px`) and what the step did (`in_contact`,
-//! `contact_starts`, `collisions_total` as the world counts collisions, `target_reached`, `x_after_px`, `y_after_px`).
+//! `contact_starts`, `collisions_total` as the world counts collisions, `target_reached`, `x_after_px`, `y_after_px`), and the controller's telemetry scalars (for
+//! `spark`: `rf`, `drf`, `pattern_code`, `new_pattern`, `a_q`, `k_o`, `k_a`, `k_p`; for
+//! `representation` its pattern, reward and memory state) with an `events` list when any.
 
 use std::fs::File;
 use std::io::{BufWriter, Write};
@@ -87,6 +89,24 @@ impl TraceWriter {
         );
         m.insert("x_after_px".into(), f(record.outcome.pose.x_px));
         m.insert("y_after_px".into(), f(record.outcome.pose.y_px));
+        // What the controller perceived and decided (its telemetry: pattern code, RF, DRF,
+        // the modulation, the memory's state, …), the same scalars the recording plots.
+        let mut t = super::Telemetry::default();
+        record.controller.telemetry(&mut t);
+        for (name, v) in t.scalars {
+            m.entry(name.to_string()).or_insert_with(|| {
+                serde_json::Number::from_f64(v).map_or(Value::Null, Value::Number)
+            });
+        }
+        if !t.events.is_empty() {
+            m.insert(
+                "events".into(),
+                t.events
+                    .into_iter()
+                    .map(|(kind, msg)| Value::from(format!("{kind}: {msg}")))
+                    .collect(),
+            );
+        }
         m
     }
 
