@@ -423,7 +423,12 @@ pub fn learn(
         progress,
         recording,
     )?;
-    Ok((c.into_brain(), run))
+    // The learned brain carries the contextual layer as the parameters set it (on by
+    // default), so a saved brain replays its memory when loaded (`run --no-context` turns it
+    // off); only phase 1 ran without it.
+    let mut brain = c.into_brain();
+    brain.params.memory.enabled = params.controller.memory.enabled;
+    Ok((brain, run))
 }
 
 /// A frozen test run of `brain` in `arena`, with or without the contextual layer.
