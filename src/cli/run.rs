@@ -246,9 +246,14 @@ pub fn run(args: RunArgs) -> Result<()> {
             .iter()
             .take(SHOWN)
             .map(|t| {
+                let plural = |n: u64, one: &str, many: &str| {
+                    format!("{n} {}", if n == 1 { one } else { many })
+                };
                 format!(
-                    "#{}: {} actions, {} collisions",
-                    t.number, t.actions, t.collisions
+                    "#{}: {}, {}",
+                    t.number,
+                    plural(t.actions, "action", "actions"),
+                    plural(t.collisions, "collision", "collisions")
                 )
             })
             .collect();

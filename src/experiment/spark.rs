@@ -414,6 +414,16 @@ pub enum StoppedBy {
     Actions,
 }
 
+impl std::fmt::Display for StoppedBy {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            StoppedBy::AQ => "the a_q criterion",
+            StoppedBy::Targets => "the target count",
+            StoppedBy::Actions => "the learning-action cap",
+        })
+    }
+}
+
 /// The learning phase of one seed.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct LearningSummary {

@@ -17,6 +17,10 @@ pub struct MeanCi {
 impl std::fmt::Display for MeanCi {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         let p = f.precision().unwrap_or(2);
+        if self.n <= 1 {
+            // One sample has no spread to show.
+            return write!(f, "{:.p$}", self.mean);
+        }
         write!(f, "{:.p$} ± {:.p$}", self.mean, self.ci95)
     }
 }

@@ -323,9 +323,23 @@ fn print_table(r: &SparkReport) {
     }
     println!("(chapter: actions 166.8 / 176.3 / 28, collisions 95.4 / 40.7 / 5)");
     let l = &r.learning;
+    let mut stops: Vec<(String, usize)> = Vec::new();
+    for s in &l.stopped_by {
+        let name = s.to_string();
+        match stops.iter_mut().find(|(n, _)| *n == name) {
+            Some((_, k)) => *k += 1,
+            None => stops.push((name, 1)),
+        }
+    }
+    let stops: Vec<String> = stops
+        .into_iter()
+        .map(|(n, k)| format!("{n} ({k} of {})", l.stopped_by.len()))
+        .collect();
     println!(
-        "learning: {:.0} actions, {:.0} targets; stopped by {:?}",
-        l.actions, l.targets, l.stopped_by
+        "learning: {:.0} actions, {:.0} targets; stopped by {}",
+        l.actions,
+        l.targets,
+        stops.join(", ")
     );
     println!("test curve (after actions: actions/target, collisions/target, n):");
     for p in &r.tests {
