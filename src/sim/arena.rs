@@ -261,14 +261,73 @@ impl SensorSuiteSpec {
     }
 }
 
+/// The arenas shipped in `arenas/`, built into the binary.
+const BUILTIN_ARENAS: &[(&str, &str)] = &[
+    (
+        "representation-learning",
+        include_str!("../../arenas/representation-learning.ron"),
+    ),
+    (
+        "representation-unknown",
+        include_str!("../../arenas/representation-unknown.ron"),
+    ),
+    (
+        "representation-unknown-central",
+        include_str!("../../arenas/representation-unknown-central.ron"),
+    ),
+    (
+        "representation-unknown-pockets",
+        include_str!("../../arenas/representation-unknown-pockets.ron"),
+    ),
+    (
+        "spark-learning",
+        include_str!("../../arenas/spark-learning.ron"),
+    ),
+    (
+        "spark-testing",
+        include_str!("../../arenas/spark-testing.ron"),
+    ),
+    (
+        "spark-testing-b",
+        include_str!("../../arenas/spark-testing-b.ron"),
+    ),
+];
+
+/// The built-in copy of `path` when it names a shipped arena as `arenas/NAME.ron`.
+fn builtin_arena(path: &Path) -> Option<&'static str> {
+    let mut parts = path.components();
+    let (dir, file) = (parts.next()?, parts.next()?);
+    if parts.next().is_some() || dir.as_os_str() != "arenas" {
+        return None;
+    }
+    let name = Path::new(file.as_os_str()).file_stem()?.to_str()?;
+    if Path::new(file.as_os_str()).extension()? != "ron" {
+        return None;
+    }
+    BUILTIN_ARENAS
+        .iter()
+        .find(|(n, _)| *n == name)
+        .map(|(_, text)| *text)
+}
+
 impl Arena {
     /// Read, parse and validate an arena file.
     pub fn load(path: impl AsRef<Path>) -> Result<Arena, ArenaError> {
         let path = path.as_ref();
-        let text = std::fs::read_to_string(path).map_err(|source| ArenaError::Read {
-            path: path.to_path_buf(),
-            source,
-        })?;
+        let text = match std::fs::read_to_string(path) {
+            Ok(text) => text,
+            // A shipped arena named as in the checkout (`arenas/NAME.ron`, the commands'
+            // defaults) is built in, so an installed binary runs from any folder.
+            Err(source) => match builtin_arena(path) {
+                Some(text) if source.kind() == std::io::ErrorKind::NotFound => text.to_string(),
+                _ => {
+                    return Err(ArenaError::Read {
+                        path: path.to_path_buf(),
+                        source,
+                    })
+                }
+            },
+        };
         let stem = path
             .file_stem()
             .map(|s| s.to_string_lossy().into_owned())
@@ -600,4 +659,34 @@ fn is_strictly_convex(pts: &[PointPx]) -> bool {
         }
     }
     true
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_shipped_arena_is_built_in_and_parses() {
+        let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/arenas");
+        let mut files: Vec<String> = std::fs::read_dir(dir)
+            .unwrap()
+            .filter_map(|e| {
+                let p = e.unwrap().path();
+                (p.extension()? == "ron").then(|| p.file_stem().unwrap().to_string_lossy().into())
+            })
+            .collect();
+        files.sort();
+        let mut built: Vec<String> = BUILTIN_ARENAS.iter().map(|(n, _)| n.to_string()).collect();
+        built.sort();
+        assert_eq!(files, built, "add new arenas to BUILTIN_ARENAS");
+        for (name, text) in BUILTIN_ARENAS {
+            assert_eq!(
+                builtin_arena(Path::new(&format!("arenas/{name}.ron"))),
+                Some(*text)
+            );
+            Arena::from_ron_str(text, name).unwrap();
+        }
+        assert_eq!(builtin_arena(Path::new("other/spark-testing.ron")), None);
+        assert_eq!(builtin_arena(Path::new("arenas/spark-testing.txt")), None);
+    }
 }
