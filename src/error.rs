@@ -39,6 +39,9 @@ pub enum Error {
     /// SIGINT or SIGTERM stopped the work ([`crate::interrupt`]); `main` exits 130 or 143.
     #[error("interrupted: {0}")]
     Interrupted(String),
+    /// A regression check found counts that differ from the golden file's.
+    #[error("regression: {0}")]
+    Regression(String),
     /// An I/O failure while working.
     #[error("I/O error: {0}")]
     Io(#[from] std::io::Error),
@@ -54,7 +57,7 @@ impl Error {
             | Error::BadRecording { .. }
             | Error::Unreadable { .. }
             | Error::Arena(_) => 2,
-            Error::Plot(_) | Error::Record(_) | Error::Io(_) => 1,
+            Error::Plot(_) | Error::Record(_) | Error::Regression(_) | Error::Io(_) => 1,
             Error::Interrupted(_) => crate::interrupt::exit_code().unwrap_or(130),
         }
     }
