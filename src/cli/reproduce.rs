@@ -72,23 +72,69 @@ impl Budget {
     }
 }
 
-fn progress(len: u64) -> ProgressBar {
-    if !std::io::stderr().is_terminal() {
-        return ProgressBar::hidden();
+/// The reproduction's progress: a bar with a steady tick on a terminal, else one line per
+/// section on stderr (Slurm, CI, a pipe), each with the elapsed time.
+struct Progress {
+    bar: ProgressBar,
+    plain: bool,
+    len: u64,
+    start: std::time::Instant,
+}
+
+impl Progress {
+    fn new(len: u64) -> Self {
+        let plain = !std::io::stderr().is_terminal();
+        let bar = if plain {
+            ProgressBar::hidden()
+        } else {
+            let bar = ProgressBar::new(len);
+            bar.set_style(
+                ProgressStyle::with_template(
+                    "{spinner} [{elapsed_precise}] {bar:30} {pos}/{len} {msg}",
+                )
+                .unwrap_or_else(|_| ProgressStyle::default_bar()),
+            );
+            bar.enable_steady_tick(std::time::Duration::from_millis(200));
+            bar
+        };
+        Self {
+            bar,
+            plain,
+            len,
+            start: std::time::Instant::now(),
+        }
     }
-    let bar = ProgressBar::new(len);
-    bar.set_style(
-        ProgressStyle::with_template("{spinner} [{elapsed_precise}] {bar:30} {pos}/{len} {msg}")
-            .unwrap_or_else(|_| ProgressStyle::default_bar()),
-    );
-    bar
+
+    /// A section starts.
+    fn set_message(&self, msg: &'static str) {
+        if self.plain {
+            eprintln!(
+                "[{:>6.1} s] {}/{} {msg}",
+                self.start.elapsed().as_secs_f64(),
+                self.bar.position() + 1,
+                self.len
+            );
+        }
+        self.bar.set_message(msg);
+    }
+
+    fn inc(&self, n: u64) {
+        self.bar.inc(n);
+    }
+
+    fn finish_and_clear(&self) {
+        if self.plain {
+            eprintln!("[{:>6.1} s] done", self.start.elapsed().as_secs_f64());
+        }
+        self.bar.finish_and_clear();
+    }
 }
 
 /// Run the reproduction.
 pub fn run(args: ReproduceArgs) -> Result<()> {
     let budget = Budget::of(&args)?;
     super::prepare_dir(&args.out)?;
-    let bar = progress(6);
+    let bar = Progress::new(7);
     let mut report = Report {
         preamble: vec![
             format!(
