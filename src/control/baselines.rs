@@ -4,7 +4,7 @@
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
-use super::Controller;
+use super::{Controller, Telemetry};
 use crate::behaviour::{BehaviourParams, Modulation, SparkBehaviours};
 use crate::sim::{rng_stream, Command, Observation, STREAM_CONTROLLER};
 
@@ -43,6 +43,20 @@ impl Controller for BasicController {
     fn on_episode_end(&mut self) {
         self.behaviours.reset();
     }
+
+    /// The fixed modulation, for the recording's modulation plot.
+    fn telemetry(&self, out: &mut Telemetry) {
+        modulation_scalars(&self.modulation, out);
+    }
+}
+
+/// `k_o`, `k_a`, `k_p` of `m` as telemetry scalars (the names SPARK publishes its own under).
+fn modulation_scalars(m: &Modulation, out: &mut Telemetry) {
+    out.scalars.extend([
+        ("k_o", f64::from(m.k_o)),
+        ("k_a", f64::from(m.k_a)),
+        ("k_p", f64::from(m.k_p)),
+    ]);
 }
 
 /// When [`RandomController`] draws a new modulation.
@@ -123,5 +137,10 @@ impl Controller for RandomController {
     fn on_episode_end(&mut self) {
         self.behaviours.reset();
         self.drawn = false;
+    }
+
+    /// The modulation drawn for the last action, for the recording's modulation plot.
+    fn telemetry(&self, out: &mut Telemetry) {
+        modulation_scalars(&self.last, out);
     }
 }

@@ -8,10 +8,11 @@ use super::{
     RecordingSummary, RunMetadata, SensorReading, Shape, ShapeKind, TargetMark, TargetState,
     TickFrame, Wall,
 };
-use crate::control::{EpisodeObserver, EpisodeSummary, Telemetry, TickRecord};
+use crate::control::{EpisodeObserver, EpisodeSummary, SparkParams, Telemetry, TickRecord};
 use crate::error::Result;
+use crate::perception::{drf, reward_spark, SparkRewardGains};
 use crate::sim::TargetState as TargetStateOfWorld;
-use crate::sim::{Arena, DistanceSensorSpec, ObstacleShape, RoverPose, World};
+use crate::sim::{Arena, DistanceSensorSpec, ObstacleShape, RoverPose, SensorRole, World};
 
 /// The arena as a scene: the implied border walls (outside the arena), the extra walls, the
 /// obstacles with their attributes and the targets.
@@ -152,8 +153,9 @@ pub(crate) struct RawTick {
     targets_changed: Option<Vec<TargetMark>>,
 }
 
-/// The static part of the frames (sensor layout, rover radius) and the one running count
-/// (targets so far): turns [`RawTick`]s into [`TickFrame`]s, in order, on the writer's side.
+/// The static part of the frames (sensor layout, rover radius) and the running values
+/// (targets so far, the last turn and reward): turns [`RawTick`]s into [`TickFrame`]s, in
+/// order, on the writer's side.
 #[derive(Debug)]
 pub(crate) struct FrameBuilder {
     radius_px: f64,
@@ -161,6 +163,12 @@ pub(crate) struct FrameBuilder {
     targets_so_far: u64,
     /// The controller's scalar names of the last frame, in order.
     scalar_names: Vec<&'static str>,
+    /// The gains of the reward computed for controllers that compute none.
+    gains: SparkRewardGains,
+    /// The last tick's turn, rad.
+    previous_turn_rad: f32,
+    /// The last tick's `rf`.
+    previous_rf: Option<f64>,
 }
 
 impl FrameBuilder {
@@ -170,7 +178,32 @@ impl FrameBuilder {
             sensors: world.sensor_suite().distance.clone(),
             targets_so_far: 0,
             scalar_names: Vec::new(),
+            gains: SparkParams::default().reward,
+            previous_turn_rad: 0.0,
+            previous_rf: None,
         }
+    }
+
+    /// SPARK's reward (7.17) of the tick's readings with the default gains, after the last
+    /// tick's turn, as [`crate::control::SparkController`] computes it when it acts: the
+    /// `rf` of controllers that compute no reward (basic, random), so that their recordings
+    /// plot what SPARK would have been rewarded with.
+    fn spark_reward(&self, raw: &RawTick) -> f64 {
+        let scaled = |role: SensorRole| {
+            self.sensors
+                .iter()
+                .zip(&raw.distance)
+                .find(|(spec, _)| spec.role == role)
+                .map_or(1.0, |(_, &(_, scaled))| scaled)
+        };
+        reward_spark(
+            f64::from(self.previous_turn_rad),
+            f64::from(scaled(SensorRole::Front)),
+            f64::from(scaled(SensorRole::Left)),
+            f64::from(scaled(SensorRole::Right)),
+            f64::from(raw.phase.map_or(0.0, |(_, scaled)| scaled)),
+            &self.gains,
+        )
     }
 
     /// The frame of `raw`, written into `frame` (whose allocations are reused where they
@@ -255,7 +288,22 @@ impl FrameBuilder {
             ("step_px", raw.step_px as f64),
             ("collisions", raw.collisions_total as f64),
         ];
-        for &(k, v) in raw.telemetry.scalars.iter().chain(&episode) {
+        let supplied = |name: &str| {
+            raw.telemetry
+                .scalars
+                .iter()
+                .rev()
+                .find(|(k, _)| *k == name)
+                .map(|&(_, v)| v)
+        };
+        // The reward and its change for every controller: its own, or SPARK's (7.17)
+        // computed here, and DRF (7.18) from the recorded RF when the controller gives none.
+        let rf = supplied("rf").unwrap_or_else(|| self.spark_reward(raw));
+        let d = supplied("drf").unwrap_or_else(|| drf(rf, self.previous_rf));
+        self.previous_rf = Some(rf);
+        self.previous_turn_rad = raw.turn_rad;
+        let reward = [("rf", rf), ("drf", d)];
+        for &(k, v) in raw.telemetry.scalars.iter().chain(&episode).chain(&reward) {
             match scalars.get_mut(k) {
                 Some(slot) => *slot = v,
                 None => {
@@ -437,5 +485,79 @@ impl EpisodeObserver for McapObserver {
             self.summary = Some(rec.finish()?);
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::control::{Episode, EpisodeLimits, SparkController};
+
+    /// Fills the observer's compact ticks and compares the reward the recorder computes for
+    /// controllers without one with SPARK's own `rf` on the same ticks.
+    struct Compare {
+        builder: FrameBuilder,
+        raw: RawTick,
+        frame: TickFrame,
+        last_targets: Vec<TargetMark>,
+        compared: u64,
+    }
+
+    impl EpisodeObserver for Compare {
+        fn on_tick(&mut self, world: &World, r: &TickRecord<'_>) -> Result<()> {
+            self.raw
+                .fill(world, world.tick(), r, &mut self.last_targets);
+            let own = self
+                .raw
+                .telemetry
+                .scalars
+                .iter()
+                .find(|(k, _)| *k == "rf")
+                .map(|&(_, v)| v);
+            if let Some(own) = own {
+                assert_eq!(
+                    self.builder.spark_reward(&self.raw),
+                    own,
+                    "tick {}",
+                    world.tick()
+                );
+                self.compared += 1;
+            }
+            self.builder.build(&self.raw, &mut self.frame);
+            if own.is_some() {
+                assert_eq!(self.frame.scalars.get("rf"), own.as_ref());
+            }
+            Ok(())
+        }
+    }
+
+    #[test]
+    fn the_reward_recorded_for_controllers_without_one_is_spark_s_own() {
+        let arena = Arena::load(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/arenas/spark-testing.ron"
+        ))
+        .unwrap();
+        let mut world = World::new(&arena, 1).unwrap();
+        let mut spark = SparkController::new(1).unwrap();
+        let mut compare = Compare {
+            builder: FrameBuilder::new(&world),
+            raw: RawTick::default(),
+            frame: TickFrame::default(),
+            last_targets: Vec::new(),
+            compared: 0,
+        };
+        Episode::run(
+            &mut world,
+            &mut spark,
+            EpisodeLimits::ticks(300),
+            &mut compare,
+        )
+        .unwrap();
+        assert!(
+            compare.compared > 250,
+            "{} ticks compared",
+            compare.compared
+        );
     }
 }

@@ -9,17 +9,22 @@
 //! the tick and hands it off.
 //!
 //! Topics:
-//! - `/arena` (`foxglove.SceneUpdate`, frame `world`): walls, obstacles coloured by attribute,
-//!   targets coloured by state with their number; republished whole every
-//!   [`RecordOptions::arena_every_s`] of simulated time, and the changed targets alone (same
-//!   entity ids) whenever targets change.
+//! - `/arena` (`foxglove.SceneUpdate`, frame `world`): floor, walls, obstacles coloured by
+//!   attribute, targets coloured by state with their number; always whole (a seek in Foxglove
+//!   shows the last message of each topic alone): on the first tick, whenever a target
+//!   changes, and every [`RecordOptions::arena_every_s`] of simulated time.
 //! - `/tf` (`foxglove.FrameTransform`): `world` → `rover` each tick.
 //! - `/rover` (`foxglove.SceneUpdate`, frame `rover`): body disc and heading arrow.
-//! - `/rover/trajectory` (`foxglove.SceneUpdate`, frame `world`): the path so far as a line strip.
+//! - `/rover/trajectory` (`foxglove.SceneUpdate`, frame `world`): the path so far as a line
+//!   strip, from the first tick with two points on, at gaps doubling up to
+//!   [`RecordOptions::trajectory_every_ticks`].
 //! - `/sensors/rays` (`foxglove.SceneUpdate`, frame `rover`): rays coloured red (near) to green (far).
 //! - `/sensors/readings` (JSON): `{tick, time_s, sensors: {NAME: {raw_px, scaled}}}`.
-//! - `/perception/pattern` (`foxglove.RawImage`, mono8): the first-layer output, scaled up.
-//! - `/controller/scalars` (JSON): `{tick, time_s, NAME: value, …}` for Plot panels.
+//! - `/perception/pattern` (`foxglove.RawImage`, mono8, frame `rover`): the first-layer
+//!   output, scaled up.
+//! - `/controller/scalars` (JSON): `{tick, time_s, rf, drf, k_o, …}` for Plot panels; every
+//!   recorded scalar is declared in the channel's JSON schema (`properties`), which is what
+//!   the viewers read.
 //! - `/events` (`foxglove.Log`): `name` is the event kind ([`EventKind::as_str`]).
 //! - a metadata record named [`METADATA_NAME`].
 //!
@@ -279,7 +284,7 @@ pub struct TickFrame {
     pub sensors: Vec<SensorReading>,
     /// The perception's pattern, if the controller has one.
     pub pattern: Option<PatternFrame>,
-    /// The controller's scalars (RF, DRF, a_q, k_o, k_a, k_p, turn, step, collisions, …).
+    /// The controller's scalars (rf, drf, a_q, k_o, k_a, k_p, turn_rad, step_px, collisions, …).
     pub scalars: BTreeMap<String, f64>,
     /// The events of this tick.
     pub events: Vec<Event>,

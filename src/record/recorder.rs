@@ -29,10 +29,11 @@ pub struct RecordOptions {
     /// Period of the `/arena` and `/rover` republication, seconds of simulated time, so that a
     /// backward seek in Foxglove still finds them. Default 5 s.
     pub arena_every_s: f64,
-    /// Period of the `/rover/trajectory` publication, ticks: on the first recorded tick, then
-    /// on the first recorded tick at least this many ticks after the last publication.
-    /// Default 100 (10 s at 0.1 s a tick): the whole path is republished each time, so that a
-    /// backward seek still shows it.
+    /// Longest period of the `/rover/trajectory` publication, ticks. The path is first
+    /// published on the first recorded tick where it has two points (a line to draw), then on
+    /// the first recorded tick at least 1, 2, 4, … ticks after the last publication, the gap
+    /// doubling up to this many. Default 100 (10 s at 0.1 s a tick): the whole path is
+    /// republished each time, so that a backward seek still shows it.
     pub trajectory_every_ticks: u64,
     /// A trajectory point is kept when the rover moved at least this far from the last kept
     /// one, pixels. Default 2 px.
@@ -90,8 +91,81 @@ pub struct RecordingSummary {
     pub collisions: u64,
 }
 
-const READINGS_SCHEMA: &str = r#"{"title":"spark_rover.SensorReadings","type":"object","properties":{"tick":{"type":"integer"},"time_s":{"type":"number"},"sensors":{"type":"object","additionalProperties":{"type":"object","properties":{"raw_px":{"type":"number"},"scaled":{"type":"number"}}}}}}"#;
-const SCALARS_SCHEMA: &str = r#"{"title":"spark_rover.ControllerScalars","type":"object","properties":{"tick":{"type":"integer"},"time_s":{"type":"number"}},"additionalProperties":{"type":["number","null"]}}"#;
+/// The scalars of `/controller/scalars` that the JSON schema declares: name, JSON type and
+/// what it is. Foxglove's and Lichtblick's schema parser only reads `properties` (never
+/// `additionalProperties`), so a scalar a plot or the path editor is to find must be here;
+/// `tests/record_layout.rs` fails on a recorded scalar missing from this list.
+const SCALAR_FIELDS: [(&str, &str, &str); 17] = [
+    ("tick", "integer", "control tick"),
+    ("time_s", "number", "simulated time, s"),
+    ("rf", "number", "reward RF: SPARK's (7.17), the representation experiment's (7.8); for controllers that compute none, SPARK's (7.17) computed by the recorder from the same readings"),
+    ("drf", "number", "DRF(t) = RF(t) - RF(t-1); 0 on the first tick"),
+    ("a_q", "number", "SPARK: the action element's a_q"),
+    ("k_o", "number", "modulation of the optomotor reflex"),
+    ("k_a", "number", "modulation of obstacle avoidance"),
+    ("k_p", "number", "modulation of phonotaxis"),
+    ("pattern_code", "integer", "the Turing pattern's code (7.6)"),
+    ("new_pattern", "integer", "1 when the pattern is new to the pattern vector"),
+    ("from_memory", "integer", "representation: 1 when the action came from memory"),
+    ("action_module", "number", "representation: the motor action's module"),
+    ("action_phase_rad", "number", "representation: the motor action's phase, rad"),
+    ("turn_rad", "number", "the command's turn, rad"),
+    ("step_px", "number", "the command's step, px"),
+    ("collisions", "integer", "collisions so far"),
+    ("targets", "integer", "targets reached so far"),
+];
+
+/// The sensor names of `/sensors/readings`: the distance sensors' roles and the target phase.
+const SENSOR_NAMES: [&str; 6] = ["front", "left", "right", "back", "other", "phase"];
+
+/// The JSON schema of `/controller/scalars`: every [`SCALAR_FIELDS`] entry under
+/// `properties`; other names a caller of [`McapRecorder::record`] adds are allowed
+/// (`additionalProperties`) but not offered by the viewers. Non-finite values are written as
+/// `null`.
+fn scalars_schema() -> String {
+    let properties: serde_json::Map<String, serde_json::Value> = SCALAR_FIELDS
+        .iter()
+        .map(|&(name, kind, what)| {
+            (
+                name.to_string(),
+                serde_json::json!({"type": kind, "description": what}),
+            )
+        })
+        .collect();
+    serde_json::json!({
+        "title": "spark_rover.ControllerScalars",
+        "type": "object",
+        "properties": properties,
+        "additionalProperties": {"type": "number"},
+    })
+    .to_string()
+}
+
+/// The JSON schema of `/sensors/readings`: `sensors` declares each of [`SENSOR_NAMES`] with
+/// its `raw_px` and `scaled`.
+fn readings_schema() -> String {
+    let reading = serde_json::json!({
+        "type": "object",
+        "properties": {
+            "raw_px": {"type": "number", "description": "raw distance, px (phase: angle to the target, rad)"},
+            "scaled": {"type": "number", "description": "the value the controller sees, in [-1, 1]"},
+        },
+    });
+    let sensors: serde_json::Map<String, serde_json::Value> = SENSOR_NAMES
+        .iter()
+        .map(|&name| (name.to_string(), reading.clone()))
+        .collect();
+    serde_json::json!({
+        "title": "spark_rover.SensorReadings",
+        "type": "object",
+        "properties": {
+            "tick": {"type": "integer", "description": "control tick"},
+            "time_s": {"type": "number", "description": "simulated time, s"},
+            "sensors": {"type": "object", "properties": sensors, "additionalProperties": reading},
+        },
+    })
+    .to_string()
+}
 
 /// A channel of one of the SDK's message types (its schema, its encoding), logged through its
 /// raw channel after encoding into a buffer the writer reuses: the typed `Channel::log_*`
@@ -133,11 +207,11 @@ struct Channels {
 
 impl Channels {
     fn new(context: &Arc<Context>) -> Result<Self> {
-        let json = |topic: &str, name: &str, schema: &'static str| {
+        let json = |topic: &str, name: &str, schema: String| {
             context
                 .channel_builder(topic)
                 .message_encoding("json")
-                .schema(Schema::new(name, "jsonschema", schema.as_bytes()))
+                .schema(Schema::new(name, "jsonschema", schema.into_bytes()))
                 .build_raw()
                 .map_err(|e| Error::Record(e.to_string()))
         };
@@ -150,13 +224,13 @@ impl Channels {
             readings: json(
                 topics::READINGS,
                 "spark_rover.SensorReadings",
-                READINGS_SCHEMA,
+                readings_schema(),
             )?,
             pattern: Proto::new(context, topics::PATTERN),
             scalars: json(
                 topics::SCALARS,
                 "spark_rover.ControllerScalars",
-                SCALARS_SCHEMA,
+                scalars_schema(),
             )?,
             events: Proto::new(context, topics::EVENTS),
         })
@@ -266,6 +340,9 @@ struct Writer {
     sampled: u64,
     /// The tick (counted as [`Self::ticks`]) of the last `/rover/trajectory`.
     trajectory_tick: Option<u64>,
+    /// Ticks from the last `/rover/trajectory` to the next: 1, doubling up to
+    /// [`RecordOptions::trajectory_every_ticks`].
+    trajectory_gap: u64,
     messages: u64,
     targets_reached: u64,
     collisions: u64,
@@ -308,33 +385,17 @@ impl Writer {
         let first = !self.started;
         self.started = true;
 
-        // The arena and the rover body: on the first tick and periodically the whole arena;
-        // when targets change, only the targets that changed (the same entity ids, so
-        // Foxglove replaces them and keeps the rest).
+        // The arena and the rover body: on the first tick, periodically, and whenever a
+        // target changes, the whole arena: a seek shows only the last message of each topic,
+        // so each `/arena` message holds the floor, the walls, the obstacles and every target.
         let periodic = first || ns >= self.next_arena_ns;
         let mut whole = periodic;
-        let mut changed = None;
         if let Some(targets) = &frame.targets_changed {
-            if targets.len() == self.targets.len() {
-                let update = scene::targets_update(
-                    ns,
-                    targets
-                        .iter()
-                        .zip(&self.targets)
-                        .filter(|(new, old)| new != old)
-                        .map(|(new, _)| new),
-                );
-                changed = Some(update).filter(|u| !u.entities.is_empty());
-            } else {
-                whole = true;
-            }
+            whole |= *targets != self.targets;
             self.targets.clone_from(targets);
         }
         if whole {
             let update = scene::arena_update(ns, &self.scene, &self.targets);
-            self.channels.arena.log(&update, ns, &mut self.buf)?;
-            self.messages += 1;
-        } else if let Some(update) = changed {
             self.channels.arena.log(&update, ns, &mut self.buf)?;
             self.messages += 1;
         }
@@ -391,11 +452,15 @@ impl Writer {
         self.channels.tf.log(&self.tf, ns, &mut self.buf)?;
         self.messages += 1;
 
-        let every = self.options.trajectory_every_ticks.max(1);
-        let due = self
-            .trajectory_tick
-            .is_none_or(|last| self.ticks >= last + every);
+        let due = match self.trajectory_tick {
+            None => self.trajectory_px.len() >= 2,
+            Some(last) => self.ticks >= last + self.trajectory_gap,
+        };
         if due {
+            if self.trajectory_tick.is_some() {
+                let every = self.options.trajectory_every_ticks.max(1);
+                self.trajectory_gap = (2 * self.trajectory_gap).min(every);
+            }
             self.trajectory_tick = Some(self.ticks);
             let update = scene::trajectory_update(ns, &self.trajectory_px);
             self.channels.trajectory.log(&update, ns, &mut self.buf)?;
@@ -733,6 +798,7 @@ impl McapRecorder {
             ticks: 0,
             sampled: 0,
             trajectory_tick: None,
+            trajectory_gap: 1,
             messages: 0,
             targets_reached: 0,
             collisions: 0,

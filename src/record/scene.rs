@@ -186,21 +186,6 @@ pub(crate) fn arena_update(
     }
 }
 
-/// Only the given targets, in the `world` frame: an update of `/arena` that replaces these
-/// entities (same ids) and leaves the walls, obstacles and the other targets as they are.
-pub(crate) fn targets_update<'a>(
-    time_ns: u64,
-    targets: impl IntoIterator<Item = &'a TargetMark>,
-) -> SceneUpdate {
-    SceneUpdate {
-        deletions: Vec::new(),
-        entities: targets
-            .into_iter()
-            .map(|t| target_entity(time_ns, t))
-            .collect(),
-    }
-}
-
 /// A target: its visibility and reach discs coloured by state, and its number.
 fn target_entity(time_ns: u64, target: &TargetMark) -> SceneEntity {
     let mut e = entity(time_ns, frames::WORLD, &format!("target/{}", target.number));
@@ -443,7 +428,8 @@ pub(crate) fn pattern_image(time_ns: u64, pattern: &PatternFrame, scale: usize) 
     }
     RawImage {
         timestamp: Some(timestamp(time_ns)),
-        frame_id: "pattern".to_string(),
+        // The rover's perception, in the rover's frame: a frame of the transform tree.
+        frame_id: frames::ROVER.to_string(),
         width: width as u32,
         height: height as u32,
         encoding: "mono8".to_string(),

@@ -146,8 +146,8 @@ pub fn frame(tick: u64) -> TickFrame {
     };
     let mut scalars = BTreeMap::new();
     let k = |x: f64| (0.5 + 0.5 * x).clamp(0.0, 1.0);
-    scalars.insert("RF".to_string(), (0.3 * t).sin());
-    scalars.insert("DRF".to_string(), 0.3 * (0.3 * t).cos());
+    scalars.insert("rf".to_string(), (0.3 * t).sin());
+    scalars.insert("drf".to_string(), 0.3 * (0.3 * t).cos());
     scalars.insert("a_q".to_string(), k((0.1 * t).sin()));
     scalars.insert("k_o".to_string(), k((0.2 * t).cos()));
     scalars.insert("k_a".to_string(), k((0.25 * t).sin()));
