@@ -5,13 +5,18 @@
 //! sequence is followed. Reaching the target raises the sequence's reliability `valid`; not
 //! reaching it, or touching an obstacle, lowers it; under a threshold the sequence is cleared.
 //!
-//! **The matching metric** (the chapter does not give one): the difference between two sets of
-//! objects is the mean, over the sensors, of a per-sensor difference in [0, 1]: 1 when the
-//! attributes differ (one sees something, the other nothing, or different colours), 0 when both
-//! see nothing, else |d − d'| with both distances in units of the sensor's range.
+//! **The matching metric** (the chapter does not give one): a per-sensor difference in [0, 1]:
+//! 1 when the attributes differ (one sees something, the other nothing, or different colours),
+//! 0 when both see nothing, else |d − d'| with both distances in units of the sensor's range.
+//! Two object sets differ by the maximum over the sensors ([`MatchMetric::MaxSeen`]), and by 1
+//! when no sensor sees an object in both (nothing but empty sensors agree); the mean over the
+//! sensors ([`MatchMetric::Mean`], the first reading) lets any open-space entry match.
 //!
-//! **Following a sequence**: the stored sequence holds the action executed after each pattern;
-//! following it from the matched entry executes those actions in order (block S of Fig. 7.9).
+//! **Following a sequence**: the stored sequence holds the pattern that emerged at each step
+//! and the action executed after it; following it from the matched entry re-matches the objects
+//! within the next few entries ([`ReplayMode::Tracking`]) and executes the action the entry's
+//! pattern holds ([`Follow::StoredPatterns`]), or the stored action ([`Follow::StoredActions`]),
+//! block S of Fig. 7.9. The memory is consulted at every iteration ([`Consult`]).
 
 use std::collections::VecDeque;
 
@@ -57,6 +62,80 @@ pub fn objects_difference(a: &[SensedObject], b: &[SensedObject]) -> f64 {
         / a.len() as f64
 }
 
+/// The difference between two object sets when a single differing object must fail the match:
+/// the maximum of [`object_difference`] over the sensors, ignoring sensors where both see
+/// nothing; when no sensor sees an object in both sets there is no evidence of a match and the
+/// difference is 1 (nothing but empty sensors agree). Sets of different lengths differ by 1.
+pub fn objects_max_difference(a: &[SensedObject], b: &[SensedObject]) -> f64 {
+    if a.len() != b.len() || a.is_empty() {
+        return 1.0;
+    }
+    let mut seen_in_both = false;
+    let mut max = 0.0f64;
+    for (x, y) in a.iter().zip(b) {
+        if x.attribute.is_some() && y.attribute.is_some() {
+            seen_in_both = true;
+        }
+        max = max.max(object_difference(x, y));
+    }
+    if seen_in_both {
+        max
+    } else {
+        1.0
+    }
+}
+
+/// How two object sets are compared (§7.3.5: the best match must differ "less than 50 %"; the
+/// chapter gives no metric).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, clap::ValueEnum)]
+pub enum MatchMetric {
+    /// The mean per-sensor difference ([`objects_difference`]). With four empty obstacle
+    /// sensors the difference is at most 2/6, so any open-space entry matches whatever the
+    /// target's distance and bearing.
+    Mean,
+    /// The maximum per-sensor difference, ignoring agreeing empty sensors and failing when
+    /// nothing else agrees ([`objects_max_difference`]): one object that differs by half
+    /// fails the match ("When the best matching element of the LTM differs from the current
+    /// position less then 50 %", §7.3.5, read per object).
+    #[default]
+    MaxSeen,
+}
+
+impl MatchMetric {
+    /// The difference between two object sets, in [0, 1].
+    pub fn difference(self, a: &[SensedObject], b: &[SensedObject]) -> f64 {
+        match self {
+            MatchMetric::Mean => objects_difference(a, b),
+            MatchMetric::MaxSeen => objects_max_difference(a, b),
+        }
+    }
+}
+
+/// When the controller consults the memory (§7.3.5).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, clap::ValueEnum)]
+pub enum Consult {
+    /// Only while a target is visible (the stored sequences are of emerged patterns, which
+    /// need one); losing sight of the target ends a followed sequence.
+    TargetVisible,
+    /// "At each iteration, the current positions of the objects are matched with the
+    /// positions stored in the LTM" (§7.3.5); a followed sequence ends when the objects no
+    /// longer match what it expects.
+    #[default]
+    EveryIteration,
+}
+
+/// What following a stored sequence executes (§7.3.5).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, clap::ValueEnum)]
+pub enum Follow {
+    /// The action stored with each entry (the one executed when the sequence was recorded).
+    StoredActions,
+    /// "The robot will try to follow the sequence of stored patterns" (§7.3.5): each entry's
+    /// pattern drives the action its element holds now (the stored action when the pattern
+    /// is no longer in the pattern vector or the entry has none).
+    #[default]
+    StoredPatterns,
+}
+
 /// One remembered iteration: the pattern that emerged (`None` during random search), the
 /// objects that led to it and the action executed after it.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -68,6 +147,10 @@ pub struct MemoryEntry<A> {
     /// The action executed.
     pub action: A,
 }
+
+/// The tolerance of `valid`'s comparisons with the clearing threshold: sums of the decimal
+/// steps (0.1, 0.15, 0.25) are not exact in binary floating point.
+pub const VALID_TOLERANCE: f64 = 1e-9;
 
 /// A successful sequence in the LTM with its reliability.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -120,6 +203,17 @@ pub struct MemoryParams {
     /// Entries ahead searched by [`ReplayMode::Tracking`]. Default 5.
     #[serde(default = "default_track_window")]
     pub track_window: usize,
+    /// How object sets are compared. Default [`MatchMetric::MaxSeen`].
+    #[serde(default)]
+    pub metric: MatchMetric,
+    /// When the memory is consulted ("At each iteration", §7.3.5). Default
+    /// [`Consult::EveryIteration`].
+    #[serde(default)]
+    pub consult: Consult,
+    /// What a followed sequence executes ("the robot will try to follow the sequence of stored
+    /// patterns", §7.3.5). Default [`Follow::StoredPatterns`].
+    #[serde(default)]
+    pub follow: Follow,
 }
 
 fn default_track_window() -> usize {
@@ -140,6 +234,9 @@ impl Default for MemoryParams {
             clear_threshold: 0.2,
             replay: ReplayMode::Tracking,
             track_window: 5,
+            metric: MatchMetric::MaxSeen,
+            consult: Consult::EveryIteration,
+            follow: Follow::StoredPatterns,
         }
     }
 }
@@ -235,8 +332,9 @@ impl<A: Clone> Memory<A> {
                 continue;
             }
             // The last entry is the one that reached the target: nothing follows it.
-            for (k, e) in seq.entries.iter().enumerate() {
-                let d = objects_difference(objects, &e.objects);
+            let followable = seq.entries.len().saturating_sub(1);
+            for (k, e) in seq.entries.iter().enumerate().take(followable) {
+                let d = self.params.metric.difference(objects, &e.objects);
                 if best.is_none_or(|b| d < b.2) {
                     best = Some((s, k, d));
                 }
@@ -247,8 +345,11 @@ impl<A: Clone> Memory<A> {
 
     /// The action to execute this iteration from memory, if the contextual layer is on and a
     /// stored sequence is followed (continued, or started because the best match of `objects`
-    /// differs by less than the threshold). `None` lets the low-level layer act.
-    pub fn act(&mut self, objects: &[SensedObject]) -> Option<A> {
+    /// differs by less than the threshold): the stored entry followed (its pattern code and
+    /// action). `None` lets the low-level layer act. The caller records the step it executes
+    /// in the STM ([`Self::record`]), replayed or not, so that a sequence promoted after a
+    /// partial replay has no hole.
+    pub fn act(&mut self, objects: &[SensedObject]) -> Option<MemoryEntry<A>> {
         if !self.params.enabled {
             return None;
         }
@@ -273,7 +374,7 @@ impl<A: Clone> Memory<A> {
                 .enumerate()
                 .skip(r.next)
                 .take(self.params.track_window.max(1))
-                .map(|(k, e)| (k, objects_difference(objects, &e.objects)))
+                .map(|(k, e)| (k, self.params.metric.difference(objects, &e.objects)))
                 .min_by(|a, b| a.1.total_cmp(&b.1))
                 .filter(|(_, d)| *d < self.params.match_threshold)
                 .map(|(k, _)| k),
@@ -286,12 +387,12 @@ impl<A: Clone> Memory<A> {
         let r = Replay { next, ..r };
         match seq.entries.get(r.next) {
             Some(e) => {
-                let a = e.action.clone();
+                let e = e.clone();
                 self.replay = Some(Replay {
                     next: r.next + 1,
                     ..r
                 });
-                Some(a)
+                Some(e)
             }
             None => {
                 // Ran out of entries without reaching a target.
@@ -324,7 +425,9 @@ impl<A: Clone> Memory<A> {
             self.tried.push(r.sequence);
             if let Some(seq) = self.ltm.get_mut(r.sequence) {
                 seq.valid -= by;
-                if seq.valid < self.params.clear_threshold {
+                // Compare with a tolerance: 0.5 − 0.15 − 0.15 is 0.19999… in floating point,
+                // which would clear after two failures where the constants say three.
+                if seq.valid < self.params.clear_threshold - VALID_TOLERANCE {
                     self.ltm.remove(r.sequence);
                     self.stats.cleared += 1;
                     // Slot indices above the removed one shift down.
@@ -390,15 +493,19 @@ mod tests {
         }
         m.target_reached();
         let at = |d: f64| [obj(d, Some(0)), obj(1.0, None)];
-        assert_eq!(m.act(&at(0.0)), Some(0));
+        assert_eq!(acted(&mut m, &at(0.0)), Some(0));
         // The robot moved faster than the sequence: skip ahead to the matching entry.
-        assert_eq!(m.act(&at(0.3)), Some(3));
+        assert_eq!(acted(&mut m, &at(0.3)), Some(3));
         // Never backwards: entry 1 matches best overall, but only entries ≥ 4 are searched.
-        assert_eq!(m.act(&at(0.1)), Some(4));
+        assert_eq!(acted(&mut m, &at(0.1)), Some(4));
         // Lost: nothing ahead within 50 %.
-        assert_eq!(m.act(&[obj(0.5, Some(9)), obj(0.5, Some(9))]), None);
+        assert_eq!(acted(&mut m, &[obj(0.5, Some(9)), obj(0.5, Some(9))]), None);
         assert!((m.ltm()[0].valid - 0.35).abs() < 1e-12);
         assert_eq!(m.replay(), None);
+    }
+
+    fn acted(m: &mut Memory<u64>, objects: &[SensedObject]) -> Option<u64> {
+        m.act(objects).map(|e| e.action)
     }
 
     fn obj(d: f64, a: Option<u32>) -> SensedObject {
@@ -458,9 +565,9 @@ mod tests {
         assert!(m.stm().is_empty());
         // Objects close to entry 2 (distance 0.2): follow from there.
         let here = [obj(0.22, Some(0)), obj(1.0, None)];
-        assert_eq!(m.act(&here), Some(2));
-        assert_eq!(m.act(&[]), Some(3));
-        assert_eq!(m.act(&[]), Some(4));
+        assert_eq!(acted(&mut m, &here), Some(2));
+        assert_eq!(acted(&mut m, &[]), Some(3));
+        assert_eq!(acted(&mut m, &[]), Some(4));
         m.target_reached();
         assert!((m.ltm()[0].valid - 0.6).abs() < 1e-12);
         assert_eq!(
@@ -471,7 +578,7 @@ mod tests {
         assert_eq!(m.stats.replay_successes, 1);
         // Nothing close enough: no replay.
         let far = [obj(0.5, Some(7)), obj(0.5, Some(7))];
-        assert_eq!(m.act(&far), None);
+        assert_eq!(acted(&mut m, &far), None);
     }
 
     #[test]
@@ -485,16 +592,16 @@ mod tests {
         m.target_reached();
         let here = [obj(0.3, Some(0)), obj(1.0, None)];
         // Followed to its end without a target: 0.5 − 0.15.
-        assert_eq!(m.act(&here), Some(0));
-        assert_eq!(m.act(&here), Some(1));
-        assert_eq!(m.act(&here), None);
+        assert_eq!(acted(&mut m, &here), Some(0));
+        assert_eq!(acted(&mut m, &here), Some(1));
+        assert_eq!(acted(&mut m, &here), None);
         assert!((m.ltm()[0].valid - 0.35).abs() < 1e-12);
         // Not matched again in the same cycle.
-        assert_eq!(m.act(&here), None);
+        assert_eq!(acted(&mut m, &here), None);
         m.target_reached(); // a target by other means: a new cycle (and a promotion of nothing)
         assert_eq!(m.ltm().len(), 1);
         // A collision while following: 0.35 − 0.25 < 0.2 → cleared.
-        assert_eq!(m.act(&here), Some(0));
+        assert_eq!(acted(&mut m, &here), Some(0));
         m.collided();
         assert!(m.ltm().is_empty());
         assert_eq!(m.stats.cleared, 1);
@@ -509,17 +616,21 @@ mod tests {
             ..Default::default()
         };
         let mut m = Memory::new(p);
-        for i in 0..2 {
+        // Two entries each: the last entry of a sequence is never the start of a replay.
+        let promote = |m: &mut Memory<u64>, i: u64| {
+            m.record(entry(i, 0.5));
             m.record(entry(i, 0.5));
             m.target_reached();
+        };
+        for i in 0..2 {
+            promote(&mut m, i);
         }
         // Make slot 1 more valid by a successful replay.
         m.tried.push(0);
-        assert_eq!(m.act(&[obj(0.5, Some(0)), obj(1.0, None)]), Some(1));
+        assert_eq!(acted(&mut m, &[obj(0.5, Some(0)), obj(1.0, None)]), Some(1));
         m.target_reached();
         assert!((m.ltm()[1].valid - 0.6).abs() < 1e-12);
-        m.record(entry(9, 0.5));
-        m.target_reached();
+        promote(&mut m, 9);
         assert_eq!(m.ltm().len(), 2);
         assert_eq!(m.ltm()[0].entries[0].action, 1, "the more valid one stays");
         assert_eq!(
@@ -528,8 +639,7 @@ mod tests {
             "the least valid was replaced"
         );
         // Among equally valid sequences the oldest goes (after 9 is cleared of its tie).
-        m.record(entry(10, 0.5));
-        m.target_reached();
+        promote(&mut m, 10);
         let kept: Vec<u64> = m.ltm().iter().map(|s| s.entries[0].action).collect();
         assert_eq!(kept, vec![1, 10]);
         let mut off = Memory::new(MemoryParams {
@@ -537,6 +647,66 @@ mod tests {
             ..p
         });
         off.ltm = m.ltm.clone();
-        assert_eq!(off.act(&[obj(0.5, Some(0)), obj(1.0, None)]), None);
+        assert_eq!(acted(&mut off, &[obj(0.5, Some(0)), obj(1.0, None)]), None);
+    }
+
+    #[test]
+    fn best_match_never_starts_at_the_last_entry() {
+        // The last entry is the one that reached the target: nothing follows it, so a replay
+        // never starts there, however well it matches.
+        let mut m = Memory::new(MemoryParams::default());
+        m.record(entry(0, 0.0));
+        m.record(entry(1, 0.9));
+        m.target_reached();
+        let (s, k, _) = m.best_match(&[obj(0.9, Some(0)), obj(1.0, None)]).unwrap();
+        assert_eq!((s, k), (0, 0), "entry 1 matches exactly but is the last");
+        let mut one = Memory::new(MemoryParams::default());
+        one.record(entry(0, 0.5));
+        one.target_reached();
+        assert_eq!(one.best_match(&[obj(0.5, Some(0)), obj(1.0, None)]), None);
+    }
+
+    #[test]
+    fn a_sequence_is_cleared_after_three_failures_not_two() {
+        // valid 0.5, each failure −0.15, cleared under 0.2: 0.35, 0.20 (kept), 0.05 (cleared).
+        // In floating point 0.5 − 0.15 − 0.15 = 0.19999…, which cleared it after two.
+        let mut m = Memory::new(MemoryParams {
+            replay: ReplayMode::OpenLoop,
+            ..Default::default()
+        });
+        m.record(entry(0, 0.3));
+        m.record(entry(1, 0.3));
+        m.target_reached();
+        let here = [obj(0.3, Some(0)), obj(1.0, None)];
+        for failures in 1..=3 {
+            assert_eq!(acted(&mut m, &here), Some(0), "failure {failures}");
+            m.lost();
+            m.tried.clear(); // a new cycle
+            let left = m.ltm().len();
+            assert_eq!(left, usize::from(failures < 3), "after {failures} failures");
+        }
+        assert_eq!(m.stats.cleared, 1);
+    }
+
+    #[test]
+    fn the_max_metric_fails_when_only_empty_sensors_agree() {
+        let empty = [obj(1.0, None); 4];
+        // The mean lets two open-space situations match whatever the target does…
+        let a = [empty.as_slice(), &[obj(0.1, Some(7)), obj(0.5, Some(8))]].concat();
+        let b = [empty.as_slice(), &[obj(0.9, Some(7)), obj(1.0, Some(8))]].concat();
+        assert!(MatchMetric::Mean.difference(&a, &b) < 0.5);
+        // … the maximum does not: the target distance differs by 0.8.
+        assert!((MatchMetric::MaxSeen.difference(&a, &b) - 0.8).abs() < 1e-12);
+        // Nothing seen on either side: no evidence, no match.
+        assert_eq!(MatchMetric::MaxSeen.difference(&empty, &empty), 1.0);
+        assert_eq!(MatchMetric::Mean.difference(&empty, &empty), 0.0);
+        // One seen object that agrees is evidence; a single object off by more than half fails.
+        let c = [obj(0.3, Some(1)), obj(1.0, None)];
+        assert!(
+            (MatchMetric::MaxSeen.difference(&c, &[obj(0.4, Some(1)), obj(1.0, None)]) - 0.1).abs()
+                < 1e-12
+        );
+        assert!(MatchMetric::MaxSeen.difference(&c, &[obj(0.9, Some(1)), obj(1.0, None)]) > 0.5);
+        assert_eq!(MatchMetric::MaxSeen.difference(&c, &c[..1]), 1.0);
     }
 }
