@@ -27,6 +27,8 @@ fn layout() -> serde_json::Value {
 fn excepted(controller: &str) -> &'static [&'static str] {
     match controller {
         "basic" | "random" => &["Image!pattern"],
+        "representation" => &["Plot!modulation"],
+        "random-motor" => &["Image!pattern", "Plot!modulation"],
         _ => &[],
     }
 }
@@ -167,6 +169,57 @@ fn spark_basic_random_and_sampled_recordings_show_every_panel_at_any_seek() {
         let path = record_run(dir.path(), name, controller, extra);
         assert_viewer_shows_all(&path, &expected, controller);
     }
+}
+
+/// Every recording in `dir`, each checked against the shipped arena its metadata names.
+fn assert_every_recording_in_shows_all(dir: &Path) -> usize {
+    let mut files: Vec<_> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|x| x == "mcap"))
+        .collect();
+    files.sort();
+    for path in &files {
+        let metadata = viewer::metadata(path);
+        let arena = Arena::load(common::arena(&format!("{}.ron", metadata["arena"]))).unwrap();
+        assert_viewer_shows_all(
+            path,
+            &ExpectedScene::of_arena(&arena),
+            &metadata["controller"],
+        );
+    }
+    files.len()
+}
+
+#[test]
+fn experiment_recordings_show_every_panel_at_any_seek() {
+    let dir = tempfile::tempdir().unwrap();
+    let spark = dir.path().join("spark");
+    common::succeed(
+        common::bin()
+            .args(["experiment", "spark", "--seed", "2", "--json"])
+            .args(common::short_spark_protocol())
+            .args(["--record-dir", spark.to_str().unwrap()]),
+    );
+    // The learning run (every 100th tick), the periodic and final tests of spark, basic, random.
+    assert!(assert_every_recording_in_shows_all(&spark) >= 4);
+    let representation = dir.path().join("representation");
+    common::succeed(common::bin().args([
+        "experiment",
+        "representation",
+        "--seed",
+        "3",
+        "--cycles",
+        "20",
+        "--test-cycles",
+        "3",
+        "--basin-res",
+        "5",
+        "--json",
+        "--record-dir",
+        representation.to_str().unwrap(),
+    ]));
+    assert!(assert_every_recording_in_shows_all(&representation) >= 7);
 }
 
 #[test]

@@ -627,10 +627,18 @@ pub fn check(
                     "{id} does not apply to {controller}, and its title {title:?} does not say so"
                 ));
             }
-            for (topic, _) in &uses {
-                if rec.datatypes.contains_key(topic) {
+            // Excepted means there is nothing to show: no such topic, no such field.
+            for (topic, field) in &uses {
+                let shown = match field {
+                    None => rec.on(topic).next().is_some(),
+                    Some(f) => rec.on(topic).any(|m| at_path(&m.value, f).is_some()),
+                };
+                if shown {
+                    let what = field
+                        .as_ref()
+                        .map_or(topic.clone(), |f| format!("{topic}.{f}"));
                     problems.push(format!(
-                        "{id}: excepted for {controller}, yet {topic} is there"
+                        "{id}: excepted for {controller}, yet {what} is there"
                     ));
                 }
             }
@@ -793,4 +801,17 @@ pub fn check(
     ));
     report.problems = problems;
     report
+}
+
+/// The file's [`spark_rover::record::METADATA_NAME`] metadata record.
+pub fn metadata(path: &Path) -> BTreeMap<String, String> {
+    let data = std::fs::read(path).unwrap();
+    for record in mcap::read::LinearReader::new(&data).unwrap() {
+        if let mcap::records::Record::Metadata(m) = record.unwrap() {
+            if m.name == spark_rover::record::METADATA_NAME {
+                return m.metadata;
+            }
+        }
+    }
+    panic!("{}: no metadata record", path.display());
 }
