@@ -249,3 +249,180 @@ fn the_recordings_named_in_viewer_check_show_every_panel_at_any_seek() {
     }
     assert!(failed.is_empty(), "{}", failed.join("\n"));
 }
+
+/// The schemas the recorder wrote before issue 15.
+const OLD_READINGS_SCHEMA: &str = r#"{"title":"spark_rover.SensorReadings","type":"object","properties":{"tick":{"type":"integer"},"time_s":{"type":"number"},"sensors":{"type":"object","additionalProperties":{"type":"object","properties":{"raw_px":{"type":"number"},"scaled":{"type":"number"}}}}}}"#;
+const OLD_SCALARS_SCHEMA: &str = r#"{"title":"spark_rover.ControllerScalars","type":"object","properties":{"tick":{"type":"integer"},"time_s":{"type":"number"}},"additionalProperties":{"type":["number","null"]}}"#;
+
+/// A copy of the MCAP file `src` at `dst`: each channel's schema data replaced where
+/// `schema_of(topic)` gives one, each message passed through `edit(topic, index on its topic,
+/// data)` (`None` drops it).
+fn rewrite(
+    src: &Path,
+    dst: &Path,
+    schema_of: impl Fn(&str) -> Option<&'static str>,
+    mut edit: impl FnMut(&str, usize, Vec<u8>) -> Option<Vec<u8>>,
+) {
+    let data = std::fs::read(src).unwrap();
+    let file = std::io::BufWriter::new(std::fs::File::create(dst).unwrap());
+    let mut out = mcap::Writer::new(file).unwrap();
+    let mut channels = std::collections::BTreeMap::new();
+    let mut counts = std::collections::BTreeMap::<String, usize>::new();
+    for m in mcap::MessageStream::new(&data).unwrap() {
+        let m = m.unwrap();
+        let ch = m.channel.clone();
+        let id = *channels.entry(ch.id).or_insert_with(|| {
+            let s = ch.schema.as_ref().unwrap();
+            let bytes = schema_of(&ch.topic).map_or(s.data.to_vec(), |t| t.as_bytes().to_vec());
+            let schema = out.add_schema(&s.name, &s.encoding, &bytes).unwrap();
+            out.add_channel(schema, &ch.topic, &ch.message_encoding, &ch.metadata)
+                .unwrap()
+        });
+        let n = counts.entry(ch.topic.clone()).or_default();
+        let index = *n;
+        *n += 1;
+        if let Some(bytes) = edit(&ch.topic, index, m.data.into_owned()) {
+            let header = mcap::records::MessageHeader {
+                channel_id: id,
+                sequence: m.sequence,
+                log_time: m.log_time,
+                publish_time: m.publish_time,
+            };
+            out.write_to_known_channel(&header, &bytes).unwrap();
+        }
+    }
+    out.finish().unwrap();
+}
+
+/// Issue 15's five problems, put back one at a time into a good recording: the check reports
+/// each.
+#[test]
+fn the_check_fails_on_each_of_issue_15s_problems() {
+    use foxglove::messages::{RawImage, SceneUpdate};
+    use foxglove::{Decode, Encode};
+
+    let dir = tempfile::tempdir().unwrap();
+    let good = record_run(dir.path(), "basic.mcap", "basic", &[]);
+    let spark = record_run(dir.path(), "spark.mcap", "spark", &[]);
+    let arena = Arena::load(common::arena("spark-testing.ron")).unwrap();
+    let expected = ExpectedScene::of_arena(&arena);
+    let problems = |path: &Path, layout: &serde_json::Value, controller: &str| {
+        check(
+            path,
+            layout,
+            &expected,
+            excepted(controller),
+            controller,
+            20,
+        )
+        .problems
+        .join("\n")
+    };
+    assert_eq!(problems(&good, &layout(), "basic"), "");
+    let bad = dir.path().join("bad.mcap");
+    let keep = |_: &str, _: usize, d: Vec<u8>| Some(d);
+
+    // 1. The readings' schema without `properties` for the sensors: the viewers drop the topic.
+    let old_readings = |t: &str| (t == topics::READINGS).then_some(OLD_READINGS_SCHEMA);
+    rewrite(&good, &bad, old_readings, keep);
+    let found = problems(&bad, &layout(), "basic");
+    assert!(
+        found.contains(
+            "Error in topic /sensors/readings: Cannot convert undefined or null to object"
+        ),
+        "{found}"
+    );
+
+    // 2. The scalars undeclared, and the layout's old `.RF`, `.DRF`.
+    let old_scalars = |t: &str| (t == topics::SCALARS).then_some(OLD_SCALARS_SCHEMA);
+    rewrite(&good, &bad, old_scalars, keep);
+    let found = problems(&bad, &layout(), "basic");
+    assert!(
+        found.contains("/controller/scalars.rf is not declared in the topic's schema"),
+        "{found}"
+    );
+    let old_layout: serde_json::Value = serde_json::from_str(
+        &LAYOUT
+            .replace("/controller/scalars.rf\"", "/controller/scalars.RF\"")
+            .replace("/controller/scalars.drf\"", "/controller/scalars.DRF\""),
+    )
+    .unwrap();
+    let found = problems(&good, &old_layout, "basic");
+    assert!(
+        found.contains("/controller/scalars.RF gives a value in 0 of"),
+        "{found}"
+    );
+
+    // 3. `/arena` updates holding only the targets: seeks lose the floor, walls and obstacles.
+    rewrite(
+        &good,
+        &bad,
+        |_| None,
+        |topic, i, d| {
+            if topic != topics::ARENA || i == 0 {
+                return Some(d);
+            }
+            let mut update = SceneUpdate::decode(&d[..]).unwrap();
+            update.entities.retain(|e| e.id.starts_with("target/"));
+            let mut out = Vec::new();
+            update.encode(&mut out).unwrap();
+            Some(out)
+        },
+    );
+    let found = problems(&bad, &layout(), "basic");
+    assert!(
+        found.contains("/arena lacks [\"floor\", \"walls\""),
+        "{found}"
+    );
+
+    // 4. The pattern in a frame of no tree; a one-point first trajectory.
+    rewrite(
+        &spark,
+        &bad,
+        |_| None,
+        |topic, i, d| {
+            let mut out = Vec::new();
+            if topic == topics::PATTERN {
+                let mut image = RawImage::decode(&d[..]).unwrap();
+                image.frame_id = "pattern".into();
+                image.encode(&mut out).unwrap();
+            } else if topic == topics::TRAJECTORY && i == 0 {
+                let mut update = SceneUpdate::decode(&d[..]).unwrap();
+                update.entities[0].lines[0].points.truncate(1);
+                update.encode(&mut out).unwrap();
+            } else {
+                return Some(d);
+            }
+            Some(out)
+        },
+    );
+    let found = problems(&bad, &layout(), "spark");
+    assert!(
+        found.contains("frame pattern (used by /perception/pattern) is in no transform tree"),
+        "{found}"
+    );
+    assert!(
+        found.contains("the first /rover/trajectory has 1 point(s)"),
+        "{found}"
+    );
+
+    // 5. No modulation in a baseline's scalars.
+    rewrite(
+        &good,
+        &bad,
+        |_| None,
+        |topic, _, d| {
+            if topic != topics::SCALARS {
+                return Some(d);
+            }
+            let mut doc: serde_json::Value = serde_json::from_slice(&d).unwrap();
+            doc.as_object_mut().unwrap().remove("k_o");
+            Some(serde_json::to_vec(&doc).unwrap())
+        },
+    );
+    let found = problems(&bad, &layout(), "basic");
+    assert!(
+        found.contains("/controller/scalars.k_o gives a value in 0 of"),
+        "{found}"
+    );
+}
