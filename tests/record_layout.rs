@@ -1,11 +1,62 @@
-//! The shipped Foxglove layout points at topics and fields the recorder writes.
+//! The shipped Foxglove layout against real recordings, read as the viewers read them (issue
+//! 15): every message decoded through the schema embedded in its file, the JSON schemas parsed
+//! with the viewers' rules, every panel's topic present and every plot path giving a number in
+//! every message, every frame in the transform tree, and 20 seeks each showing the whole
+//! arena. See `tests/viewer/mod.rs` for what is checked and how.
+//!
+//! `cargo test --release --test record_layout -- --nocapture` prints the check's findings.
+//! Any recording can be checked the same way:
+//! `VIEWER_CHECK='FILE.mcap ARENA.ron CONTROLLER' cargo test --release --test record_layout -- --ignored --nocapture`.
 
-use spark_rover::record::{synthetic, topics};
+mod common;
+mod viewer;
+
+use std::path::Path;
+
+use spark_rover::record::{synthetic, topics, McapRecorder};
+use spark_rover::sim::Arena;
+use viewer::{check, parse_json_schema, ExpectedScene};
+
+const LAYOUT: &str = include_str!("../assets/foxglove-layout.json");
+
+fn layout() -> serde_json::Value {
+    serde_json::from_str(LAYOUT).unwrap()
+}
+
+/// The layout's panels that do not apply to `controller` (their titles say so).
+fn excepted(controller: &str) -> &'static [&'static str] {
+    match controller {
+        "basic" | "random" => &["Image!pattern"],
+        "representation" => &["Plot!modulation"],
+        "random-motor" => &["Image!pattern", "Plot!modulation"],
+        _ => &[],
+    }
+}
+
+/// Runs the check and prints its findings; fails listing every problem.
+fn assert_viewer_shows_all(path: &Path, expected: &ExpectedScene, controller: &str) {
+    let report = check(
+        path,
+        &layout(),
+        expected,
+        excepted(controller),
+        controller,
+        20,
+    );
+    for line in &report.lines {
+        eprintln!("{line}");
+    }
+    assert!(
+        report.problems.is_empty(),
+        "{}: the viewer would not show everything:\n{}",
+        path.display(),
+        report.problems.join("\n")
+    );
+}
 
 #[test]
 fn the_layout_refers_to_recorded_topics_and_scalars() {
-    let text = include_str!("../assets/foxglove-layout.json");
-    let layout: serde_json::Value = serde_json::from_str(text).unwrap();
+    let layout = layout();
     let panels = layout["configById"].as_object().unwrap();
     let frame = synthetic::frame(1);
     let mut plotted = 0;
@@ -33,4 +84,345 @@ fn the_layout_refers_to_recorded_topics_and_scalars() {
     );
     assert_eq!(panels["RosOut!events"]["topicToRender"], topics::EVENTS);
     assert_eq!(panels["3D!arena"]["followTf"], "rover");
+}
+
+#[test]
+fn the_viewers_schema_rules_reject_what_they_reject() {
+    let parse = |s: &str| parse_json_schema(&serde_json::from_str(s).unwrap(), "T");
+    // Issue 15's first problem: an object with only `additionalProperties`.
+    let only_additional = r#"{"type":"object","properties":{"sensors":{"type":"object","additionalProperties":{"type":"number"}}}}"#;
+    assert_eq!(
+        parse(only_additional).unwrap_err(),
+        "Cannot convert undefined or null to object"
+    );
+    assert!(parse(r#"{"type":"object","properties":{"x":{"type":["number","null"]}}}"#).is_err());
+    assert!(parse(r#"{"type":"array"}"#).is_err());
+    let ok = parse(
+        r#"{"type":"object","properties":{"a":{"type":"number"},"b":{"type":"object","properties":{"c":{"type":"integer"}}},"d":{"type":"array","items":{"type":"string"}}}}"#,
+    )
+    .unwrap();
+    assert_eq!(ok["T"].len(), 3);
+    assert_eq!(ok["T.b"][0].kind, "float64");
+}
+
+fn synthetic_expected() -> ExpectedScene {
+    let scene = synthetic::scene();
+    ExpectedScene {
+        walls: scene.walls.len(),
+        obstacles: scene.obstacles.len(),
+        targets: scene.targets.iter().map(|t| t.number).collect(),
+    }
+}
+
+#[test]
+fn a_synthetic_recording_shows_every_panel_at_any_seek() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("synthetic.mcap");
+    let mut recorder = McapRecorder::create(
+        &path,
+        false,
+        &common::synthetic_metadata(),
+        &synthetic::scene(),
+    )
+    .unwrap();
+    for tick in 0..1000 {
+        recorder.record(&synthetic::frame(tick)).unwrap();
+    }
+    recorder.finish().unwrap();
+    assert_viewer_shows_all(&path, &synthetic_expected(), "synthetic");
+}
+
+/// `run` on the testing arena with `controller`, recorded (extra arguments after).
+fn record_run(dir: &Path, name: &str, controller: &str, extra: &[&str]) -> std::path::PathBuf {
+    let path = dir.join(name);
+    common::succeed(
+        common::bin()
+            .args([
+                "run",
+                "--arena",
+                &common::arena("spark-testing.ron"),
+                "--controller",
+                controller,
+                "--seed",
+                "1",
+                "--targets",
+                "5",
+                "--record",
+                path.to_str().unwrap(),
+            ])
+            .args(extra),
+    );
+    path
+}
+
+#[test]
+fn spark_basic_random_and_sampled_recordings_show_every_panel_at_any_seek() {
+    let dir = tempfile::tempdir().unwrap();
+    let arena = Arena::load(common::arena("spark-testing.ron")).unwrap();
+    let expected = ExpectedScene::of_arena(&arena);
+    for (name, controller, extra) in [
+        ("spark.mcap", "spark", &[][..]),
+        ("basic.mcap", "basic", &[][..]),
+        ("random.mcap", "random", &[][..]),
+        ("spark-every10.mcap", "spark", &["--record-every", "10"][..]),
+    ] {
+        let path = record_run(dir.path(), name, controller, extra);
+        assert_viewer_shows_all(&path, &expected, controller);
+    }
+}
+
+/// Every recording in `dir`, each checked against the shipped arena its metadata names.
+fn assert_every_recording_in_shows_all(dir: &Path) -> usize {
+    let mut files: Vec<_> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|x| x == "mcap"))
+        .collect();
+    files.sort();
+    for path in &files {
+        let metadata = viewer::metadata(path);
+        let arena = Arena::load(common::arena(&format!("{}.ron", metadata["arena"]))).unwrap();
+        assert_viewer_shows_all(
+            path,
+            &ExpectedScene::of_arena(&arena),
+            &metadata["controller"],
+        );
+    }
+    files.len()
+}
+
+#[test]
+fn experiment_recordings_show_every_panel_at_any_seek() {
+    let dir = tempfile::tempdir().unwrap();
+    let spark = dir.path().join("spark");
+    common::succeed(
+        common::bin()
+            .args(["experiment", "spark", "--seed", "2", "--json"])
+            .args(common::short_spark_protocol())
+            .args(["--record-dir", spark.to_str().unwrap()]),
+    );
+    // The learning run (every 100th tick), the periodic and final tests of spark, basic, random.
+    assert!(assert_every_recording_in_shows_all(&spark) >= 4);
+    let representation = dir.path().join("representation");
+    common::succeed(common::bin().args([
+        "experiment",
+        "representation",
+        "--seed",
+        "3",
+        "--cycles",
+        "20",
+        "--test-cycles",
+        "3",
+        "--basin-res",
+        "5",
+        "--json",
+        "--record-dir",
+        representation.to_str().unwrap(),
+    ]));
+    assert!(assert_every_recording_in_shows_all(&representation) >= 7);
+}
+
+#[test]
+#[ignore = "checks the files named in VIEWER_CHECK"]
+fn the_recordings_named_in_viewer_check_show_every_panel_at_any_seek() {
+    let spec = std::env::var("VIEWER_CHECK").expect("VIEWER_CHECK='FILE ARENA CONTROLLER;…'");
+    let mut failed = Vec::new();
+    for entry in spec.split(';').filter(|e| !e.trim().is_empty()) {
+        let [file, arena, controller] = entry.split_whitespace().collect::<Vec<_>>()[..] else {
+            panic!("{entry}: want FILE ARENA CONTROLLER");
+        };
+        let arena = Arena::load(arena).unwrap();
+        let report = check(
+            Path::new(file),
+            &layout(),
+            &ExpectedScene::of_arena(&arena),
+            excepted(controller),
+            controller,
+            20,
+        );
+        for line in report.lines.iter().chain(&report.problems) {
+            eprintln!("{line}");
+        }
+        if !report.problems.is_empty() {
+            failed.push(format!("{file}: {} problems", report.problems.len()));
+        }
+    }
+    assert!(failed.is_empty(), "{}", failed.join("\n"));
+}
+
+/// The schemas the recorder wrote before issue 15.
+const OLD_READINGS_SCHEMA: &str = r#"{"title":"spark_rover.SensorReadings","type":"object","properties":{"tick":{"type":"integer"},"time_s":{"type":"number"},"sensors":{"type":"object","additionalProperties":{"type":"object","properties":{"raw_px":{"type":"number"},"scaled":{"type":"number"}}}}}}"#;
+const OLD_SCALARS_SCHEMA: &str = r#"{"title":"spark_rover.ControllerScalars","type":"object","properties":{"tick":{"type":"integer"},"time_s":{"type":"number"}},"additionalProperties":{"type":["number","null"]}}"#;
+
+/// A copy of the MCAP file `src` at `dst`: each channel's schema data replaced where
+/// `schema_of(topic)` gives one, each message passed through `edit(topic, index on its topic,
+/// data)` (`None` drops it).
+fn rewrite(
+    src: &Path,
+    dst: &Path,
+    schema_of: impl Fn(&str) -> Option<&'static str>,
+    mut edit: impl FnMut(&str, usize, Vec<u8>) -> Option<Vec<u8>>,
+) {
+    let data = std::fs::read(src).unwrap();
+    let file = std::io::BufWriter::new(std::fs::File::create(dst).unwrap());
+    let mut out = mcap::Writer::new(file).unwrap();
+    let mut channels = std::collections::BTreeMap::new();
+    let mut counts = std::collections::BTreeMap::<String, usize>::new();
+    for m in mcap::MessageStream::new(&data).unwrap() {
+        let m = m.unwrap();
+        let ch = m.channel.clone();
+        let id = *channels.entry(ch.id).or_insert_with(|| {
+            let s = ch.schema.as_ref().unwrap();
+            let bytes = schema_of(&ch.topic).map_or(s.data.to_vec(), |t| t.as_bytes().to_vec());
+            let schema = out.add_schema(&s.name, &s.encoding, &bytes).unwrap();
+            out.add_channel(schema, &ch.topic, &ch.message_encoding, &ch.metadata)
+                .unwrap()
+        });
+        let n = counts.entry(ch.topic.clone()).or_default();
+        let index = *n;
+        *n += 1;
+        if let Some(bytes) = edit(&ch.topic, index, m.data.into_owned()) {
+            let header = mcap::records::MessageHeader {
+                channel_id: id,
+                sequence: m.sequence,
+                log_time: m.log_time,
+                publish_time: m.publish_time,
+            };
+            out.write_to_known_channel(&header, &bytes).unwrap();
+        }
+    }
+    out.finish().unwrap();
+}
+
+/// Issue 15's five problems, put back one at a time into a good recording: the check reports
+/// each.
+#[test]
+fn the_check_fails_on_each_of_issue_15s_problems() {
+    use foxglove::messages::{RawImage, SceneUpdate};
+    use foxglove::{Decode, Encode};
+
+    let dir = tempfile::tempdir().unwrap();
+    let good = record_run(dir.path(), "basic.mcap", "basic", &[]);
+    let spark = record_run(dir.path(), "spark.mcap", "spark", &[]);
+    let arena = Arena::load(common::arena("spark-testing.ron")).unwrap();
+    let expected = ExpectedScene::of_arena(&arena);
+    let problems = |path: &Path, layout: &serde_json::Value, controller: &str| {
+        check(
+            path,
+            layout,
+            &expected,
+            excepted(controller),
+            controller,
+            20,
+        )
+        .problems
+        .join("\n")
+    };
+    assert_eq!(problems(&good, &layout(), "basic"), "");
+    let bad = dir.path().join("bad.mcap");
+    let keep = |_: &str, _: usize, d: Vec<u8>| Some(d);
+
+    // 1. The readings' schema without `properties` for the sensors: the viewers drop the topic.
+    let old_readings = |t: &str| (t == topics::READINGS).then_some(OLD_READINGS_SCHEMA);
+    rewrite(&good, &bad, old_readings, keep);
+    let found = problems(&bad, &layout(), "basic");
+    assert!(
+        found.contains(
+            "Error in topic /sensors/readings: Cannot convert undefined or null to object"
+        ),
+        "{found}"
+    );
+
+    // 2. The scalars undeclared, and the layout's old `.RF`, `.DRF`.
+    let old_scalars = |t: &str| (t == topics::SCALARS).then_some(OLD_SCALARS_SCHEMA);
+    rewrite(&good, &bad, old_scalars, keep);
+    let found = problems(&bad, &layout(), "basic");
+    assert!(
+        found.contains("/controller/scalars.rf is not declared in the topic's schema"),
+        "{found}"
+    );
+    let old_layout: serde_json::Value = serde_json::from_str(
+        &LAYOUT
+            .replace("/controller/scalars.rf\"", "/controller/scalars.RF\"")
+            .replace("/controller/scalars.drf\"", "/controller/scalars.DRF\""),
+    )
+    .unwrap();
+    let found = problems(&good, &old_layout, "basic");
+    assert!(
+        found.contains("/controller/scalars.RF gives a value in 0 of"),
+        "{found}"
+    );
+
+    // 3. `/arena` updates holding only the targets: seeks lose the floor, walls and obstacles.
+    rewrite(
+        &good,
+        &bad,
+        |_| None,
+        |topic, i, d| {
+            if topic != topics::ARENA || i == 0 {
+                return Some(d);
+            }
+            let mut update = SceneUpdate::decode(&d[..]).unwrap();
+            update.entities.retain(|e| e.id.starts_with("target/"));
+            let mut out = Vec::new();
+            update.encode(&mut out).unwrap();
+            Some(out)
+        },
+    );
+    let found = problems(&bad, &layout(), "basic");
+    assert!(
+        found.contains("/arena lacks [\"floor\", \"walls\""),
+        "{found}"
+    );
+
+    // 4. The pattern in a frame of no tree; a one-point first trajectory.
+    rewrite(
+        &spark,
+        &bad,
+        |_| None,
+        |topic, i, d| {
+            let mut out = Vec::new();
+            if topic == topics::PATTERN {
+                let mut image = RawImage::decode(&d[..]).unwrap();
+                image.frame_id = "pattern".into();
+                image.encode(&mut out).unwrap();
+            } else if topic == topics::TRAJECTORY && i == 0 {
+                let mut update = SceneUpdate::decode(&d[..]).unwrap();
+                update.entities[0].lines[0].points.truncate(1);
+                update.encode(&mut out).unwrap();
+            } else {
+                return Some(d);
+            }
+            Some(out)
+        },
+    );
+    let found = problems(&bad, &layout(), "spark");
+    assert!(
+        found.contains("frame pattern (used by /perception/pattern) is in no transform tree"),
+        "{found}"
+    );
+    assert!(
+        found.contains("the first /rover/trajectory has 1 point(s)"),
+        "{found}"
+    );
+
+    // 5. No modulation in a baseline's scalars.
+    rewrite(
+        &good,
+        &bad,
+        |_| None,
+        |topic, _, d| {
+            if topic != topics::SCALARS {
+                return Some(d);
+            }
+            let mut doc: serde_json::Value = serde_json::from_slice(&d).unwrap();
+            doc.as_object_mut().unwrap().remove("k_o");
+            Some(serde_json::to_vec(&doc).unwrap())
+        },
+    );
+    let found = problems(&bad, &layout(), "basic");
+    assert!(
+        found.contains("/controller/scalars.k_o gives a value in 0 of"),
+        "{found}"
+    );
 }
