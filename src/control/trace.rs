@@ -5,8 +5,9 @@
 //! as `<role>_raw_px`, `<role>_scaled`, `<role>_attribute`, the target sensors — then the command
 //! the controller chose (`turn_rad`, `step_px`) and what the step did (`in_contact`,
 //! `contact_starts`, `collisions_total` as the world counts collisions, `target_reached`, `x_after_px`, `y_after_px`), and the controller's telemetry scalars (for
-//! `spark`: `rf`, `drf`, `pattern_code`, `new_pattern`, `a_q`, `k_o`, `k_a`, `k_p`; for
-//! `representation` its pattern, reward and memory state) with an `events` list when any.
+//! `spark`: `rf`, `drf`, `pattern_code`, `new_pattern`, `a_q`, `k_o`, `k_a`, `k_p`; for `basic`
+//! and `random` their modulation `k_o`, `k_a`, `k_p`; for `representation` its pattern, reward
+//! and memory state) with an `events` list when any.
 
 use std::fs::File;
 use std::io::{BufWriter, Write};
