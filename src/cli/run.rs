@@ -162,7 +162,13 @@ pub fn run(args: RunArgs) -> Result<()> {
                 version: env!("CARGO_PKG_VERSION").to_string(),
                 parameters: [
                     ("arena_file".to_string(), args.arena.display().to_string()),
-                    ("limits".to_string(), format!("{limits:?}")),
+                    ("max_ticks".to_string(), limits.max_ticks.to_string()),
+                    (
+                        "targets".to_string(),
+                        limits
+                            .targets
+                            .map_or_else(|| "none".to_string(), |t| t.to_string()),
+                    ),
                 ]
                 .into_iter()
                 .collect(),
@@ -177,7 +183,9 @@ pub fn run(args: RunArgs) -> Result<()> {
         }
         None => None,
     };
+    let mut bar = TickProgress::new(&limits, args.json);
     let mut observers = Observers::default();
+    observers.0.push(&mut bar);
     if let Some(t) = trace.as_mut() {
         observers.0.push(t);
     }
@@ -186,6 +194,7 @@ pub fn run(args: RunArgs) -> Result<()> {
     }
     let summary = Episode::run(&mut world, controller, limits, &mut observers)?;
     drop(observers);
+    bar.0.finish_and_clear();
     let name = controller.name().to_string();
     if let Some(path) = &args.save_brain {
         if let Some(c) = &spark {
@@ -269,4 +278,34 @@ pub fn run(args: RunArgs) -> Result<()> {
         );
     }
     Ok(())
+}
+
+/// A progress bar of ticks (and targets) on a terminal, never with `--json`.
+struct TickProgress(indicatif::ProgressBar);
+
+impl TickProgress {
+    fn new(limits: &EpisodeLimits, json: bool) -> Self {
+        use std::io::IsTerminal;
+        if json || !std::io::stderr().is_terminal() {
+            return Self(indicatif::ProgressBar::hidden());
+        }
+        let bar = indicatif::ProgressBar::new(limits.max_ticks);
+        if let Ok(style) = indicatif::ProgressStyle::with_template(
+            "{elapsed_precise} [{bar:30}] {pos}/{len} ticks {msg}",
+        ) {
+            bar.set_style(style.progress_chars("=> "));
+        }
+        Self(bar)
+    }
+}
+
+impl crate::control::EpisodeObserver for TickProgress {
+    fn on_tick(&mut self, world: &World, _record: &crate::control::TickRecord<'_>) -> Result<()> {
+        if world.tick().is_multiple_of(1000) {
+            self.0.set_position(world.tick());
+            self.0
+                .set_message(format!("{} targets", world.targets_found()));
+        }
+        Ok(())
+    }
 }
