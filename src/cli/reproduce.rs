@@ -339,7 +339,10 @@ fn table_section(b: Budget) -> Result<Section> {
                     .to_string()
             }
         },
-        command: "spark-rover turing table --trials 5000 --seed 1".into(),
+        command: format!(
+            "spark-rover turing table --seeds {} --trials {}",
+            b.seeds, b.trials
+        ),
     })
 }
 
@@ -408,7 +411,10 @@ fn subsets_section(out: &Path, b: Budget) -> Result<Section> {
                 100.0 * worst
             )
         },
-        command: "spark-rover turing subsets --trials 2000".into(),
+        command: format!(
+            "spark-rover turing subsets --trials {} --plot subsets.png",
+            b.trials
+        ),
     })
 }
 
@@ -446,7 +452,10 @@ fn basins_section(out: &Path, b: Budget) -> Result<Section> {
             if (m.mean - 39.0).abs() <= 39.0 * 0.25 { "Close" } else { "Different" },
             m.mean
         ),
-        command: "spark-rover turing basins --gamma 20 --res 101 --plot basins.png".into(),
+        command: format!(
+            "spark-rover turing basins --gamma 20 --res {} --seeds {} --plot basins.png",
+            b.res, b.seeds
+        ),
     })
 }
 

@@ -106,6 +106,10 @@ pub struct TableArgs {
     /// Seed of the trials' ChaCha8 stream.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
+    /// Run seeds 1..=N (--trials each) instead of --seed and print each pattern's share as
+    /// mean ± 95 % CI over them (as `reproduce` reports Table 7.1).
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(1..1000))]
+    pub seeds: Option<u64>,
     #[command(flatten)]
     pub model: ModelArgs,
     /// Print one JSON document instead of a table.
@@ -125,6 +129,9 @@ pub struct SubsetsArgs {
     /// Seed (subset k uses seed + k).
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
+    /// Draw the four subsets' most frequent patterns (Fig. 7.6) to this PNG or SVG file.
+    #[arg(long, value_name = "FILE")]
+    pub plot: Option<PathBuf>,
     #[command(flatten)]
     pub model: ModelArgs,
     /// Print one JSON document instead of tables.
@@ -145,6 +152,11 @@ pub struct BasinsArgs {
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
     /// Draw the basin map to this PNG or SVG file.
+    /// Also count the distinct patterns for the second-layer noise seeds 1..=N and print
+    /// their mean ± 95 % CI (as `reproduce` reports Fig. 7.8); the map and --plot stay those
+    /// of --seed.
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(1..1000))]
+    pub seeds: Option<u64>,
     #[arg(long)]
     pub plot: Option<PathBuf>,
     #[command(flatten)]
@@ -276,6 +288,9 @@ struct TableReport {
 fn table(a: TableArgs) -> Result<()> {
     let p = a.model.params(a.gamma)?;
     let cnn = RdCnn::new(p)?;
+    if let Some(n) = a.seeds {
+        return table_over_seeds(&cnn, &a, n);
+    }
     let h = trials::histogram(&cnn, &trials::random_trials(p.cells(), a.trials, a.seed)?)?;
     if a.json {
         return print_json(&TableReport {
@@ -295,6 +310,70 @@ fn table(a: TableArgs) -> Result<()> {
     Ok(())
 }
 
+/// `turing table --seeds N`: each pattern's share over seeds 1..=N.
+fn table_over_seeds(cnn: &RdCnn, a: &TableArgs, n: u64) -> Result<()> {
+    let cells = cnn.params().cells();
+    let hists: Vec<Histogram> = (1..=n)
+        .map(|seed| trials::histogram(cnn, &trials::random_trials(cells, a.trials, seed)?))
+        .collect::<Result<_>>()?;
+    // The patterns in the order of their pooled count.
+    let mut pooled: std::collections::BTreeMap<u64, usize> = Default::default();
+    for h in &hists {
+        for q in &h.patterns {
+            *pooled.entry(q.code).or_default() += q.count;
+        }
+    }
+    let mut codes: Vec<(u64, usize)> = pooled.into_iter().collect();
+    codes.sort_by(|x, y| y.1.cmp(&x.1).then(x.0.cmp(&y.0)));
+    #[derive(Serialize)]
+    struct Share {
+        code: u64,
+        percent: crate::experiment::MeanCi,
+    }
+    let shares: Vec<Share> = codes
+        .iter()
+        .map(|&(code, _)| Share {
+            code,
+            percent: crate::experiment::mean_ci95(
+                &hists
+                    .iter()
+                    .map(|h| {
+                        100.0
+                            * h.patterns
+                                .iter()
+                                .find(|q| q.code == code)
+                                .map_or(0.0, |q| q.fraction)
+                    })
+                    .collect::<Vec<_>>(),
+            ),
+        })
+        .collect();
+    if a.json {
+        #[derive(Serialize)]
+        struct Doc {
+            gamma: f64,
+            seeds: u64,
+            trials_per_seed: usize,
+            patterns: Vec<Share>,
+        }
+        return print_json(&Doc {
+            gamma: cnn.params().gamma,
+            seeds: n,
+            trials_per_seed: a.trials,
+            patterns: shares,
+        });
+    }
+    println!(
+        "Table 7.1 — seeds 1..={n} × {} trials, γ = {}: share of each pattern, mean ± 95 % CI over seeds",
+        a.trials,
+        cnn.params().gamma
+    );
+    for s in shares.iter().take(16) {
+        println!("  {:>12} {:>16}", s.code, format!("{:.1} %", s.percent));
+    }
+    Ok(())
+}
+
 #[derive(Serialize)]
 struct SubsetReport {
     subset: usize,
@@ -307,6 +386,9 @@ struct SubsetReport {
 
 fn subsets(a: SubsetsArgs) -> Result<()> {
     let p = a.model.params(a.gamma)?;
+    if let Some(path) = &a.plot {
+        plot::check_output(path)?;
+    }
     let cnn = RdCnn::new(p)?;
     let mut out = Vec::new();
     for (k, (corners, expected)) in trials::SUBSETS.iter().enumerate() {
@@ -320,6 +402,24 @@ fn subsets(a: SubsetsArgs) -> Result<()> {
             converged: h.converged,
             patterns: h.patterns,
         });
+    }
+    if let Some(path) = &a.plot {
+        let panels: Vec<plot::SubsetBars> = out
+            .iter()
+            .map(|s| plot::SubsetBars {
+                title: format!(
+                    "Subset {} (corners {:?}) → {}",
+                    s.subset, s.corners, s.expected
+                ),
+                bars: s
+                    .patterns
+                    .iter()
+                    .take(6)
+                    .map(|q| (q.code, q.fraction))
+                    .collect(),
+            })
+            .collect();
+        plot::subset_bars(path, &panels)?;
     }
     if a.json {
         #[derive(Serialize)]
@@ -364,6 +464,15 @@ fn basins(a: BasinsArgs) -> Result<()> {
     }
     let cnn = RdCnn::new(p)?;
     let map = trials::basins(&cnn, a.res, a.seed)?;
+    let over_seeds = match a.seeds {
+        Some(n) => {
+            let counts: Vec<f64> = (1..=n)
+                .map(|seed| trials::basins(&cnn, a.res, seed).map(|m| m.distinct() as f64))
+                .collect::<Result<_>>()?;
+            Some((crate::experiment::mean_ci95(&counts), counts))
+        }
+        None => None,
+    };
     if let Some(path) = &a.plot {
         plot::basin_map(
             path,
@@ -382,6 +491,10 @@ fn basins(a: BasinsArgs) -> Result<()> {
             seed: u64,
             distinct: usize,
             patterns: &'a [trials::PatternCount],
+            #[serde(skip_serializing_if = "Option::is_none")]
+            distinct_over_seeds: Option<crate::experiment::MeanCi>,
+            #[serde(skip_serializing_if = "Option::is_none")]
+            distinct_per_seed: Option<&'a [f64]>,
         }
         return print_json(&Doc {
             gamma: p.gamma,
@@ -389,13 +502,22 @@ fn basins(a: BasinsArgs) -> Result<()> {
             seed: a.seed,
             distinct: map.distinct(),
             patterns: &map.histogram.patterns,
+            distinct_over_seeds: over_seeds.as_ref().map(|o| o.0),
+            distinct_per_seed: over_seeds.as_ref().map(|o| o.1.as_slice()),
         });
     }
     println!(
         "Fig. 7.8 — basins at γ = {}: C(1,{}) and C({},1) over [−1, 1]² ({}×{}), other x1 = 0",
         p.gamma, p.cols, p.rows, a.res, a.res
     );
-    println!("  distinct patterns: {}", map.distinct());
+    println!("  distinct patterns: {} (seed {})", map.distinct(), a.seed);
+    if let Some((m, counts)) = &over_seeds {
+        println!(
+            "  over noise seeds 1..={}: {m:.1} (mean ± 95 % CI); per seed {:?}",
+            counts.len(),
+            counts
+        );
+    }
     print_histogram(&map.histogram, 12);
     if let Some(path) = &a.plot {
         println!("  basin map written to {}", path.display());
