@@ -132,6 +132,9 @@ pub struct SubsetsArgs {
     /// Draw the four subsets' most frequent patterns (Fig. 7.6) to this PNG or SVG file.
     #[arg(long, value_name = "FILE")]
     pub plot: Option<PathBuf>,
+    /// Replace an existing --plot file.
+    #[arg(long)]
+    pub force: bool,
     #[command(flatten)]
     pub model: ModelArgs,
     /// Print one JSON document instead of tables.
@@ -394,6 +397,7 @@ fn subsets(a: SubsetsArgs) -> Result<()> {
     let p = a.model.params(a.gamma)?;
     if let Some(path) = &a.plot {
         plot::check_output(path)?;
+        crate::output::check_file(path, a.force)?;
     }
     let cnn = RdCnn::new(p)?;
     let mut out = Vec::new();
