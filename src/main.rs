@@ -14,10 +14,16 @@ fn main() {
     let cli = spark_rover::cli::Cli::parse();
     let result = spark_rover::cli::dispatch(cli);
     if let Err(err) = &result {
-        eprintln!("error: {err}");
+        let mut said = err.to_string();
+        eprintln!("error: {said}");
         let mut source = err.source();
         while let Some(cause) = source {
-            eprintln!("  caused by: {cause}");
+            // A cause the message already quotes is not printed again.
+            let text = cause.to_string();
+            if !said.contains(&text) {
+                eprintln!("  caused by: {text}");
+                said.push_str(&text);
+            }
             source = cause.source();
         }
     }

@@ -39,8 +39,9 @@ pub struct RunArgs {
     /// Seed of every random stream (targets, controller).
     #[arg(long, value_name = "S", default_value_t = 0)]
     pub seed: u64,
-    /// Stop after N control ticks.
-    #[arg(long, value_name = "N", conflicts_with = "targets")]
+    /// Stop after N control ticks (N ≥ 1).
+    #[arg(long, value_name = "N", conflicts_with = "targets",
+          value_parser = clap::value_parser!(u64).range(1..))]
     pub ticks: Option<u64>,
     /// Stop after K targets are reached.
     #[arg(long, value_name = "K")]
