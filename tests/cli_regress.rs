@@ -74,29 +74,18 @@ fn bless_then_check_then_a_changed_count_fails_with_exit_1() {
 fn bad_input_exits_2() {
     let dir = tempfile::tempdir().unwrap();
     let golden = dir.path().join("g.json");
+    let g = golden.to_str().unwrap();
+    let arena = concat!(env!("CARGO_MANIFEST_DIR"), "/arenas/spark-testing.ron");
+    let bless = |extra: &[&'static str]| {
+        let mut v = vec!["regress", "--bless", "--golden", g, "--arena", arena];
+        v.extend_from_slice(extra);
+        v
+    };
     for args in [
         vec!["regress", "--golden", "/nonexistent/g.json"],
-        vec!["regress", "--bless", "--golden", golden.to_str().unwrap()],
-        vec![
-            "regress",
-            "--bless",
-            "--golden",
-            golden.to_str().unwrap(),
-            "--arena",
-            concat!(env!("CARGO_MANIFEST_DIR"), "/arenas/spark-testing.ron"),
-            "--controller",
-            "nope",
-        ],
-        vec![
-            "regress",
-            "--bless",
-            "--golden",
-            golden.to_str().unwrap(),
-            "--arena",
-            concat!(env!("CARGO_MANIFEST_DIR"), "/arenas/spark-testing.ron"),
-            "--seeds",
-            "5-1",
-        ],
+        vec!["regress", "--bless", "--golden", g],
+        bless(&["--controller", "nope"]),
+        bless(&["--seeds", "5-1"]),
     ] {
         let out = bin().args(&args).output().unwrap();
         assert_eq!(

@@ -756,13 +756,13 @@ fn spark_section(out: &Path, b: Budget) -> Result<(Section, Option<crate::contro
         } else {
             "does not improve"
         },
-        mean_of(r.per_seed.iter().map(|s| s.fixed.contact_starts_per_target)),
-        mean_of(
+        contact_starts_mean(r.per_seed.iter().map(|s| s.fixed.contact_starts_per_target)),
+        contact_starts_mean(
             r.per_seed
                 .iter()
                 .map(|s| s.random.contact_starts_per_target)
         ),
-        mean_of(
+        contact_starts_mean(
             r.per_seed
                 .iter()
                 .map(|s| s.learned.contact_starts_per_target)
@@ -866,12 +866,7 @@ fn record_episodes(
     Ok(done)
 }
 
-/// The mean of some values (0 for none).
-fn mean_of(v: impl Iterator<Item = f64>) -> f64 {
-    let (n, sum) = v.fold((0usize, 0.0), |(n, s), x| (n + 1, s + x));
-    if n == 0 {
-        0.0
-    } else {
-        sum / n as f64
-    }
+/// Mean contact starts per target over the seeds, for one of the three final tests.
+fn contact_starts_mean(v: impl Iterator<Item = f64>) -> f64 {
+    mean_ci95(&v.collect::<Vec<_>>()).mean
 }

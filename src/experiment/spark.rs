@@ -685,15 +685,8 @@ pub fn run_seed_from(
             ),
         ),
         RandomReading::UntrainedBrain => {
-            let brain = match initial {
-                Some(b) => SparkBrain {
-                    patterns: crate::perception::PatternVector::new(b.params.pattern_capacity),
-                    sensing: Default::default(),
-                    actions: 0,
-                    params: b.params.clone(),
-                },
-                None => SparkBrain::new(p.spark.clone())?,
-            };
+            // A fresh brain of the same constants: nothing learned.
+            let brain = SparkBrain::new(initial.map_or(&p.spark, |b| &b.params).clone())?;
             let mut c = SparkController::from_brain(brain, seed)?.named("random");
             c.set_learning(false);
             Box::new(c)

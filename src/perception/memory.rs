@@ -581,8 +581,8 @@ mod tests {
         assert_eq!(acted(&mut m, &far), None);
     }
 
-    #[test]
-    fn failures_lower_validity_and_clear_the_sequence() {
+    /// An open-loop memory whose LTM holds one promoted two-entry sequence.
+    fn open_loop_with_one_sequence() -> Memory<u64> {
         let mut m = Memory::new(MemoryParams {
             replay: ReplayMode::OpenLoop,
             ..Default::default()
@@ -590,6 +590,12 @@ mod tests {
         m.record(entry(0, 0.3));
         m.record(entry(1, 0.3));
         m.target_reached();
+        m
+    }
+
+    #[test]
+    fn failures_lower_validity_and_clear_the_sequence() {
+        let mut m = open_loop_with_one_sequence();
         let here = [obj(0.3, Some(0)), obj(1.0, None)];
         // Followed to its end without a target: 0.5 − 0.15.
         assert_eq!(acted(&mut m, &here), Some(0));
@@ -670,13 +676,7 @@ mod tests {
     fn a_sequence_is_cleared_after_three_failures_not_two() {
         // valid 0.5, each failure −0.15, cleared under 0.2: 0.35, 0.20 (kept), 0.05 (cleared).
         // In floating point 0.5 − 0.15 − 0.15 = 0.19999…, which cleared it after two.
-        let mut m = Memory::new(MemoryParams {
-            replay: ReplayMode::OpenLoop,
-            ..Default::default()
-        });
-        m.record(entry(0, 0.3));
-        m.record(entry(1, 0.3));
-        m.target_reached();
+        let mut m = open_loop_with_one_sequence();
         let here = [obj(0.3, Some(0)), obj(1.0, None)];
         for failures in 1..=3 {
             assert_eq!(acted(&mut m, &here), Some(0), "failure {failures}");
