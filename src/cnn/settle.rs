@@ -36,6 +36,48 @@ use crate::error::{Error, Result};
 #[path = "settle_avx512.rs"]
 mod avx512;
 
+/// The settle loops, by CPU and grid; all give bit-identical results (a test checks it).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Kernel {
+    /// 4 × 4 grid, the hand-written AVX-512 kernel (AVX-512F and DQ).
+    #[cfg(target_arch = "x86_64")]
+    Avx512x16,
+    /// 4 × 4 grid, the portable loop compiled for AVX2 and FMA.
+    #[cfg(target_arch = "x86_64")]
+    Avx2x16,
+    /// Any grid, the portable loop compiled for AVX2 and FMA.
+    #[cfg(target_arch = "x86_64")]
+    Avx2Any,
+    /// 4 × 4 grid, the portable loop.
+    Portable16,
+    /// Any grid, the portable loop.
+    PortableAny,
+}
+
+impl Kernel {
+    /// The fastest loop this CPU supports for an `n`-cell grid.
+    fn detect(n: usize) -> Self {
+        #[cfg(target_arch = "x86_64")]
+        {
+            let avx512 = std::arch::is_x86_feature_detected!("avx512f")
+                && std::arch::is_x86_feature_detected!("avx512dq");
+            let avx2 = std::arch::is_x86_feature_detected!("avx2")
+                && std::arch::is_x86_feature_detected!("fma");
+            match (n == 16, avx512, avx2) {
+                (true, true, _) => return Kernel::Avx512x16,
+                (true, false, true) => return Kernel::Avx2x16,
+                (false, _, true) => return Kernel::Avx2Any,
+                _ => {}
+            }
+        }
+        if n == 16 {
+            Kernel::Portable16
+        } else {
+            Kernel::PortableAny
+        }
+    }
+}
+
 /// See [`RdCnn::max_level`]: the time after which the step ladder loses a rung, in time units.
 pub const LATE_SETTLE_TIME: f64 = 40.0;
 
@@ -91,6 +133,8 @@ pub struct RdCnn {
     step1: Vec<EtdMatrices>,
     /// The same for the second layer.
     step2: Vec<EtdMatrices>,
+    /// The settle loop this CPU runs, chosen once in [`RdCnn::new`].
+    kernel: Kernel,
     /// Both layers' matrices per rung, aligned for the AVX-512 kernel (4 × 4 grids only).
     #[cfg(target_arch = "x86_64")]
     packed16: Vec<Box<avx512::Packed16>>,
@@ -347,6 +391,7 @@ impl RdCnn {
         let g1 = &a1 * (&eye * (1.0 + params.mu + params.epsilon) - &g2 * params.s);
         Ok(Self {
             params,
+            kernel: Kernel::detect(n),
             n,
             lap,
             steps_h,
@@ -434,31 +479,24 @@ impl RdCnn {
     /// Settle from first-layer states `x1` and second-layer states `x2` (row-major, M·N each).
     pub fn settle(&self, x1: &[f64], x2: &[f64]) -> Result<Settled> {
         self.check_input(x1, x2)?;
-        if self.n == 16 {
+        Ok(match self.kernel {
+            // SAFETY (all three): `Kernel::detect` chose the variant only after checking that
+            // this CPU has the features its function is compiled for, and `kernel` is private
+            // and never changed after `new`.
             #[cfg(target_arch = "x86_64")]
-            {
-                if std::arch::is_x86_feature_detected!("avx512f")
-                    && std::arch::is_x86_feature_detected!("avx512dq")
-                {
-                    // SAFETY: the CPU supports AVX-512F and DQ, checked just above.
-                    return Ok(unsafe { self.settle_16_avx512(x1, x2) });
-                }
-                if std::arch::is_x86_feature_detected!("avx2")
-                    && std::arch::is_x86_feature_detected!("fma")
-                {
-                    // SAFETY: the CPU supports AVX2 and FMA, checked just above.
-                    return Ok(unsafe { self.settle_16_avx2(x1, x2) });
-                }
-            }
-            return Ok(self.settle_core::<16>(x1, x2));
-        }
-        #[cfg(target_arch = "x86_64")]
-        if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
-        {
-            // SAFETY: the CPU supports AVX2 and FMA, checked just above.
-            return Ok(unsafe { self.settle_any_avx2(x1, x2) });
-        }
-        Ok(self.settle_core::<MAX_CELLS>(x1, x2))
+            Kernel::Avx512x16 => unsafe { self.settle_16_avx512(x1, x2) },
+            #[cfg(target_arch = "x86_64")]
+            Kernel::Avx2x16 => unsafe { self.settle_16_avx2(x1, x2) },
+            #[cfg(target_arch = "x86_64")]
+            Kernel::Avx2Any => unsafe { self.settle_any_avx2(x1, x2) },
+            Kernel::Portable16 => self.settle_core::<16>(x1, x2),
+            Kernel::PortableAny => self.settle_core::<MAX_CELLS>(x1, x2),
+        })
+    }
+
+    /// The settle loop this CPU runs for this grid (chosen once, when the network was built).
+    pub fn kernel(&self) -> Kernel {
+        self.kernel
     }
 
     /// Any grid, compiled for AVX2 and FMA (the fused multiply-adds in hardware, not libm).
@@ -695,6 +733,7 @@ mod tests {
 
     #[test]
     fn portable_and_specialised_paths_agree_bit_for_bit() {
+        let mut skipped = std::collections::BTreeSet::new();
         for (gamma, inputs) in [
             (5.0, trials::random_trials(16, 40, 5).unwrap()),
             (20.0, robot_inputs(40, 6)),
@@ -710,11 +749,15 @@ mod tests {
                         && std::arch::is_x86_feature_detected!("avx512dq")
                     {
                         others.push(unsafe { cnn.settle_16_avx512(&t.x1, &t.x2) });
+                    } else {
+                        skipped.insert("the AVX-512 kernel (no AVX-512F/DQ on this CPU)");
                     }
                     if std::arch::is_x86_feature_detected!("avx2")
                         && std::arch::is_x86_feature_detected!("fma")
                     {
                         others.push(unsafe { cnn.settle_16_avx2(&t.x1, &t.x2) });
+                    } else {
+                        skipped.insert("the AVX2 + FMA loop (no AVX2/FMA on this CPU)");
                     }
                 }
                 for other in &others {
@@ -727,6 +770,22 @@ mod tests {
                 }
             }
         }
+        #[cfg(not(target_arch = "x86_64"))]
+        {
+            skipped.insert("the AVX-512 kernel (not an x86-64 build)");
+            skipped.insert("the AVX2 + FMA loop (not an x86-64 build)");
+        }
+        // A path this CPU cannot run is not checked here: say so, loudly, instead of passing
+        // as if it had been (the kernel that runs is `RdCnn::kernel`).
+        for what in &skipped {
+            eprintln!("WARNING: bit-identity NOT checked for {what}");
+        }
+        let cnn = RdCnn::new(RdCnnParams::with_gamma(20.0)).unwrap();
+        let others_checked = 2 - skipped.len();
+        println!(
+            "kernel {:?}; specialised x86 paths checked: {others_checked} of 2",
+            cnn.kernel()
+        );
     }
 
     #[test]

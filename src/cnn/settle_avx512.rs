@@ -13,21 +13,27 @@ use std::arch::x86_64::{
 
 use super::{widen, RdCnn, Settled, Snap, F};
 
-/// One rung's ETD matrices for both layers, 64-byte aligned, column-major 16 × 16.
+/// One 16 × 16 matrix, column-major, 64-byte aligned: `acc4` reads each column with
+/// `vmovaps`, which faults on an address that is not a multiple of 64, so the alignment is
+/// part of the type rather than a property of where the matrix happens to sit.
 #[derive(Debug, Clone)]
 #[repr(C, align(64))]
+pub(super) struct Matrix16([F; 256]);
+
+/// One rung's ETD matrices for both layers.
+#[derive(Debug, Clone)]
 pub(super) struct Packed16 {
-    exp1: [F; 256],
-    phi1_1: [F; 256],
-    phi2_1: [F; 256],
-    exp2: [F; 256],
-    phi1_2: [F; 256],
-    phi2_2: [F; 256],
+    exp1: Matrix16,
+    phi1_1: Matrix16,
+    phi2_1: Matrix16,
+    exp2: Matrix16,
+    phi1_2: Matrix16,
+    phi2_2: Matrix16,
 }
 
 impl Packed16 {
     pub(super) fn new(l1: &super::EtdMatrices, l2: &super::EtdMatrices) -> Box<Self> {
-        let copy = |m: &[F]| -> [F; 256] { m.try_into().expect("a 16 × 16 matrix") };
+        let copy = |m: &[F]| -> Matrix16 { Matrix16(m.try_into().expect("a 16 × 16 matrix")) };
         Box::new(Self {
             exp1: copy(&l1.exp),
             phi1_1: copy(&l1.phi1),
@@ -61,9 +67,13 @@ impl Lanes {
 /// spills, which costs more than the multiply-adds.)
 #[inline]
 #[target_feature(enable = "avx512f")]
-fn acc4(m: &[F; 256], x: &Lanes, acc: &mut [__m512; 4]) {
+fn acc4(m: &Matrix16, x: &Lanes, acc: &mut [__m512; 4]) {
     let [mut a0, mut a1, mut a2, mut a3] = *acc;
-    // SAFETY: reads the 256 floats of `m` and the 16 of `x`, both in bounds; no stack use.
+    // SAFETY: the caller's CPU has AVX-512F (`target_feature`, checked once when the kernel
+    // was chosen, see `Kernel`). The asm reads the 256 floats of `m` (16 columns of 64 bytes
+    // at offsets 0..960) and the 16 of `x`, all in bounds; every `vmovaps` address is
+    // `m + 64·k`, 64-byte aligned because `Matrix16` is `align(64)`; the broadcasts need no
+    // alignment. No stack use, no flags changed.
     unsafe {
         std::arch::asm!(
             "vmovaps {t0}, zmmword ptr [{m} + 0]",
@@ -98,7 +108,7 @@ fn acc4(m: &[F; 256], x: &Lanes, acc: &mut [__m512; 4]) {
             "vfmadd231ps {a2}, {t2}, dword ptr [{x} + 56]{{1to16}}",
             "vmovaps {t3}, zmmword ptr [{m} + 960]",
             "vfmadd231ps {a3}, {t3}, dword ptr [{x} + 60]{{1to16}}",
-            m = in(reg) m.as_ptr(),
+            m = in(reg) m.0.as_ptr(),
             x = in(reg) x.0.as_ptr(),
             a0 = inout(zmm_reg) a0,
             a1 = inout(zmm_reg) a1,
