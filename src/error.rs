@@ -30,6 +30,10 @@ pub enum Error {
         #[source]
         source: std::io::Error,
     },
+    /// The `--live` address does not parse, does not resolve or cannot be bound (in use, not
+    /// local, no permission).
+    #[error("cannot serve --live on {addr}: {reason}")]
+    LiveAddress { addr: String, reason: String },
     /// An arena file that does not parse or makes no sense.
     #[error(transparent)]
     Arena(#[from] crate::sim::ArenaError),
@@ -56,6 +60,7 @@ impl Error {
             | Error::AlreadyExists { .. }
             | Error::BadRecording { .. }
             | Error::Unreadable { .. }
+            | Error::LiveAddress { .. }
             | Error::Arena(_) => 2,
             Error::Plot(_) | Error::Record(_) | Error::Regression(_) | Error::Io(_) => 1,
             Error::Interrupted(_) => crate::interrupt::exit_code().unwrap_or(130),

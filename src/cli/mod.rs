@@ -7,6 +7,7 @@ use crate::error::Result;
 
 pub mod experiment;
 pub mod inspect;
+pub mod live;
 pub mod merge;
 pub mod regress;
 pub mod reproduce;

@@ -16,6 +16,7 @@ use crate::sim::{Arena, World};
 
 /// Arguments of `spark-rover run`.
 #[derive(Debug, Args)]
+#[command(group(clap::ArgGroup::new("streams").multiple(true).args(["record", "live"])))]
 #[command(after_help = concat!("\
 Examples:
   spark-rover run --arena arenas/spark-testing.ron --controller basic --targets 10
@@ -23,6 +24,9 @@ Examples:
       --ticks 5000 --trace out.jsonl --json
   spark-rover run --arena arenas/spark-testing.ron --controller basic --targets 10 \\
       --record recordings/basic.mcap      # open in Foxglove with assets/foxglove-layout.json
+  spark-rover run --arena arenas/spark-learning.ron --controller spark --ticks 100000 \\
+      --live --speed 5                    # watch it learn: Foxglove → Open connection →
+                                          # ws://127.0.0.1:8765 (assets/FOXGLOVE.md)
 
 Without --ticks or --targets the episode runs 10000 ticks. With --targets the episode is capped
 at 1000000 ticks. The trace has one JSON object per tick (pandas: read_json(path, lines=True)).
@@ -52,9 +56,12 @@ pub struct RunArgs {
     /// Record the episode to this MCAP file, for replay in Foxglove (assets/FOXGLOVE.md).
     #[arg(long, value_name = "FILE.mcap")]
     pub record: Option<PathBuf>,
-    /// Record the per-tick topics every K ticks only (events are always recorded).
-    #[arg(long, value_name = "K", default_value_t = 1, requires = "record")]
+    /// Record (and stream, with --live) the per-tick topics every K ticks only (events are
+    /// always recorded).
+    #[arg(long, value_name = "K", default_value_t = 1, requires = "streams")]
     pub record_every: u64,
+    #[command(flatten)]
+    pub live: super::live::LiveArgs,
     /// Replace existing output files (--record, --trace, --save-brain).
     #[arg(long)]
     pub force: bool,
@@ -124,6 +131,8 @@ pub fn run(args: RunArgs) -> Result<()> {
         .file(args.record.as_deref())
         .file(args.save_brain.as_deref())
         .check()?;
+    // The live server binds now, before any work: a busy address fails here.
+    let live = args.live.start(Some(1.0))?;
     let mut repr: Option<RepresentationController> = None;
     let mut spark: Option<SparkController> = None;
     let mut other: Option<Box<dyn Controller>> = None;
@@ -170,8 +179,9 @@ pub fn run(args: RunArgs) -> Result<()> {
         .as_deref()
         .map(|p| TraceWriter::create_with(p, args.force))
         .transpose()?;
-    let mut recorder = match &args.record {
-        Some(path) => {
+    let mut recorder = match (&args.record, &live) {
+        (None, None) => None,
+        (path, live) => {
             let metadata = RunMetadata {
                 arena: arena.name.clone(),
                 controller: controller.name().to_string(),
@@ -194,11 +204,15 @@ pub fn run(args: RunArgs) -> Result<()> {
                 every_ticks: args.record_every,
                 ..RecordOptions::default()
             };
-            Some(McapObserver::create(
-                path, args.force, &metadata, &arena, &world, options,
+            Some(McapObserver::open(
+                path.as_deref().map(|p| (p, args.force)),
+                live.as_ref(),
+                &metadata,
+                &arena,
+                &world,
+                options,
             )?)
         }
-        None => None,
     };
     let mut bar = TickProgress::new(&limits, args.json);
     let mut observers = Observers::default();
@@ -209,8 +223,13 @@ pub fn run(args: RunArgs) -> Result<()> {
     if let Some(r) = recorder.as_mut() {
         observers.0.push(r);
     }
-    let summary = Episode::run(&mut world, controller, limits, &mut observers)?;
+    let summary = Episode::run(&mut world, controller, limits, &mut observers);
     drop(observers);
+    if let Some(server) = &live {
+        // The end of the run, or Ctrl-C: close the clients' connections.
+        server.shutdown();
+    }
+    let summary = summary?;
     bar.0.finish_and_clear();
     let name = controller.name().to_string();
     if let Some(path) = &args.save_brain {

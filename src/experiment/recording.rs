@@ -1,35 +1,79 @@
-//! `--record-dir` for the experiments: which episodes are written to MCAP, and their names.
+//! `--record-dir` and `--live` for the experiments: which episodes are written to MCAP, and
+//! their names; which are streamed live.
 
 use std::path::PathBuf;
+use std::sync::Arc;
 
 use crate::control::{EpisodeObserver, EpisodeSummary};
 use crate::error::Result;
-use crate::record::{McapObserver, RecordOptions, RunMetadata};
+use crate::record::{LiveServer, McapObserver, RecordOptions, RunMetadata};
 use crate::sim::{Arena, World};
 
 /// Where an experiment records its episodes: one MCAP file per test episode at full rate, and
 /// each learning run with every `learning_every`-th tick (its events all kept), named
-/// `{experiment}-{phase}-{controller}-seed{S}.mcap` in `dir`.
-#[derive(Debug, Clone, PartialEq)]
+/// `{experiment}-{phase}-{controller}-seed{S}.mcap` in `dir`; and which it streams live: every
+/// episode of one seed, in turn, with the same messages.
+#[derive(Debug, Clone)]
 pub struct RecordPlan {
-    /// The folder (created and checked writable by the command line before any work).
-    pub dir: PathBuf,
+    /// The folder (created and checked writable by the command line before any work); `None`
+    /// to stream live only.
+    pub dir: Option<PathBuf>,
     /// Learning runs record the per-tick topics of every this-many-th tick. Default 100.
     pub learning_every: u64,
+    /// The live stream, if any.
+    pub live: Option<LivePlan>,
+}
+
+/// `--live` of an experiment: the server, and the seed whose episodes it shows (the seeds run
+/// in parallel; one viewer follows one rover).
+#[derive(Debug, Clone)]
+pub struct LivePlan {
+    /// The running server.
+    pub server: Arc<LiveServer>,
+    /// The seed streamed (the first of the run's seeds).
+    pub seed: u64,
 }
 
 /// The default [`RecordPlan::learning_every`].
 pub const DEFAULT_LEARNING_EVERY: u64 = 100;
 
 impl RecordPlan {
-    /// The file a phase's episode goes to.
-    pub fn path(&self, experiment: &str, phase: &str, controller: &str, seed: u64) -> PathBuf {
-        self.dir
-            .join(format!("{experiment}-{phase}-{controller}-seed{seed}.mcap"))
+    /// The plan of `--record-dir DIR`, `--record-every K` and `--live` (which streams the
+    /// first of `seeds`); `None` with neither a folder nor a server.
+    pub fn new(
+        dir: Option<PathBuf>,
+        learning_every: u64,
+        live: Option<Arc<LiveServer>>,
+        seeds: &[u64],
+    ) -> Option<Self> {
+        if dir.is_none() && live.is_none() {
+            return None;
+        }
+        Some(Self {
+            dir,
+            learning_every,
+            live: live
+                .zip(seeds.first())
+                .map(|(server, &seed)| LivePlan { server, seed }),
+        })
     }
 
-    /// Open the recording of one episode in `world` (an existing file of the same name is
-    /// replaced, as the experiments' other outputs are).
+    /// The file a phase's episode goes to (with a folder).
+    pub fn path(
+        &self,
+        experiment: &str,
+        phase: &str,
+        controller: &str,
+        seed: u64,
+    ) -> Option<PathBuf> {
+        self.dir
+            .as_ref()
+            .map(|dir| dir.join(format!("{experiment}-{phase}-{controller}-seed{seed}.mcap")))
+    }
+
+    /// Open the recording and/or the live stream of one episode in `world` (an existing file
+    /// of the same name is replaced, as the experiments' other outputs are); `None` when this
+    /// episode is neither recorded nor streamed.
     #[allow(clippy::too_many_arguments)]
     pub fn open(
         &self,
@@ -40,7 +84,7 @@ impl RecordPlan {
         arena: &Arena,
         world: &World,
         learning: bool,
-    ) -> Result<McapObserver> {
+    ) -> Result<Option<McapObserver>> {
         let every = if learning {
             self.learning_every.max(1)
         } else {
@@ -58,9 +102,18 @@ impl RecordPlan {
             ]
             .into(),
         };
-        McapObserver::create(
-            &self.path(experiment, phase, controller, seed),
-            true,
+        let path = self.path(experiment, phase, controller, seed);
+        let live = self
+            .live
+            .as_ref()
+            .filter(|live| live.seed == seed)
+            .map(|live| &live.server);
+        if path.is_none() && live.is_none() {
+            return Ok(None);
+        }
+        McapObserver::open(
+            path.as_deref().map(|p| (p, true)),
+            live,
             &metadata,
             arena,
             world,
@@ -69,6 +122,7 @@ impl RecordPlan {
                 ..RecordOptions::default()
             },
         )
+        .map(Some)
     }
 }
 

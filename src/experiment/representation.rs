@@ -191,7 +191,8 @@ fn run_cycles(
                     r.learning,
                 )
             })
-            .transpose()?,
+            .transpose()?
+            .flatten(),
     );
     let mut ticks = 0u64;
     let mut found = 0u64;

@@ -299,7 +299,8 @@ fn run_test_recorded(
                 false,
             )
         })
-        .transpose()?,
+        .transpose()?
+        .flatten(),
     );
     run_test_in(&mut world, controller, p, record_trajectory, rec.observer())
 }
@@ -572,7 +573,8 @@ pub fn run_seed_from(
                 true,
             )
         })
-        .transpose()?,
+        .transpose()?
+        .flatten(),
     );
     let mut window: VecDeque<f64> = VecDeque::with_capacity(p.a_q_window);
     let mut window_sum = 0.0;

@@ -2,7 +2,9 @@
 //! [`TickFrame`]s each tick (the glue between `sim`/`control` and the plain-data recorder).
 
 use std::path::Path;
+use std::sync::Arc;
 
+use super::live::{LiveServer, Pacer};
 use super::{
     ArenaScene, Event, EventKind, McapRecorder, PatternFrame, Pose2, Ray, RecordOptions,
     RecordingSummary, RunMetadata, SensorReading, Shape, ShapeKind, TargetMark, TargetState,
@@ -371,22 +373,50 @@ impl FrameBuilder {
     }
 }
 
-/// Records an episode to MCAP, one frame per tick.
+/// Records an episode to MCAP, one frame per tick, and/or streams it live
+/// ([`super::live::LiveServer`]).
 ///
 /// On the episode's thread it only copies the tick (a [`RawTick`], allocation-free once the
-/// writer hands ticks back); the frame is built on the recorder's writer thread.
+/// writer hands ticks back); the frame is built on the recorder's writer thread. With a file
+/// and the live server, that one writer logs each message to both.
+///
+/// Live without a file: while no client is subscribed the observer only counts the tick (no
+/// copy, no writer); when one subscribes it starts a writer from the world as it is then (the
+/// scene at once, the path drawn from then on, `targets` counted from the episode's start,
+/// `drf` 0 on that first tick), and stops it when the last one leaves.
 ///
 /// An episode may span several worlds (an experiment that restarts the rover in a fresh world
 /// after a failed cycle): the recording's tick and time then continue from the last tick
 /// instead of going back to zero.
 pub struct McapObserver {
+    /// The file's writer (with the live channels too when both), or the live-only writer
+    /// while a client watches.
     recorder: Option<McapRecorder>,
+    /// Live without a file.
+    live: Option<LiveOnly>,
+    /// `--speed`: keeps simulated time behind real time × speed.
+    pacer: Option<Pacer>,
+    /// Whether ticks go to the writer one by one (paced live streams).
+    flush_every_tick: bool,
     /// Added to the world's tick, so that a restarted world continues the recording's clock.
     tick_offset: u64,
     /// The last tick recorded (with the offset).
     last_tick: Option<u64>,
     last_targets: Vec<TargetMark>,
     summary: Option<RecordingSummary>,
+}
+
+/// The state of a live-only stream kept while nobody watches: enough to start a writer that
+/// continues the episode's counts when a client subscribes.
+struct LiveOnly {
+    server: Arc<LiveServer>,
+    /// The arena without its targets' current state (filled in when a writer starts).
+    scene: ArenaScene,
+    options: RecordOptions,
+    /// Ticks of the episode so far, streamed or not.
+    ticks: u64,
+    /// Targets reached so far.
+    targets_found: u64,
 }
 
 impl McapObserver {
@@ -400,13 +430,74 @@ impl McapObserver {
         world: &World,
         options: RecordOptions,
     ) -> Result<Self> {
+        Self::open(Some((path, force)), None, metadata, arena, world, options)
+    }
+
+    /// A recording to `file` (path, force), a live stream to `live`, or both (the same
+    /// messages to each). `live`'s pacing ([`LiveServer::speed`]) paces the episode. Each
+    /// observer with `live` is a new episode for its clients ([`LiveServer::new_episode`],
+    /// named `name` of the metadata's controller and seed).
+    pub fn open(
+        file: Option<(&Path, bool)>,
+        live: Option<&Arc<LiveServer>>,
+        metadata: &RunMetadata,
+        arena: &Arena,
+        world: &World,
+        options: RecordOptions,
+    ) -> Result<Self> {
         let scene = arena_scene(arena, world);
         let last_targets = scene.targets.clone();
-        let builder = FrameBuilder::new(world);
-        let recorder =
-            McapRecorder::create_inner(path, force, metadata, &scene, options, Some(builder))?;
+        let paced = live.and_then(|l| l.speed());
+        let recorder = match file {
+            Some((path, force)) => {
+                let builder = FrameBuilder::new(world);
+                let mut recorder = McapRecorder::create_inner(
+                    path,
+                    force,
+                    metadata,
+                    &scene,
+                    options.clone(),
+                    Some(builder),
+                    live.map(|l| l.link()),
+                )?;
+                recorder.set_flush_every_tick(paced.is_some());
+                Some(recorder)
+            }
+            None if live.is_none() => {
+                return Err(crate::error::Error::InvalidParam(
+                    "an episode observer needs a file or a live server".into(),
+                ))
+            }
+            None => None,
+        };
+        if let Some(server) = live {
+            let phase = metadata
+                .parameters
+                .get("phase")
+                .map_or(String::new(), |p| format!("{p} "));
+            server.new_episode(&format!(
+                "{phase}{} seed {} in {}",
+                metadata.controller, metadata.seed, metadata.arena
+            ));
+        }
+        let live = match (file, live) {
+            (None, Some(server)) => Some(LiveOnly {
+                server: server.clone(),
+                scene: ArenaScene {
+                    targets: Vec::new(),
+                    ..scene
+                },
+                options,
+                ticks: 0,
+                targets_found: 0,
+            }),
+            _ => None,
+        };
         Ok(Self {
-            recorder: Some(recorder),
+            recorder,
+            live,
+            pacer: paced.map(Pacer::new),
+            flush_every_tick: paced.is_some(),
             tick_offset: 0,
             last_tick: None,
             last_targets,
@@ -414,9 +505,50 @@ impl McapObserver {
         })
     }
 
-    /// The finished recording's summary, after the episode ended.
+    /// The finished recording's summary, after the episode ended (none for a live stream
+    /// without a file).
     pub fn summary(&self) -> Option<&RecordingSummary> {
         self.summary.as_ref()
+    }
+
+    /// Live without a file: starts the writer when a client subscribed, stops it when the
+    /// last one left, and counts the tick.
+    fn follow_watchers(&mut self, world: &World, record: &TickRecord<'_>) -> Result<()> {
+        let Some(live) = self.live.as_mut() else {
+            return Ok(());
+        };
+        match (live.server.watched(), self.recorder.is_some()) {
+            (true, false) => {
+                let targets = target_marks(world, None);
+                let scene = ArenaScene {
+                    targets: targets.clone(),
+                    ..live.scene.clone()
+                };
+                let mut builder = FrameBuilder::new(world);
+                builder.targets_so_far = live.targets_found;
+                let mut recorder = McapRecorder::live_only(
+                    &scene,
+                    live.options.clone(),
+                    builder,
+                    live.server.link(),
+                    live.ticks,
+                )?;
+                recorder.set_flush_every_tick(self.flush_every_tick);
+                self.last_targets = targets;
+                self.recorder = Some(recorder);
+            }
+            (false, true) => {
+                if let Some(rec) = self.recorder.take() {
+                    rec.finish()?;
+                }
+            }
+            _ => {}
+        }
+        live.ticks += 1;
+        if record.outcome.target_reached.is_some() {
+            live.targets_found += 1;
+        }
+        Ok(())
     }
 }
 
@@ -463,19 +595,23 @@ impl RawTick {
 
 impl EpisodeObserver for McapObserver {
     fn on_tick(&mut self, world: &World, record: &TickRecord<'_>) -> Result<()> {
-        if let Some(rec) = self.recorder.as_mut() {
-            let mut tick = world.tick() + self.tick_offset;
-            if let Some(last) = self.last_tick {
-                if tick <= last {
-                    // A fresh world: continue the clock.
-                    self.tick_offset = last + 1 - world.tick();
-                    tick = last + 1;
-                }
+        let mut tick = world.tick() + self.tick_offset;
+        if let Some(last) = self.last_tick {
+            if tick <= last {
+                // A fresh world: continue the clock.
+                self.tick_offset = last + 1 - world.tick();
+                tick = last + 1;
             }
-            self.last_tick = Some(tick);
+        }
+        self.last_tick = Some(tick);
+        self.follow_watchers(world, record)?;
+        if let Some(rec) = self.recorder.as_mut() {
             let mut raw = rec.spare_raw();
             raw.fill(world, tick, record, &mut self.last_targets);
             rec.record_raw(raw)?;
+        }
+        if let Some(pacer) = self.pacer.as_mut() {
+            pacer.pace(tick as f64 * world.params().dt_s as f64);
         }
         Ok(())
     }
@@ -485,7 +621,10 @@ impl EpisodeObserver for McapObserver {
             if summary.interrupted {
                 rec.mark_interrupted();
             }
-            self.summary = Some(rec.finish()?);
+            let finished = rec.finish()?;
+            if self.live.is_none() {
+                self.summary = Some(finished);
+            }
         }
         Ok(())
     }

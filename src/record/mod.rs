@@ -37,6 +37,7 @@ use serde::Serialize;
 
 pub mod episode;
 pub mod inspect;
+pub mod live;
 mod recorder;
 mod scene;
 pub mod synthetic;
@@ -47,6 +48,7 @@ pub use crate::interrupt::{
     install as install_interrupt_handler, interrupted, reset as reset_interrupted,
 };
 pub use episode::{arena_scene, McapObserver};
+pub use live::LiveServer;
 pub use recorder::{
     partial_paths, McapRecorder, RecordOptions, RecordingSummary, INTERRUPTED_METADATA,
 };

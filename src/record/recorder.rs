@@ -167,28 +167,156 @@ fn readings_schema() -> String {
     .to_string()
 }
 
+/// The nine channels of one context: a recording's own, or the live server's (which keeps
+/// them for the whole run, so that a client's subscriptions outlive the episodes). Created in
+/// the order of [`topics::ALL`]'s first writes, as they always were (the file's channel ids).
+#[derive(Clone)]
+pub(crate) struct ChannelSet {
+    arena: Arc<RawChannel>,
+    rover: Arc<RawChannel>,
+    tf: Arc<RawChannel>,
+    trajectory: Arc<RawChannel>,
+    rays: Arc<RawChannel>,
+    readings: Arc<RawChannel>,
+    pattern: Arc<RawChannel>,
+    scalars: Arc<RawChannel>,
+    events: Arc<RawChannel>,
+}
+
+impl ChannelSet {
+    pub(crate) fn new(context: &Arc<Context>) -> Result<Self> {
+        fn proto<T: Encode>(context: &Arc<Context>, topic: &str) -> Arc<RawChannel> {
+            context.channel_builder(topic).build::<T>().into_inner()
+        }
+        let json = |topic: &str, name: &str, schema: String| {
+            context
+                .channel_builder(topic)
+                .message_encoding("json")
+                .schema(Schema::new(name, "jsonschema", schema.into_bytes()))
+                .build_raw()
+                .map_err(|e| Error::Record(e.to_string()))
+        };
+        Ok(Self {
+            arena: proto::<SceneUpdate>(context, topics::ARENA),
+            rover: proto::<SceneUpdate>(context, topics::ROVER),
+            tf: proto::<FrameTransform>(context, topics::TF),
+            trajectory: proto::<SceneUpdate>(context, topics::TRAJECTORY),
+            rays: proto::<SceneUpdate>(context, topics::RAYS),
+            readings: json(
+                topics::READINGS,
+                "spark_rover.SensorReadings",
+                readings_schema(),
+            )?,
+            pattern: proto::<RawImage>(context, topics::PATTERN),
+            scalars: json(
+                topics::SCALARS,
+                "spark_rover.ControllerScalars",
+                scalars_schema(),
+            )?,
+            events: proto::<Log>(context, topics::EVENTS),
+        })
+    }
+
+    /// Every channel, in creation order.
+    pub(crate) fn all(&self) -> [&Arc<RawChannel>; 9] {
+        [
+            &self.arena,
+            &self.rover,
+            &self.tf,
+            &self.trajectory,
+            &self.rays,
+            &self.readings,
+            &self.pattern,
+            &self.scalars,
+            &self.events,
+        ]
+    }
+}
+
+/// What a writer needs of the live server ([`super::live::LiveServer`]): its channels, and
+/// the flag a newly subscribed client raises so that the scene is sent again at once.
+#[derive(Clone)]
+pub(crate) struct LiveLink {
+    pub(crate) channels: ChannelSet,
+    /// Set when a client subscribed to a channel; the writer then republishes `/arena`,
+    /// `/rover` and `/rover/trajectory` to the live channels only (never to the file).
+    pub(crate) resync: Arc<AtomicBool>,
+}
+
+/// One topic's outputs: the file's channel and the live server's, each when present. A message
+/// is encoded once and logged to both, with the same log time.
+struct Out {
+    file: Option<Arc<RawChannel>>,
+    live: Option<Arc<RawChannel>>,
+}
+
+impl Out {
+    fn new(
+        file: Option<&ChannelSet>,
+        live: Option<&ChannelSet>,
+        pick: fn(&ChannelSet) -> &Arc<RawChannel>,
+    ) -> Self {
+        Self {
+            file: file.map(|c| pick(c).clone()),
+            live: live.map(|c| pick(c).clone()),
+        }
+    }
+
+    fn log(&self, bytes: &[u8], ns: u64) {
+        if let Some(raw) = &self.file {
+            log_raw(raw, bytes, ns);
+        }
+        if let Some(raw) = &self.live {
+            // Without a subscribed client the SDK returns at once (no sink).
+            log_raw(raw, bytes, ns);
+        }
+    }
+
+    fn log_live(&self, bytes: &[u8], ns: u64) {
+        if let Some(raw) = &self.live {
+            log_raw(raw, bytes, ns);
+        }
+    }
+}
+
 /// A channel of one of the SDK's message types (its schema, its encoding), logged through its
-/// raw channel after encoding into a buffer the writer reuses: the typed `Channel::log_*`
+/// raw channels after encoding into a buffer the writer reuses: the typed `Channel::log_*`
 /// encodes into a fresh stack buffer whose `BufMut` costs a capacity check per byte, which
 /// made prost's varints the largest part of a tick's encoding. Same bytes either way.
 struct Proto<T> {
-    raw: Arc<RawChannel>,
+    out: Out,
     _message: PhantomData<fn(&T)>,
 }
 
 impl<T: Encode> Proto<T> {
-    fn new(context: &Arc<Context>, topic: &str) -> Self {
+    fn new(
+        file: Option<&ChannelSet>,
+        live: Option<&ChannelSet>,
+        pick: fn(&ChannelSet) -> &Arc<RawChannel>,
+    ) -> Self {
         Self {
-            raw: context.channel_builder(topic).build::<T>().into_inner(),
+            out: Out::new(file, live, pick),
             _message: PhantomData,
         }
     }
 
-    fn log(&self, msg: &T, ns: u64, buf: &mut Vec<u8>) -> Result<()> {
+    fn encode(msg: &T, buf: &mut Vec<u8>) -> Result<()> {
         buf.clear();
-        msg.encode(buf).map_err(record_error)?;
-        self.raw
-            .log_with_meta(buf, PartialMetadata { log_time: Some(ns) });
+        msg.encode(buf).map_err(record_error)
+    }
+
+    fn log(&self, msg: &T, ns: u64, buf: &mut Vec<u8>) -> Result<()> {
+        Self::encode(msg, buf)?;
+        self.out.log(buf, ns);
+        Ok(())
+    }
+
+    /// To the live channel only (a late client's scene; the file never sees it).
+    fn log_live(&self, msg: &T, ns: u64, buf: &mut Vec<u8>) -> Result<()> {
+        if self.out.live.is_some() {
+            Self::encode(msg, buf)?;
+            self.out.log_live(buf, ns);
+        }
         Ok(())
     }
 }
@@ -199,41 +327,26 @@ struct Channels {
     tf: Proto<FrameTransform>,
     trajectory: Proto<SceneUpdate>,
     rays: Proto<SceneUpdate>,
-    readings: Arc<RawChannel>,
+    readings: Out,
     pattern: Proto<RawImage>,
-    scalars: Arc<RawChannel>,
+    scalars: Out,
     events: Proto<Log>,
 }
 
 impl Channels {
-    fn new(context: &Arc<Context>) -> Result<Self> {
-        let json = |topic: &str, name: &str, schema: String| {
-            context
-                .channel_builder(topic)
-                .message_encoding("json")
-                .schema(Schema::new(name, "jsonschema", schema.into_bytes()))
-                .build_raw()
-                .map_err(|e| Error::Record(e.to_string()))
-        };
-        Ok(Self {
-            arena: Proto::new(context, topics::ARENA),
-            rover: Proto::new(context, topics::ROVER),
-            tf: Proto::new(context, topics::TF),
-            trajectory: Proto::new(context, topics::TRAJECTORY),
-            rays: Proto::new(context, topics::RAYS),
-            readings: json(
-                topics::READINGS,
-                "spark_rover.SensorReadings",
-                readings_schema(),
-            )?,
-            pattern: Proto::new(context, topics::PATTERN),
-            scalars: json(
-                topics::SCALARS,
-                "spark_rover.ControllerScalars",
-                scalars_schema(),
-            )?,
-            events: Proto::new(context, topics::EVENTS),
-        })
+    /// The outputs of a recording (`file`), of the live stream (`live`) or of both.
+    fn new(file: Option<&ChannelSet>, live: Option<&ChannelSet>) -> Self {
+        Self {
+            arena: Proto::new(file, live, |c| &c.arena),
+            rover: Proto::new(file, live, |c| &c.rover),
+            tf: Proto::new(file, live, |c| &c.tf),
+            trajectory: Proto::new(file, live, |c| &c.trajectory),
+            rays: Proto::new(file, live, |c| &c.rays),
+            readings: Out::new(file, live, |c| &c.readings),
+            pattern: Proto::new(file, live, |c| &c.pattern),
+            scalars: Out::new(file, live, |c| &c.scalars),
+            events: Proto::new(file, live, |c| &c.events),
+        }
     }
 }
 
@@ -328,8 +441,14 @@ struct WriterDone {
 struct Writer {
     options: RecordOptions,
     // Kept alive for the channels' sake; one context per file keeps recordings independent.
-    _context: Arc<Context>,
+    // `None` for the live stream alone (its channels belong to the live server's context).
+    _context: Option<Arc<Context>>,
+    /// The file's MCAP writer; `None` for the live stream alone and once closed.
     handle: Option<McapWriterHandle<WatchedWriter<BufWriter<File>>>>,
+    /// Whether this writer writes a file (else only the live stream).
+    file: bool,
+    /// The live server's resync flag, when streaming.
+    resync: Option<Arc<AtomicBool>>,
     channels: Channels,
     scene: ArenaScene,
     targets: Vec<TargetMark>,
@@ -397,6 +516,27 @@ impl Writer {
         if let Some(targets) = &frame.targets_changed {
             whole |= *targets != self.targets;
             self.targets.clone_from(targets);
+        }
+        // A client subscribed since the last tick: it gets the scene now (live only; what
+        // the file holds does not depend on who watches).
+        let resync = !first
+            && self
+                .resync
+                .as_ref()
+                .is_some_and(|flag| flag.swap(false, Ordering::AcqRel));
+        if resync {
+            let update = scene::arena_update(ns, &self.scene, &self.targets);
+            self.channels.arena.log_live(&update, ns, &mut self.buf)?;
+            if let Some(radius) = self.rover_radius_px {
+                let update = scene::rover_update(ns, radius);
+                self.channels.rover.log_live(&update, ns, &mut self.buf)?;
+            }
+            if self.trajectory_px.len() >= 2 {
+                let update = scene::trajectory_update(ns, &self.trajectory_px);
+                self.channels
+                    .trajectory
+                    .log_live(&update, ns, &mut self.buf)?;
+            }
         }
         if whole {
             let update = scene::arena_update(ns, &self.scene, &self.targets);
@@ -482,7 +622,7 @@ impl Writer {
         if !frame.sensors.is_empty() {
             self.buf.clear();
             json::readings(frame, &mut self.buf);
-            log_raw(&self.channels.readings, &self.buf, ns);
+            self.channels.readings.log(&self.buf, ns);
             self.messages += 1;
         }
 
@@ -494,7 +634,7 @@ impl Writer {
 
         self.buf.clear();
         json::scalars(frame, &mut self.buf);
-        log_raw(&self.channels.scalars, &self.buf, ns);
+        self.channels.scalars.log(&self.buf, ns);
         self.messages += 1;
 
         self.sampled += 1;
@@ -525,6 +665,9 @@ impl Writer {
 
     /// Closes the MCAP writer and the file (flushed and synced); the file's size.
     fn close(&mut self) -> Result<u64> {
+        if !self.file {
+            return Ok(0);
+        }
         let handle = self
             .handle
             .take()
@@ -671,6 +814,10 @@ pub struct McapRecorder {
     final_path: PathBuf,
     partial_path: PathBuf,
     force: bool,
+    /// Whether there is a file (else only the live stream: nothing to rename or delete).
+    file: bool,
+    /// See [`Self::set_flush_every_tick`].
+    flush_every_tick: bool,
     write_error: FirstError,
     interrupted: Arc<AtomicBool>,
     /// `None` once finished.
@@ -719,11 +866,12 @@ impl McapRecorder {
         scene: &ArenaScene,
         options: RecordOptions,
     ) -> Result<Self> {
-        Self::create_inner(path.as_ref(), force, metadata, scene, options, None)
+        Self::create_inner(path.as_ref(), force, metadata, scene, options, None, None)
     }
 
     /// [`create_with_options`](Self::create_with_options) for [`super::McapObserver`], whose
-    /// compact ticks `builder` turns into frames on the writer's side.
+    /// compact ticks `builder` turns into frames on the writer's side; with `live`, every
+    /// message also goes to the live server's channels.
     pub(crate) fn create_inner(
         path: &Path,
         force: bool,
@@ -731,6 +879,7 @@ impl McapRecorder {
         scene: &ArenaScene,
         options: RecordOptions,
         builder: Option<FrameBuilder>,
+        live: Option<LiveLink>,
     ) -> Result<Self> {
         let final_path = path.to_path_buf();
         let unwritable = |reason: String| Error::Unwritable {
@@ -748,13 +897,13 @@ impl McapRecorder {
         let write_error = FirstError::default();
         let interrupted = Arc::new(AtomicBool::new(false));
         let opened = Self::open_writer(
-            file,
+            Some((file, metadata)),
             &write_error,
-            metadata,
             scene,
             &options,
             builder,
             &interrupted,
+            live,
         )
         .and_then(|writer| Self::start(writer, &write_error, options.writer_thread));
         match opened {
@@ -762,6 +911,8 @@ impl McapRecorder {
                 final_path,
                 partial_path,
                 force,
+                file: true,
+                flush_every_tick: false,
                 write_error,
                 interrupted,
                 mode: Some(mode),
@@ -777,36 +928,100 @@ impl McapRecorder {
         }
     }
 
-    #[allow(clippy::too_many_arguments)]
+    /// The live stream alone (no file): the same writer, its messages logged to the live
+    /// server's channels only. `ticks_before` is the number of ticks the episode ran before
+    /// this stream started (a client joined late), so that `every_ticks` samples the same
+    /// ticks as a recording of the whole episode would.
+    pub(crate) fn live_only(
+        scene: &ArenaScene,
+        options: RecordOptions,
+        builder: FrameBuilder,
+        live: LiveLink,
+        ticks_before: u64,
+    ) -> Result<Self> {
+        let write_error = FirstError::default();
+        let interrupted = Arc::new(AtomicBool::new(false));
+        let mut writer = Self::open_writer(
+            None,
+            &write_error,
+            scene,
+            &options,
+            Some(builder),
+            &interrupted,
+            Some(live),
+        )?;
+        writer.ticks = ticks_before;
+        let mode = Self::start(writer, &write_error, options.writer_thread)?;
+        Ok(Self {
+            final_path: PathBuf::new(),
+            partial_path: PathBuf::new(),
+            force: false,
+            file: false,
+            flush_every_tick: false,
+            write_error,
+            interrupted,
+            mode: Some(mode),
+            spare: Vec::new(),
+            first_ns: None,
+            last_ns: 0,
+            ticks: 0,
+        })
+    }
+
+    /// Hand every tick to the writer thread at once instead of in batches (a paced live
+    /// stream, whose viewer should see each tick when it happens).
+    pub(crate) fn set_flush_every_tick(&mut self, yes: bool) {
+        self.flush_every_tick = yes;
+    }
+
     fn open_writer(
-        file: File,
+        file: Option<(File, &RunMetadata)>,
         write_error: &FirstError,
-        metadata: &RunMetadata,
         scene: &ArenaScene,
         options: &RecordOptions,
         builder: Option<FrameBuilder>,
         interrupted: &Arc<AtomicBool>,
+        live: Option<LiveLink>,
     ) -> Result<Writer> {
-        // Single-threaded zstd: the multi-threaded compressor's output depends on the number
-        // of cores, which would break "same frames, same bytes" across machines.
-        let write_options = McapWriteOptions::new()
-            .compression(options.compressed.then_some(McapCompression::Zstd))
-            .compression_threads(0)
-            .compression_level(1);
-        let writeback = file.try_clone().ok();
-        let context = Context::new();
-        let channels = Channels::new(&context)?;
-        let handle = context
-            .mcap_writer_with_options(write_options)
-            .create(WatchedWriter::new(
-                BufWriter::new(file),
-                write_error.clone(),
-            ))
-            .map_err(record_error)?;
+        let has_file = file.is_some();
+        let (context, handle, writeback, metadata, file_channels) = match file {
+            Some((file, metadata)) => {
+                // Single-threaded zstd: the multi-threaded compressor's output depends on the
+                // number of cores, which would break "same frames, same bytes" across machines.
+                let write_options = McapWriteOptions::new()
+                    .compression(options.compressed.then_some(McapCompression::Zstd))
+                    .compression_threads(0)
+                    .compression_level(1);
+                let writeback = file.try_clone().ok();
+                let context = Context::new();
+                let channels = ChannelSet::new(&context)?;
+                let handle = context
+                    .mcap_writer_with_options(write_options)
+                    .create(WatchedWriter::new(
+                        BufWriter::new(file),
+                        write_error.clone(),
+                    ))
+                    .map_err(record_error)?;
+                (
+                    Some(context),
+                    Some(handle),
+                    writeback,
+                    Some(metadata),
+                    Some(channels),
+                )
+            }
+            None => (None, None, None, None, None),
+        };
+        let channels = Channels::new(
+            file_channels.as_ref(),
+            live.as_ref().map(|link| &link.channels),
+        );
         let writer = Writer {
             options: options.clone(),
             _context: context,
-            handle: Some(handle),
+            handle,
+            file: has_file,
+            resync: live.map(|link| link.resync),
             channels,
             scene: scene.clone(),
             targets: scene.targets.clone(),
@@ -830,7 +1045,7 @@ impl McapRecorder {
             written_back: 0,
             interrupted: interrupted.clone(),
         };
-        if let Some(handle) = &writer.handle {
+        if let (Some(handle), Some(metadata)) = (&writer.handle, metadata) {
             handle
                 .write_metadata(METADATA_NAME, metadata.to_map())
                 .map_err(record_error)?;
@@ -944,7 +1159,8 @@ impl McapRecorder {
             }
             Some(Mode::Thread(handoff)) => {
                 handoff.pending.push(work);
-                if handoff.pending.len() >= BATCH_TICKS && handoff.send(&mut self.spare).is_err() {
+                let full = handoff.pending.len() >= BATCH_TICKS || self.flush_every_tick;
+                if full && handoff.send(&mut self.spare).is_err() {
                     self.check()?;
                     return Err(Error::Record(
                         "the recording's writer thread stopped".into(),
@@ -992,13 +1208,17 @@ impl McapRecorder {
         let (bytes, (messages, targets_reached, collisions)) = match closed {
             Ok(closed) => closed,
             Err(e) => {
-                let _ = std::fs::remove_file(&self.partial_path);
+                if self.file {
+                    let _ = std::fs::remove_file(&self.partial_path);
+                }
                 return Err(e);
             }
         };
         // Without `force`, never replaces a file that appeared meanwhile (another run's): the
         // temporary file is then deleted and the other file kept.
-        crate::output::persist_kept(&self.partial_path, &self.final_path, self.force)?;
+        if self.file {
+            crate::output::persist_kept(&self.partial_path, &self.final_path, self.force)?;
+        }
         let first = self.first_ns.unwrap_or(0);
         Ok(RecordingSummary {
             path: self.final_path.clone(),
@@ -1024,7 +1244,9 @@ impl Drop for McapRecorder {
                     let _ = handoff.join(&mut self.spare);
                 }
             }
-            let _ = std::fs::remove_file(&self.partial_path);
+            if self.file {
+                let _ = std::fs::remove_file(&self.partial_path);
+            }
         }
     }
 }

@@ -18,6 +18,7 @@ use crate::plot;
 
 /// Arguments of `experiment representation`.
 #[derive(Debug, Args)]
+#[command(group(clap::ArgGroup::new("streams").multiple(true).args(["record_dir", "live"])))]
 #[command(after_help = concat!("\
 Examples:
   spark-rover experiment representation --seeds 8 --out figs
@@ -25,6 +26,7 @@ Examples:
   spark-rover experiment representation --seed 0 --save-brain brain.ron
   spark-rover experiment representation --seeds 8 --load-brain brain.ron   # phases 2-3 only
   spark-rover experiment representation --seed 1 --record-dir recordings/ --record-every 50
+  spark-rover experiment representation --seed 1 --live   # watch it in Foxglove (FOXGLOVE.md)
 
 Phase 1 learns for --cycles cycles; phases 2 and 3 and the untrained baseline run --test-cycles
 cycles each. A cycle longer than --cycle-cap iterations is cut, counted as a failure and enters
@@ -121,11 +123,13 @@ pub struct RepresentationArgs {
     /// and `representation-baseline-{phase2,phase3}-random-motor-seed{S}.mcap`, at full rate.
     #[arg(long, value_name = "DIR")]
     pub record_dir: Option<PathBuf>,
-    /// With --record-dir: phase 1 records the rover, rays, pattern and scalars of every K-th
+    /// With --record-dir or --live: phase 1 records (and streams) the rover, rays, pattern and scalars of every K-th
     /// tick (events of every tick).
     #[arg(long, value_name = "K", default_value_t = crate::experiment::recording::DEFAULT_LEARNING_EVERY,
-          value_parser = clap::value_parser!(u64).range(1..), requires = "record_dir")]
+          value_parser = clap::value_parser!(u64).range(1..), requires = "streams")]
     pub record_every: u64,
+    #[command(flatten)]
+    pub live: crate::cli::live::LiveArgs,
     /// Replace existing output files (--save-brain, --shard-out, the figures in --out, the
     /// recordings in --record-dir).
     #[arg(long)]
@@ -292,13 +296,13 @@ pub fn run(a: RepresentationArgs) -> Result<()> {
         })?;
     }
     let mut arenas = ReprArenas::load(&a.learning_arena, &a.unknown_arena)?;
-    arenas.record = a
-        .record_dir
-        .clone()
-        .map(|dir| crate::experiment::recording::RecordPlan {
-            dir,
-            learning_every: a.record_every,
-        });
+    let live = a.live.start(None)?;
+    arenas.record = crate::experiment::recording::RecordPlan::new(
+        a.record_dir.clone(),
+        a.record_every,
+        live.clone(),
+        &seeds,
+    );
     let loaded = a
         .load_brain
         .as_deref()
@@ -314,7 +318,12 @@ pub fn run(a: RepresentationArgs) -> Result<()> {
         }
         pb
     });
-    let results = run_seeds(&arenas, &params, &seeds, loaded.as_ref(), progress.as_ref())?;
+    let results = run_seeds(&arenas, &params, &seeds, loaded.as_ref(), progress.as_ref());
+    // The end of the run, or Ctrl-C: close the live clients' connections.
+    if let Some(server) = &live {
+        server.shutdown();
+    }
+    let results = results?;
     if let Some(pb) = &progress {
         pb.finish_and_clear();
     }

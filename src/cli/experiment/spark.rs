@@ -18,6 +18,7 @@ use crate::sim::{Arena, CollisionCount, ContactResponse};
 
 /// Arguments of `spark-rover experiment spark`.
 #[derive(Debug, Args)]
+#[command(group(clap::ArgGroup::new("streams").multiple(true).args(["record_dir", "live"])))]
 #[command(after_help = concat!("\
 Examples:
   spark-rover experiment spark --seed 1
@@ -25,6 +26,7 @@ Examples:
   spark-rover experiment spark --seed 3 --save-brain brain.ron
   spark-rover experiment spark --seeds 8 --load-brain brain.ron --max-actions 0
   spark-rover experiment spark --seed 1 --record-dir recordings/
+  spark-rover experiment spark --seed 1 --live --speed 20   # watch seed 1 learn in Foxglove
 
 Seeds run in parallel; a progress bar shows on a terminal (never with --json). --out writes
 fig7_20_modulation.png, fig7_21_trajectories.png and test_curve.png (of the first seed, and of
@@ -126,11 +128,13 @@ pub struct SparkArgs {
     /// `spark-test-{basic,random,spark}-seed{S}.mcap` (fixed, random, learned), all at full rate.
     #[arg(long, value_name = "DIR")]
     pub record_dir: Option<PathBuf>,
-    /// With --record-dir: the learning run records the rover, rays, pattern and scalars of
+    /// With --record-dir or --live: the learning run records (and streams) the rover, rays, pattern and scalars of
     /// every K-th tick (events of every tick).
     #[arg(long, value_name = "K", default_value_t = crate::experiment::recording::DEFAULT_LEARNING_EVERY,
-          value_parser = clap::value_parser!(u64).range(1..), requires = "record_dir")]
+          value_parser = clap::value_parser!(u64).range(1..), requires = "streams")]
     pub record_every: u64,
+    #[command(flatten)]
+    pub live: crate::cli::live::LiveArgs,
     /// Where `--shard` writes its per-seed results (JSON lines).
     #[arg(long, value_name = "FILE.jsonl", requires = "shard")]
     pub shard_out: Option<PathBuf>,
@@ -249,11 +253,14 @@ pub fn run(args: SparkArgs) -> Result<()> {
     if let Some(dir) = &args.record_dir {
         crate::cli::prepare_dir(dir)?;
     }
+    let live = args.live.start(None)?;
     let arenas = SparkArenas {
-        record: args.record_dir.clone().map(|dir| RecordPlan {
-            dir,
-            learning_every: args.record_every,
-        }),
+        record: RecordPlan::new(
+            args.record_dir.clone(),
+            args.record_every,
+            live.clone(),
+            &seeds,
+        ),
         learning: Arena::load(&args.learning_arena)?,
         testing: Arena::load(&args.testing_arena)?,
     };
@@ -281,7 +288,12 @@ pub fn run(args: SparkArgs) -> Result<()> {
             b.inc(1);
         }
     };
-    let report = run_seeds(&arenas, &params, initial.as_ref(), &seeds, &progress)?;
+    let report = run_seeds(&arenas, &params, initial.as_ref(), &seeds, &progress);
+    // The end of the run, or Ctrl-C: close the live clients' connections.
+    if let Some(server) = &live {
+        server.shutdown();
+    }
+    let report = report?;
     if let Some(b) = &bar {
         b.finish_and_clear();
     }

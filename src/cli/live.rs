@@ -1,0 +1,74 @@
+//! `--live [ADDR]`, `--speed X` and `--live-wait N`: the options shared by `run`,
+//! `experiment spark` and `experiment representation` (issue 18; see `record::live`).
+
+use std::sync::Arc;
+use std::time::Duration;
+
+use clap::Args;
+
+use crate::error::Result;
+use crate::record::live::{parse_speed, DEFAULT_ADDR};
+use crate::record::LiveServer;
+
+/// How long `--live-wait` waits for a client.
+const WAIT: Duration = Duration::from_secs(60);
+
+/// A `--speed` value: `None` as fast as it runs.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Speed(pub Option<f64>);
+
+fn speed(s: &str) -> std::result::Result<Speed, String> {
+    parse_speed(s).map(Speed)
+}
+
+/// The live-streaming options.
+#[derive(Debug, Clone, Args)]
+pub struct LiveArgs {
+    /// Stream the episode to Foxglove over WebSocket while it runs: the topics, schemas and
+    /// messages of a recording (with --record, the same messages to both). Listens on ADDR
+    /// (HOST:PORT, default 127.0.0.1:8765, loopback only; port 0 picks a free one, printed on
+    /// stderr). In Foxglove: Open connection → Foxglove WebSocket → ws://127.0.0.1:8765, then
+    /// import the layout assets/foxglove-layout.json (assets/FOXGLOVE.md). The run never
+    /// waits for a client; with none connected it costs nothing.
+    #[arg(long, value_name = "ADDR", num_args = 0..=1, default_missing_value = DEFAULT_ADDR)]
+    pub live: Option<String>,
+    /// With --live: pace the episode so that simulated time runs at real time × X (a number
+    /// > 0, or max for as fast as it runs). Default: 1 for `run`, max for `experiment`.
+    #[arg(long, value_name = "X", requires = "live", value_parser = speed)]
+    pub speed: Option<Speed>,
+    /// With --live: before the first tick, wait (at most 60 s) until clients are subscribed
+    /// to N topics, so that a script or a test sees the episode from its first tick.
+    #[arg(long, value_name = "N", requires = "live",
+          value_parser = clap::value_parser!(u64).range(1..=9))]
+    pub live_wait: Option<u64>,
+}
+
+impl LiveArgs {
+    /// Starts the server when `--live` is given (before any work: a bad or busy address fails
+    /// here, exit 2), says where on stderr and waits for `--live-wait`. `default_speed` when
+    /// `--speed` is not given.
+    pub fn start(&self, default_speed: Option<f64>) -> Result<Option<Arc<LiveServer>>> {
+        let Some(addr) = &self.live else {
+            return Ok(None);
+        };
+        let speed = self.speed.map_or(default_speed, |s| s.0);
+        let server = LiveServer::start(addr, speed)?;
+        let pace = match speed {
+            Some(x) => format!("simulated time at {x}× real time"),
+            None => "as fast as it runs".to_string(),
+        };
+        eprintln!(
+            "spark-rover: live on {} ({pace}); in Foxglove: Open connection → Foxglove \
+             WebSocket → {}, layout assets/foxglove-layout.json",
+            server.url(),
+            server.url()
+        );
+        if let Some(n) = self.live_wait {
+            eprintln!(
+                "spark-rover: waiting for a client to subscribe to {n} topic(s) (--live-wait)"
+            );
+            server.wait_for_subscriptions(n as usize, WAIT)?;
+        }
+        Ok(Some(Arc::new(server)))
+    }
+}

@@ -1,0 +1,315 @@
+//! `--live`: the episode streamed to Foxglove over WebSocket (issue 18), with the topics,
+//! schemas and messages of a recording ([module docs](super)), through the `foxglove` SDK's
+//! WebSocket server (protocol `foxglove.websocket.v1`).
+//!
+//! One [`LiveServer`] per command: its own [`Context`] and channels, kept for the whole run, so
+//! a client's subscriptions outlive the episodes of an experiment. The episode's
+//! [`super::McapObserver`] writes to it: alone (`--live`) or together with a file (`--live
+//! --record`), when the same writer logs each message, encoded once, to both.
+//!
+//! Costs: the run never waits for a client. With no client subscribed, the observer of a
+//! live-only episode only counts the tick (one atomic load tells it nobody watches); when a
+//! client subscribes, it starts a writer (on its own thread, as a recording's) from the world
+//! as it is then. A slow client loses the oldest messages ([`BACKLOG`]), never slows the run.
+//!
+//! Log time is the simulated time, as in a recording; each new episode (an experiment's next
+//! phase) starts a new session ([`LiveServer::new_episode`]), so that the viewer resets its
+//! clock instead of seeing time go back.
+
+use std::net::{SocketAddr, ToSocketAddrs};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::{Arc, Mutex};
+use std::time::{Duration, Instant};
+
+use foxglove::websocket::{ChannelView, Client, ServerListener, Status};
+use foxglove::{Context, WebSocketServer, WebSocketServerHandle};
+
+use super::recorder::{ChannelSet, LiveLink};
+use crate::error::{Error, Result};
+
+/// The default `--live` address: loopback only.
+pub const DEFAULT_ADDR: &str = "127.0.0.1:8765";
+
+/// Messages queued per client before the oldest are dropped (a slow client never slows the
+/// run): about 400 ticks of all nine topics at full rate.
+pub const BACKLOG: usize = 4096;
+
+/// The longest sleep of the pacing at once, so that Ctrl-C is seen within this.
+const PACE_SLICE: Duration = Duration::from_millis(50);
+
+/// Counts the channel subscriptions of all clients, and raises the resync flag on each new one.
+#[derive(Default)]
+struct Watchers {
+    subscriptions: AtomicUsize,
+    resync: Arc<AtomicBool>,
+}
+
+impl ServerListener for Watchers {
+    fn on_subscribe(&self, _client: Client, _channel: ChannelView) {
+        self.subscriptions.fetch_add(1, Ordering::AcqRel);
+        self.resync.store(true, Ordering::Release);
+    }
+
+    fn on_unsubscribe(&self, _client: Client, _channel: ChannelView) {
+        // Called for each subscription of a client that disconnects, too.
+        let _ = self
+            .subscriptions
+            .fetch_update(Ordering::AcqRel, Ordering::Acquire, |n| n.checked_sub(1));
+    }
+}
+
+/// The WebSocket server of a `--live` run. Dropping it stops the server (closing the clients'
+/// connections); [`shutdown`](Self::shutdown) also waits for its tasks to end.
+pub struct LiveServer {
+    addr: SocketAddr,
+    handle: Mutex<Option<WebSocketServerHandle>>,
+    _context: Arc<Context>,
+    channels: ChannelSet,
+    watchers: Arc<Watchers>,
+    /// Simulated seconds per real second; `None`: as fast as it runs.
+    speed: Option<f64>,
+}
+
+impl std::fmt::Debug for LiveServer {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("LiveServer")
+            .field("addr", &self.addr)
+            .field("speed", &self.speed)
+            .finish_non_exhaustive()
+    }
+}
+
+/// Parses a `--speed` value: a positive number (simulated time = real time × X), or `max`
+/// (also `inf`, `unlimited`): as fast as it runs.
+pub fn parse_speed(s: &str) -> std::result::Result<Option<f64>, String> {
+    match s.trim().to_ascii_lowercase().as_str() {
+        "max" | "inf" | "unlimited" => Ok(None),
+        t => match t.parse::<f64>() {
+            Ok(x) if x.is_finite() && x > 0.0 => Ok(Some(x)),
+            Ok(x) if x == f64::INFINITY => Ok(None),
+            _ => Err(format!(
+                "expected a number > 0 (× real time) or max, not {s:?}"
+            )),
+        },
+    }
+}
+
+impl LiveServer {
+    /// Binds `addr` (`HOST:PORT`; port 0 picks a free one) and starts the server, before any
+    /// work. An address that does not parse or resolve, or cannot be bound (in use, not
+    /// local, no permission), fails with [`Error::LiveAddress`] naming it (exit 2).
+    pub fn start(addr: &str, speed: Option<f64>) -> Result<Self> {
+        let bad = |reason: String| Error::LiveAddress {
+            addr: addr.to_string(),
+            reason,
+        };
+        if let Some(s) = speed {
+            if !(s.is_finite() && s > 0.0) {
+                return Err(Error::InvalidParam(format!(
+                    "--speed must be a number > 0 or max, not {s}"
+                )));
+            }
+        }
+        let resolved = addr
+            .to_socket_addrs()
+            .map_err(|e| bad(format!("not a HOST:PORT address ({e})")))?
+            .next()
+            .ok_or_else(|| bad("resolves to no address".to_string()))?;
+        let context = Context::new();
+        let channels = ChannelSet::new(&context)?;
+        let watchers = Arc::new(Watchers::default());
+        let server = WebSocketServer::new()
+            .name(format!("spark-rover {}", env!("CARGO_PKG_VERSION")))
+            .context(&context)
+            .bind(resolved.ip().to_string(), resolved.port())
+            .message_backlog_size(BACKLOG)
+            .listener(watchers.clone());
+        let handle = server.start_blocking().map_err(|e| match e {
+            foxglove::FoxgloveError::Bind(io) => bad(io.to_string()),
+            other => bad(other.to_string()),
+        })?;
+        let bound = SocketAddr::new(resolved.ip(), handle.port());
+        Ok(Self {
+            addr: bound,
+            handle: Mutex::new(Some(handle)),
+            _context: context,
+            channels,
+            watchers,
+            speed,
+        })
+    }
+
+    /// The bound address (with the port chosen when 0 was asked).
+    pub fn local_addr(&self) -> SocketAddr {
+        self.addr
+    }
+
+    /// The URL to give Foxglove's "Open connection" → "Foxglove WebSocket".
+    pub fn url(&self) -> String {
+        format!("ws://{}", self.addr)
+    }
+
+    /// The pacing: simulated seconds per real second, `None` for as fast as it runs.
+    pub fn speed(&self) -> Option<f64> {
+        self.speed
+    }
+
+    /// Channel subscriptions held by the connected clients now (one atomic load).
+    pub fn subscriptions(&self) -> usize {
+        self.watchers.subscriptions.load(Ordering::Acquire)
+    }
+
+    /// Whether any client is subscribed to any topic.
+    pub fn watched(&self) -> bool {
+        self.subscriptions() > 0
+    }
+
+    pub(crate) fn link(&self) -> LiveLink {
+        LiveLink {
+            channels: self.channels.clone(),
+            resync: self.watchers.resync.clone(),
+        }
+    }
+
+    /// Waits (at most `timeout`) until the clients are subscribed to at least `n` of the
+    /// topics, so that a script or a test sees an episode from its first tick; `--live-wait`.
+    /// Fails with [`Error::Interrupted`] on Ctrl-C and [`Error::Record`] on the timeout.
+    pub fn wait_for_subscriptions(&self, n: usize, timeout: Duration) -> Result<()> {
+        let start = Instant::now();
+        loop {
+            // The SDK's own view of the subscriptions (the sinks of each channel), which is
+            // what decides whether a message is sent.
+            let subscribed = self.channels.all().iter().filter(|c| c.has_sinks()).count();
+            if subscribed >= n {
+                return Ok(());
+            }
+            if crate::interrupt::interrupted() {
+                return Err(Error::Interrupted(
+                    "while waiting for a live client".to_string(),
+                ));
+            }
+            if start.elapsed() >= timeout {
+                return Err(Error::Record(format!(
+                    "no client subscribed to {n} topics at {} within {} s (--live-wait)",
+                    self.url(),
+                    timeout.as_secs()
+                )));
+            }
+            std::thread::sleep(Duration::from_millis(5));
+        }
+    }
+
+    /// Starts a new session for the next episode (`name`, shown as a status in Foxglove):
+    /// connected clients reset their state, so that the next episode's clock starting at 0
+    /// again is not time going back.
+    pub fn new_episode(&self, name: &str) {
+        if let Ok(guard) = self.handle.lock() {
+            if let Some(handle) = guard.as_ref() {
+                handle.clear_session(None);
+                handle.publish_status(
+                    Status::info(format!("spark-rover: {name}")).with_id("episode"),
+                );
+            }
+        }
+    }
+
+    /// Stops the server: closes the clients' connections and waits for its tasks to end.
+    /// Called at the end of the run and after Ctrl-C; dropping the server does the same.
+    pub fn shutdown(&self) {
+        let handle = self.handle.lock().ok().and_then(|mut g| g.take());
+        if let Some(handle) = handle {
+            handle.stop().wait_blocking();
+        }
+    }
+}
+
+impl Drop for LiveServer {
+    fn drop(&mut self) {
+        self.shutdown();
+    }
+}
+
+/// Paces an episode: simulated time never runs ahead of real time × speed. Sleeps in slices
+/// so that Ctrl-C is seen at once.
+#[derive(Debug)]
+pub(crate) struct Pacer {
+    speed: f64,
+    /// The real time and the simulated time of the first paced tick.
+    start: Option<(Instant, f64)>,
+}
+
+impl Pacer {
+    pub(crate) fn new(speed: f64) -> Self {
+        Self { speed, start: None }
+    }
+
+    /// Waits until simulated time `time_s` is due.
+    pub(crate) fn pace(&mut self, time_s: f64) {
+        let (t0, s0) = *self.start.get_or_insert((Instant::now(), time_s));
+        let ahead_s = (time_s - s0) / self.speed;
+        if !(ahead_s.is_finite() && ahead_s > 0.0) {
+            return;
+        }
+        let due = t0 + Duration::from_secs_f64(ahead_s.min(1e9));
+        loop {
+            let now = Instant::now();
+            if now >= due || crate::interrupt::interrupted() {
+                return;
+            }
+            std::thread::sleep((due - now).min(PACE_SLICE));
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn speeds_parse() {
+        assert_eq!(parse_speed("1"), Ok(Some(1.0)));
+        assert_eq!(parse_speed("0.5"), Ok(Some(0.5)));
+        assert_eq!(parse_speed("max"), Ok(None));
+        assert_eq!(parse_speed("inf"), Ok(None));
+        for bad in ["0", "-1", "nan", "fast", ""] {
+            assert!(parse_speed(bad).is_err(), "{bad}");
+        }
+    }
+
+    #[test]
+    fn the_pacer_keeps_simulated_time_behind_real_time() {
+        let mut pacer = Pacer::new(10.0);
+        let start = Instant::now();
+        for tick in 0..=10 {
+            pacer.pace(tick as f64 * 0.1);
+        }
+        // 1 simulated second at 10× = 0.1 s.
+        let took = start.elapsed();
+        assert!(took >= Duration::from_millis(99), "{took:?}");
+        assert!(took < Duration::from_secs(2), "{took:?}");
+    }
+
+    #[test]
+    fn an_address_in_use_is_a_typed_error_naming_it() {
+        let first = LiveServer::start("127.0.0.1:0", None).unwrap();
+        let addr = first.local_addr().to_string();
+        let err = LiveServer::start(&addr, None).unwrap_err();
+        assert!(matches!(err, Error::LiveAddress { .. }), "{err:?}");
+        assert!(err.to_string().contains(&addr), "{err}");
+        assert_eq!(err.exit_code(), 2);
+        let err = LiveServer::start("not an address", None).unwrap_err();
+        assert!(err.to_string().contains("not an address"), "{err}");
+        assert_eq!(err.exit_code(), 2);
+        first.shutdown();
+        // Stopped: the port is free again (the SDK drops its listening socket on its runtime
+        // just after the shutdown returns, so allow it a moment).
+        let start = Instant::now();
+        loop {
+            match LiveServer::start(&addr, None) {
+                Ok(again) => break again.shutdown(),
+                Err(e) if start.elapsed() > Duration::from_secs(5) => panic!("{e}"),
+                Err(_) => std::thread::sleep(Duration::from_millis(10)),
+            }
+        }
+    }
+}

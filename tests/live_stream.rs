@@ -1,0 +1,374 @@
+//! `run --live` end to end (issue 18): a WebSocket client speaking Foxglove's WebSocket
+//! protocol v1 (written here from the protocol's spec: JSON text frames, binary message
+//! frames; the `foxglove` SDK 0.30's server negotiates it under its current name
+//! `foxglove.sdk.v1`, formerly `foxglove.websocket.v1`, which it no longer accepts) connects
+//! to a running episode, subscribes to `/tf`, `/perception/pattern` and `/controller/scalars`,
+//! decodes what it receives with the advertised schemas, and finds the messages of a recording
+//! of the same seed, in the same order, with the same log times. `--live-wait 3` makes the run
+//! wait for the three subscriptions before its first tick (the flag exists for this: scripts
+//! and tests), `--speed 40` paces it (0.1 s ticks at 40×: 150 ticks in under half a second).
+//! Also: a busy address exits 2 naming it, before any work.
+
+mod common;
+
+use std::collections::BTreeMap;
+use std::io::{BufRead, BufReader, Read};
+use std::net::TcpStream;
+use std::process::{Child, Stdio};
+use std::sync::mpsc;
+use std::time::{Duration, Instant};
+
+use base64::Engine as _;
+use common::{arena, bin};
+use prost_reflect::{DescriptorPool, DynamicMessage, MessageDescriptor};
+use serde_json::{json, Value};
+use tungstenite::client::IntoClientRequest;
+use tungstenite::stream::MaybeTlsStream;
+use tungstenite::{Message, WebSocket};
+
+const TOPICS: [&str; 3] = ["/tf", "/perception/pattern", "/controller/scalars"];
+const TICKS: &str = "150";
+const SEED: &str = "4";
+/// Every wait of the test ends by this.
+const DEADLINE: Duration = Duration::from_secs(20);
+
+/// A message as both sides give it: topic, log time (ns), payload.
+type Logged = (String, u64, Vec<u8>);
+
+/// The decoder of one topic: protobuf with its descriptor, or JSON.
+#[derive(Clone)]
+enum Decoder {
+    Proto(MessageDescriptor),
+    Json,
+}
+
+/// The payload decoded: the protobuf message as JSON (prost-reflect's mapping) or the JSON.
+fn decode(decoder: &Decoder, data: &[u8]) -> Value {
+    match decoder {
+        Decoder::Proto(desc) => {
+            let msg = DynamicMessage::decode(desc.clone(), data).expect("decodes with its schema");
+            serde_json::to_value(&msg).expect("as JSON")
+        }
+        Decoder::Json => serde_json::from_slice(data).expect("JSON"),
+    }
+}
+
+fn proto_decoder(schema: &[u8], name: &str) -> Decoder {
+    let pool = DescriptorPool::decode(schema).expect("a FileDescriptorSet");
+    Decoder::Proto(
+        pool.get_message_by_name(name)
+            .expect("the schema's message"),
+    )
+}
+
+/// The recording's messages on [`TOPICS`] and their decoders.
+fn recorded(path: &std::path::Path) -> (Vec<Logged>, BTreeMap<String, Decoder>) {
+    let data = std::fs::read(path).unwrap();
+    let mut out = Vec::new();
+    let mut decoders = BTreeMap::new();
+    for m in mcap::MessageStream::new(&data).unwrap() {
+        let m = m.unwrap();
+        let topic = m.channel.topic.clone();
+        if !TOPICS.contains(&topic.as_str()) {
+            continue;
+        }
+        decoders.entry(topic.clone()).or_insert_with(|| {
+            let schema = m.channel.schema.as_ref().expect("a schema");
+            match schema.encoding.as_str() {
+                "protobuf" => proto_decoder(&schema.data, &schema.name),
+                _ => Decoder::Json,
+            }
+        });
+        out.push((topic, m.log_time, m.data.to_vec()));
+    }
+    (out, decoders)
+}
+
+/// Reads the run's stderr until it says where it listens; the rest is passed on to `rest`.
+fn live_url(child: &mut Child) -> (String, mpsc::Receiver<String>) {
+    let stderr = child.stderr.take().unwrap();
+    let (tx, rx) = mpsc::channel();
+    std::thread::spawn(move || {
+        for line in BufReader::new(stderr).lines() {
+            let Ok(line) = line else { break };
+            if tx.send(line).is_err() {
+                break;
+            }
+        }
+    });
+    let start = Instant::now();
+    let mut seen = String::new();
+    while start.elapsed() < DEADLINE {
+        match rx.recv_timeout(Duration::from_millis(200)) {
+            Ok(line) => {
+                if let Some(at) = line.find("ws://") {
+                    let url: String = line[at..]
+                        .chars()
+                        .take_while(|c| !c.is_whitespace())
+                        .collect();
+                    return (url, rx);
+                }
+                seen.push_str(&line);
+                seen.push('\n');
+            }
+            Err(mpsc::RecvTimeoutError::Timeout) => {}
+            Err(mpsc::RecvTimeoutError::Disconnected) => break,
+        }
+    }
+    let _ = child.kill();
+    panic!("the run never said where it listens; stderr:\n{seen}");
+}
+
+fn connect(url: &str) -> WebSocket<MaybeTlsStream<TcpStream>> {
+    let mut request = url.into_client_request().unwrap();
+    request
+        .headers_mut()
+        .insert("Sec-WebSocket-Protocol", "foxglove.sdk.v1".parse().unwrap());
+    let (ws, response) = tungstenite::connect(request).expect("connects");
+    assert_eq!(
+        response
+            .headers()
+            .get("Sec-WebSocket-Protocol")
+            .and_then(|v| v.to_str().ok()),
+        Some("foxglove.sdk.v1")
+    );
+    if let MaybeTlsStream::Plain(s) = ws.get_ref() {
+        s.set_read_timeout(Some(Duration::from_millis(500)))
+            .unwrap();
+    }
+    ws
+}
+
+#[test]
+fn a_live_episode_streams_the_recording_s_messages() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("ref.mcap");
+    let episode = [
+        "run",
+        "--arena",
+        &arena("spark-testing.ron"),
+        "--controller",
+        "spark",
+        "--seed",
+        SEED,
+        "--ticks",
+        TICKS,
+        "--json",
+    ];
+    common::succeed(
+        bin()
+            .args(episode)
+            .args(["--record", path.to_str().unwrap()]),
+    );
+    let (want, decoders) = recorded(&path);
+    assert_eq!(want.len(), 3 * 150, "the reference recording");
+
+    let mut child = bin()
+        .args(episode)
+        .args(["--live", "127.0.0.1:0", "--live-wait", "3", "--speed", "40"])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let (url, stderr) = live_url(&mut child);
+    let mut ws = connect(&url);
+
+    let start = Instant::now();
+    let mut channels: BTreeMap<u64, (String, Decoder)> = BTreeMap::new();
+    let mut subscriptions: BTreeMap<u32, String> = BTreeMap::new();
+    let mut got: Vec<Logged> = Vec::new();
+    let mut closed = false;
+    while start.elapsed() < DEADLINE {
+        let msg = match ws.read() {
+            Ok(m) => m,
+            Err(tungstenite::Error::Io(e))
+                if matches!(
+                    e.kind(),
+                    std::io::ErrorKind::WouldBlock | std::io::ErrorKind::TimedOut
+                ) =>
+            {
+                continue
+            }
+            // The server stopped at the end of the run.
+            Err(_) => {
+                closed = true;
+                break;
+            }
+        };
+        match msg {
+            Message::Text(text) => {
+                let v: Value = serde_json::from_str(&text).unwrap();
+                if v["op"] != "advertise" {
+                    continue;
+                }
+                let mut subscribe = Vec::new();
+                for c in v["channels"].as_array().unwrap() {
+                    let topic = c["topic"].as_str().unwrap().to_string();
+                    let id = c["id"].as_u64().unwrap();
+                    let decoder = match (c["encoding"].as_str(), c["schemaEncoding"].as_str()) {
+                        (Some("protobuf"), Some("protobuf")) => {
+                            let schema = base64::engine::general_purpose::STANDARD
+                                .decode(c["schema"].as_str().unwrap())
+                                .unwrap();
+                            proto_decoder(&schema, c["schemaName"].as_str().unwrap())
+                        }
+                        (Some("json"), _) => {
+                            // The advertised JSON schema is the recording's.
+                            let schema: Value =
+                                serde_json::from_str(c["schema"].as_str().unwrap()).unwrap();
+                            assert_eq!(schema["type"], "object", "{topic}");
+                            Decoder::Json
+                        }
+                        other => panic!("{topic}: unexpected encodings {other:?}"),
+                    };
+                    if TOPICS.contains(&topic.as_str()) {
+                        let sub = subscriptions.len() as u32 + 1;
+                        subscriptions.insert(sub, topic.clone());
+                        subscribe.push(json!({"id": sub, "channelId": id}));
+                    }
+                    channels.insert(id, (topic, decoder));
+                }
+                if !subscribe.is_empty() {
+                    let op = json!({"op": "subscribe", "subscriptions": subscribe});
+                    ws.send(Message::Text(op.to_string().into())).unwrap();
+                }
+            }
+            Message::Binary(bytes) => {
+                // opcode 1: message data = u32 subscription id, u64 log time, payload.
+                if bytes.first() != Some(&1) {
+                    continue;
+                }
+                let sub = u32::from_le_bytes(bytes[1..5].try_into().unwrap());
+                let log_time = u64::from_le_bytes(bytes[5..13].try_into().unwrap());
+                let topic = subscriptions[&sub].clone();
+                got.push((topic, log_time, bytes[13..].to_vec()));
+            }
+            Message::Close(_) => {
+                closed = true;
+                break;
+            }
+            _ => {}
+        }
+    }
+    let waited = wait(&mut child);
+    let rest: Vec<String> = stderr.try_iter().collect();
+    assert!(waited.success(), "the run failed: {}", rest.join("\n"));
+    assert!(closed, "the server did not close the connection at the end");
+    assert_eq!(
+        subscriptions.len(),
+        3,
+        "advertised: {channels:?}",
+        channels = channels.keys()
+    );
+
+    // Per topic, the same messages in the same order (the three topics interleave the same
+    // way too, but the test does not depend on the server's send order across topics).
+    for topic in TOPICS {
+        let mine: Vec<&Logged> = got.iter().filter(|m| m.0 == topic).collect();
+        let theirs: Vec<&Logged> = want.iter().filter(|m| m.0 == topic).collect();
+        assert_eq!(mine.len(), theirs.len(), "{topic}: messages received");
+        let live_decoder = channels
+            .values()
+            .find(|(t, _)| t == topic)
+            .map(|(_, d)| d.clone())
+            .unwrap();
+        for (m, r) in mine.iter().zip(&theirs) {
+            assert_eq!(m.1, r.1, "{topic}: log time");
+            let (a, b) = (decode(&live_decoder, &m.2), decode(&decoders[topic], &r.2));
+            assert_eq!(a, b, "{topic} at {} ns", m.1);
+            assert_eq!(m.2, r.2, "{topic} at {} ns: bytes", m.1);
+        }
+        // The decoded messages say something: the transform moves, the scalars have values.
+        let first = decode(&live_decoder, &mine[0].2);
+        let last = decode(&live_decoder, &mine[mine.len() - 1].2);
+        assert_ne!(first, last, "{topic}");
+    }
+    // Log time = simulated time: the last of 150 ticks of 0.1 s at 15 s (dt is an f32).
+    let last = got.iter().map(|m| m.1).max().unwrap();
+    assert_eq!(Some(last), want.iter().map(|m| m.1).max());
+    assert!((last as f64 * 1e-9 - 15.0).abs() < 1e-3, "{last} ns");
+}
+
+/// The child's exit status, killing it after the deadline.
+fn wait(child: &mut Child) -> std::process::ExitStatus {
+    let start = Instant::now();
+    loop {
+        if let Some(status) = child.try_wait().unwrap() {
+            let mut out = String::new();
+            if let Some(mut s) = child.stdout.take() {
+                let _ = s.read_to_string(&mut out);
+            }
+            return status;
+        }
+        if start.elapsed() > DEADLINE {
+            let _ = child.kill();
+            panic!("the run did not end");
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    }
+}
+
+#[test]
+fn a_busy_address_exits_2_naming_it_before_any_work() {
+    let taken = std::net::TcpListener::bind("127.0.0.1:0").unwrap();
+    let addr = taken.local_addr().unwrap().to_string();
+    let dir = tempfile::tempdir().unwrap();
+    let record = dir.path().join("never.mcap");
+    let out = bin()
+        .args([
+            "run",
+            "--arena",
+            &arena("spark-testing.ron"),
+            "--ticks",
+            "10",
+            "--live",
+            &addr,
+            "--record",
+            record.to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(stderr.contains(&addr), "{stderr}");
+    assert!(
+        out.stdout.is_empty(),
+        "no work: {}",
+        String::from_utf8_lossy(&out.stdout)
+    );
+    assert_eq!(
+        std::fs::read_dir(dir.path()).unwrap().count(),
+        0,
+        "no file written"
+    );
+}
+
+#[test]
+fn speed_and_live_wait_need_live() {
+    for extra in [["--speed", "2"], ["--live-wait", "1"]] {
+        let out = bin()
+            .args([
+                "run",
+                "--arena",
+                &arena("spark-testing.ron"),
+                "--ticks",
+                "5",
+            ])
+            .args(extra)
+            .output()
+            .unwrap();
+        assert_eq!(out.status.code(), Some(2), "{extra:?}");
+    }
+    let out = bin()
+        .args([
+            "run",
+            "--arena",
+            &arena("spark-testing.ron"),
+            "--ticks",
+            "5",
+        ])
+        .args(["--live", "127.0.0.1:0", "--speed", "0"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2), "--speed 0");
+}
