@@ -28,18 +28,62 @@ pub use trace::TraceWriter;
 
 use crate::error::{Error, Result};
 use crate::sim::{Command, Observation};
+use serde::Serialize;
+
+/// The first-layer steady state of the RD-CNN for one tick.
+#[derive(Debug, Clone, PartialEq, Default, Serialize)]
+pub struct PatternFrame {
+    /// Rows of the cell grid.
+    pub rows: usize,
+    /// Columns of the cell grid.
+    pub cols: usize,
+    /// First-layer outputs y1, row-major, `rows * cols` values in [−1, 1].
+    pub y1: Vec<f64>,
+    /// The pattern code (7.6).
+    pub code: u64,
+}
+
+/// The kind of an event.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+pub enum EventKind {
+    /// The rover reached a target.
+    TargetReached,
+    /// The rover hit a wall or an obstacle.
+    Collision,
+    /// The perception produced a pattern not seen before.
+    NewPattern,
+    /// A pattern was promoted to long-term memory.
+    LtmPromotion,
+    /// A long-term memory entry was replayed.
+    LtmReplay,
+    /// Anything else worth a log line.
+    Info,
+}
+
+impl EventKind {
+    /// The name written in the `foxglove.Log` `name` field, which `inspect` counts.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            EventKind::TargetReached => "target_reached",
+            EventKind::Collision => "collision",
+            EventKind::NewPattern => "new_pattern",
+            EventKind::LtmPromotion => "ltm_promotion",
+            EventKind::LtmReplay => "ltm_replay",
+            EventKind::Info => "info",
+        }
+    }
+}
 
 /// What a controller perceived and decided in the tick just taken, for observers such as the
 /// MCAP recorder. Filled by [`Controller::telemetry`] into a reused value.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Telemetry {
-    /// The settled first layer: rows, cols, outputs y1 row-major, and the pattern code (7.6).
-    pub pattern: Option<(usize, usize, Vec<f64>, u64)>,
+    /// The settled first layer and its pattern code (7.6).
+    pub pattern: Option<PatternFrame>,
     /// Named scalars for plots (RF, DRF, a_q, k_o, …).
     pub scalars: Vec<(&'static str, f64)>,
-    /// Events of this tick: (kind, message), kind one of `new_pattern`, `ltm_promotion`,
-    /// `ltm_replay`, `info`.
-    pub events: Vec<(&'static str, String)>,
+    /// Events of this tick: (kind, message).
+    pub events: Vec<(EventKind, String)>,
 }
 
 impl Telemetry {
@@ -49,7 +93,12 @@ impl Telemetry {
         let y1 = (0..16)
             .map(|c| if code >> c & 1 == 1 { 1.0 } else { -1.0 })
             .collect();
-        self.pattern = Some((4, 4, y1, code));
+        self.pattern = Some(PatternFrame {
+            rows: 4,
+            cols: 4,
+            y1,
+            code,
+        });
     }
 
     /// Empty it, keeping the allocations.

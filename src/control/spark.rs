@@ -28,7 +28,7 @@ use rand::Rng;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
-use super::Controller;
+use super::{Controller, EventKind};
 use crate::behaviour::{BehaviourParams, Modulation, SparkBehaviours};
 use crate::cnn::{RdCnn, RdCnnParams};
 use crate::error::{Error, Result};
@@ -462,7 +462,7 @@ impl Controller for SparkController {
         ]);
         if l.new_pattern {
             out.events
-                .push(("new_pattern", format!("new pattern {}", l.code)));
+                .push((EventKind::NewPattern, format!("new pattern {}", l.code)));
         }
     }
 

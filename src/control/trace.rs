@@ -112,7 +112,7 @@ impl TraceWriter {
                 "events".into(),
                 t.events
                     .into_iter()
-                    .map(|(kind, msg)| Value::from(format!("{kind}: {msg}")))
+                    .map(|(kind, msg)| Value::from(format!("{}: {msg}", kind.as_str())))
                     .collect(),
             );
         }

@@ -6,9 +6,8 @@ use std::sync::Arc;
 
 use super::live::{LiveServer, Pacer};
 use super::{
-    ArenaScene, Event, EventKind, McapRecorder, PatternFrame, Pose2, Ray, RecordOptions,
-    RecordingSummary, RunMetadata, SensorReading, Shape, ShapeKind, TargetMark, TargetState,
-    TickFrame, Wall,
+    ArenaScene, Event, EventKind, McapRecorder, Pose2, Ray, RecordOptions, RecordingSummary,
+    RunMetadata, SensorReading, Shape, ShapeKind, TargetMark, TargetState, TickFrame, Wall,
 };
 use crate::control::{EpisodeObserver, EpisodeSummary, SparkParams, Telemetry, TickRecord};
 use crate::error::Result;
@@ -317,12 +316,7 @@ impl FrameBuilder {
         frame
             .events
             .extend(raw.telemetry.events.iter().map(|(kind, message)| Event {
-                kind: match *kind {
-                    "new_pattern" => EventKind::NewPattern,
-                    "ltm_promotion" => EventKind::LtmPromotion,
-                    "ltm_replay" => EventKind::LtmReplay,
-                    _ => EventKind::Info,
-                },
+                kind: *kind,
                 message: message.clone(),
             }));
         for _ in 0..raw.collisions_counted {
@@ -357,18 +351,8 @@ impl FrameBuilder {
         frame.rover_radius_px = radius;
         match (&raw.telemetry.pattern, &mut frame.pattern) {
             (None, p) => *p = None,
-            (Some((rows, cols, y1, code)), Some(p)) => {
-                (p.rows, p.cols, p.code) = (*rows, *cols, *code);
-                p.y1.clone_from(y1);
-            }
-            (Some((rows, cols, y1, code)), p) => {
-                *p = Some(PatternFrame {
-                    rows: *rows,
-                    cols: *cols,
-                    y1: y1.clone(),
-                    code: *code,
-                })
-            }
+            (Some(src), Some(p)) => p.clone_from(src),
+            (Some(src), p) => *p = Some(src.clone()),
         }
     }
 }

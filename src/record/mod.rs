@@ -220,49 +220,7 @@ pub struct SensorReading {
     pub scaled: f64,
 }
 
-/// The first-layer steady state of the RD-CNN for one tick.
-#[derive(Debug, Clone, PartialEq, Default, Serialize)]
-pub struct PatternFrame {
-    /// Rows of the cell grid.
-    pub rows: usize,
-    /// Columns of the cell grid.
-    pub cols: usize,
-    /// First-layer outputs y1, row-major, `rows * cols` values in [−1, 1].
-    pub y1: Vec<f64>,
-    /// The pattern code (7.6).
-    pub code: u64,
-}
-
-/// The kind of an event.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
-pub enum EventKind {
-    /// The rover reached a target.
-    TargetReached,
-    /// The rover hit a wall or an obstacle.
-    Collision,
-    /// The perception produced a pattern not seen before.
-    NewPattern,
-    /// A pattern was promoted to long-term memory.
-    LtmPromotion,
-    /// A long-term memory entry was replayed.
-    LtmReplay,
-    /// Anything else worth a log line.
-    Info,
-}
-
-impl EventKind {
-    /// The name written in the `foxglove.Log` `name` field, which `inspect` counts.
-    pub fn as_str(self) -> &'static str {
-        match self {
-            EventKind::TargetReached => "target_reached",
-            EventKind::Collision => "collision",
-            EventKind::NewPattern => "new_pattern",
-            EventKind::LtmPromotion => "ltm_promotion",
-            EventKind::LtmReplay => "ltm_replay",
-            EventKind::Info => "info",
-        }
-    }
-}
+pub use crate::control::{EventKind, PatternFrame};
 
 /// An event of one tick.
 #[derive(Debug, Clone, PartialEq, Serialize)]
