@@ -710,20 +710,7 @@ fn spark_section(out: &Path, b: Budget) -> Result<(Section, Option<crate::contro
         r.seeds.len(),
         r.learning.actions.mean,
         r.learning.targets.mean,
-        {
-            let by_targets = r
-                .learning
-                .stopped_by
-                .iter()
-                .filter(|s| **s == crate::experiment::spark::StoppedBy::Targets)
-                .count();
-            let n = r.learning.stopped_by.len();
-            if by_targets == n {
-                format!("the 5000-target cap in all {n} seeds (never the a_q criterion)")
-            } else {
-                format!("the target cap in {by_targets} of {n} seeds, the a_q criterion in the others")
-            }
-        },
+        crate::experiment::spark::StoppedBy::summary(&r.learning.stopped_by),
         markdown_table(
             &["modulation", "chapter actions", "ours actions", "chapter collisions", "ours collisions", "capped targets"],
             &rows

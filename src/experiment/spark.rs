@@ -431,6 +431,35 @@ impl std::fmt::Display for StoppedBy {
     }
 }
 
+impl StoppedBy {
+    /// Why the seeds' learning stopped, in words: "the target count in all 16 seeds", or each
+    /// cause with its count ("the target count in 14 of 16 seeds, the a_q criterion in 2").
+    pub fn summary(stops: &[StoppedBy]) -> String {
+        let n = stops.len();
+        let mut counts: Vec<(StoppedBy, usize)> = Vec::new();
+        for s in stops {
+            match counts.iter_mut().find(|(k, _)| k == s) {
+                Some((_, c)) => *c += 1,
+                None => counts.push((*s, 1)),
+            }
+        }
+        counts.sort_by_key(|c| std::cmp::Reverse(c.1));
+        let seeds = if n == 1 { "seed" } else { "seeds" };
+        match counts.as_slice() {
+            [] => "no seed".to_string(),
+            [(only, _)] if n == 1 => format!("{only}"),
+            [(only, _)] => format!("{only} in all {n} {seeds}"),
+            [(first, c), rest @ ..] => {
+                let mut out = format!("{first} in {c} of {n} {seeds}");
+                for (k, c) in rest {
+                    out.push_str(&format!(", {k} in {c}"));
+                }
+                out
+            }
+        }
+    }
+}
+
 /// The learning phase of one seed.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct LearningSummary {
@@ -926,4 +955,24 @@ pub fn run_seeds(
         params.test_every_actions,
         start.elapsed().as_secs_f64(),
     ))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::StoppedBy;
+
+    #[test]
+    fn stopped_by_summary_names_every_cause() {
+        use StoppedBy::*;
+        assert_eq!(StoppedBy::summary(&[Targets]), "the target count");
+        assert_eq!(
+            StoppedBy::summary(&[Targets, Targets]),
+            "the target count in all 2 seeds"
+        );
+        // A stop by the actions cap is not reported as the a_q criterion.
+        assert_eq!(
+            StoppedBy::summary(&[Targets, Actions, Targets, AQ]),
+            "the target count in 2 of 4 seeds, the learning-action cap in 1, the a_q criterion in 1"
+        );
+    }
 }
