@@ -2,7 +2,7 @@
 //! mcap or zstd upgrade, a machine with more cores, a new field) is seen, not guessed.
 //!
 //! Regenerate after an intended change:
-//! `SPARK_REGEN_GOLDEN=1 cargo test --release --test record_golden`
+//! `SPARK_ROVER_BLESS=1 cargo test --release --test record_golden`
 
 use spark_rover::record::{synthetic, McapRecorder, RunMetadata};
 
@@ -34,12 +34,12 @@ fn the_synthetic_recording_matches_its_golden_digest() {
     let data = std::fs::read(&path).unwrap();
     let line = format!("bytes={} fnv1a64={:016x}\n", data.len(), fnv1a64(&data));
     let golden = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(GOLDEN);
-    if std::env::var_os("SPARK_REGEN_GOLDEN").is_some() {
+    if std::env::var_os("SPARK_ROVER_BLESS").is_some() {
         std::fs::write(&golden, &line).unwrap();
     }
     let expected = std::fs::read_to_string(&golden).unwrap();
     assert_eq!(
         line, expected,
-        "recording bytes changed; if intended: SPARK_REGEN_GOLDEN=1 cargo test --release --test record_golden"
+        "recording bytes changed; if intended: SPARK_ROVER_BLESS=1 cargo test --release --test record_golden"
     );
 }
