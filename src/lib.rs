@@ -30,6 +30,7 @@ pub mod output;
 pub mod perception;
 pub mod plot;
 pub mod record;
+pub mod rng;
 pub mod ronfile;
 pub mod sim;
 

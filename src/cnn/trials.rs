@@ -6,7 +6,7 @@
 
 use std::collections::HashMap;
 
-use rand::{Rng, SeedableRng};
+use rand::Rng;
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 use serde::Serialize;
@@ -75,7 +75,7 @@ fn x2_noise(rng: &mut ChaCha8Rng, n: usize) -> Vec<f64> {
 /// Table 7.1's trials: every x1 from {−3, 0, 3}, every x2 from U[−0.005, 0.005].
 pub fn random_trials(cells: usize, trials: usize, seed: u64) -> Result<Vec<Initial>> {
     check_trials(trials)?;
-    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let mut rng = crate::rng::rng_stream(seed, crate::rng::STREAM_TRIALS);
     Ok((0..trials)
         .map(|_| {
             let x1 = (0..cells)
@@ -232,7 +232,7 @@ where
         )));
     }
     let cells = cnn.cells();
-    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let mut rng = crate::rng::rng_stream(seed, crate::rng::STREAM_TRIALS);
     let x2 = x2_noise(&mut rng, cells);
     let mut trials = Vec::with_capacity(res * res);
     for r in 0..res {

@@ -34,10 +34,7 @@ use crate::sim::{
     rng_stream, Command, Observation, SensorRole, STREAM_CNN_INIT, STREAM_CONTROLLER,
 };
 
-/// ChaCha8 stream of the sensing neurons' random steps (7.9, 7.10).
-pub const STREAM_SENSING: u64 = 4;
-/// ChaCha8 stream of the random search with no target visible (§7.3.1).
-pub const STREAM_SEARCH: u64 = 5;
+pub use crate::rng::{STREAM_SEARCH, STREAM_SENSING};
 
 /// The attribute of the target-distance object in the memory block's object list.
 pub const TARGET_DISTANCE_ATTRIBUTE: u32 = u32::MAX;

@@ -40,9 +40,7 @@ use crate::sim::{
     rng_stream, Command, Observation, SensorRole, STREAM_CNN_INIT, STREAM_CONTROLLER,
 };
 
-/// ChaCha8 stream of the sensing neurons' learning draws (7.9): its own concern, so that
-/// exploration and CNN noise keep their draws when the afferent learning changes.
-pub const STREAM_SPARK_SENSING: u64 = 12;
+pub use crate::rng::STREAM_SPARK_SENSING;
 
 /// The unit DRF is measured in when the action network learns from it (7.45, 7.46, 7.41).
 ///

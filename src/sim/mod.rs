@@ -10,9 +10,6 @@
 
 use std::path::PathBuf;
 
-use rand::SeedableRng;
-use rand_chacha::ChaCha8Rng;
-
 mod arena;
 mod sensors;
 mod world;
@@ -30,20 +27,7 @@ pub use world::{
     MAX_SUBSTEPS,
 };
 
-/// ChaCha8 stream of the world's target placement (`ReappearRandomFree`).
-pub const STREAM_TARGETS: u64 = 1;
-/// ChaCha8 stream of a controller's own randomness (modulation draws, exploration).
-pub const STREAM_CONTROLLER: u64 = 2;
-/// ChaCha8 stream of the RD-CNN's initial second-layer state.
-pub const STREAM_CNN_INIT: u64 = 3;
-
-/// The ChaCha8 generator for one concern: key from `seed`, stream number `stream`
-/// (`ChaCha8Rng::seed_from_u64(seed)` then `set_stream(stream)`; rand_chacha 0.9).
-pub fn rng_stream(seed: u64, stream: u64) -> ChaCha8Rng {
-    let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    rng.set_stream(stream);
-    rng
-}
+pub use crate::rng::{rng_stream, STREAM_CNN_INIT, STREAM_CONTROLLER, STREAM_TARGETS};
 
 /// An arena file that cannot be read, does not parse, or makes no sense.
 #[derive(Debug, thiserror::Error)]
