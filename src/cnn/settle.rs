@@ -22,7 +22,7 @@
 //!
 //! The hot loop is single precision, its matrix–vector products fused multiply-adds in a fixed
 //! order (see `acc4`). A 4 × 4 grid runs, by CPU, a hand-written AVX-512 kernel (each layer one
-//! register, `settle_avx512.rs`), the portable loop compiled for AVX2 + FMA, or the portable
+//! register, `settle/avx512.rs`), the portable loop compiled for AVX2 + FMA, or the portable
 //! loop as is; all three give bit-identical results, and a test checks it.
 
 use nalgebra::DMatrix;
@@ -33,7 +33,6 @@ use super::pattern::Pattern;
 use crate::error::{Error, Result};
 
 #[cfg(target_arch = "x86_64")]
-#[path = "settle_avx512.rs"]
 mod avx512;
 
 /// The settle loops, by CPU and grid; all give bit-identical results (a test checks it).
