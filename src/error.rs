@@ -39,6 +39,14 @@ pub enum Error {
     /// SIGINT or SIGTERM stopped the work ([`crate::interrupt`]); `main` exits 130 or 143.
     #[error("interrupted: {0}")]
     Interrupted(String),
+    /// A regression suite (or its golden file) that cannot be read, does not parse or makes
+    /// no sense: the file, the field (`controllers[1].brain`) and why.
+    #[error("{file}: {field}: {reason}")]
+    Suite {
+        file: PathBuf,
+        field: String,
+        reason: String,
+    },
     /// A regression check found counts that differ from the golden file's.
     #[error("regression: {0}")]
     Regression(String),
@@ -56,7 +64,8 @@ impl Error {
             | Error::AlreadyExists { .. }
             | Error::BadRecording { .. }
             | Error::Unreadable { .. }
-            | Error::Arena(_) => 2,
+            | Error::Arena(_)
+            | Error::Suite { .. } => 2,
             Error::Plot(_) | Error::Record(_) | Error::Regression(_) | Error::Io(_) => 1,
             Error::Interrupted(_) => crate::interrupt::exit_code().unwrap_or(130),
         }

@@ -1,8 +1,8 @@
 //! Golden regression: ticks and collisions (actions in contact, and contact starts beside
 //! them) of `basic` and `random` on both SPARK arenas for a few seeds, pinned in
 //! `tests/golden/collisions.json`. Any change in physics, sensors, behaviours or arenas shows
-//! up here. The episodes are run by `experiment::regress`, the code behind `spark-rover
-//! regress`, so the crate's own regression is the one users get.
+//! up here. The episodes are run by `experiment::regress`, a `Suite` of `experiment::suite`,
+//! the code behind `spark-rover regress`, so the crate's own regression is the one users get.
 //!
 //! Regenerate (after a deliberate change, and say why in the commit):
 //!

@@ -3,15 +3,23 @@
 
 use std::path::{Path, PathBuf};
 
-use clap::Args;
+use clap::{Args, Subcommand};
 
 use crate::error::{Error, Result};
 use crate::experiment::regress::{compute, differences, relative_to, Golden, RegressSpec};
+use crate::experiment::suite::{bless_suite, check_suite};
 
 /// Arguments of `spark-rover regress`.
 #[derive(Debug, Args)]
-#[command(after_help = "\
+#[command(
+    args_conflicts_with_subcommands = true,
+    subcommand_negates_reqs = true,
+    after_help = "\
 Examples:
+  # a suite (RON: arenas, controllers with brains or params, seeds, limits; docs/usage.md)
+  spark-rover regress bless --suite my-suite.ron    # writes my-suite.golden.json
+  spark-rover regress check --suite my-suite.ron    # exit 0 \"N episodes match\", 1 a diff table
+  # the same from the command line, one golden file holding the settings:
   # bless: run basic and random on two arenas for seeds 1-3 and keep the counts
   spark-rover regress --golden my-collisions.json --bless \\
       --arena arenas/spark-testing.ron --arena my-arena.ron \\
@@ -22,11 +30,15 @@ Examples:
 The golden file (JSON) holds the settings (arena and brain paths relative to its folder) and,
 per arena/controller/seed, the ticks, targets reached, collisions (actions in contact) and
 contact starts. Exit codes: 0 the counts agree (or blessed), 1 they differ (each difference is
-printed), 2 bad input.")]
+printed), 2 bad input (a bad suite names its file and field)."
+)]
 pub struct RegressArgs {
+    /// bless | check a suite file.
+    #[command(subcommand)]
+    pub suite: Option<SuiteCommand>,
     /// The golden file to check against, or to write with --bless.
-    #[arg(long, value_name = "FILE.json")]
-    pub golden: PathBuf,
+    #[arg(long, value_name = "FILE.json", required = true)]
+    pub golden: Option<PathBuf>,
     /// Run the settings given here and write their counts to --golden (replacing it).
     #[arg(long)]
     pub bless: bool,
@@ -51,6 +63,64 @@ pub struct RegressArgs {
     /// Print the result as JSON.
     #[arg(long)]
     pub json: bool,
+}
+
+/// `regress bless|check --suite FILE.ron`.
+#[derive(Debug, Subcommand)]
+pub enum SuiteCommand {
+    /// Run every episode of a suite and write their counts to its golden file (replacing it).
+    Bless(SuiteArgs),
+    /// Run every episode of a suite again, in parallel, and compare with its golden file:
+    /// exit 0 and "N episodes match", or a table of the changed counts and exit 1.
+    Check(SuiteArgs),
+}
+
+/// Arguments of `regress bless` and `regress check`.
+#[derive(Debug, Args)]
+pub struct SuiteArgs {
+    /// The suite file (RON).
+    #[arg(long, value_name = "FILE.ron")]
+    pub suite: PathBuf,
+    /// Print the result as JSON (for CI).
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// Run `regress bless|check`.
+fn run_suite(cmd: SuiteCommand) -> Result<()> {
+    match cmd {
+        SuiteCommand::Bless(args) => {
+            let blessed = bless_suite(&args.suite)?;
+            if args.json {
+                return crate::cli::print_json(&blessed);
+            }
+            println!(
+                "blessed {} episodes of {} into {}",
+                blessed.episodes,
+                args.suite.display(),
+                blessed.golden.display()
+            );
+            Ok(())
+        }
+        SuiteCommand::Check(args) => {
+            let check = check_suite(&args.suite)?;
+            if args.json {
+                crate::cli::print_json(&check)?;
+            } else {
+                println!("{check}");
+            }
+            if check.passed() {
+                Ok(())
+            } else {
+                Err(Error::Regression(format!(
+                    "{} of {} episodes differ from {}",
+                    check.failed_episodes().len(),
+                    check.matching + check.failed_episodes().len(),
+                    check.golden.display()
+                )))
+            }
+        }
+    }
 }
 
 /// Seeds from `A-B` or `a,b,c`.
@@ -80,7 +150,13 @@ fn folder_of(path: &Path) -> PathBuf {
 
 /// Run the command.
 pub fn run(args: RegressArgs) -> Result<()> {
-    let base = folder_of(&args.golden);
+    if let Some(cmd) = args.suite {
+        return run_suite(cmd);
+    }
+    let golden_path = args.golden.clone().ok_or_else(|| {
+        Error::InvalidParam("regress: give --golden, or bless|check --suite".into())
+    })?;
+    let base = folder_of(&golden_path);
     if args.bless {
         if args.arenas.is_empty() {
             return Err(Error::InvalidParam(
@@ -97,7 +173,7 @@ pub fn run(args: RegressArgs) -> Result<()> {
         // existing one is no refusal, but it may not be one of the inputs.
         let mut outputs = crate::output::Outputs::new(true)
             .input(args.spark_brain.as_deref())
-            .file(Some(&args.golden));
+            .file(Some(&golden_path));
         for a in &args.arenas {
             outputs = outputs.input(Some(a));
         }
@@ -114,39 +190,39 @@ pub fn run(args: RegressArgs) -> Result<()> {
         let golden = Golden { spec, counts };
         let text = serde_json::to_string_pretty(&golden)
             .map_err(|e| Error::Io(std::io::Error::other(e)))?;
-        crate::output::write_atomic(&args.golden, true, (text + "\n").as_bytes())?;
+        crate::output::write_atomic(&golden_path, true, (text + "\n").as_bytes())?;
         if args.json {
             return crate::cli::print_json(&golden);
         }
         println!(
             "blessed {} episodes into {}",
             golden.counts.len(),
-            args.golden.display()
+            golden_path.display()
         );
         return Ok(());
     }
-    let text = std::fs::read_to_string(&args.golden).map_err(|source| Error::Unreadable {
-        path: args.golden.clone(),
+    let text = std::fs::read_to_string(&golden_path).map_err(|source| Error::Unreadable {
+        path: golden_path.clone(),
         source,
     })?;
     let golden: Golden = serde_json::from_str(&text).map_err(|e| {
         Error::InvalidParam(format!(
             "{}: not a regress golden file: {e}",
-            args.golden.display()
+            golden_path.display()
         ))
     })?;
     let now = compute(&golden.spec, &base)?;
     let diffs = differences(&golden.counts, &now);
     if args.json {
         crate::cli::print_json(&serde_json::json!({
-            "golden": args.golden,
+            "golden": golden_path,
             "episodes": now.len(),
             "differences": diffs,
         }))?;
     } else if diffs.is_empty() {
         println!(
             "{}: all {} episodes agree",
-            args.golden.display(),
+            golden_path.display(),
             now.len()
         );
     } else {
@@ -161,7 +237,7 @@ pub fn run(args: RegressArgs) -> Result<()> {
             "{} of {} episodes differ from {}",
             diffs.len(),
             now.len().max(golden.counts.len()),
-            args.golden.display()
+            golden_path.display()
         )))
     }
 }

@@ -5,7 +5,7 @@
 //! found by name with [`controller_by_name`]; [`Episode`] runs one in a [`crate::sim::World`].
 
 mod baselines;
-mod brain_check;
+pub(crate) mod brain_check;
 mod episode;
 mod representation;
 mod spark;

@@ -7,6 +7,7 @@ pub mod report;
 pub mod representation;
 pub mod spark;
 mod stats;
+pub mod suite;
 pub mod sweep;
 
 pub use stats::{mean_ci95, MeanCi};

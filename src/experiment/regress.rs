@@ -3,18 +3,18 @@
 //! together with the settings that made them, and check later runs against it.
 //!
 //! The crate's own `tests/golden/collisions.json` is one such file's `counts`; `spark-rover
-//! regress` makes them for a user's arenas, controllers and brains.
+//! regress --golden` makes them for a user's arenas, controllers and brains. This is the
+//! command-line form of a [`Suite`] (`spark-rover regress bless|check --suite`, the same
+//! episodes run by the same [`Suite::run`]).
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
-use crate::control::{
-    controller_by_name, Controller, Episode, EpisodeLimits, SparkBrain, SparkController,
-};
-use crate::error::{Error, Result};
-use crate::sim::{Arena, World};
+pub use super::suite::Counts;
+use super::suite::{Suite, SuiteController};
+use crate::error::Result;
 
 /// What a regression runs: every arena × controller × seed, each episode until `targets`
 /// targets or `max_ticks` ticks. Arena and brain paths are relative to the golden file's folder
@@ -38,21 +38,6 @@ pub struct RegressSpec {
     pub spark_brain: Option<PathBuf>,
 }
 
-/// One episode's counts.
-#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
-pub struct Counts {
-    /// Ticks run.
-    pub ticks: u64,
-    /// Targets reached.
-    pub targets_found: u64,
-    /// Collisions (actions in contact, the world's default count).
-    pub collisions: u64,
-    /// Contact starts.
-    pub contact_starts: u64,
-    /// Collisions per target reached, in order.
-    pub collisions_per_target: Vec<u64>,
-}
-
 /// A golden file: the settings and the counts they gave, keyed `arena/controller/seedS`
 /// (`arena` is the arena's `name`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -65,78 +50,36 @@ pub struct Golden {
 }
 
 impl RegressSpec {
-    /// Check the settings.
+    /// The same episodes as a [`Suite`]: the `spark` controller runs `spark_brain`, frozen,
+    /// when one is given.
+    pub fn to_suite(&self) -> Suite {
+        Suite {
+            arenas: self.arenas.clone(),
+            controllers: self
+                .controllers
+                .iter()
+                .map(|c| SuiteController {
+                    brain: (c == "spark").then(|| self.spark_brain.clone()).flatten(),
+                    ..SuiteController::named(c)
+                })
+                .collect(),
+            seeds: self.seeds.clone(),
+            targets: self.targets,
+            max_ticks: self.max_ticks,
+            golden: None,
+        }
+    }
+
+    /// Check the settings (as [`Suite::validate`]).
     pub fn validate(&self) -> Result<()> {
-        let bad = |what: &str| Err(Error::InvalidParam(format!("regress: {what}")));
-        if self.arenas.is_empty() {
-            return bad("at least one arena");
-        }
-        if self.controllers.is_empty() {
-            return bad("at least one controller");
-        }
-        if self.seeds.is_empty() {
-            return bad("at least one seed");
-        }
-        if self.targets == 0 || self.max_ticks == 0 {
-            return bad("targets and max_ticks must be ≥ 1");
-        }
-        for c in &self.controllers {
-            controller_by_name(c, 0)?;
-        }
-        Ok(())
+        self.to_suite().validate(Path::new("regress"))
     }
 }
 
-/// `path` resolved against `base` (the golden file's folder) unless absolute.
-fn resolve(base: &Path, path: &Path) -> PathBuf {
-    if path.is_absolute() {
-        path.to_path_buf()
-    } else {
-        base.join(path)
-    }
-}
-
-/// Run every episode of `spec`, paths resolved against `base`.
+/// Run every episode of `spec`, paths resolved against `base`: [`Suite::run`] of
+/// [`RegressSpec::to_suite`] (errors name `base` as the file).
 pub fn compute(spec: &RegressSpec, base: &Path) -> Result<BTreeMap<String, Counts>> {
-    spec.validate()?;
-    let brain = spec
-        .spark_brain
-        .as_ref()
-        .map(|p| SparkBrain::load(&resolve(base, p)))
-        .transpose()?;
-    let mut out = BTreeMap::new();
-    for path in &spec.arenas {
-        let arena = Arena::load(resolve(base, path))?;
-        for name in &spec.controllers {
-            for &seed in &spec.seeds {
-                let mut controller: Box<dyn Controller> = match (name.as_str(), &brain) {
-                    ("spark", Some(b)) => {
-                        let mut c = SparkController::from_brain(b.clone(), seed)?;
-                        c.set_learning(false);
-                        Box::new(c)
-                    }
-                    _ => controller_by_name(name, seed)?,
-                };
-                let mut world = World::new(&arena, seed)?;
-                let limits = EpisodeLimits {
-                    max_ticks: spec.max_ticks,
-                    targets: Some(spec.targets),
-                };
-                let s = Episode::run(&mut world, controller.as_mut(), limits, &mut ())?;
-                out.insert(
-                    format!("{}/{name}/seed{seed}", arena.name),
-                    Counts {
-                        ticks: s.ticks,
-                        targets_found: s.targets_found,
-                        collisions: s.collisions,
-                        contact_starts: world.contact_starts_total(),
-                        collisions_per_target: s.per_target.iter().map(|t| t.collisions).collect(),
-                    },
-                );
-            }
-        }
-    }
-    Ok(out)
+    spec.to_suite().run(base, base)
 }
 
 /// The differences between golden and current counts, one line per episode that differs

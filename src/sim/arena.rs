@@ -340,6 +340,12 @@ impl Arena {
         Ok(arena)
     }
 
+    /// The built-in copy of a shipped arena named as in the checkout, `arenas/NAME.ron`
+    /// (`None` for any other path), parsed and validated.
+    pub fn builtin(path: &Path) -> Option<Result<Arena, ArenaError>> {
+        builtin_arena(path).map(|text| Self::from_ron_str(text, &path.display().to_string()))
+    }
+
     /// Parse and validate an arena from RON text; `name` names it in errors and is its
     /// default `name`.
     pub fn from_ron_str(text: &str, name: &str) -> Result<Arena, ArenaError> {
