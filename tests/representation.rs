@@ -205,3 +205,77 @@ fn context_lowers_phase_3_nsteps_in_the_gated_arena() {
         "mean Nsteps {off:.1} without, {on:.1} with context"
     );
 }
+
+#[test]
+fn run_context_on_off_overrides_the_brain_and_no_context_is_context_off() {
+    // A brain learned with the contextual layer off keeps it off (its parameters say so);
+    // `run --context on` turns it on, `--context off` and `--no-context` are the default then.
+    let dir = tempfile::tempdir().unwrap();
+    let brain = dir.path().join("off.ron");
+    common::succeed(
+        common::bin()
+            .args(["run", "--controller", "representation", "--seed", "1"])
+            .args([
+                "--arena",
+                "arenas/representation-learning.ron",
+                "--targets",
+                "30",
+            ])
+            .args(["--context", "off", "--save-brain"])
+            .arg(&brain),
+    );
+    let saved = RepresentationBrain::load(&brain).unwrap();
+    assert!(!saved.params.memory.enabled);
+    assert!(!saved.memory.params.enabled);
+    let frozen = |extra: &[&str]| {
+        let mut c = common::bin();
+        c.args([
+            "run",
+            "--controller",
+            "representation",
+            "--seed",
+            "2",
+            "--json",
+        ])
+        .args([
+            "--arena",
+            "arenas/representation-unknown.ron",
+            "--ticks",
+            "3000",
+        ])
+        .args(["--frozen", "--load-brain"])
+        .arg(&brain)
+        .args(extra);
+        common::json_of(&mut c)
+    };
+    let default = frozen(&[]);
+    assert_eq!(frozen(&["--context", "off"]), default);
+    assert_eq!(frozen(&["--no-context"]), default);
+    assert_ne!(frozen(&["--context", "on"]), default);
+    for args in [
+        vec!["--context", "on", "--no-context"],
+        vec!["--context", "maybe"],
+    ] {
+        let out = common::bin()
+            .args(["run", "--controller", "representation", "--ticks", "5"])
+            .args(["--arena", "arenas/representation-unknown.ron"])
+            .args(&args)
+            .output()
+            .unwrap();
+        assert_eq!(out.status.code(), Some(2), "{args:?}");
+    }
+    let out = common::bin()
+        .args([
+            "run",
+            "--controller",
+            "basic",
+            "--ticks",
+            "5",
+            "--context",
+            "on",
+        ])
+        .args(["--arena", "arenas/spark-testing.ron"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+}

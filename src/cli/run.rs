@@ -23,6 +23,8 @@ Examples:
       --ticks 5000 --trace out.jsonl --json
   spark-rover run --arena arenas/spark-testing.ron --controller basic --targets 10 \\
       --record recordings/basic.mcap      # open in Foxglove with assets/foxglove-layout.json
+  spark-rover run --arena arenas/representation-unknown.ron --controller representation \\
+      --load-brain brain.ron --frozen --context off   # a learned brain without its memory
 
 Without --ticks or --targets the episode runs 10000 ticks. With --targets the episode is capped
 at 1000000 ticks. The trace has one JSON object per tick (pandas: read_json(path, lines=True)).
@@ -71,9 +73,23 @@ pub struct RunArgs {
     /// representation | spark: no exploration, no learning (the test phases).
     #[arg(long)]
     pub frozen: bool,
+    /// representation only: the contextual layer (memory block, §7.3.5) on or off [default: as
+    /// the brain's parameters say: on for a newborn brain and for brains that `experiment
+    /// representation --save-brain` writes].
+    #[arg(long, value_name = "on|off", conflicts_with = "no_context")]
+    pub context: Option<OnOff>,
     /// representation only: switch the contextual layer (memory block, §7.3.5) off.
     #[arg(long)]
     pub no_context: bool,
+}
+
+/// `--context on|off`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum OnOff {
+    /// On.
+    On,
+    /// Off.
+    Off,
 }
 
 /// The `--json` summary.
@@ -108,9 +124,15 @@ pub fn run(args: RunArgs) -> Result<()> {
                 .into(),
         ));
     }
-    if args.no_context && args.controller != "representation" {
+    // --no-context is --context off.
+    let context = match (args.context, args.no_context) {
+        (Some(c), _) => Some(c == OnOff::On),
+        (None, true) => Some(false),
+        (None, false) => None,
+    };
+    if context.is_some() && args.controller != "representation" {
         return Err(Error::InvalidParam(
-            "--no-context needs --controller representation".into(),
+            "--context and --no-context need --controller representation".into(),
         ));
     }
     if args.record_every == 0 {
@@ -139,8 +161,8 @@ pub fn run(args: RunArgs) -> Result<()> {
                 ReprMode::Learning
             };
             let mut c = RepresentationController::with_brain(brain, mode, args.seed)?;
-            if args.no_context {
-                c.set_context(false);
+            if let Some(on) = context {
+                c.set_context(on);
             }
             repr = Some(c);
         }

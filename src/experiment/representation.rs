@@ -427,7 +427,7 @@ pub fn learn(
         recording,
     )?;
     // The learned brain carries the contextual layer as the parameters set it (on by
-    // default), so a saved brain replays its memory when loaded (`run --no-context` turns it
+    // default), so a saved brain replays its memory when loaded (`run --context off` turns it
     // off); only phase 1 ran without it.
     let mut brain = c.into_brain();
     brain.params.memory.enabled = params.controller.memory.enabled;
