@@ -208,3 +208,62 @@ mod cli {
         assert_eq!(a.stdout, run().stdout);
     }
 }
+
+/// docs/trace.md names every field of every controller's `--trace` rows (its schema): a
+/// field added to the trace or the telemetry without a line there fails here.
+#[test]
+fn the_trace_schema_doc_names_every_trace_field() {
+    use spark_rover::control::{controller_by_name, Episode, EpisodeLimits, TraceWriter};
+    use spark_rover::sim::World;
+    let doc =
+        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/docs/trace.md")).unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    for (arena, controllers) in [
+        ("spark-testing", &["basic", "random", "spark"][..]),
+        ("representation-learning", &["representation"][..]),
+    ] {
+        let arena =
+            Arena::load(format!("{}/arenas/{arena}.ron", env!("CARGO_MANIFEST_DIR"))).unwrap();
+        for name in controllers {
+            let path = dir.path().join(format!("{name}.jsonl"));
+            let mut trace = TraceWriter::create(&path).unwrap();
+            let mut world = World::new(&arena, 1).unwrap();
+            let mut c = controller_by_name(name, 1).unwrap();
+            Episode::run(
+                &mut world,
+                c.as_mut(),
+                EpisodeLimits::targets(3),
+                &mut trace,
+            )
+            .unwrap();
+            let mut fields = std::collections::BTreeSet::new();
+            for line in std::fs::read_to_string(&path).unwrap().lines() {
+                let row: serde_json::Map<String, serde_json::Value> =
+                    serde_json::from_str(line).unwrap();
+                fields.extend(row.keys().cloned());
+            }
+            assert!(fields.contains("tick") && fields.contains("collisions_total"));
+            if *name != "basic" && *name != "random" {
+                assert!(
+                    fields.contains("pattern_code") && fields.contains("rf"),
+                    "{name}"
+                );
+            }
+            for f in fields {
+                let role = ["front", "left", "right", "back"]
+                    .iter()
+                    .find_map(|r| f.strip_prefix(&format!("{r}_")).map(|rest| (*r, rest)));
+                let named = match role {
+                    Some((r, rest)) => {
+                        doc.contains(&format!("`<role>_{rest}`")) && doc.contains(&format!("`{r}`"))
+                    }
+                    None => doc.contains(&format!("`{f}`")),
+                };
+                assert!(
+                    named,
+                    "docs/trace.md does not name {name}'s trace field {f}"
+                );
+            }
+        }
+    }
+}

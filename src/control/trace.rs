@@ -7,7 +7,8 @@
 //! `contact_starts`, `collisions_total` as the world counts collisions, `target_reached`, `x_after_px`, `y_after_px`), and the controller's telemetry scalars (for
 //! `spark`: `rf`, `drf`, `pattern_code`, `new_pattern`, `a_q`, `k_o`, `k_a`, `k_p`; for `basic`
 //! and `random` their modulation `k_o`, `k_a`, `k_p`; for `representation` its pattern, reward
-//! and memory state) with an `events` list when any.
+//! and memory state) with an `events` list when any. `docs/trace.md` documents each field
+//! (`tests/sim_arena.rs` checks that it names every one).
 
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
