@@ -11,6 +11,24 @@ use crate::error::{Error, Result};
 use crate::experiment::spark::{ModulationSample, SparkReport, TestOutcome};
 use crate::sim::{Arena, ObstacleShape};
 
+/// The figures' default names ([`FigurePaths::in_dir`]) and their alt texts (REPORT.md): the
+/// chapter's as `fig_7_N_what.png`, ours without a chapter number as `what.png`.
+pub const FIGURES: [(&str, &str); 3] = [
+    (
+        "fig_7_20_modulation.png",
+        "Fig. 7.20: the modulation of each pattern, at the start and the end of learning",
+    ),
+    (
+        "fig_7_21_trajectories.png",
+        "Fig. 7.21: SPARK test trajectories, fixed / random / learned",
+    ),
+    (
+        "test_curve.png",
+        "SPARK's test curve: actions and collisions per target of each test during learning, \
+         against the fixed and random baselines",
+    ),
+];
+
 /// Where the SPARK figures go.
 #[derive(Debug, Clone)]
 pub struct FigurePaths {
@@ -26,9 +44,9 @@ impl FigurePaths {
     /// The default names in `dir`.
     pub fn in_dir(dir: &Path) -> Self {
         Self {
-            modulation: dir.join("fig7_20_modulation.png"),
-            trajectories: dir.join("fig7_21_trajectories.png"),
-            test_curve: dir.join("test_curve.png"),
+            modulation: dir.join(FIGURES[0].0),
+            trajectories: dir.join(FIGURES[1].0),
+            test_curve: dir.join(FIGURES[2].0),
         }
     }
 
@@ -425,7 +443,9 @@ pub fn test_curve(path: &Path, report: &SparkReport) -> Result<()> {
                 .margin(15)
                 .x_label_area_size(40)
                 .y_label_area_size(55)
-                .build_cartesian_2d(0.0..x_max * 1.02, 0.0..hi)
+                // Room on both sides for the error bars at 0 (the test before learning) and at
+                // the stop (the final test), which would otherwise sit on the plot's edges.
+                .build_cartesian_2d(-0.03 * x_max..x_max * 1.05, 0.0..hi)
                 .map_err(plot_err)?;
             chart
                 .configure_mesh()
@@ -487,9 +507,9 @@ pub fn test_curve(path: &Path, report: &SparkReport) -> Result<()> {
             chart
                 .draw_series(std::iter::once(ErrorBar::new_vertical(
                     final_x,
-                    (learned.mean - learned.ci95).max(0.0),
-                    learned.mean,
-                    learned.mean + learned.ci95,
+                    (learned.mean - learned.ci95).clamp(0.0, hi),
+                    learned.mean.min(hi),
+                    (learned.mean + learned.ci95).min(hi),
                     f.filled(),
                     10,
                 )))
@@ -498,7 +518,7 @@ pub fn test_curve(path: &Path, report: &SparkReport) -> Result<()> {
                 .legend(move |(x, y)| Circle::new((x + 10, y), 4, f.filled()));
             chart
                 .draw_series(std::iter::once(Circle::new(
-                    (final_x, learned.mean),
+                    (final_x, learned.mean.min(hi)),
                     5,
                     f.filled(),
                 )))

@@ -63,3 +63,150 @@ fn zero_seeds_or_an_unwritable_folder_exit_2() {
         .unwrap();
     assert_eq!(out.status.code(), Some(2));
 }
+
+/// The section of REPORT.md whose heading starts with `title`, up to the next heading.
+fn section<'a>(md: &'a str, title: &str) -> &'a str {
+    let start = md
+        .find(&format!("\n## {title}"))
+        .unwrap_or_else(|| panic!("no section {title}"));
+    let rest = &md[start + 1..];
+    &rest[..rest[3..].find("\n## ").map_or(rest.len(), |i| i + 3)]
+}
+
+/// Run a section's `Regenerate: `spark-rover …`` command in `dir`; its stdout.
+fn regenerate(section: &str, dir: &std::path::Path) -> String {
+    let line = section
+        .lines()
+        .find_map(|l| l.strip_prefix("Regenerate: `"))
+        .expect("a Regenerate line");
+    let command = line.strip_suffix('`').unwrap();
+    let mut words = command.split_whitespace();
+    assert_eq!(words.next(), Some("spark-rover"), "{command}");
+    let out = common::succeed(
+        std::process::Command::new(env!("CARGO_BIN_EXE_spark-rover"))
+            .current_dir(dir)
+            .args(words),
+    );
+    String::from_utf8(out.stdout).unwrap()
+}
+
+/// Whether `text` has a line whose whitespace-separated words start with `words`.
+fn has_line(text: &str, words: &[&str]) -> bool {
+    text.lines().any(|l| {
+        l.split_whitespace()
+            .take(words.len())
+            .eq(words.iter().copied())
+    })
+}
+
+#[test]
+fn the_turing_sections_regenerate_commands_give_their_numbers_and_figures() {
+    let dir = tempfile::tempdir().unwrap();
+    let report = dir.path().join("report");
+    common::succeed(bin().args(["reproduce", "--quick", "--out"]).arg(&report));
+    let md = std::fs::read_to_string(report.join("REPORT.md")).unwrap();
+
+    // Table 7.1: each pattern's share, mean ± CI over the report's seeds.
+    let table = section(&md, "Table 7.1");
+    let out = regenerate(table, dir.path());
+    let mut rows = 0;
+    for row in table.lines().filter(|l| l.starts_with("| ")) {
+        let cells: Vec<&str> = row.split('|').map(str::trim).collect();
+        let (code, ours) = (cells[1], cells[3]);
+        if code.parse::<u64>().is_err() {
+            continue;
+        }
+        let mut words = vec![code];
+        words.extend(ours.split_whitespace());
+        assert!(
+            has_line(&out, &words),
+            "Table 7.1 row {row:?} not in:\n{out}"
+        );
+        rows += 1;
+    }
+    assert_eq!(rows, 4, "{table}");
+
+    // Fig. 7.6: each subset's most frequent pattern and its share, and the figure itself.
+    let subsets = section(&md, "Fig. 7.6");
+    let out = regenerate(subsets, dir.path());
+    let blocks: Vec<&str> = out.split("Subset ").skip(1).collect();
+    assert_eq!(blocks.len(), 4, "{out}");
+    for row in subsets.lines().filter(|l| l.starts_with("| ")) {
+        let cells: Vec<&str> = row.split('|').map(str::trim).collect();
+        let Ok(k) = cells[1].parse::<usize>() else {
+            continue;
+        };
+        let (first, share) = (cells[4], cells[5].replace(' ', ""));
+        let block = blocks[k - 1];
+        let line = block
+            .lines()
+            .find(|l| l.split_whitespace().next() == Some(first))
+            .unwrap_or_else(|| panic!("subset {k}: no {first} in {block}"));
+        assert!(
+            line.split_whitespace().any(|w| w == share),
+            "{line} vs {share}"
+        );
+    }
+    assert_eq!(
+        std::fs::read(dir.path().join("subsets.png")).unwrap(),
+        std::fs::read(report.join("fig_7_6_subsets.png")).unwrap(),
+        "Fig. 7.6's command draws another figure"
+    );
+
+    // Fig. 7.8: the mean ± CI of distinct patterns over seeds, seed 1's count, the figure.
+    let basins = section(&md, "Fig. 7.8");
+    let out = regenerate(basins, dir.path());
+    let ours = basins
+        .split("distinct patterns ")
+        .nth(1)
+        .expect("a distinct-pattern count");
+    let mean_ci: Vec<&str> = ours.split_whitespace().take(3).collect();
+    let seed1 = ours
+        .split("seed 1: ")
+        .nth(1)
+        .unwrap()
+        .split(')')
+        .next()
+        .unwrap();
+    assert!(
+        out.contains(&format!("{} (mean ± 95 % CI)", mean_ci.join(" "))),
+        "{mean_ci:?} not in:\n{out}"
+    );
+    assert!(
+        out.contains(&format!("distinct patterns: {seed1} (seed 1)")),
+        "{seed1} not in:\n{out}"
+    );
+    assert_eq!(
+        std::fs::read(dir.path().join("basins.png")).unwrap(),
+        std::fs::read(report.join("fig_7_8_basins.png")).unwrap(),
+        "Fig. 7.8's command draws another figure"
+    );
+}
+
+#[test]
+fn every_figure_of_the_report_has_its_own_alt_text() {
+    // The alt texts are fixed per figure; a quick report shows every one of them.
+    let dir = tempfile::tempdir().unwrap();
+    common::succeed(
+        bin()
+            .args(["reproduce", "--quick", "--out"])
+            .arg(dir.path()),
+    );
+    let md = std::fs::read_to_string(dir.path().join("REPORT.md")).unwrap();
+    let alts: Vec<&str> = md
+        .lines()
+        .filter_map(|l| l.strip_prefix("!["))
+        .map(|l| &l[..l.find("](").unwrap()])
+        .collect();
+    assert!(alts.len() >= 12, "{alts:?}");
+    let distinct: std::collections::BTreeSet<&&str> = alts.iter().collect();
+    assert_eq!(distinct.len(), alts.len(), "{alts:?}");
+    // One naming scheme: the chapter's figures are fig_7_N_what.png.
+    for line in md.lines().filter(|l| l.starts_with("![")) {
+        let file = &line[line.find("](").unwrap() + 2..line.len() - 1];
+        assert!(
+            file.starts_with("fig_7_") || file == "test_curve.png",
+            "{file}"
+        );
+    }
+}

@@ -39,8 +39,8 @@ fn experiment_json_figures_and_brain_round_trip() {
     assert_eq!(tests[0]["after_actions"], 0);
     assert_eq!(tests[1]["after_actions"], 1000);
     for f in [
-        "fig7_20_modulation.png",
-        "fig7_21_trajectories.png",
+        "fig_7_20_modulation.png",
+        "fig_7_21_trajectories.png",
         "test_curve.png",
     ] {
         assert!(std::fs::metadata(figs.join(f)).unwrap().len() > 1000, "{f}");

@@ -11,7 +11,7 @@ use crate::cnn::trials::{self, Histogram};
 use crate::cnn::turing::{self, Spectrum, TuringConditions};
 use crate::cnn::{RdCnn, RdCnnParams};
 use crate::error::{Error, Result};
-use crate::experiment::report::{markdown_table, Report, Section};
+use crate::experiment::report::{markdown_table, Figure, Report, Section};
 use crate::experiment::{mean_ci95, MeanCi};
 use crate::plot;
 
@@ -285,7 +285,10 @@ fn modes_section(out: &Path) -> Result<Section> {
             ),
             markdown_table(&["n=0", "n=1", "n=2", "n=3"], &k2_rows)
         ),
-        figures: vec!["fig_7_3_7_7_dispersion.png".into()],
+        figures: vec![Figure::new(
+            "fig_7_3_7_7_dispersion.png",
+            "Figs. 7.3 and 7.7: Re λ(k²) at γ = 5 and 20 with the grid's modes, unstable ones filled",
+        )],
         verdict,
         command: "spark-rover turing modes --gamma 5 && spark-rover turing dispersion --gamma 5,20 --plot dispersion.png".into(),
     })
@@ -424,7 +427,10 @@ fn subsets_section(out: &Path, b: Budget) -> Result<Section> {
                 &rows
             )
         ),
-        figures: vec!["fig_7_6_subsets.png".into()],
+        figures: vec![Figure::new(
+            "fig_7_6_subsets.png",
+            "Fig. 7.6: the most frequent patterns of each corner subset",
+        )],
         verdict: if all_named_first {
             format!(
                 "Agree: each subset's named pattern is its most frequent (at least {:.0} %); \
@@ -455,7 +461,7 @@ fn basins_section(out: &Path, b: Budget) -> Result<Section> {
         &out.join("fig_7_8_basins.png"),
         &map,
         &format!(
-            "Basins of attraction (Fig. 7.8), γ = 20, {}×{}",
+            "Basins of attraction (Fig. 7.8), γ = 20, {}×{} samples",
             b.res, b.res
         ),
     )?;
@@ -471,7 +477,10 @@ fn basins_section(out: &Path, b: Budget) -> Result<Section> {
             map.distinct(),
             r = b.res
         ),
-        figures: vec!["fig_7_8_basins.png".into()],
+        figures: vec![Figure::new(
+            "fig_7_8_basins.png",
+            "Fig. 7.8: basins of attraction of C(1,4) × C(4,1) at γ = 20",
+        )],
         verdict: format!(
             "{}: {:.0} basins against the chapter's 39 (wedge-shaped, point-symmetric about the \
              origin with complementary patterns: see the figure); the exact count depends on the \
@@ -499,17 +508,12 @@ fn arena_path(name: &str) -> PathBuf {
     }
 }
 
-fn figures_in(out: &Path, prefix: &str) -> Vec<String> {
-    let mut names: Vec<String> = std::fs::read_dir(out)
-        .map(|d| {
-            d.filter_map(|e| e.ok())
-                .map(|e| e.file_name().to_string_lossy().to_string())
-                .filter(|n| n.starts_with(prefix) && n.ends_with(".png"))
-                .collect()
-        })
-        .unwrap_or_default();
-    names.sort();
-    names
+/// The figures of `list` (file, alt text) that exist in `out`, in the list's order.
+fn existing(out: &Path, list: &[(&str, &str)]) -> Vec<Figure> {
+    list.iter()
+        .filter(|(f, _)| out.join(f).exists())
+        .map(|(f, alt)| Figure::new(f, alt))
+        .collect()
 }
 
 fn representation_section(
@@ -648,7 +652,7 @@ fn representation_section(
                       patterns per cycle fall below 0.1 after 200 cycles; 39 basins become 15."
                 .into(),
             ours,
-            figures: [figures_in(out, "fig7_8_"), figures_in(out, "fig7_1")].concat(),
+            figures: existing(out, &super::experiment::representation::FIGURES),
             verdict,
             command: format!(
                 "spark-rover experiment representation --seeds {} --out figs",
@@ -775,15 +779,7 @@ fn spark_section(out: &Path, b: Budget) -> Result<(Section, Option<crate::contro
                       40.7 / 5 for fixed / random / learned modulation."
                 .into(),
             ours,
-            figures: [
-                "fig7_20_modulation.png",
-                "fig7_21_trajectories.png",
-                "test_curve.png",
-            ]
-            .iter()
-            .filter(|f| out.join(f).exists())
-            .map(|f| f.to_string())
-            .collect(),
+            figures: existing(out, &crate::plot::spark::FIGURES),
             verdict,
             command: format!(
                 "spark-rover experiment spark --seeds {} --out figs",

@@ -18,12 +18,31 @@ pub struct Section {
     pub chapter: String,
     /// What we measured (Markdown, usually a table).
     pub ours: String,
-    /// Figures, as paths relative to the report's folder.
-    pub figures: Vec<String>,
+    /// Figures, each with its own alt text.
+    pub figures: Vec<Figure>,
     /// Where they agree and where they differ.
     pub verdict: String,
     /// The command that regenerates this section alone.
     pub command: String,
+}
+
+/// A figure of a section.
+#[derive(Debug, Clone, Serialize)]
+pub struct Figure {
+    /// Its path relative to the report's folder.
+    pub file: String,
+    /// Its alt text: what it shows, distinct for each figure of a report.
+    pub alt: String,
+}
+
+impl Figure {
+    /// The figure `file` with alt text `alt`.
+    pub fn new(file: &str, alt: &str) -> Self {
+        Self {
+            file: file.to_string(),
+            alt: alt.to_string(),
+        }
+    }
 }
 
 /// The whole report.
@@ -58,7 +77,7 @@ impl Report {
             let _ = writeln!(md, "**The chapter.** {}\n", s.chapter);
             let _ = writeln!(md, "**Ours.**\n\n{}\n", s.ours);
             for f in &s.figures {
-                let _ = writeln!(md, "![{}]({})\n", s.title, f);
+                let _ = writeln!(md, "![{}]({})\n", f.alt, f.file);
             }
             let _ = writeln!(md, "**Agreement.** {}\n", s.verdict);
             let _ = writeln!(md, "Regenerate: `{}`\n", s.command);
@@ -122,7 +141,7 @@ mod tests {
                 title: "Table 7.1 — patterns".into(),
                 chapter: "four patterns at ≈ 25 %".into(),
                 ours: markdown_table(&["code", "%"], &[vec!["255".into(), "23.8".into()]]),
-                figures: vec!["fig.png".into()],
+                figures: vec![Figure::new("fig.png", "Fig. 1: patterns")],
                 verdict: "They agree. More text.".into(),
                 command: "spark-rover turing table".into(),
             }],
@@ -130,7 +149,7 @@ mod tests {
         let md = r.to_markdown();
         assert!(md.contains("## Table 7.1 — patterns"));
         assert!(md.contains("| 255 | 23.8 |"));
-        assert!(md.contains("![Table 7.1 — patterns](fig.png)"));
+        assert!(md.contains("![Fig. 1: patterns](fig.png)"));
         assert!(md.contains("`spark-rover turing table`"));
         assert!(md.contains("(#table-71--patterns)"));
         let dir = tempfile::tempdir().unwrap();

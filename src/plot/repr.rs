@@ -73,7 +73,7 @@ pub fn sensing_neurons(path: &Path, neurons: &[(String, SensingNeuron)]) -> Resu
         root.fill(&WHITE).map_err(plot_err)?;
         let root = root
             .titled(
-                "Fig. 7.14 — learned sensing-neuron activations (level against input)",
+                "Fig. 7.14 — learned sensing-neuron activations (output θ, the level of the input's bin)",
                 (FONT_FAMILY, 20),
             )
             .map_err(plot_err)?;
@@ -87,12 +87,15 @@ pub fn sensing_neurons(path: &Path, neurons: &[(String, SensingNeuron)]) -> Resu
             let mut chart = ChartBuilder::on(panel)
                 .caption(name.as_str(), (FONT_FAMILY, 16))
                 .margin(8)
-                .x_label_area_size(30)
-                .y_label_area_size(50)
+                .x_label_area_size(38)
+                .y_label_area_size(58)
                 .build_cartesian_2d(-1f64..1f64, (lo - pad)..(hi + pad))
                 .map_err(plot_err)?;
             chart
                 .configure_mesh()
+                .x_desc("sensor input (scaled)")
+                .y_desc("output θ")
+                .axis_desc_style((FONT_FAMILY, 12))
                 .label_style((FONT_FAMILY, 12))
                 .draw()
                 .map_err(plot_err)?;

@@ -132,14 +132,33 @@ pub struct RepresentationArgs {
     pub force: bool,
 }
 
-/// The figures [`figures`] may write into its folder.
-const FIGURES: [&str; 6] = [
-    "fig7_13_new_patterns.png",
-    "fig7_14_sensing_neurons.png",
-    "fig7_16_actions.png",
-    "fig7_8_basins_before.png",
-    "fig7_15_basins_after.png",
-    "fig7_17_trajectory.png",
+/// The figures [`figures`] may write into its folder, in the chapter's order, with their alt
+/// texts (REPORT.md).
+pub(crate) const FIGURES: [(&str, &str); 6] = [
+    (
+        "fig_7_13_new_patterns.png",
+        "Fig. 7.13: new patterns per cycle during learning, mean and per seed",
+    ),
+    (
+        "fig_7_14_sensing_neurons.png",
+        "Fig. 7.14: the learned sensing neurons, output against sensor input",
+    ),
+    (
+        "fig_7_15_basins_before.png",
+        "Fig. 7.15, before: the untrained basins of the raw inputs C(1,4) × C(4,1)",
+    ),
+    (
+        "fig_7_15_basins_after.png",
+        "Fig. 7.15: the basins after learning, right × left sensor input through the sensing neurons",
+    ),
+    (
+        "fig_7_16_actions.png",
+        "Fig. 7.16: the learned action of each pattern",
+    ),
+    (
+        "fig_7_17_trajectory.png",
+        "Fig. 7.17: a phase-2 trajectory, coloured by pattern",
+    ),
 ];
 
 /// `--sensing-bound`'s value: a bound, or none.
@@ -278,7 +297,7 @@ pub fn run(a: RepresentationArgs) -> Result<()> {
         }
     }
     if let Some(dir) = &a.out {
-        outputs = outputs.files_in(dir, FIGURES.iter().map(|f| f.to_string()));
+        outputs = outputs.files_in(dir, FIGURES.iter().map(|(f, _)| f.to_string()));
     }
     outputs.check()?;
     if let Some(dir) = &a.out {
@@ -393,7 +412,7 @@ pub fn figures(
         let mean: Vec<f64> = (0..n)
             .map(|i| per_seed.iter().map(|s| s[i]).sum::<f64>() / per_seed.len() as f64)
             .collect();
-        plot::new_patterns_per_interval(&dir.join("fig7_13_new_patterns.png"), &mean, &per_seed)?;
+        plot::new_patterns_per_interval(&dir.join(FIGURES[0].0), &mean, &per_seed)?;
     }
     let Some(r) = first else { return Ok(()) };
     if let Some(brain) = &r.brain {
@@ -402,26 +421,26 @@ pub fn figures(
             .zip(&brain.sensing)
             .map(|(s, n)| (format!("{} ({:?})", s.label(), s), n.clone()))
             .collect();
-        plot::sensing_neurons(&dir.join("fig7_14_sensing_neurons.png"), &named)?;
+        plot::sensing_neurons(&dir.join(FIGURES[1].0), &named)?;
         plot::actions_map(
-            &dir.join("fig7_16_actions.png"),
+            &dir.join(FIGURES[4].0),
             brain.patterns.slots(),
             brain.params.max_step_px,
         )?;
         let cnn = RdCnn::new(RdCnnParams::with_gamma(brain.params.gamma))?;
         let before = trials::basins(&cnn, params.basin_res, r.seed)?;
         plot::basin_map(
-            &dir.join("fig7_8_basins_before.png"),
+            &dir.join(FIGURES[2].0),
             &before,
             &format!(
-                "Fig. 7.8 — before learning: raw C(1,4), C(4,1), {} patterns",
+                "Fig. 7.15, before learning: raw C(1,4), C(4,1), {} patterns",
                 before.distinct()
             ),
         )?;
     }
     if let Some(map) = &r.basins_after_map {
         plot::basin_map_labelled(
-            &dir.join("fig7_15_basins_after.png"),
+            &dir.join(FIGURES[3].0),
             map,
             &format!(
                 "Fig. 7.15 — after learning (seed {}): {} patterns",
@@ -442,7 +461,7 @@ pub fn figures(
         let pts: Vec<(f32, f32, Option<u64>)> =
             trajs[i].iter().map(|p| (p.x_px, p.y_px, p.code)).collect();
         plot::trajectory(
-            &dir.join("fig7_17_trajectory.png"),
+            &dir.join(FIGURES[5].0),
             &arenas.learning,
             &pts,
             &format!(

@@ -27,7 +27,7 @@ Examples:
   spark-rover experiment spark --seed 1 --record-dir recordings/
 
 Seeds run in parallel; a progress bar shows on a terminal (never with --json). --out writes
-fig7_20_modulation.png, fig7_21_trajectories.png and test_curve.png (of the first seed, and of
+fig_7_20_modulation.png, fig_7_21_trajectories.png and test_curve.png (of the first seed, and of
 all seeds for the curve). --save-brain writes the first seed's learned brain (RON); load it with
 `spark-rover run --controller spark --load-brain FILE`.
 ", crate::output::policy_help!()))]
