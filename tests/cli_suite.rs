@@ -148,7 +148,7 @@ fn the_suite_runs_the_crates_own_golden_episodes() {
         ),
     )
     .unwrap();
-    std::fs::create_dir(dir.path().join("out")).unwrap();
+    // bless makes the golden file's folder.
     common::succeed(bin().args(["regress", "bless", "--suite"]).arg(&suite));
     let blessed: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.path().join("out/own.json")).unwrap())

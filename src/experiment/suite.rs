@@ -63,6 +63,7 @@ use crate::control::{
     SparkController, SparkParams, CONTROLLERS,
 };
 use crate::error::{Error, Result};
+use crate::output::parent_of;
 use crate::sim::{Arena, World};
 
 /// The default of [`Suite::targets`].
@@ -316,14 +317,6 @@ fn resolve(base: &Path, path: &Path) -> PathBuf {
         path.to_path_buf()
     } else {
         base.join(path)
-    }
-}
-
-/// The folder of `file` (`.` for a bare name).
-fn folder_of(file: &Path) -> PathBuf {
-    match file.parent() {
-        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
-        _ => PathBuf::from("."),
     }
 }
 
@@ -740,7 +733,7 @@ pub fn differences(
 fn open(suite: &Path) -> Result<(Suite, PathBuf, PathBuf)> {
     let s = Suite::load(suite)?;
     let golden = s.golden_path(suite);
-    Ok((s, folder_of(suite), golden))
+    Ok((s, parent_of(suite), golden))
 }
 
 /// Check that the golden file `golden` of `suite` is no input of it (the output policy).
@@ -765,14 +758,17 @@ fn check_outputs(s: &Suite, suite: &Path, base: &Path, golden: &Path) -> Result<
 }
 
 /// Run every episode of the suite file `suite` and write their counts to its golden file
-/// (replacing it, through a temporary file renamed when complete).
+/// (replacing it, through a temporary file renamed when complete; its folder is made if
+/// missing).
 pub fn bless_suite(suite: impl AsRef<Path>) -> Result<Blessed> {
     let suite = suite.as_ref();
     let (s, base, golden) = open(suite)?;
+    // The golden file's folder is made if missing, and proved writable before any work.
+    crate::cli::prepare_dir(&parent_of(&golden))?;
     check_outputs(&s, suite, &base, &golden)?;
     let episodes = s.run(suite, &base)?;
     let doc = SuiteGolden {
-        suite: super::regress::relative_to(&folder_of(&golden), suite),
+        suite: super::regress::relative_to(&parent_of(&golden), suite),
         episodes,
     };
     let text =
