@@ -150,7 +150,10 @@ pub fn run(args: ReproduceArgs) -> Result<()> {
     let budget = Budget::of(&args)?;
     // An earlier reproduction is kept unless --force (crate::output).
     crate::output::check_dir(&args.out, args.force, |name| {
-        name == "REPORT.md" || name.ends_with(".png") || name.ends_with(".mcap")
+        name == "REPORT.md"
+            || name == crate::experiment::report::README_RESULTS_FILE
+            || name.ends_with(".png")
+            || name.ends_with(".mcap")
     })?;
     super::prepare_dir(&args.out)?;
     let bar = Progress::new(7);

@@ -9,6 +9,10 @@ use serde::Serialize;
 
 use crate::error::Result;
 
+/// The file `reproduce` writes beside REPORT.md with the block README.md shows between
+/// `<!-- results:begin -->` and `<!-- results:end -->` (a test checks that they agree).
+pub const README_RESULTS_FILE: &str = "README-results.md";
+
 /// One result of the chapter.
 #[derive(Debug, Clone, Serialize)]
 pub struct Section {
@@ -61,16 +65,7 @@ impl Report {
             let _ = writeln!(md, "{line}");
         }
         md.push('\n');
-        md.push_str("| section | chapter vs ours |\n|---|---|\n");
-        for s in &self.sections {
-            let _ = writeln!(
-                md,
-                "| [{}](#{}) | {} |",
-                s.title,
-                anchor(&s.title),
-                first_sentence(&s.verdict)
-            );
-        }
+        md.push_str(&self.summary_table(true));
         md.push('\n');
         for s in &self.sections {
             let _ = writeln!(md, "## {}\n", s.title);
@@ -85,10 +80,42 @@ impl Report {
         md
     }
 
-    /// Write `DIR/REPORT.md` (through a temporary file, so a failure leaves no half report).
+    /// One row per section: its title (a link to the section when `links`) and the first two
+    /// sentences of its verdict.
+    pub fn summary_table(&self, links: bool) -> String {
+        let mut md = String::from("| section | chapter vs ours |\n|---|---|\n");
+        for s in &self.sections {
+            let title = if links {
+                format!("[{}](#{})", s.title, anchor(&s.title))
+            } else {
+                s.title.clone()
+            };
+            let _ = writeln!(md, "| {title} | {} |", leading_sentences(&s.verdict, 2));
+        }
+        md
+    }
+
+    /// The block README.md shows between its `results` markers ([`README_RESULTS_FILE`]): the
+    /// preamble's first line and the summary table, without links.
+    pub fn readme_block(&self) -> String {
+        let mut md = String::new();
+        if let Some(first) = self.preamble.first() {
+            let _ = writeln!(md, "{first}\n");
+        }
+        md.push_str(&self.summary_table(false));
+        md
+    }
+
+    /// Write `DIR/REPORT.md` and `DIR/README-results.md` (through temporary files, so a
+    /// failure leaves no half report).
     pub fn write(&self, dir: &Path) -> Result<()> {
         let path = dir.join("REPORT.md");
-        crate::output::write_atomic(&path, true, self.to_markdown().as_bytes())
+        crate::output::write_atomic(&path, true, self.to_markdown().as_bytes())?;
+        crate::output::write_atomic(
+            &dir.join(README_RESULTS_FILE),
+            true,
+            self.readme_block().as_bytes(),
+        )
     }
 }
 
@@ -109,11 +136,16 @@ fn anchor(title: &str) -> String {
         .collect()
 }
 
-fn first_sentence(s: &str) -> String {
-    match s.find(". ") {
-        Some(i) => s[..=i].to_string(),
-        None => s.to_string(),
+/// The first `n` sentences of `s` (a sentence ends at ". ").
+fn leading_sentences(s: &str, n: usize) -> String {
+    let mut end = 0;
+    for _ in 0..n {
+        match s[end..].find(". ") {
+            Some(i) => end += i + 2,
+            None => return s.to_string(),
+        }
     }
+    s[..end].trim_end().to_string()
 }
 
 /// A Markdown table from a header and rows.
@@ -132,6 +164,13 @@ pub fn markdown_table(header: &[&str], rows: &[Vec<String>]) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn leading_sentences_stop_after_n() {
+        assert_eq!(leading_sentences("A 0.5 b. C d. E.", 2), "A 0.5 b. C d.");
+        assert_eq!(leading_sentences("One. Two.", 2), "One. Two.");
+        assert_eq!(leading_sentences("Only one", 2), "Only one");
+    }
 
     #[test]
     fn markdown_has_every_section_with_its_command() {
