@@ -21,7 +21,7 @@ fn register_font() {
         plotters::style::register_font(
             FONT_FAMILY,
             FontStyle::Normal,
-            include_bytes!("../assets/DejaVuSans.ttf"),
+            include_bytes!("../../assets/DejaVuSans.ttf"),
         )
         .map_err(|_| ())
         .expect("the shipped DejaVuSans.ttf is a valid font");
@@ -363,7 +363,6 @@ pub fn subset_bars(path: &Path, panels: &[SubsetBars]) -> Result<()> {
     })
 }
 
-#[path = "plot_spark.rs"]
 pub mod spark;
 
 mod repr;
