@@ -281,6 +281,19 @@ pub fn write_atomic(path: &Path, force: bool, bytes: &[u8]) -> Result<()> {
     persist(tmp.into_temp_path(), path, force)
 }
 
+/// Create the output folder `dir` if missing and prove it writable, before any work starts.
+pub fn prepare_dir(dir: &std::path::Path) -> Result<()> {
+    let unwritable = |e: std::io::Error| crate::Error::Unwritable {
+        path: dir.to_path_buf(),
+        reason: e.to_string(),
+    };
+    std::fs::create_dir_all(dir).map_err(unwritable)?;
+    let probe = dir.join(format!(".spark-rover-probe-{}", std::process::id()));
+    std::fs::write(&probe, b"").map_err(unwritable)?;
+    let _ = std::fs::remove_file(probe);
+    Ok(())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -76,18 +76,7 @@ pub fn dispatch(cli: Cli) -> Result<()> {
     }
 }
 
-/// Create the output folder `dir` if missing and prove it writable, before any work starts.
-pub(crate) fn prepare_dir(dir: &std::path::Path) -> Result<()> {
-    let unwritable = |e: std::io::Error| crate::Error::Unwritable {
-        path: dir.to_path_buf(),
-        reason: e.to_string(),
-    };
-    std::fs::create_dir_all(dir).map_err(unwritable)?;
-    let probe = dir.join(format!(".spark-rover-probe-{}", std::process::id()));
-    std::fs::write(&probe, b"").map_err(unwritable)?;
-    let _ = std::fs::remove_file(probe);
-    Ok(())
-}
+pub(crate) use crate::output::prepare_dir;
 
 /// Print `value` as one JSON document on stdout.
 pub(crate) fn print_json<T: serde::Serialize>(value: &T) -> Result<()> {

@@ -764,7 +764,7 @@ pub fn bless_suite(suite: impl AsRef<Path>) -> Result<Blessed> {
     let suite = suite.as_ref();
     let (s, base, golden) = open(suite)?;
     // The golden file's folder is made if missing, and proved writable before any work.
-    crate::cli::prepare_dir(&parent_of(&golden))?;
+    crate::output::prepare_dir(&parent_of(&golden))?;
     check_outputs(&s, suite, &base, &golden)?;
     let episodes = s.run(suite, &base)?;
     let doc = SuiteGolden {
