@@ -205,6 +205,23 @@ pub fn print_report(r: &ReprReport) {
 }
 
 pub fn run(a: RepresentationArgs) -> Result<()> {
+    if a.print_params {
+        let text = ron::ser::to_string_pretty(
+            &RepresentationParams::default(),
+            ron::ser::PrettyConfig::default(),
+        )
+        .map_err(|e| Error::InvalidParam(e.to_string()))?;
+        println!("{text}");
+        return Ok(());
+    }
+    let json = a.json;
+    execute(a)?.print(json, print_table)
+}
+
+/// Run the experiment: every output it writes (figures, brains, shard lines, recordings), and
+/// the report, not printed ([`super::Outcome::print`] prints it as `run` does,
+/// [`super::Outcome::to_json`] gives its `--json`). `--print-params` is `run`'s alone.
+pub fn execute(a: RepresentationArgs) -> Result<super::Outcome<ReprReport>> {
     let seeds: Vec<u64> = match a.seed {
         Some(s) => vec![s],
         None => (0..a.seeds as u64).collect(),
@@ -218,15 +235,6 @@ pub fn run(a: RepresentationArgs) -> Result<()> {
     }
     if a.basin_res < 2 {
         return Err(Error::InvalidParam("--basin-res must be ≥ 2".into()));
-    }
-    if a.print_params {
-        let text = ron::ser::to_string_pretty(
-            &RepresentationParams::default(),
-            ron::ser::PrettyConfig::default(),
-        )
-        .map_err(|e| Error::InvalidParam(e.to_string()))?;
-        println!("{text}");
-        return Ok(());
     }
     let controller = match &a.params {
         Some(p) => {
@@ -340,17 +348,16 @@ pub fn run(a: RepresentationArgs) -> Result<()> {
         if a.out.is_some() || a.shard_out.is_some() {
             eprintln!("spark-rover: interrupted: --out and --shard-out not written");
         }
-        let rep = report(&params, results);
-        if a.json {
-            return super::spark::print_interrupted_json(&rep);
-        }
-        print_table(&rep);
-        println!("INTERRUPTED (SIGINT or SIGTERM): the results above are cut short");
-        return Ok(());
+        return Ok(super::Outcome {
+            report: report(&params, results),
+            interrupted: true,
+            shard_message: None,
+        });
     }
     if let Some(dir) = &a.out {
         figures(dir, &arenas, &params, &results)?;
     }
+    let mut shard_message = None;
     if let Some(path) = &a.shard_out {
         let lines: Vec<(u64, &SeedResult)> = results.iter().map(|r| (r.seed, r)).collect();
         sweep::write_shard_lines(
@@ -360,22 +367,18 @@ pub fn run(a: RepresentationArgs) -> Result<()> {
             a.shard,
             &lines,
         )?;
-        if !a.json {
-            println!(
-                "shard: {} seed(s) {:?} written to {}",
-                lines.len(),
-                seeds,
-                path.display()
-            );
-            return Ok(());
-        }
+        shard_message = Some(format!(
+            "shard: {} seed(s) {:?} written to {}",
+            lines.len(),
+            seeds,
+            path.display()
+        ));
     }
-    let rep = report(&params, results);
-    if a.json {
-        return super::super::print_json(&rep);
-    }
-    print_table(&rep);
-    Ok(())
+    Ok(super::Outcome {
+        report: report(&params, results),
+        interrupted: false,
+        shard_message,
+    })
 }
 
 pub fn figures(

@@ -171,8 +171,16 @@ pub fn print_report(r: &SparkReport) {
     print_table(r)
 }
 
-/// Run the experiment.
+/// Run the experiment and print its report (a table, or JSON with `--json`).
 pub fn run(args: SparkArgs) -> Result<()> {
+    let json = args.json;
+    execute(args)?.print(json, print_table)
+}
+
+/// Run the experiment: every output it writes (figures, brain, shard lines, recordings), and
+/// the report, not printed ([`super::Outcome::print`] prints it as `run` does,
+/// [`super::Outcome::to_json`] gives its `--json`).
+pub fn execute(args: SparkArgs) -> Result<super::Outcome<SparkReport>> {
     let seeds: Vec<u64> = match (args.seed, args.seeds) {
         (Some(s), _) => vec![s],
         (None, Some(0)) => return Err(Error::InvalidParam("--seeds must be ≥ 1".into())),
@@ -310,16 +318,16 @@ pub fn run(args: SparkArgs) -> Result<()> {
         if figures.is_some() || args.shard_out.is_some() {
             eprintln!("spark-rover: interrupted: --out and --shard-out not written");
         }
-        if args.json {
-            return print_interrupted_json(&report);
-        }
-        print_table(&report);
-        println!("INTERRUPTED (SIGINT or SIGTERM): the results above are cut short");
-        return Ok(());
+        return Ok(super::Outcome {
+            report,
+            interrupted: true,
+            shard_message: None,
+        });
     }
     if let Some(paths) = &figures {
         crate::plot::spark::draw_all(paths, &report, &arenas.testing)?;
     }
+    let mut shard_message = None;
     if let Some(path) = &args.shard_out {
         let lines: Vec<(u64, &SeedRun)> = report.per_seed.iter().map(|r| (r.seed, r)).collect();
         sweep::write_shard_lines(
@@ -329,32 +337,18 @@ pub fn run(args: SparkArgs) -> Result<()> {
             args.shard,
             &lines,
         )?;
-        if !args.json {
-            println!(
-                "shard: {} seed(s) {:?} written to {}",
-                lines.len(),
-                report.seeds,
-                path.display()
-            );
-            return Ok(());
-        }
+        shard_message = Some(format!(
+            "shard: {} seed(s) {:?} written to {}",
+            lines.len(),
+            report.seeds,
+            path.display()
+        ));
     }
-    if args.json {
-        return crate::cli::print_json(&report);
-    }
-    print_table(&report);
-    Ok(())
-}
-
-/// The report as JSON with `"interrupted": true` (the field exists only then, so an
-/// uninterrupted run's JSON is unchanged).
-pub(crate) fn print_interrupted_json<T: serde::Serialize>(report: &T) -> Result<()> {
-    let mut value =
-        serde_json::to_value(report).map_err(|e| Error::Io(std::io::Error::other(e)))?;
-    if let Some(map) = value.as_object_mut() {
-        map.insert("interrupted".into(), serde_json::Value::Bool(true));
-    }
-    crate::cli::print_json(&value)
+    Ok(super::Outcome {
+        report,
+        interrupted: false,
+        shard_message,
+    })
 }
 
 fn print_table(r: &SparkReport) {
