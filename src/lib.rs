@@ -33,6 +33,9 @@ pub mod record;
 pub mod ronfile;
 pub mod sim;
 
+#[cfg(feature = "python")]
+pub mod python;
+
 pub use error::Error;
 
 /// The most used types, for `use spark_rover::prelude::*`.

@@ -1,0 +1,114 @@
+"""Gymnasium environments of spark-rover; importing this module registers them.
+
+``SparkRover/Spark-v0``
+    The SPARK task in the learning arena (``arenas/spark-learning.ron``, Fig. 7.19a): find the
+    target. Observation: the scaled front, left, right distances and target phase, a
+    ``Box(-1, 1, (4,), float32)`` (SparkController::inputs). Action: the modulation
+    ``(k_o, k_a, k_p)``, a ``Box(0, 1, (3,), float32)`` projected onto the simplex, which the
+    SPARK basic behaviours (Rust, src/behaviour/) turn into ``AF = k_o Ao + k_a Aa + k_p Ap``
+    (7.16) clamped to 45 deg, then the fixed 10 px step -- as the SPARK controller does.
+    Reward: RF (7.17) of the new observation with the executed turn as AF(t-1).
+    Terminated when the target is reached, truncated after ``max_steps`` (1000) steps.
+
+``SparkRover/SparkTurn-v0``
+    The same task with the turn as the action: ``Box(-1, 1, (1,), float32)``, a fraction of
+    the 45 deg turn limit, then the 10 px step.
+
+Episodes: ``reset(seed=s)`` builds a fresh world from seed ``s`` (the rover at the arena's
+start, the world's randomness -- where the target reappears -- from ``s``, as
+``spark-rover run --seed s``). ``reset()`` without a seed continues the same world: the rover
+where it found the last target, the next target, like the chapter's learning sequence of
+target findings (``options={"new_world": True}`` draws a fresh world from the env's seeded
+generator instead). With the uniform modulation every step, the observations are those of
+``spark-rover run --controller basic --seed s --trace``.
+
+``info`` per step: ``in_contact`` (a collision, as Table 7.3 counts them), ``turn_rad``,
+``target_reached`` (the target's number or None).
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+
+from ._native import SparkEnvCore
+
+LEARNING_ARENA = "arenas/spark-learning.ron"
+TESTING_ARENA = "arenas/spark-testing.ron"
+
+
+class SparkEnv(gym.Env):
+    """The SPARK target-finding task; see the module doc."""
+
+    metadata = {"render_modes": ["rgb_array"], "render_fps": 10}
+
+    def __init__(
+        self,
+        arena: str = LEARNING_ARENA,
+        action: str = "modulation",
+        max_steps: int = 1000,
+        render_mode: str | None = None,
+        world_params: dict | None = None,
+        behaviour_params: dict | None = None,
+    ):
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ValueError(f"render_mode {render_mode!r} (known: rgb_array)")
+        self.render_mode = render_mode
+        self._core = SparkEnvCore(
+            arena,
+            action=action,
+            max_steps=max_steps,
+            world_params=world_params,
+            behaviour_params=behaviour_params,
+        )
+        self.observation_space = spaces.Box(-1.0, 1.0, shape=(4,), dtype=np.float32)
+        if action == "modulation":
+            self.action_space = spaces.Box(0.0, 1.0, shape=(3,), dtype=np.float32)
+        else:
+            self.action_space = spaces.Box(-1.0, 1.0, shape=(1,), dtype=np.float32)
+        self._started = False
+
+    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
+        super().reset(seed=seed)
+        new_world = bool(options and options.get("new_world"))
+        if seed is not None:
+            obs = self._core.reset(int(seed))
+        elif new_world or not self._started:
+            obs = self._core.reset(int(self.np_random.integers(0, 2**63 - 1)))
+        else:
+            obs = self._core.resume()
+        self._started = True
+        return obs, {}
+
+    def step(self, action):
+        return self._core.step(action)
+
+    def render(self):
+        if self.render_mode == "rgb_array":
+            return self._core.render()
+        return None
+
+    def state(self) -> dict:
+        """The world's live state: pose, tick, collisions, targets found."""
+        return self._core.state()
+
+
+def _register() -> None:
+    ids = {
+        "SparkRover/Spark-v0": {"action": "modulation"},
+        "SparkRover/SparkTurn-v0": {"action": "turn"},
+    }
+    for env_id, kwargs in ids.items():
+        if env_id not in gym.registry:
+            gym.register(
+                id=env_id,
+                entry_point="spark_rover.gym:SparkEnv",
+                kwargs=kwargs,
+                disable_env_checker=False,
+            )
+
+
+_register()

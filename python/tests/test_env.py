@@ -1,0 +1,185 @@
+"""The Gymnasium environments: check_env, determinism, the CLI's trace, long runs, errors."""
+
+from __future__ import annotations
+
+import json
+import warnings
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from gymnasium.utils.env_checker import check_env
+
+import spark_rover
+import spark_rover.gym  # noqa: F401  (registers the ids)
+
+IDS = ["SparkRover/Spark-v0", "SparkRover/SparkTurn-v0"]
+UNIFORM = np.full(3, 1.0 / 3.0, dtype=np.float32)
+
+
+@pytest.mark.parametrize("env_id", IDS)
+def test_check_env_passes_without_warnings(env_id):
+    env = gym.make(env_id, render_mode="rgb_array")
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        check_env(env.unwrapped, skip_render_check=False)
+    env.close()
+
+
+@pytest.mark.parametrize("env_id", IDS)
+def test_spaces(env_id):
+    env = gym.make(env_id)
+    assert env.observation_space == gym.spaces.Box(-1, 1, (4,), np.float32)
+    n = 3 if env_id.endswith("Spark-v0") else 1
+    assert env.action_space.shape == (n,)
+    assert env.action_space.dtype == np.float32
+
+
+def rollout(env_id: str, seed: int, steps: int):
+    """Observations, rewards and flags of `steps` steps from reset(seed), random actions from
+    the action space seeded with `seed`, continuing episodes with reset()."""
+    env = gym.make(env_id)
+    obs, _ = env.reset(seed=seed)
+    env.action_space.seed(seed)
+    out = [obs]
+    rewards, ends = [], 0
+    for _ in range(steps):
+        obs, r, term, trunc, _ = env.step(env.action_space.sample())
+        out.append(obs)
+        rewards.append(r)
+        if term or trunc:
+            ends += 1
+            obs, _ = env.reset()
+            out.append(obs)
+    return np.array(out), np.array(rewards), ends
+
+
+@pytest.mark.parametrize("env_id", IDS)
+def test_same_seed_same_observations(env_id):
+    a = rollout(env_id, 7, 3000)
+    b = rollout(env_id, 7, 3000)
+    assert np.array_equal(a[0], b[0])
+    assert np.array_equal(a[1], b[1])
+    assert a[2] >= 1, "no episode ended in 3000 random steps"
+    c = rollout(env_id, 8, 3000)
+    assert not (a[0].shape == c[0].shape and np.array_equal(a[0], c[0])), (
+        "seeds 7 and 8 gave the same run"
+    )
+
+
+def test_reset_seed_restarts_the_world():
+    env = gym.make("SparkRover/Spark-v0")
+    first, _ = env.reset(seed=3)
+    for _ in range(50):
+        env.step(UNIFORM)
+    again, _ = env.reset(seed=3)
+    assert np.array_equal(first, again)
+    assert env.unwrapped.state()["tick"] == 0
+
+
+def test_uniform_modulation_is_the_cli_basic_controller(cli, tmp_path):
+    """Same seed -> the same observations, turns and contacts as
+    `spark-rover run --controller basic --trace`, across target findings."""
+    seed, ticks = 5, 4000
+    trace = tmp_path / "t.jsonl"
+    cli("run", "--arena", "arenas/spark-learning.ron", "--controller", "basic",
+        "--seed", str(seed), "--ticks", str(ticks), "--trace", str(trace))
+    lines = [json.loads(line) for line in trace.read_text().splitlines()]
+    assert len(lines) == ticks
+    env = gym.make("SparkRover/Spark-v0")
+    obs, _ = env.reset(seed=seed)
+    found = 0
+    for k, line in enumerate(lines):
+        want = np.array(
+            [line["front_scaled"], line["left_scaled"], line["right_scaled"],
+             line["phase_scaled"]],
+            dtype=np.float32,
+        )
+        assert np.array_equal(obs, want), f"tick {k}: {obs} != {want}"
+        obs, _, term, trunc, info = env.step(UNIFORM)
+        assert np.float32(info["turn_rad"]) == np.float32(line["turn_rad"]), f"tick {k}"
+        assert info["in_contact"] == line["in_contact"], f"tick {k}"
+        assert info["target_reached"] == line["target_reached"], f"tick {k}"
+        if term or trunc:
+            found += term
+            obs, _ = env.reset()
+    assert found >= 2, f"only {found} targets in {ticks} ticks"
+
+
+def test_reward_is_rf_of_the_new_observation():
+    env = gym.make("SparkRover/Spark-v0")
+    env.reset(seed=1)
+    for _ in range(300):
+        obs, r, term, trunc, info = env.step(np.array([0.1, 0.6, 0.3], np.float32))
+        want = spark_rover.reward_rf(info["turn_rad"], *map(float, obs))
+        assert r == pytest.approx(want, rel=1e-6, abs=1e-9)
+        assert r <= 0.0
+        if term or trunc:
+            env.reset()
+
+
+def test_modulation_is_projected_onto_the_simplex():
+    """Any action is projected: (3, 3, 3) acts as the uniform modulation."""
+    a, b = gym.make("SparkRover/Spark-v0"), gym.make("SparkRover/Spark-v0")
+    a.reset(seed=2)
+    b.reset(seed=2)
+    for _ in range(200):
+        oa = a.step(UNIFORM)
+        ob = b.step(np.full(3, 3.0, np.float32))
+        assert np.array_equal(oa[0], ob[0]) and oa[1] == ob[1]
+
+
+def test_ten_thousand_steps():
+    env = gym.make("SparkRover/Spark-v0")
+    obs, _ = env.reset(seed=11)
+    env.action_space.seed(11)
+    terminated = truncated = 0
+    for _ in range(10_000):
+        obs, r, term, trunc, info = env.step(env.action_space.sample())
+        assert env.observation_space.contains(obs)
+        assert np.isfinite(r)
+        terminated += term
+        truncated += trunc
+        if term or trunc:
+            obs, _ = env.reset()
+    assert terminated >= 1
+    assert env.unwrapped.state()["tick"] <= 10_000
+
+
+def test_truncated_at_the_cap():
+    env = gym.make("SparkRover/Spark-v0", max_steps=5)
+    env.reset(seed=0)
+    flags = [env.step(np.array([1.0, 0.0, 0.0], np.float32))[3] for _ in range(5)]
+    assert flags == [False] * 4 + [True]
+
+
+def test_render_rgb_array():
+    env = gym.make("SparkRover/Spark-v0", render_mode="rgb_array")
+    env.reset(seed=0)
+    img = env.render()
+    assert img.dtype == np.uint8 and img.ndim == 3 and img.shape[2] == 3
+    before = img.copy()
+    for _ in range(20):
+        env.step(UNIFORM)
+    assert not np.array_equal(before, env.render()), "the rover did not move in the image"
+
+
+def test_bad_input_raises_python_exceptions():
+    with pytest.raises(ValueError, match="arena"):
+        gym.make("SparkRover/Spark-v0", arena="no/such/arena.ron")
+    with pytest.raises(ValueError, match="unknown key"):
+        gym.make("SparkRover/Spark-v0", world_params={"no_such": 1})
+    with pytest.raises(ValueError):
+        gym.make("SparkRover/Spark-v0", action="fly")
+    with pytest.raises(ValueError):
+        gym.make("SparkRover/Spark-v0", max_steps=0)
+    env = gym.make("SparkRover/Spark-v0")
+    with pytest.raises(RuntimeError, match="reset"):
+        env.unwrapped._core.step(UNIFORM)
+    env.reset(seed=0)
+    with pytest.raises(ValueError, match="components"):
+        env.step(np.zeros(2, np.float32))
+    with pytest.raises(ValueError, match="finite"):
+        env.step(np.array([np.nan, 0, 1], np.float32))
+    with pytest.raises(ValueError):
+        env.step("abc")
