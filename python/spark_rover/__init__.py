@@ -3,6 +3,7 @@
 Built from the Rust crate (cargo feature ``python``) by maturin; see docs/python.md.
 
 - :class:`World` -- the Rapier2d arena world (``World(arena_file, seed=0, params=None)``).
+- :func:`run_episode` -- one headless episode of a controller, as ``spark-rover run``.
 - :func:`settle`, :func:`pattern_code`, :func:`spark_cell_map` -- the RD-CNN and its patterns.
 - :func:`reward_rf` -- SPARK's reward RF (7.17).
 - :func:`experiment_spark`, :func:`experiment_representation` -- Tables 7.3 and 7.2, the
@@ -26,6 +27,7 @@ from ._native import (
     arena_dict,
     pattern_code,
     reward_rf,
+    run_episode,
     settle,
     spark_cell_map,
 )
@@ -39,6 +41,7 @@ __all__ = [
     "experiment_spark",
     "pattern_code",
     "reward_rf",
+    "run_episode",
     "settle",
     "spark_cell_map",
 ]

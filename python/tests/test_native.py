@@ -85,3 +85,17 @@ def test_experiment_errors_are_value_errors():
         spark_rover.experiment_spark(seed=1, learning_arena="missing.ron", **SHORT_SPARK)
     with pytest.raises(ValueError):
         spark_rover.experiment_representation(print_params=True)
+
+
+def test_run_episode_is_the_cli_run(cli):
+    ours = spark_rover.run_episode("arenas/spark-testing.ron", "random", seed=3, targets=3)
+    theirs = json.loads(cli("run", "--arena", "arenas/spark-testing.ron", "--controller",
+                            "random", "--seed", "3", "--targets", "3", "--json"))
+    for key in ("ticks", "targets_found", "collisions", "actions_per_target",
+                "collisions_per_target"):
+        assert ours[key] == theirs[key], key
+    assert len(ours["per_target"]) == 3
+    with pytest.raises(ValueError, match="unknown controller"):
+        spark_rover.run_episode("arenas/spark-testing.ron", "nope")
+    with pytest.raises(ValueError):
+        spark_rover.run_episode("arenas/spark-testing.ron", ticks=0)

@@ -618,6 +618,42 @@ fn experiment_representation_json(py: Python<'_>, argv: Vec<String>) -> PyResult
         .map_err(py_err)
 }
 
+/// One headless episode, as `spark-rover run --arena ARENA --controller NAME --seed S`
+/// (`--ticks N` or `--targets K`; neither: 10 000 ticks; a fresh, learning brain for
+/// `representation` and `spark`); returns the episode's summary as a dict (ticks,
+/// targets_found, collisions, actions_per_target, collisions_per_target, per_target, …).
+#[pyfunction]
+#[pyo3(signature = (arena, controller = "basic", seed = 0, ticks = None, targets = None))]
+fn run_episode<'py>(
+    py: Python<'py>,
+    arena: &str,
+    controller: &str,
+    seed: u64,
+    ticks: Option<u64>,
+    targets: Option<u64>,
+) -> PyResult<Bound<'py, PyAny>> {
+    use crate::control::{controller_by_name, Episode, EpisodeLimits};
+    let limits = match (ticks, targets) {
+        (Some(_), Some(_)) => {
+            return Err(PyValueError::new_err("give ticks or targets, not both"));
+        }
+        (Some(0), _) => return Err(PyValueError::new_err("ticks must be ≥ 1")),
+        (_, Some(0)) => return Err(PyValueError::new_err("targets must be ≥ 1")),
+        (Some(n), None) => EpisodeLimits::ticks(n),
+        (None, Some(k)) => EpisodeLimits::targets(k),
+        (None, None) => EpisodeLimits::ticks(10_000),
+    };
+    let arena = load_arena(arena)?;
+    let mut world = SimWorld::new(&arena, seed).map_err(arena_err)?;
+    let summary = py
+        .detach(|| {
+            let mut c = controller_by_name(controller, seed)?;
+            Episode::run(&mut world, c.as_mut(), limits, &mut ())
+        })
+        .map_err(py_err)?;
+    to_py(py, &serialize(&summary)?)
+}
+
 /// An arena file as a dict (the shipped `arenas/NAME.ron` load from any folder).
 #[pyfunction]
 fn arena_dict<'py>(py: Python<'py>, path: PathBuf) -> PyResult<Bound<'py, PyAny>> {
@@ -639,5 +675,6 @@ fn native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(experiment_spark_json, m)?)?;
     m.add_function(wrap_pyfunction!(experiment_representation_json, m)?)?;
     m.add_function(wrap_pyfunction!(arena_dict, m)?)?;
+    m.add_function(wrap_pyfunction!(run_episode, m)?)?;
     Ok(())
 }
