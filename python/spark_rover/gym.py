@@ -91,6 +91,12 @@ class SparkEnv(gym.Env):
             return self._core.render()
         return None
 
+    def skip_target(self) -> bool:
+        """Give up the active target of a numbered-sequence arena (``TESTING_ARENA``) and go on
+        to the next one, as the SPARK test does with a target capped at 1000 actions; then
+        ``reset()`` continues. Whether the arena's rule allowed it."""
+        return self._core.skip_target()
+
     def state(self) -> dict:
         """The world's live state: pose, tick, collisions, targets found."""
         return self._core.state()

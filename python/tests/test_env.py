@@ -183,3 +183,18 @@ def test_bad_input_raises_python_exceptions():
         env.step(np.array([np.nan, 0, 1], np.float32))
     with pytest.raises(ValueError):
         env.step("abc")
+
+
+def test_skip_target_in_the_testing_arena():
+    env = gym.make("SparkRover/Spark-v0", arena=spark_rover.gym.TESTING_ARENA, max_steps=3)
+    env.reset(seed=0)
+    for _ in range(3):
+        obs, _, _, trunc, _ = env.step(UNIFORM)
+    assert trunc
+    assert env.unwrapped.skip_target()
+    nxt, _ = env.reset()
+    assert np.array_equal(nxt[:3], obs[:3]), "the rover did not stay where it was"
+    assert nxt[3] != obs[3], "the phase should point at the next target"
+    learning = gym.make("SparkRover/Spark-v0")
+    learning.reset(seed=0)
+    assert not learning.unwrapped.skip_target()

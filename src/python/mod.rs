@@ -312,6 +312,17 @@ impl SparkEnvCore {
         Ok(PyArray1::from_slice(py, &inputs_f32(world.observation())))
     }
 
+    /// Give up the active target of a numbered-sequence arena (the testing arena) and enable
+    /// the next one, as a test does with a capped target (`World::skip_target`); the step
+    /// count restarts. Whether the arena's rule allowed it.
+    fn skip_target(&mut self) -> PyResult<bool> {
+        let Some(world) = self.world.as_mut() else {
+            return Err(PyRuntimeError::new_err("call reset() before skip_target()"));
+        };
+        self.steps = 0;
+        Ok(world.skip_target())
+    }
+
     /// One step; see the class doc.
     #[allow(clippy::type_complexity)]
     fn step<'py>(
