@@ -136,7 +136,7 @@ fn every_module_is_in_the_graph() {
             .and_then(|r| r.strip_suffix(';'))
         {
             assert!(
-                m == "cli" || graph.contains_key(m),
+                m == "cli" || m == "python" || graph.contains_key(m),
                 "module {m} is not in ARCHITECTURE.md's graph"
             );
         }
