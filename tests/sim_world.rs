@@ -483,3 +483,73 @@ fn a_step_along_a_face_it_touches_goes_on() {
     });
     assert!((out.pose.x_px - 140.0).abs() < 0.01, "{:?}", out.pose);
 }
+
+/// A controller that asks for more than the world allows and counts the targets it is told of.
+struct Greedy {
+    told: Vec<u32>,
+}
+
+impl spark_rover::control::Controller for Greedy {
+    fn name(&self) -> &str {
+        "greedy"
+    }
+    fn act(&mut self, _obs: &spark_rover::sim::Observation) -> Command {
+        Command {
+            turn_rad: 0.0,
+            step_px: 1e6,
+        }
+    }
+    fn on_target_reached(&mut self, number: u32) {
+        self.told.push(number);
+    }
+}
+
+/// Records the commands observers see.
+#[derive(Default)]
+struct Commands(Vec<Command>);
+
+impl spark_rover::control::EpisodeObserver for Commands {
+    fn on_tick(
+        &mut self,
+        _world: &World,
+        record: &spark_rover::control::TickRecord<'_>,
+    ) -> spark_rover::error::Result<()> {
+        self.0.push(record.command);
+        Ok(())
+    }
+}
+
+#[test]
+fn the_tick_loop_clamps_tells_the_controller_and_obeys_its_stop_flag() {
+    use spark_rover::control::TickLoop;
+    let arena = open_arena(
+        "(number: 1, position_px: (80.0, 150.0))",
+        "NumberedSequence",
+    );
+    let mut world = World::new(&arena, 0).unwrap();
+    let mut ticks = TickLoop::new(&world).with_stop(|| false);
+    assert!(!ticks.stop_requested());
+    let (mut c, mut seen) = (Greedy { told: Vec::new() }, Commands::default());
+    let mut reached = None;
+    for _ in 0..10 {
+        let start = world.observation().pose;
+        let (cmd, out) = ticks.tick(&mut world, &mut c, &mut seen).unwrap();
+        assert_eq!(ticks.observation().pose, start, "the observation acted on");
+        let asked = Command {
+            turn_rad: 0.0,
+            step_px: 1e6,
+        };
+        assert_eq!(cmd, world.clamp_command(&asked));
+        if out.target_reached.is_some() {
+            reached = out.target_reached;
+            break;
+        }
+    }
+    assert_eq!(reached, Some(1));
+    assert_eq!(c.told, vec![1]);
+    assert!(
+        seen.0.iter().all(|cmd| cmd.step_px < 1e6),
+        "observers see the executed command"
+    );
+    assert!(TickLoop::new(&world).with_stop(|| true).stop_requested());
+}

@@ -114,6 +114,68 @@ pub struct EpisodeSummary {
     pub interrupted: bool,
 }
 
+/// The one control tick every protocol runs (an episode, a SPARK learning run, a SPARK test, a
+/// representation cycle): the controller acts on the world's observation, the world clamps and
+/// executes the command, a reached target is told to the controller, then the observer sees
+/// the tick. Each protocol keeps its own stop rules around it; [`TickLoop::stop_requested`] is
+/// the stop flag it checks first (SIGINT / SIGTERM by default, [`TickLoop::with_stop`] injects
+/// another).
+pub struct TickLoop {
+    obs: Observation,
+    stop: fn() -> bool,
+}
+
+impl TickLoop {
+    /// A loop over `world`, stopped by [`crate::interrupt::interrupted`].
+    pub fn new(world: &World) -> Self {
+        Self {
+            obs: world.observation().clone(),
+            stop: crate::interrupt::interrupted,
+        }
+    }
+
+    /// The same loop with another stop flag (a test's, an embedding application's).
+    pub fn with_stop(self, stop: fn() -> bool) -> Self {
+        Self { stop, ..self }
+    }
+
+    /// Whether the loop should stop before the next tick.
+    pub fn stop_requested(&self) -> bool {
+        (self.stop)()
+    }
+
+    /// The observation the last tick's controller acted on.
+    pub fn observation(&self) -> &Observation {
+        &self.obs
+    }
+
+    /// Run one tick; returns the command as executed and what the step did.
+    pub fn tick(
+        &mut self,
+        world: &mut World,
+        controller: &mut dyn Controller,
+        observer: &mut dyn EpisodeObserver,
+    ) -> Result<(Command, StepOutcome)> {
+        self.obs.clone_from(world.observation());
+        let command = world.clamp_command(&controller.act(&self.obs));
+        let outcome = world.step(&command);
+        if let Some(number) = outcome.target_reached {
+            controller.on_target_reached(number);
+        }
+        observer.on_tick(
+            world,
+            &TickRecord {
+                observation: &self.obs,
+                command,
+                outcome,
+                collisions_total: world.collisions_total(),
+                controller: &*controller,
+            },
+        )?;
+        Ok((command, outcome))
+    }
+}
+
 /// Runs episodes.
 pub struct Episode;
 
@@ -130,11 +192,11 @@ impl Episode {
         }
         let mut per_target = Vec::new();
         let (mut last_tick, mut last_collisions) = (world.tick(), world.collisions_total());
-        let mut obs = world.observation().clone();
         let start_tick = world.tick();
+        let mut ticks = TickLoop::new(world);
         let mut interrupted = false;
         while world.tick() - start_tick < limits.max_ticks {
-            if crate::interrupt::interrupted() {
+            if ticks.stop_requested() {
                 interrupted = true;
                 break;
             }
@@ -143,9 +205,7 @@ impl Episode {
                     break;
                 }
             }
-            obs.clone_from(world.observation());
-            let command = world.clamp_command(&controller.act(&obs));
-            let outcome = world.step(&command);
+            let (_, outcome) = ticks.tick(world, controller, observer)?;
             if let Some(number) = outcome.target_reached {
                 per_target.push(TargetTally {
                     number,
@@ -154,18 +214,7 @@ impl Episode {
                 });
                 last_tick = world.tick();
                 last_collisions = world.collisions_total();
-                controller.on_target_reached(number);
             }
-            observer.on_tick(
-                world,
-                &TickRecord {
-                    observation: &obs,
-                    command,
-                    outcome,
-                    collisions_total: world.collisions_total(),
-                    controller: &*controller,
-                },
-            )?;
         }
         controller.on_episode_end();
         let found = per_target.len() as u64;

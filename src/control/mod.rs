@@ -13,7 +13,8 @@ mod trace;
 
 pub use baselines::{BasicController, RandomController, RandomRedraw};
 pub use episode::{
-    Episode, EpisodeLimits, EpisodeObserver, EpisodeSummary, Observers, TargetTally, TickRecord,
+    Episode, EpisodeLimits, EpisodeObserver, EpisodeSummary, Observers, TargetTally, TickLoop,
+    TickRecord,
 };
 pub use representation::{
     RandomMotorController, ReprCounters, ReprMode, ReprRewardParams, ReprSensor, ReprStep,

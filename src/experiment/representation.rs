@@ -27,7 +27,7 @@ use crate::cnn::trials::{self, BasinMap};
 use crate::cnn::{RdCnn, RdCnnParams};
 use crate::control::{
     Controller, RandomMotorController, ReprMode, RepresentationBrain, RepresentationController,
-    RepresentationParams, TickRecord,
+    RepresentationParams, TickLoop,
 };
 use crate::error::{Error, Result};
 use crate::perception::MemoryStats;
@@ -209,47 +209,35 @@ fn run_cycles(
         Driver::Random(_) => MemoryStats::default(),
     };
     let m0 = memory_stats(driver);
+    let mut tick_loop = TickLoop::new(&world);
     for k in 0..cycles {
-        if crate::interrupt::interrupted() {
+        if tick_loop.stop_requested() {
             break;
         }
         let before = counters(driver).new_patterns;
         let mut n = 0;
         let mut reached = false;
         let mut traj = Vec::new();
-        while n < cap && !crate::interrupt::interrupted() {
-            let obs = world.observation().clone();
-            let cmd = driver.controller().act(&obs);
+        while n < cap && !tick_loop.stop_requested() {
+            let (_, out) = tick_loop.tick(&mut world, driver.controller(), rec.observer())?;
             if k < record {
+                // The pose the controller acted from and the pattern it perceived there.
                 let code = match driver {
                     Driver::Brain(c) => c.last_step().and_then(|s| s.code),
                     Driver::Random(_) => None,
                 };
+                let pose = tick_loop.observation().pose;
                 traj.push(TrajectoryPoint {
-                    x_px: obs.pose.x_px,
-                    y_px: obs.pose.y_px,
+                    x_px: pose.x_px,
+                    y_px: pose.y_px,
                     code,
                 });
             }
-            let cmd = world.clamp_command(&cmd);
-            let out = world.step(&cmd);
             n += 1;
             ticks += 1;
-            if let Some(number) = out.target_reached {
-                driver.controller().on_target_reached(number);
+            if out.target_reached.is_some() {
                 found += 1;
             }
-            let controller: &dyn Controller = driver.controller();
-            rec.observer().on_tick(
-                &world,
-                &TickRecord {
-                    observation: &obs,
-                    command: cmd,
-                    outcome: out,
-                    collisions_total: world.collisions_total(),
-                    controller,
-                },
-            )?;
             if out.target_reached.is_some() {
                 reached = true;
                 break;

@@ -321,7 +321,7 @@ fn run_test_in(
         let p = world.pose();
         trajectory.push((p.x_px, p.y_px));
     }
-    let mut obs = world.observation().clone();
+    let mut ticks = crate::control::TickLoop::new(world);
     let (targets, action_cap) = (p.test_targets, p.test_target_action_cap);
     let mut failures = 0;
     'targets: for _ in 0..targets {
@@ -329,25 +329,10 @@ fn run_test_in(
         let start_starts = world.contact_starts_total();
         let number = world.observation().target_number.unwrap_or(0);
         for k in 1..=action_cap {
-            if crate::interrupt::interrupted() {
+            if ticks.stop_requested() {
                 break 'targets;
             }
-            obs.clone_from(world.observation());
-            let cmd = world.clamp_command(&controller.act(&obs));
-            let outcome = world.step(&cmd);
-            if let Some(n) = outcome.target_reached {
-                controller.on_target_reached(n);
-            }
-            observer.on_tick(
-                world,
-                &crate::control::TickRecord {
-                    observation: &obs,
-                    command: cmd,
-                    outcome,
-                    collisions_total: world.collisions_total(),
-                    controller: &*controller,
-                },
-            )?;
+            let (_, outcome) = ticks.tick(world, controller, observer)?;
             if record_trajectory {
                 trajectory.push((outcome.pose.x_px, outcome.pose.y_px));
                 if outcome.in_contact {
@@ -390,7 +375,7 @@ fn run_test_in(
             collisions_per_target: None,
             per_target: Vec::new(),
             hit_tick_cap: failures > 0,
-            interrupted: crate::interrupt::interrupted(),
+            interrupted: ticks.stop_requested(),
         },
     )?;
     let n = out.len().max(1) as f64;
@@ -609,12 +594,12 @@ pub fn run_seed_from(
     let mut window_sum = 0.0;
     let mut first = Vec::new();
     let mut last: VecDeque<ModulationSample> = VecDeque::new();
-    let mut obs = world.observation().clone();
+    let mut ticks = crate::control::TickLoop::new(&world);
     let mut actions = 0u64;
     let mut targets = 0u64;
     let (mut contact_run, mut longest_contact_run) = (0u64, 0u64);
     let stopped_by = loop {
-        if crate::interrupt::interrupted() {
+        if ticks.stop_requested() {
             break StoppedBy::Interrupted;
         }
         if targets >= p.max_targets {
@@ -623,9 +608,7 @@ pub fn run_seed_from(
         if actions >= p.max_learning_actions {
             break StoppedBy::Actions;
         }
-        obs.clone_from(world.observation());
-        let cmd = world.clamp_command(&controller.act(&obs));
-        let outcome = world.step(&cmd);
+        let (_, outcome) = ticks.tick(&mut world, &mut controller, learning_rec.observer())?;
         actions += 1;
         contact_run = if outcome.in_contact {
             contact_run + 1
@@ -633,21 +616,10 @@ pub fn run_seed_from(
             0
         };
         longest_contact_run = longest_contact_run.max(contact_run);
-        if let Some(n) = outcome.target_reached {
-            controller.on_target_reached(n);
+        if outcome.target_reached.is_some() {
             targets += 1;
             on_target();
         }
-        learning_rec.observer().on_tick(
-            &world,
-            &crate::control::TickRecord {
-                observation: &obs,
-                command: cmd,
-                outcome,
-                collisions_total: world.collisions_total(),
-                controller: &controller,
-            },
-        )?;
         if let Some(step) = controller.last_step() {
             if window.len() == p.a_q_window {
                 window_sum -= window.pop_front().unwrap_or(0.0);
