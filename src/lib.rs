@@ -39,8 +39,31 @@ pub mod python;
 
 pub use error::Error;
 
-/// The most used types, for `use spark_rover::prelude::*`.
+/// The types one episode needs, for `use spark_rover::prelude::*`:
+///
+/// ```
+/// use spark_rover::prelude::*;
+///
+/// let arena = Arena::load(concat!(env!("CARGO_MANIFEST_DIR"), "/arenas/spark-learning.ron"))?;
+/// let mut world = World::new(&arena, 1)?;
+/// let mut controller = controller_by_name("basic", 1)?;
+/// let summary = Episode::run(&mut world, &mut *controller, EpisodeLimits::targets(2), &mut ())?;
+/// assert_eq!(summary.targets_found, 2);
+///
+/// // The RD-CNN alone: settle from initial conditions to a Turing pattern.
+/// let params = RdCnnParams::default();
+/// let x1: Vec<f64> = (0..params.cells()).map(|i| if i % 3 == 0 { 0.5 } else { -0.5 }).collect();
+/// let settled = RdCnn::new(params)?.settle(&x1, &vec![0.0; x1.len()])?;
+/// assert!(settled.converged);
+/// let _code: &Pattern = &settled.pattern;
+/// # Ok::<(), Error>(())
+/// ```
 pub mod prelude {
-
-    pub use crate::error::Error;
+    pub use crate::cnn::{Pattern, RdCnn, RdCnnParams};
+    pub use crate::control::{
+        controller_by_name, Controller, Episode, EpisodeLimits, EpisodeObserver, EpisodeSummary,
+        TickLoop, TickRecord,
+    };
+    pub use crate::error::{Error, Result};
+    pub use crate::sim::{Arena, Command, Observation, StepOutcome, World, WorldParams};
 }
