@@ -24,7 +24,7 @@ use std::time::{Duration, Instant};
 use foxglove::websocket::{ChannelView, Client, ServerListener, Status};
 use foxglove::{Context, WebSocketServer, WebSocketServerHandle};
 
-use super::recorder::{ChannelSet, LiveLink};
+use super::channels::{ChannelSet, LiveLink};
 use crate::error::{Error, Result};
 
 /// The default `--live` address: loopback only.

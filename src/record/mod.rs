@@ -35,13 +35,19 @@ use std::collections::BTreeMap;
 
 use serde::Serialize;
 
+mod channels;
 pub mod episode;
+mod frame_builder;
+mod handoff;
 pub mod inspect;
+mod json;
 pub mod live;
+mod options;
 mod recorder;
 mod scene;
 pub mod synthetic;
 mod watched;
+mod writer;
 
 /// The signal flag, moved to the neutral [`crate::interrupt`]; kept here under its old names.
 pub use crate::interrupt::{
@@ -49,9 +55,8 @@ pub use crate::interrupt::{
 };
 pub use episode::{arena_scene, McapObserver};
 pub use live::LiveServer;
-pub use recorder::{
-    partial_paths, McapRecorder, RecordOptions, RecordingSummary, INTERRUPTED_METADATA,
-};
+pub use options::RecordOptions;
+pub use recorder::{partial_paths, McapRecorder, RecordingSummary, INTERRUPTED_METADATA};
 
 /// The name of the MCAP metadata record holding [`RunMetadata`].
 pub const METADATA_NAME: &str = "spark-rover";

@@ -1,0 +1,453 @@
+//! [`Writer`]: everything that builds, encodes and writes a recording's messages, tick by
+//! tick; it runs on the writer thread ([`super::handoff`]) or inside
+//! [`McapRecorder::record`] without one.
+
+use std::fs::File;
+use std::io::{BufWriter, Write};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+
+use foxglove::messages::{log, FrameTransform, Log};
+use foxglove::{Context, McapCompression, McapWriteOptions, McapWriterHandle};
+
+use super::channels::{ChannelSet, Channels, LiveLink};
+use super::frame_builder::{FrameBuilder, RawTick};
+use super::json;
+use super::recorder::INTERRUPTED_METADATA;
+use super::scene::{self, quantize};
+use super::watched::{FirstError, WatchedWriter};
+#[cfg(doc)]
+use super::McapRecorder;
+use super::{
+    ArenaScene, EventKind, RecordOptions, RunMetadata, TargetMark, TickFrame, METADATA_NAME,
+};
+use crate::error::{Error, Result};
+
+/// Every this many ticks the writer starts the writeback of what it wrote so far.
+const WRITEBACK_TICKS: u64 = 1024;
+
+/// Starts writing the file's dirty pages from byte `from` to its current end to disk without
+/// waiting for it, so the `sync_all` in [`McapRecorder::finish`] finds little left to write
+/// (without it, a recording's whole file is still in the page cache at the end, and the episode
+/// waits for all of it there). Returns the end, where the next call starts: each call covers
+/// only what was written since the last, because a whole-file range makes the kernel walk all
+/// the file's pages every time (kernel time growing with the recording's length).
+#[cfg(target_os = "linux")]
+fn start_writeback(file: &File, from: u64) -> u64 {
+    use std::os::fd::AsRawFd;
+    let Ok(end) = file.metadata().map(|m| m.len()) else {
+        return from;
+    };
+    if end > from {
+        // SAFETY: a valid open descriptor; SYNC_FILE_RANGE_WRITE only starts the writeback
+        // of the given range. A failure here is harmless: the final sync writes everything.
+        unsafe {
+            libc::sync_file_range(
+                file.as_raw_fd(),
+                from as libc::off64_t,
+                (end - from) as libc::off64_t,
+                libc::SYNC_FILE_RANGE_WRITE,
+            );
+        }
+    }
+    end
+}
+
+#[cfg(not(target_os = "linux"))]
+fn start_writeback(_file: &File, from: u64) -> u64 {
+    from
+}
+
+/// One tick for the writer: a finished frame (the public [`McapRecorder::record`]), or the
+/// compact tick of [`super::McapObserver`], which the writer turns into a frame itself.
+pub(crate) enum Work {
+    Frame(TickFrame),
+    Raw(RawTick),
+}
+
+impl Work {
+    pub(super) fn tick(&self) -> u64 {
+        match self {
+            Work::Frame(f) => f.tick,
+            Work::Raw(r) => r.tick,
+        }
+    }
+
+    pub(super) fn time_s(&self) -> f64 {
+        match self {
+            Work::Frame(f) => f.time_s,
+            Work::Raw(r) => r.time_s,
+        }
+    }
+}
+
+/// What the writer reports when it is done.
+pub(super) struct WriterDone {
+    /// The closed file's size, or why closing failed.
+    pub(super) closed: Result<u64>,
+    pub(super) messages: u64,
+    pub(super) targets_reached: u64,
+    pub(super) collisions: u64,
+}
+
+/// Everything that builds, encodes and writes the messages: runs on the writer thread (or
+/// inside [`McapRecorder::record`] without one), in tick order, so the bytes do not depend on
+/// where it runs.
+pub(super) struct Writer {
+    options: RecordOptions,
+    // Kept alive for the channels' sake; one context per file keeps recordings independent.
+    // `None` for the live stream alone (its channels belong to the live server's context).
+    _context: Option<Arc<Context>>,
+    /// The file's MCAP writer; `None` for the live stream alone and once closed.
+    handle: Option<McapWriterHandle<WatchedWriter<BufWriter<File>>>>,
+    /// Whether this writer writes a file (else only the live stream).
+    file: bool,
+    /// The live server's resync flag, when streaming.
+    resync: Option<Arc<AtomicBool>>,
+    channels: Channels,
+    scene: ArenaScene,
+    targets: Vec<TargetMark>,
+    started: bool,
+    next_arena_ns: u64,
+    rover_radius_px: Option<f64>,
+    trajectory_px: Vec<(f64, f64)>,
+    pub(super) ticks: u64,
+    sampled: u64,
+    /// The tick (counted as [`Self::ticks`]) of the last `/rover/trajectory`.
+    trajectory_tick: Option<u64>,
+    /// Ticks from the last `/rover/trajectory` to the next: 1, doubling up to
+    /// [`RecordOptions::trajectory_every_ticks`].
+    trajectory_gap: u64,
+    messages: u64,
+    targets_reached: u64,
+    collisions: u64,
+    /// Turns the observer's compact ticks into frames.
+    builder: Option<FrameBuilder>,
+    /// The frame built from the last compact tick, reused.
+    scratch: TickFrame,
+    /// The encoding buffer, reused.
+    buf: Vec<u8>,
+    /// The per-tick messages, rewritten in place each tick.
+    tf: FrameTransform,
+    rays: scene::RaysUpdate,
+    /// The file again, to start its writeback now and then (see [`start_writeback`]).
+    writeback: Option<File>,
+    /// Where the next writeback starts: the file's end at the last one.
+    written_back: u64,
+    /// Set by [`McapRecorder::mark_interrupted`]: closing then adds the
+    /// [`INTERRUPTED_METADATA`] record (an uninterrupted recording's bytes are unchanged).
+    interrupted: Arc<AtomicBool>,
+}
+
+impl Writer {
+    /// The writer of a recording (`file`: the temporary file and the metadata record, written
+    /// at once), of the live stream (`live`) or of both.
+    pub(super) fn open(
+        file: Option<(File, &RunMetadata)>,
+        write_error: &FirstError,
+        scene: &ArenaScene,
+        options: &RecordOptions,
+        builder: Option<FrameBuilder>,
+        interrupted: &Arc<AtomicBool>,
+        live: Option<LiveLink>,
+    ) -> Result<Self> {
+        let has_file = file.is_some();
+        let (context, handle, writeback, metadata, file_channels) = match file {
+            Some((file, metadata)) => {
+                // Single-threaded zstd: the multi-threaded compressor's output depends on the
+                // number of cores, which would break "same frames, same bytes" across machines.
+                let write_options = McapWriteOptions::new()
+                    .compression(options.compressed.then_some(McapCompression::Zstd))
+                    .compression_threads(0)
+                    .compression_level(1);
+                let writeback = file.try_clone().ok();
+                let context = Context::new();
+                let channels = ChannelSet::new(&context)?;
+                let handle = context
+                    .mcap_writer_with_options(write_options)
+                    .create(WatchedWriter::new(
+                        BufWriter::new(file),
+                        write_error.clone(),
+                    ))
+                    .map_err(record_error)?;
+                (
+                    Some(context),
+                    Some(handle),
+                    writeback,
+                    Some(metadata),
+                    Some(channels),
+                )
+            }
+            None => (None, None, None, None, None),
+        };
+        let channels = Channels::new(
+            file_channels.as_ref(),
+            live.as_ref().map(|link| &link.channels),
+        );
+        let writer = Writer {
+            options: options.clone(),
+            _context: context,
+            handle,
+            file: has_file,
+            resync: live.map(|link| link.resync),
+            channels,
+            scene: scene.clone(),
+            targets: scene.targets.clone(),
+            started: false,
+            next_arena_ns: 0,
+            rover_radius_px: None,
+            trajectory_px: Vec::new(),
+            ticks: 0,
+            sampled: 0,
+            trajectory_tick: None,
+            trajectory_gap: 1,
+            messages: 0,
+            targets_reached: 0,
+            collisions: 0,
+            builder,
+            scratch: TickFrame::default(),
+            buf: Vec::with_capacity(64 * 1024),
+            tf: FrameTransform::default(),
+            rays: scene::RaysUpdate::default(),
+            writeback,
+            written_back: 0,
+            interrupted: interrupted.clone(),
+        };
+        if let (Some(handle), Some(metadata)) = (&writer.handle, metadata) {
+            handle
+                .write_metadata(METADATA_NAME, metadata.to_map())
+                .map_err(record_error)?;
+        }
+        Ok(writer)
+    }
+
+    pub(super) fn work(&mut self, work: &mut Work) -> Result<()> {
+        match work {
+            Work::Frame(frame) => self.write(frame),
+            Work::Raw(raw) => {
+                let builder = self
+                    .builder
+                    .as_mut()
+                    .ok_or_else(|| Error::Record("no frame builder".to_string()))?;
+                let mut frame = std::mem::take(&mut self.scratch);
+                builder.build(raw, &mut frame);
+                let written = self.write(&frame);
+                self.scratch = frame;
+                written
+            }
+        }
+    }
+
+    /// One tick's messages; the tick's time was checked by [`McapRecorder::record`].
+    fn write(&mut self, frame: &TickFrame) -> Result<()> {
+        let ns = (frame.time_s * 1e9).round() as u64;
+        let first = !self.started;
+        self.started = true;
+
+        // The arena and the rover body: on the first tick, periodically, and whenever a
+        // target changes, the whole arena: a seek shows only the last message of each topic,
+        // so each `/arena` message holds the floor, the walls, the obstacles and every target.
+        let periodic = first || ns >= self.next_arena_ns;
+        let mut whole = periodic;
+        if let Some(targets) = &frame.targets_changed {
+            whole |= *targets != self.targets;
+            self.targets.clone_from(targets);
+        }
+        // A client subscribed since the last tick: it gets the scene now (live only; what
+        // the file holds does not depend on who watches).
+        let resync = !first
+            && self
+                .resync
+                .as_ref()
+                .is_some_and(|flag| flag.swap(false, Ordering::AcqRel));
+        if resync {
+            let update = scene::arena_update(ns, &self.scene, &self.targets);
+            self.channels.arena.log_live(&update, ns, &mut self.buf)?;
+            if let Some(radius) = self.rover_radius_px {
+                let update = scene::rover_update(ns, radius);
+                self.channels.rover.log_live(&update, ns, &mut self.buf)?;
+            }
+            if self.trajectory_px.len() >= 2 {
+                let update = scene::trajectory_update(ns, &self.trajectory_px);
+                self.channels
+                    .trajectory
+                    .log_live(&update, ns, &mut self.buf)?;
+            }
+        }
+        if whole {
+            let update = scene::arena_update(ns, &self.scene, &self.targets);
+            self.channels.arena.log(&update, ns, &mut self.buf)?;
+            self.messages += 1;
+        }
+        if periodic {
+            let period_ns = (self.options.arena_every_s.max(0.0) * 1e9) as u64;
+            self.next_arena_ns = ns.saturating_add(period_ns.max(1));
+        }
+        if periodic || self.rover_radius_px != Some(frame.rover_radius_px) {
+            self.rover_radius_px = Some(frame.rover_radius_px);
+            let update = scene::rover_update(ns, frame.rover_radius_px);
+            self.channels.rover.log(&update, ns, &mut self.buf)?;
+            self.messages += 1;
+        }
+
+        self.push_trajectory(frame.pose.x_px, frame.pose.y_px);
+        if self.ticks.is_multiple_of(self.options.every_ticks.max(1)) {
+            self.write_sampled(frame, ns)?;
+        }
+
+        for event in &frame.events {
+            let level = match event.kind {
+                EventKind::Collision => log::Level::Warning,
+                _ => log::Level::Info,
+            };
+            match event.kind {
+                EventKind::TargetReached => self.targets_reached += 1,
+                EventKind::Collision => self.collisions += 1,
+                _ => {}
+            }
+            let msg = Log {
+                timestamp: Some(scene::timestamp(ns)),
+                level: level as i32,
+                message: event.message.clone(),
+                name: event.kind.as_str().to_string(),
+                file: String::new(),
+                line: 0,
+            };
+            self.channels.events.log(&msg, ns, &mut self.buf)?;
+            self.messages += 1;
+        }
+
+        self.ticks += 1;
+        if self.ticks.is_multiple_of(WRITEBACK_TICKS) {
+            if let Some(file) = &self.writeback {
+                self.written_back = start_writeback(file, self.written_back);
+            }
+        }
+        Ok(())
+    }
+
+    /// The per-tick topics of a sampled tick (see [`RecordOptions::every_ticks`]).
+    fn write_sampled(&mut self, frame: &TickFrame, ns: u64) -> Result<()> {
+        scene::set_rover_transform(&mut self.tf, ns, frame.pose);
+        self.channels.tf.log(&self.tf, ns, &mut self.buf)?;
+        self.messages += 1;
+
+        let due = match self.trajectory_tick {
+            None => self.trajectory_px.len() >= 2,
+            Some(last) => self.ticks >= last + self.trajectory_gap,
+        };
+        if due {
+            if self.trajectory_tick.is_some() {
+                let every = self.options.trajectory_every_ticks.max(1);
+                self.trajectory_gap = (2 * self.trajectory_gap).min(every);
+            }
+            self.trajectory_tick = Some(self.ticks);
+            let update = scene::trajectory_update(ns, &self.trajectory_px);
+            self.channels.trajectory.log(&update, ns, &mut self.buf)?;
+            self.messages += 1;
+        }
+
+        if !frame.rays.is_empty() {
+            self.rays.set(ns, frame.pose, &frame.rays);
+            self.channels
+                .rays
+                .log(&self.rays.update, ns, &mut self.buf)?;
+            self.messages += 1;
+        }
+
+        if !frame.sensors.is_empty() {
+            self.buf.clear();
+            json::readings(frame, &mut self.buf);
+            self.channels.readings.log(&self.buf, ns);
+            self.messages += 1;
+        }
+
+        if let Some(pattern) = &frame.pattern {
+            let image = scene::pattern_image(ns, pattern, self.options.pattern_scale);
+            self.channels.pattern.log(&image, ns, &mut self.buf)?;
+            self.messages += 1;
+        }
+
+        self.buf.clear();
+        json::scalars(frame, &mut self.buf);
+        self.channels.scalars.log(&self.buf, ns);
+        self.messages += 1;
+
+        self.sampled += 1;
+        Ok(())
+    }
+
+    fn push_trajectory(&mut self, x_px: f64, y_px: f64) {
+        if !(x_px.is_finite() && y_px.is_finite()) {
+            return;
+        }
+        let p = (quantize(x_px), quantize(y_px));
+        if let Some(&(lx, ly)) = self.trajectory_px.last() {
+            if (p.0 - lx).hypot(p.1 - ly) < self.options.trajectory_step_px {
+                return;
+            }
+        }
+        self.trajectory_px.push(p);
+        if self.trajectory_px.len() > self.options.trajectory_max_points.max(2) {
+            let last = self.trajectory_px.len() - 1;
+            let mut i = 0usize;
+            self.trajectory_px.retain(|_| {
+                let keep = i.is_multiple_of(2) || i == last;
+                i += 1;
+                keep
+            });
+        }
+    }
+
+    /// Closes the MCAP writer and the file (flushed and synced); the file's size.
+    fn close(&mut self) -> Result<u64> {
+        if !self.file {
+            return Ok(0);
+        }
+        let handle = self
+            .handle
+            .take()
+            .ok_or_else(|| Error::Record("recording already closed".to_string()))?;
+        if self.interrupted.load(Ordering::SeqCst) {
+            let map = [("interrupted".to_string(), "true".to_string())].into();
+            handle
+                .write_metadata(INTERRUPTED_METADATA, map)
+                .map_err(record_error)?;
+        }
+        handle
+            .close()
+            .map_err(record_error)
+            .and_then(|w| {
+                w.into_inner()
+                    .into_inner()
+                    .map_err(|e| Error::Io(e.into_error()))
+            })
+            .and_then(|mut file| {
+                file.flush()?;
+                file.sync_all()?;
+                Ok(file.metadata()?.len())
+            })
+    }
+
+    pub(super) fn done(mut self) -> WriterDone {
+        WriterDone {
+            closed: self.close(),
+            messages: self.messages,
+            targets_reached: self.targets_reached,
+            collisions: self.collisions,
+        }
+    }
+}
+
+impl Drop for Writer {
+    fn drop(&mut self) {
+        if let Some(handle) = self.handle.take() {
+            // Not closed by `done`: release the SDK's writer; the recorder deletes the file.
+            let _ = handle.close();
+        }
+    }
+}
+
+pub(super) fn record_error(e: impl std::fmt::Display) -> Error {
+    Error::Record(e.to_string())
+}
