@@ -9,11 +9,11 @@ use super::frame_builder::FrameBuilder;
 use super::live::{LiveServer, Pacer};
 use super::{
     ArenaScene, McapRecorder, Pose2, RecordOptions, RecordingSummary, RunMetadata, Shape,
-    ShapeKind, TargetMark, TargetState, Wall,
+    ShapeKind, TargetMark, TargetMarkState, WallMark,
 };
 use crate::control::{EpisodeObserver, EpisodeSummary, TickRecord};
 use crate::error::Result;
-use crate::sim::TargetState as TargetStateOfWorld;
+use crate::sim::TargetState;
 use crate::sim::{Arena, ObstacleShape, World};
 
 /// The arena as a scene: the implied border walls (outside the arena), the extra walls, the
@@ -22,7 +22,7 @@ pub fn arena_scene(arena: &Arena, world: &World) -> ArenaScene {
     let (w, h) = (arena.size_px.0 as f64, arena.size_px.1 as f64);
     let t = arena.border_thickness_px as f64;
     let half = 0.5 * t;
-    let wall = |a: (f64, f64), b: (f64, f64), thickness_px| Wall {
+    let wall = |a: (f64, f64), b: (f64, f64), thickness_px| WallMark {
         from_px: a,
         to_px: b,
         thickness_px,
@@ -95,7 +95,7 @@ pub fn arena_scene(arena: &Arena, world: &World) -> ArenaScene {
     }
 }
 
-fn target_mark(t: &TargetStateOfWorld, just_reached: Option<u32>) -> TargetMark {
+fn target_mark(t: &TargetState, just_reached: Option<u32>) -> TargetMark {
     TargetMark {
         number: t.number,
         x_px: t.position_px.0 as f64,
@@ -103,11 +103,11 @@ fn target_mark(t: &TargetStateOfWorld, just_reached: Option<u32>) -> TargetMark 
         reach_radius_px: t.reach_radius_px as f64,
         visibility_radius_px: t.visibility_radius_px as f64,
         state: if just_reached == Some(t.number) {
-            TargetState::Reached
+            TargetMarkState::Reached
         } else if t.enabled {
-            TargetState::Active
+            TargetMarkState::Active
         } else {
-            TargetState::Disabled
+            TargetMarkState::Disabled
         },
     }
 }

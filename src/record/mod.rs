@@ -106,9 +106,9 @@ pub struct Pose2 {
     pub angle_rad: f64,
 }
 
-/// A straight wall segment.
+/// A wall as the recording draws it (a segment in world pixels; `sim::Wall` is the arena file's).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-pub struct Wall {
+pub struct WallMark {
     /// One end, world pixels.
     pub from_px: (f64, f64),
     /// The other end, world pixels.
@@ -150,9 +150,9 @@ pub struct Shape {
     pub attribute: u32,
 }
 
-/// A target's state, which picks its colour.
+/// A drawn target's state, which picks its colour (`sim::TargetState` is the world's live target).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
-pub enum TargetState {
+pub enum TargetMarkState {
     /// Can be reached now.
     Active,
     /// Not reachable at the moment.
@@ -175,7 +175,7 @@ pub struct TargetMark {
     /// Visibility radius, pixels (faint disc).
     pub visibility_radius_px: f64,
     /// Current state.
-    pub state: TargetState,
+    pub state: TargetMarkState,
 }
 
 /// The static arena plus the initial targets.
@@ -184,7 +184,7 @@ pub struct ArenaScene {
     /// Arena size (width, height), pixels; the floor is drawn from (0, 0) to this corner.
     pub size_px: (f64, f64),
     /// The walls.
-    pub walls: Vec<Wall>,
+    pub walls: Vec<WallMark>,
     /// The obstacles.
     pub obstacles: Vec<Shape>,
     /// The targets at the start of the episode.

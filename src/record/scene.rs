@@ -7,7 +7,7 @@ use foxglove::messages::{
     Timestamp, Vector3,
 };
 
-use super::{frames, ArenaScene, PatternFrame, Pose2, Ray, ShapeKind, TargetMark, TargetState};
+use super::{frames, ArenaScene, PatternFrame, Pose2, Ray, ShapeKind, TargetMark, TargetMarkState};
 
 /// Height of walls and obstacles above the floor, pixels (the scene is viewed from above).
 const SOLID_HEIGHT_PX: f64 = 8.0;
@@ -65,11 +65,11 @@ pub(crate) fn attribute_color(attribute: u32) -> Color {
 }
 
 /// The colour of a target state.
-pub(crate) fn target_color(state: TargetState) -> Color {
+pub(crate) fn target_color(state: TargetMarkState) -> Color {
     match state {
-        TargetState::Active => color(1.0, 0.80, 0.10, 0.9),
-        TargetState::Disabled => color(0.55, 0.55, 0.55, 0.6),
-        TargetState::Reached => color(0.20, 0.80, 0.30, 0.9),
+        TargetMarkState::Active => color(1.0, 0.80, 0.10, 0.9),
+        TargetMarkState::Disabled => color(0.55, 0.55, 0.55, 0.6),
+        TargetMarkState::Reached => color(0.20, 0.80, 0.30, 0.9),
     }
 }
 

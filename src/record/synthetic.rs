@@ -7,7 +7,7 @@ use std::collections::BTreeMap;
 
 use super::{
     ArenaScene, Event, EventKind, PatternFrame, Pose2, Ray, SensorReading, Shape, ShapeKind,
-    TargetMark, TargetState, TickFrame, Wall,
+    TargetMark, TargetMarkState, TickFrame, WallMark,
 };
 
 /// Control tick period of the synthetic episode, seconds.
@@ -16,7 +16,7 @@ pub const TICK_S: f64 = 0.05;
 /// A 600 × 400 px arena with 4 walls, 3 obstacles and 5 targets.
 pub fn scene() -> ArenaScene {
     let (w, h) = (600.0, 400.0);
-    let wall = |a, b| Wall {
+    let wall = |a, b| WallMark {
         from_px: a,
         to_px: b,
         thickness_px: 6.0,
@@ -77,11 +77,11 @@ pub fn targets(reached: usize) -> Vec<TargetMark> {
             reach_radius_px: 12.0,
             visibility_radius_px: 80.0,
             state: if i < reached {
-                TargetState::Reached
+                TargetMarkState::Reached
             } else if i == reached {
-                TargetState::Active
+                TargetMarkState::Active
             } else {
-                TargetState::Disabled
+                TargetMarkState::Disabled
             },
         })
         .collect()
