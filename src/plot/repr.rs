@@ -11,7 +11,7 @@ use plotters::prelude::*;
 use super::{check_output, pattern_colour, plot_err, register_font, Format, FONT_FAMILY};
 use crate::error::Result;
 use crate::perception::{ActionElement, MotorAction, PatternSlot, SensingNeuron};
-use crate::sim::{Arena, ObstacleShape};
+use crate::sim::Arena;
 
 /// Fig. 7.13: mean new patterns per cycle in each 5-cycle interval; `mean` over seeds (bold)
 /// and each seed's series (faint).
@@ -216,54 +216,15 @@ pub fn trajectory(
             .map_err(plot_err)?;
         let obstacle = RGBColor(90, 90, 90).filled();
         for o in &arena.obstacles {
-            match &o.shape {
-                ObstacleShape::Circle {
-                    center_px,
-                    radius_px,
-                } => {
-                    let pts: Vec<(f64, f64)> = (0..48)
-                        .map(|k| {
-                            let t = k as f64 / 48.0 * std::f64::consts::TAU;
-                            (
-                                f64::from(center_px.0) + f64::from(*radius_px) * t.cos(),
-                                f64::from(center_px.1) + f64::from(*radius_px) * t.sin(),
-                            )
-                        })
-                        .collect();
-                    chart
-                        .draw_series(std::iter::once(Polygon::new(pts, obstacle)))
-                        .map_err(plot_err)?;
-                }
-                ObstacleShape::Rect {
-                    center_px,
-                    half_extents_px,
-                    angle_rad,
-                } => {
-                    let (s, c) = f64::from(*angle_rad).sin_cos();
-                    let (hx, hy) = (f64::from(half_extents_px.0), f64::from(half_extents_px.1));
-                    let pts: Vec<(f64, f64)> = [(-hx, -hy), (hx, -hy), (hx, hy), (-hx, hy)]
-                        .iter()
-                        .map(|(x, y)| {
-                            (
-                                f64::from(center_px.0) + c * x - s * y,
-                                f64::from(center_px.1) + s * x + c * y,
-                            )
-                        })
-                        .collect();
-                    chart
-                        .draw_series(std::iter::once(Polygon::new(pts, obstacle)))
-                        .map_err(plot_err)?;
-                }
-                ObstacleShape::Polygon { points_px } => {
-                    let pts: Vec<(f64, f64)> = points_px
-                        .iter()
-                        .map(|p| (f64::from(p.0), f64::from(p.1)))
-                        .collect();
-                    chart
-                        .draw_series(std::iter::once(Polygon::new(pts, obstacle)))
-                        .map_err(plot_err)?;
-                }
-            }
+            let pts: Vec<(f64, f64)> = o
+                .shape
+                .outline_px(48)
+                .into_iter()
+                .map(|(x, y)| (f64::from(x), f64::from(y)))
+                .collect();
+            chart
+                .draw_series(std::iter::once(Polygon::new(pts, obstacle)))
+                .map_err(plot_err)?;
         }
         for t in &arena.targets {
             let c = (f64::from(t.position_px.0), f64::from(t.position_px.1));

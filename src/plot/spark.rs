@@ -228,47 +228,11 @@ pub fn modulation_ternary(
 }
 
 fn obstacle_outline(shape: &ObstacleShape) -> Vec<(f64, f64)> {
-    match shape {
-        ObstacleShape::Rect {
-            center_px,
-            half_extents_px,
-            angle_rad,
-        } => {
-            let (s, c) = angle_rad.sin_cos();
-            let (hx, hy) = *half_extents_px;
-            [(-hx, -hy), (hx, -hy), (hx, hy), (-hx, hy), (-hx, -hy)]
-                .iter()
-                .map(|(x, y)| {
-                    (
-                        f64::from(center_px.0 + c * x - s * y),
-                        f64::from(center_px.1 + s * x + c * y),
-                    )
-                })
-                .collect()
-        }
-        ObstacleShape::Circle {
-            center_px,
-            radius_px,
-        } => (0..=48)
-            .map(|k| {
-                let t = k as f32 / 48.0 * std::f32::consts::TAU;
-                (
-                    f64::from(center_px.0 + radius_px * t.cos()),
-                    f64::from(center_px.1 + radius_px * t.sin()),
-                )
-            })
-            .collect(),
-        ObstacleShape::Polygon { points_px } => {
-            let mut v: Vec<(f64, f64)> = points_px
-                .iter()
-                .map(|p| (f64::from(p.0), f64::from(p.1)))
-                .collect();
-            if let Some(&p) = v.first() {
-                v.push(p);
-            }
-            v
-        }
-    }
+    shape
+        .outline_px(48)
+        .into_iter()
+        .map(|(x, y)| (f64::from(x), f64::from(y)))
+        .collect()
 }
 
 /// Fig. 7.21: the test trajectories of the three controllers in the testing arena.

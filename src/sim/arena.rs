@@ -620,6 +620,48 @@ impl Arena {
 }
 
 impl ObstacleShape {
+    /// The closed outline, px (the first point repeated at the end): a rectangle's four
+    /// corners, a circle as `circle_segments` chords, a polygon's vertices. What every figure
+    /// draws of an obstacle.
+    pub fn outline_px(&self, circle_segments: usize) -> Vec<(f32, f32)> {
+        match self {
+            ObstacleShape::Rect {
+                center_px,
+                half_extents_px,
+                angle_rad,
+            } => {
+                let (s, c) = angle_rad.sin_cos();
+                let (hx, hy) = *half_extents_px;
+                [(-hx, -hy), (hx, -hy), (hx, hy), (-hx, hy), (-hx, -hy)]
+                    .iter()
+                    .map(|(x, y)| (center_px.0 + c * x - s * y, center_px.1 + s * x + c * y))
+                    .collect()
+            }
+            ObstacleShape::Circle {
+                center_px,
+                radius_px,
+            } => {
+                let n = circle_segments.max(3);
+                (0..=n)
+                    .map(|k| {
+                        let t = k as f32 / n as f32 * std::f32::consts::TAU;
+                        (
+                            center_px.0 + radius_px * t.cos(),
+                            center_px.1 + radius_px * t.sin(),
+                        )
+                    })
+                    .collect()
+            }
+            ObstacleShape::Polygon { points_px } => {
+                let mut v: Vec<(f32, f32)> = points_px.iter().map(|p| (p.0, p.1)).collect();
+                if let Some(&p) = v.first() {
+                    v.push(p);
+                }
+                v
+            }
+        }
+    }
+
     /// What is wrong with this shape (empty when it is fine).
     pub fn problems(&self) -> Vec<String> {
         let mut p = Vec::new();
