@@ -6,8 +6,8 @@ use std::path::PathBuf;
 use clap::Args;
 
 use super::experiment::{representation, spark};
-use crate::error::{Error, Result};
-use crate::experiment::sweep;
+use crate::error::Result;
+use crate::experiment::shards::{self, Merged};
 
 /// Arguments of `spark-rover merge`.
 #[derive(Debug, Args)]
@@ -33,52 +33,22 @@ pub struct MergeArgs {
 
 /// Merge the shards.
 pub fn run(args: MergeArgs) -> Result<()> {
-    let first = args
-        .files
-        .first()
-        .ok_or_else(|| Error::InvalidParam("give at least one file".into()))?;
-    let experiment = sweep::experiment_of(first)?;
-    let (_, lines) = sweep::read_lines::<serde::de::IgnoredAny>(&args.files, &experiment)?;
-    match (sweep::missing_shards(&lines), args.allow_partial) {
-        (Ok(missing), _) if missing.is_empty() => {}
-        (Ok(missing), allow) => {
-            let n = lines.first().and_then(|l| l.shard).map_or(0, |s| s.count);
-            let named = missing
-                .iter()
-                .map(|i| format!("{i}/{n}"))
-                .collect::<Vec<_>>()
-                .join(", ");
-            if !allow {
-                return Err(Error::InvalidParam(format!(
-                    "incomplete set of shards: {named} missing (merge them too, or pass \
-                     --allow-partial for the statistics of the shards given)"
-                )));
-            }
-            eprintln!("spark-rover: --allow-partial: shards {named} missing; the statistics cover the others");
-        }
-        (Err(e), false) => return Err(e),
-        (Err(e), true) => eprintln!("spark-rover: --allow-partial: {e}"),
+    let set = shards::check(&args.files, args.allow_partial)?;
+    if let Some(why) = &set.incomplete {
+        eprintln!("spark-rover: --allow-partial: {why}");
     }
-    match experiment.as_str() {
-        spark::SHARD_EXPERIMENT => {
-            let report = spark::merge(&args.files)?;
+    match shards::merge(&args.files, &set)? {
+        Merged::Spark(report) => {
             if args.json {
                 return super::print_json(&report);
             }
             spark::print_report(&report);
         }
-        representation::SHARD_EXPERIMENT => {
-            let report = representation::merge(&args.files)?;
+        Merged::Representation(report) => {
             if args.json {
                 return super::print_json(&report);
             }
             representation::print_report(&report);
-        }
-        other => {
-            return Err(Error::InvalidParam(format!(
-                "{}: unknown experiment {other:?}",
-                first.display()
-            )))
         }
     }
     Ok(())

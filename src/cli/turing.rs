@@ -12,6 +12,7 @@ use crate::cnn::trials::{self, Histogram};
 use crate::cnn::turing::{self, Spectrum, TuringConditions};
 use crate::cnn::{RdCnn, RdCnnParams};
 use crate::error::{Error, Result};
+use crate::experiment::patterns;
 use crate::plot;
 
 /// The Turing subcommands.
@@ -321,49 +322,14 @@ fn table(a: TableArgs) -> Result<()> {
 
 /// `turing table --seeds N`: each pattern's share over seeds 1..=N.
 fn table_over_seeds(cnn: &RdCnn, a: &TableArgs, n: u64) -> Result<()> {
-    let cells = cnn.params().cells();
-    let hists: Vec<Histogram> = (1..=n)
-        .map(|seed| trials::histogram(cnn, &trials::random_trials(cells, a.trials, seed)?))
-        .collect::<Result<_>>()?;
-    // The patterns in the order of their pooled count.
-    let mut pooled: std::collections::BTreeMap<u64, usize> = Default::default();
-    for h in &hists {
-        for q in &h.patterns {
-            *pooled.entry(q.code).or_default() += q.count;
-        }
-    }
-    let mut codes: Vec<(u64, usize)> = pooled.into_iter().collect();
-    codes.sort_by(|x, y| y.1.cmp(&x.1).then(x.0.cmp(&y.0)));
-    #[derive(Serialize)]
-    struct Share {
-        code: u64,
-        percent: crate::experiment::MeanCi,
-    }
-    let shares: Vec<Share> = codes
-        .iter()
-        .map(|&(code, _)| Share {
-            code,
-            percent: crate::experiment::mean_ci95(
-                &hists
-                    .iter()
-                    .map(|h| {
-                        100.0
-                            * h.patterns
-                                .iter()
-                                .find(|q| q.code == code)
-                                .map_or(0.0, |q| q.fraction)
-                    })
-                    .collect::<Vec<_>>(),
-            ),
-        })
-        .collect();
+    let shares = patterns::shares(&patterns::histograms(cnn, a.trials, n)?);
     if a.json {
         #[derive(Serialize)]
         struct Doc {
             gamma: f64,
             seeds: u64,
             trials_per_seed: usize,
-            patterns: Vec<Share>,
+            patterns: Vec<patterns::Share>,
         }
         return print_json(&Doc {
             gamma: cnn.params().gamma,
@@ -416,18 +382,7 @@ fn subsets(a: SubsetsArgs) -> Result<()> {
     if let Some(path) = &a.plot {
         let panels: Vec<plot::SubsetBars> = out
             .iter()
-            .map(|s| plot::SubsetBars {
-                title: format!(
-                    "Subset {} (corners {:?}) → {}",
-                    s.subset, s.corners, s.expected
-                ),
-                bars: s
-                    .patterns
-                    .iter()
-                    .take(6)
-                    .map(|q| (q.code, q.fraction))
-                    .collect(),
-            })
+            .map(|s| plot::SubsetBars::of(s.subset, &s.corners, s.expected, &s.patterns))
             .collect();
         plot::subset_bars(path, &panels)?;
     }
@@ -476,12 +431,7 @@ fn basins(a: BasinsArgs) -> Result<()> {
     let cnn = RdCnn::new(p)?;
     let map = trials::basins(&cnn, a.res, a.seed)?;
     let over_seeds = match a.seeds {
-        Some(n) => {
-            let counts: Vec<f64> = (1..=n)
-                .map(|seed| trials::basins(&cnn, a.res, seed).map(|m| m.distinct() as f64))
-                .collect::<Result<_>>()?;
-            Some((crate::experiment::mean_ci95(&counts), counts))
-        }
+        Some(n) => Some(patterns::basin_counts(&cnn, a.res, n)?),
         None => None,
     };
     if let Some(path) = &a.plot {
@@ -513,8 +463,8 @@ fn basins(a: BasinsArgs) -> Result<()> {
             seed: a.seed,
             distinct: map.distinct(),
             patterns: &map.histogram.patterns,
-            distinct_over_seeds: over_seeds.as_ref().map(|o| o.0),
-            distinct_per_seed: over_seeds.as_ref().map(|o| o.1.as_slice()),
+            distinct_over_seeds: over_seeds.as_ref().map(|o| o.mean),
+            distinct_per_seed: over_seeds.as_ref().map(|o| o.per_seed.as_slice()),
         });
     }
     println!(
@@ -522,7 +472,11 @@ fn basins(a: BasinsArgs) -> Result<()> {
         p.gamma, p.cols, p.rows, a.res, a.res
     );
     println!("  distinct patterns: {} (seed {})", map.distinct(), a.seed);
-    if let Some((m, counts)) = &over_seeds {
+    if let Some(patterns::BasinCounts {
+        mean: m,
+        per_seed: counts,
+    }) = &over_seeds
+    {
         println!(
             "  over noise seeds 1..={}: {m:.1} (mean ± 95 % CI); per seed {:?}",
             counts.len(),
@@ -544,20 +498,7 @@ fn dispersion(a: DispersionArgs) -> Result<()> {
     crate::output::check_file(&a.plot, a.force)?;
     let mut curves = Vec::new();
     for &g in &a.gamma {
-        let p = a.model.params(g)?;
-        let modes = turing::modes(&p, a.spectrum);
-        let k2_max = modes.iter().map(|m| m.k2).fold(0.0, f64::max) * 1.05;
-        let curve = (0..=400)
-            .map(|i| {
-                let k2 = k2_max * i as f64 / 400.0;
-                (k2, turing::dispersion(&p, k2))
-            })
-            .collect();
-        curves.push(plot::DispersionCurve {
-            gamma: g,
-            curve,
-            modes,
-        });
+        curves.push(plot::DispersionCurve::of(&a.model.params(g)?, a.spectrum));
     }
     plot::dispersion(&a.plot, &curves)?;
     if a.json {
@@ -576,11 +517,7 @@ fn dispersion(a: DispersionArgs) -> Result<()> {
         return print_json(&doc);
     }
     for c in &curves {
-        let unstable = c
-            .modes
-            .iter()
-            .filter(|m| (m.m, m.n) != (0, 0) && m.re_lambda > 0.0)
-            .count();
+        let unstable = c.modes.iter().filter(|m| m.unstable()).count();
         println!("γ = {}: {} unstable modes", c.gamma, unstable);
     }
     println!("dispersion curves written to {}", a.plot.display());

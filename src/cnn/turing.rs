@@ -156,6 +156,13 @@ pub struct Mode {
     pub re_lambda: f64,
 }
 
+impl Mode {
+    /// (m, n) ≠ (0, 0) with Re λ > 0: inside the band Bu (7.37).
+    pub fn unstable(&self) -> bool {
+        (self.m, self.n) != (0, 0) && self.re_lambda > 0.0
+    }
+}
+
 /// Every mode (m, n) of the grid with its k² and Re λ (7.38).
 pub fn modes(p: &RdCnnParams, spectrum: Spectrum) -> Vec<Mode> {
     let mut out = Vec::with_capacity(p.cells());
@@ -177,7 +184,7 @@ pub fn modes(p: &RdCnnParams, spectrum: Spectrum) -> Vec<Mode> {
 pub fn unstable_modes(p: &RdCnnParams, spectrum: Spectrum) -> Vec<Mode> {
     modes(p, spectrum)
         .into_iter()
-        .filter(|md| (md.m, md.n) != (0, 0) && md.re_lambda > 0.0)
+        .filter(Mode::unstable)
         .collect()
 }
 

@@ -1,10 +1,12 @@
 //! The chapter's experimental protocols and multi-seed statistics: the representation layer's
 //! Table 7.2 (§7.4) and SPARK's Table 7.3 (§7.7).
 
+pub mod patterns;
 pub mod recording;
 pub mod regress;
 pub mod report;
 pub mod representation;
+pub mod shards;
 pub mod spark;
 mod stats;
 pub mod suite;

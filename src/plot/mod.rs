@@ -6,8 +6,9 @@ use std::sync::Once;
 
 use plotters::prelude::*;
 
-use crate::cnn::trials::BasinMap;
-use crate::cnn::turing::Mode;
+use crate::cnn::trials::{BasinMap, PatternCount};
+use crate::cnn::turing::{self, Mode, Spectrum};
+use crate::cnn::RdCnnParams;
 use crate::error::{Error, Result};
 
 static FONT: Once = Once::new();
@@ -234,6 +235,26 @@ pub struct DispersionCurve {
     pub modes: Vec<Mode>,
 }
 
+impl DispersionCurve {
+    /// At `p`'s γ: Re λ(k²) (7.38) at 401 points from 0 to 1.05 × the largest k² of the grid's
+    /// modes (`spectrum`), and the modes.
+    pub fn of(p: &RdCnnParams, spectrum: Spectrum) -> Self {
+        let modes = turing::modes(p, spectrum);
+        let k2_max = modes.iter().map(|m| m.k2).fold(0.0, f64::max) * 1.05;
+        let curve = (0..=400)
+            .map(|i| {
+                let k2 = k2_max * i as f64 / 400.0;
+                (k2, turing::dispersion(p, k2))
+            })
+            .collect();
+        Self {
+            gamma: p.gamma,
+            curve,
+            modes,
+        }
+    }
+}
+
 /// Figs. 7.3 and 7.7: Re λ against k², the spatial eigenvalues marked, unstable ones filled.
 pub fn dispersion(path: &Path, curves: &[DispersionCurve]) -> Result<()> {
     let k2_max = curves
@@ -315,6 +336,21 @@ pub fn dispersion(path: &Path, curves: &[DispersionCurve]) -> Result<()> {
 pub struct SubsetBars {
     pub title: String,
     pub bars: Vec<(u64, f64)>,
+}
+
+impl SubsetBars {
+    /// Subset `subset` (1-based) with its `corners` and the chapter's pattern `expected`: its
+    /// six most frequent `patterns`.
+    pub fn of(subset: usize, corners: &[f64; 4], expected: u64, patterns: &[PatternCount]) -> Self {
+        Self {
+            title: format!("Subset {subset} (corners {corners:?}) → {expected}"),
+            bars: patterns
+                .iter()
+                .take(6)
+                .map(|q| (q.code, q.fraction))
+                .collect(),
+        }
+    }
 }
 
 /// Fig. 7.6: per subset, the frequencies of its most frequent patterns.

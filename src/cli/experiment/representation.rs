@@ -12,7 +12,8 @@ use crate::error::{Error, Result};
 use crate::experiment::representation::{
     cycles_per_seed, report, run_seeds, ReprArenas, ReprExperimentParams, ReprReport, SeedResult,
 };
-use crate::experiment::sweep::{self, Shard};
+use crate::experiment::shards;
+use crate::experiment::sweep::Shard;
 use crate::perception::{Consult, Follow, MatchMetric};
 use crate::plot;
 
@@ -197,32 +198,12 @@ fn brain_path(base: &Path, seed: u64, many: bool) -> PathBuf {
     base.with_file_name(format!("{stem}-seed{seed}.ron"))
 }
 
-/// Run the experiment.
-/// The experiment's name in shard files.
-pub const SHARD_EXPERIMENT: &str = "representation";
-
-/// The settings a shard file records (every one that changes a seed's result).
-fn shard_config(params: &ReprExperimentParams) -> Result<String> {
-    serde_json::to_string(params).map_err(|e| Error::Io(std::io::Error::other(e)))
-}
-
-/// The report of a sharded sweep, from its shard files: the same statistics as the
-/// unsharded run.
-pub fn merge(files: &[PathBuf]) -> Result<ReprReport> {
-    let (config, lines) = sweep::read_lines::<SeedResult>(files, SHARD_EXPERIMENT)?;
-    let params: ReprExperimentParams = serde_json::from_str(&config)
-        .map_err(|e| Error::InvalidParam(format!("shard settings: {e}")))?;
-    Ok(report(
-        &params,
-        lines.into_iter().map(|l| l.result).collect(),
-    ))
-}
-
 /// Print a report as a table.
 pub fn print_report(r: &ReprReport) {
     print_table(r)
 }
 
+/// Run the experiment and print its report (a table, or JSON with `--json`).
 pub fn run(a: RepresentationArgs) -> Result<()> {
     if a.print_params {
         let text = ron::ser::to_string_pretty(
@@ -378,18 +359,9 @@ pub fn execute(a: RepresentationArgs) -> Result<super::Outcome<ReprReport>> {
     }
     let mut shard_message = None;
     if let Some(path) = &a.shard_out {
-        let lines: Vec<(u64, &SeedResult)> = results.iter().map(|r| (r.seed, r)).collect();
-        sweep::write_shard_lines(
-            path,
-            SHARD_EXPERIMENT,
-            &shard_config(&params)?,
-            a.shard,
-            &lines,
-        )?;
+        let n = shards::write_representation(path, &params, a.shard, &results)?;
         shard_message = Some(format!(
-            "shard: {} seed(s) {:?} written to {}",
-            lines.len(),
-            seeds,
+            "shard: {n} seed(s) {seeds:?} written to {}",
             path.display()
         ));
     }

@@ -10,10 +10,11 @@ use crate::behaviour::BehaviourLimit;
 use crate::control::{drf_unit_by_name, failure_policy_by_name, DrfUnit, SparkBrain};
 use crate::error::{Error, Result};
 use crate::experiment::recording::RecordPlan;
+use crate::experiment::shards;
 use crate::experiment::spark::{
-    run_seeds, CappedTarget, RandomReading, SeedRun, SparkArenas, SparkProtocolParams, SparkReport,
+    run_seeds, CappedTarget, RandomReading, SparkArenas, SparkProtocolParams, SparkReport,
 };
-use crate::experiment::sweep::{self, Shard};
+use crate::experiment::sweep::Shard;
 use crate::sim::{Arena, CollisionCount, ContactResponse};
 
 /// Arguments of `spark-rover experiment spark`.
@@ -142,28 +143,6 @@ pub struct SparkArgs {
     /// recordings in --record-dir).
     #[arg(long)]
     pub force: bool,
-}
-
-/// The experiment's name in shard files.
-pub const SHARD_EXPERIMENT: &str = "spark";
-
-/// The settings a shard file records (every one that changes a seed's result).
-fn shard_config(params: &SparkProtocolParams) -> Result<String> {
-    serde_json::to_string(params).map_err(|e| Error::Io(std::io::Error::other(e)))
-}
-
-/// The report of a sharded sweep, from its shard files: the same statistics as the
-/// unsharded run (only `elapsed_s` is 0).
-pub fn merge(files: &[PathBuf]) -> Result<SparkReport> {
-    let (config, lines) = sweep::read_lines::<SeedRun>(files, SHARD_EXPERIMENT)?;
-    let params: SparkProtocolParams = serde_json::from_str(&config)
-        .map_err(|e| Error::InvalidParam(format!("shard settings: {e}")))?;
-    let runs = lines.into_iter().map(|l| l.result).collect();
-    Ok(crate::experiment::spark::report(
-        runs,
-        params.test_every_actions,
-        0.0,
-    ))
 }
 
 /// Print a report as a table.
@@ -329,17 +308,9 @@ pub fn execute(args: SparkArgs) -> Result<super::Outcome<SparkReport>> {
     }
     let mut shard_message = None;
     if let Some(path) = &args.shard_out {
-        let lines: Vec<(u64, &SeedRun)> = report.per_seed.iter().map(|r| (r.seed, r)).collect();
-        sweep::write_shard_lines(
-            path,
-            SHARD_EXPERIMENT,
-            &shard_config(&params)?,
-            args.shard,
-            &lines,
-        )?;
+        let n = shards::write_spark(path, &params, args.shard, &report.per_seed)?;
         shard_message = Some(format!(
-            "shard: {} seed(s) {:?} written to {}",
-            lines.len(),
+            "shard: {n} seed(s) {:?} written to {}",
             report.seeds,
             path.display()
         ));
