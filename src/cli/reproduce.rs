@@ -540,7 +540,11 @@ fn representation_section(
     };
     let seeds: Vec<u64> = (0..b.seeds).collect();
     let results = run_seeds(&arenas, &params, &seeds, None, None)?;
-    super::experiment::representation::figures(out, &arenas, &params, &results)?;
+    plot::repr::figures(
+        out,
+        &arenas.learning,
+        &crate::experiment::repr_figures::ReprFigures::of(&params, &results)?,
+    )?;
     let brain = results.first().and_then(|r| r.brain.clone());
     let r = report(&params, results);
     let t = &r.table_7_2;
@@ -655,7 +659,7 @@ fn representation_section(
                       patterns per cycle fall below 0.1 after 200 cycles; 39 basins become 15."
                 .into(),
             ours,
-            figures: existing(out, &super::experiment::representation::FIGURES),
+            figures: existing(out, &plot::repr::FIGURES),
             verdict,
             command: format!(
                 "spark-rover experiment representation --seeds {} --out figs",

@@ -5,6 +5,7 @@ pub mod patterns;
 pub mod recording;
 pub mod regress;
 pub mod report;
+pub mod repr_figures;
 pub mod representation;
 pub mod shards;
 pub mod spark;

@@ -399,7 +399,7 @@ pub fn subset_bars(path: &Path, panels: &[SubsetBars]) -> Result<()> {
     })
 }
 
+pub mod repr;
 pub mod spark;
 
-mod repr;
 pub use repr::{actions_map, new_patterns_per_interval, sensing_neurons, trajectory};

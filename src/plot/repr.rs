@@ -1,7 +1,7 @@
 //! The representation experiment's figures (§7.4): Fig. 7.13 (new patterns per 5-cycle
 //! interval), Fig. 7.14 (the learned sensing neurons), Fig. 7.16 (the learned action of every
 //! pattern), Fig. 7.17 (a cycle's trajectory with its most frequent patterns). Fig. 7.15 is
-//! [`super::basin_map_labelled`].
+//! [`super::basin_map_labelled`]. [`figures`] draws them all from the experiment's results.
 
 use std::collections::HashMap;
 use std::path::Path;
@@ -10,8 +10,86 @@ use plotters::prelude::*;
 
 use super::{check_output, pattern_colour, plot_err, register_font, Format, FONT_FAMILY};
 use crate::error::Result;
+use crate::experiment::repr_figures::ReprFigures;
 use crate::perception::{ActionElement, MotorAction, PatternSlot, SensingNeuron};
 use crate::sim::{Arena, ObstacleShape};
+
+/// The figures [`figures`] may write into its folder, in the chapter's order, with their alt
+/// texts (REPORT.md).
+pub const FIGURES: [(&str, &str); 6] = [
+    (
+        "fig_7_13_new_patterns.png",
+        "Fig. 7.13: new patterns per cycle during learning, mean and per seed",
+    ),
+    (
+        "fig_7_14_sensing_neurons.png",
+        "Fig. 7.14: the learned sensing neurons, output against sensor input",
+    ),
+    (
+        "fig_7_15_basins_before.png",
+        "Fig. 7.15, before: the untrained basins of the raw inputs C(1,4) × C(4,1)",
+    ),
+    (
+        "fig_7_15_basins_after.png",
+        "Fig. 7.15: the basins after learning, right × left sensor input through the sensing neurons",
+    ),
+    (
+        "fig_7_16_actions.png",
+        "Fig. 7.16: the learned action of each pattern",
+    ),
+    (
+        "fig_7_17_trajectory.png",
+        "Fig. 7.17: a phase-2 trajectory, coloured by pattern",
+    ),
+];
+
+/// Draw the figures of `data` into `dir` ([`FIGURES`]'s names; a figure without its data is
+/// not drawn), Fig. 7.17 in the `learning` arena.
+pub fn figures(dir: &Path, learning: &Arena, data: &ReprFigures) -> Result<()> {
+    if let Some((mean, per_seed)) = &data.new_patterns {
+        new_patterns_per_interval(&dir.join(FIGURES[0].0), mean, per_seed)?;
+    }
+    let Some(r) = &data.first else { return Ok(()) };
+    if let Some(brain) = &r.brain {
+        sensing_neurons(&dir.join(FIGURES[1].0), &brain.sensing)?;
+        actions_map(&dir.join(FIGURES[4].0), brain.slots, brain.max_step_px)?;
+        super::basin_map(
+            &dir.join(FIGURES[2].0),
+            &brain.basins_before,
+            &format!(
+                "Fig. 7.15, before learning: raw C(1,4), C(4,1), {} patterns",
+                brain.basins_before.distinct()
+            ),
+        )?;
+    }
+    if let Some(map) = r.basins_after {
+        super::basin_map_labelled(
+            &dir.join(FIGURES[3].0),
+            map,
+            &format!(
+                "Fig. 7.15 — after learning (seed {}): {} patterns",
+                r.seed,
+                map.distinct()
+            ),
+            "Right sensor input (through its SN)",
+            "Left sensor input (through its SN)",
+        )?;
+    }
+    if let Some(t) = &r.trajectory {
+        trajectory(
+            &dir.join(FIGURES[5].0),
+            learning,
+            &t.points,
+            &format!(
+                "Fig. 7.17 — phase 2, seed {}, cycle {} ({} iterations)",
+                r.seed,
+                t.cycle + 1,
+                t.points.len() - 1
+            ),
+        )?;
+    }
+    Ok(())
+}
 
 /// Fig. 7.13: mean new patterns per cycle in each 5-cycle interval; `mean` over seeds (bold)
 /// and each seed's series (faint).

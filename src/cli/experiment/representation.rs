@@ -6,11 +6,11 @@ use std::path::{Path, PathBuf};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 
-use crate::cnn::{trials, RdCnn, RdCnnParams};
-use crate::control::{ReprSensor, RepresentationBrain, RepresentationParams, SearchStep};
+use crate::control::{RepresentationBrain, RepresentationParams, SearchStep};
 use crate::error::{Error, Result};
+use crate::experiment::repr_figures::ReprFigures;
 use crate::experiment::representation::{
-    cycles_per_seed, report, run_seeds, ReprArenas, ReprExperimentParams, ReprReport, SeedResult,
+    cycles_per_seed, report, run_seeds, ReprArenas, ReprExperimentParams, ReprReport,
 };
 use crate::experiment::shards;
 use crate::experiment::sweep::Shard;
@@ -137,35 +137,6 @@ pub struct RepresentationArgs {
     pub force: bool,
 }
 
-/// The figures [`figures`] may write into its folder, in the chapter's order, with their alt
-/// texts (REPORT.md).
-pub(crate) const FIGURES: [(&str, &str); 6] = [
-    (
-        "fig_7_13_new_patterns.png",
-        "Fig. 7.13: new patterns per cycle during learning, mean and per seed",
-    ),
-    (
-        "fig_7_14_sensing_neurons.png",
-        "Fig. 7.14: the learned sensing neurons, output against sensor input",
-    ),
-    (
-        "fig_7_15_basins_before.png",
-        "Fig. 7.15, before: the untrained basins of the raw inputs C(1,4) × C(4,1)",
-    ),
-    (
-        "fig_7_15_basins_after.png",
-        "Fig. 7.15: the basins after learning, right × left sensor input through the sensing neurons",
-    ),
-    (
-        "fig_7_16_actions.png",
-        "Fig. 7.16: the learned action of each pattern",
-    ),
-    (
-        "fig_7_17_trajectory.png",
-        "Fig. 7.17: a phase-2 trajectory, coloured by pattern",
-    ),
-];
-
 /// `--sensing-bound`'s value: a bound, or none.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SensingBound(pub Option<f64>);
@@ -290,7 +261,7 @@ pub fn execute(a: RepresentationArgs) -> Result<super::Outcome<ReprReport>> {
         }
     }
     if let Some(dir) = &a.out {
-        outputs = outputs.files_in(dir, FIGURES.iter().map(|(f, _)| f.to_string()));
+        outputs = outputs.files_in(dir, plot::repr::FIGURES.iter().map(|(f, _)| f.to_string()));
     }
     outputs.check()?;
     if let Some(dir) = &a.out {
@@ -355,7 +326,7 @@ pub fn execute(a: RepresentationArgs) -> Result<super::Outcome<ReprReport>> {
         });
     }
     if let Some(dir) = &a.out {
-        figures(dir, &arenas, &params, &results)?;
+        plot::repr::figures(dir, &arenas.learning, &ReprFigures::of(&params, &results)?)?;
     }
     let mut shard_message = None;
     if let Some(path) = &a.shard_out {
@@ -370,93 +341,6 @@ pub fn execute(a: RepresentationArgs) -> Result<super::Outcome<ReprReport>> {
         interrupted: false,
         shard_message,
     })
-}
-
-pub fn figures(
-    dir: &Path,
-    arenas: &ReprArenas,
-    params: &ReprExperimentParams,
-    results: &[SeedResult],
-) -> Result<()> {
-    let first = results.first();
-    // Fig. 7.13: every seed's series and their mean.
-    let per_seed: Vec<Vec<f64>> = results
-        .iter()
-        .filter_map(|r| r.learning.as_ref())
-        .map(|l| {
-            l.cycles
-                .chunks(5)
-                .filter(|c| c.len() == 5)
-                .map(|c| c.iter().map(|c| c.new_patterns as f64).sum::<f64>() / 5.0)
-                .collect()
-        })
-        .collect();
-    if !per_seed.is_empty() {
-        let n = per_seed.iter().map(Vec::len).min().unwrap_or(0);
-        let mean: Vec<f64> = (0..n)
-            .map(|i| per_seed.iter().map(|s| s[i]).sum::<f64>() / per_seed.len() as f64)
-            .collect();
-        plot::new_patterns_per_interval(&dir.join(FIGURES[0].0), &mean, &per_seed)?;
-    }
-    let Some(r) = first else { return Ok(()) };
-    if let Some(brain) = &r.brain {
-        let named: Vec<(String, _)> = ReprSensor::ALL
-            .iter()
-            .zip(&brain.sensing)
-            .map(|(s, n)| (format!("{} ({:?})", s.label(), s), n.clone()))
-            .collect();
-        plot::sensing_neurons(&dir.join(FIGURES[1].0), &named)?;
-        plot::actions_map(
-            &dir.join(FIGURES[4].0),
-            brain.patterns.slots(),
-            brain.params.max_step_px,
-        )?;
-        let cnn = RdCnn::new(RdCnnParams::with_gamma(brain.params.gamma))?;
-        let before = trials::basins(&cnn, params.basin_res, r.seed)?;
-        plot::basin_map(
-            &dir.join(FIGURES[2].0),
-            &before,
-            &format!(
-                "Fig. 7.15, before learning: raw C(1,4), C(4,1), {} patterns",
-                before.distinct()
-            ),
-        )?;
-    }
-    if let Some(map) = &r.basins_after_map {
-        plot::basin_map_labelled(
-            &dir.join(FIGURES[3].0),
-            map,
-            &format!(
-                "Fig. 7.15 — after learning (seed {}): {} patterns",
-                r.seed,
-                map.distinct()
-            ),
-            "Right sensor input (through its SN)",
-            "Left sensor input (through its SN)",
-        )?;
-    }
-    // Fig. 7.17: the first recorded phase-2 cycle of at least 30 iterations (else the longest).
-    let trajs = &r.phase2_no_context.trajectories;
-    let pick = trajs
-        .iter()
-        .position(|t| t.len() > 30)
-        .or_else(|| (0..trajs.len()).max_by_key(|&i| trajs[i].len()));
-    if let Some(i) = pick {
-        let pts: Vec<(f32, f32, Option<u64>)> =
-            trajs[i].iter().map(|p| (p.x_px, p.y_px, p.code)).collect();
-        plot::trajectory(
-            &dir.join(FIGURES[5].0),
-            &arenas.learning,
-            &pts,
-            &format!(
-                "Fig. 7.17 — phase 2, seed {}, cycle {} ({} iterations)",
-                r.seed,
-                i + 1,
-                pts.len() - 1
-            ),
-        )?;
-    }
-    Ok(())
 }
 
 fn print_table(r: &ReprReport) {
