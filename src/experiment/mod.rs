@@ -1,6 +1,8 @@
 //! The chapter's experimental protocols and multi-seed statistics: the representation layer's
-//! Table 7.2 (§7.4) and SPARK's Table 7.3 (§7.7).
+//! Table 7.2 (§7.4) and SPARK's Table 7.3 (§7.7); the chapter's printed numbers and the
+//! reproduction report's sections ([`chapter`]).
 
+pub mod chapter;
 pub mod patterns;
 pub mod recording;
 pub mod regress;

@@ -49,6 +49,14 @@ impl Figure {
     }
 }
 
+/// The figures of `list` (file, alt text) that exist in `dir`, in the list's order.
+pub fn existing(dir: &Path, list: &[(&str, &str)]) -> Vec<Figure> {
+    list.iter()
+        .filter(|(f, _)| dir.join(f).exists())
+        .map(|(f, alt)| Figure::new(f, alt))
+        .collect()
+}
+
 /// The whole report.
 #[derive(Debug, Clone, Default, Serialize)]
 pub struct Report {

@@ -399,6 +399,7 @@ pub fn subset_bars(path: &Path, panels: &[SubsetBars]) -> Result<()> {
     })
 }
 
+pub mod chapter;
 pub mod repr;
 pub mod spark;
 

@@ -8,6 +8,7 @@ use indicatif::{ProgressBar, ProgressStyle};
 
 use crate::control::{RepresentationBrain, RepresentationParams, SearchStep};
 use crate::error::{Error, Result};
+use crate::experiment::chapter;
 use crate::experiment::repr_figures::ReprFigures;
 use crate::experiment::representation::{
     cycles_per_seed, report, run_seeds, ReprArenas, ReprExperimentParams, ReprReport,
@@ -346,9 +347,10 @@ pub fn execute(a: RepresentationArgs) -> Result<super::Outcome<ReprReport>> {
 fn print_table(r: &ReprReport) {
     let t = &r.table_7_2;
     println!(
-        "Table 7.2 — {} seed(s) {:?}, mean ± 95 % CI (the chapter: Nsteps 97.2 / 92.7 / 176.0 / 135.0, Pnew 0.013 / 0 / 0.026 / 0.015)",
+        "Table 7.2 — {} seed(s) {:?}, mean ± 95 % CI (the chapter: {})",
         r.seeds.len(),
-        r.seeds
+        r.seeds,
+        chapter::TABLE_7_2.summary()
     );
     println!(
         "  {:<10} {:>18} {:>18} {:>18} {:>18}",
@@ -394,8 +396,11 @@ fn print_table(r: &ReprReport) {
         );
     }
     println!(
-        "Basins (distinct patterns of the Right × Left sweep): before {:.1} (Fig. 7.8), after {:.1} (Fig. 7.15; the chapter 39 → 15)",
-        r.basins.before, r.basins.after
+        "Basins (distinct patterns of the Right × Left sweep): before {:.1} (Fig. 7.8), after {:.1} (Fig. 7.15; the chapter {} → {})",
+        r.basins.before,
+        r.basins.after,
+        chapter::FIG_7_8_BASINS,
+        chapter::FIG_7_15_BASINS
     );
     let a = &r.acceptance;
     let ok = |b: bool| if b { "yes" } else { "NO" };

@@ -9,6 +9,7 @@ use indicatif::{ProgressBar, ProgressStyle};
 use crate::behaviour::BehaviourLimit;
 use crate::control::{drf_unit_by_name, failure_policy_by_name, DrfUnit, SparkBrain};
 use crate::error::{Error, Result};
+use crate::experiment::chapter;
 use crate::experiment::recording::RecordPlan;
 use crate::experiment::shards;
 use crate::experiment::spark::{
@@ -345,7 +346,7 @@ fn print_table(r: &SparkReport) {
             c.failures
         );
     }
-    println!("(chapter: actions 166.8 / 176.3 / 28, collisions 95.4 / 40.7 / 5)");
+    println!("(chapter: {})", chapter::TABLE_7_3.summary());
     let l = &r.learning;
     let mut stops: Vec<(String, usize)> = Vec::new();
     for s in &l.stopped_by {
@@ -376,8 +377,9 @@ fn print_table(r: &SparkReport) {
         );
     }
     let a = &r.acceptance;
+    let (actions, collisions) = chapter::TABLE_7_3.learned_over_fixed();
     println!(
-        "learned / fixed: actions {:.3} (chapter 0.17), collisions {:.3} (chapter 0.05)",
+        "learned / fixed: actions {:.3} (chapter {actions:.2}), collisions {:.3} (chapter {collisions:.2})",
         a.actions_ratio, a.collisions_ratio
     );
     println!(
