@@ -43,22 +43,22 @@ pub enum TuringCommand {
 #[derive(Debug, Clone, Args)]
 pub struct ModelArgs {
     /// µ of (7.1).
-    #[arg(long, default_value_t = -0.7, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = RdCnnParams::default().mu, allow_negative_numbers = true)]
     pub mu: f64,
     /// ε of (7.1).
-    #[arg(long, default_value_t = 1.1, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = RdCnnParams::default().epsilon, allow_negative_numbers = true)]
     pub epsilon: f64,
     /// s of (7.1).
-    #[arg(long, default_value_t = 0.9, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = RdCnnParams::default().s, allow_negative_numbers = true)]
     pub s: f64,
     /// d = D2/D1 (7.3).
-    #[arg(long, default_value_t = 300.0, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = RdCnnParams::default().d, allow_negative_numbers = true)]
     pub d: f64,
     /// Grid rows M (M·N ≤ 64).
-    #[arg(long, default_value_t = 4)]
+    #[arg(long, default_value_t = RdCnnParams::default().rows)]
     pub rows: usize,
     /// Grid columns N (M·N ≤ 64).
-    #[arg(long, default_value_t = 4)]
+    #[arg(long, default_value_t = RdCnnParams::default().cols)]
     pub cols: usize,
 }
 

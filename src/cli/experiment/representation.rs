@@ -42,20 +42,20 @@ pub struct RepresentationArgs {
     #[arg(long, value_name = "N", default_value_t = 8)]
     pub seeds: usize,
     /// Learning cycles (phase 1).
-    #[arg(long, value_name = "N", default_value_t = 1000)]
+    #[arg(long, value_name = "N", default_value_t = ReprExperimentParams::default().learning_cycles)]
     pub cycles: usize,
     /// Cycles of each test run (phases 2, 3 and the baseline).
-    #[arg(long, value_name = "N", default_value_t = 100)]
+    #[arg(long, value_name = "N", default_value_t = ReprExperimentParams::default().test_cycles)]
     pub test_cycles: usize,
     /// Iterations after which a cycle is cut and counted as a failure.
-    #[arg(long, value_name = "N", default_value_t = 2000)]
+    #[arg(long, value_name = "N", default_value_t = ReprExperimentParams::default().cycle_cap)]
     pub cycle_cap: u64,
     /// After a capped cycle keep going from where the rover is (default: restart from the start
     /// pose).
     #[arg(long)]
     pub no_restart: bool,
     /// Samples per axis of the basin maps.
-    #[arg(long, value_name = "N", default_value_t = 61)]
+    #[arg(long, value_name = "N", default_value_t = ReprExperimentParams::default().basin_res)]
     pub basin_res: usize,
     /// The learning arena (phases 1, 2).
     #[arg(

@@ -49,13 +49,13 @@ pub struct SparkArgs {
     #[arg(long, value_name = "FILE", default_value = "arenas/spark-testing.ron")]
     pub testing_arena: PathBuf,
     /// Stop learning after this many targets (§7.7.2: 5000).
-    #[arg(long, value_name = "K", default_value_t = 5000)]
+    #[arg(long, value_name = "K", default_value_t = SparkProtocolParams::default().max_targets)]
     pub max_targets: u64,
     /// Test every this many learning actions (§7.7.3: 30000).
-    #[arg(long, value_name = "N", default_value_t = 30_000)]
+    #[arg(long, value_name = "N", default_value_t = SparkProtocolParams::default().test_every_actions)]
     pub test_every: u64,
     /// η_a of (7.42), how fast a_q shrinks per emergence.
-    #[arg(long, value_name = "ETA", default_value_t = 0.001)]
+    #[arg(long, value_name = "ETA", default_value_t = SparkProtocolParams::default().spark.action.eta_a)]
     pub eta_a: f64,
     /// After DRF ≤ 0: keep (the weights; SPARK's default, see SparkParams) | replace (by a
     /// random modulation).
@@ -99,13 +99,13 @@ pub struct SparkArgs {
     /// c_F of (7.17): the front sensor's weight in r_F (the chapter prints no value; it says
     /// the obstacle terms weigh more than the target's, the front most: at 40 the front term
     /// matches the largest target term ≈ 9 px from an obstacle).
-    #[arg(long, value_name = "C", default_value_t = 40.0)]
+    #[arg(long, value_name = "C", default_value_t = SparkProtocolParams::default().spark.reward.c_front)]
     pub c_front: f64,
     /// c_L = c_R of (7.17): the side sensors' weight.
-    #[arg(long, value_name = "C", default_value_t = 20.0)]
+    #[arg(long, value_name = "C", default_value_t = SparkProtocolParams::default().spark.reward.c_side)]
     pub c_side: f64,
     /// Safety cap on the learning actions of each seed.
-    #[arg(long, value_name = "N", default_value_t = 1_500_000)]
+    #[arg(long, value_name = "N", default_value_t = SparkProtocolParams::default().max_learning_actions)]
     pub max_actions: u64,
     /// Write the figures into this folder.
     #[arg(long, value_name = "DIR")]
