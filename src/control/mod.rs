@@ -22,8 +22,8 @@ pub use representation::{
     STREAM_SENSING,
 };
 pub use spark::{
-    drf_unit_by_name, failure_policy_by_name, DrfUnit, SparkBrain, SparkController, SparkParams,
-    SparkStep, SPARK_INPUTS, STREAM_SPARK_SENSING,
+    DrfUnit, SparkBrain, SparkController, SparkParams, SparkStep, SPARK_INPUTS,
+    STREAM_SPARK_SENSING,
 };
 pub use trace::TraceWriter;
 

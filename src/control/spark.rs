@@ -46,7 +46,7 @@ pub use crate::rng::STREAM_SPARK_SENSING;
 ///
 /// Only ρ = min(DRF − b_q, 1) of (7.46) depends on it: the signs, the comparison with b_q and
 /// the sensing neurons' learning (DRF < 0) are the same in any unit.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, clap::ValueEnum)]
 pub enum DrfUnit {
     /// The reward's own unit, as (7.46) writes ρ = DRF − b_q with no scale: SPARK's default
     /// (SPEC §7). The cap ρ ≤ 1 then binds on most large reward changes near obstacles
@@ -59,6 +59,7 @@ pub enum DrfUnit {
     /// DRF as a fraction of the span of RF ([`SparkRewardGains::range`], ≈ 811 with the
     /// defaults), so DRF ∈ [−1, 1] (the reading of issue 5). In free space the median |DRF| is
     /// ≈ 0.28, so ρ ≈ 3e-4 and the free-space modulation never leaves its first random draw.
+    #[value(name = "range")]
     RewardRange,
 }
 
@@ -540,28 +541,6 @@ impl Controller for SparkController {
         self.behaviours.reset();
         self.previous_rf = None;
         self.pending = None;
-    }
-}
-
-/// [`DrfUnit`] by name, for command lines: `range` or `raw`.
-pub fn drf_unit_by_name(name: &str) -> Result<DrfUnit> {
-    match name {
-        "range" => Ok(DrfUnit::RewardRange),
-        "raw" => Ok(DrfUnit::Raw),
-        _ => Err(Error::InvalidParam(format!(
-            "unknown DRF unit {name:?} (known: range, raw)"
-        ))),
-    }
-}
-
-/// [`FailurePolicy`] by name, for command lines: `replace` or `keep`.
-pub fn failure_policy_by_name(name: &str) -> Result<FailurePolicy> {
-    match name {
-        "replace" => Ok(FailurePolicy::ReplaceRandom),
-        "keep" => Ok(FailurePolicy::Keep),
-        _ => Err(Error::InvalidParam(format!(
-            "unknown failure policy {name:?} (known: replace, keep)"
-        ))),
     }
 }
 

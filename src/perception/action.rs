@@ -21,10 +21,11 @@ pub trait ActionSpace: Clone {
 }
 
 /// What happens to a pattern's action after an unsuccessful one (DRF ≤ 0).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, clap::ValueEnum)]
 pub enum FailurePolicy {
     /// Replace it by a random action (the chapter's "the action is replaced by a random one").
     #[default]
+    #[value(name = "replace")]
     ReplaceRandom,
     /// Keep the weights.
     Keep,

@@ -7,7 +7,7 @@ use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 
 use crate::behaviour::BehaviourLimit;
-use crate::control::{drf_unit_by_name, failure_policy_by_name, DrfUnit, SparkBrain};
+use crate::control::{DrfUnit, SparkBrain};
 use crate::error::{Error, Result};
 use crate::experiment::chapter;
 use crate::experiment::recording::RecordPlan;
@@ -16,6 +16,7 @@ use crate::experiment::spark::{
     run_seeds, CappedTarget, RandomReading, SparkArenas, SparkProtocolParams, SparkReport,
 };
 use crate::experiment::sweep::Shard;
+use crate::perception::FailurePolicy;
 use crate::sim::{Arena, CollisionCount, ContactResponse};
 
 /// Arguments of `spark-rover experiment spark`.
@@ -59,13 +60,13 @@ pub struct SparkArgs {
     pub eta_a: f64,
     /// After DRF ≤ 0: keep (the weights; SPARK's default, see SparkParams) | replace (by a
     /// random modulation).
-    #[arg(long, value_name = "POLICY", default_value = "keep")]
-    pub failure: String,
+    #[arg(long, value_enum, value_name = "POLICY", hide_possible_values = true)]
+    pub failure: Option<FailurePolicy>,
     /// The unit of DRF when the modulations learn (7.46's ρ = min(DRF − b_q, 1)): raw (the
     /// reward's own unit, SPARK's default, see SparkParams) | range (a fraction of RF's span,
     /// the reading before issue 12).
-    #[arg(long, value_name = "UNIT", default_value = "raw")]
-    pub drf_unit: String,
+    #[arg(long, value_enum, value_name = "UNIT", hide_possible_values = true)]
+    pub drf_unit: Option<DrfUnit>,
     /// The forward step of every action, px [default: 10, one rover diameter; 3 before
     /// issue 12].
     #[arg(long, value_name = "PX")]
@@ -185,13 +186,14 @@ pub fn execute(args: SparkArgs) -> Result<super::Outcome<SparkReport>> {
     params.spark.reward.c_front = args.c_front;
     params.spark.reward.c_side = args.c_side;
     params.spark.action.eta_a = args.eta_a;
-    params.spark.action.failure = failure_policy_by_name(&args.failure)?;
-    params.spark.drf_unit = drf_unit_by_name(&args.drf_unit)?;
     if args.issue5_readings {
         params.apply_issue5_readings();
-        if args.drf_unit == "raw" {
-            params.spark.drf_unit = DrfUnit::RewardRange;
-        }
+    }
+    if let Some(f) = args.failure {
+        params.spark.action.failure = f;
+    }
+    if let Some(u) = args.drf_unit {
+        params.spark.drf_unit = u;
     }
     if let Some(step) = args.step {
         params.spark.behaviours.step_px = step;
