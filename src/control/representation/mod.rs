@@ -16,8 +16,6 @@
 //! [`STREAM_CONTROLLER`], the CNN's second-layer noise [`STREAM_CNN_INIT`], the sensing neurons'
 //! draws [`STREAM_SENSING`], the random search [`STREAM_SEARCH`].
 
-use std::path::Path;
-
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
@@ -26,9 +24,8 @@ use super::Controller;
 use crate::cnn::{trials::X2_NOISE, RdCnn, RdCnnParams};
 use crate::error::{Error, Result};
 use crate::perception::{
-    reward_representation, ActionElement, ActionParams, ActionSpace, Consult, Follow, Memory,
-    MemoryEntry, MemoryParams, MotorAction, MotorConfig, PatternVector, SensedObject,
-    SensingNeuron,
+    reward_representation, ActionElement, ActionSpace, Consult, Follow, MemoryEntry, MotorAction,
+    MotorConfig, SensedObject,
 };
 use crate::sim::{
     rng_stream, Command, Observation, SensorRole, STREAM_CNN_INIT, STREAM_CONTROLLER,
@@ -36,64 +33,16 @@ use crate::sim::{
 
 pub use crate::rng::{STREAM_SEARCH, STREAM_SENSING};
 
+mod brain;
+
+pub use brain::{
+    ReprRewardParams, ReprSensor, RepresentationBrain, RepresentationParams, SearchStep,
+};
+
 /// The attribute of the target-distance object in the memory block's object list.
 pub const TARGET_DISTANCE_ATTRIBUTE: u32 = u32::MAX;
 /// The attribute of the target-orientation object.
 pub const TARGET_ORIENTATION_ATTRIBUTE: u32 = u32::MAX - 1;
-
-/// The representation layer's sensors, in the order of [`RepresentationBrain::sensing`].
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-pub enum ReprSensor {
-    /// Front obstacle distance → C(1,1).
-    Front,
-    /// Right obstacle distance → C(1,4).
-    Right,
-    /// Left obstacle distance → C(4,1).
-    Left,
-    /// Back obstacle distance → C(4,4).
-    Back,
-    /// Target distance T → C(2,2), C(3,3).
-    TargetDistance,
-    /// Target orientation O → C(2,3), C(3,2).
-    TargetOrientation,
-}
-
-impl ReprSensor {
-    /// All six, in brain order.
-    pub const ALL: [ReprSensor; 6] = [
-        ReprSensor::Front,
-        ReprSensor::Right,
-        ReprSensor::Left,
-        ReprSensor::Back,
-        ReprSensor::TargetDistance,
-        ReprSensor::TargetOrientation,
-    ];
-
-    /// The first-layer cells (row-major index `4(i−1) + (j−1)` of the 4×4 grid) this sensor
-    /// initialises (Fig. 7.2b; the corner reading follows Fig. 7.15).
-    pub fn cells(self) -> &'static [usize] {
-        match self {
-            ReprSensor::Front => &[0],
-            ReprSensor::Right => &[3],
-            ReprSensor::Left => &[12],
-            ReprSensor::Back => &[15],
-            ReprSensor::TargetDistance => &[5, 10],
-            ReprSensor::TargetOrientation => &[6, 9],
-        }
-    }
-
-    /// A short label (F, R, L, B, T, O as in Fig. 7.14).
-    pub fn label(self) -> &'static str {
-        match self {
-            ReprSensor::Front => "F",
-            ReprSensor::Right => "R",
-            ReprSensor::Left => "L",
-            ReprSensor::Back => "B",
-            ReprSensor::TargetDistance => "T",
-            ReprSensor::TargetOrientation => "O",
-        }
-    }
-}
 
 /// The obstacle sensors' roles, in brain order.
 const OBSTACLE_ROLES: [SensorRole; 4] = [
@@ -102,195 +51,6 @@ const OBSTACLE_ROLES: [SensorRole; 4] = [
     SensorRole::Left,
     SensorRole::Back,
 ];
-
-/// The constants of the reward (7.8).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct ReprRewardParams {
-    /// k_i of (7.8) for front, right, left, back (D in units of the sensor's range, floored at
-    /// 0.05). Default 0.01 each: an obstacle matters only close by (0.16 at a quarter range).
-    pub k: [f64; 4],
-    /// h_D of (7.8), the target distance's gain (D_T in units of the visibility radius, 1 with
-    /// no target visible). Default 1.
-    pub h_d: f64,
-    /// h_A of (7.8), the target orientation's gain (|φ_T| in radians, π with no target
-    /// visible). Default 0.3.
-    pub h_a: f64,
-    /// The DRF credited to the action that reached a target (the target then vanishes, so RF's
-    /// own change would be meaningless). Default 1.
-    pub reach_drf: f64,
-}
-
-impl Default for ReprRewardParams {
-    fn default() -> Self {
-        Self {
-            k: [0.01; 4],
-            h_d: 1.0,
-            h_a: 0.3,
-            reach_drf: 1.0,
-        }
-    }
-}
-
-/// The random search with no target visible (§7.3.1: "It is desirable that the robot performs
-/// a random search in absence of targets within the sensor range").
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, clap::ValueEnum)]
-pub enum SearchStep {
-    /// A random motor action: module U[0, 1] (half the full step on average) and a random turn.
-    /// Measured: phase-2 Nsteps 2.2× the chapter's, 93 % of it search.
-    Uniform,
-    /// A random turn and the full step (SPEC §6: "a random turn and the full step"): the
-    /// search covers the arena twice as fast, phase-2 Nsteps near the chapter's 97.2.
-    #[default]
-    Full,
-}
-
-/// Every constant of the representation controller. Defaults in each field's doc.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct RepresentationParams {
-    /// γ of the RD-CNN (7.3): 20, the 39-pattern regime of Fig. 7.8 (SPEC §1).
-    pub gamma: f64,
-    /// Capacity of the pattern vector (§7.3.2 gives none). Default 512: with SPEC §3's 64 the
-    /// six inputs make more patterns than fit, LRU eviction never stops and Pnew never falls
-    /// (measured: about 8 new patterns per cycle after 400 cycles, against 0.1 with 512).
-    pub pattern_capacity: usize,
-    /// The action network's learning constants (Appendix II).
-    pub action: ActionParams,
-    /// The motor action's limits and exploration widths (7.44).
-    pub motor: MotorConfig,
-    /// The reward (7.8).
-    pub reward: ReprRewardParams,
-    /// The memory block (§7.3.5).
-    pub memory: MemoryParams,
-    /// Module 1 of a [`MotorAction`] is this step, px. Default 10 (the world's full speed).
-    pub max_step_px: f64,
-    /// A distance sensor reading at or under this, px, counts as touching an obstacle for the
-    /// memory block (the controller does not see the world's collision events). Default 0.5.
-    pub contact_px: f64,
-    /// The random search's step with no target visible (§7.3.1: "It is desirable that the
-    /// robot performs a random search in absence of targets within the sensor range").
-    /// Default [`SearchStep::Full`].
-    #[serde(default)]
-    pub search: SearchStep,
-    /// Bound of the sensing neurons' levels, |θ| ≤ bound after every learning step; `None`
-    /// leaves (7.9)–(7.11) unbounded, so the levels drift to ±100. Default `None`: bounding
-    /// them to ±3, the range of the initial conditions of Table 7.1 ("each x1 drawn from
-    /// {−3, 0, 3}"), made phase 2 worse (95.7 ± 4.6 → 113.7 ± 31.6 over 8 seeds) and phase 3
-    /// far worse (259 capped cycles against 35).
-    #[serde(default)]
-    pub sensing_bound: Option<f64>,
-}
-
-impl Default for RepresentationParams {
-    fn default() -> Self {
-        Self {
-            gamma: 20.0,
-            pattern_capacity: 512,
-            action: ActionParams::default(),
-            motor: MotorConfig::default(),
-            reward: ReprRewardParams::default(),
-            memory: MemoryParams::default(),
-            max_step_px: 10.0,
-            contact_px: 0.5,
-            search: SearchStep::Full,
-            sensing_bound: None,
-        }
-    }
-}
-
-/// Everything the representation layer learned: the sensing neurons, the pattern vector with
-/// each pattern's action element, and the memory. Saved and loaded as RON.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct RepresentationBrain {
-    /// The constants it was learned with.
-    pub params: RepresentationParams,
-    /// One sensing neuron per sensor, in [`ReprSensor::ALL`] order.
-    pub sensing: [SensingNeuron; 6],
-    /// The pattern vector and the action network.
-    pub patterns: PatternVector<ActionElement<MotorAction>>,
-    /// The memory block.
-    pub memory: Memory<MotorAction>,
-    /// Iterations lived (the pattern vector's clock).
-    pub iterations: u64,
-}
-
-impl RepresentationBrain {
-    /// A newborn brain: flat sensing neurons (Fig. 7.10), no patterns, empty memory.
-    pub fn new(params: RepresentationParams) -> Self {
-        Self {
-            params,
-            sensing: Default::default(),
-            patterns: PatternVector::new(params.pattern_capacity),
-            memory: Memory::new(params.memory),
-            iterations: 0,
-        }
-    }
-
-    /// The first-layer initial state for sensor inputs `inputs` (in [`ReprSensor::ALL`]
-    /// order): each input through its neuron into its cells, the other cells 0.
-    pub fn initial_x1(&self, inputs: &[f64; 6]) -> [f64; 16] {
-        let mut x1 = [0.0; 16];
-        for (k, s) in ReprSensor::ALL.iter().enumerate() {
-            let v = self.sensing[k].output(inputs[k]);
-            for &c in s.cells() {
-                x1[c] = v;
-            }
-        }
-        x1
-    }
-
-    /// Write the brain as RON.
-    pub fn save(&self, path: &Path) -> Result<()> {
-        crate::ronfile::save(path, self)
-    }
-
-    /// Read a brain written by [`Self::save`].
-    pub fn load(path: &Path) -> Result<Self> {
-        let origin = path.display().to_string();
-        let text = crate::ronfile::read(path)?;
-        let brain: Self = super::brain_check::parse(&text, &origin, "representation brain")?;
-        brain.validate(&origin)?;
-        Ok(brain)
-    }
-
-    /// Check the brain (issue 14): positive sizes, sorted sensing levels, the pattern
-    /// vector's capacity and unique codes, each action in its range, a_q ≥ 0; errors name
-    /// the field.
-    pub fn validate(&self, origin: &str) -> Result<()> {
-        use super::brain_check as check;
-        let p = &self.params;
-        let max_turn = p.motor.max_turn_rad;
-        let mut checked = Ok(());
-        for (what, v) in [
-            ("params.gamma", p.gamma),
-            ("params.max_step_px", p.max_step_px),
-            ("params.motor.max_turn_rad", max_turn),
-        ] {
-            if !(v > 0.0 && v.is_finite()) && checked.is_ok() {
-                checked = Err((what.to_string(), format!("{v} is not > 0")));
-            }
-        }
-        if p.pattern_capacity == 0 && checked.is_ok() {
-            checked = Err(("params.pattern_capacity".into(), "0 is not ≥ 1".into()));
-        }
-        let checked = checked
-            .and_then(|()| check::sensing(&self.sensing))
-            .and_then(|()| {
-                check::patterns(&self.patterns, p.pattern_capacity, |w| {
-                    if !(w.module >= 0.0 && w.module <= 1.0) {
-                        return Err((".module".into(), format!("{} is not in [0, 1]", w.module)));
-                    }
-                    if !(w.phase_rad.abs() <= max_turn) {
-                        return Err((
-                            ".phase_rad".into(),
-                            format!("{} is beyond ±max_turn_rad ({max_turn})", w.phase_rad),
-                        ));
-                    }
-                    Ok(())
-                })
-            });
-        check::invariant(origin, "representation brain", checked)
-    }
-}
 
 /// How the controller runs.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -706,139 +466,4 @@ impl Controller for RandomMotorController {
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn cells_follow_fig_7_2b() {
-        let mut brain = RepresentationBrain::new(RepresentationParams::default());
-        for (k, sn) in brain.sensing.iter_mut().enumerate() {
-            sn.levels = [k as f64 + 1.0; 10];
-        }
-        let x1 = brain.initial_x1(&[0.0; 6]);
-        let mut expect = [0.0; 16];
-        expect[0] = 1.0; // F → C(1,1)
-        expect[3] = 2.0; // R → C(1,4)
-        expect[12] = 3.0; // L → C(4,1)
-        expect[15] = 4.0; // B → C(4,4)
-        expect[5] = 5.0; // T → C(2,2)
-        expect[10] = 5.0; // T → C(3,3)
-        expect[6] = 6.0; // O → C(2,3)
-        expect[9] = 6.0; // O → C(3,2)
-        assert_eq!(x1, expect);
-    }
-
-    #[test]
-    fn brain_round_trips_through_ron() {
-        let mut c = RepresentationController::new(3).unwrap();
-        // Fill the brain with something learned.
-        for sn in c.brain.sensing.iter_mut() {
-            let mut rng = rng_stream(1, 9);
-            for _ in 0..50 {
-                sn.learn(rng.random_range(-1.0..=1.0), &mut rng);
-            }
-        }
-        let params = c.brain.params;
-        for code in [255u64, 13107, 52428] {
-            let rng = &mut c.rng_explore;
-            c.brain.patterns.observe(code, code, || {
-                ActionElement::new(&params.action, &params.motor, rng)
-            });
-        }
-        c.brain.memory.record(MemoryEntry {
-            code: Some(255),
-            objects: vec![SensedObject::NOTHING; 4],
-            action: MotorAction {
-                module: 0.3,
-                phase_rad: -0.1,
-            },
-        });
-        c.brain.memory.target_reached();
-        let dir = tempfile::tempdir().unwrap();
-        let path = dir.path().join("brain.ron");
-        c.brain().save(&path).unwrap();
-        let back = RepresentationBrain::load(&path).unwrap();
-        assert_eq!(&back, c.brain());
-        assert!(RepresentationBrain::load(&dir.path().join("missing.ron")).is_err());
-        std::fs::write(&path, "(nonsense").unwrap();
-        assert!(RepresentationBrain::load(&path).is_err());
-    }
-
-    /// An observation with every obstacle sensor seeing attribute 1 at `front_px` (front) and
-    /// 20 px (the others), and a target visible 30 px ahead.
-    fn seen(front_px: f32) -> Observation {
-        use crate::sim::{AngleReading, DistanceReading, TargetRangeReading};
-        let d = |role, raw_px: f32| DistanceReading {
-            role,
-            raw_px,
-            scaled: 2.0 * raw_px / 40.0 - 1.0,
-            range_px: 40.0,
-            attribute: Some(1),
-        };
-        Observation {
-            distance: vec![
-                d(SensorRole::Front, front_px),
-                d(SensorRole::Left, 20.0),
-                d(SensorRole::Right, 20.0),
-                d(SensorRole::Back, 20.0),
-            ],
-            target_number: Some(1),
-            target_range: Some(TargetRangeReading {
-                visible: true,
-                distance_px: 30.0,
-                distance_scaled: -0.25,
-                orientation: AngleReading {
-                    angle_rad: 0.0,
-                    scaled: 0.0,
-                },
-            }),
-            ..Default::default()
-        }
-    }
-
-    #[test]
-    fn replayed_steps_are_recorded_so_a_promoted_sequence_has_no_hole() {
-        let mut c = RepresentationController::new(5).unwrap();
-        // A stored successful sequence of three steps, all at the objects of `seen(20)`.
-        let objects = RepresentationController::objects(&seen(20.0));
-        for code in [11u64, 12, 13] {
-            c.brain.memory.record(MemoryEntry {
-                code: Some(code),
-                objects: objects.clone(),
-                action: MotorAction {
-                    module: 0.5,
-                    phase_rad: 0.0,
-                },
-            });
-        }
-        c.brain.memory.target_reached();
-        let mut c =
-            RepresentationController::with_brain(c.into_brain(), ReprMode::Frozen, 5).unwrap();
-        c.set_context(true);
-        // Two replayed steps, then the target goes out of sight (the replay fails; a search
-        // step, not recorded), then it is seen again and the low-level layer acts (the failed
-        // sequence is not tried again in this cycle).
-        c.act(&seen(20.0));
-        c.act(&seen(20.0));
-        assert_eq!(c.counters().from_memory, 2);
-        let mut lost = seen(20.0);
-        if let Some(t) = lost.target_range.as_mut() {
-            t.visible = false;
-        }
-        c.act(&lost);
-        assert_eq!(c.brain().memory.stats.replay_failures, 1);
-        c.act(&seen(20.0));
-        assert_eq!(c.counters().from_memory, 2);
-        assert_eq!(c.counters().patterns_emerged, 1);
-        c.on_target_reached(1);
-        let ltm = c.brain().memory.ltm();
-        assert_eq!(ltm.len(), 2, "the partial replay's cycle was promoted");
-        let codes: Vec<Option<u64>> = ltm[1].entries.iter().map(|e| e.code).collect();
-        assert_eq!(
-            codes.len(),
-            3,
-            "both replayed steps and the emerged one: {codes:?}"
-        );
-        assert_eq!(&codes[..2], &[Some(11), Some(12)]);
-    }
-}
+mod tests;
