@@ -11,8 +11,12 @@ use rapier2d::math::{Pose, Vector};
 use rapier2d::parry::shape::SharedShape;
 use serde::{Deserialize, Serialize};
 
-use super::sensors::{DistanceSensorSpec, SensorSuite};
 use super::ArenaError;
+
+mod shape;
+mod suite;
+
+pub use suite::SensorSuiteSpec;
 
 /// A point or size in pixels, written `(x, y)` in RON.
 pub type PointPx = (f32, f32);
@@ -156,109 +160,6 @@ pub enum TargetRule {
     /// Targets are active one at a time in increasing number; after the last the sequence
     /// starts again (§7.7 testing, Fig. 7.19b).
     NumberedSequence,
-}
-
-/// The sensor suite as written in the file: a preset name and optional overrides.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct SensorSuiteSpec {
-    /// `"spark"` (§7.7.1) or `"representation"` (§7.4); default `"spark"`.
-    pub preset: String,
-    /// Replaces the preset's distance sensors altogether.
-    #[serde(default)]
-    pub distance_sensors: Option<Vec<DistanceSensorSpec>>,
-    /// Rays per cone for every distance sensor (≥ 1; presets use 5).
-    #[serde(default)]
-    pub rays_per_cone: Option<u32>,
-    /// Range of every distance sensor, px (overrides the preset's ranges).
-    #[serde(default)]
-    pub range_px: Option<f32>,
-    /// Whether the rover has the unlimited-range target phase sensor.
-    #[serde(default)]
-    pub target_phase: Option<bool>,
-    /// Whether the rover has the target distance and orientation sensors limited to each
-    /// target's visibility radius.
-    #[serde(default)]
-    pub target_range: Option<bool>,
-}
-
-impl Default for SensorSuiteSpec {
-    fn default() -> Self {
-        Self {
-            preset: "spark".into(),
-            distance_sensors: None,
-            rays_per_cone: None,
-            range_px: None,
-            target_phase: None,
-            target_range: None,
-        }
-    }
-}
-
-impl SensorSuiteSpec {
-    /// The preset with the overrides applied, or the problems found.
-    pub fn resolve(&self) -> Result<SensorSuite, Vec<String>> {
-        let mut problems = Vec::new();
-        let mut suite = match SensorSuite::preset(&self.preset) {
-            Some(s) => s,
-            None => {
-                problems.push(format!(
-                    "sensors.preset: unknown preset {:?} (known: {})",
-                    self.preset,
-                    SensorSuite::PRESETS.join(", ")
-                ));
-                SensorSuite::spark()
-            }
-        };
-        if let Some(list) = &self.distance_sensors {
-            suite.distance = list.clone();
-        }
-        if let Some(n) = self.rays_per_cone {
-            for s in &mut suite.distance {
-                s.rays = n;
-            }
-        }
-        if let Some(r) = self.range_px {
-            for s in &mut suite.distance {
-                s.range_px = r;
-            }
-        }
-        if let Some(b) = self.target_phase {
-            suite.target_phase = b;
-        }
-        if let Some(b) = self.target_range {
-            suite.target_range = b;
-        }
-        for (i, s) in suite.distance.iter().enumerate() {
-            let at = format!("sensors.distance_sensors[{i}] ({:?})", s.role);
-            if !(s.range_px.is_finite() && s.range_px > 0.0) {
-                problems.push(format!("{at}: range_px must be > 0, got {}", s.range_px));
-            }
-            if !s.angle_rad.is_finite() {
-                problems.push(format!(
-                    "{at}: angle_rad must be finite, got {}",
-                    s.angle_rad
-                ));
-            }
-            if !(s.half_cone_rad.is_finite()
-                && s.half_cone_rad >= 0.0
-                && s.half_cone_rad < std::f32::consts::PI)
-            {
-                problems.push(format!(
-                    "{at}: half_cone_rad must be in [0, π), got {}",
-                    s.half_cone_rad
-                ));
-            }
-            if s.rays == 0 || s.rays > 64 {
-                problems.push(format!("{at}: rays must be in 1..=64, got {}", s.rays));
-            }
-        }
-        if problems.is_empty() {
-            Ok(suite)
-        } else {
-            Err(problems)
-        }
-    }
 }
 
 /// The arenas shipped in `arenas/`, built into the binary.
@@ -619,151 +520,12 @@ impl Arena {
     }
 }
 
-impl ObstacleShape {
-    /// The closed outline, px (the first point repeated at the end): a rectangle's four
-    /// corners, a circle as `circle_segments` chords, a polygon's vertices. What every figure
-    /// draws of an obstacle.
-    pub fn outline_px(&self, circle_segments: usize) -> Vec<(f32, f32)> {
-        match self {
-            ObstacleShape::Rect {
-                center_px,
-                half_extents_px,
-                angle_rad,
-            } => {
-                let (s, c) = angle_rad.sin_cos();
-                let (hx, hy) = *half_extents_px;
-                [(-hx, -hy), (hx, -hy), (hx, hy), (-hx, hy), (-hx, -hy)]
-                    .iter()
-                    .map(|(x, y)| (center_px.0 + c * x - s * y, center_px.1 + s * x + c * y))
-                    .collect()
-            }
-            ObstacleShape::Circle {
-                center_px,
-                radius_px,
-            } => {
-                let n = circle_segments.max(3);
-                (0..=n)
-                    .map(|k| {
-                        let t = k as f32 / n as f32 * std::f32::consts::TAU;
-                        (
-                            center_px.0 + radius_px * t.cos(),
-                            center_px.1 + radius_px * t.sin(),
-                        )
-                    })
-                    .collect()
-            }
-            ObstacleShape::Polygon { points_px } => {
-                let mut v: Vec<(f32, f32)> = points_px.iter().map(|p| (p.0, p.1)).collect();
-                if let Some(&p) = v.first() {
-                    v.push(p);
-                }
-                v
-            }
-        }
-    }
-
-    /// What is wrong with this shape (empty when it is fine).
-    pub fn problems(&self) -> Vec<String> {
-        let mut p = Vec::new();
-        match self {
-            ObstacleShape::Rect {
-                center_px,
-                half_extents_px,
-                angle_rad,
-            } => {
-                if !finite2(*center_px) || !angle_rad.is_finite() {
-                    p.push("Rect: center_px and angle_rad must be finite".into());
-                }
-                let (hx, hy) = *half_extents_px;
-                if !(hx.is_finite() && hy.is_finite() && hx > 0.0 && hy > 0.0) {
-                    p.push(format!(
-                        "Rect: half_extents_px must be > 0, got ({hx}, {hy})"
-                    ));
-                }
-            }
-            ObstacleShape::Circle {
-                center_px,
-                radius_px,
-            } => {
-                if !finite2(*center_px) {
-                    p.push("Circle: center_px must be finite".into());
-                }
-                if !(radius_px.is_finite() && *radius_px > 0.0) {
-                    p.push(format!("Circle: radius_px must be > 0, got {radius_px}"));
-                }
-            }
-            ObstacleShape::Polygon { points_px } => {
-                if points_px.len() < 3 {
-                    p.push(format!(
-                        "Polygon: needs at least 3 points, got {}",
-                        points_px.len()
-                    ));
-                } else if points_px.iter().any(|q| !finite2(*q)) {
-                    p.push("Polygon: points must be finite".into());
-                } else if !is_strictly_convex(points_px) {
-                    p.push(
-                        "Polygon: points must form a convex polygon in order, with non-zero area"
-                            .into(),
-                    );
-                }
-            }
-        }
-        p
-    }
-
-    /// The Rapier shape and its pose, or `None` when it cannot be built.
-    pub fn to_shape(&self) -> Option<(Pose, SharedShape)> {
-        match self {
-            ObstacleShape::Rect {
-                center_px,
-                half_extents_px,
-                angle_rad,
-            } => Some((
-                Pose::new(Vector::new(center_px.0, center_px.1), *angle_rad),
-                SharedShape::cuboid(half_extents_px.0, half_extents_px.1),
-            )),
-            ObstacleShape::Circle {
-                center_px,
-                radius_px,
-            } => Some((
-                Pose::translation(center_px.0, center_px.1),
-                SharedShape::ball(*radius_px),
-            )),
-            ObstacleShape::Polygon { points_px } => {
-                let pts: Vec<Vector> = points_px.iter().map(|p| Vector::new(p.0, p.1)).collect();
-                SharedShape::convex_hull(&pts).map(|s| (Pose::IDENTITY, s))
-            }
-        }
-    }
-}
-
 /// The largest coordinate or size an arena may use, px: f32 spaces its values 0.0078 px
 /// apart at 1e5 px, fine enough for 0.1 px steps; at 1e9 px a step rounds to nothing.
 pub const MAX_COORDINATE_PX: f32 = 1e5;
 
 fn finite2(p: PointPx) -> bool {
     p.0.is_finite() && p.1.is_finite()
-}
-
-/// True when the points, in order, form a convex polygon with non-zero area.
-fn is_strictly_convex(pts: &[PointPx]) -> bool {
-    let n = pts.len();
-    let mut sign = 0.0f32;
-    for i in 0..n {
-        let a = pts[i];
-        let b = pts[(i + 1) % n];
-        let c = pts[(i + 2) % n];
-        let cross = (b.0 - a.0) * (c.1 - b.1) - (b.1 - a.1) * (c.0 - b.0);
-        if cross.abs() <= f32::EPSILON {
-            return false;
-        }
-        if sign == 0.0 {
-            sign = cross.signum();
-        } else if cross.signum() != sign {
-            return false;
-        }
-    }
-    true
 }
 
 #[cfg(test)]
