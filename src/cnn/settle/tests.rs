@@ -1,0 +1,177 @@
+use super::*;
+use crate::cnn::trials;
+
+fn fraction_of(h: &trials::Histogram, code: u64) -> f64 {
+    h.patterns
+        .iter()
+        .find(|p| p.code == code)
+        .map_or(0.0, |p| p.fraction)
+}
+
+/// The robot's input: the six sensor values of Fig. 7.2b in [−1, 1], the rest 0.
+fn robot_inputs(count: usize, seed: u64) -> Vec<trials::Initial> {
+    use rand::{Rng, SeedableRng};
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+    (0..count)
+        .map(|_| {
+            let mut x1 = vec![0.0; 16];
+            for c in [0, 3, 12, 15, 5, 6] {
+                x1[c] = rng.random_range(-1.0..=1.0);
+            }
+            x1[10] = x1[5];
+            x1[9] = x1[6];
+            let x2 = (0..16)
+                .map(|_| rng.random_range(-trials::X2_NOISE..=trials::X2_NOISE))
+                .collect();
+            trials::Initial { x1, x2 }
+        })
+        .collect()
+}
+
+/// Settle `inputs` both ways; the share of identical patterns and the reference codes.
+fn agreement(cnn: &RdCnn, inputs: &[trials::Initial]) -> (f64, Vec<u64>) {
+    let mut same = 0;
+    let mut reference = Vec::new();
+    for t in inputs {
+        let fast = cnn.settle(&t.x1, &t.x2).unwrap();
+        let slow = cnn.settle_euler(&t.x1, &t.x2, 0.004).unwrap();
+        assert!(slow.converged && fast.converged);
+        same += (fast.pattern == slow.pattern) as usize;
+        reference.push(slow.pattern.code);
+    }
+    (same as f64 / inputs.len() as f64, reference)
+}
+
+#[test]
+fn fast_settle_agrees_with_the_explicit_euler_reference_on_table_7_1_inputs() {
+    // 300 Table 7.1 trials, fixed seed: the same pattern in ≥ 98 % of them, and the four
+    // main patterns' fractions within 2 points of the reference's.
+    let cnn = RdCnn::new(RdCnnParams::default()).unwrap();
+    let inputs = trials::random_trials(16, 300, 11).unwrap();
+    let (same, reference) = agreement(&cnn, &inputs);
+    assert!(same >= 0.98, "only {same} agree");
+    let fast = trials::histogram(&cnn, &inputs).unwrap();
+    for code in [255, 13107, 52428, 65280] {
+        let r = reference.iter().filter(|&&c| c == code).count() as f64 / 300.0;
+        let f = fraction_of(&fast, code);
+        assert!((r - f).abs() <= 0.02, "{code}: fast {f}, reference {r}");
+    }
+}
+
+#[test]
+fn fast_settle_agrees_with_the_explicit_euler_reference_on_robot_inputs() {
+    // γ = 20 with inputs in the linear region: patterns grow from the Turing instability
+    // and many inputs lie near a basin boundary, so a few (≈ 4 %) differ in a cell or two.
+    let cnn = RdCnn::new(RdCnnParams::with_gamma(20.0)).unwrap();
+    let (same, _) = agreement(&cnn, &robot_inputs(200, 5));
+    assert!(same >= 0.93, "only {same} agree");
+}
+
+#[test]
+fn a_settled_state_is_a_steady_state() {
+    let cnn = RdCnn::new(RdCnnParams::default()).unwrap();
+    for t in trials::random_trials(16, 50, 3).unwrap() {
+        let s = cnn.settle(&t.x1, &t.x2).unwrap();
+        if s.converged {
+            let (mut f1, mut f2) = (vec![0.0; 16], vec![0.0; 16]);
+            assert!(cnn.derivative(s.x1(), s.x2(), &mut f1, &mut f2) < 1e-4);
+            assert_eq!(s.pattern, Pattern::from_outputs(&s.y1(), 4, 4));
+        }
+    }
+}
+
+#[test]
+fn portable_and_specialised_paths_agree_bit_for_bit() {
+    let mut skipped = std::collections::BTreeSet::new();
+    for (gamma, inputs) in [
+        (5.0, trials::random_trials(16, 40, 5).unwrap()),
+        (20.0, robot_inputs(40, 6)),
+    ] {
+        let cnn = RdCnn::new(RdCnnParams::with_gamma(gamma)).unwrap();
+        for t in &inputs {
+            let portable = cnn.settle_core::<MAX_CELLS>(&t.x1, &t.x2);
+            let mut others = vec![cnn.settle(&t.x1, &t.x2).unwrap()];
+            others.push(cnn.settle_core::<16>(&t.x1, &t.x2));
+            #[cfg(target_arch = "x86_64")]
+            {
+                if std::arch::is_x86_feature_detected!("avx512f")
+                    && std::arch::is_x86_feature_detected!("avx512dq")
+                {
+                    others.push(unsafe { cnn.settle_16_avx512(&t.x1, &t.x2) });
+                } else {
+                    skipped.insert("the AVX-512 kernel (no AVX-512F/DQ on this CPU)");
+                }
+                if std::arch::is_x86_feature_detected!("avx2")
+                    && std::arch::is_x86_feature_detected!("fma")
+                {
+                    others.push(unsafe { cnn.settle_16_avx2(&t.x1, &t.x2) });
+                } else {
+                    skipped.insert("the AVX2 + FMA loop (no AVX2/FMA on this CPU)");
+                }
+            }
+            for other in &others {
+                assert_eq!(portable.x1(), other.x1());
+                assert_eq!(portable.x2(), other.x2());
+                assert_eq!(
+                    (portable.steps, portable.time, portable.converged),
+                    (other.steps, other.time, other.converged)
+                );
+            }
+        }
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        skipped.insert("the AVX-512 kernel (not an x86-64 build)");
+        skipped.insert("the AVX2 + FMA loop (not an x86-64 build)");
+    }
+    // A path this CPU cannot run is not checked here: say so, loudly, instead of passing
+    // as if it had been (the kernel that runs is `RdCnn::kernel`).
+    for what in &skipped {
+        eprintln!("WARNING: bit-identity NOT checked for {what}");
+    }
+    let cnn = RdCnn::new(RdCnnParams::with_gamma(20.0)).unwrap();
+    let others_checked = 2 - skipped.len();
+    println!(
+        "kernel {:?}; specialised x86 paths checked: {others_checked} of 2",
+        cnn.kernel()
+    );
+}
+
+#[test]
+fn other_grids_settle_too() {
+    for (rows, cols) in [(1, 1), (3, 5), (8, 8)] {
+        let cnn = RdCnn::new(RdCnnParams {
+            rows,
+            cols,
+            ..Default::default()
+        })
+        .unwrap();
+        let t = &trials::random_trials(rows * cols, 1, 2).unwrap()[0];
+        let s = cnn.settle(&t.x1, &t.x2).unwrap();
+        assert_eq!(s.x1().len(), rows * cols);
+    }
+}
+
+#[test]
+fn wrong_or_non_finite_inputs_are_errors_not_panics() {
+    let cnn = RdCnn::new(RdCnnParams::default()).unwrap();
+    assert!(cnn.settle(&[0.0; 15], &[0.0; 16]).is_err());
+    let mut x1 = [0.0; 16];
+    x1[3] = f64::NAN;
+    assert!(cnn.settle(&x1, &[0.0; 16]).is_err());
+    assert!(cnn.settle_euler(&[0.0; 16], &[0.0; 16], 0.0).is_err());
+}
+
+#[test]
+fn snap_gain_bounds_the_flow() {
+    // Numerically: max over t of s·(e^{−t} − e^{bt})/(−1−b) for b = µ−ε = −1.8.
+    let g = snap_gain(0.9, -1.8);
+    let numeric = (1..20000)
+        .map(|i| {
+            let t = i as f64 * 1e-3;
+            0.9 * ((-t).exp() - (-1.8 * t).exp()) / 0.8
+        })
+        .fold(0.0, f64::max);
+    assert!((g - numeric).abs() < 1e-6, "{g} vs {numeric}");
+    assert!(snap_gain(0.9, 0.1).is_infinite());
+}
