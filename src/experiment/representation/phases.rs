@@ -1,0 +1,277 @@
+use std::time::Instant;
+
+use indicatif::ProgressBar;
+use serde::{Deserialize, Serialize};
+
+use crate::control::{
+    Controller, RandomMotorController, RepresentationController, RepresentationParams, TickLoop,
+};
+use crate::error::Result;
+use crate::experiment::recording::{MaybeRecording, RecordPlan};
+use crate::perception::MemoryStats;
+use crate::sim::{Arena, World, WorldParams};
+
+/// Protocol constants. Defaults in each field's doc.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ReprExperimentParams {
+    /// Phase 1 length in cycles (§7.4: 1000).
+    pub learning_cycles: usize,
+    /// Cycles of each test run (phases 2 and 3, with and without context, baseline). Default 100.
+    pub test_cycles: usize,
+    /// A cycle longer than this many iterations is cut and counted as a failure. Default 2000.
+    pub cycle_cap: u64,
+    /// Samples per axis of the basin maps (Figs. 7.8, 7.15). Default 61.
+    pub basin_res: usize,
+    /// After a cycle cut at the cap, the rover restarts from the arena's start pose (a fresh
+    /// world; what the controller learned stays). Without it a frozen robot stuck in a corner
+    /// fails every remaining cycle. Default true.
+    pub restart_on_cap: bool,
+    /// Every target's visibility radius in both arenas, px, replacing the arenas' own
+    /// (`None`: each arena's). Default `None`.
+    #[serde(default)]
+    pub visibility_radius_px: Option<f32>,
+    /// The controller's constants.
+    pub controller: RepresentationParams,
+    /// The world's constants (contact response, collision counting), as for SPARK; default
+    /// [`WorldParams::default`]: a step stops where it touches (SPEC §8).
+    #[serde(default)]
+    pub world: WorldParams,
+}
+
+impl Default for ReprExperimentParams {
+    fn default() -> Self {
+        Self {
+            learning_cycles: 1000,
+            test_cycles: 100,
+            cycle_cap: 2000,
+            basin_res: 61,
+            restart_on_cap: true,
+            visibility_radius_px: None,
+            controller: RepresentationParams::default(),
+            world: WorldParams::default(),
+        }
+    }
+}
+
+/// One cycle.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub struct CycleLog {
+    /// Iterations in the cycle.
+    pub iterations: u64,
+    /// New patterns inserted during it.
+    pub new_patterns: u64,
+    /// Cut at the cap without a target.
+    pub capped: bool,
+}
+
+/// One point of a recorded trajectory (Fig. 7.17).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct TrajectoryPoint {
+    /// Position before the action, px.
+    pub x_px: f32,
+    /// Position before the action, px.
+    pub y_px: f32,
+    /// The pattern that drove the action (`None`: random search or memory).
+    pub code: Option<u64>,
+}
+
+/// One run of cycles.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PhaseRun {
+    /// Every cycle.
+    pub cycles: Vec<CycleLog>,
+    /// Nsteps: mean iterations per cycle (capped cycles at the cap).
+    pub nsteps: f64,
+    /// Pnew: mean new patterns per cycle.
+    pub pnew: f64,
+    /// Cycles cut at the cap.
+    pub failures: u64,
+    /// Collision starts (the world's count).
+    pub collisions: u64,
+    /// Iterations the memory block drove.
+    pub from_memory: u64,
+    /// What the memory block did in this run (promotions, replays, successes, failures,
+    /// clearings).
+    pub memory: MemoryStats,
+    /// Wall-clock seconds.
+    pub seconds: f64,
+    /// The recorded trajectory of each of the first few cycles, when asked.
+    #[serde(skip)]
+    pub trajectories: Vec<Vec<TrajectoryPoint>>,
+}
+
+/// What drives a phase.
+pub(super) enum Driver<'a> {
+    Brain(&'a mut RepresentationController),
+    Random(Box<RandomMotorController>),
+}
+
+impl Driver<'_> {
+    /// The driving controller, whichever it is.
+    pub(super) fn controller(&mut self) -> &mut dyn Controller {
+        match self {
+            Driver::Brain(c) => &mut **c,
+            Driver::Random(c) => &mut **c,
+        }
+    }
+}
+
+/// Which recording a phase writes: `plan`'s file for `phase` of the experiment's `seed`.
+#[derive(Debug, Clone, Copy)]
+pub struct PhaseRecording<'a> {
+    /// Where and how.
+    pub plan: &'a RecordPlan,
+    /// The phase's name in the file name.
+    pub phase: &'a str,
+    /// A learning phase (recorded every `plan.learning_every` ticks) or a test (every tick).
+    pub learning: bool,
+    /// The experiment's seed (not the phase's derived one).
+    pub seed: u64,
+}
+
+impl<'a> PhaseRecording<'a> {
+    /// The recording of `phase` of the experiment's `seed` when there is a `plan`.
+    pub(super) fn of(
+        plan: Option<&'a RecordPlan>,
+        phase: &'a str,
+        learning: bool,
+        seed: u64,
+    ) -> Option<Self> {
+        plan.map(|plan| Self {
+            plan,
+            phase,
+            learning,
+            seed,
+        })
+    }
+}
+
+/// Run `cycles` cycles in `world`, recorded to `recording` (the whole phase as one episode,
+/// across the fresh worlds of restarts).
+#[allow(clippy::too_many_arguments)]
+pub(super) fn run_cycles(
+    arena: &Arena,
+    world_params: &WorldParams,
+    seed: u64,
+    driver: &mut Driver<'_>,
+    (cycles, cap, restart): (usize, u64, bool),
+    record: usize,
+    progress: Option<&ProgressBar>,
+    recording: Option<PhaseRecording<'_>>,
+) -> Result<PhaseRun> {
+    let start = Instant::now();
+    let mut world = World::with_params(arena, world_params.clone(), seed)?;
+    let mut rec = MaybeRecording::new(
+        recording
+            .map(|r| {
+                r.plan.open(
+                    "representation",
+                    r.phase,
+                    driver.controller().name(),
+                    r.seed,
+                    arena,
+                    &world,
+                    r.learning,
+                )
+            })
+            .transpose()?
+            .flatten(),
+    );
+    let mut ticks = 0u64;
+    let mut found = 0u64;
+    let mut collisions = 0;
+    let mut logs = Vec::with_capacity(cycles);
+    let mut trajectories = Vec::new();
+    let counters = |d: &Driver<'_>| match d {
+        Driver::Brain(c) => c.counters(),
+        Driver::Random(_) => Default::default(),
+    };
+    let c0 = counters(driver);
+    let memory_stats = |d: &Driver<'_>| match d {
+        Driver::Brain(c) => c.brain().memory.stats,
+        Driver::Random(_) => MemoryStats::default(),
+    };
+    let m0 = memory_stats(driver);
+    let mut tick_loop = TickLoop::new(&world);
+    for k in 0..cycles {
+        if tick_loop.stop_requested() {
+            break;
+        }
+        let before = counters(driver).new_patterns;
+        let mut n = 0;
+        let mut reached = false;
+        let mut traj = Vec::new();
+        while n < cap && !tick_loop.stop_requested() {
+            let (_, out) = tick_loop.tick(&mut world, driver.controller(), rec.observer())?;
+            if k < record {
+                // The pose the controller acted from and the pattern it perceived there.
+                let code = match driver {
+                    Driver::Brain(c) => c.last_step().and_then(|s| s.code),
+                    Driver::Random(_) => None,
+                };
+                let pose = tick_loop.observation().pose;
+                traj.push(TrajectoryPoint {
+                    x_px: pose.x_px,
+                    y_px: pose.y_px,
+                    code,
+                });
+            }
+            n += 1;
+            ticks += 1;
+            if out.target_reached.is_some() {
+                found += 1;
+            }
+            if out.target_reached.is_some() {
+                reached = true;
+                break;
+            }
+        }
+        if k < record {
+            let p = world.pose();
+            traj.push(TrajectoryPoint {
+                x_px: p.x_px,
+                y_px: p.y_px,
+                code: None,
+            });
+            trajectories.push(traj);
+        }
+        logs.push(CycleLog {
+            iterations: n,
+            new_patterns: counters(driver).new_patterns - before,
+            capped: !reached,
+        });
+        if !reached && restart {
+            // A failed cycle: the rover starts again from the arena's start pose.
+            collisions += world.collisions_total();
+            world = World::with_params(arena, world_params.clone(), seed)?;
+            driver.controller().on_episode_end();
+        }
+        if let Some(pb) = progress {
+            pb.inc(1);
+        }
+    }
+    driver.controller().on_episode_end();
+    rec.finish(&world, ticks, found)?;
+    let n = logs.len().max(1) as f64;
+    let c1 = counters(driver);
+    let m1 = memory_stats(driver);
+    Ok(PhaseRun {
+        nsteps: logs.iter().map(|c| c.iterations as f64).sum::<f64>() / n,
+        pnew: logs.iter().map(|c| c.new_patterns as f64).sum::<f64>() / n,
+        failures: logs.iter().filter(|c| c.capped).count() as u64,
+        collisions: collisions + world.collisions_total(),
+        from_memory: c1.from_memory - c0.from_memory,
+        memory: MemoryStats {
+            promotions: m1.promotions - m0.promotions,
+            replays: m1.replays - m0.replays,
+            replay_successes: m1.replay_successes - m0.replay_successes,
+            replay_failures: m1.replay_failures - m0.replay_failures,
+            replay_target_lost: m1.replay_target_lost - m0.replay_target_lost,
+            replay_collisions: m1.replay_collisions - m0.replay_collisions,
+            cleared: m1.cleared - m0.cleared,
+        },
+        seconds: start.elapsed().as_secs_f64(),
+        cycles: logs,
+        trajectories,
+    })
+}

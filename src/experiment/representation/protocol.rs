@@ -1,0 +1,312 @@
+use std::path::PathBuf;
+
+use indicatif::ProgressBar;
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+use super::phases::{run_cycles, Driver};
+use super::{PhaseRecording, PhaseRun, ReprExperimentParams};
+use crate::cnn::trials::{self, BasinMap};
+use crate::cnn::{RdCnn, RdCnnParams};
+use crate::control::{
+    RandomMotorController, ReprMode, RepresentationBrain, RepresentationController,
+};
+use crate::error::{Error, Result};
+use crate::experiment::recording::RecordPlan;
+use crate::sim::Arena;
+
+/// Everything one seed produced.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct SeedResult {
+    /// The seed.
+    pub seed: u64,
+    /// Phase 1 (absent when the brain was loaded).
+    pub learning: Option<PhaseRun>,
+    /// Phase 2 without the contextual layer.
+    pub phase2_no_context: PhaseRun,
+    /// Phase 2 with it.
+    pub phase2_context: PhaseRun,
+    /// Phase 3 without it.
+    pub phase3_no_context: PhaseRun,
+    /// Phase 3 with it.
+    pub phase3_context: PhaseRun,
+    /// The untrained baseline in the learning arena.
+    pub baseline_phase2: PhaseRun,
+    /// The untrained baseline in the unknown arena.
+    pub baseline_phase3: PhaseRun,
+    /// Distinct patterns of Fig. 7.8's raw sweep.
+    pub basins_before: usize,
+    /// Distinct patterns of the sweep through the learned sensing neurons (Fig. 7.15).
+    pub basins_after: usize,
+    /// Patterns in the pattern vector after learning.
+    pub stored_patterns: usize,
+    /// LTM sequences after learning.
+    pub ltm_sequences: usize,
+    /// The learned brain.
+    #[serde(skip)]
+    pub brain: Option<RepresentationBrain>,
+    /// Fig. 7.15's map.
+    #[serde(skip)]
+    pub basins_after_map: Option<BasinMap>,
+}
+
+/// The two arenas.
+#[derive(Debug, Clone)]
+pub struct ReprArenas {
+    /// Phases 1 and 2 (Fig. 7.12a).
+    pub learning: Arena,
+    /// Phase 3 (Fig. 7.12b).
+    pub unknown: Arena,
+    /// Record the episodes to MCAP, if set: phase 1 (`representation-learning-…`, every
+    /// [`RecordPlan::learning_every`]-th tick) and each test phase at full rate
+    /// (`representation-{phase2,phase2-context,phase3,phase3-context}-representation-seed{S}`,
+    /// `representation-baseline-{phase2,phase3}-random-motor-seed{S}`).
+    pub record: Option<RecordPlan>,
+}
+
+impl ReprArenas {
+    /// Both arenas with every target's visibility radius set to `radius_px`.
+    pub fn with_visibility_radius(&self, radius_px: f32) -> Self {
+        let mut a = self.clone();
+        for t in a
+            .learning
+            .targets
+            .iter_mut()
+            .chain(a.unknown.targets.iter_mut())
+        {
+            t.visibility_radius_px = radius_px;
+        }
+        a
+    }
+
+    /// Load both.
+    pub fn load(learning: &PathBuf, unknown: &PathBuf) -> Result<Self> {
+        Ok(Self {
+            learning: Arena::load(learning)?,
+            unknown: Arena::load(unknown)?,
+            record: None,
+        })
+    }
+}
+
+/// The inputs of Fig. 7.15's sweep: Right and Left as given, the others fixed (module doc).
+pub fn sweep_inputs(right: f64, left: f64) -> [f64; 6] {
+    [1.0, right, left, 1.0, 0.0, 0.0]
+}
+
+/// Fig. 7.15's basin map for a brain.
+pub fn learned_basins(brain: &RepresentationBrain, res: usize, seed: u64) -> Result<BasinMap> {
+    let cnn = RdCnn::new(RdCnnParams::with_gamma(brain.params.gamma))?;
+    trials::basins_with(&cnn, res, seed, |right, left| {
+        brain.initial_x1(&sweep_inputs(right, left)).to_vec()
+    })
+}
+
+/// Seeds for the phases (one controller stream set per phase, all from the run's seed).
+fn phase_seed(seed: u64, phase: u64) -> u64 {
+    seed.wrapping_mul(0x9E37_79B9_7F4A_7C15).wrapping_add(phase)
+}
+
+/// Phase 1: learn a brain from scratch (returns the brain and the run).
+pub fn learn(
+    arena: &Arena,
+    params: &ReprExperimentParams,
+    seed: u64,
+    progress: Option<&ProgressBar>,
+    recording: Option<PhaseRecording<'_>>,
+) -> Result<(RepresentationBrain, PhaseRun)> {
+    let mut cp = params.controller;
+    // Phase 1 records and promotes sequences but does not follow them.
+    cp.memory.enabled = false;
+    let mut c = RepresentationController::with_brain(
+        RepresentationBrain::new(cp),
+        ReprMode::Learning,
+        seed,
+    )?;
+    let run = run_cycles(
+        arena,
+        &params.world,
+        seed,
+        &mut Driver::Brain(&mut c),
+        (
+            params.learning_cycles,
+            params.cycle_cap,
+            params.restart_on_cap,
+        ),
+        0,
+        progress,
+        recording,
+    )?;
+    // The learned brain carries the contextual layer as the parameters set it (on by
+    // default), so a saved brain replays its memory when loaded (`run --context off` turns it
+    // off); only phase 1 ran without it.
+    let mut brain = c.into_brain();
+    brain.params.memory.enabled = params.controller.memory.enabled;
+    Ok((brain, run))
+}
+
+/// A frozen test run of `brain` in `arena`, with or without the contextual layer.
+#[allow(clippy::too_many_arguments)]
+pub fn test(
+    arena: &Arena,
+    brain: &RepresentationBrain,
+    context: bool,
+    params: &ReprExperimentParams,
+    seed: u64,
+    record: usize,
+    progress: Option<&ProgressBar>,
+    recording: Option<PhaseRecording<'_>>,
+) -> Result<PhaseRun> {
+    let mut c = RepresentationController::with_brain(brain.clone(), ReprMode::Frozen, seed)?;
+    c.set_context(context);
+    run_cycles(
+        arena,
+        &params.world,
+        seed,
+        &mut Driver::Brain(&mut c),
+        (params.test_cycles, params.cycle_cap, params.restart_on_cap),
+        record,
+        progress,
+        recording,
+    )
+}
+
+/// The untrained baseline in `arena`.
+pub fn baseline(
+    arena: &Arena,
+    params: &ReprExperimentParams,
+    seed: u64,
+    progress: Option<&ProgressBar>,
+    recording: Option<PhaseRecording<'_>>,
+) -> Result<PhaseRun> {
+    run_cycles(
+        arena,
+        &params.world,
+        seed,
+        &mut Driver::Random(Box::new(RandomMotorController::new(seed))),
+        (params.test_cycles, params.cycle_cap, params.restart_on_cap),
+        0,
+        progress,
+        recording,
+    )
+}
+
+/// Cycles one seed runs (for a progress bar).
+pub fn cycles_per_seed(params: &ReprExperimentParams, learning: bool) -> u64 {
+    let l = if learning { params.learning_cycles } else { 0 };
+    (l + 6 * params.test_cycles) as u64
+}
+
+/// Run the whole protocol for one seed; `loaded` skips phase 1.
+pub fn run_seed(
+    arenas: &ReprArenas,
+    params: &ReprExperimentParams,
+    seed: u64,
+    loaded: Option<&RepresentationBrain>,
+    progress: Option<&ProgressBar>,
+) -> Result<SeedResult> {
+    let (brain, learning) = match loaded {
+        Some(b) => (b.clone(), None),
+        None => {
+            let (b, run) = learn(
+                &arenas.learning,
+                params,
+                phase_seed(seed, 1),
+                progress,
+                PhaseRecording::of(arenas.record.as_ref(), "learning", true, seed),
+            )?;
+            (b, Some(run))
+        }
+    };
+    let plan = arenas.record.as_ref();
+    let t = |arena: &Arena, context: bool, phase: u64, record: usize| {
+        let name = format!("phase{phase}{}", if context { "-context" } else { "" });
+        test(
+            arena,
+            &brain,
+            context,
+            params,
+            phase_seed(seed, phase),
+            record,
+            progress,
+            PhaseRecording::of(plan, &name, false, seed),
+        )
+    };
+    let phase2_no_context = t(&arenas.learning, false, 2, 5)?;
+    let phase2_context = t(&arenas.learning, true, 2, 0)?;
+    let phase3_no_context = t(&arenas.unknown, false, 3, 0)?;
+    let phase3_context = t(&arenas.unknown, true, 3, 0)?;
+    let b = |arena: &Arena, phase: u64| {
+        let name = format!("baseline-phase{phase}");
+        baseline(
+            arena,
+            params,
+            phase_seed(seed, phase),
+            progress,
+            PhaseRecording::of(plan, &name, false, seed),
+        )
+    };
+    let baseline_phase2 = b(&arenas.learning, 2)?;
+    let baseline_phase3 = b(&arenas.unknown, 3)?;
+    let cnn = RdCnn::new(RdCnnParams::with_gamma(brain.params.gamma))?;
+    // After SIGINT / SIGTERM the report is marked interrupted: skip the long sweeps (2 × 2).
+    let res = if crate::interrupt::interrupted() {
+        2
+    } else {
+        params.basin_res
+    };
+    let before = trials::basins(&cnn, res, seed)?;
+    let after = learned_basins(&brain, res, seed)?;
+    Ok(SeedResult {
+        seed,
+        learning,
+        phase2_no_context,
+        phase2_context,
+        phase3_no_context,
+        phase3_context,
+        baseline_phase2,
+        baseline_phase3,
+        basins_before: before.distinct(),
+        basins_after: after.distinct(),
+        stored_patterns: brain.patterns.slots().len(),
+        ltm_sequences: brain.memory.ltm().len(),
+        brain: Some(brain),
+        basins_after_map: Some(after),
+    })
+}
+
+/// Run every seed in parallel (rayon), results in seed order.
+pub fn run_seeds(
+    arenas: &ReprArenas,
+    params: &ReprExperimentParams,
+    seeds: &[u64],
+    loaded: Option<&RepresentationBrain>,
+    progress: Option<&ProgressBar>,
+) -> Result<Vec<SeedResult>> {
+    if seeds.is_empty() {
+        return Err(Error::InvalidParam("give at least one seed".into()));
+    }
+    if params.test_cycles == 0 || (loaded.is_none() && params.learning_cycles == 0) {
+        return Err(Error::InvalidParam("cycle counts must be ≥ 1".into()));
+    }
+    if params.cycle_cap == 0 {
+        return Err(Error::InvalidParam("the cycle cap must be ≥ 1".into()));
+    }
+    let resized;
+    let arenas = match params.visibility_radius_px {
+        Some(r) => {
+            if !(r.is_finite() && r > 0.0) {
+                return Err(Error::InvalidParam(format!(
+                    "the visibility radius must be > 0 px, got {r}"
+                )));
+            }
+            resized = arenas.with_visibility_radius(r);
+            &resized
+        }
+        None => arenas,
+    };
+    seeds
+        .par_iter()
+        .map(|&s| run_seed(arenas, params, s, loaded, progress))
+        .collect()
+}
