@@ -1,277 +1,20 @@
-//! Regression suites (issue 17): a RON file names arenas, controllers (with brain or parameter
-//! files), seeds and limits; [`bless_suite`] runs every arena × controller × seed episode and
-//! writes its ticks, targets and collisions to a golden JSON file, [`check_suite`] runs them
-//! again (in parallel) and lists every count that changed. `spark-rover regress bless|check
-//! --suite FILE.ron` is these two functions; the crate's own `tests/sim_golden.rs` runs its
-//! episodes through the same [`Suite::run`].
-//!
-//! A suite file (paths relative to the suite's folder; `docs/usage.md` has the whole schema):
-//!
-//! ```text
-//! (
-//!     arenas: ["arenas/mine.ron", "arenas/other.ron"],
-//!     controllers: [
-//!         (controller: "basic"),
-//!         (controller: "random"),
-//!         (controller: "spark", brain: "brains/spark.ron", label: "spark-learned"),
-//!     ],
-//!     seeds: [1, 2, 3],
-//!     targets: 10,        // stop each episode after 10 targets … [default 10]
-//!     max_ticks: 50000,   // … or 50000 ticks [default 50000]
-//!     golden: "mine.golden.json", // [default: the suite's name with .golden.json, beside it]
-//! )
-//! ```
-//!
-//! From `cargo test` in your own crate:
-//!
-//! ```
-//! use spark_rover::experiment::suite::{bless_suite, check_suite};
-//!
-//! let dir = tempfile::tempdir()?;
-//! let suite = dir.path().join("collisions.ron");
-//! // `arenas/NAME.ron` of a shipped arena is built in when no such file exists.
-//! std::fs::write(
-//!     &suite,
-//!     r#"(
-//!         arenas: ["arenas/spark-testing.ron"],
-//!         controllers: [(controller: "basic"), (controller: "random")],
-//!         seeds: [1, 2],
-//!         targets: 3,
-//!     )"#,
-//! )?;
-//! let blessed = bless_suite(&suite)?; // once, and after a deliberate change
-//! assert_eq!(blessed.episodes, 4);
-//! assert!(blessed.golden.ends_with("collisions.golden.json"));
-//!
-//! let check = check_suite(&suite)?; // in the test
-//! assert!(check.passed(), "{check}");
-//! assert_eq!(check.to_string(), "4 episodes match");
-//! # Ok::<(), Box<dyn std::error::Error>>(())
-//! ```
-
 use std::collections::{BTreeMap, BTreeSet};
 use std::fmt;
 use std::path::{Path, PathBuf};
 
 use rayon::prelude::*;
 use serde::de::DeserializeOwned;
-use serde::{Deserialize, Serialize};
 
+use super::{Counts, Suite};
 use crate::control::{
     BasicController, Controller, Episode, EpisodeLimits, RandomController, ReprMode,
     RepresentationBrain, RepresentationController, RepresentationParams, SparkBrain,
     SparkController, SparkParams, CONTROLLERS,
 };
 use crate::error::{Error, Result};
-use crate::output::parent_of;
 use crate::sim::{Arena, World};
 
-/// The default of [`Suite::targets`].
-pub const DEFAULT_TARGETS: u64 = 10;
-/// The default of [`Suite::max_ticks`].
-pub const DEFAULT_MAX_TICKS: u64 = 50_000;
-
-fn default_targets() -> u64 {
-    DEFAULT_TARGETS
-}
-
-fn default_max_ticks() -> u64 {
-    DEFAULT_MAX_TICKS
-}
-
-/// A regression suite: every arena × controller × seed, each episode until `targets` targets
-/// or `max_ticks` ticks. Paths are relative to the suite file's folder (absolute when given
-/// so); `arenas/NAME.ron` of a shipped arena falls back to its built-in copy when no such file
-/// exists.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct Suite {
-    /// Arena files (RON). Episodes are keyed by each arena's `name`, so the names must differ.
-    pub arenas: Vec<PathBuf>,
-    /// The controllers.
-    pub controllers: Vec<SuiteController>,
-    /// Seeds (of the world's target draws and the controller's streams).
-    pub seeds: Vec<u64>,
-    /// Stop an episode after this many targets [default 10].
-    #[serde(default = "default_targets")]
-    pub targets: u64,
-    /// … or after this many ticks [default 50000].
-    #[serde(default = "default_max_ticks")]
-    pub max_ticks: u64,
-    /// The golden file (JSON) [default: the suite file's name with `.golden.json`, beside it].
-    #[serde(default)]
-    pub golden: Option<PathBuf>,
-}
-
-/// One controller of a [`Suite`].
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct SuiteController {
-    /// `basic`, `random`, `spark` or `representation`.
-    pub controller: String,
-    /// Its name in the episode keys (`arena/label/seedS`) [default: `controller`]; needed
-    /// to tell apart two entries of one controller.
-    #[serde(default)]
-    pub label: Option<String>,
-    /// spark | representation: a learned brain (RON, from `--save-brain`).
-    #[serde(default)]
-    pub brain: Option<PathBuf>,
-    /// spark | representation: a newborn brain with these constants (a RON file of
-    /// `SparkParams` or `RepresentationParams`, the `params` of a saved brain).
-    #[serde(default)]
-    pub params: Option<PathBuf>,
-    /// spark | representation: no exploration, no learning [default: true with `brain`,
-    /// false otherwise].
-    #[serde(default)]
-    pub frozen: Option<bool>,
-    /// representation: the contextual layer (memory block) on or off [default: as the
-    /// brain's parameters say].
-    #[serde(default)]
-    pub context: Option<bool>,
-}
-
-impl SuiteController {
-    /// The controller `name` with every setting at its default.
-    pub fn named(name: &str) -> Self {
-        Self {
-            controller: name.to_string(),
-            label: None,
-            brain: None,
-            params: None,
-            frozen: None,
-            context: None,
-        }
-    }
-
-    /// Its name in the episode keys.
-    pub fn label(&self) -> &str {
-        self.label.as_deref().unwrap_or(&self.controller)
-    }
-}
-
-/// One episode's counts.
-#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
-pub struct Counts {
-    /// Ticks run.
-    pub ticks: u64,
-    /// Targets reached.
-    pub targets_found: u64,
-    /// Collisions (actions in contact, the world's default count).
-    pub collisions: u64,
-    /// Contact starts.
-    pub contact_starts: u64,
-    /// Collisions per target reached, in order.
-    pub collisions_per_target: Vec<u64>,
-}
-
-/// A suite's golden file: the counts of every episode, keyed `arena/label/seedS`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct SuiteGolden {
-    /// The suite that made it, relative to the golden file's folder (for people; not read).
-    pub suite: PathBuf,
-    /// The counts.
-    pub episodes: BTreeMap<String, Counts>,
-}
-
-/// One changed count: which episode, which field, the golden value and the new one.
-#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
-pub struct Difference {
-    /// `arena/label/seedS`.
-    pub episode: String,
-    /// `ticks`, `targets_found`, `collisions`, `contact_starts`, `collisions_per_target[i]`
-    /// (the first index that differs, with how many do when more than one), or `episode` when
-    /// one side has no such episode.
-    pub field: String,
-    /// The golden file's value (`missing` when it has no such episode).
-    pub expected: String,
-    /// This run's value (`missing` when the suite no longer has the episode).
-    pub got: String,
-}
-
-/// What [`check_suite`] found.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct SuiteCheck {
-    /// The suite file.
-    pub suite: PathBuf,
-    /// Its golden file.
-    pub golden: PathBuf,
-    /// Episodes run.
-    pub episodes: usize,
-    /// Episodes whose counts all match.
-    pub matching: usize,
-    /// Every changed count, by episode then field.
-    pub differences: Vec<Difference>,
-}
-
-impl SuiteCheck {
-    /// No count changed.
-    pub fn passed(&self) -> bool {
-        self.differences.is_empty()
-    }
-
-    /// The episodes with a difference.
-    pub fn failed_episodes(&self) -> Vec<&str> {
-        let mut v: Vec<&str> = self
-            .differences
-            .iter()
-            .map(|d| d.episode.as_str())
-            .collect();
-        v.dedup();
-        v
-    }
-}
-
-impl fmt::Display for SuiteCheck {
-    /// `N episodes match`, or a table of the differences (episode, field, expected, got)
-    /// and a line counting the episodes that differ.
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        if self.passed() {
-            return write!(f, "{} episodes match", self.episodes);
-        }
-        let head = ["episode", "field", "expected", "got"];
-        let rows: Vec<[&str; 4]> = self
-            .differences
-            .iter()
-            .map(|d| [&*d.episode, &*d.field, &*d.expected, &*d.got])
-            .collect();
-        let mut width = head.map(|h| h.chars().count());
-        for r in &rows {
-            for (w, c) in width.iter_mut().zip(r) {
-                *w = (*w).max(c.chars().count());
-            }
-        }
-        for r in std::iter::once(&head).chain(&rows) {
-            let line = r
-                .iter()
-                .zip(width)
-                .map(|(c, w)| format!("{c:<w$}"))
-                .collect::<Vec<_>>()
-                .join("  ");
-            writeln!(f, "{}", line.trim_end())?;
-        }
-        write!(
-            f,
-            "{} of {} episodes differ from {}",
-            self.failed_episodes().len(),
-            self.matching + self.failed_episodes().len(),
-            self.golden.display()
-        )
-    }
-}
-
-/// What [`bless_suite`] wrote.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct Blessed {
-    /// The suite file.
-    pub suite: PathBuf,
-    /// The golden file written.
-    pub golden: PathBuf,
-    /// Episodes run.
-    pub episodes: usize,
-}
-
-fn bad(file: &Path, field: impl Into<String>, reason: impl fmt::Display) -> Error {
+pub(super) fn bad(file: &Path, field: impl Into<String>, reason: impl fmt::Display) -> Error {
     Error::Suite {
         file: file.to_path_buf(),
         field: field.into(),
@@ -312,7 +55,7 @@ fn parse_ron<T: DeserializeOwned>(text: &str, file: &Path) -> Result<T> {
 }
 
 /// `path` resolved against `base` unless absolute.
-fn resolve(base: &Path, path: &Path) -> PathBuf {
+pub(super) fn resolve(base: &Path, path: &Path) -> PathBuf {
     if path.is_absolute() || base == Path::new(".") {
         path.to_path_buf()
     } else {
@@ -606,7 +349,7 @@ impl Suite {
 
     /// Read every arena and brain of the suite, so that a bad one is an error before any
     /// episode runs.
-    fn ready<'a>(&'a self, file: &Path, base: &Path) -> Result<Ready<'a>> {
+    pub(super) fn ready<'a>(&'a self, file: &Path, base: &Path) -> Result<Ready<'a>> {
         self.validate(file)?;
         let arenas = (0..self.arenas.len())
             .map(|i| self.load_arena(file, base, i))
@@ -637,14 +380,14 @@ impl Suite {
 }
 
 /// A suite with its arenas and brains read.
-struct Ready<'a> {
+pub(super) struct Ready<'a> {
     suite: &'a Suite,
     arenas: Vec<Arena>,
     controllers: Vec<Prepared>,
 }
 
 impl Ready<'_> {
-    fn run(&self) -> Result<BTreeMap<String, Counts>> {
+    pub(super) fn run(&self) -> Result<BTreeMap<String, Counts>> {
         let (arenas, controllers, suite) = (&self.arenas, &self.controllers, self.suite);
         let limits = EpisodeLimits {
             max_ticks: suite.max_ticks,
@@ -677,155 +420,4 @@ impl Ready<'_> {
             .collect();
         done.into_iter().collect()
     }
-}
-
-/// Every count of `now` that differs from `golden`, by episode then field; an episode on one
-/// side only is one row with field `episode`.
-pub fn differences(
-    golden: &BTreeMap<String, Counts>,
-    now: &BTreeMap<String, Counts>,
-) -> Vec<Difference> {
-    let keys: BTreeSet<&String> = golden.keys().chain(now.keys()).collect();
-    let mut out = Vec::new();
-    for k in keys {
-        let row = |field: &str, expected: String, got: String| Difference {
-            episode: k.clone(),
-            field: field.to_string(),
-            expected,
-            got,
-        };
-        match (golden.get(k), now.get(k)) {
-            (Some(g), Some(n)) => {
-                for (field, e, v) in [
-                    ("ticks", g.ticks, n.ticks),
-                    ("targets_found", g.targets_found, n.targets_found),
-                    ("collisions", g.collisions, n.collisions),
-                    ("contact_starts", g.contact_starts, n.contact_starts),
-                ] {
-                    if e != v {
-                        out.push(row(field, e.to_string(), v.to_string()));
-                    }
-                }
-                // One row for the per-target list: its first difference, and how many.
-                let (gp, np) = (&g.collisions_per_target, &n.collisions_per_target);
-                let differing: Vec<usize> = (0..gp.len().max(np.len()))
-                    .filter(|&i| gp.get(i) != np.get(i))
-                    .collect();
-                if let Some(&i) = differing.first() {
-                    let show = |x: Option<&u64>| x.map_or("none".to_string(), u64::to_string);
-                    let field = if differing.len() == 1 {
-                        format!("collisions_per_target[{i}]")
-                    } else {
-                        format!("collisions_per_target[{i}] (1st of {})", differing.len())
-                    };
-                    out.push(row(&field, show(gp.get(i)), show(np.get(i))));
-                }
-            }
-            (Some(_), None) => out.push(row("episode", "present".into(), "missing".into())),
-            (None, Some(_)) => out.push(row("episode", "missing".into(), "present".into())),
-            (None, None) => {}
-        }
-    }
-    out
-}
-
-/// Load the suite file `suite`, resolving its paths, for bless and check.
-fn open(suite: &Path) -> Result<(Suite, PathBuf, PathBuf)> {
-    let s = Suite::load(suite)?;
-    let golden = s.golden_path(suite);
-    Ok((s, parent_of(suite), golden))
-}
-
-/// Check that the golden file `golden` of `suite` is no input of it (the output policy).
-fn check_outputs(s: &Suite, suite: &Path, base: &Path, golden: &Path) -> Result<()> {
-    let mut outputs = crate::output::Outputs::new(true)
-        .input(Some(suite))
-        .file(Some(golden));
-    let arenas = s.arena_paths(base);
-    for a in &arenas {
-        outputs = outputs.input(Some(a));
-    }
-    let brains: Vec<PathBuf> = s
-        .controllers
-        .iter()
-        .flat_map(|c| c.brain.iter().chain(c.params.iter()))
-        .map(|p| resolve(base, p))
-        .collect();
-    for b in &brains {
-        outputs = outputs.input(Some(b));
-    }
-    outputs.check()
-}
-
-/// Run every episode of the suite file `suite` and write their counts to its golden file
-/// (replacing it, through a temporary file renamed when complete; its folder is made if
-/// missing).
-pub fn bless_suite(suite: impl AsRef<Path>) -> Result<Blessed> {
-    let suite = suite.as_ref();
-    let (s, base, golden) = open(suite)?;
-    // The golden file's folder is made if missing, and proved writable before any work.
-    crate::output::prepare_dir(&parent_of(&golden))?;
-    check_outputs(&s, suite, &base, &golden)?;
-    let episodes = s.run(suite, &base)?;
-    let doc = SuiteGolden {
-        suite: super::regress::relative_to(&parent_of(&golden), suite),
-        episodes,
-    };
-    let text =
-        serde_json::to_string_pretty(&doc).map_err(|e| Error::Io(std::io::Error::other(e)))?;
-    crate::output::write_atomic(&golden, true, (text + "\n").as_bytes())?;
-    Ok(Blessed {
-        suite: suite.to_path_buf(),
-        golden,
-        episodes: doc.episodes.len(),
-    })
-}
-
-/// Read a suite's golden file.
-pub fn load_golden(golden: &Path) -> Result<SuiteGolden> {
-    let text = std::fs::read_to_string(golden)
-        .map_err(|e| bad(golden, "(file)", format!("cannot read: {e}")))?;
-    let mut de = serde_json::Deserializer::from_str(&text);
-    let doc: SuiteGolden = serde_path_to_error::deserialize(&mut de).map_err(|e| {
-        let path = e.path().to_string();
-        bad(
-            golden,
-            path,
-            format!("not a suite golden file: {}", e.inner()),
-        )
-    })?;
-    de.end()
-        .map_err(|e| bad(golden, "(end)", format!("not a suite golden file: {e}")))?;
-    Ok(doc)
-}
-
-/// Run every episode of the suite file `suite` again and compare each count with its golden
-/// file. `Ok` whether or not the counts match ([`SuiteCheck::passed`]); `Err` for a bad suite
-/// or golden file, or a failure while running.
-pub fn check_suite(suite: impl AsRef<Path>) -> Result<SuiteCheck> {
-    let suite = suite.as_ref();
-    let (s, base, golden) = open(suite)?;
-    let ready = s.ready(suite, &base)?;
-    if !golden.exists() {
-        return Err(bad(
-            suite,
-            "golden",
-            format!(
-                "{} does not exist: bless the suite first (spark-rover regress bless --suite {})",
-                golden.display(),
-                suite.display()
-            ),
-        ));
-    }
-    let expected = load_golden(&golden)?;
-    let now = ready.run()?;
-    let differences = differences(&expected.episodes, &now);
-    let failed: BTreeSet<&str> = differences.iter().map(|d| d.episode.as_str()).collect();
-    Ok(SuiteCheck {
-        suite: suite.to_path_buf(),
-        golden,
-        episodes: now.len(),
-        matching: now.keys().filter(|k| !failed.contains(k.as_str())).count(),
-        differences,
-    })
 }
