@@ -399,6 +399,15 @@ pub fn subset_bars(path: &Path, panels: &[SubsetBars]) -> Result<()> {
     })
 }
 
+/// An obstacle's closed outline in plot coordinates, as every arena figure draws it.
+fn obstacle_outline(shape: &crate::sim::ObstacleShape) -> Vec<(f64, f64)> {
+    shape
+        .outline_px(48)
+        .into_iter()
+        .map(|(x, y)| (f64::from(x), f64::from(y)))
+        .collect()
+}
+
 pub mod chapter;
 pub mod repr;
 pub mod spark;

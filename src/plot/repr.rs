@@ -294,14 +294,11 @@ pub fn trajectory(
             .map_err(plot_err)?;
         let obstacle = RGBColor(90, 90, 90).filled();
         for o in &arena.obstacles {
-            let pts: Vec<(f64, f64)> = o
-                .shape
-                .outline_px(48)
-                .into_iter()
-                .map(|(x, y)| (f64::from(x), f64::from(y)))
-                .collect();
             chart
-                .draw_series(std::iter::once(Polygon::new(pts, obstacle)))
+                .draw_series(std::iter::once(Polygon::new(
+                    super::obstacle_outline(&o.shape),
+                    obstacle,
+                )))
                 .map_err(plot_err)?;
         }
         for t in &arena.targets {

@@ -9,7 +9,7 @@ use plotters::prelude::*;
 use super::{check_output, pattern_colour, plot_err, register_font, Format, FONT_FAMILY};
 use crate::error::{Error, Result};
 use crate::experiment::spark::{ModulationSample, SparkReport, TestOutcome};
-use crate::sim::{Arena, ObstacleShape};
+use crate::sim::Arena;
 
 /// The figures' default names ([`FigurePaths::in_dir`]) and their alt texts (REPORT.md): the
 /// chapter's as `fig_7_N_what.png`, ours without a chapter number as `what.png`.
@@ -227,14 +227,6 @@ pub fn modulation_ternary(
     })
 }
 
-fn obstacle_outline(shape: &ObstacleShape) -> Vec<(f64, f64)> {
-    shape
-        .outline_px(48)
-        .into_iter()
-        .map(|(x, y)| (f64::from(x), f64::from(y)))
-        .collect()
-}
-
 /// Fig. 7.21: the test trajectories of the three controllers in the testing arena.
 pub fn trajectories(
     path: &Path,
@@ -281,7 +273,7 @@ pub fn trajectories(
             for o in &arena.obstacles {
                 chart
                     .draw_series(std::iter::once(Polygon::new(
-                        obstacle_outline(&o.shape),
+                        super::obstacle_outline(&o.shape),
                         RGBColor(90, 90, 90).filled(),
                     )))
                     .map_err(plot_err)?;
