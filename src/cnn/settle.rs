@@ -34,6 +34,11 @@ use crate::error::{Error, Result};
 
 #[cfg(target_arch = "x86_64")]
 mod avx512;
+mod etd;
+mod snap;
+
+use etd::{to_col_major, EtdMatrices};
+use snap::{snap_gain, Snap};
 
 /// The settle loops, by CPU and grid; all give bit-identical results (a test checks it).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -147,39 +152,6 @@ pub struct RdCnn {
     snap_gain: f64,
 }
 
-/// The exponential-integrator matrices of one layer at one step h.
-#[derive(Debug, Clone)]
-struct EtdMatrices {
-    exp: Vec<F>,
-    phi1: Vec<F>,
-    phi2: Vec<F>,
-}
-
-impl EtdMatrices {
-    /// For L = −I + diffusion·∇², from the eigen-decomposition ∇² = V·diag(κ)·Vᵀ.
-    fn new(eig: &nalgebra::SymmetricEigen<f64, nalgebra::Dyn>, diffusion: f64, h: f64) -> Self {
-        let v = &eig.eigenvectors;
-        let build = |f: &dyn Fn(f64) -> f64| {
-            let d = DMatrix::from_diagonal(&eig.eigenvalues.map(|k| f(-1.0 + diffusion * k)));
-            to_col_major(&(v * d * v.transpose()))
-                .into_iter()
-                .map(|x| x as F)
-                .collect()
-        };
-        // l ≤ −1 for every mode: no division by zero.
-        Self {
-            exp: build(&|l| (h * l).exp()),
-            phi1: build(&|l| ((h * l).exp() - 1.0) / l),
-            phi2: build(&|l| ((h * l).exp() - 1.0 - h * l) / (l * l * h)),
-        }
-    }
-}
-
-fn to_col_major(m: &DMatrix<f64>) -> Vec<f64> {
-    // nalgebra stores column-major already.
-    m.as_slice().to_vec()
-}
-
 /// The float type of the integrator's hot loop. The matrices and states are held in single
 /// precision (twice the SIMD width); the equilibrium jump, the final derivative test and
 /// everything returned are double precision. Rounding (≈ 1e-7 relative) stays far below the
@@ -263,83 +235,6 @@ fn reaction_n(a1: F, a2: F, s: F, u: &[F], v: &[F], n1: &mut [F], n2: &mut [F]) 
 #[inline(always)]
 fn widen<const N: usize>(u: &[F; N], v: &[F; N]) -> ([f64; N], [f64; N]) {
     (u.map(f64::from), v.map(f64::from))
-}
-
-/// In the region "layer 1 saturated, layer 2 linear" the errors from the equilibrium obey
-/// δx2' = ((µ−ε)I + D2∇²)δx2 and δx1' = (−I + D1∇²)δx1 − s·δx2. Both matrices are Metzler with
-/// constant row sums (µ−ε and −1), so ‖e^{tM}‖∞ = e^{t·rowsum}; hence ‖δx2(t)‖ ≤ ‖δx2(0)‖ and
-/// ‖δx1(t)‖ ≤ ‖δx1(0)‖ + s·max_t (e^{−t} − e^{bt})/(−1 − b)·‖δx2(0)‖ with b = µ−ε < 0.
-fn snap_gain(s: f64, b: f64) -> f64 {
-    if !(b < 0.0) {
-        return f64::INFINITY;
-    }
-    if (b + 1.0).abs() < 1e-9 {
-        // lim (e^{−t} − e^{bt})/(−1−b) = t·e^{−t}, maximal at t = 1.
-        return s.abs() / std::f64::consts::E;
-    }
-    // (e^{−t} − e^{bt})/(−1−b) is maximal where e^{−t} = −b·e^{bt}: t = −ln(−b)/(1+b).
-    let t = -(-b).ln() / (1.0 + b);
-    s.abs() * ((-t).exp() - (b * t).exp()) / (-1.0 - b)
-}
-
-/// The equilibrium jump of [`RdCnn::settle`]: the last region's equilibrium and margins.
-struct Snap<const N: usize> {
-    /// The region whose equilibrium was last computed (sign bits of x1), and its margins.
-    cand: Option<(u64, f64, f64)>,
-    e1: [f64; N],
-    e2: [f64; N],
-}
-
-impl<const N: usize> Snap<N> {
-    fn new() -> Self {
-        Self {
-            cand: None,
-            e1: [0.0; N],
-            e2: [0.0; N],
-        }
-    }
-
-    /// With the state (u, v) in the region "layer 1 saturated (signs `signs`), layer 2 linear":
-    /// may the settle jump to that region's equilibrium (now in `e1`, `e2`)?
-    #[inline(never)]
-    fn try_jump(&mut self, cnn: &RdCnn, n: usize, u: &[F], v: &[F], signs: u64) -> bool {
-        if !cnn.snap_gain.is_finite() {
-            return false;
-        }
-        if self.cand.map(|(s, _, _)| s) != Some(signs) {
-            let mut sign1 = [0.0f64; N];
-            for (sc, &uc) in sign1.iter_mut().zip(u) {
-                *sc = if uc > 0.0 { 1.0 } else { -1.0 };
-            }
-            matvec64(&cnn.eq1, &sign1[..n], &mut self.e1[..n]);
-            matvec64(&cnn.eq2, &sign1[..n], &mut self.e2[..n]);
-            let (mut m1, mut m2) = (f64::INFINITY, f64::INFINITY);
-            for ((&e1, &e2), &sc) in self.e1.iter().zip(&self.e2).zip(&sign1).take(n) {
-                m1 = m1.min(e1 * sc - 1.0);
-                m2 = m2.min(1.0 - e2.abs());
-            }
-            self.cand = Some((signs, m1, m2));
-        }
-        let Some((_, m1, m2)) = self.cand else {
-            return false;
-        };
-        let (mut dist1, mut dist2) = (0.0f64, 0.0f64);
-        for c in 0..n {
-            dist1 = fmax(dist1, (u[c] as f64 - self.e1[c]).abs());
-            dist2 = fmax(dist2, (v[c] as f64 - self.e2[c]).abs());
-        }
-        // The flow there keeps |δx2(t)| ≤ |δx2(0)| and |δx1(t)| ≤ |δx1(0)| + gain·|δx2(0)|
-        // (see `snap_gain`).
-        m1 > 0.0 && m2 > 0.0 && dist2 < m2 && dist1 + cnn.snap_gain * dist2 < m1
-    }
-
-    /// The settled result at the equilibrium [`try_jump`](Self::try_jump) accepted.
-    fn finish(&self, cnn: &RdCnn, n: usize, t: f64, steps: u32) -> Settled {
-        let (mut f1, mut f2) = ([0.0; N], [0.0; N]);
-        let (e1, e2) = (&self.e1[..n], &self.e2[..n]);
-        let res = cnn.derivative(e1, e2, &mut f1[..n], &mut f2[..n]);
-        cnn.finish(e1, e2, t, steps, res < cnn.params.tolerance)
-    }
 }
 
 impl RdCnn {
