@@ -402,21 +402,5 @@ fn print_table(r: &ReprReport) {
         chapter::FIG_7_8_BASINS,
         chapter::FIG_7_15_BASINS
     );
-    let a = &r.acceptance;
-    let ok = |b: bool| if b { "yes" } else { "NO" };
-    println!(
-        "Acceptance (issue 13): phase-3 gain {:.1} > half the CI sum {:.1}: {}; lower in {} of {} seeds (≥ 3/4): {};\n  phase 2 with/without context within CIs: {}; phase 2 within 97 ± 30: {}; phase 3 above phase 2: {};\n  phase-2 Pnew ≤ 0.03: {}; basins fall: {}; all: {}",
-        a.phase3_context_gain,
-        a.phase3_half_ci_sum,
-        ok(a.phase3_context_lowers),
-        a.phase3_paired_lower,
-        a.seeds,
-        ok(a.phase3_paired_ok),
-        ok(a.phase2_context_within_ci),
-        ok(a.phase2_near_chapter),
-        ok(a.phase3_above_phase2),
-        ok(a.phase2_pnew_low),
-        ok(a.basins_fall),
-        ok(a.all)
-    );
+    println!("{}", r.acceptance);
 }

@@ -14,6 +14,7 @@ use crate::experiment::recording::RecordPlan;
 use crate::experiment::shards;
 use crate::experiment::spark::{
     run_seeds, CappedTarget, RandomReading, SparkArenas, SparkProtocolParams, SparkReport,
+    StoppedBy,
 };
 use crate::experiment::sweep::Shard;
 use crate::perception::FailurePolicy;
@@ -350,23 +351,11 @@ fn print_table(r: &SparkReport) {
     }
     println!("(chapter: {})", chapter::TABLE_7_3.summary());
     let l = &r.learning;
-    let mut stops: Vec<(String, usize)> = Vec::new();
-    for s in &l.stopped_by {
-        let name = s.to_string();
-        match stops.iter_mut().find(|(n, _)| *n == name) {
-            Some((_, k)) => *k += 1,
-            None => stops.push((name, 1)),
-        }
-    }
-    let stops: Vec<String> = stops
-        .into_iter()
-        .map(|(n, k)| format!("{n} ({k} of {})", l.stopped_by.len()))
-        .collect();
     println!(
         "learning: {:.0} actions, {:.0} targets; stopped by {}",
         l.actions,
         l.targets,
-        stops.join(", ")
+        StoppedBy::summary(&l.stopped_by)
     );
     println!("test curve (after actions: actions/target, collisions/target, n):");
     for p in &r.tests {

@@ -52,22 +52,29 @@ pub struct ReprAcceptance {
     pub phase3_paired_lower: usize,
     /// Seeds run.
     pub seeds: usize,
-    /// At least three quarters of the seeds are lower (12 of 16).
+    /// At least [`PHASE3_PAIRED_SHARE`] of the seeds are lower (12 of 16).
     pub phase3_paired_ok: bool,
     /// Phase-2 Nsteps with and without context agree within their CIs (the intervals
     /// overlap).
     pub phase2_context_within_ci: bool,
-    /// Phase-2 Nsteps without context is within 97 ± 30.
+    /// Phase-2 Nsteps without context is within [`PHASE2_NSTEPS_BAND`] (97 ± 30).
     pub phase2_near_chapter: bool,
     /// Phase-3 Nsteps is above phase 2's, without and with context.
     pub phase3_above_phase2: bool,
-    /// Phase-2 Pnew is at most 0.03, without and with context.
+    /// Phase-2 Pnew is at most [`PHASE2_PNEW_MAX`], without and with context.
     pub phase2_pnew_low: bool,
     /// Fewer basins after learning than before (Figs. 7.8, 7.15).
     pub basins_fall: bool,
     /// Every check above.
     pub all: bool,
 }
+
+/// Issue 13's band for phase-2 Nsteps without context: the chapter's 97.2, ± 30.
+pub const PHASE2_NSTEPS_BAND: (f64, f64) = (97.0, 30.0);
+/// Issue 13's bound on phase-2 Pnew, with and without context (the chapter: 0.013 / 0).
+pub const PHASE2_PNEW_MAX: f64 = 0.03;
+/// Issue 13's share of seeds that must be lower with context in phase 3 (paired): 3/4.
+pub const PHASE3_PAIRED_SHARE: (usize, usize) = (3, 4);
 
 /// Issue 13's acceptance checks for a Table 7.2 and its seeds.
 pub fn acceptance(t: &Table72, basins: &BasinStats, results: &[SeedResult]) -> ReprAcceptance {
@@ -80,13 +87,16 @@ pub fn acceptance(t: &Table72, basins: &BasinStats, results: &[SeedResult]) -> R
         .count();
     let seeds = results.len();
     let phase3_context_lowers = gain > half;
-    let phase3_paired_ok = seeds > 0 && 4 * lower >= 3 * seeds;
+    let (num, den) = PHASE3_PAIRED_SHARE;
+    let phase3_paired_ok = seeds > 0 && den * lower >= num * seeds;
     let phase2_context_within_ci = (p2.context.nsteps.mean - p2.no_context.nsteps.mean).abs()
         <= p2.context.nsteps.ci95 + p2.no_context.nsteps.ci95;
-    let phase2_near_chapter = (p2.no_context.nsteps.mean - 97.0).abs() <= 30.0;
+    let (centre, half_width) = PHASE2_NSTEPS_BAND;
+    let phase2_near_chapter = (p2.no_context.nsteps.mean - centre).abs() <= half_width;
     let phase3_above_phase2 = p3.no_context.nsteps.mean > p2.no_context.nsteps.mean
         && p3.context.nsteps.mean > p2.context.nsteps.mean;
-    let phase2_pnew_low = p2.no_context.pnew.mean <= 0.03 && p2.context.pnew.mean <= 0.03;
+    let phase2_pnew_low =
+        p2.no_context.pnew.mean <= PHASE2_PNEW_MAX && p2.context.pnew.mean <= PHASE2_PNEW_MAX;
     let basins_fall = basins.after < basins.before;
     ReprAcceptance {
         phase3_context_gain: gain,
@@ -107,6 +117,31 @@ pub fn acceptance(t: &Table72, basins: &BasinStats, results: &[SeedResult]) -> R
             && phase3_above_phase2
             && phase2_pnew_low
             && basins_fall,
+    }
+}
+
+impl std::fmt::Display for ReprAcceptance {
+    /// The checks in words, as `experiment representation` prints them.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let ok = |b: bool| if b { "yes" } else { "NO" };
+        let (num, den) = PHASE3_PAIRED_SHARE;
+        let (centre, half_width) = PHASE2_NSTEPS_BAND;
+        write!(
+            f,
+            "Acceptance (issue 13): phase-3 gain {:.1} > half the CI sum {:.1}: {}; lower in {} of {} seeds (≥ {num}/{den}): {};\n  phase 2 with/without context within CIs: {}; phase 2 within {centre} ± {half_width}: {}; phase 3 above phase 2: {};\n  phase-2 Pnew ≤ {PHASE2_PNEW_MAX}: {}; basins fall: {}; all: {}",
+            self.phase3_context_gain,
+            self.phase3_half_ci_sum,
+            ok(self.phase3_context_lowers),
+            self.phase3_paired_lower,
+            self.seeds,
+            ok(self.phase3_paired_ok),
+            ok(self.phase2_context_within_ci),
+            ok(self.phase2_near_chapter),
+            ok(self.phase3_above_phase2),
+            ok(self.phase2_pnew_low),
+            ok(self.basins_fall),
+            ok(self.all)
+        )
     }
 }
 
