@@ -25,7 +25,7 @@ fn a_short_learning_run_lowers_pnew_and_is_deterministic() {
         ..Default::default()
     };
     let a = arena("representation-learning.ron");
-    let (brain, run) = learn(&a, &params, 7, None, None).unwrap();
+    let (brain, run) = learn(&a, &params, 7, &|| {}, None).unwrap();
     assert_eq!(run.cycles.len(), 100);
     let pnew = |r: std::ops::Range<usize>| {
         run.cycles[r.clone()]
@@ -45,7 +45,7 @@ fn a_short_learning_run_lowers_pnew_and_is_deterministic() {
         .iter()
         .any(|s| s.levels.iter().any(|&l| l != 0.0)));
     // Same seed, same brain.
-    let (again, _) = learn(&a, &params, 7, None, None).unwrap();
+    let (again, _) = learn(&a, &params, 7, &|| {}, None).unwrap();
     assert_eq!(brain, again);
 }
 
@@ -56,7 +56,7 @@ fn a_frozen_brain_does_not_change_but_still_drives() {
         ..Default::default()
     };
     let a = arena("representation-learning.ron");
-    let (brain, _) = learn(&a, &params, 1, None, None).unwrap();
+    let (brain, _) = learn(&a, &params, 1, &|| {}, None).unwrap();
     let mut c = RepresentationController::with_brain(brain.clone(), ReprMode::Frozen, 2).unwrap();
     c.set_context(false);
     let mut world = World::new(&a, 2).unwrap();
@@ -185,7 +185,7 @@ fn context_lowers_phase_3_nsteps_in_the_gated_arena() {
         record: None,
     };
     let seeds: Vec<u64> = (0..SEEDS).collect();
-    let results = run_seeds(&arenas, &params, &seeds, None, None).unwrap();
+    let results = run_seeds(&arenas, &params, &seeds, None, &|_| {}).unwrap();
     let pairs: Vec<(f64, f64)> = results
         .iter()
         .map(|r| (r.phase3_no_context.nsteps, r.phase3_context.nsteps))

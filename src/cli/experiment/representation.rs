@@ -298,7 +298,12 @@ pub fn execute(a: RepresentationArgs) -> Result<super::Outcome<ReprReport>> {
         }
         pb
     });
-    let results = run_seeds(&arenas, &params, &seeds, loaded.as_ref(), progress.as_ref());
+    let on_progress = |done: u64| {
+        if let Some(pb) = &progress {
+            pb.set_position(done);
+        }
+    };
+    let results = run_seeds(&arenas, &params, &seeds, loaded.as_ref(), &on_progress);
     // The end of the run, or Ctrl-C: close the live clients' connections.
     if let Some(server) = &live {
         server.shutdown();

@@ -43,7 +43,7 @@ pub fn representation(b: Budget) -> Result<ReprRun> {
         ReprExperimentParams::default()
     };
     let seeds: Vec<u64> = (0..b.seeds).collect();
-    let results = run_repr_seeds(&arenas, &params, &seeds, None, None)?;
+    let results = run_repr_seeds(&arenas, &params, &seeds, None, &|_| {})?;
     Ok(ReprRun {
         budget: b,
         arenas,

@@ -1,12 +1,11 @@
 use std::time::Instant;
 
-use indicatif::ProgressBar;
 use serde::{Deserialize, Serialize};
 
 use crate::control::{
     Controller, RandomMotorController, RepresentationController, RepresentationParams, TickLoop,
 };
-use crate::error::Result;
+use crate::error::{Error, Result};
 use crate::experiment::recording::{MaybeRecording, RecordPlan};
 use crate::perception::MemoryStats;
 use crate::sim::{Arena, World, WorldParams};
@@ -50,6 +49,26 @@ impl Default for ReprExperimentParams {
             controller: RepresentationParams::default(),
             world: WorldParams::default(),
         }
+    }
+}
+
+impl ReprExperimentParams {
+    /// Check the protocol constants; `learning`: phase 1 runs (no brain was loaded).
+    pub fn validate(&self, learning: bool) -> Result<()> {
+        if self.test_cycles == 0 || (learning && self.learning_cycles == 0) {
+            return Err(Error::InvalidParam("cycle counts must be ≥ 1".into()));
+        }
+        if self.cycle_cap == 0 {
+            return Err(Error::InvalidParam("the cycle cap must be ≥ 1".into()));
+        }
+        if let Some(r) = self.visibility_radius_px {
+            if !(r.is_finite() && r > 0.0) {
+                return Err(Error::InvalidParam(format!(
+                    "the visibility radius must be > 0 px, got {r}"
+                )));
+            }
+        }
+        Ok(())
     }
 }
 
@@ -156,7 +175,7 @@ pub(super) fn run_cycles(
     driver: &mut Driver<'_>,
     (cycles, cap, restart): (usize, u64, bool),
     record: usize,
-    progress: Option<&ProgressBar>,
+    on_cycle: &(dyn Fn() + Sync),
     recording: Option<PhaseRecording<'_>>,
 ) -> Result<PhaseRun> {
     let start = Instant::now();
@@ -246,9 +265,7 @@ pub(super) fn run_cycles(
             world = World::with_params(arena, world_params.clone(), seed)?;
             driver.controller().on_episode_end();
         }
-        if let Some(pb) = progress {
-            pb.inc(1);
-        }
+        on_cycle();
     }
     driver.controller().on_episode_end();
     rec.finish(&world, ticks, found)?;

@@ -1,6 +1,6 @@
 use std::path::PathBuf;
+use std::sync::atomic::{AtomicU64, Ordering};
 
-use indicatif::ProgressBar;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
@@ -112,7 +112,7 @@ pub fn learn(
     arena: &Arena,
     params: &ReprExperimentParams,
     seed: u64,
-    progress: Option<&ProgressBar>,
+    on_cycle: &(dyn Fn() + Sync),
     recording: Option<PhaseRecording<'_>>,
 ) -> Result<(RepresentationBrain, PhaseRun)> {
     let mut cp = params.controller;
@@ -134,7 +134,7 @@ pub fn learn(
             params.restart_on_cap,
         ),
         0,
-        progress,
+        on_cycle,
         recording,
     )?;
     // The learned brain carries the contextual layer as the parameters set it (on by
@@ -154,7 +154,7 @@ pub fn test(
     params: &ReprExperimentParams,
     seed: u64,
     record: usize,
-    progress: Option<&ProgressBar>,
+    on_cycle: &(dyn Fn() + Sync),
     recording: Option<PhaseRecording<'_>>,
 ) -> Result<PhaseRun> {
     let mut c = RepresentationController::with_brain(brain.clone(), ReprMode::Frozen, seed)?;
@@ -166,7 +166,7 @@ pub fn test(
         &mut Driver::Brain(&mut c),
         (params.test_cycles, params.cycle_cap, params.restart_on_cap),
         record,
-        progress,
+        on_cycle,
         recording,
     )
 }
@@ -176,7 +176,7 @@ pub fn baseline(
     arena: &Arena,
     params: &ReprExperimentParams,
     seed: u64,
-    progress: Option<&ProgressBar>,
+    on_cycle: &(dyn Fn() + Sync),
     recording: Option<PhaseRecording<'_>>,
 ) -> Result<PhaseRun> {
     run_cycles(
@@ -186,7 +186,7 @@ pub fn baseline(
         &mut Driver::Random(Box::new(RandomMotorController::new(seed))),
         (params.test_cycles, params.cycle_cap, params.restart_on_cap),
         0,
-        progress,
+        on_cycle,
         recording,
     )
 }
@@ -203,7 +203,7 @@ pub fn run_seed(
     params: &ReprExperimentParams,
     seed: u64,
     loaded: Option<&RepresentationBrain>,
-    progress: Option<&ProgressBar>,
+    on_cycle: &(dyn Fn() + Sync),
 ) -> Result<SeedResult> {
     let (brain, learning) = match loaded {
         Some(b) => (b.clone(), None),
@@ -212,7 +212,7 @@ pub fn run_seed(
                 &arenas.learning,
                 params,
                 phase_seed(seed, 1),
-                progress,
+                on_cycle,
                 PhaseRecording::of(arenas.record.as_ref(), "learning", true, seed),
             )?;
             (b, Some(run))
@@ -228,7 +228,7 @@ pub fn run_seed(
             params,
             phase_seed(seed, phase),
             record,
-            progress,
+            on_cycle,
             PhaseRecording::of(plan, &name, false, seed),
         )
     };
@@ -242,7 +242,7 @@ pub fn run_seed(
             arena,
             params,
             phase_seed(seed, phase),
-            progress,
+            on_cycle,
             PhaseRecording::of(plan, &name, false, seed),
         )
     };
@@ -275,31 +275,24 @@ pub fn run_seed(
     })
 }
 
-/// Run every seed in parallel (rayon), results in seed order.
+/// Run every seed in parallel (rayon), results in seed order. `progress` is called with the
+/// cycles done so far (all seeds) after every cycle of any seed.
 pub fn run_seeds(
     arenas: &ReprArenas,
     params: &ReprExperimentParams,
     seeds: &[u64],
     loaded: Option<&RepresentationBrain>,
-    progress: Option<&ProgressBar>,
+    progress: &(dyn Fn(u64) + Sync),
 ) -> Result<Vec<SeedResult>> {
     if seeds.is_empty() {
         return Err(Error::InvalidParam("give at least one seed".into()));
     }
-    if params.test_cycles == 0 || (loaded.is_none() && params.learning_cycles == 0) {
-        return Err(Error::InvalidParam("cycle counts must be ≥ 1".into()));
-    }
-    if params.cycle_cap == 0 {
-        return Err(Error::InvalidParam("the cycle cap must be ≥ 1".into()));
-    }
+    params.validate(loaded.is_none())?;
+    let done = AtomicU64::new(0);
+    let tick = || progress(done.fetch_add(1, Ordering::Relaxed) + 1);
     let resized;
     let arenas = match params.visibility_radius_px {
         Some(r) => {
-            if !(r.is_finite() && r > 0.0) {
-                return Err(Error::InvalidParam(format!(
-                    "the visibility radius must be > 0 px, got {r}"
-                )));
-            }
             resized = arenas.with_visibility_radius(r);
             &resized
         }
@@ -307,6 +300,6 @@ pub fn run_seeds(
     };
     seeds
         .par_iter()
-        .map(|&s| run_seed(arenas, params, s, loaded, progress))
+        .map(|&s| run_seed(arenas, params, s, loaded, &tick))
         .collect()
 }
