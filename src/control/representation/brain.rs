@@ -104,6 +104,15 @@ pub enum SearchStep {
     /// search covers the arena twice as fast, phase-2 Nsteps near the chapter's 97.2.
     #[default]
     Full,
+    /// The reactive layer acts during the search: with no target visible, when any obstacle
+    /// sensor sees something within its range (scaled reading < 1), the pattern-driven layer
+    /// acts exactly as with a target visible (T = +1, O = 0: perceive, observe/propose, record
+    /// in the STM, learn in phase 1); with nothing sensed, the full step. The chapter: "the reactive/adaptive layer is itself
+    /// sufficient to make the robot able to avoid obstacles and find targets" (§7.3.3); the
+    /// reward (7.8) has its obstacle terms at all times and the four obstacle sensors always
+    /// set the corner cells (Fig. 7.2b); the random search is "in absence of targets within
+    /// the sensor range" (§7.3.1).
+    Reactive,
 }
 
 /// Every constant of the representation controller. Defaults in each field's doc.

@@ -7,8 +7,9 @@
 //! γ = 20; the pattern is looked up in (or inserted into) the pattern vector; its element of the
 //! action network proposes the action (7.44); the next iteration's reward change DRF (7.8) teaches
 //! the element (7.45, 7.46, 7.41) and, when negative, the sensing neurons. With no target visible
-//! the robot searches at random (§7.3.1). The memory block (§7.3.5) can override the action by
-//! following a stored successful sequence.
+//! the robot searches at random (§7.3.1) — under [`SearchStep::Reactive`] only while no obstacle
+//! is sensed, the pattern-driven layer acting otherwise. The memory block (§7.3.5) can override
+//! the action by following a stored successful sequence.
 //!
 //! Everything learned lives in a [`RepresentationBrain`], saved and loaded as RON.
 //!
@@ -66,11 +67,12 @@ pub enum ReprMode {
 pub struct ReprCounters {
     /// Iterations acted.
     pub iterations: u64,
-    /// Iterations where a pattern emerged (a target was visible and memory did not act).
+    /// Iterations where a pattern emerged and drove the action (memory did not act): a target
+    /// was visible, or, with [`SearchStep::Reactive`], no target but an obstacle sensed.
     pub patterns_emerged: u64,
     /// New patterns inserted into the pattern vector (Pnew's numerator).
     pub new_patterns: u64,
-    /// Iterations of random search.
+    /// Iterations of random search (no pattern, no memory).
     pub search: u64,
     /// Iterations driven by the memory block.
     pub from_memory: u64,
@@ -330,14 +332,19 @@ impl Controller for RepresentationController {
             self.brain.memory.collided();
         }
         let (inputs, visible) = Self::inputs(obs);
+        // With no target visible the pattern-driven layer still acts under
+        // `SearchStep::Reactive` when an obstacle sensor sees something in range.
+        let pattern_driven = visible
+            || (self.brain.params.search == SearchStep::Reactive
+                && inputs[..OBSTACLE_ROLES.len()].iter().any(|&x| x < 1.0));
         let objects = Self::objects(obs);
         self.brain.iterations += 1;
         self.counters.iterations += 1;
         let now = self.brain.iterations;
         let params = self.brain.params;
 
-        // The stored sequences are made of emerged patterns, which need a visible target: with
-        // none visible the memory is not consulted (and a followed sequence is lost).
+        // Under `Consult::TargetVisible` the memory is not consulted with no target visible (and
+        // a followed sequence is lost).
         let consult = visible || params.memory.consult == Consult::EveryIteration;
         let remembered = if consult {
             self.brain.memory.act(&objects)
@@ -359,11 +366,11 @@ impl Controller for RepresentationController {
                     .map_or(e.action, |i| self.brain.patterns.slots()[i].data.w),
             };
             (a, None, None, true)
-        } else if !visible {
+        } else if !pattern_driven {
             self.counters.search += 1;
             let a = match params.search {
                 SearchStep::Uniform => MotorAction::random(&params.motor, &mut self.rng_search),
-                SearchStep::Full => MotorAction {
+                SearchStep::Full | SearchStep::Reactive => MotorAction {
                     module: 1.0,
                     phase_rad: self
                         .rng_search

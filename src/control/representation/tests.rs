@@ -131,3 +131,51 @@ fn replayed_steps_are_recorded_so_a_promoted_sequence_has_no_hole() {
     );
     assert_eq!(&codes[..2], &[Some(11), Some(12)]);
 }
+
+#[test]
+fn reactive_search_lets_the_patterns_act_when_an_obstacle_is_sensed() {
+    let params = RepresentationParams {
+        search: SearchStep::Reactive,
+        ..Default::default()
+    };
+    let mut c = RepresentationController::with_brain(
+        RepresentationBrain::new(params),
+        ReprMode::Learning,
+        7,
+    )
+    .unwrap();
+    // No target visible, obstacles sensed (20 px of a 40 px range): a pattern-driven step,
+    // perceived with T = +1, O = 0, recorded, not a search step.
+    let mut near = seen(20.0);
+    near.target_range = None;
+    let (inputs, visible) = RepresentationController::inputs(&near);
+    assert!(!visible);
+    assert_eq!((inputs[4], inputs[5]), (1.0, 0.0));
+    c.act(&near);
+    let n = c.counters();
+    assert_eq!((n.patterns_emerged, n.search, n.new_patterns), (1, 0, 1));
+    assert!(c.last_step().and_then(|s| s.code).is_some());
+    assert_eq!(c.brain().memory.stm().len(), 1);
+    // Nothing in any sensor's range and no target: the random search, no pattern.
+    let mut empty = near.clone();
+    for d in &mut empty.distance {
+        d.raw_px = d.range_px;
+        d.scaled = 1.0;
+        d.attribute = None;
+    }
+    c.act(&empty);
+    let n = c.counters();
+    assert_eq!((n.patterns_emerged, n.search, n.new_patterns), (1, 1, 1));
+    assert_eq!(c.last_step().and_then(|s| s.code), None);
+    assert_eq!(c.last_step().map(|s| s.action.module), Some(1.0));
+    assert_eq!(
+        c.brain().memory.stm().len(),
+        1,
+        "a search step is not recorded"
+    );
+    // The same obstacle view under the default full search is a search step.
+    let mut full = RepresentationController::new(7).unwrap();
+    full.act(&near);
+    let n = full.counters();
+    assert_eq!((n.patterns_emerged, n.search), (0, 1));
+}

@@ -90,6 +90,12 @@ pub struct PhaseRun {
     pub collisions: u64,
     /// Iterations the memory block drove.
     pub from_memory: u64,
+    /// Iterations of random search (no pattern, no memory).
+    #[serde(default)]
+    pub search: u64,
+    /// Iterations a pattern emerged and drove the action.
+    #[serde(default)]
+    pub patterns_emerged: u64,
     /// What the memory block did in this run (promotions, replays, successes, failures,
     /// clearings).
     pub memory: MemoryStats,
@@ -261,6 +267,8 @@ pub(super) fn run_cycles(
         failures: logs.iter().filter(|c| c.capped).count() as u64,
         collisions: collisions + world.collisions_total(),
         from_memory: c1.from_memory - c0.from_memory,
+        search: c1.search - c0.search,
+        patterns_emerged: c1.patterns_emerged - c0.patterns_emerged,
         memory: MemoryStats {
             promotions: m1.promotions - m0.promotions,
             replays: m1.replays - m0.replays,
