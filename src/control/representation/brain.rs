@@ -111,7 +111,8 @@ pub enum SearchStep {
     /// sufficient to make the robot able to avoid obstacles and find targets" (§7.3.3); the
     /// reward (7.8) has its obstacle terms at all times and the four obstacle sensors always
     /// set the corner cells (Fig. 7.2b); the random search is "in absence of targets within
-    /// the sensor range" (§7.3.1).
+    /// the sensor range" (§7.3.1). Measured (16 seeds, docs/table-7-2.md): phase 2 193.8
+    /// against 147.9, 37 capped cycles; not the default.
     Reactive,
 }
 
