@@ -1,8 +1,11 @@
 //! `spark-rover experiment …`: the chapter's experiments.
 
-use clap::Subcommand;
+use std::path::PathBuf;
 
-use crate::error::Result;
+use clap::{Args, Subcommand};
+
+use crate::error::{Error, Result};
+use crate::experiment::sweep::Shard;
 
 pub mod representation;
 pub mod spark;
@@ -24,6 +27,46 @@ pub fn run(cmd: ExperimentCommand) -> Result<()> {
     match cmd {
         ExperimentCommand::Representation(args) => representation::run(*args),
         ExperimentCommand::Spark(args) => spark::run(*args),
+    }
+}
+
+/// The seeds an experiment runs, and the shard of them: the arguments both experiments share.
+#[derive(Debug, Clone, Args)]
+pub struct SeedArgs {
+    /// Run this one seed.
+    #[arg(long, value_name = "S", conflicts_with = "seeds")]
+    pub seed: Option<u64>,
+    /// Run N seeds (which ones, and how many without --seed or --seeds: see below).
+    #[arg(long, value_name = "N")]
+    pub seeds: Option<u64>,
+    /// Run only shard I of N of the seeds (every N-th, from the I-th) and write their results
+    /// as JSON lines to --shard-out; `spark-rover merge` computes the report from the shards.
+    #[arg(long, value_name = "I/N", requires = "shard_out", conflicts_with_all = ["out", "save_brain", "load_brain"])]
+    pub shard: Option<Shard>,
+    /// Where `--shard` writes its per-seed results (JSON lines).
+    #[arg(long, value_name = "FILE.jsonl", requires = "shard")]
+    pub shard_out: Option<PathBuf>,
+}
+
+impl SeedArgs {
+    /// The seeds to run: `--seed S` alone, or `--seeds N` (`default_count` without either) from
+    /// `first` on, then this shard's part of them.
+    pub fn resolve(&self, first: u64, default_count: u64) -> Result<Vec<u64>> {
+        let seeds: Vec<u64> = match (self.seed, self.seeds) {
+            (Some(s), _) => vec![s],
+            (None, Some(0)) => return Err(Error::InvalidParam("--seeds must be ≥ 1".into())),
+            (None, n) => (first..first + n.unwrap_or(default_count)).collect(),
+        };
+        let seeds = match self.shard {
+            Some(shard) => shard.select(&seeds),
+            None => seeds,
+        };
+        if seeds.is_empty() {
+            return Err(Error::InvalidParam(
+                "this shard has no seeds (more shards than seeds)".into(),
+            ));
+        }
+        Ok(seeds)
     }
 }
 

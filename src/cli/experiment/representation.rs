@@ -14,9 +14,13 @@ use crate::experiment::representation::{
     cycles_per_seed, report, run_seeds, ReprArenas, ReprExperimentParams, ReprReport,
 };
 use crate::experiment::shards;
-use crate::experiment::sweep::Shard;
 use crate::perception::{Consult, Follow, MatchMetric};
 use crate::plot;
+
+/// The first seed of `--seeds N`.
+const FIRST_SEED: u64 = 0;
+/// Seeds run without `--seed` or `--seeds`.
+const DEFAULT_SEEDS: u64 = 8;
 
 /// Arguments of `experiment representation`.
 #[derive(Debug, Args)]
@@ -32,15 +36,11 @@ Examples:
 
 Phase 1 learns for --cycles cycles; phases 2 and 3 and the untrained baseline run --test-cycles
 cycles each. A cycle longer than --cycle-cap iterations is cut, counted as a failure and enters
-Nsteps at the cap. Seeds run in parallel.
+Nsteps at the cap. --seeds N runs seeds 0..N (without --seed or --seeds: 0..8), in parallel.
 ", crate::output::policy_help!()))]
 pub struct RepresentationArgs {
-    /// Run this one seed.
-    #[arg(long, value_name = "S", conflicts_with = "seeds")]
-    pub seed: Option<u64>,
-    /// Run seeds 0..N.
-    #[arg(long, value_name = "N", default_value_t = 8)]
-    pub seeds: usize,
+    #[command(flatten)]
+    pub seeds: super::SeedArgs,
     /// Learning cycles (phase 1).
     #[arg(long, value_name = "N", default_value_t = ReprExperimentParams::default().learning_cycles)]
     pub cycles: usize,
@@ -112,13 +112,6 @@ pub struct RepresentationArgs {
     /// Print one JSON document.
     #[arg(long)]
     pub json: bool,
-    /// Run only shard I of N of the seeds (every N-th, from the I-th) and write their results
-    /// as JSON lines to --shard-out; `spark-rover merge` computes the report from the shards.
-    #[arg(long, value_name = "I/N", requires = "shard_out", conflicts_with_all = ["out", "save_brain", "load_brain"])]
-    pub shard: Option<Shard>,
-    /// Where `--shard` writes its per-seed results (JSON lines).
-    #[arg(long, value_name = "FILE.jsonl", requires = "shard")]
-    pub shard_out: Option<PathBuf>,
     /// Record every seed's phases to MCAP files in this folder (created if missing), one per
     /// phase: `representation-learning-representation-seed{S}.mcap` (phase 1, see
     /// --record-every), `representation-{phase2,phase2-context,phase3,phase3-context}-representation-seed{S}.mcap`
@@ -194,17 +187,7 @@ pub fn run(a: RepresentationArgs) -> Result<()> {
 /// the report, not printed ([`super::Outcome::print`] prints it as `run` does,
 /// [`super::Outcome::to_json`] gives its `--json`). `--print-params` is `run`'s alone.
 pub fn execute(a: RepresentationArgs) -> Result<super::Outcome<ReprReport>> {
-    let seeds: Vec<u64> = match a.seed {
-        Some(s) => vec![s],
-        None => (0..a.seeds as u64).collect(),
-    };
-    let seeds = match a.shard {
-        Some(shard) => shard.select(&seeds),
-        None => seeds,
-    };
-    if seeds.is_empty() {
-        return Err(Error::InvalidParam("--seeds must be ≥ 1".into()));
-    }
+    let seeds = a.seeds.resolve(FIRST_SEED, DEFAULT_SEEDS)?;
     if a.basin_res < 2 {
         return Err(Error::InvalidParam("--basin-res must be ≥ 2".into()));
     }
@@ -254,7 +237,7 @@ pub fn execute(a: RepresentationArgs) -> Result<super::Outcome<ReprReport>> {
         .input(Some(&a.unknown_arena))
         .input(a.load_brain.as_deref())
         .input(a.params.as_deref())
-        .file(a.shard_out.as_deref())
+        .file(a.seeds.shard_out.as_deref())
         .dir(a.out.as_deref());
     if let Some(base) = &a.save_brain {
         for &s in &seeds {
@@ -322,7 +305,7 @@ pub fn execute(a: RepresentationArgs) -> Result<super::Outcome<ReprReport>> {
     }
     if interrupted {
         // Cut-short results are not written as if complete (a merge would take them).
-        if a.out.is_some() || a.shard_out.is_some() {
+        if a.out.is_some() || a.seeds.shard_out.is_some() {
             eprintln!("spark-rover: interrupted: --out and --shard-out not written");
         }
         return Ok(super::Outcome {
@@ -335,8 +318,8 @@ pub fn execute(a: RepresentationArgs) -> Result<super::Outcome<ReprReport>> {
         plot::repr::figures(dir, &arenas.learning, &ReprFigures::of(&params, &results)?)?;
     }
     let mut shard_message = None;
-    if let Some(path) = &a.shard_out {
-        let n = shards::write_representation(path, &params, a.shard, &results)?;
+    if let Some(path) = &a.seeds.shard_out {
+        let n = shards::write_representation(path, &params, a.seeds.shard, &results)?;
         shard_message = Some(format!(
             "shard: {n} seed(s) {seeds:?} written to {}",
             path.display()

@@ -8,7 +8,7 @@ use indicatif::{ProgressBar, ProgressStyle};
 
 use crate::behaviour::BehaviourLimit;
 use crate::control::{DrfUnit, SparkBrain};
-use crate::error::{Error, Result};
+use crate::error::Result;
 use crate::experiment::chapter;
 use crate::experiment::recording::RecordPlan;
 use crate::experiment::shards;
@@ -16,9 +16,13 @@ use crate::experiment::spark::{
     run_seeds, CappedTarget, RandomReading, SparkArenas, SparkProtocolParams, SparkReport,
     StoppedBy,
 };
-use crate::experiment::sweep::Shard;
 use crate::perception::FailurePolicy;
 use crate::sim::{Arena, CollisionCount, ContactResponse};
+
+/// The first seed of `--seeds N`.
+const FIRST_SEED: u64 = 1;
+/// Seeds run without `--seed` or `--seeds`.
+const DEFAULT_SEEDS: u64 = 1;
 
 /// Arguments of `spark-rover experiment spark`.
 #[derive(Debug, Args)]
@@ -32,18 +36,15 @@ Examples:
   spark-rover experiment spark --seed 1 --record-dir recordings/
   spark-rover experiment spark --seed 1 --live --speed 20   # watch seed 1 learn in Foxglove
 
-Seeds run in parallel; a progress bar shows on a terminal (never with --json). --out writes
-fig_7_20_modulation.png, fig_7_21_trajectories.png and test_curve.png (of the first seed, and of
-all seeds for the curve). --save-brain writes the first seed's learned brain (RON); load it with
+--seeds N runs seeds 1..=N (without --seed or --seeds: seed 1), in parallel; a progress bar
+shows on a terminal (never with --json). --out writes fig_7_20_modulation.png,
+fig_7_21_trajectories.png and test_curve.png (of the first seed, and of all seeds for the
+curve). --save-brain writes the first seed's learned brain (RON); load it with
 `spark-rover run --controller spark --load-brain FILE`.
 ", crate::output::policy_help!()))]
 pub struct SparkArgs {
-    /// Run one seed.
-    #[arg(long, value_name = "S", conflicts_with = "seeds")]
-    pub seed: Option<u64>,
-    /// Run seeds 1..=N.
-    #[arg(long, value_name = "N")]
-    pub seeds: Option<u64>,
+    #[command(flatten)]
+    pub seeds: super::SeedArgs,
     /// Learning arena (Fig. 7.19a).
     #[arg(long, value_name = "FILE", default_value = "arenas/spark-learning.ron")]
     pub learning_arena: PathBuf,
@@ -122,10 +123,6 @@ pub struct SparkArgs {
     /// Print the report as JSON (no progress bar).
     #[arg(long)]
     pub json: bool,
-    /// Run only shard I of N of the seeds (every N-th, from the I-th) and write their results
-    /// as JSON lines to --shard-out; `spark-rover merge` computes the report from the shards.
-    #[arg(long, value_name = "I/N", requires = "shard_out", conflicts_with_all = ["out", "save_brain", "load_brain"])]
-    pub shard: Option<Shard>,
     /// Record every seed's episodes to MCAP files in this folder (created if missing): the
     /// learning run `spark-learning-spark-seed{S}.mcap` (see --record-every), each periodic
     /// test of the learned brain `spark-test-after{A}-spark-seed{S}.mcap` and the final tests
@@ -139,9 +136,6 @@ pub struct SparkArgs {
     pub record_every: u64,
     #[command(flatten)]
     pub live: crate::cli::live::LiveArgs,
-    /// Where `--shard` writes its per-seed results (JSON lines).
-    #[arg(long, value_name = "FILE.jsonl", requires = "shard")]
-    pub shard_out: Option<PathBuf>,
     /// Replace existing output files (--save-brain, --shard-out, the figures in --out, the
     /// recordings in --record-dir).
     #[arg(long)]
@@ -163,21 +157,7 @@ pub fn run(args: SparkArgs) -> Result<()> {
 /// the report, not printed ([`super::Outcome::print`] prints it as `run` does,
 /// [`super::Outcome::to_json`] gives its `--json`).
 pub fn execute(args: SparkArgs) -> Result<super::Outcome<SparkReport>> {
-    let seeds: Vec<u64> = match (args.seed, args.seeds) {
-        (Some(s), _) => vec![s],
-        (None, Some(0)) => return Err(Error::InvalidParam("--seeds must be ≥ 1".into())),
-        (None, Some(n)) => (1..=n).collect(),
-        (None, None) => vec![1],
-    };
-    let seeds = match args.shard {
-        Some(shard) => shard.select(&seeds),
-        None => seeds,
-    };
-    if seeds.is_empty() {
-        return Err(Error::InvalidParam(
-            "this shard has no seeds (more shards than seeds)".into(),
-        ));
-    }
+    let seeds = args.seeds.resolve(FIRST_SEED, DEFAULT_SEEDS)?;
     let mut params = SparkProtocolParams {
         max_targets: args.max_targets,
         test_every_actions: args.test_every,
@@ -225,7 +205,7 @@ pub fn execute(args: SparkArgs) -> Result<super::Outcome<SparkReport>> {
         .input(Some(&args.testing_arena))
         .input(args.load_brain.as_deref())
         .file(args.save_brain.as_deref())
-        .file(args.shard_out.as_deref())
+        .file(args.seeds.shard_out.as_deref())
         .file(figure_paths.as_ref().map(|p| p.modulation.as_path()))
         .file(figure_paths.as_ref().map(|p| p.trajectories.as_path()))
         .file(figure_paths.as_ref().map(|p| p.test_curve.as_path()))
@@ -298,7 +278,7 @@ pub fn execute(args: SparkArgs) -> Result<super::Outcome<SparkReport>> {
     }
     if interrupted {
         // Cut-short results are not written as if complete (a merge would take them).
-        if figures.is_some() || args.shard_out.is_some() {
+        if figures.is_some() || args.seeds.shard_out.is_some() {
             eprintln!("spark-rover: interrupted: --out and --shard-out not written");
         }
         return Ok(super::Outcome {
@@ -311,8 +291,8 @@ pub fn execute(args: SparkArgs) -> Result<super::Outcome<SparkReport>> {
         crate::plot::spark::draw_all(paths, &report, &arenas.testing)?;
     }
     let mut shard_message = None;
-    if let Some(path) = &args.shard_out {
-        let n = shards::write_spark(path, &params, args.shard, &report.per_seed)?;
+    if let Some(path) = &args.seeds.shard_out {
+        let n = shards::write_spark(path, &params, args.seeds.shard, &report.per_seed)?;
         shard_message = Some(format!(
             "shard: {n} seed(s) {:?} written to {}",
             report.seeds,
