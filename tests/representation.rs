@@ -98,7 +98,7 @@ fn experiment_json_has_the_issue_shape() {
             ])
             .arg(&brain),
     );
-    assert_eq!(v["seeds"], serde_json::json!([0, 1]));
+    assert_eq!(v["seeds"], serde_json::json!([1, 2]));
     for phase in ["phase2", "phase3"] {
         for ctx in ["no_context", "context"] {
             let p = &v["table_7_2"][phase][ctx];
@@ -113,7 +113,7 @@ fn experiment_json_has_the_issue_shape() {
     );
     assert!(v["basins"]["before"].is_number() && v["basins"]["after"].is_number());
     // One brain per seed; it loads back and tests without relearning.
-    let b0 = dir.path().join("b-seed0.ron");
+    let b0 = dir.path().join("b-seed1.ron");
     assert!(RepresentationBrain::load(&b0).is_ok());
     let v = common::json_of(
         common::bin()
@@ -184,7 +184,7 @@ fn context_lowers_phase_3_nsteps_in_the_gated_arena() {
         unknown: arena("representation-unknown.ron"),
         record: None,
     };
-    let seeds: Vec<u64> = (0..SEEDS).collect();
+    let seeds: Vec<u64> = (1..=SEEDS).collect();
     let results = run_seeds(&arenas, &params, &seeds, None, &|_| {}).unwrap();
     let pairs: Vec<(f64, f64)> = results
         .iter()

@@ -18,7 +18,7 @@ use crate::perception::{Consult, Follow, MatchMetric};
 use crate::plot;
 
 /// The first seed of `--seeds N`.
-const FIRST_SEED: u64 = 0;
+const FIRST_SEED: u64 = 1;
 /// Seeds run without `--seed` or `--seeds`.
 const DEFAULT_SEEDS: u64 = 8;
 
@@ -29,14 +29,14 @@ const DEFAULT_SEEDS: u64 = 8;
 Examples:
   spark-rover experiment representation --seeds 8 --out figs
   spark-rover experiment representation --seed 3 --cycles 200 --json
-  spark-rover experiment representation --seed 0 --save-brain brain.ron
+  spark-rover experiment representation --seed 1 --save-brain brain.ron
   spark-rover experiment representation --seeds 8 --load-brain brain.ron   # phases 2-3 only
   spark-rover experiment representation --seed 1 --record-dir recordings/ --record-every 50
   spark-rover experiment representation --seed 1 --live   # watch it in Foxglove (FOXGLOVE.md)
 
 Phase 1 learns for --cycles cycles; phases 2 and 3 and the untrained baseline run --test-cycles
 cycles each. A cycle longer than --cycle-cap iterations is cut, counted as a failure and enters
-Nsteps at the cap. --seeds N runs seeds 0..N (without --seed or --seeds: 0..8), in parallel.
+Nsteps at the cap. --seeds N runs seeds 1..=N (without --seed or --seeds: 1..=8), in parallel.
 ", crate::output::policy_help!()))]
 pub struct RepresentationArgs {
     #[command(flatten)]

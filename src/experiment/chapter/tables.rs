@@ -26,7 +26,7 @@ pub struct ReprRun {
     pub results: Vec<SeedResult>,
 }
 
-/// Run Table 7.2's protocol (shortened when `quick`) for seeds 0..budget.seeds.
+/// Run Table 7.2's protocol (shortened when `quick`) for seeds 1..=budget.seeds.
 pub fn representation(b: Budget) -> Result<ReprRun> {
     let arenas = ReprArenas::load(
         &arena_path("representation-learning.ron"),
@@ -42,7 +42,7 @@ pub fn representation(b: Budget) -> Result<ReprRun> {
     } else {
         ReprExperimentParams::default()
     };
-    let seeds: Vec<u64> = (0..b.seeds).collect();
+    let seeds: Vec<u64> = (1..=b.seeds).collect();
     let results = run_repr_seeds(&arenas, &params, &seeds, None, &|_| {})?;
     Ok(ReprRun {
         budget: b,
