@@ -43,7 +43,7 @@ pub struct RunArgs {
     #[arg(long, value_name = "NAME", default_value = "basic")]
     pub controller: String,
     /// Seed of every random stream (targets, controller).
-    #[arg(long, value_name = "S", default_value_t = 0)]
+    #[arg(long, value_name = "S", default_value_t = 1)]
     pub seed: u64,
     /// Stop after N control ticks (N ≥ 1).
     #[arg(long, value_name = "N", conflicts_with = "targets",

@@ -132,7 +132,7 @@ pub(super) fn experiment_representation_json(
 /// `representation` and `spark`); returns the episode's summary as a dict (ticks,
 /// targets_found, collisions, actions_per_target, collisions_per_target, per_target, …).
 #[pyfunction]
-#[pyo3(signature = (arena, controller = "basic", seed = 0, ticks = None, targets = None))]
+#[pyo3(signature = (arena, controller = "basic", seed = 1, ticks = None, targets = None))]
 pub(super) fn run_episode<'py>(
     py: Python<'py>,
     arena: &str,
