@@ -149,8 +149,15 @@ impl MaybeRecording {
         }
     }
 
-    /// Close the recording after an episode that has no [`EpisodeSummary`] of its own.
-    pub fn finish(&mut self, world: &World, ticks: u64, targets_found: u64) -> Result<()> {
+    /// Close the recording after an episode that has no [`EpisodeSummary`] of its own;
+    /// `interrupted`: its tick loop was stopped (marks the file interrupted).
+    pub fn finish(
+        &mut self,
+        world: &World,
+        ticks: u64,
+        targets_found: u64,
+        interrupted: bool,
+    ) -> Result<()> {
         self.observer().on_episode_end(
             world,
             &EpisodeSummary {
@@ -161,7 +168,7 @@ impl MaybeRecording {
                 collisions_per_target: None,
                 per_target: Vec::new(),
                 hit_tick_cap: false,
-                interrupted: crate::interrupt::interrupted(),
+                interrupted,
             },
         )
     }

@@ -123,6 +123,9 @@ pub struct PhaseRun {
     /// The recorded trajectory of each of the first few cycles, when asked.
     #[serde(skip)]
     pub trajectories: Vec<Vec<TrajectoryPoint>>,
+    /// The tick loop's stop flag (SIGINT / SIGTERM) ended the run early.
+    #[serde(skip)]
+    pub interrupted: bool,
 }
 
 /// What drives a phase.
@@ -274,7 +277,8 @@ pub(super) fn run_cycles(
         on_cycle();
     }
     driver.controller().on_episode_end();
-    rec.finish(&world, ticks, found)?;
+    let interrupted = tick_loop.stop_requested();
+    rec.finish(&world, ticks, found, interrupted)?;
     let n = logs.len().max(1) as f64;
     let c1 = counters(driver);
     let m1 = memory_stats(driver);
@@ -298,5 +302,6 @@ pub(super) fn run_cycles(
         seconds: start.elapsed().as_secs_f64(),
         cycles: logs,
         trajectories,
+        interrupted,
     })
 }

@@ -249,8 +249,18 @@ pub fn run_seed(
     let baseline_phase2 = b(&arenas.learning, 2)?;
     let baseline_phase3 = b(&arenas.unknown, 3)?;
     let cnn = RdCnn::new(RdCnnParams::with_gamma(brain.params.gamma))?;
-    // After SIGINT / SIGTERM the report is marked interrupted: skip the long sweeps (2 × 2).
-    let res = if crate::interrupt::interrupted() {
+    // After SIGINT / SIGTERM (a phase's tick loop stopped) the report is marked interrupted:
+    // skip the long sweeps (2 × 2).
+    let stopped = [
+        learning.as_ref().is_some_and(|r| r.interrupted),
+        phase2_no_context.interrupted,
+        phase2_context.interrupted,
+        phase3_no_context.interrupted,
+        phase3_context.interrupted,
+        baseline_phase2.interrupted,
+        baseline_phase3.interrupted,
+    ];
+    let res = if stopped.contains(&true) {
         2
     } else {
         params.basin_res

@@ -273,7 +273,7 @@ pub fn run_seed_from(
             break StoppedBy::AQ;
         }
     };
-    learning_rec.finish(&world, actions, targets)?;
+    learning_rec.finish(&world, actions, targets, ticks.stop_requested())?;
     let final_mean_a_q = window_sum / window.len().max(1) as f64;
     let learned = {
         let mut c = SparkController::from_brain(controller.brain().clone(), seed)?;
