@@ -83,7 +83,7 @@ impl ModelArgs {
 #[derive(Debug, Args)]
 pub struct ModesArgs {
     /// γ = 1/D1, the reaction strength.
-    #[arg(long, default_value_t = 5.0, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = crate::cnn::GAMMA_PATTERNS, allow_negative_numbers = true)]
     pub gamma: f64,
     /// Spatial spectrum: the chapter's formula (7.30) or the exact discrete Laplacian's.
     #[arg(long, value_enum, default_value_t = Spectrum::Chapter)]
@@ -99,10 +99,10 @@ pub struct ModesArgs {
 #[derive(Debug, Args)]
 pub struct TableArgs {
     /// γ = 1/D1.
-    #[arg(long, default_value_t = 5.0, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = crate::cnn::GAMMA_PATTERNS, allow_negative_numbers = true)]
     pub gamma: f64,
     /// Number of random trials.
-    #[arg(long, default_value_t = 5000)]
+    #[arg(long, default_value_t = crate::experiment::chapter::TABLE_7_1_TRIALS)]
     pub trials: usize,
     /// Seed of the trials' ChaCha8 stream.
     #[arg(long, default_value_t = 1)]
@@ -122,7 +122,7 @@ pub struct TableArgs {
 #[derive(Debug, Args)]
 pub struct SubsetsArgs {
     /// γ = 1/D1.
-    #[arg(long, default_value_t = 5.0, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = crate::cnn::GAMMA_PATTERNS, allow_negative_numbers = true)]
     pub gamma: f64,
     /// Trials per subset.
     #[arg(long, default_value_t = 2000)]
@@ -147,7 +147,7 @@ pub struct SubsetsArgs {
 #[derive(Debug, Args)]
 pub struct BasinsArgs {
     /// γ = 1/D1.
-    #[arg(long, default_value_t = 20.0, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = crate::cnn::GAMMA_ROBOT, allow_negative_numbers = true)]
     pub gamma: f64,
     /// Samples per axis of the sweep over [−1, 1]².
     #[arg(long, default_value_t = 101)]

@@ -15,7 +15,7 @@ pub mod trials;
 pub mod turing;
 
 pub use laplacian::Laplacian;
-pub use params::{RdCnnParams, MAX_CELLS};
+pub use params::{RdCnnParams, GAMMA_PATTERNS, GAMMA_ROBOT, MAX_CELLS};
 pub use pattern::Pattern;
 pub use settle::{output, RdCnn, Settled};
 pub use turing::{Spectrum, TuringConditions};

@@ -7,6 +7,12 @@ use crate::error::{Error, Result};
 /// The largest grid the pattern code (7.6) can hold: one bit per cell in a `u64`.
 pub const MAX_CELLS: usize = 64;
 
+/// γ of the pattern analysis: Table 7.1 and Figs. 7.3–7.6 (§7.2); [`RdCnnParams::default`]'s.
+pub const GAMMA_PATTERNS: f64 = 5.0;
+
+/// γ of both robot controllers (39 patterns, Figs. 7.7–7.8, §7.2).
+pub const GAMMA_ROBOT: f64 = 20.0;
+
 /// Parameters of the two-layer RD-CNN (7.1) and of its settling.
 ///
 /// The model integrated is (7.1) with `D1 = 1/γ` and `D2 = d/γ` (the time scale of (7.1), so
@@ -62,7 +68,7 @@ impl Default for RdCnnParams {
             epsilon: 1.1,
             s: 0.9,
             d: 300.0,
-            gamma: 5.0,
+            gamma: GAMMA_PATTERNS,
             rows: 4,
             cols: 4,
             tolerance: 1e-4,

@@ -155,7 +155,7 @@ pub struct RepresentationParams {
 impl Default for RepresentationParams {
     fn default() -> Self {
         Self {
-            gamma: 20.0,
+            gamma: crate::cnn::GAMMA_ROBOT,
             pattern_capacity: 512,
             action: ActionParams::default(),
             motor: MotorConfig::default(),

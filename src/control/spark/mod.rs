@@ -116,7 +116,7 @@ pub struct SparkParams {
 impl Default for SparkParams {
     fn default() -> Self {
         Self {
-            cnn: RdCnnParams::with_gamma(20.0),
+            cnn: RdCnnParams::with_gamma(crate::cnn::GAMMA_ROBOT),
             x2_noise: 0.005,
             pattern_capacity: 64,
             action: ActionParams {

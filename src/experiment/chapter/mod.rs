@@ -46,6 +46,9 @@ pub const K2_ROW_3: [f64; 4] = [5.55, 6.17, 8.02, 11.10];
 /// How far a k² may lie from its printed two decimals.
 pub const K2_TOLERANCE: f64 = 0.006;
 
+/// Table 7.1's trials (§7.2: "a random set of 5000 out of all the possible combinations").
+pub const TABLE_7_1_TRIALS: usize = 5000;
+
 /// Table 7.1: the four patterns of the random trials and their shares (%).
 pub const TABLE_7_1: [(u64, f64); 4] = [(255, 25.5), (13107, 25.1), (52428, 23.4), (65280, 26.0)];
 

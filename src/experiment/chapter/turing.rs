@@ -293,7 +293,7 @@ pub struct Basins {
 
 /// The basin sweeps of every noise seed, and seed 1's map.
 pub fn basins(b: Budget) -> Result<Basins> {
-    let cnn = RdCnn::new(RdCnnParams::with_gamma(20.0))?;
+    let cnn = RdCnn::new(RdCnnParams::with_gamma(crate::cnn::GAMMA_ROBOT))?;
     let distinct = patterns::basin_counts(&cnn, b.res, b.seeds)?;
     let map = trials::basins(&cnn, b.res, 1)?;
     Ok(Basins {
