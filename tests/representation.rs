@@ -187,6 +187,7 @@ fn context_lowers_phase_3_nsteps_in_the_gated_arena() {
     let seeds: Vec<u64> = (1..=SEEDS).collect();
     let results = run_seeds(&arenas, &params, &seeds, None, &|_| {}).unwrap();
     let pairs: Vec<(f64, f64)> = results
+        .per_seed
         .iter()
         .map(|r| (r.phase3_no_context.nsteps, r.phase3_context.nsteps))
         .collect();

@@ -11,7 +11,7 @@ use crate::error::{Error, Result};
 use crate::experiment::chapter;
 use crate::experiment::repr_figures::ReprFigures;
 use crate::experiment::representation::{
-    cycles_per_seed, report, run_seeds, ReprArenas, ReprExperimentParams, ReprReport,
+    cycles_per_seed, run_seeds, ReprArenas, ReprExperimentParams, ReprReport,
 };
 use crate::experiment::shards;
 use crate::perception::{Consult, Follow, MatchMetric};
@@ -286,20 +286,20 @@ pub fn execute(a: RepresentationArgs) -> Result<super::Outcome<ReprReport>> {
             pb.set_position(done);
         }
     };
-    let results = run_seeds(&arenas, &params, &seeds, loaded.as_ref(), &on_progress);
+    let report = run_seeds(&arenas, &params, &seeds, loaded.as_ref(), &on_progress);
     // The end of the run, or Ctrl-C: close the live clients' connections.
     if let Some(server) = &live {
         server.shutdown();
     }
-    let results = results?;
+    let report = report?;
     if let Some(pb) = &progress {
         pb.finish_and_clear();
     }
     let interrupted = crate::interrupt::interrupted();
     if let Some(base) = &a.save_brain {
-        for r in &results {
+        for r in &report.per_seed {
             if let Some(b) = &r.brain {
-                b.save(&brain_path(base, r.seed, results.len() > 1))?;
+                b.save(&brain_path(base, r.seed, report.per_seed.len() > 1))?;
             }
         }
     }
@@ -309,24 +309,28 @@ pub fn execute(a: RepresentationArgs) -> Result<super::Outcome<ReprReport>> {
             eprintln!("spark-rover: interrupted: --out and --shard-out not written");
         }
         return Ok(super::Outcome {
-            report: report(&params, results),
+            report,
             interrupted: true,
             shard_message: None,
         });
     }
     if let Some(dir) = &a.out {
-        plot::repr::figures(dir, &arenas.learning, &ReprFigures::of(&params, &results)?)?;
+        plot::repr::figures(
+            dir,
+            &arenas.learning,
+            &ReprFigures::of(&params, &report.per_seed)?,
+        )?;
     }
     let mut shard_message = None;
     if let Some(path) = &a.seeds.shard_out {
-        let n = shards::write_representation(path, &params, a.seeds.shard, &results)?;
+        let n = shards::write_representation(path, &params, a.seeds.shard, &report.per_seed)?;
         shard_message = Some(format!(
             "shard: {n} seed(s) {seeds:?} written to {}",
             path.display()
         ));
     }
     Ok(super::Outcome {
-        report: report(&params, results),
+        report,
         interrupted: false,
         shard_message,
     })

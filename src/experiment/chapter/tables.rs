@@ -8,7 +8,7 @@ use crate::error::Result;
 use crate::experiment::mean_ci95;
 use crate::experiment::report::{markdown_table, Figure, Section};
 use crate::experiment::representation::{
-    report, run_seeds as run_repr_seeds, PhaseStats, ReprArenas, ReprExperimentParams, SeedResult,
+    run_seeds as run_repr_seeds, PhaseStats, ReprArenas, ReprExperimentParams, ReprReport,
 };
 use crate::experiment::spark::{
     readings_table, run_seeds as run_spark_seeds, SparkArenas, SparkProtocolParams, SparkReport,
@@ -18,12 +18,12 @@ use crate::sim::Arena;
 
 use super::{arena_path, Budget, TABLE_7_2, TABLE_7_3};
 
-/// Table 7.2's run: the arenas, the protocol and every seed's result.
+/// Table 7.2's run: the arenas, the protocol and its report (every seed's result in it).
 pub struct ReprRun {
     pub budget: Budget,
     pub arenas: ReprArenas,
     pub params: ReprExperimentParams,
-    pub results: Vec<SeedResult>,
+    pub report: ReprReport,
 }
 
 /// Run Table 7.2's protocol (shortened when `quick`) for seeds 1..=budget.seeds.
@@ -43,12 +43,12 @@ pub fn representation(b: Budget) -> Result<ReprRun> {
         ReprExperimentParams::default()
     };
     let seeds: Vec<u64> = (1..=b.seeds).collect();
-    let results = run_repr_seeds(&arenas, &params, &seeds, None, &|_| {})?;
+    let report = run_repr_seeds(&arenas, &params, &seeds, None, &|_| {})?;
     Ok(ReprRun {
         budget: b,
         arenas,
         params,
-        results,
+        report,
     })
 }
 
@@ -57,8 +57,8 @@ impl ReprRun {
     pub fn section(self, figures: Vec<Figure>) -> (Section, Option<RepresentationBrain>) {
         let b = self.budget;
         let params = self.params;
-        let brain = self.results.first().and_then(|r| r.brain.clone());
-        let r = report(&params, self.results);
+        let brain = self.report.per_seed.first().and_then(|r| r.brain.clone());
+        let r = self.report;
         let t = &r.table_7_2;
         let cell = |p: &PhaseStats| {
             (

@@ -5,7 +5,7 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use super::phases::{run_cycles, Driver};
-use super::{PhaseRecording, PhaseRun, ReprExperimentParams};
+use super::{PhaseRecording, PhaseRun, ReprExperimentParams, ReprReport};
 use crate::cnn::trials::{self, BasinMap};
 use crate::cnn::{RdCnn, RdCnnParams};
 use crate::control::{
@@ -285,7 +285,8 @@ pub fn run_seed(
     })
 }
 
-/// Run every seed in parallel (rayon), results in seed order. `progress` is called with the
+/// Run every seed in parallel (rayon) and summarise them ([`ReprReport::per_seed`] in seed
+/// order), as [`crate::experiment::spark::run_seeds`] does. `progress` is called with the
 /// cycles done so far (all seeds) after every cycle of any seed.
 pub fn run_seeds(
     arenas: &ReprArenas,
@@ -293,7 +294,7 @@ pub fn run_seeds(
     seeds: &[u64],
     loaded: Option<&RepresentationBrain>,
     progress: &(dyn Fn(u64) + Sync),
-) -> Result<Vec<SeedResult>> {
+) -> Result<ReprReport> {
     if seeds.is_empty() {
         return Err(Error::InvalidParam("give at least one seed".into()));
     }
@@ -308,8 +309,9 @@ pub fn run_seeds(
         }
         None => arenas,
     };
-    seeds
+    let results: Vec<SeedResult> = seeds
         .par_iter()
         .map(|&s| run_seed(arenas, params, s, loaded, &tick))
-        .collect()
+        .collect::<Result<_>>()?;
+    Ok(super::report(params, results))
 }
