@@ -151,20 +151,12 @@ impl McapRecorder {
         )
         .and_then(|writer| Self::start(writer, &write_error, options.writer_thread));
         match opened {
-            Ok(mode) => Ok(Self {
-                final_path,
-                partial_path,
-                force,
-                file: true,
-                flush_every_tick: false,
+            Ok(mode) => Ok(Self::assemble(
+                Some((final_path, partial_path, force)),
                 write_error,
                 interrupted,
-                mode: Some(mode),
-                spare: Vec::new(),
-                first_ns: None,
-                last_ns: 0,
-                ticks: 0,
-            }),
+                mode,
+            )),
             Err(e) => {
                 let _ = std::fs::remove_file(&partial_path);
                 Err(e)
@@ -196,11 +188,25 @@ impl McapRecorder {
         )?;
         writer.ticks = ticks_before;
         let mode = Self::start(writer, &write_error, options.writer_thread)?;
-        Ok(Self {
-            final_path: PathBuf::new(),
-            partial_path: PathBuf::new(),
-            force: false,
-            file: false,
+        Ok(Self::assemble(None, write_error, interrupted, mode))
+    }
+
+    /// A recorder that has recorded no tick yet, its writer started as `mode`. `file` is the
+    /// final path, the temporary path and `force` of the file it writes; `None` for the live
+    /// stream alone (empty paths, nothing to rename or delete).
+    fn assemble(
+        file: Option<(PathBuf, PathBuf, bool)>,
+        write_error: FirstError,
+        interrupted: Arc<AtomicBool>,
+        mode: Mode,
+    ) -> Self {
+        let has_file = file.is_some();
+        let (final_path, partial_path, force) = file.unwrap_or_default();
+        Self {
+            final_path,
+            partial_path,
+            force,
+            file: has_file,
             flush_every_tick: false,
             write_error,
             interrupted,
@@ -209,7 +215,7 @@ impl McapRecorder {
             first_ns: None,
             last_ns: 0,
             ticks: 0,
-        })
+        }
     }
 
     /// Hand every tick to the writer thread at once instead of in batches (a paced live
