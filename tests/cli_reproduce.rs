@@ -2,17 +2,35 @@
 //! section names its regeneration command, and bad input exits 2.
 
 mod common;
+use std::path::{Path, PathBuf};
+use std::sync::OnceLock;
+
 use common::bin;
+
+/// The folder of one `reproduce --quick` run, shared by the tests that read its report (the
+/// run takes seconds; the tests only read what it wrote). A fresh folder per test process
+/// (under nextest every test is one), made where `reproduce` must make it (it does not exist
+/// yet), inside a temporary folder under the target folder (`CARGO_TARGET_TMPDIR`). The
+/// `TempDir` lives in a static, which is never dropped: the folder outlives the tests and is
+/// left there (`cargo clean` removes it), to look at after a failure.
+fn quick_report() -> &'static Path {
+    static REPORT: OnceLock<(tempfile::TempDir, PathBuf)> = OnceLock::new();
+    let (_, report) = REPORT.get_or_init(|| {
+        let dir = tempfile::Builder::new()
+            .prefix("cli_reproduce-")
+            .tempdir_in(env!("CARGO_TARGET_TMPDIR"))
+            .unwrap();
+        let report = dir.path().join("report");
+        common::succeed(bin().args(["reproduce", "--quick", "--out"]).arg(&report));
+        (dir, report)
+    });
+    report
+}
 
 #[test]
 fn quick_reproduction_writes_the_report_and_figures() {
-    let dir = tempfile::tempdir().unwrap();
-    common::succeed(
-        bin()
-            .args(["reproduce", "--quick", "--out"])
-            .arg(dir.path()),
-    );
-    let md = std::fs::read_to_string(dir.path().join("REPORT.md")).unwrap();
+    let dir = quick_report();
+    let md = std::fs::read_to_string(dir.join("REPORT.md")).unwrap();
     for title in [
         "Table 7.1",
         "Fig. 7.6",
@@ -34,14 +52,14 @@ fn quick_reproduction_writes_the_report_and_figures() {
         "spark-learned-spark-testing.mcap",
         "representation-learned-unknown.mcap",
     ] {
-        let bytes = std::fs::read(dir.path().join(rec)).unwrap();
+        let bytes = std::fs::read(dir.join(rec)).unwrap();
         assert_eq!(&bytes[..8], b"\x89MCAP0\r\n", "{rec}");
         assert!(md.contains(rec), "{rec} not named in the report");
     }
     // Every figure the report shows exists and is a PNG.
     for line in md.lines().filter(|l| l.starts_with("![")) {
         let file = &line[line.find("](").unwrap() + 2..line.len() - 1];
-        let bytes = std::fs::read(dir.path().join(file)).unwrap();
+        let bytes = std::fs::read(dir.join(file)).unwrap();
         assert_eq!(&bytes[..4], b"\x89PNG", "{file}");
     }
     assert_eq!(
@@ -101,10 +119,10 @@ fn has_line(text: &str, words: &[&str]) -> bool {
 
 #[test]
 fn the_turing_sections_regenerate_commands_give_their_numbers_and_figures() {
-    let dir = tempfile::tempdir().unwrap();
-    let report = dir.path().join("report");
-    common::succeed(bin().args(["reproduce", "--quick", "--out"]).arg(&report));
+    let report = quick_report();
     let md = std::fs::read_to_string(report.join("REPORT.md")).unwrap();
+    // The commands run in a folder of their own, and write their figures there.
+    let dir = tempfile::tempdir().unwrap();
 
     // Table 7.1: each pattern's share, mean ± CI over the report's seeds.
     let table = section(&md, "Table 7.1");
@@ -186,13 +204,7 @@ fn the_turing_sections_regenerate_commands_give_their_numbers_and_figures() {
 #[test]
 fn every_figure_of_the_report_has_its_own_alt_text() {
     // The alt texts are fixed per figure; a quick report shows every one of them.
-    let dir = tempfile::tempdir().unwrap();
-    common::succeed(
-        bin()
-            .args(["reproduce", "--quick", "--out"])
-            .arg(dir.path()),
-    );
-    let md = std::fs::read_to_string(dir.path().join("REPORT.md")).unwrap();
+    let md = std::fs::read_to_string(quick_report().join("REPORT.md")).unwrap();
     let alts: Vec<&str> = md
         .lines()
         .filter_map(|l| l.strip_prefix("!["))
