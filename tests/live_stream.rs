@@ -14,7 +14,7 @@ mod common;
 use std::collections::BTreeMap;
 use std::io::{BufRead, BufReader, Read};
 use std::net::TcpStream;
-use std::process::{Child, Stdio};
+use std::process::{Child, Command, Stdio};
 use std::sync::mpsc;
 use std::time::{Duration, Instant};
 
@@ -139,31 +139,33 @@ fn connect(url: &str) -> WebSocket<MaybeTlsStream<TcpStream>> {
     ws
 }
 
+/// `spark-rover run --arena arenas/spark-testing.ron --ticks N`: each test adds its flags.
+fn run_ticks(ticks: &str) -> Command {
+    let mut run = bin();
+    run.args([
+        "run",
+        "--arena",
+        &arena("spark-testing.ron"),
+        "--ticks",
+        ticks,
+    ]);
+    run
+}
+
 #[test]
 fn a_live_episode_streams_the_recording_s_messages() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("ref.mcap");
-    let episode = [
-        "run",
-        "--arena",
-        &arena("spark-testing.ron"),
-        "--controller",
-        "spark",
-        "--seed",
-        SEED,
-        "--ticks",
-        TICKS,
-        "--json",
-    ];
+    let episode = ["--controller", "spark", "--seed", SEED, "--json"];
     common::succeed(
-        bin()
+        run_ticks(TICKS)
             .args(episode)
             .args(["--record", path.to_str().unwrap()]),
     );
     let (want, decoders) = recorded(&path);
     assert_eq!(want.len(), 3 * 150, "the reference recording");
 
-    let mut child = bin()
+    let mut child = run_ticks(TICKS)
         .args(episode)
         .args(["--live", "127.0.0.1:0", "--live-wait", "3", "--speed", "40"])
         .stdout(Stdio::piped())
@@ -314,18 +316,8 @@ fn a_busy_address_exits_2_naming_it_before_any_work() {
     let addr = taken.local_addr().unwrap().to_string();
     let dir = tempfile::tempdir().unwrap();
     let record = dir.path().join("never.mcap");
-    let out = bin()
-        .args([
-            "run",
-            "--arena",
-            &arena("spark-testing.ron"),
-            "--ticks",
-            "10",
-            "--live",
-            &addr,
-            "--record",
-            record.to_str().unwrap(),
-        ])
+    let out = run_ticks("10")
+        .args(["--live", &addr, "--record", record.to_str().unwrap()])
         .output()
         .unwrap();
     assert_eq!(out.status.code(), Some(2));
@@ -346,27 +338,10 @@ fn a_busy_address_exits_2_naming_it_before_any_work() {
 #[test]
 fn speed_and_live_wait_need_live() {
     for extra in [["--speed", "2"], ["--live-wait", "1"]] {
-        let out = bin()
-            .args([
-                "run",
-                "--arena",
-                &arena("spark-testing.ron"),
-                "--ticks",
-                "5",
-            ])
-            .args(extra)
-            .output()
-            .unwrap();
+        let out = run_ticks("5").args(extra).output().unwrap();
         assert_eq!(out.status.code(), Some(2), "{extra:?}");
     }
-    let out = bin()
-        .args([
-            "run",
-            "--arena",
-            &arena("spark-testing.ron"),
-            "--ticks",
-            "5",
-        ])
+    let out = run_ticks("5")
         .args(["--live", "127.0.0.1:0", "--speed", "0"])
         .output()
         .unwrap();
