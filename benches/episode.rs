@@ -21,13 +21,16 @@
 //!
 //! `cargo bench --bench episode` (quick: `-- --warm-up-time 1 --measurement-time 3`).
 
+mod common;
+
 use std::hint::black_box;
 use std::path::Path;
 use std::time::{Duration, Instant};
 
+use common::{arena, cpu_s, median, metadata};
 use criterion::{criterion_group, criterion_main, BatchSize, Criterion, Throughput};
-use spark_rover::control::{controller_by_name, Controller, Episode, EpisodeLimits};
-use spark_rover::record::{McapObserver, RecordOptions, RunMetadata};
+use spark_rover::control::Controller;
+use spark_rover::record::{McapObserver, RecordOptions};
 use spark_rover::sim::{Arena, World};
 
 /// Control ticks per episode.
@@ -35,33 +38,8 @@ const TICKS: u64 = 10_000;
 /// Rounds of the printed interleaved measurement.
 const ROUNDS: usize = 21;
 
-fn arena() -> Arena {
-    Arena::load(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/arenas/spark-testing.ron"
-    ))
-    .expect("spark-testing.ron loads")
-}
-
 fn setup(arena: &Arena) -> (World, Box<dyn Controller>) {
-    setup_with(arena, "basic")
-}
-
-fn setup_with(arena: &Arena, controller: &str) -> (World, Box<dyn Controller>) {
-    (
-        World::new(arena, 1).expect("world"),
-        controller_by_name(controller, 1).expect("controller"),
-    )
-}
-
-fn metadata() -> RunMetadata {
-    RunMetadata {
-        arena: "spark-testing".into(),
-        controller: "bench".into(),
-        seed: 1,
-        version: "bench".into(),
-        parameters: Default::default(),
-    }
+    common::setup(arena, "basic")
 }
 
 fn observer(path: &Path, arena: &Arena, world: &World, writer_thread: bool) -> McapObserver {
@@ -82,27 +60,11 @@ fn observer_every(
         compressed,
         ..RecordOptions::default()
     };
-    McapObserver::create(path, true, &metadata(), arena, world, options).expect("create")
+    McapObserver::create(path, true, &metadata("bench"), arena, world, options).expect("create")
 }
 
 fn run(world: &mut World, controller: &mut dyn Controller, rec: Option<&mut McapObserver>) -> u64 {
-    let summary = match rec {
-        Some(rec) => Episode::run(world, controller, EpisodeLimits::ticks(TICKS), rec),
-        None => Episode::run(world, controller, EpisodeLimits::ticks(TICKS), &mut ()),
-    }
-    .expect("episode");
-    black_box(summary.ticks)
-}
-
-/// CPU time of this thread or of the whole process, seconds.
-fn cpu_s(clock: libc::clockid_t) -> f64 {
-    let mut ts = libc::timespec {
-        tv_sec: 0,
-        tv_nsec: 0,
-    };
-    // SAFETY: `ts` is a valid timespec to write into; the clock ids are the standard ones.
-    unsafe { libc::clock_gettime(clock, &mut ts) };
-    ts.tv_sec as f64 + ts.tv_nsec as f64 * 1e-9
+    black_box(common::run(world, controller, TICKS, rec).ticks)
 }
 
 #[derive(Default)]
@@ -110,12 +72,6 @@ struct Samples {
     wall: Vec<f64>,
     thread_cpu: Vec<f64>,
     process_cpu: Vec<f64>,
-}
-
-fn median(v: &[f64]) -> f64 {
-    let mut v = v.to_vec();
-    v.sort_by(f64::total_cmp);
-    v[v.len() / 2]
 }
 
 /// The variants of the interleaved measurement: name, and the recording (writer thread,
@@ -139,7 +95,7 @@ fn interleaved(arena: &Arena, dir: &Path, controller_name: &str) {
     let mut bytes = [0u64; VARIANTS.len()];
     for _ in 0..ROUNDS {
         for (variant, s) in samples.iter_mut().enumerate() {
-            let (mut world, mut controller) = setup_with(arena, controller_name);
+            let (mut world, mut controller) = common::setup(arena, controller_name);
             let mut rec = VARIANTS[variant].1.map(|(thread, every, compressed)| {
                 observer_every(&path, arena, &world, thread, every, compressed)
             });

@@ -16,13 +16,15 @@
 //!
 //! `cargo bench --bench live` (about a minute on the 2-core build machine).
 
+mod common;
+
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
-use spark_rover::control::{controller_by_name, Episode, EpisodeLimits};
-use spark_rover::record::{LiveServer, McapObserver, RecordOptions, RunMetadata};
-use spark_rover::sim::{Arena, World};
+use common::{cpu_s, median, metadata};
+use spark_rover::record::{LiveServer, McapObserver, RecordOptions};
+use spark_rover::sim::Arena;
 use tungstenite::client::IntoClientRequest;
 use tungstenite::stream::MaybeTlsStream;
 use tungstenite::Message;
@@ -31,22 +33,6 @@ use tungstenite::Message;
 const TICKS: u64 = 10_000;
 /// Rounds of the interleaved measurement.
 const ROUNDS: usize = 15;
-
-fn cpu_s(clock: libc::clockid_t) -> f64 {
-    let mut ts = libc::timespec {
-        tv_sec: 0,
-        tv_nsec: 0,
-    };
-    // SAFETY: `ts` is a valid timespec to write into; the clock id is a standard one.
-    unsafe { libc::clock_gettime(clock, &mut ts) };
-    ts.tv_sec as f64 + ts.tv_nsec as f64 * 1e-9
-}
-
-fn median(v: &[f64]) -> f64 {
-    let mut v = v.to_vec();
-    v.sort_by(f64::total_cmp);
-    v[v.len() / 2]
-}
 
 /// A client that subscribes to every advertised channel and reads until `stop`.
 fn client(url: String, stop: Arc<AtomicBool>, subscribed: Arc<AtomicBool>) {
@@ -88,20 +74,12 @@ fn client(url: String, stop: Arc<AtomicBool>, subscribed: Arc<AtomicBool>) {
 }
 
 fn episode(arena: &Arena, controller: &str, live: Option<&Arc<LiveServer>>) -> (f64, f64) {
-    let mut world = World::new(arena, 1).expect("world");
-    let mut c = controller_by_name(controller, 1).expect("controller");
-    let metadata = RunMetadata {
-        arena: "spark-testing".into(),
-        controller: controller.into(),
-        seed: 1,
-        version: "bench".into(),
-        parameters: Default::default(),
-    };
+    let (mut world, mut c) = common::setup(arena, controller);
     let mut observer = live.map(|server| {
         McapObserver::open(
             None,
             Some(server),
-            &metadata,
+            &metadata(controller),
             arena,
             &world,
             RecordOptions::default(),
@@ -109,12 +87,7 @@ fn episode(arena: &Arena, controller: &str, live: Option<&Arc<LiveServer>>) -> (
         .expect("observer")
     });
     let (t0, c0) = (Instant::now(), cpu_s(libc::CLOCK_THREAD_CPUTIME_ID));
-    let limits = EpisodeLimits::ticks(TICKS);
-    match observer.as_mut() {
-        Some(o) => Episode::run(&mut world, c.as_mut(), limits, o),
-        None => Episode::run(&mut world, c.as_mut(), limits, &mut ()),
-    }
-    .expect("episode");
+    common::run(&mut world, c.as_mut(), TICKS, observer.as_mut());
     let per_tick = |s: f64| s / TICKS as f64 * 1e6;
     (
         per_tick(t0.elapsed().as_secs_f64()),
@@ -124,11 +97,7 @@ fn episode(arena: &Arena, controller: &str, live: Option<&Arc<LiveServer>>) -> (
 
 fn main() {
     // `cargo bench` passes `--bench`; nothing else is taken.
-    let arena = Arena::load(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/arenas/spark-testing.ron"
-    ))
-    .expect("spark-testing.ron loads");
+    let arena = common::arena();
     let idle = Arc::new(LiveServer::start("127.0.0.1:0", None).expect("server"));
     let watched = Arc::new(LiveServer::start("127.0.0.1:0", None).expect("server"));
     let stop = Arc::new(AtomicBool::new(false));
