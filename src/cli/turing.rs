@@ -177,7 +177,7 @@ pub struct BasinsArgs {
 #[derive(Debug, Args)]
 pub struct DispersionArgs {
     /// Values of γ, comma-separated.
-    #[arg(long, value_delimiter = ',', default_values_t = [5.0, 20.0], allow_negative_numbers = true)]
+    #[arg(long, value_delimiter = ',', default_values_t = [crate::cnn::GAMMA_PATTERNS, crate::cnn::GAMMA_ROBOT], allow_negative_numbers = true)]
     pub gamma: Vec<f64>,
     /// Spatial spectrum for the marked modes.
     #[arg(long, value_enum, default_value_t = Spectrum::Chapter)]
