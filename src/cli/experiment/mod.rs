@@ -70,6 +70,28 @@ impl SeedArgs {
     }
 }
 
+/// Where an experiment's episodes go besides the report (MCAP files, a live stream) and
+/// whether outputs may replace files: the arguments both experiments share. Each command's
+/// help names its recordings.
+#[derive(Debug, Clone, Args)]
+pub struct OutputArgs {
+    /// Record every seed's episodes to MCAP files in this folder (created if missing), one per
+    /// phase or test, at full rate (the learning run: see --record-every); the names are below.
+    #[arg(long, value_name = "DIR")]
+    pub record_dir: Option<PathBuf>,
+    /// With --record-dir or --live: the learning run records (and streams) the rover, rays,
+    /// pattern and scalars of every K-th tick (events of every tick).
+    #[arg(long, value_name = "K", default_value_t = crate::experiment::recording::DEFAULT_LEARNING_EVERY,
+          value_parser = clap::value_parser!(u64).range(1..), requires = "streams")]
+    pub record_every: u64,
+    #[command(flatten)]
+    pub live: crate::cli::live::LiveArgs,
+    /// Replace existing output files (--save-brain, --shard-out, the figures in --out, the
+    /// recordings in --record-dir).
+    #[arg(long)]
+    pub force: bool,
+}
+
 /// What an experiment's `execute` produced, before anything is printed.
 #[derive(Debug)]
 pub struct Outcome<R> {

@@ -37,6 +37,11 @@ Examples:
 Phase 1 learns for --cycles cycles; phases 2 and 3 and the untrained baseline run --test-cycles
 cycles each. A cycle longer than --cycle-cap iterations is cut, counted as a failure and enters
 Nsteps at the cap. --seeds N runs seeds 1..=N (without --seed or --seeds: 1..=8), in parallel.
+
+--record-dir writes, per seed S, representation-learning-representation-seedS.mcap (phase 1),
+representation-{phase2,phase2-context,phase3,phase3-context}-representation-seedS.mcap and
+representation-baseline-{phase2,phase3}-random-motor-seedS.mcap.
+
 ", crate::output::policy_help!()))]
 pub struct RepresentationArgs {
     #[command(flatten)]
@@ -112,23 +117,8 @@ pub struct RepresentationArgs {
     /// Print one JSON document.
     #[arg(long)]
     pub json: bool,
-    /// Record every seed's phases to MCAP files in this folder (created if missing), one per
-    /// phase: `representation-learning-representation-seed{S}.mcap` (phase 1, see
-    /// --record-every), `representation-{phase2,phase2-context,phase3,phase3-context}-representation-seed{S}.mcap`
-    /// and `representation-baseline-{phase2,phase3}-random-motor-seed{S}.mcap`, at full rate.
-    #[arg(long, value_name = "DIR")]
-    pub record_dir: Option<PathBuf>,
-    /// With --record-dir or --live: phase 1 records (and streams) the rover, rays, pattern and scalars of every K-th
-    /// tick (events of every tick).
-    #[arg(long, value_name = "K", default_value_t = crate::experiment::recording::DEFAULT_LEARNING_EVERY,
-          value_parser = clap::value_parser!(u64).range(1..), requires = "streams")]
-    pub record_every: u64,
     #[command(flatten)]
-    pub live: crate::cli::live::LiveArgs,
-    /// Replace existing output files (--save-brain, --shard-out, the figures in --out, the
-    /// recordings in --record-dir).
-    #[arg(long)]
-    pub force: bool,
+    pub output: super::OutputArgs,
 }
 
 /// `--sensing-bound`'s value: a bound, or none.
@@ -232,7 +222,7 @@ pub fn execute(a: RepresentationArgs) -> Result<super::Outcome<ReprReport>> {
         },
     };
     // Every output checked before any work (crate::output).
-    let mut outputs = crate::output::Outputs::new(a.force)
+    let mut outputs = crate::output::Outputs::new(a.output.force)
         .input(Some(&a.learning_arena))
         .input(Some(&a.unknown_arena))
         .input(a.load_brain.as_deref())
@@ -251,18 +241,18 @@ pub fn execute(a: RepresentationArgs) -> Result<super::Outcome<ReprReport>> {
     if let Some(dir) = &a.out {
         crate::cli::prepare_dir(dir)?;
     }
-    if let Some(dir) = &a.record_dir {
+    if let Some(dir) = &a.output.record_dir {
         crate::cli::prepare_dir(dir)?;
         let ours: Vec<String> = seeds.iter().map(|s| format!("-seed{s}.mcap")).collect();
-        crate::output::check_dir(dir, a.force, |name| {
+        crate::output::check_dir(dir, a.output.force, |name| {
             name.starts_with("representation-") && ours.iter().any(|o| name.ends_with(o.as_str()))
         })?;
     }
     let mut arenas = ReprArenas::load(&a.learning_arena, &a.unknown_arena)?;
-    let live = a.live.start(None)?;
+    let live = a.output.live.start(None)?;
     arenas.record = crate::experiment::recording::RecordPlan::new(
-        a.record_dir.clone(),
-        a.record_every,
+        a.output.record_dir.clone(),
+        a.output.record_every,
         live.clone(),
         &seeds,
     );

@@ -41,6 +41,11 @@ shows on a terminal (never with --json). --out writes fig_7_20_modulation.png,
 fig_7_21_trajectories.png and test_curve.png (of the first seed, and of all seeds for the
 curve). --save-brain writes the first seed's learned brain (RON); load it with
 `spark-rover run --controller spark --load-brain FILE`.
+
+--record-dir writes, per seed S, the learning run spark-learning-spark-seedS.mcap, each periodic
+test of the learned brain spark-test-afterA-spark-seedS.mcap (after A actions) and the final
+tests spark-test-{basic,random,spark}-seedS.mcap (fixed, random, learned).
+
 ", crate::output::policy_help!()))]
 pub struct SparkArgs {
     #[command(flatten)]
@@ -123,23 +128,8 @@ pub struct SparkArgs {
     /// Print the report as JSON (no progress bar).
     #[arg(long)]
     pub json: bool,
-    /// Record every seed's episodes to MCAP files in this folder (created if missing): the
-    /// learning run `spark-learning-spark-seed{S}.mcap` (see --record-every), each periodic
-    /// test of the learned brain `spark-test-after{A}-spark-seed{S}.mcap` and the final tests
-    /// `spark-test-{basic,random,spark}-seed{S}.mcap` (fixed, random, learned), all at full rate.
-    #[arg(long, value_name = "DIR")]
-    pub record_dir: Option<PathBuf>,
-    /// With --record-dir or --live: the learning run records (and streams) the rover, rays, pattern and scalars of
-    /// every K-th tick (events of every tick).
-    #[arg(long, value_name = "K", default_value_t = crate::experiment::recording::DEFAULT_LEARNING_EVERY,
-          value_parser = clap::value_parser!(u64).range(1..), requires = "streams")]
-    pub record_every: u64,
     #[command(flatten)]
-    pub live: crate::cli::live::LiveArgs,
-    /// Replace existing output files (--save-brain, --shard-out, the figures in --out, the
-    /// recordings in --record-dir).
-    #[arg(long)]
-    pub force: bool,
+    pub output: super::OutputArgs,
 }
 
 /// Print a report as a table.
@@ -200,7 +190,7 @@ pub fn execute(args: SparkArgs) -> Result<super::Outcome<SparkReport>> {
         .out
         .as_deref()
         .map(crate::plot::spark::FigurePaths::in_dir);
-    crate::output::Outputs::new(args.force)
+    crate::output::Outputs::new(args.output.force)
         .input(Some(&args.learning_arena))
         .input(Some(&args.testing_arena))
         .input(args.load_brain.as_deref())
@@ -211,9 +201,9 @@ pub fn execute(args: SparkArgs) -> Result<super::Outcome<SparkReport>> {
         .file(figure_paths.as_ref().map(|p| p.test_curve.as_path()))
         .dir(args.out.as_deref())
         .check()?;
-    if let Some(dir) = &args.record_dir {
+    if let Some(dir) = &args.output.record_dir {
         let ours: Vec<String> = seeds.iter().map(|s| format!("-seed{s}.mcap")).collect();
-        crate::output::check_dir(dir, args.force, |name| {
+        crate::output::check_dir(dir, args.output.force, |name| {
             name.starts_with("spark-") && ours.iter().any(|o| name.ends_with(o.as_str()))
         })?;
     }
@@ -221,14 +211,14 @@ pub fn execute(args: SparkArgs) -> Result<super::Outcome<SparkReport>> {
         Some(path) => Some(SparkBrain::load(path)?),
         None => None,
     };
-    if let Some(dir) = &args.record_dir {
+    if let Some(dir) = &args.output.record_dir {
         crate::cli::prepare_dir(dir)?;
     }
-    let live = args.live.start(None)?;
+    let live = args.output.live.start(None)?;
     let arenas = SparkArenas {
         record: RecordPlan::new(
-            args.record_dir.clone(),
-            args.record_every,
+            args.output.record_dir.clone(),
+            args.output.record_every,
             live.clone(),
             &seeds,
         ),
