@@ -97,11 +97,11 @@ impl Default for ReprRewardParams {
 /// a random search in absence of targets within the sensor range").
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, clap::ValueEnum)]
 pub enum SearchStep {
-    /// A random motor action: module U[0, 1] (half the full step on average) and a random turn.
-    /// Measured: phase-2 Nsteps 2.2× the chapter's, 93 % of it search.
+    /// A random motor action: module U[0, 1] (half the full step on average) and a random turn;
+    /// the search then dominates Nsteps (measured in docs/table-7-2.md).
     Uniform,
     /// A random turn and the full step (SPEC §6: "a random turn and the full step"): the
-    /// search covers the arena twice as fast, phase-2 Nsteps near the chapter's 97.2.
+    /// search covers the arena twice as fast (docs/table-7-2.md).
     #[default]
     Full,
     /// The reactive layer acts during the search: with no target visible, when any obstacle
@@ -111,8 +111,8 @@ pub enum SearchStep {
     /// sufficient to make the robot able to avoid obstacles and find targets" (§7.3.3); the
     /// reward (7.8) has its obstacle terms at all times and the four obstacle sensors always
     /// set the corner cells (Fig. 7.2b); the random search is "in absence of targets within
-    /// the sensor range" (§7.3.1). Measured (16 seeds, docs/table-7-2.md): phase 2 193.8
-    /// against 147.9, 37 capped cycles; not the default.
+    /// the sensor range" (§7.3.1). Not the default: it lengthens phase 2 (measured in
+    /// docs/table-7-2.md).
     Reactive,
 }
 
@@ -123,7 +123,7 @@ pub struct RepresentationParams {
     pub gamma: f64,
     /// Capacity of the pattern vector (§7.3.2 gives none). Default 512: with SPEC §3's 64 the
     /// six inputs make more patterns than fit, LRU eviction never stops and Pnew never falls
-    /// (measured: about 8 new patterns per cycle after 400 cycles, against 0.1 with 512).
+    /// (measured in docs/table-7-2.md).
     pub pattern_capacity: usize,
     /// The action network's learning constants (Appendix II).
     pub action: ActionParams,
@@ -146,8 +146,7 @@ pub struct RepresentationParams {
     /// Bound of the sensing neurons' levels, |θ| ≤ bound after every learning step; `None`
     /// leaves (7.9)–(7.11) unbounded, so the levels drift to ±100. Default `None`: bounding
     /// them to ±3, the range of the initial conditions of Table 7.1 ("each x1 drawn from
-    /// {−3, 0, 3}"), made phase 2 worse (95.7 ± 4.6 → 113.7 ± 31.6 over 8 seeds) and phase 3
-    /// far worse (259 capped cycles against 35).
+    /// {−3, 0, 3}"), made phases 2 and 3 worse (measured in docs/table-7-2.md).
     #[serde(default)]
     pub sensing_bound: Option<f64>,
 }

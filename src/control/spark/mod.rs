@@ -85,12 +85,9 @@ pub struct SparkParams {
     /// - [`FailurePolicy::Keep`] after DRF ≤ 0. About half of SPARK's actions have DRF ≤ 0
     ///   (every step that turns or loses phase), so replacing the modulation by a random one
     ///   each time keeps every pattern's modulation uniformly scattered on the simplex, unlike
-    ///   the concentrated regions of Fig. 7.20b; measured over seeds 1–8 it also left frozen
-    ///   brains stuck against obstacles (2 failed test targets, 559 ± 744 actions per target,
-    ///   against 74.6 ± 0.8 with Keep). Under issue 12's task (seeds 1–16) the same holds:
-    ///   Replace gives 74.0 ± 40.4 actions and 45.3 ± 41.6 collisions per target with 3 capped
-    ///   targets, Keep 28.4 ± 0.9 and 1.81 ± 0.92 with none. `experiment spark --failure
-    ///   replace` runs the other reading.
+    ///   the concentrated regions of Fig. 7.20b, and it leaves frozen brains stuck against
+    ///   obstacles (measured in docs/readings.md). `experiment spark --failure replace` runs
+    ///   the other reading.
     pub action: ActionParams,
     /// Exploration width of the modulation: each λ component's standard deviation (7.44);
     /// default 0.2.
@@ -106,9 +103,8 @@ pub struct SparkParams {
     /// case near obstacles, so the learning ignores how large an improvement was, and in the
     /// patterns that emerge both near obstacles and in free space (the sensing neurons settle
     /// into an "anything in range" step) the many small free-space updates toward phonotaxis
-    /// outweigh the rare large near-obstacle ones toward avoidance (README, "SPARK").
-    /// Measured over seeds 1–8 (whole protocol): collisions per target 0.10 ± 0.09 with
-    /// [`DrfUnit::Raw`], 0.00 ± 0.00 with [`DrfUnit::RewardRange`].
+    /// outweigh the rare large near-obstacle ones toward avoidance (docs/spark-issue5.md, where
+    /// both units are measured under that task; docs/readings.md under today's).
     #[serde(default)]
     pub drf_unit: DrfUnit,
 }

@@ -90,11 +90,8 @@ pub enum RandomReading {
     /// One modulation drawn per target: the default, chosen by the chapter's printed numbers
     /// and words. Table 7.3's random robot is as slow as the fixed one (176.3 against 166.8
     /// actions per target) and Fig. 7.21 says both "take a lot of time to reach the target
-    /// and suffer from many collisions". Measured over seeds 1–16 (against fixed 175.3
-    /// actions, 139.4 collisions): one draw per target 211.2 ± 47.4 / 134.6 ± 38.4, a draw
-    /// every action 50.4 ± 5.8 / 11.9 ± 4.0, the untrained brain 50.1 ± 4.7 / 11.2 ± 3.1 — only
-    /// this reading is as slow as the fixed mix. (The learned robot, 28.4 ± 0.9 / 1.8 ± 0.9, is
-    /// below all three.)
+    /// and suffer from many collisions". Of the three readings only this one is as slow as the
+    /// fixed mix; the learned robot is below all three (measured in docs/readings.md).
     #[default]
     EveryTarget,
     /// The untrained brain: each pattern's modulation drawn at its first occurrence (7.15)
