@@ -494,6 +494,44 @@ fn an_output_equal_to_an_input_is_refused_and_the_input_kept() {
     assert_eq!(std::fs::read_to_string(&t).unwrap(), "keep");
 }
 
+/// Seed counts and protocol parameters a user can mistype: exit 2 with the cause, no panic,
+/// and nothing created (the folders of --out and --record-dir are checked after them).
+#[test]
+fn absurd_seed_counts_and_bad_params_exit_2_before_any_output() {
+    let dir = tempfile::tempdir().unwrap();
+    for args in [
+        &["experiment", "spark", "--seeds", "18446744073709551615"][..],
+        &["experiment", "representation", "--seeds", "200000"],
+        &["reproduce", "--seeds", "99999999"],
+        &[
+            "experiment",
+            "representation",
+            "--seed",
+            "1",
+            "--test-cycles",
+            "0",
+        ],
+    ] {
+        let out = bin()
+            .current_dir(dir.path())
+            .args(args)
+            .args(["--out", "figs"])
+            .args(if args[0] == "experiment" {
+                &["--record-dir", "rec"][..]
+            } else {
+                &[]
+            })
+            .output()
+            .unwrap();
+        let err = stderr(&out);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+        assert!(err.contains("invalid parameter"), "{args:?}: {err}");
+        assert!(!err.contains("panicked"), "{args:?}: {err}");
+        let made: Vec<_> = std::fs::read_dir(dir.path()).unwrap().collect();
+        assert!(made.is_empty(), "{args:?} created {made:?}");
+    }
+}
+
 #[test]
 fn save_brain_into_a_missing_folder_fails_before_the_episode() {
     let start = Instant::now();

@@ -170,9 +170,9 @@ fn experiment_json_has_the_issue_shape() {
 /// full 1000 cycles), phase 3 in the gated unknown arena takes fewer steps with the contextual
 /// layer than without, in most seeds and on average.
 ///
-/// Ignored, not weakened: it held before main's no-sliding world (5f2e1d6: 7 of 8 seeds,
-/// 326.7 → 204.5, 14 s) and does not on top of it (4 of 8; over 16 seeds 9 of 16, 773.7 →
-/// 781.2), see docs/table-7-2.md. Run it with
+/// Ignored, not weakened: it held before main's no-sliding world (5f2e1d6, then seeds 0–7:
+/// 7 of 8 seeds, 326.7 → 204.5, 14 s) and does not on top of it (seeds 1–16: 10 of 16,
+/// 786.7 → 761.3), see docs/table-7-2.md. Run it with
 /// `cargo test --release --test representation -- --ignored context_lowers`.
 #[test]
 #[ignore = "issue 13: the context effect does not hold on the no-sliding world (docs/table-7-2.md)"]

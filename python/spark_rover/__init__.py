@@ -2,7 +2,7 @@
 
 Built from the Rust crate (cargo feature ``python``) by maturin; see docs/python.md.
 
-- :class:`World` -- the Rapier2d arena world (``World(arena_file, seed=0, params=None)``).
+- :class:`World` -- the Rapier2d arena world (``World(arena_file, seed=1, params=None)``).
 - :func:`run_episode` -- one headless episode of a controller, as ``spark-rover run``.
 - :func:`settle`, :func:`pattern_code`, :func:`spark_cell_map` -- the RD-CNN and its patterns.
 - :func:`reward_rf` -- SPARK's reward RF (7.17).

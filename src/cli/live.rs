@@ -25,7 +25,7 @@ fn speed(s: &str) -> std::result::Result<Speed, String> {
 #[derive(Debug, Clone, Args)]
 pub struct LiveArgs {
     /// Stream the episode to Foxglove over WebSocket while it runs: the topics, schemas and
-    /// messages of a recording (with --record, the same messages to both). Listens on ADDR
+    /// messages of a recording (with --record or --record-dir, the same messages to both). Listens on ADDR
     /// (HOST:PORT, default 127.0.0.1:8765, loopback only; port 0 picks a free one, printed on
     /// stderr). In Foxglove: Open connection → Foxglove WebSocket → ws://127.0.0.1:8765, then
     /// import the layout assets/foxglove-layout.json (assets/FOXGLOVE.md). The run never

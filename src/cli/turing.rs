@@ -155,12 +155,12 @@ pub struct BasinsArgs {
     /// Seed of the second layer's initial noise.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
-    /// Draw the basin map to this PNG or SVG file.
     /// Also count the distinct patterns for the second-layer noise seeds 1..=N and print
     /// their mean ± 95 % CI (as `reproduce` reports Fig. 7.8); the map and --plot stay those
     /// of --seed.
     #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(1..1000))]
     pub seeds: Option<u64>,
+    /// Draw the basin map to this PNG or SVG file.
     #[arg(long)]
     pub plot: Option<PathBuf>,
     /// Replace an existing --plot file.

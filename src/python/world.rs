@@ -8,7 +8,7 @@ use crate::sim::{Command, World as SimWorld, WorldParams};
 use super::convert::{arena_err, inputs_f32, load_arena, serialize, to_py, with_overrides};
 use super::raster::Raster;
 
-/// The arena world ([`crate::sim::World`]): `World(arena_file, seed=0, params=None)`, params a
+/// The arena world ([`crate::sim::World`]): `World(arena_file, seed=1, params=None)`, params a
 /// dict of [`WorldParams`] fields to change (e.g. `{"contact": "slide"}`).
 #[pyclass(module = "spark_rover._native")]
 pub struct World {
@@ -18,7 +18,7 @@ pub struct World {
 #[pymethods]
 impl World {
     #[new]
-    #[pyo3(signature = (arena, seed = 0, params = None))]
+    #[pyo3(signature = (arena, seed = 1, params = None))]
     fn new(arena: &str, seed: u64, params: Option<&Bound<'_, PyAny>>) -> PyResult<Self> {
         let params: WorldParams = with_overrides("world params", params)?;
         let arena = load_arena(arena)?;

@@ -36,7 +36,7 @@ pub struct SeedArgs {
     /// Run this one seed.
     #[arg(long, value_name = "S", conflicts_with = "seeds")]
     pub seed: Option<u64>,
-    /// Run N seeds (which ones, and how many without --seed or --seeds: see below).
+    /// Run seeds 1..=N (without --seed or --seeds: see below).
     #[arg(long, value_name = "N")]
     pub seeds: Option<u64>,
     /// Run only shard I of N of the seeds (every N-th, from the I-th) and write their results
@@ -48,14 +48,26 @@ pub struct SeedArgs {
     pub shard_out: Option<PathBuf>,
 }
 
+/// The first seed of `--seeds N`, for every command that runs seeds (1..=N).
+pub const FIRST_SEED: u64 = 1;
+
+/// The most seeds one command runs (each seed is a whole protocol: far more than any sweep
+/// needs, and a bound on what `--seeds` may allocate).
+pub const MAX_SEEDS: u64 = 100_000;
+
 impl SeedArgs {
-    /// The seeds to run: `--seed S` alone, or `--seeds N` (`default_count` without either) from
-    /// `first` on, then this shard's part of them.
-    pub fn resolve(&self, first: u64, default_count: u64) -> Result<Vec<u64>> {
+    /// The seeds to run: `--seed S` alone, or `--seeds N` (`default_count` without either),
+    /// [`FIRST_SEED`]..=N, then this shard's part of them.
+    pub fn resolve(&self, default_count: u64) -> Result<Vec<u64>> {
         let seeds: Vec<u64> = match (self.seed, self.seeds) {
             (Some(s), _) => vec![s],
             (None, Some(0)) => return Err(Error::InvalidParam("--seeds must be ≥ 1".into())),
-            (None, n) => (first..first + n.unwrap_or(default_count)).collect(),
+            (None, Some(n)) if n > MAX_SEEDS => {
+                return Err(Error::InvalidParam(format!(
+                    "--seeds must be at most {MAX_SEEDS}, got {n}"
+                )))
+            }
+            (None, n) => (FIRST_SEED..FIRST_SEED + n.unwrap_or(default_count)).collect(),
         };
         let seeds = match self.shard {
             Some(shard) => shard.select(&seeds),
@@ -72,15 +84,16 @@ impl SeedArgs {
 
 /// Where an experiment's episodes go besides the report (MCAP files, a live stream) and
 /// whether outputs may replace files: the arguments both experiments share. Each command's
-/// help names its recordings.
+/// help names its recordings. `--record-every` needs one of the two streams.
 #[derive(Debug, Clone, Args)]
+#[command(group(clap::ArgGroup::new("streams").multiple(true).args(["record_dir", "live"])))]
 pub struct OutputArgs {
     /// Record every seed's episodes to MCAP files in this folder (created if missing), one per
     /// phase or test, at full rate (the learning run: see --record-every); the names are below.
     #[arg(long, value_name = "DIR")]
     pub record_dir: Option<PathBuf>,
-    /// With --record-dir or --live: the learning run records (and streams) the rover, rays,
-    /// pattern and scalars of every K-th tick (events of every tick).
+    /// With --record-dir or --live: the learning run (representation: phase 1) records (and
+    /// streams) the rover, rays, pattern and scalars of every K-th tick (events of every tick).
     #[arg(long, value_name = "K", default_value_t = crate::experiment::recording::DEFAULT_LEARNING_EVERY,
           value_parser = clap::value_parser!(u64).range(1..), requires = "streams")]
     pub record_every: u64,

@@ -17,14 +17,11 @@ use crate::experiment::shards;
 use crate::perception::{Consult, Follow, MatchMetric};
 use crate::plot;
 
-/// The first seed of `--seeds N`.
-const FIRST_SEED: u64 = 1;
 /// Seeds run without `--seed` or `--seeds`.
 const DEFAULT_SEEDS: u64 = 8;
 
 /// Arguments of `experiment representation`.
 #[derive(Debug, Args)]
-#[command(group(clap::ArgGroup::new("streams").multiple(true).args(["record_dir", "live"])))]
 #[command(after_help = concat!("\
 Examples:
   spark-rover experiment representation --seeds 8 --out figs
@@ -177,7 +174,7 @@ pub fn run(a: RepresentationArgs) -> Result<()> {
 /// the report, not printed ([`super::Outcome::print`] prints it as `run` does,
 /// [`super::Outcome::to_json`] gives its `--json`). `--print-params` is `run`'s alone.
 pub fn execute(a: RepresentationArgs) -> Result<super::Outcome<ReprReport>> {
-    let seeds = a.seeds.resolve(FIRST_SEED, DEFAULT_SEEDS)?;
+    let seeds = a.seeds.resolve(DEFAULT_SEEDS)?;
     if a.basin_res < 2 {
         return Err(Error::InvalidParam("--basin-res must be ≥ 2".into()));
     }
@@ -221,6 +218,8 @@ pub fn execute(a: RepresentationArgs) -> Result<super::Outcome<ReprReport>> {
             ..Default::default()
         },
     };
+    // Bad parameters are refused before any output is prepared.
+    params.validate(a.load_brain.is_none())?;
     // Every output checked before any work (crate::output).
     let mut outputs = crate::output::Outputs::new(a.output.force)
         .input(Some(&a.learning_arena))
@@ -271,9 +270,9 @@ pub fn execute(a: RepresentationArgs) -> Result<super::Outcome<ReprReport>> {
         }
         pb
     });
-    let on_progress = |done: u64| {
+    let on_progress = |_done: u64| {
         if let Some(pb) = &progress {
-            pb.set_position(done);
+            pb.inc(1);
         }
     };
     let report = run_seeds(&arenas, &params, &seeds, loaded.as_ref(), &on_progress);

@@ -19,14 +19,11 @@ use crate::experiment::spark::{
 use crate::perception::FailurePolicy;
 use crate::sim::{Arena, CollisionCount, ContactResponse};
 
-/// The first seed of `--seeds N`.
-const FIRST_SEED: u64 = 1;
 /// Seeds run without `--seed` or `--seeds`.
 const DEFAULT_SEEDS: u64 = 1;
 
 /// Arguments of `spark-rover experiment spark`.
 #[derive(Debug, Args)]
-#[command(group(clap::ArgGroup::new("streams").multiple(true).args(["record_dir", "live"])))]
 #[command(after_help = concat!("\
 Examples:
   spark-rover experiment spark --seed 1
@@ -147,7 +144,7 @@ pub fn run(args: SparkArgs) -> Result<()> {
 /// the report, not printed ([`super::Outcome::print`] prints it as `run` does,
 /// [`super::Outcome::to_json`] gives its `--json`).
 pub fn execute(args: SparkArgs) -> Result<super::Outcome<SparkReport>> {
-    let seeds = args.seeds.resolve(FIRST_SEED, DEFAULT_SEEDS)?;
+    let seeds = args.seeds.resolve(DEFAULT_SEEDS)?;
     let mut params = SparkProtocolParams {
         max_targets: args.max_targets,
         test_every_actions: args.test_every,

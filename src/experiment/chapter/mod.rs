@@ -195,6 +195,11 @@ impl Budget {
         if seeds == 0 {
             return Err(Error::InvalidParam("--seeds must be at least 1".into()));
         }
+        if seeds > 10_000 {
+            return Err(Error::InvalidParam(format!(
+                "--seeds must be at most 10000 (each seed runs both experiments), got {seeds}"
+            )));
+        }
         Ok(if quick {
             Budget {
                 seeds: seeds.min(3),
