@@ -7,6 +7,10 @@
 //! of the same seed, in the same order, with the same log times. `--live-wait 3` makes the run
 //! wait for the three subscriptions before its first tick (the flag exists for this: scripts
 //! and tests), `--speed 40` paces it (0.1 s ticks at 40×: 150 ticks in under half a second).
+//! A client joining `experiment spark --live` mid-run (no `--live-wait`: the run starts before
+//! any client) is advertised the recording's channels and gets the rest of the learning run,
+//! the recording's messages from the middle on, then the later episodes whole; the report is
+//! the same as without `--live`.
 //! Also: a busy address exits 2 naming it, before any work.
 
 mod common;
@@ -34,6 +38,9 @@ const DEADLINE: Duration = Duration::from_secs(20);
 
 /// A message as both sides give it: topic, log time (ns), payload.
 type Logged = (String, u64, Vec<u8>);
+
+/// A message of one topic: log time (ns), payload.
+type Stamped = (u64, Vec<u8>);
 
 /// The decoder of one topic: protobuf with its descriptor, or JSON.
 #[derive(Clone)]
@@ -207,22 +214,7 @@ fn a_live_episode_streams_the_recording_s_messages() {
                 for c in v["channels"].as_array().unwrap() {
                     let topic = c["topic"].as_str().unwrap().to_string();
                     let id = c["id"].as_u64().unwrap();
-                    let decoder = match (c["encoding"].as_str(), c["schemaEncoding"].as_str()) {
-                        (Some("protobuf"), Some("protobuf")) => {
-                            let schema = base64::engine::general_purpose::STANDARD
-                                .decode(c["schema"].as_str().unwrap())
-                                .unwrap();
-                            proto_decoder(&schema, c["schemaName"].as_str().unwrap())
-                        }
-                        (Some("json"), _) => {
-                            // The advertised JSON schema is the recording's.
-                            let schema: Value =
-                                serde_json::from_str(c["schema"].as_str().unwrap()).unwrap();
-                            assert_eq!(schema["type"], "object", "{topic}");
-                            Decoder::Json
-                        }
-                        other => panic!("{topic}: unexpected encodings {other:?}"),
-                    };
+                    let decoder = channel_decoder(c);
                     if TOPICS.contains(&topic.as_str()) {
                         let sub = subscriptions.len() as u32 + 1;
                         subscriptions.insert(sub, topic.clone());
@@ -346,4 +338,268 @@ fn speed_and_live_wait_need_live() {
         .output()
         .unwrap();
     assert_eq!(out.status.code(), Some(2), "--speed 0");
+}
+
+/// `experiment spark` of [`JOIN_SEED`] learning up to [`JOIN_TARGETS`] targets: its episodes
+/// [`EPISODES`], 573 ticks of 0.1 s for the first test, 5547 learning ticks (554.7 s
+/// simulated), then 5357 for the final tests; at `--speed 150` the learning run is from about
+/// 0.4 s to 4.1 s of the run's 7.7 s.
+fn experiment_spark() -> Command {
+    let mut run = bin();
+    run.args([
+        "experiment",
+        "spark",
+        "--seed",
+        JOIN_SEED,
+        "--max-targets",
+        JOIN_TARGETS,
+        "--json",
+    ]);
+    run
+}
+
+const JOIN_SEED: &str = "1";
+const JOIN_TARGETS: &str = "200";
+/// The episodes of [`experiment_spark`], in the order they run, as `--record-dir` names them:
+/// the test after 0 actions, learning, the final tests of learned, fixed and random.
+const EPISODES: [&str; 5] = [
+    "spark-test-after0-spark-seed1",
+    "spark-learning-spark-seed1",
+    "spark-test-spark-seed1",
+    "spark-test-basic-seed1",
+    "spark-test-random-seed1",
+];
+/// The topics the joining client subscribes to.
+const JOIN_TOPICS: [&str; 3] = ["/tf", "/controller/scalars", "/arena"];
+
+/// A recording's topics with their schema names, and its messages on `topic` (log time,
+/// payload).
+fn recording(path: &std::path::Path, topic: &str) -> (BTreeMap<String, String>, Vec<Stamped>) {
+    let data = std::fs::read(path).unwrap();
+    let mut topics = BTreeMap::new();
+    let mut out = Vec::new();
+    for m in mcap::MessageStream::new(&data).unwrap() {
+        let m = m.unwrap();
+        let schema = m
+            .channel
+            .schema
+            .as_ref()
+            .map_or(String::new(), |s| s.name.clone());
+        topics.insert(m.channel.topic.clone(), schema);
+        if m.channel.topic == topic {
+            out.push((m.log_time, m.data.to_vec()));
+        }
+    }
+    (topics, out)
+}
+
+/// Split one topic's messages, as received, into the episodes: log time goes back at each new
+/// episode (its clock starts again), and increases within one.
+fn by_episode(got: &[Stamped]) -> Vec<Vec<Stamped>> {
+    let mut episodes: Vec<Vec<Stamped>> = Vec::new();
+    for m in got {
+        match episodes.last_mut() {
+            Some(e) if e.last().is_some_and(|last| last.0 < m.0) => e.push(m.clone()),
+            _ => episodes.push(vec![m.clone()]),
+        }
+    }
+    episodes
+}
+
+/// The gap "a client joining `experiment --live` mid-run": the experiment runs without
+/// `--live-wait` (it starts before any client), a client connects while the learning run is
+/// under way, is advertised the recording's channels, subscribes, and gets the rest of the
+/// learning run (the same `/tf` messages as a recording of that seed, from the middle on,
+/// log times increasing), then each later episode from its first tick; the run still ends
+/// normally with the same report as without `--live`.
+#[test]
+fn a_client_joining_an_experiment_mid_run_gets_the_rest_of_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let reference =
+        common::succeed(experiment_spark().args(["--record-dir", dir.path().to_str().unwrap()]));
+    let mut want_report: Value = serde_json::from_slice(&reference.stdout).unwrap();
+    common::without_timings(&mut want_report);
+    let file = |episode: &str| dir.path().join(format!("{episode}.mcap"));
+    let (want_topics, _) = recording(&file(EPISODES[1]), "");
+    let want: BTreeMap<&str, Vec<Vec<Stamped>>> = JOIN_TOPICS
+        .iter()
+        .map(|&t| {
+            (
+                t,
+                EPISODES.iter().map(|e| recording(&file(e), t).1).collect(),
+            )
+        })
+        .collect();
+    assert!(want["/tf"][1].len() > 40, "the reference learning run");
+
+    let mut child = experiment_spark()
+        .args(["--live", "127.0.0.1:0", "--speed", "150"])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut stdout = child.stdout.take().unwrap();
+    let report = std::thread::spawn(move || {
+        let mut out = String::new();
+        stdout.read_to_string(&mut out).map(|_| out)
+    });
+    let (url, stderr) = live_url(&mut child);
+    // The learning run is under way (its 3.7 s started when the server did), nobody watching.
+    std::thread::sleep(Duration::from_millis(1500));
+    let mut ws = connect(&url);
+
+    let start = Instant::now();
+    let mut advertised: BTreeMap<String, (u64, String, Decoder)> = BTreeMap::new();
+    let mut subscriptions: BTreeMap<u32, String> = BTreeMap::new();
+    let mut got: BTreeMap<String, Vec<Stamped>> = BTreeMap::new();
+    let mut closed = false;
+    while start.elapsed() < DEADLINE {
+        let msg = match ws.read() {
+            Ok(m) => m,
+            Err(tungstenite::Error::Io(e))
+                if matches!(
+                    e.kind(),
+                    std::io::ErrorKind::WouldBlock | std::io::ErrorKind::TimedOut
+                ) =>
+            {
+                continue
+            }
+            Err(_) => {
+                closed = true;
+                break;
+            }
+        };
+        match msg {
+            Message::Text(text) => {
+                let v: Value = serde_json::from_str(&text).unwrap();
+                if v["op"] != "advertise" {
+                    continue;
+                }
+                let mut subscribe = Vec::new();
+                for c in v["channels"].as_array().unwrap() {
+                    let topic = c["topic"].as_str().unwrap().to_string();
+                    let id = c["id"].as_u64().unwrap();
+                    let schema_name = c["schemaName"].as_str().unwrap().to_string();
+                    if JOIN_TOPICS.contains(&topic.as_str()) {
+                        let sub = subscriptions.len() as u32 + 1;
+                        subscriptions.insert(sub, topic.clone());
+                        subscribe.push(json!({"id": sub, "channelId": id}));
+                    }
+                    advertised.insert(topic, (id, schema_name, channel_decoder(c)));
+                }
+                if !subscribe.is_empty() {
+                    let op = json!({"op": "subscribe", "subscriptions": subscribe});
+                    ws.send(Message::Text(op.to_string().into())).unwrap();
+                }
+            }
+            Message::Binary(bytes) => {
+                if bytes.first() != Some(&1) {
+                    continue;
+                }
+                let sub = u32::from_le_bytes(bytes[1..5].try_into().unwrap());
+                let log_time = u64::from_le_bytes(bytes[5..13].try_into().unwrap());
+                got.entry(subscriptions[&sub].clone())
+                    .or_default()
+                    .push((log_time, bytes[13..].to_vec()));
+            }
+            Message::Close(_) => {
+                closed = true;
+                break;
+            }
+            _ => {}
+        }
+    }
+    let waited = wait(&mut child);
+    let rest: Vec<String> = stderr.try_iter().collect();
+    assert!(waited.success(), "the run failed: {}", rest.join("\n"));
+    assert!(closed, "the server did not close the connection at the end");
+
+    // The late client was advertised the recording's channels, with its schemas.
+    let names: BTreeMap<String, String> = advertised
+        .iter()
+        .map(|(t, (_, schema, _))| (t.clone(), schema.clone()))
+        .collect();
+    assert_eq!(names, want_topics, "advertised channels");
+
+    // Per topic: nothing of the first test (over before the client came), the learning run
+    // joined in the middle, then each final test whole, from its first tick.
+    for topic in JOIN_TOPICS {
+        let mine = by_episode(got.get(topic).map_or(&[][..], |v| v));
+        let theirs = &want[topic][1..];
+        let times = |e: &[Stamped]| e.iter().map(|m| m.0).collect::<Vec<_>>();
+        assert_eq!(
+            mine.len(),
+            theirs.len(),
+            "{topic}: episodes received (first log times {:?})",
+            mine.iter().map(|e| e[0].0).collect::<Vec<_>>()
+        );
+        let (late, whole) = (&mine[0], &theirs[0]);
+        assert!(
+            late[0].0 > whole[0].0,
+            "{topic}: the late client got the learning run from its start ({} ns)",
+            late[0].0
+        );
+        assert!(
+            late.len() >= 2 && late.len() < whole.len(),
+            "{topic}: {} learning messages of {}",
+            late.len(),
+            whole.len()
+        );
+        for (e, (m, r)) in EPISODES[2..].iter().zip(mine[1..].iter().zip(&theirs[1..])) {
+            assert_eq!(m[0].0, r[0].0, "{topic}: {e} from its first tick");
+            assert_eq!(
+                m[m.len() - 1].0,
+                r[r.len() - 1].0,
+                "{topic}: {e} to its end"
+            );
+        }
+        if topic == "/arena" {
+            // The scene at once when the client came: its walls and targets, not a delta.
+            let (_, _, decoder) = &advertised[topic];
+            let scene = decode(decoder, &late[0].1);
+            let entities = scene["entities"].as_array().cloned().unwrap_or_default();
+            assert!(
+                entities.len() > 1 && entities.iter().any(|e| e["id"] == "floor"),
+                "{topic} at {} ns: {scene}",
+                late[0].0
+            );
+            continue;
+        }
+        // The rest of the learning run: the recording's messages from the middle to its end,
+        // at the same log times (and, on /tf, the same bytes).
+        let tail = &whole[whole.len() - late.len()..];
+        assert_eq!(times(late), times(tail), "{topic}: learning log times");
+        if topic == "/tf" {
+            assert!(
+                late == tail,
+                "{topic}: learning messages differ from the recording's"
+            );
+        }
+    }
+
+    let report = report.join().unwrap().unwrap();
+    let mut report: Value = serde_json::from_str(&report).expect("a JSON report");
+    assert!(report.get("interrupted").is_none(), "{report}");
+    common::without_timings(&mut report);
+    assert_eq!(report, want_report, "the report, with --live as without");
+}
+
+/// The decoder of an advertised channel: protobuf with its schema, or JSON.
+fn channel_decoder(c: &Value) -> Decoder {
+    let topic = &c["topic"];
+    match (c["encoding"].as_str(), c["schemaEncoding"].as_str()) {
+        (Some("protobuf"), Some("protobuf")) => {
+            let schema = base64::engine::general_purpose::STANDARD
+                .decode(c["schema"].as_str().unwrap())
+                .unwrap();
+            proto_decoder(&schema, c["schemaName"].as_str().unwrap())
+        }
+        (Some("json"), _) => {
+            // The advertised JSON schema is the recording's.
+            let schema: Value = serde_json::from_str(c["schema"].as_str().unwrap()).unwrap();
+            assert_eq!(schema["type"], "object", "{topic}");
+            Decoder::Json
+        }
+        other => panic!("{topic}: unexpected encodings {other:?}"),
+    }
 }
