@@ -182,78 +182,21 @@ fn a_live_episode_streams_the_recording_s_messages() {
     let (url, stderr) = live_url(&mut child);
     let mut ws = connect(&url);
 
-    let start = Instant::now();
-    let mut channels: BTreeMap<u64, (String, Decoder)> = BTreeMap::new();
-    let mut subscriptions: BTreeMap<u32, String> = BTreeMap::new();
-    let mut got: Vec<Logged> = Vec::new();
-    let mut closed = false;
-    while start.elapsed() < DEADLINE {
-        let msg = match ws.read() {
-            Ok(m) => m,
-            Err(tungstenite::Error::Io(e))
-                if matches!(
-                    e.kind(),
-                    std::io::ErrorKind::WouldBlock | std::io::ErrorKind::TimedOut
-                ) =>
-            {
-                continue
-            }
-            // The server stopped at the end of the run.
-            Err(_) => {
-                closed = true;
-                break;
-            }
-        };
-        match msg {
-            Message::Text(text) => {
-                let v: Value = serde_json::from_str(&text).unwrap();
-                if v["op"] != "advertise" {
-                    continue;
-                }
-                let mut subscribe = Vec::new();
-                for c in v["channels"].as_array().unwrap() {
-                    let topic = c["topic"].as_str().unwrap().to_string();
-                    let id = c["id"].as_u64().unwrap();
-                    let decoder = channel_decoder(c);
-                    if TOPICS.contains(&topic.as_str()) {
-                        let sub = subscriptions.len() as u32 + 1;
-                        subscriptions.insert(sub, topic.clone());
-                        subscribe.push(json!({"id": sub, "channelId": id}));
-                    }
-                    channels.insert(id, (topic, decoder));
-                }
-                if !subscribe.is_empty() {
-                    let op = json!({"op": "subscribe", "subscriptions": subscribe});
-                    ws.send(Message::Text(op.to_string().into())).unwrap();
-                }
-            }
-            Message::Binary(bytes) => {
-                // opcode 1: message data = u32 subscription id, u64 log time, payload.
-                if bytes.first() != Some(&1) {
-                    continue;
-                }
-                let sub = u32::from_le_bytes(bytes[1..5].try_into().unwrap());
-                let log_time = u64::from_le_bytes(bytes[5..13].try_into().unwrap());
-                let topic = subscriptions[&sub].clone();
-                got.push((topic, log_time, bytes[13..].to_vec()));
-            }
-            Message::Close(_) => {
-                closed = true;
-                break;
-            }
-            _ => {}
-        }
-    }
+    let session = listen(&mut ws, &TOPICS);
     let waited = wait(&mut child);
     let rest: Vec<String> = stderr.try_iter().collect();
     assert!(waited.success(), "the run failed: {}", rest.join("\n"));
-    assert!(closed, "the server did not close the connection at the end");
-    assert_eq!(
-        subscriptions.len(),
-        3,
-        "advertised: {channels:?}",
-        channels = channels.keys()
+    assert!(
+        session.closed,
+        "the server did not close the connection at the end"
     );
+    assert_eq!(
+        session.subscribed,
+        3,
+        "advertised: {:?}",
+        session.advertised.keys()
+    );
+    let got = &session.order;
 
     // Per topic, the same messages in the same order (the three topics interleave the same
     // way too, but the test does not depend on the server's send order across topics).
@@ -261,11 +204,7 @@ fn a_live_episode_streams_the_recording_s_messages() {
         let mine: Vec<&Logged> = got.iter().filter(|m| m.0 == topic).collect();
         let theirs: Vec<&Logged> = want.iter().filter(|m| m.0 == topic).collect();
         assert_eq!(mine.len(), theirs.len(), "{topic}: messages received");
-        let live_decoder = channels
-            .values()
-            .find(|(t, _)| t == topic)
-            .map(|(_, d)| d.clone())
-            .unwrap();
+        let live_decoder = session.advertised[topic].2.clone();
         for (m, r) in mine.iter().zip(&theirs) {
             assert_eq!(m.1, r.1, "{topic}: log time");
             let (a, b) = (decode(&live_decoder, &m.2), decode(&decoders[topic], &r.2));
@@ -281,6 +220,101 @@ fn a_live_episode_streams_the_recording_s_messages() {
     let last = got.iter().map(|m| m.1).max().unwrap();
     assert_eq!(Some(last), want.iter().map(|m| m.1).max());
     assert!((last as f64 * 1e-9 - 15.0).abs() < 1e-3, "{last} ns");
+}
+
+/// What a client received from the live server, until the server closed the connection or
+/// [`DEADLINE`].
+struct Session {
+    /// Every advertised channel: topic → (channel id, schema name, decoder).
+    advertised: BTreeMap<String, (u64, String, Decoder)>,
+    /// How many of the asked topics were subscribed.
+    subscribed: usize,
+    /// Each subscribed topic's messages, in arrival order: (log time ns, payload).
+    got: BTreeMap<String, Vec<Stamped>>,
+    /// Every message in arrival order across topics.
+    order: Vec<Logged>,
+    /// The server closed the connection (the run ended).
+    closed: bool,
+}
+
+/// Read the server's messages, subscribing to `topics` as they are advertised.
+fn listen(ws: &mut WebSocket<MaybeTlsStream<TcpStream>>, topics: &[&str]) -> Session {
+    let start = Instant::now();
+    let mut session = Session {
+        advertised: BTreeMap::new(),
+        subscribed: 0,
+        got: BTreeMap::new(),
+        order: Vec::new(),
+        closed: false,
+    };
+    let mut subscriptions: BTreeMap<u32, String> = BTreeMap::new();
+    while start.elapsed() < DEADLINE {
+        let msg = match ws.read() {
+            Ok(m) => m,
+            Err(tungstenite::Error::Io(e))
+                if matches!(
+                    e.kind(),
+                    std::io::ErrorKind::WouldBlock | std::io::ErrorKind::TimedOut
+                ) =>
+            {
+                continue
+            }
+            // The server stopped at the end of the run.
+            Err(_) => {
+                session.closed = true;
+                break;
+            }
+        };
+        match msg {
+            Message::Text(text) => {
+                let v: Value = serde_json::from_str(&text).unwrap();
+                if v["op"] != "advertise" {
+                    continue;
+                }
+                let mut subscribe = Vec::new();
+                for c in v["channels"].as_array().unwrap() {
+                    let topic = c["topic"].as_str().unwrap().to_string();
+                    let id = c["id"].as_u64().unwrap();
+                    let schema_name = c["schemaName"].as_str().unwrap().to_string();
+                    if topics.contains(&topic.as_str()) {
+                        let sub = subscriptions.len() as u32 + 1;
+                        subscriptions.insert(sub, topic.clone());
+                        subscribe.push(json!({"id": sub, "channelId": id}));
+                    }
+                    session
+                        .advertised
+                        .insert(topic, (id, schema_name, channel_decoder(c)));
+                }
+                if !subscribe.is_empty() {
+                    let op = json!({"op": "subscribe", "subscriptions": subscribe});
+                    ws.send(Message::Text(op.to_string().into())).unwrap();
+                }
+            }
+            Message::Binary(bytes) => {
+                // opcode 1: message data = u32 subscription id, u64 log time, payload.
+                if bytes.first() != Some(&1) {
+                    continue;
+                }
+                let sub = u32::from_le_bytes(bytes[1..5].try_into().unwrap());
+                let log_time = u64::from_le_bytes(bytes[5..13].try_into().unwrap());
+                let topic = subscriptions[&sub].clone();
+                let payload = bytes[13..].to_vec();
+                session
+                    .got
+                    .entry(topic.clone())
+                    .or_default()
+                    .push((log_time, payload.clone()));
+                session.order.push((topic, log_time, payload));
+            }
+            Message::Close(_) => {
+                session.closed = true;
+                break;
+            }
+            _ => {}
+        }
+    }
+    session.subscribed = subscriptions.len();
+    session
 }
 
 /// The child's exit status, killing it after the deadline.
@@ -448,67 +482,12 @@ fn a_client_joining_an_experiment_mid_run_gets_the_rest_of_it() {
     std::thread::sleep(Duration::from_millis(1500));
     let mut ws = connect(&url);
 
-    let start = Instant::now();
-    let mut advertised: BTreeMap<String, (u64, String, Decoder)> = BTreeMap::new();
-    let mut subscriptions: BTreeMap<u32, String> = BTreeMap::new();
-    let mut got: BTreeMap<String, Vec<Stamped>> = BTreeMap::new();
-    let mut closed = false;
-    while start.elapsed() < DEADLINE {
-        let msg = match ws.read() {
-            Ok(m) => m,
-            Err(tungstenite::Error::Io(e))
-                if matches!(
-                    e.kind(),
-                    std::io::ErrorKind::WouldBlock | std::io::ErrorKind::TimedOut
-                ) =>
-            {
-                continue
-            }
-            Err(_) => {
-                closed = true;
-                break;
-            }
-        };
-        match msg {
-            Message::Text(text) => {
-                let v: Value = serde_json::from_str(&text).unwrap();
-                if v["op"] != "advertise" {
-                    continue;
-                }
-                let mut subscribe = Vec::new();
-                for c in v["channels"].as_array().unwrap() {
-                    let topic = c["topic"].as_str().unwrap().to_string();
-                    let id = c["id"].as_u64().unwrap();
-                    let schema_name = c["schemaName"].as_str().unwrap().to_string();
-                    if JOIN_TOPICS.contains(&topic.as_str()) {
-                        let sub = subscriptions.len() as u32 + 1;
-                        subscriptions.insert(sub, topic.clone());
-                        subscribe.push(json!({"id": sub, "channelId": id}));
-                    }
-                    advertised.insert(topic, (id, schema_name, channel_decoder(c)));
-                }
-                if !subscribe.is_empty() {
-                    let op = json!({"op": "subscribe", "subscriptions": subscribe});
-                    ws.send(Message::Text(op.to_string().into())).unwrap();
-                }
-            }
-            Message::Binary(bytes) => {
-                if bytes.first() != Some(&1) {
-                    continue;
-                }
-                let sub = u32::from_le_bytes(bytes[1..5].try_into().unwrap());
-                let log_time = u64::from_le_bytes(bytes[5..13].try_into().unwrap());
-                got.entry(subscriptions[&sub].clone())
-                    .or_default()
-                    .push((log_time, bytes[13..].to_vec()));
-            }
-            Message::Close(_) => {
-                closed = true;
-                break;
-            }
-            _ => {}
-        }
-    }
+    let Session {
+        advertised,
+        got,
+        closed,
+        ..
+    } = listen(&mut ws, &JOIN_TOPICS);
     let waited = wait(&mut child);
     let rest: Vec<String> = stderr.try_iter().collect();
     assert!(waited.success(), "the run failed: {}", rest.join("\n"));
