@@ -155,7 +155,7 @@ pub fn run(args: ReproduceArgs) -> Result<()> {
     plot::repr::figures(
         out,
         &repr.arenas.learning,
-        &ReprFigures::of(&repr.params, &repr.report.per_seed)?,
+        &ReprFigures::of(&repr.report.params, &repr.report.per_seed)?,
     )?;
     let (section, repr_brain) = repr.section(existing(out, &plot::repr::FIGURES));
     report.sections.push(section);

@@ -190,10 +190,8 @@ impl Out {
         if let Some(raw) = &self.file {
             log_raw(raw, bytes, ns);
         }
-        if let Some(raw) = &self.live {
-            // Without a subscribed client the SDK returns at once (no sink).
-            log_raw(raw, bytes, ns);
-        }
+        // Without a subscribed client the SDK returns at once (no sink).
+        self.log_live(bytes, ns);
     }
 
     fn log_live(&self, bytes: &[u8], ns: u64) {

@@ -18,11 +18,10 @@ use crate::sim::Arena;
 
 use super::{arena_path, Budget, TABLE_7_2, TABLE_7_3};
 
-/// Table 7.2's run: the arenas, the protocol and its report (every seed's result in it).
+/// Table 7.2's run: the arenas and its report (the protocol and every seed's result in it).
 pub struct ReprRun {
     pub budget: Budget,
     pub arenas: ReprArenas,
-    pub params: ReprExperimentParams,
     pub report: ReprReport,
 }
 
@@ -47,7 +46,6 @@ pub fn representation(b: Budget) -> Result<ReprRun> {
     Ok(ReprRun {
         budget: b,
         arenas,
-        params,
         report,
     })
 }
@@ -56,9 +54,9 @@ impl ReprRun {
     /// The section, with `figures` (Figs. 7.13–7.17), and the first seed's learned brain.
     pub fn section(self, figures: Vec<Figure>) -> (Section, Option<RepresentationBrain>) {
         let b = self.budget;
-        let params = self.params;
         let brain = self.report.per_seed.first().and_then(|r| r.brain.clone());
         let r = self.report;
+        let params = &r.params;
         let t = &r.table_7_2;
         let cell = |p: &PhaseStats| {
             (
