@@ -229,8 +229,6 @@ struct Session {
     advertised: BTreeMap<String, (u64, String, Decoder)>,
     /// How many of the asked topics were subscribed.
     subscribed: usize,
-    /// Each subscribed topic's messages, in arrival order: (log time ns, payload).
-    got: BTreeMap<String, Vec<Stamped>>,
     /// Every message in arrival order across topics.
     order: Vec<Logged>,
     /// The server closed the connection (the run ended).
@@ -243,7 +241,6 @@ fn listen(ws: &mut WebSocket<MaybeTlsStream<TcpStream>>, topics: &[&str]) -> Ses
     let mut session = Session {
         advertised: BTreeMap::new(),
         subscribed: 0,
-        got: BTreeMap::new(),
         order: Vec::new(),
         closed: false,
     };
@@ -298,13 +295,7 @@ fn listen(ws: &mut WebSocket<MaybeTlsStream<TcpStream>>, topics: &[&str]) -> Ses
                 let sub = u32::from_le_bytes(bytes[1..5].try_into().unwrap());
                 let log_time = u64::from_le_bytes(bytes[5..13].try_into().unwrap());
                 let topic = subscriptions[&sub].clone();
-                let payload = bytes[13..].to_vec();
-                session
-                    .got
-                    .entry(topic.clone())
-                    .or_default()
-                    .push((log_time, payload.clone()));
-                session.order.push((topic, log_time, payload));
+                session.order.push((topic, log_time, bytes[13..].to_vec()));
             }
             Message::Close(_) => {
                 session.closed = true;
@@ -315,6 +306,19 @@ fn listen(ws: &mut WebSocket<MaybeTlsStream<TcpStream>>, topics: &[&str]) -> Ses
     }
     session.subscribed = subscriptions.len();
     session
+}
+
+impl Session {
+    /// Each subscribed topic's messages, in arrival order: (log time ns, payload).
+    fn by_topic(&self) -> BTreeMap<String, Vec<Stamped>> {
+        let mut got: BTreeMap<String, Vec<Stamped>> = BTreeMap::new();
+        for (topic, ns, payload) in &self.order {
+            got.entry(topic.clone())
+                .or_default()
+                .push((*ns, payload.clone()));
+        }
+        got
+    }
 }
 
 /// The child's exit status, killing it after the deadline.
@@ -482,12 +486,11 @@ fn a_client_joining_an_experiment_mid_run_gets_the_rest_of_it() {
     std::thread::sleep(Duration::from_millis(1500));
     let mut ws = connect(&url);
 
+    let session = listen(&mut ws, &JOIN_TOPICS);
+    let got = session.by_topic();
     let Session {
-        advertised,
-        got,
-        closed,
-        ..
-    } = listen(&mut ws, &JOIN_TOPICS);
+        advertised, closed, ..
+    } = session;
     let waited = wait(&mut child);
     let rest: Vec<String> = stderr.try_iter().collect();
     assert!(waited.success(), "the run failed: {}", rest.join("\n"));
