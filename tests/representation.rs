@@ -185,7 +185,7 @@ fn context_lowers_phase_3_nsteps_in_the_gated_arena() {
         record: None,
     };
     let seeds: Vec<u64> = (1..=SEEDS).collect();
-    let results = run_seeds(&arenas, &params, &seeds, None, &|_| {}).unwrap();
+    let results = run_seeds(&arenas, &params, &seeds, None, &|| {}).unwrap();
     let pairs: Vec<(f64, f64)> = results
         .per_seed
         .iter()

@@ -28,7 +28,7 @@ fn learned_beats_fixed_and_random_on_both_metrics() {
         &SparkProtocolParams::default(),
         None,
         &SEEDS,
-        &|_| {},
+        &|| {},
     )
     .unwrap();
     let t = &report.table_7_3;

@@ -270,7 +270,7 @@ pub fn execute(a: RepresentationArgs) -> Result<super::Outcome<ReprReport>> {
         }
         pb
     });
-    let on_progress = |_done: u64| {
+    let on_progress = || {
         if let Some(pb) = &progress {
             pb.inc(1);
         }

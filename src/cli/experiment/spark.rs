@@ -241,7 +241,7 @@ pub fn execute(args: SparkArgs) -> Result<super::Outcome<SparkReport>> {
         bar.set_message(format!("learning, {} seed(s)", seeds.len()));
         bar
     });
-    let progress = |_done: u64| {
+    let progress = || {
         if let Some(b) = &bar {
             b.inc(1);
         }

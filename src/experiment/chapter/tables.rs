@@ -42,7 +42,7 @@ pub fn representation(b: Budget) -> Result<ReprRun> {
         ReprExperimentParams::default()
     };
     let seeds: Vec<u64> = (1..=b.seeds).collect();
-    let report = run_repr_seeds(&arenas, &params, &seeds, None, &|_| {})?;
+    let report = run_repr_seeds(&arenas, &params, &seeds, None, &|| {})?;
     Ok(ReprRun {
         budget: b,
         arenas,
@@ -209,7 +209,7 @@ pub fn spark(b: Budget) -> Result<SparkRun> {
         SparkProtocolParams::default()
     };
     let seeds: Vec<u64> = (1..=b.seeds).collect();
-    let report = run_spark_seeds(&arenas, &params, None, &seeds, &|_| {})?;
+    let report = run_spark_seeds(&arenas, &params, None, &seeds, &|| {})?;
     Ok(SparkRun {
         budget: b,
         arenas,

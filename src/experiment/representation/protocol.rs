@@ -1,5 +1,4 @@
 use std::path::PathBuf;
-use std::sync::atomic::{AtomicU64, Ordering};
 
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -286,21 +285,19 @@ pub fn run_seed(
 }
 
 /// Run every seed in parallel (rayon) and summarise them ([`ReprReport::per_seed`] in seed
-/// order), as [`crate::experiment::spark::run_seeds`] does. `progress` is called with the
-/// cycles done so far (all seeds) after every cycle of any seed.
+/// order), as [`crate::experiment::spark::run_seeds`] does. `progress` is called after
+/// every cycle of any seed.
 pub fn run_seeds(
     arenas: &ReprArenas,
     params: &ReprExperimentParams,
     seeds: &[u64],
     loaded: Option<&RepresentationBrain>,
-    progress: &(dyn Fn(u64) + Sync),
+    progress: &(dyn Fn() + Sync),
 ) -> Result<ReprReport> {
     if seeds.is_empty() {
         return Err(Error::InvalidParam("give at least one seed".into()));
     }
     params.validate(loaded.is_none())?;
-    let done = AtomicU64::new(0);
-    let tick = || progress(done.fetch_add(1, Ordering::Relaxed) + 1);
     let resized;
     let arenas = match params.visibility_radius_px {
         Some(r) => {
@@ -311,7 +308,7 @@ pub fn run_seeds(
     };
     let results: Vec<SeedResult> = seeds
         .par_iter()
-        .map(|&s| run_seed(arenas, params, s, loaded, &tick))
+        .map(|&s| run_seed(arenas, params, s, loaded, progress))
         .collect::<Result<_>>()?;
     Ok(super::report(params, results))
 }

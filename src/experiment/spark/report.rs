@@ -1,5 +1,3 @@
-use std::sync::atomic::{AtomicU64, Ordering};
-
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
@@ -183,25 +181,24 @@ pub fn report(runs: Vec<SeedRun>, test_every_actions: u64, elapsed_s: f64) -> Sp
 }
 
 /// Run the protocol for every seed in parallel (rayon), each from a fresh brain or from
-/// `initial`. The first seed keeps the figures' data. `progress` is called after every learning target of any seed.
+/// `initial`. The first seed keeps the figures' data. `progress` is called after every
+/// learning target of any seed.
 pub fn run_seeds(
     arenas: &SparkArenas,
     params: &SparkProtocolParams,
     initial: Option<&SparkBrain>,
     seeds: &[u64],
-    progress: &(dyn Fn(u64) + Sync),
+    progress: &(dyn Fn() + Sync),
 ) -> Result<SparkReport> {
     params.validate()?;
     if seeds.is_empty() {
         return Err(Error::InvalidParam("at least one seed".into()));
     }
     let start = std::time::Instant::now();
-    let done = AtomicU64::new(0);
-    let tick = || progress(done.fetch_add(1, Ordering::Relaxed) + 1);
     let runs: Result<Vec<SeedRun>> = seeds
         .par_iter()
         .enumerate()
-        .map(|(i, &seed)| run_seed_from(arenas, params, initial, seed, i == 0, &tick))
+        .map(|(i, &seed)| run_seed_from(arenas, params, initial, seed, i == 0, progress))
         .collect();
     Ok(report(
         runs?,
