@@ -77,6 +77,38 @@ fn a_frozen_brain_does_not_change_but_still_drives() {
 }
 
 #[test]
+fn pinned_steps_are_counted_by_kind_and_the_stop_world_pins_the_search() {
+    use spark_rover::experiment::representation::test as test_phase;
+    use spark_rover::sim::{ContactResponse, WorldParams};
+    let stop = ReprExperimentParams {
+        learning_cycles: 50,
+        test_cycles: 20,
+        ..Default::default()
+    };
+    let slide = ReprExperimentParams {
+        world: WorldParams {
+            contact: ContactResponse::Slide,
+            ..Default::default()
+        },
+        ..stop.clone()
+    };
+    let a = arena("representation-learning.ron");
+    let (brain, _) = learn(&a, &stop, 3, &|| {}, None).unwrap();
+    let share = |p: &ReprExperimentParams| {
+        let r = test_phase(&a, &brain, false, p, 4, 0, &|| {}, None).unwrap();
+        assert!(r.pinned_search <= r.search, "{r:?}");
+        assert!(r.pinned_driven <= r.patterns_emerged + r.from_memory);
+        r.pinned_search as f64 / r.search.max(1) as f64
+    };
+    let (s_stop, s_slide) = (share(&stop), share(&slide));
+    // At 16 seeds × 100 cycles: 54 % against 12 % (docs/table-7-2.md).
+    assert!(
+        s_stop > 0.3 && s_slide < 0.25,
+        "pinned share of the search: stop {s_stop:.3}, slide {s_slide:.3}"
+    );
+}
+
+#[test]
 fn experiment_json_has_the_issue_shape() {
     let dir = tempfile::tempdir().unwrap();
     let brain = dir.path().join("b.ron");

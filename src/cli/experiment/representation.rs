@@ -350,6 +350,17 @@ fn print_table(r: &ReprReport) {
     row("Nsteps", &|c| format!("{:.1}", c.nsteps));
     row("Pnew", &|c| format!("{:.3}", c.pnew));
     row("failures", &|c| c.failures.to_string());
+    row("pinned", &|c| {
+        format!(
+            "{:.0} % / {:.0} %",
+            100.0 * c.pinned_search,
+            100.0 * c.pinned_driven
+        )
+    });
+    println!(
+        "  (pinned: the share of the random-search / pattern- and memory-driven steps that moved the rover less than {} px)",
+        crate::experiment::representation::PIN_STEP_PX
+    );
     let windows = |c: &crate::experiment::representation::PhaseStats| {
         c.pnew_per_window
             .iter()

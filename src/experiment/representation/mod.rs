@@ -18,7 +18,9 @@ mod phases;
 mod protocol;
 mod report;
 
-pub use phases::{CycleLog, PhaseRecording, PhaseRun, ReprExperimentParams, TrajectoryPoint};
+pub use phases::{
+    CycleLog, PhaseRecording, PhaseRun, ReprExperimentParams, TrajectoryPoint, PIN_STEP_PX,
+};
 pub use protocol::{
     baseline, cycles_per_seed, learn, learned_basins, run_seed, run_seeds, sweep_inputs, test,
     ReprArenas, SeedResult,

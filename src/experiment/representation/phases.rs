@@ -94,6 +94,10 @@ pub struct TrajectoryPoint {
     pub code: Option<u64>,
 }
 
+/// A step that asks for at least this many px and moves the rover less is pinned
+/// ([`PhaseRun::pinned_search`]).
+pub const PIN_STEP_PX: f32 = 1.0;
+
 /// One run of cycles.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct PhaseRun {
@@ -115,6 +119,14 @@ pub struct PhaseRun {
     /// Iterations a pattern emerged and drove the action.
     #[serde(default)]
     pub patterns_emerged: u64,
+    /// Random-search iterations that were pinned: the step asked for at least
+    /// [`PIN_STEP_PX`] and the rover moved less than that (against a wall or obstacle, in the
+    /// world of SPEC §8 where a step stops where it touches).
+    #[serde(default)]
+    pub pinned_search: u64,
+    /// Pattern- or memory-driven iterations that were pinned (as [`PhaseRun::pinned_search`]).
+    #[serde(default)]
+    pub pinned_driven: u64,
     /// What the memory block did in this run (promotions, replays, successes, failures,
     /// clearings).
     pub memory: MemoryStats,
@@ -221,6 +233,7 @@ pub(super) fn run_cycles(
     };
     let m0 = memory_stats(driver);
     let mut tick_loop = TickLoop::new(&world);
+    let (mut pinned_search, mut pinned_driven) = (0u64, 0u64);
     for k in 0..cycles {
         if tick_loop.stop_requested() {
             break;
@@ -230,7 +243,23 @@ pub(super) fn run_cycles(
         let mut reached = false;
         let mut traj = Vec::new();
         while n < cap && !tick_loop.stop_requested() {
-            let (_, out) = tick_loop.tick(&mut world, driver.controller(), rec.observer())?;
+            let (cmd, out) = tick_loop.tick(&mut world, driver.controller(), rec.observer())?;
+            let from = tick_loop.observation().pose;
+            let moved = (out.pose.x_px - from.x_px).hypot(out.pose.y_px - from.y_px);
+            if cmd.step_px >= PIN_STEP_PX && moved < PIN_STEP_PX {
+                // Random search: no pattern and not the memory (the random baseline is all search).
+                let search = match driver {
+                    Driver::Brain(c) => c
+                        .last_step()
+                        .is_none_or(|s| s.code.is_none() && !s.from_memory),
+                    Driver::Random(_) => true,
+                };
+                if search {
+                    pinned_search += 1;
+                } else {
+                    pinned_driven += 1;
+                }
+            }
             if k < record {
                 // The pose the controller acted from and the pattern it perceived there.
                 let code = match driver {
@@ -290,6 +319,8 @@ pub(super) fn run_cycles(
         from_memory: c1.from_memory - c0.from_memory,
         search: c1.search - c0.search,
         patterns_emerged: c1.patterns_emerged - c0.patterns_emerged,
+        pinned_search,
+        pinned_driven,
         memory: MemoryStats {
             promotions: m1.promotions - m0.promotions,
             replays: m1.replays - m0.replays,

@@ -19,6 +19,22 @@ pub struct PhaseStats {
     pub pnew_per_window: Vec<MeanCi>,
     /// Cycles cut at the cap, summed over seeds.
     pub failures: u64,
+    /// The share of the random-search iterations that were pinned (a step that moved the
+    /// rover less than [`super::PIN_STEP_PX`]), pooled over seeds.
+    #[serde(default)]
+    pub pinned_search: f64,
+    /// The share of the pattern- and memory-driven iterations that were pinned, pooled.
+    #[serde(default)]
+    pub pinned_driven: f64,
+}
+
+/// `part` over `whole`, 0 when `whole` is 0.
+fn share(part: u64, whole: u64) -> f64 {
+    if whole == 0 {
+        0.0
+    } else {
+        part as f64 / whole as f64
+    }
 }
 
 fn stats(runs: &[&PhaseRun]) -> PhaseStats {
@@ -36,6 +52,16 @@ fn stats(runs: &[&PhaseRun]) -> PhaseStats {
             })
             .collect(),
         failures: runs.iter().map(|r| r.failures).sum(),
+        pinned_search: share(
+            runs.iter().map(|r| r.pinned_search).sum(),
+            runs.iter().map(|r| r.search).sum(),
+        ),
+        pinned_driven: share(
+            runs.iter().map(|r| r.pinned_driven).sum(),
+            runs.iter()
+                .map(|r| r.patterns_emerged + r.from_memory)
+                .sum(),
+        ),
     }
 }
 
