@@ -111,7 +111,11 @@ impl ReprRun {
             "{} seeds, {} learning cycles, {} test cycles per phase; mean ± 95 % CI.\n\n{}\n\
              Untrained baseline (random actions): Nsteps {:.1} in phase 2, {:.1} in phase 3. \
              New patterns per cycle: first 50 cycles {}, last 200 {}. Basins of the Right × Left \
-             sweep: {:.1} before learning, {:.1} after (the chapter: 39 → 15).",
+             sweep: {:.1} before learning, {:.1} after (the chapter: 39 → 15). Pinned steps \
+             (a step of at least 1 px that moved the rover less than 1 px, against a wall or an \
+             obstacle): {:.0} % of the phase-2 random-search steps, {:.0} % of the phase-3 \
+             pattern- and memory-driven steps; with the contextual layer the memory drives \
+             {:.1} % of the phase-2 and {:.1} % of the phase-3 iterations.",
             r.seeds.len(),
             params.learning_cycles,
             params.test_cycles,
@@ -132,6 +136,10 @@ impl ReprRun {
             learning.map_or("—".into(), |l| format!("{:.3}", l.pnew_last_200)),
             r.basins.before,
             r.basins.after,
+            100.0 * t.phase2.no_context.pinned_search,
+            100.0 * t.phase3.no_context.pinned_driven,
+            100.0 * t.phase2.context.from_memory,
+            100.0 * t.phase3.context.from_memory,
         );
         let learns = falls.is_some_and(|(a, z)| z <= a / 5.0)
             && r.basins.after < r.basins.before
@@ -140,7 +148,9 @@ impl ReprRun {
             "{}: new patterns per cycle go from {} to {} (first 50 vs last 200 cycles), the \
              basins from {:.0} to {:.0}, and phase-2 Nsteps is {:.2} of the untrained baseline's. \
              Our Nsteps are {:.1}× the chapter's in phase 2, and the contextual layer {} phase-3 \
-             Nsteps ({:.1} → {:.1}, lower in {} of {} seeds), where the chapter found 176 → 135.",
+             Nsteps ({:.1} → {:.1}, lower in {} of {} seeds), where the chapter found 176 → 135: \
+             {:.0} % of our phase-2 search steps are pinned against a wall or an obstacle, and in phase 3 the \
+             memory drives only {:.1} % of the iterations.",
             if learns {
                 "Learning works as in the chapter"
             } else {
@@ -161,6 +171,8 @@ impl ReprRun {
             t.phase3.context.nsteps.mean,
             acc.phase3_paired_lower,
             acc.seeds,
+            100.0 * t.phase2.no_context.pinned_search,
+            100.0 * t.phase3.context.from_memory,
         );
         (
             Section {

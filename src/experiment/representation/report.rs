@@ -26,6 +26,9 @@ pub struct PhaseStats {
     /// The share of the pattern- and memory-driven iterations that were pinned, pooled.
     #[serde(default)]
     pub pinned_driven: f64,
+    /// The share of all iterations that the memory block drove, pooled over seeds.
+    #[serde(default)]
+    pub from_memory: f64,
 }
 
 /// `part` over `whole`, 0 when `whole` is 0.
@@ -60,6 +63,13 @@ fn stats(runs: &[&PhaseRun]) -> PhaseStats {
             runs.iter().map(|r| r.pinned_driven).sum(),
             runs.iter()
                 .map(|r| r.patterns_emerged + r.from_memory)
+                .sum(),
+        ),
+        from_memory: share(
+            runs.iter().map(|r| r.from_memory).sum(),
+            runs.iter()
+                .flat_map(|r| &r.cycles)
+                .map(|c| c.iterations)
                 .sum(),
         ),
     }
