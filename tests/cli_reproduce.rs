@@ -12,10 +12,12 @@ use common::bin;
 /// (under nextest every test is one), made where `reproduce` must make it (it does not exist
 /// yet), inside a temporary folder under the target folder (`CARGO_TARGET_TMPDIR`). The
 /// `TempDir` lives in a static, which is never dropped: the folder outlives the tests and is
-/// left there (`cargo clean` removes it), to look at after a failure.
+/// left there, to look at after a failure, until a later run more than an hour on removes it
+/// ([`remove_stale_reports`]).
 fn quick_report() -> &'static Path {
     static REPORT: OnceLock<(tempfile::TempDir, PathBuf)> = OnceLock::new();
     let (_, report) = REPORT.get_or_init(|| {
+        remove_stale_reports(Path::new(env!("CARGO_TARGET_TMPDIR")));
         let dir = tempfile::Builder::new()
             .prefix("cli_reproduce-")
             .tempdir_in(env!("CARGO_TARGET_TMPDIR"))
@@ -25,6 +27,28 @@ fn quick_report() -> &'static Path {
         (dir, report)
     });
     report
+}
+
+/// Remove the `cli_reproduce-*` folders of earlier runs last touched over an hour ago (a
+/// concurrent test process's folder is younger, so it is left alone).
+fn remove_stale_reports(tmp: &Path) {
+    let Ok(entries) = std::fs::read_dir(tmp) else {
+        return;
+    };
+    let hour = std::time::Duration::from_secs(3600);
+    for e in entries.flatten() {
+        let stale = e
+            .metadata()
+            .and_then(|m| m.modified())
+            .is_ok_and(|t| t.elapsed().is_ok_and(|age| age > hour));
+        if stale
+            && e.file_name()
+                .to_string_lossy()
+                .starts_with("cli_reproduce-")
+        {
+            let _ = std::fs::remove_dir_all(e.path());
+        }
+    }
 }
 
 #[test]
