@@ -204,10 +204,11 @@ fn experiment_json_has_the_issue_shape() {
 ///
 /// Ignored, not weakened: it held before main's no-sliding world (5f2e1d6, then seeds 0–7:
 /// 7 of 8 seeds, 326.7 → 204.5, 14 s) and does not on top of it (seeds 1–16: 10 of 16,
-/// 786.7 → 761.3), see docs/table-7-2.md. Run it with
+/// 786.7 → 761.3), nor in that sliding world over seeds 1–16 (`--contact slide`: 9 of 16,
+/// 402.2 → 433.3), see docs/table-7-2.md. Run it with
 /// `cargo test --release --test representation -- --ignored context_lowers`.
 #[test]
-#[ignore = "issue 13: the context effect does not hold on the no-sliding world (docs/table-7-2.md)"]
+#[ignore = "issue 13: the context effect does not hold, with or without sliding (docs/table-7-2.md)"]
 fn context_lowers_phase_3_nsteps_in_the_gated_arena() {
     const SEEDS: u64 = 8;
     let params = ReprExperimentParams::default();
