@@ -34,6 +34,10 @@ Examples:
 Phase 1 learns for --cycles cycles; phases 2 and 3 and the untrained baseline run --test-cycles
 cycles each. A cycle longer than --cycle-cap iterations is cut, counted as a failure and enters
 Nsteps at the cap. --seeds N runs seeds 1..=N (without --seed or --seeds: 1..=8), in parallel.
+The table's `pinned` row is the share of the random-search / pattern- and memory-driven steps
+that moved the rover less than 1 px (it stood against a wall or an obstacle); --json gives them
+per seed and phase (pinned_search, pinned_driven) beside search, patterns_emerged and
+from_memory (docs/table-7-2.md).
 
 --record-dir writes, per seed S, representation-learning-representation-seedS.mcap (phase 1),
 representation-{phase2,phase2-context,phase3,phase3-context}-representation-seedS.mcap and
