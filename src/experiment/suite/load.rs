@@ -63,6 +63,29 @@ pub(super) fn resolve(base: &Path, path: &Path) -> PathBuf {
     }
 }
 
+/// Read and parse the parameter file `p` (a RON `what`, resolved against `base`) of the
+/// suite `file`'s field `at`: the file's name as errors give it, and the parameters.
+fn params_file<T: DeserializeOwned>(
+    file: &Path,
+    base: &Path,
+    p: &Path,
+    at: String,
+    what: &str,
+) -> Result<(String, T)> {
+    let path = resolve(base, p);
+    let text = std::fs::read_to_string(&path).map_err(|e| {
+        bad(
+            file,
+            at.clone(),
+            format!("cannot read {}: {e}", path.display()),
+        )
+    })?;
+    let origin = path.display().to_string();
+    let params =
+        crate::control::brain_check::parse(&text, &origin, what).map_err(|e| bad(file, at, e))?;
+    Ok((origin, params))
+}
+
 /// A controller ready to be built for each seed.
 #[derive(Clone)]
 enum Prepared {
@@ -256,17 +279,6 @@ impl Suite {
         let c = &self.controllers[i];
         let at = |f: &str| format!("controllers[{i}].{f}");
         let frozen = c.frozen.unwrap_or(c.brain.is_some());
-        let from = |what: &str, p: &PathBuf| -> Result<(PathBuf, String)> {
-            let path = resolve(base, p);
-            let text = std::fs::read_to_string(&path).map_err(|e| {
-                bad(
-                    file,
-                    at(what),
-                    format!("cannot read {}: {e}", path.display()),
-                )
-            })?;
-            Ok((path, text))
-        };
         let prepared = match c.controller.as_str() {
             "basic" => Prepared::Basic,
             "random" => Prepared::Random,
@@ -275,13 +287,8 @@ impl Suite {
                     let path = resolve(base, p);
                     SparkBrain::load(&path).map_err(|e| bad(file, at("brain"), e))?
                 } else if let Some(p) = &c.params {
-                    let (path, text) = from("params", p)?;
-                    let params: SparkParams = crate::control::brain_check::parse(
-                        &text,
-                        &path.display().to_string(),
-                        "SPARK parameter file",
-                    )
-                    .map_err(|e| bad(file, at("params"), e))?;
+                    let (_, params): (_, SparkParams) =
+                        params_file(file, base, p, at("params"), "SPARK parameter file")?;
                     SparkBrain::new(params).map_err(|e| bad(file, at("params"), e))?
                 } else {
                     SparkBrain::new(SparkParams::default())?
@@ -296,16 +303,11 @@ impl Suite {
                     let path = resolve(base, p);
                     RepresentationBrain::load(&path).map_err(|e| bad(file, at("brain"), e))?
                 } else if let Some(p) = &c.params {
-                    let (path, text) = from("params", p)?;
-                    let params: RepresentationParams = crate::control::brain_check::parse(
-                        &text,
-                        &path.display().to_string(),
-                        "representation parameter file",
-                    )
-                    .map_err(|e| bad(file, at("params"), e))?;
+                    let (origin, params): (_, RepresentationParams) =
+                        params_file(file, base, p, at("params"), "representation parameter file")?;
                     let brain = RepresentationBrain::new(params);
                     brain
-                        .validate(&path.display().to_string())
+                        .validate(&origin)
                         .map_err(|e| bad(file, at("params"), e))?;
                     brain
                 } else {
