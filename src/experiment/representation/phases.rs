@@ -121,7 +121,8 @@ pub struct PhaseRun {
     pub patterns_emerged: u64,
     /// Random-search iterations that were pinned: the step asked for at least
     /// [`PIN_STEP_PX`] and the rover moved less than that (against a wall or obstacle, in the
-    /// world of SPEC §8 where a step stops where it touches).
+    /// world of SPEC §8 where a step stops where it touches). In the untrained baseline's runs
+    /// every step is a random action and counts here, though their `search` is 0.
     #[serde(default)]
     pub pinned_search: u64,
     /// Pattern- or memory-driven iterations that were pinned (as [`PhaseRun::pinned_search`]).
@@ -244,6 +245,7 @@ pub(super) fn run_cycles(
         let mut traj = Vec::new();
         while n < cap && !tick_loop.stop_requested() {
             let (cmd, out) = tick_loop.tick(&mut world, driver.controller(), rec.observer())?;
+            // The pose the controller acted from.
             let from = tick_loop.observation().pose;
             let moved = (out.pose.x_px - from.x_px).hypot(out.pose.y_px - from.y_px);
             if cmd.step_px >= PIN_STEP_PX && moved < PIN_STEP_PX {
@@ -266,10 +268,9 @@ pub(super) fn run_cycles(
                     Driver::Brain(c) => c.last_step().and_then(|s| s.code),
                     Driver::Random(_) => None,
                 };
-                let pose = tick_loop.observation().pose;
                 traj.push(TrajectoryPoint {
-                    x_px: pose.x_px,
-                    y_px: pose.y_px,
+                    x_px: from.x_px,
+                    y_px: from.y_px,
                     code,
                 });
             }
