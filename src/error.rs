@@ -1,7 +1,8 @@
 //! The crate's error type: every failure a user can cause is a typed error, never a panic.
 //!
-//! [`Error::exit_code`] tells `main` how to exit: 2 for bad input (parameters, files, arenas),
-//! 1 for a failure while working.
+//! [`Error::exit_code`] tells `main` how to exit: 2 for bad input (parameters, files, arenas,
+//! an output path that cannot be written), 1 for a failure while working (an I/O error, a full
+//! disk, a regression found); [`EXIT_CODES_HELP`] is that table for `--help`.
 
 use std::path::PathBuf;
 
@@ -11,9 +12,17 @@ pub enum Error {
     /// A parameter is out of its domain (NaN, infinite, zero where positive is required, …).
     #[error("invalid parameter: {0}")]
     InvalidParam(String),
-    /// An output path cannot be written.
+    /// An output path cannot be written (checked before any work: a missing or read-only
+    /// folder, a directory, a figure name that is not `.png` / `.svg`): bad input.
     #[error("cannot write {path}: {reason}")]
     Unwritable { path: PathBuf, reason: String },
+    /// Writing an output failed after its path was checked (a full disk, an I/O error): a
+    /// failure while working. Nothing is left under the final name.
+    #[error("writing {path} failed: {reason}")]
+    WriteFailed { path: PathBuf, reason: String },
+    /// Standard output cannot be written (`> /dev/full`, a closed terminal).
+    #[error("cannot write to standard output: {0}")]
+    Stdout(String),
     /// An output file exists and `--force` was not given.
     #[error("{path} already exists (use --force to overwrite)")]
     AlreadyExists { path: PathBuf },
@@ -71,11 +80,35 @@ impl Error {
             | Error::LiveAddress { .. }
             | Error::Arena(_)
             | Error::Suite { .. } => 2,
-            Error::Plot(_) | Error::Record(_) | Error::Regression(_) | Error::Io(_) => 1,
+            Error::Plot(_)
+            | Error::Record(_)
+            | Error::Regression(_)
+            | Error::Io(_)
+            | Error::WriteFailed { .. }
+            | Error::Stdout(_) => 1,
             Error::Interrupted(_) => crate::interrupt::exit_code().unwrap_or(130),
         }
     }
 }
+
+/// The exit codes, for the `--help` texts (`concat!`-able; [`EXIT_CODES_HELP`] as a constant).
+macro_rules! exit_codes_help {
+    () => {
+        "\
+Exit codes:
+  0    success
+  1    failure while working: an I/O error, a full disk, standard output not writable,
+       a regression check that found other counts
+  2    bad input: an invalid parameter, arena, brain, suite, golden file or recording, an
+       input that is not a regular file or is too large, an output that exists (without
+       --force) or whose folder is missing or read-only
+  130  stopped by SIGINT (Ctrl-C); 143 stopped by SIGTERM"
+    };
+}
+pub(crate) use exit_codes_help;
+
+/// [`exit_codes_help!`] as a constant.
+pub const EXIT_CODES_HELP: &str = exit_codes_help!();
 
 /// A shorthand for results of spark-rover operations.
 pub type Result<T, E = Error> = std::result::Result<T, E>;

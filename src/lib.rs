@@ -25,6 +25,7 @@ pub mod cnn;
 pub mod control;
 pub mod error;
 pub mod experiment;
+pub mod input;
 pub mod interrupt;
 pub mod output;
 pub mod perception;

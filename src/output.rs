@@ -39,6 +39,36 @@ fn unwritable(path: &Path, reason: impl std::fmt::Display) -> Error {
     }
 }
 
+/// A write to `path` that failed after its checks ([`Error::WriteFailed`], exit 1): a full
+/// disk, an I/O error.
+pub fn write_failed(path: &Path, reason: impl std::fmt::Display) -> Error {
+    Error::WriteFailed {
+        path: path.to_path_buf(),
+        reason: reason.to_string(),
+    }
+}
+
+/// An output folder that cannot be written into: bad input ([`Error::Unwritable`]) when the
+/// path is wrong (missing, read-only, not a folder), a failure ([`Error::WriteFailed`]) when the
+/// disk is full or fails.
+fn unwritable_io(path: &Path, e: std::io::Error) -> Error {
+    use std::io::ErrorKind::{QuotaExceeded, StorageFull};
+    match e.kind() {
+        StorageFull | QuotaExceeded => write_failed(path, e),
+        _ if e.raw_os_error() == Some(libc::EIO) => write_failed(path, e),
+        _ => unwritable(path, e),
+    }
+}
+
+/// The mode new output files are created with, before the umask: 0666, so that outputs follow
+/// the umask (0644 under 022) as every Unix tool's do; the temporary file keeps that mode when
+/// it is renamed onto the final name.
+#[cfg(unix)]
+fn output_permissions() -> std::fs::Permissions {
+    use std::os::unix::fs::PermissionsExt;
+    std::fs::Permissions::from_mode(0o666)
+}
+
 /// The folder `path` is written into (`.` for a bare file name).
 pub fn parent_of(path: &Path) -> PathBuf {
     match path.parent() {
@@ -84,7 +114,7 @@ pub fn check_file(path: &Path, force: bool) -> Result<()> {
     tempfile::Builder::new()
         .prefix(".spark-rover-probe.")
         .tempfile_in(&dir)
-        .map_err(|e| unwritable(path, e))?;
+        .map_err(|e| unwritable_io(path, e))?;
     Ok(())
 }
 
@@ -206,18 +236,21 @@ pub fn temp_file_keeping_extension(path: &Path) -> Result<tempfile::NamedTempFil
 }
 
 fn temp_file_with_suffix(path: &Path, suffix: &str) -> Result<tempfile::NamedTempFile> {
-    tempfile::Builder::new()
-        .prefix(&partial_prefix(path)?)
-        .suffix(suffix)
+    let prefix = partial_prefix(path)?;
+    let mut builder = tempfile::Builder::new();
+    builder.prefix(&prefix).suffix(suffix);
+    #[cfg(unix)]
+    builder.permissions(output_permissions());
+    builder
         .tempfile_in(parent_of(path))
-        .map_err(|e| unwritable(path, e))
+        .map_err(|e| write_failed(path, e))
 }
 
 /// A uniquely named temporary file beside `path` that the caller deletes or renames itself
 /// (a recording's writer thread owns the file): its open handle and its path.
 pub fn temp_file_kept(path: &Path) -> Result<(File, PathBuf)> {
     let (file, tmp) = temp_file(path)?.into_parts();
-    let kept = tmp.keep().map_err(|e| unwritable(path, e))?;
+    let kept = tmp.keep().map_err(|e| write_failed(path, e))?;
     Ok((file, kept))
 }
 
@@ -258,14 +291,14 @@ pub fn persist(tmp: tempfile::TempPath, path: &Path, force: bool) -> Result<()> 
                 path: path.to_path_buf(),
             }
         } else {
-            unwritable(path, e.error)
+            write_failed(path, e.error)
         }
     })
 }
 
 /// [`persist`] for a temporary file made by [`temp_file_kept`].
 pub fn persist_kept(tmp: &Path, path: &Path, force: bool) -> Result<()> {
-    let tmp = tempfile::TempPath::try_from_path(tmp).map_err(|e| unwritable(path, e))?;
+    let tmp = tempfile::TempPath::try_from_path(tmp).map_err(|e| write_failed(path, e))?;
     persist(tmp, path, force)
 }
 
@@ -277,19 +310,105 @@ pub fn write_atomic(path: &Path, force: bool, bytes: &[u8]) -> Result<()> {
     tmp.write_all(bytes)
         .and_then(|()| tmp.flush())
         .and_then(|()| tmp.as_file().sync_data())
-        .map_err(|e| unwritable(path, e))?;
+        .map_err(|e| write_failed(path, e))?;
     persist(tmp.into_temp_path(), path, force)
+}
+
+/// Where the result of an interrupted run goes instead of `path` (`b.ron` →
+/// `b.interrupted.ron`): beside it, under a name that says so, so that an interrupted run
+/// never replaces a complete output.
+pub fn interrupted_name(path: &Path) -> PathBuf {
+    let stem = path.file_stem().map(|s| s.to_string_lossy().into_owned());
+    let name = match (stem, path.extension()) {
+        (Some(stem), Some(ext)) => format!("{stem}.interrupted.{}", ext.to_string_lossy()),
+        (Some(stem), None) => format!("{stem}.interrupted"),
+        _ => "interrupted".to_string(),
+    };
+    path.with_file_name(name)
+}
+
+/// A set of output files written as one unit (a reproduction, an experiment's figures): drawn
+/// into a private staging folder inside the target folder (`.spark-rover-staging.XXXXXX.partial`),
+/// then moved onto their final names only by [`Staged::commit`], once all of them are complete.
+/// A failed or interrupted run drops it, which deletes the staging folder: the files of an
+/// earlier run are left as they were.
+#[derive(Debug)]
+pub struct Staged {
+    dir: tempfile::TempDir,
+    target: PathBuf,
+    force: bool,
+}
+
+impl Staged {
+    /// Stage files for the folder `target` (created if missing); `force` lets the commit
+    /// replace existing files.
+    pub fn new(target: &Path, force: bool) -> Result<Self> {
+        std::fs::create_dir_all(target).map_err(|e| unwritable_io(target, e))?;
+        let dir = tempfile::Builder::new()
+            .prefix(".spark-rover-staging.")
+            .suffix(".partial")
+            .tempdir_in(target)
+            .map_err(|e| unwritable_io(target, e))?;
+        Ok(Self {
+            dir,
+            target: target.to_path_buf(),
+            force,
+        })
+    }
+
+    /// The staging folder: write the files here, under their final names.
+    pub fn path(&self) -> &Path {
+        self.dir.path()
+    }
+
+    /// The final folder.
+    pub fn target(&self) -> &Path {
+        &self.target
+    }
+
+    /// Move every staged file onto its final name in the target folder, the files named in
+    /// `last` after the others (a report after its figures). Without `force`, if any final
+    /// name exists (another run's file), nothing is moved and the result is
+    /// [`Error::AlreadyExists`]. Returns the final paths.
+    pub fn commit(self, last: &[&str]) -> Result<Vec<PathBuf>> {
+        let read = std::fs::read_dir(self.dir.path()).map_err(|e| write_failed(&self.target, e))?;
+        let mut names: Vec<OsString> = Vec::new();
+        for entry in read {
+            let entry = entry.map_err(|e| write_failed(&self.target, e))?;
+            if entry.file_type().is_ok_and(|t| t.is_file()) {
+                names.push(entry.file_name());
+            }
+        }
+        names.sort_by_key(|n| {
+            let rank = last
+                .iter()
+                .position(|l| n.as_os_str() == std::ffi::OsStr::new(l));
+            (rank.map_or(0, |r| r + 1), n.clone())
+        });
+        if !self.force {
+            if let Some(n) = names.iter().find(|n| self.target.join(n).exists()) {
+                return Err(Error::AlreadyExists {
+                    path: self.target.join(n),
+                });
+            }
+        }
+        let mut done = Vec::new();
+        for n in names {
+            let from = tempfile::TempPath::try_from_path(self.dir.path().join(&n))
+                .map_err(|e| write_failed(&self.target, e))?;
+            let to = self.target.join(&n);
+            persist(from, &to, self.force)?;
+            done.push(to);
+        }
+        Ok(done)
+    }
 }
 
 /// Create the output folder `dir` if missing and prove it writable, before any work starts.
 pub fn prepare_dir(dir: &std::path::Path) -> Result<()> {
-    let unwritable = |e: std::io::Error| crate::Error::Unwritable {
-        path: dir.to_path_buf(),
-        reason: e.to_string(),
-    };
-    std::fs::create_dir_all(dir).map_err(unwritable)?;
+    std::fs::create_dir_all(dir).map_err(|e| unwritable_io(dir, e))?;
     let probe = dir.join(format!(".spark-rover-probe-{}", std::process::id()));
-    std::fs::write(&probe, b"").map_err(unwritable)?;
+    std::fs::write(&probe, b"").map_err(|e| unwritable_io(dir, e))?;
     let _ = std::fs::remove_file(probe);
     Ok(())
 }

@@ -15,16 +15,16 @@ pub fn to_string<T: Serialize>(value: &T) -> Result<String> {
 }
 
 /// Write `value` to `path` as RON, through a uniquely named temporary file renamed at the end
-/// ([`crate::output::write_atomic`]); replaces an existing file (the command line checked the
-/// path against `--force` before any work).
-pub fn save<T: Serialize>(path: &Path, value: &T) -> Result<()> {
+/// ([`crate::output::write_atomic`]); an existing file (another run's, written since the
+/// command line checked the path) is replaced only if `force`.
+pub fn save<T: Serialize>(path: &Path, force: bool, value: &T) -> Result<()> {
     let text = to_string(value)?;
-    crate::output::write_atomic(path, true, text.as_bytes())
+    crate::output::write_atomic(path, force, text.as_bytes())
 }
 
 /// The text of the file `path` ([`Error::Unreadable`] if it cannot be read).
 pub fn read(path: &Path) -> Result<String> {
-    std::fs::read_to_string(path).map_err(|source| Error::Unreadable {
+    crate::input::read_text(path).map_err(|source| Error::Unreadable {
         path: path.to_path_buf(),
         source,
     })
@@ -46,7 +46,7 @@ mod tests {
     fn round_trip_and_errors() {
         let dir = tempfile::tempdir().unwrap();
         let p = dir.path().join("v.ron");
-        super::save(&p, &vec![1.5f64, -2.0]).unwrap();
+        super::save(&p, false, &vec![1.5f64, -2.0]).unwrap();
         assert_eq!(
             super::load::<Vec<f64>>(&p, "list").unwrap(),
             vec![1.5, -2.0]
@@ -57,6 +57,6 @@ mod tests {
         let e = super::load::<Vec<f64>>(&p, "list").unwrap_err().to_string();
         assert!(e.contains("not a list"), "{e}");
         assert!(super::load::<Vec<f64>>(&dir.path().join("none.ron"), "list").is_err());
-        assert!(super::save(&dir.path().join("no/such/dir.ron"), &1).is_err());
+        assert!(super::save(&dir.path().join("no/such/dir.ron"), false, &1).is_err());
     }
 }

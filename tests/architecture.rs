@@ -6,7 +6,7 @@ use std::path::Path;
 
 /// module → the crate modules it may use (ARCHITECTURE.md, "Module graph").
 fn allowed() -> BTreeMap<&'static str, Vec<&'static str>> {
-    let foundation = ["error", "interrupt", "output", "ronfile", "rng"];
+    let foundation = ["error", "input", "interrupt", "output", "ronfile", "rng"];
     let mut m = BTreeMap::new();
     m.insert(
         "plot",
@@ -24,6 +24,7 @@ fn allowed() -> BTreeMap<&'static str, Vec<&'static str>> {
             "error",
             "interrupt",
             "output",
+            "input",
         ],
     );
     m.insert(
@@ -35,6 +36,7 @@ fn allowed() -> BTreeMap<&'static str, Vec<&'static str>> {
             "error",
             "interrupt",
             "output",
+            "input",
         ],
     );
     m.insert(
@@ -49,16 +51,18 @@ fn allowed() -> BTreeMap<&'static str, Vec<&'static str>> {
             "interrupt",
             "output",
             "ronfile",
+            "input",
         ],
     );
     m.insert("behaviour", vec!["perception", "sim", "error"]);
     m.insert("cnn", vec!["rng", "error"]);
-    m.insert("sim", vec!["rng"]);
+    m.insert("sim", vec!["rng", "input"]);
     m.insert("perception", vec![]);
     m.insert("error", vec!["interrupt", "sim"]);
     m.insert("interrupt", vec!["error"]);
     m.insert("output", vec!["error"]);
-    m.insert("ronfile", vec!["error", "output"]);
+    m.insert("ronfile", vec!["error", "output", "input"]);
+    m.insert("input", vec![]);
     m.insert("rng", vec![]);
     for f in foundation {
         assert!(m.contains_key(f));

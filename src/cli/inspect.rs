@@ -38,7 +38,7 @@ pub fn run(args: InspectArgs) -> Result<()> {
     if args.json {
         super::print_json(&report)
     } else {
-        print!("{report}");
+        out!("{report}");
         Ok(())
     }
 }

@@ -29,8 +29,11 @@ Examples:
 
 The golden file (JSON) holds the settings (arena and brain paths relative to its folder) and,
 per arena/controller/seed, the ticks, targets reached, collisions (actions in contact) and
-contact starts. Exit codes: 0 the counts agree (or blessed), 1 they differ (each difference is
-printed), 2 bad input (a bad suite names its file and field)."
+contact starts. Blessing is the explicit overwrite: `bless` and `--bless` replace an existing
+golden file without --force (that is what they are for; keep the golden file under version
+control to see what changed). It is written under a temporary name and renamed when complete.
+Exit codes: 0 the counts agree (or blessed), 1 they differ (each difference is printed) or a
+write failed, 2 bad input (a bad suite names its file and field)."
 )]
 pub struct RegressArgs {
     /// bless | check a suite file.
@@ -68,7 +71,12 @@ pub struct RegressArgs {
 /// `regress bless|check --suite FILE.ron`.
 #[derive(Debug, Subcommand)]
 pub enum SuiteCommand {
-    /// Run every episode of a suite and write their counts to its golden file (replacing it).
+    /// Run every episode of a suite and write their counts to its golden file (replacing it:
+    /// blessing is the explicit overwrite, no --force needed).
+    #[command(
+        after_help = "Blessing is the explicit overwrite: an existing golden file is \
+replaced, without --force. Keep it under version control to see what a bless changed."
+    )]
     Bless(SuiteArgs),
     /// Run every episode of a suite again, in parallel, and compare with its golden file:
     /// exit 0 and "N episodes match", or a table of the changed counts and exit 1.
@@ -94,7 +102,7 @@ fn run_suite(cmd: SuiteCommand) -> Result<()> {
             if args.json {
                 return crate::cli::print_json(&blessed);
             }
-            println!(
+            outln!(
                 "blessed {} episodes of {} into {}",
                 blessed.episodes,
                 args.suite.display(),
@@ -107,7 +115,7 @@ fn run_suite(cmd: SuiteCommand) -> Result<()> {
             if args.json {
                 crate::cli::print_json(&check)?;
             } else {
-                println!("{check}");
+                outln!("{check}");
             }
             if check.passed() {
                 Ok(())
@@ -194,14 +202,14 @@ pub fn run(args: RegressArgs) -> Result<()> {
         if args.json {
             return crate::cli::print_json(&golden);
         }
-        println!(
+        outln!(
             "blessed {} episodes into {}",
             golden.counts.len(),
             golden_path.display()
         );
         return Ok(());
     }
-    let text = std::fs::read_to_string(&golden_path).map_err(|source| Error::Unreadable {
+    let text = crate::input::read_text(&golden_path).map_err(|source| Error::Unreadable {
         path: golden_path.clone(),
         source,
     })?;
@@ -220,14 +228,14 @@ pub fn run(args: RegressArgs) -> Result<()> {
             "differences": diffs,
         }))?;
     } else if diffs.is_empty() {
-        println!(
+        outln!(
             "{}: all {} episodes agree",
             golden_path.display(),
             now.len()
         );
     } else {
         for d in &diffs {
-            println!("{d}");
+            outln!("{d}");
         }
     }
     if diffs.is_empty() {

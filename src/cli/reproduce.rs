@@ -119,7 +119,11 @@ pub fn run(args: ReproduceArgs) -> Result<()> {
             || name.ends_with(".mcap")
     })?;
     super::prepare_dir(&args.out)?;
-    let out = args.out.as_path();
+    // A reproduction is one unit: every file is written into a staging folder inside --out
+    // and moved onto its final name only once all of them are complete; an interrupted or
+    // failed run deletes the staging folder and leaves the earlier reproduction as it was.
+    let staged = crate::output::Staged::new(&args.out, args.force)?;
+    let out = staged.path();
     let bar = Progress::new(7);
     let mut report = Report {
         preamble: budget.preamble(),
@@ -176,9 +180,10 @@ pub fn run(args: ReproduceArgs) -> Result<()> {
     // An interrupted reproduction writes no REPORT.md: its sections would be cut short.
     stop_if_interrupted()?;
     report.write(out)?;
+    staged.commit(&[crate::experiment::report::README_RESULTS_FILE, "REPORT.md"])?;
     for s in &report.sections {
-        println!("== {}\n{}\n", s.title, s.ours);
+        outln!("== {}\n{}\n", s.title, s.ours);
     }
-    println!("report written to {}", out.join("REPORT.md").display());
+    outln!("report written to {}", args.out.join("REPORT.md").display());
     Ok(())
 }

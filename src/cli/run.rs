@@ -255,17 +255,18 @@ pub fn run(args: RunArgs) -> Result<()> {
     bar.0.finish_and_clear();
     let name = controller.name().to_string();
     if let Some(path) = &args.save_brain {
+        let (force, stopped) = (args.force, summary.interrupted);
         if let Some(c) = &spark {
-            c.brain().save(path)?;
+            super::save_brain(path, force, stopped, |p, f| c.brain().save(p, f))?;
         }
         if let Some(c) = &repr {
-            c.brain().save(path)?;
+            super::save_brain(path, force, stopped, |p, f| c.brain().save(p, f))?;
         }
     }
     let recorded = recorder.as_ref().and_then(|r| r.summary());
     if let Some(r) = recorded {
         if !args.json {
-            println!(
+            outln!(
                 "recorded {} ticks, {} messages, {} bytes to {}",
                 r.ticks,
                 r.messages,
@@ -275,7 +276,7 @@ pub fn run(args: RunArgs) -> Result<()> {
         }
     }
     if summary.interrupted && !args.json {
-        println!("interrupted (SIGINT or SIGTERM): the summary covers the ticks run so far");
+        outln!("interrupted (SIGINT or SIGTERM): the summary covers the ticks run so far");
     }
     if args.json {
         return super::print_json(&RunSummary {
@@ -291,18 +292,20 @@ pub fn run(args: RunArgs) -> Result<()> {
         });
     }
     let opt = |v: Option<f64>| v.map_or("-".to_string(), |v| format!("{v:.1}"));
-    println!(
+    outln!(
         "arena {} ({}), controller {}, seed {}",
         arena.name,
         args.arena.display(),
         name,
         args.seed
     );
-    println!(
+    outln!(
         "ticks {}  targets found {}  collisions {}",
-        summary.ticks, summary.targets_found, summary.collisions
+        summary.ticks,
+        summary.targets_found,
+        summary.collisions
     );
-    println!(
+    outln!(
         "mean actions per target {}  mean collisions per target {}",
         opt(summary.actions_per_target),
         opt(summary.collisions_per_target)
@@ -328,10 +331,10 @@ pub fn run(args: RunArgs) -> Result<()> {
         if summary.per_target.len() > SHOWN {
             list.push(format!("… {} more", summary.per_target.len() - SHOWN));
         }
-        println!("per target: {}", list.join("; "));
+        outln!("per target: {}", list.join("; "));
     }
     if summary.hit_tick_cap {
-        println!(
+        outln!(
             "stopped by the tick cap before {} targets",
             limits.targets.unwrap_or(0)
         );

@@ -233,42 +233,48 @@ fn modes(a: ModesArgs) -> Result<()> {
     if a.json {
         return print_json(&report);
     }
-    println!(
+    outln!(
         "Turing conditions (7.4) at µ = {}, ε = {}, s = {}, d = {}:",
-        p.mu, p.epsilon, p.s, p.d
+        p.mu,
+        p.epsilon,
+        p.s,
+        p.d
     );
     for (name, ok) in cond.named() {
-        println!("  {:<24} {}", name, if ok { "holds" } else { "FAILS" });
+        outln!("  {:<24} {}", name, if ok { "holds" } else { "FAILS" });
     }
     if !cond.all() {
-        println!(
+        outln!(
             "  → no Turing patterns expected: {} fails",
             cond.failing().join(", ")
         );
     }
-    println!("\nSpatial eigenvalues k² ({:?} spectrum, 7.5):", a.spectrum);
+    outln!("\nSpatial eigenvalues k² ({:?} spectrum, 7.5):", a.spectrum);
     for row in &report.k2 {
         let cells: Vec<String> = row.iter().map(|v| format!("{v:6.2}")).collect();
-        println!("  {}", cells.join(" "));
+        outln!("  {}", cells.join(" "));
     }
-    println!(
+    outln!(
         "\nUnstable modes at γ = {} (Re λ > 0, 7.38): {}",
-        p.gamma, report.unstable_count
+        p.gamma,
+        report.unstable_count
     );
-    println!("  {:>2} {:>2} {:>7} {:>9}", "m", "n", "k²", "Re λ");
+    outln!("  {:>2} {:>2} {:>7} {:>9}", "m", "n", "k²", "Re λ");
     for m in &report.unstable {
-        println!("  {:>2} {:>2} {:>7.3} {:>9.4}", m.m, m.n, m.k2, m.re_lambda);
+        outln!("  {:>2} {:>2} {:>7.3} {:>9.4}", m.m, m.n, m.k2, m.re_lambda);
     }
     Ok(())
 }
 
 fn print_histogram(h: &Histogram, limit: usize) {
-    println!(
+    outln!(
         "  {:>20} {:>7} {:>8}  saturated",
-        "pattern code", "count", "fraction"
+        "pattern code",
+        "count",
+        "fraction"
     );
     for p in h.patterns.iter().take(limit) {
-        println!(
+        outln!(
             "  {:>20} {:>7} {:>7.1}%  {}",
             p.code,
             p.count,
@@ -278,7 +284,7 @@ fn print_histogram(h: &Histogram, limit: usize) {
     }
     if h.patterns.len() > limit {
         let rest: usize = h.patterns[limit..].iter().map(|p| p.count).sum();
-        println!(
+        outln!(
             "  … {} more patterns in {} trials (--json lists them all)",
             h.patterns.len() - limit,
             rest
@@ -311,11 +317,13 @@ fn table(a: TableArgs) -> Result<()> {
             patterns: h.patterns,
         });
     }
-    println!(
+    outln!(
         "Table 7.1 — {} trials (seed {}), γ = {}: x1 from {{−3, 0, 3}}, x2 from U[−0.005, 0.005]",
-        h.trials, a.seed, p.gamma
+        h.trials,
+        a.seed,
+        p.gamma
     );
-    println!("  converged: {}/{}", h.converged, h.trials);
+    outln!("  converged: {}/{}", h.converged, h.trials);
     print_histogram(&h, 16);
     Ok(())
 }
@@ -338,13 +346,13 @@ fn table_over_seeds(cnn: &RdCnn, a: &TableArgs, n: u64) -> Result<()> {
             patterns: shares,
         });
     }
-    println!(
+    outln!(
         "Table 7.1 — seeds 1..={n} × {} trials, γ = {}: share of each pattern, mean ± 95 % CI over seeds",
         a.trials,
         cnn.params().gamma
     );
     for s in shares.iter().take(16) {
-        println!("  {:>12} {:>16}", s.code, format!("{:.1} %", s.percent));
+        outln!("  {:>12} {:>16}", s.code, format!("{:.1} %", s.percent));
     }
     Ok(())
 }
@@ -384,7 +392,7 @@ fn subsets(a: SubsetsArgs) -> Result<()> {
             .iter()
             .map(|s| plot::SubsetBars::of(s.subset, &s.corners, s.expected, &s.patterns))
             .collect();
-        plot::subset_bars(path, &panels)?;
+        super::write_figure(path, a.force, |p| plot::subset_bars(p, &panels))?;
     }
     if a.json {
         #[derive(Serialize)]
@@ -400,9 +408,15 @@ fn subsets(a: SubsetsArgs) -> Result<()> {
         });
     }
     for s in &out {
-        println!(
+        outln!(
             "Subset {} — corners (1,1),(1,{}),({},1),({},{}) = {:?}; the chapter's pattern {}",
-            s.subset, p.cols, p.rows, p.rows, p.cols, s.corners, s.expected
+            s.subset,
+            p.cols,
+            p.rows,
+            p.rows,
+            p.cols,
+            s.corners,
+            s.expected
         );
         print_histogram(
             &Histogram {
@@ -412,7 +426,7 @@ fn subsets(a: SubsetsArgs) -> Result<()> {
             },
             5,
         );
-        println!();
+        outln!();
     }
     Ok(())
 }
@@ -435,14 +449,11 @@ fn basins(a: BasinsArgs) -> Result<()> {
         None => None,
     };
     if let Some(path) = &a.plot {
-        plot::basin_map(
-            path,
-            &map,
-            &format!(
-                "Basins of attraction (Fig. 7.8), γ = {}, {}×{} samples",
-                p.gamma, a.res, a.res
-            ),
-        )?;
+        let title = format!(
+            "Basins of attraction (Fig. 7.8), γ = {}, {}×{} samples",
+            p.gamma, a.res, a.res
+        );
+        super::write_figure(path, a.force, |f| plot::basin_map(f, &map, &title))?;
     }
     if a.json {
         #[derive(Serialize)]
@@ -467,17 +478,21 @@ fn basins(a: BasinsArgs) -> Result<()> {
             distinct_per_seed: over_seeds.as_ref().map(|o| o.per_seed.as_slice()),
         });
     }
-    println!(
+    outln!(
         "Fig. 7.8 — basins at γ = {}: C(1,{}) and C({},1) over [−1, 1]² ({}×{}), other x1 = 0",
-        p.gamma, p.cols, p.rows, a.res, a.res
+        p.gamma,
+        p.cols,
+        p.rows,
+        a.res,
+        a.res
     );
-    println!("  distinct patterns: {} (seed {})", map.distinct(), a.seed);
+    outln!("  distinct patterns: {} (seed {})", map.distinct(), a.seed);
     if let Some(patterns::BasinCounts {
         mean: m,
         per_seed: counts,
     }) = &over_seeds
     {
-        println!(
+        outln!(
             "  over noise seeds 1..={}: {m:.1} (mean ± 95 % CI); per seed {:?}",
             counts.len(),
             counts
@@ -485,7 +500,7 @@ fn basins(a: BasinsArgs) -> Result<()> {
     }
     print_histogram(&map.histogram, 12);
     if let Some(path) = &a.plot {
-        println!("  basin map written to {}", path.display());
+        outln!("  basin map written to {}", path.display());
     }
     Ok(())
 }
@@ -500,7 +515,7 @@ fn dispersion(a: DispersionArgs) -> Result<()> {
     for &g in &a.gamma {
         curves.push(plot::DispersionCurve::of(&a.model.params(g)?, a.spectrum));
     }
-    plot::dispersion(&a.plot, &curves)?;
+    super::write_figure(&a.plot, a.force, |p| plot::dispersion(p, &curves))?;
     if a.json {
         #[derive(Serialize)]
         struct C<'a> {
@@ -518,8 +533,8 @@ fn dispersion(a: DispersionArgs) -> Result<()> {
     }
     for c in &curves {
         let unstable = c.modes.iter().filter(|m| m.unstable()).count();
-        println!("γ = {}: {} unstable modes", c.gamma, unstable);
+        outln!("γ = {}: {} unstable modes", c.gamma, unstable);
     }
-    println!("dispersion curves written to {}", a.plot.display());
+    outln!("dispersion curves written to {}", a.plot.display());
     Ok(())
 }

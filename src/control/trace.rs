@@ -121,10 +121,7 @@ impl TraceWriter {
     }
 
     fn io(&self, e: impl std::fmt::Display) -> Error {
-        Error::Unwritable {
-            path: self.path.clone(),
-            reason: e.to_string(),
-        }
+        crate::output::write_failed(&self.path, e)
     }
 }
 

@@ -115,13 +115,14 @@ impl Report {
     }
 
     /// Write `DIR/REPORT.md` and `DIR/README-results.md` (through temporary files, so a
-    /// failure leaves no half report).
+    /// failure leaves no half report); existing ones are never replaced: `reproduce` writes
+    /// into a fresh staging folder ([`crate::output::Staged`]) whose commit applies `--force`.
     pub fn write(&self, dir: &Path) -> Result<()> {
         let path = dir.join("REPORT.md");
-        crate::output::write_atomic(&path, true, self.to_markdown().as_bytes())?;
+        crate::output::write_atomic(&path, false, self.to_markdown().as_bytes())?;
         crate::output::write_atomic(
             &dir.join(README_RESULTS_FILE),
-            true,
+            false,
             self.readme_block().as_bytes(),
         )
     }

@@ -29,9 +29,10 @@ pub fn write_spark(
     params: &SparkProtocolParams,
     shard: Option<Shard>,
     runs: &[SeedRun],
+    force: bool,
 ) -> Result<usize> {
     let lines: Vec<(u64, &SeedRun)> = runs.iter().map(|r| (r.seed, r)).collect();
-    sweep::write_shard_lines(path, SPARK, &config(params)?, shard, &lines)?;
+    sweep::write_shard_lines(path, SPARK, &config(params)?, shard, &lines, force)?;
     Ok(lines.len())
 }
 
@@ -41,9 +42,10 @@ pub fn write_representation(
     params: &ReprExperimentParams,
     shard: Option<Shard>,
     results: &[SeedResult],
+    force: bool,
 ) -> Result<usize> {
     let lines: Vec<(u64, &SeedResult)> = results.iter().map(|r| (r.seed, r)).collect();
-    sweep::write_shard_lines(path, REPRESENTATION, &config(params)?, shard, &lines)?;
+    sweep::write_shard_lines(path, REPRESENTATION, &config(params)?, shard, &lines, force)?;
     Ok(lines.len())
 }
 

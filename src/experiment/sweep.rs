@@ -78,8 +78,9 @@ pub fn write_lines<T: Serialize>(
     experiment: &str,
     config: &str,
     results: &[(u64, &T)],
+    force: bool,
 ) -> Result<()> {
-    write_shard_lines(path, experiment, config, None, results)
+    write_shard_lines(path, experiment, config, None, results, force)
 }
 
 /// [`write_lines`] for shard `shard` of a sweep: each line records its I/N.
@@ -89,11 +90,9 @@ pub fn write_shard_lines<T: Serialize>(
     config: &str,
     shard: Option<Shard>,
     results: &[(u64, &T)],
+    force: bool,
 ) -> Result<()> {
-    let unwritable = |e: std::io::Error| Error::Unwritable {
-        path: path.to_path_buf(),
-        reason: e.to_string(),
-    };
+    let unwritable = |e: std::io::Error| crate::output::write_failed(path, e);
     let mut f = std::io::BufWriter::new(crate::output::temp_file(path)?);
     for (seed, result) in results {
         let line = serde_json::to_string(&Line {
@@ -108,7 +107,7 @@ pub fn write_shard_lines<T: Serialize>(
     }
     let tmp = f.into_inner().map_err(|e| unwritable(e.into_error()))?;
     tmp.as_file().sync_data().map_err(unwritable)?;
-    crate::output::persist(tmp.into_temp_path(), path, true)
+    crate::output::persist(tmp.into_temp_path(), path, force)
 }
 
 /// Open a shard file for reading: a regular file (not `/dev/zero`, a folder or a pipe).
@@ -249,7 +248,7 @@ mod tests {
                 .map(|&s| (s, value(s)))
                 .collect();
             let refs: Vec<(u64, &f64)> = mine.iter().map(|(s, v)| (*s, v)).collect();
-            write_lines(&path, "fake", "{}", &refs).unwrap();
+            write_lines(&path, "fake", "{}", &refs, false).unwrap();
             files.push(path);
         }
         files.reverse();
@@ -267,13 +266,13 @@ mod tests {
         for i in [1, 3] {
             let path = dir.path().join(format!("s{i}.jsonl"));
             let shard = Some(Shard { index: i, count: 4 });
-            write_shard_lines(&path, "fake", "{}", shard, &[(i, &1.0)]).unwrap();
+            write_shard_lines(&path, "fake", "{}", shard, &[(i, &1.0)], false).unwrap();
             files.push(path);
         }
         let (_, lines) = read_lines::<f64>(&files, "fake").unwrap();
         assert_eq!(missing_shards(&lines).unwrap(), vec![2, 4]);
         let old = dir.path().join("old.jsonl");
-        write_lines(&old, "fake", "{}", &[(9, &1.0)]).unwrap();
+        write_lines(&old, "fake", "{}", &[(9, &1.0)], false).unwrap();
         let (_, lines) = read_lines::<f64>(&[&old], "fake").unwrap();
         assert!(missing_shards(&lines).is_err());
         assert!(read_lines::<f64>(&[Path::new("/dev/zero")], "fake").is_err());
@@ -296,10 +295,10 @@ mod tests {
     fn mixed_or_duplicated_results_are_refused() {
         let dir = tempfile::tempdir().unwrap();
         let (a, b) = (dir.path().join("a.jsonl"), dir.path().join("b.jsonl"));
-        write_lines(&a, "fake", "{}", &[(1, &1.0)]).unwrap();
-        write_lines(&b, "fake", "{}", &[(1, &2.0)]).unwrap();
+        write_lines(&a, "fake", "{}", &[(1, &1.0)], false).unwrap();
+        write_lines(&b, "fake", "{}", &[(1, &2.0)], false).unwrap();
         assert!(read_lines::<f64>(&[&a, &b], "fake").is_err());
-        write_lines(&b, "fake", "{\"other\":1}", &[(2, &2.0)]).unwrap();
+        write_lines(&b, "fake", "{\"other\":1}", &[(2, &2.0)], true).unwrap();
         assert!(read_lines::<f64>(&[&a, &b], "fake").is_err());
         assert!(read_lines::<f64>(&[&a], "spark").is_err());
         std::fs::write(&b, "not json\n").unwrap();

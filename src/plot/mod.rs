@@ -130,7 +130,9 @@ macro_rules! on_backend {
                 $root.present().map_err(plot_err)?;
             }
         }
-        crate::output::persist(tmp, $path, true)
+        // Never replaces a file: the commands draw into a staging folder
+        // (crate::output::Staged) whose commit applies --force.
+        crate::output::persist(tmp, $path, false)
     }};
 }
 

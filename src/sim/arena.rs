@@ -215,7 +215,7 @@ impl Arena {
     /// Read, parse and validate an arena file.
     pub fn load(path: impl AsRef<Path>) -> Result<Arena, ArenaError> {
         let path = path.as_ref();
-        let text = match std::fs::read_to_string(path) {
+        let text = match crate::input::read_text(path) {
             Ok(text) => text,
             // A shipped arena named as in the checkout (`arenas/NAME.ron`, the commands'
             // defaults) is built in, so an installed binary runs from any folder.
@@ -332,6 +332,27 @@ impl Arena {
     /// Every problem found in the arena (empty when it is valid).
     pub fn problems(&self) -> Vec<String> {
         let mut p = Vec::new();
+        // Counts first: above a limit nothing else is measured (the measures are quadratic).
+        for (what, n, limit) in [
+            ("walls", self.walls.len(), MAX_WALLS),
+            ("obstacles", self.obstacles.len(), MAX_OBSTACLES),
+            ("targets", self.targets.len(), MAX_TARGETS),
+        ] {
+            if n > limit {
+                p.push(format!("{what}: {n} of them, above the limit of {limit}"));
+            }
+        }
+        if let Some(list) = &self.sensors.distance_sensors {
+            if list.len() > MAX_DISTANCE_SENSORS {
+                p.push(format!(
+                    "sensors.distance_sensors: {} of them, above the limit of {MAX_DISTANCE_SENSORS}",
+                    list.len()
+                ));
+            }
+        }
+        if !p.is_empty() {
+            return p;
+        }
         for (at, v) in self.magnitudes() {
             if v.is_finite() && v.abs() > MAX_COORDINATE_PX {
                 p.push(format!(
@@ -523,6 +544,20 @@ impl Arena {
 /// The largest coordinate or size an arena may use, px: f32 spaces its values 0.0078 px
 /// apart at 1e5 px, fine enough for 0.1 px steps; at 1e9 px a step rounds to nothing.
 pub const MAX_COORDINATE_PX: f32 = 1e5;
+
+/// The most walls an arena may have (besides its four borders). The limits keep an arena's
+/// world small enough to build and to validate (each target's and the rover's clearance is
+/// measured against every solid): 20,000 stacked circles took 1.6 GB in Rapier's broad phase.
+/// The shipped arenas use at most a few dozen of each.
+pub const MAX_WALLS: usize = 1000;
+/// The most obstacles an arena may have.
+pub const MAX_OBSTACLES: usize = 1000;
+/// The most targets an arena may have.
+pub const MAX_TARGETS: usize = 1000;
+/// The most points of one polygon obstacle.
+pub const MAX_POLYGON_POINTS: usize = 64;
+/// The most distance sensors of a sensor suite (each has at most 64 rays).
+pub const MAX_DISTANCE_SENSORS: usize = 32;
 
 fn finite2(p: PointPx) -> bool {
     p.0.is_finite() && p.1.is_finite()

@@ -122,16 +122,16 @@ impl<R: serde::Serialize> Outcome<R> {
     /// `"interrupted": true` when cut short); a shard run without `json` prints only its line.
     pub fn print(&self, json: bool, table: fn(&R)) -> Result<()> {
         if json {
-            println!("{}", self.json_text()?);
+            outln!("{}", self.json_text()?);
             return Ok(());
         }
         if let (false, Some(msg)) = (self.interrupted, &self.shard_message) {
-            println!("{msg}");
+            outln!("{msg}");
             return Ok(());
         }
         table(&self.report);
         if self.interrupted {
-            println!("INTERRUPTED (SIGINT or SIGTERM): the results above are cut short");
+            outln!("INTERRUPTED (SIGINT or SIGTERM): the results above are cut short");
         }
         Ok(())
     }

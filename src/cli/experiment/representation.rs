@@ -167,7 +167,7 @@ pub fn run(a: RepresentationArgs) -> Result<()> {
             ron::ser::PrettyConfig::default(),
         )
         .map_err(|e| Error::InvalidParam(e.to_string()))?;
-        println!("{text}");
+        outln!("{text}");
         return Ok(());
     }
     let json = a.json;
@@ -184,7 +184,7 @@ pub fn execute(a: RepresentationArgs) -> Result<super::Outcome<ReprReport>> {
     }
     let controller = match &a.params {
         Some(p) => {
-            let text = std::fs::read_to_string(p).map_err(|source| Error::Unreadable {
+            let text = crate::input::read_text(p).map_err(|source| Error::Unreadable {
                 path: p.clone(),
                 source,
             })?;
@@ -292,7 +292,8 @@ pub fn execute(a: RepresentationArgs) -> Result<super::Outcome<ReprReport>> {
     if let Some(base) = &a.save_brain {
         for r in &report.per_seed {
             if let Some(b) = &r.brain {
-                b.save(&brain_path(base, r.seed, report.per_seed.len() > 1))?;
+                let path = brain_path(base, r.seed, report.per_seed.len() > 1);
+                crate::cli::save_brain(&path, a.output.force, interrupted, |p, f| b.save(p, f))?;
             }
         }
     }
@@ -308,15 +309,24 @@ pub fn execute(a: RepresentationArgs) -> Result<super::Outcome<ReprReport>> {
         });
     }
     if let Some(dir) = &a.out {
+        // The figures as one unit: staged, then moved onto their names together.
+        let staged = crate::output::Staged::new(dir, a.output.force)?;
         plot::repr::figures(
-            dir,
+            staged.path(),
             &arenas.learning,
             &ReprFigures::of(&params, &report.per_seed)?,
         )?;
+        staged.commit(&[])?;
     }
     let mut shard_message = None;
     if let Some(path) = &a.seeds.shard_out {
-        let n = shards::write_representation(path, &params, a.seeds.shard, &report.per_seed)?;
+        let n = shards::write_representation(
+            path,
+            &params,
+            a.seeds.shard,
+            &report.per_seed,
+            a.output.force,
+        )?;
         shard_message = Some(format!(
             "shard: {n} seed(s) {seeds:?} written to {}",
             path.display()
@@ -331,15 +341,19 @@ pub fn execute(a: RepresentationArgs) -> Result<super::Outcome<ReprReport>> {
 
 fn print_table(r: &ReprReport) {
     let t = &r.table_7_2;
-    println!(
+    outln!(
         "Table 7.2 — {} seed(s) {:?}, mean ± 95 % CI (the chapter: {})",
         r.seeds.len(),
         r.seeds,
         chapter::TABLE_7_2.summary()
     );
-    println!(
+    outln!(
         "  {:<10} {:>18} {:>18} {:>18} {:>18}",
-        "", "ph.2 no cont.", "ph.2 + cont.", "ph.3 no cont.", "ph.3 + cont."
+        "",
+        "ph.2 no cont.",
+        "ph.2 + cont.",
+        "ph.3 no cont.",
+        "ph.3 + cont."
     );
     let cols = [
         &t.phase2.no_context,
@@ -349,7 +363,7 @@ fn print_table(r: &ReprReport) {
     ];
     let row = |name: &str, f: &dyn Fn(&crate::experiment::representation::PhaseStats) -> String| {
         let cells: Vec<String> = cols.iter().map(|c| format!("{:>18}", f(c))).collect();
-        println!("  {:<10} {}", name, cells.join(" "));
+        outln!("  {:<10} {}", name, cells.join(" "));
     };
     row("Nsteps", &|c| format!("{:.1}", c.nsteps));
     row("Pnew", &|c| format!("{:.3}", c.pnew));
@@ -361,7 +375,7 @@ fn print_table(r: &ReprReport) {
             100.0 * c.pinned_driven
         )
     });
-    println!(
+    outln!(
         "  (pinned: the share of the random-search / pattern- and memory-driven steps that moved the rover less than {} px)",
         crate::experiment::representation::PIN_STEP_PX
     );
@@ -372,13 +386,13 @@ fn print_table(r: &ReprReport) {
             .collect::<Vec<_>>()
             .join(" / ")
     };
-    println!(
+    outln!(
         "  Pnew per {}-cycle window, phase 3 without context: {}; with: {}",
         crate::experiment::representation::PNEW_WINDOW_CYCLES,
         windows(&t.phase3.no_context),
         windows(&t.phase3.context)
     );
-    println!(
+    outln!(
         "  untrained baseline Nsteps: phase 2 {:.1} ({} failures), phase 3 {:.1} ({} failures)",
         r.baseline.phase2.nsteps,
         r.baseline.phase2.failures,
@@ -386,17 +400,17 @@ fn print_table(r: &ReprReport) {
         r.baseline.phase3.failures
     );
     if let Some(l) = &r.learning {
-        println!(
+        outln!(
             "Learning (phase 1): Nsteps {:.1}, failures {}, new patterns per cycle: first 50 cycles {:.3}, last 200 {:.3}; {:.2} s and {:.0} iterations per seed",
             l.nsteps, l.failures, l.pnew_first_50, l.pnew_last_200, l.seconds, l.iterations.mean
         );
     }
-    println!(
+    outln!(
         "Basins (distinct patterns of the Right × Left sweep): before {:.1} (Fig. 7.8), after {:.1} (Fig. 7.15; the chapter {} → {})",
         r.basins.before,
         r.basins.after,
         chapter::FIG_7_8_BASINS,
         chapter::FIG_7_15_BASINS
     );
-    println!("{}", r.acceptance);
+    outln!("{}", r.acceptance);
 }

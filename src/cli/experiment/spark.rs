@@ -260,8 +260,9 @@ pub fn execute(args: SparkArgs) -> Result<super::Outcome<SparkReport>> {
         &args.save_brain,
         report.per_seed.first().and_then(|r| r.brain.as_ref()),
     ) {
-        // The brain learned so far is a valid brain, also after an interruption.
-        brain.save(path)?;
+        crate::cli::save_brain(path, args.output.force, interrupted, |p, f| {
+            brain.save(p, f)
+        })?;
     }
     if interrupted {
         // Cut-short results are not written as if complete (a merge would take them).
@@ -274,12 +275,22 @@ pub fn execute(args: SparkArgs) -> Result<super::Outcome<SparkReport>> {
             shard_message: None,
         });
     }
-    if let Some(paths) = &figures {
-        crate::plot::spark::draw_all(paths, &report, &arenas.testing)?;
+    if let (Some(dir), Some(_)) = (&args.out, &figures) {
+        // The three figures as one unit: staged, then moved onto their names together.
+        let staged = crate::output::Staged::new(dir, args.output.force)?;
+        let paths = crate::plot::spark::FigurePaths::in_dir(staged.path());
+        crate::plot::spark::draw_all(&paths, &report, &arenas.testing)?;
+        staged.commit(&[])?;
     }
     let mut shard_message = None;
     if let Some(path) = &args.seeds.shard_out {
-        let n = shards::write_spark(path, &params, args.seeds.shard, &report.per_seed)?;
+        let n = shards::write_spark(
+            path,
+            &params,
+            args.seeds.shard,
+            &report.per_seed,
+            args.output.force,
+        )?;
         shard_message = Some(format!(
             "shard: {n} seed(s) {:?} written to {}",
             report.seeds,
@@ -295,38 +306,41 @@ pub fn execute(args: SparkArgs) -> Result<super::Outcome<SparkReport>> {
 
 fn print_table(r: &SparkReport) {
     let t = &r.table_7_3;
-    println!(
+    outln!(
         "Table 7.3 over {} seed(s) {:?} (per target, mean ± 95 % CI):",
         r.seeds.len(),
         r.seeds
     );
-    println!(
+    outln!(
         "{:<10} {:>20} {:>20} {:>9}",
-        "", "actions", "collisions", "capped"
+        "",
+        "actions",
+        "collisions",
+        "capped"
     );
     for (name, c) in [
         ("fixed", t.fixed),
         ("random", t.random),
         ("learned", t.learned),
     ] {
-        println!(
+        outln!(
             "{name:<10} {:>20} {:>20} {:>9}",
             format!("{:.1}", c.actions),
             format!("{:.2}", c.collisions),
             c.failures
         );
     }
-    println!("(chapter: {})", chapter::TABLE_7_3.summary());
+    outln!("(chapter: {})", chapter::TABLE_7_3.summary());
     let l = &r.learning;
-    println!(
+    outln!(
         "learning: {:.0} actions, {:.0} targets; stopped by {}",
         l.actions,
         l.targets,
         StoppedBy::summary(&l.stopped_by)
     );
-    println!("test curve (after actions: actions/target, collisions/target, n):");
+    outln!("test curve (after actions: actions/target, collisions/target, n):");
     for p in &r.tests {
-        println!(
+        outln!(
             "  {:>8}: {:>16} {:>14} n={}",
             p.after_actions,
             format!("{:.1}", p.actions),
@@ -336,13 +350,13 @@ fn print_table(r: &SparkReport) {
     }
     let a = &r.acceptance;
     let (actions, collisions) = chapter::TABLE_7_3.learned_over_fixed();
-    println!(
+    outln!(
         "learned / fixed: actions {:.3} (chapter {actions:.2}), collisions {:.3} (chapter {collisions:.2})",
         a.actions_ratio, a.collisions_ratio
     );
-    println!(
+    outln!(
         "learned below random with the 95 % CIs apart: actions {}, collisions {}; seeds with a capped learned test target: {}",
         a.below_random_actions, a.below_random_collisions, a.seeds_with_capped_learned_target
     );
-    println!("elapsed {:.1} s", r.elapsed_s);
+    outln!("elapsed {:.1} s", r.elapsed_s);
 }

@@ -210,8 +210,8 @@ impl RepresentationBrain {
     }
 
     /// Write the brain as RON.
-    pub fn save(&self, path: &Path) -> Result<()> {
-        crate::ronfile::save(path, self)
+    pub fn save(&self, path: &Path, force: bool) -> Result<()> {
+        crate::ronfile::save(path, force, self)
     }
 
     /// Read a brain written by [`Self::save`].

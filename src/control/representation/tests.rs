@@ -47,7 +47,7 @@ fn brain_round_trips_through_ron() {
     c.brain.memory.target_reached();
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("brain.ron");
-    c.brain().save(&path).unwrap();
+    c.brain().save(&path, false).unwrap();
     let back = RepresentationBrain::load(&path).unwrap();
     assert_eq!(&back, c.brain());
     assert!(RepresentationBrain::load(&dir.path().join("missing.ron")).is_err());

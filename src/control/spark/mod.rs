@@ -246,8 +246,8 @@ impl SparkBrain {
     }
 
     /// Write the brain to a RON file.
-    pub fn save(&self, path: &Path) -> Result<()> {
-        crate::ronfile::save(path, self)
+    pub fn save(&self, path: &Path, force: bool) -> Result<()> {
+        crate::ronfile::save(path, force, self)
     }
 
     /// Read a brain from a RON file.

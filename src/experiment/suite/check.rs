@@ -110,7 +110,7 @@ pub fn bless_suite(suite: impl AsRef<Path>) -> Result<Blessed> {
 
 /// Read a suite's golden file.
 pub fn load_golden(golden: &Path) -> Result<SuiteGolden> {
-    let text = std::fs::read_to_string(golden)
+    let text = crate::input::read_text(golden)
         .map_err(|e| bad(golden, "(file)", format!("cannot read: {e}")))?;
     let mut de = serde_json::Deserializer::from_str(&text);
     let doc: SuiteGolden = serde_path_to_error::deserialize(&mut de).map_err(|e| {

@@ -73,7 +73,7 @@ fn params_file<T: DeserializeOwned>(
     what: &str,
 ) -> Result<(String, T)> {
     let path = resolve(base, p);
-    let text = std::fs::read_to_string(&path).map_err(|e| {
+    let text = crate::input::read_text(&path).map_err(|e| {
         bad(
             file,
             at.clone(),
@@ -135,7 +135,7 @@ impl Suite {
     /// Read and parse the suite file `path` (its paths are not followed yet: [`Suite::run`]
     /// reads them). Errors are [`Error::Suite`], naming the file and the field.
     pub fn load(path: &Path) -> Result<Suite> {
-        let text = std::fs::read_to_string(path)
+        let text = crate::input::read_text(path)
             .map_err(|e| bad(path, "(file)", format!("cannot read: {e}")))?;
         Self::from_ron_str(&text, path)
     }

@@ -79,7 +79,13 @@ impl ObstacleShape {
                 }
             }
             ObstacleShape::Polygon { points_px } => {
-                if points_px.len() < 3 {
+                if points_px.len() > super::MAX_POLYGON_POINTS {
+                    p.push(format!(
+                        "Polygon: {} points, above the limit of {}",
+                        points_px.len(),
+                        super::MAX_POLYGON_POINTS
+                    ));
+                } else if points_px.len() < 3 {
                     p.push(format!(
                         "Polygon: needs at least 3 points, got {}",
                         points_px.len()
