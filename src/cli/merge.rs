@@ -12,6 +12,11 @@ use crate::experiment::shards::{self, Merged};
 /// Arguments of `spark-rover merge`.
 #[derive(Debug, Args)]
 #[command(after_help = "\
+A merge proves its seeds complete and from one sweep, or refuses (exit 2, naming the missing
+seeds, shards and files): each line records its shard I/N and the sweep's seeds, each file must
+hold one shard, all files the same sweep and settings, every seed of every shard once and no
+other. Files of at most 1 GiB (lines of at most 64 MiB), regular files only.
+
 Example (a Slurm array of 4 shards over 32 seeds, then one merge):
   #SBATCH --array=1-4
   spark-rover experiment spark --seeds 32 --shard ${SLURM_ARRAY_TASK_ID}/4 \\
@@ -25,31 +30,43 @@ pub struct MergeArgs {
     /// Print one JSON document (as the experiment's --json) instead of a table.
     #[arg(long)]
     pub json: bool,
-    /// Merge an incomplete set of shards (each line records its I/N): the missing shards are
-    /// named on stderr. Without it an incomplete set is an error.
+    /// Merge an incomplete set of shards: the missing seeds and shards are named on stderr,
+    /// after the table, and in the JSON's "incomplete" (files written before the lines
+    /// recorded their sweep's seeds can be merged only so). Without it an incomplete set is an
+    /// error.
     #[arg(long)]
     pub allow_partial: bool,
 }
 
 /// Merge the shards.
 pub fn run(args: MergeArgs) -> Result<()> {
-    let set = shards::check(&args.files, args.allow_partial)?;
-    if let Some(why) = &set.incomplete {
-        eprintln!("spark-rover: --allow-partial: {why}");
+    let (merged, coverage) = shards::merge(&args.files, args.allow_partial)?;
+    let incomplete = coverage.incomplete();
+    if let Some(why) = &incomplete {
+        eprintln!("spark-rover: --allow-partial: {why}; the statistics cover the seeds given");
     }
-    match shards::merge(&args.files, &set)? {
-        Merged::Spark(report) => {
-            if args.json {
-                return super::print_json(&report);
-            }
-            spark::print_report(&report);
+    let io = |e: serde_json::Error| crate::Error::Io(std::io::Error::other(e));
+    if args.json {
+        let mut value = match &merged {
+            Merged::Spark(report) => serde_json::to_value(report),
+            Merged::Representation(report) => serde_json::to_value(report),
         }
-        Merged::Representation(report) => {
-            if args.json {
-                return super::print_json(&report);
+        .map_err(io)?;
+        if let (Some(why), Some(map)) = (incomplete, value.as_object_mut()) {
+            let mut what = serde_json::to_value(&coverage).map_err(io)?;
+            if let Some(w) = what.as_object_mut() {
+                w.insert("reason".into(), why.into());
             }
-            representation::print_report(&report);
+            map.insert("incomplete".into(), what);
         }
+        return super::print_json(&value);
+    }
+    match &merged {
+        Merged::Spark(report) => spark::print_report(report),
+        Merged::Representation(report) => representation::print_report(report),
+    }
+    if let Some(why) = incomplete {
+        println!("INCOMPLETE (--allow-partial): {why}");
     }
     Ok(())
 }

@@ -1,16 +1,17 @@
 //! The two experiments' shard files (`--shard I/N --shard-out FILE`, in [`super::sweep`]'s
 //! format): each experiment's name and settings in them, and the merge of a set of shards into
-//! the report the unsharded run computes.
+//! the report the unsharded run computes, once the set is proved complete and from one sweep.
 
 use std::path::{Path, PathBuf};
 
+use serde::de::DeserializeOwned;
 use serde::Serialize;
 
 use crate::error::{Error, Result};
 
 use super::representation::{self, ReprExperimentParams, ReprReport, SeedResult};
 use super::spark::{self, SeedRun, SparkProtocolParams, SparkReport};
-use super::sweep::{self, Shard};
+use super::sweep::{self, Coverage, ShardOf};
 
 /// The SPARK experiment's name in shard files.
 pub const SPARK: &str = "spark";
@@ -23,96 +24,71 @@ fn config<T: Serialize>(params: &T) -> Result<String> {
     serde_json::to_string(params).map_err(|e| Error::Io(std::io::Error::other(e)))
 }
 
-/// Write the SPARK runs of `shard` to `path`; returns the lines written.
+/// Write the SPARK runs of shard `part` to `path`; returns the lines written.
 pub fn write_spark(
     path: &Path,
     params: &SparkProtocolParams,
-    shard: Option<Shard>,
+    part: Option<ShardOf>,
     runs: &[SeedRun],
 ) -> Result<usize> {
     let lines: Vec<(u64, &SeedRun)> = runs.iter().map(|r| (r.seed, r)).collect();
-    sweep::write_shard_lines(path, SPARK, &config(params)?, shard, &lines)?;
+    sweep::write_shard_lines(path, SPARK, &config(params)?, part, &lines)?;
     Ok(lines.len())
 }
 
-/// Write the representation results of `shard` to `path`; returns the lines written.
+/// Write the representation results of shard `part` to `path`; returns the lines written.
 pub fn write_representation(
     path: &Path,
     params: &ReprExperimentParams,
-    shard: Option<Shard>,
+    part: Option<ShardOf>,
     results: &[SeedResult],
 ) -> Result<usize> {
     let lines: Vec<(u64, &SeedResult)> = results.iter().map(|r| (r.seed, r)).collect();
-    sweep::write_shard_lines(path, REPRESENTATION, &config(params)?, shard, &lines)?;
+    sweep::write_shard_lines(path, REPRESENTATION, &config(params)?, part, &lines)?;
     Ok(lines.len())
 }
 
-/// The SPARK report of a sharded sweep, from its shard files: the same statistics as the
-/// unsharded run (only `elapsed_s` is 0).
-pub fn merge_spark(files: &[PathBuf]) -> Result<SparkReport> {
-    let (config, lines) = sweep::read_lines::<SeedRun>(files, SPARK)?;
-    let params: SparkProtocolParams = serde_json::from_str(&config)
+/// Read the shard files of one sweep of `experiment` ([`sweep::read_sweep`]) and, unless
+/// `allow_partial`, refuse a set not proved complete, naming what is missing; returns the
+/// settings, the results sorted by seed and what they cover.
+fn read<T: DeserializeOwned, P: DeserializeOwned>(
+    files: &[PathBuf],
+    experiment: &str,
+    allow_partial: bool,
+) -> Result<(P, Vec<T>, Coverage)> {
+    let read = sweep::read_sweep::<T>(files, experiment)?;
+    if let (Some(why), false) = (read.coverage.incomplete(), allow_partial) {
+        return Err(Error::InvalidParam(format!(
+            "{why} (merge every shard of the sweep, or pass --allow-partial for the statistics \
+             of the seeds given)"
+        )));
+    }
+    let params: P = serde_json::from_str(&read.config)
         .map_err(|e| Error::InvalidParam(format!("shard settings: {e}")))?;
-    let runs = lines.into_iter().map(|l| l.result).collect();
-    Ok(spark::report(runs, params.test_every_actions, 0.0))
+    let results = read.lines.into_iter().map(|l| l.result).collect();
+    Ok((params, results, read.coverage))
 }
 
-/// The representation report of a sharded sweep, from its shard files: the same statistics
-/// as the unsharded run.
-pub fn merge_representation(files: &[PathBuf]) -> Result<ReprReport> {
-    let (config, lines) = sweep::read_lines::<SeedResult>(files, REPRESENTATION)?;
-    let params: ReprExperimentParams = serde_json::from_str(&config)
-        .map_err(|e| Error::InvalidParam(format!("shard settings: {e}")))?;
-    Ok(representation::report(
-        &params,
-        lines.into_iter().map(|l| l.result).collect(),
+/// The SPARK report of a sharded sweep, from its shard files: the same statistics as the
+/// unsharded run (only `elapsed_s` is 0), with what the files cover of the sweep.
+pub fn merge_spark(files: &[PathBuf], allow_partial: bool) -> Result<(SparkReport, Coverage)> {
+    let (params, runs, coverage) =
+        read::<SeedRun, SparkProtocolParams>(files, SPARK, allow_partial)?;
+    Ok((
+        spark::report(runs, params.test_every_actions, 0.0),
+        coverage,
     ))
 }
 
-/// A set of shard files, checked: the experiment they ran, and, when an incomplete set is
-/// allowed, what is missing.
-#[derive(Debug, Clone)]
-pub struct ShardSet {
-    /// The experiment of the first file's first line.
-    pub experiment: String,
-    /// With `allow_partial`: why the set is incomplete (the shards missing, or why that cannot
-    /// be told).
-    pub incomplete: Option<String>,
-}
-
-/// Check that `files` are shards of one sweep and, unless `allow_partial`, all of them.
-pub fn check(files: &[PathBuf], allow_partial: bool) -> Result<ShardSet> {
-    let first = files
-        .first()
-        .ok_or_else(|| Error::InvalidParam("give at least one file".into()))?;
-    let experiment = sweep::experiment_of(first)?;
-    let (_, lines) = sweep::read_lines::<serde::de::IgnoredAny>(files, &experiment)?;
-    let incomplete = match (sweep::missing_shards(&lines), allow_partial) {
-        (Ok(missing), _) if missing.is_empty() => None,
-        (Ok(missing), allow) => {
-            let n = lines.first().and_then(|l| l.shard).map_or(0, |s| s.count);
-            let named = missing
-                .iter()
-                .map(|i| format!("{i}/{n}"))
-                .collect::<Vec<_>>()
-                .join(", ");
-            if !allow {
-                return Err(Error::InvalidParam(format!(
-                    "incomplete set of shards: {named} missing (merge them too, or pass \
-                     --allow-partial for the statistics of the shards given)"
-                )));
-            }
-            Some(format!(
-                "shards {named} missing; the statistics cover the others"
-            ))
-        }
-        (Err(e), false) => return Err(e),
-        (Err(e), true) => Some(e.to_string()),
-    };
-    Ok(ShardSet {
-        experiment,
-        incomplete,
-    })
+/// The representation report of a sharded sweep, from its shard files: the same statistics
+/// as the unsharded run, with what the files cover of the sweep.
+pub fn merge_representation(
+    files: &[PathBuf],
+    allow_partial: bool,
+) -> Result<(ReprReport, Coverage)> {
+    let (params, results, coverage) =
+        read::<SeedResult, ReprExperimentParams>(files, REPRESENTATION, allow_partial)?;
+    Ok((representation::report(&params, results), coverage))
 }
 
 /// A merged report.
@@ -122,16 +98,21 @@ pub enum Merged {
     Representation(Box<ReprReport>),
 }
 
-/// Merge the shard files of `set` into their experiment's report.
-pub fn merge(files: &[PathBuf], set: &ShardSet) -> Result<Merged> {
-    match set.experiment.as_str() {
-        SPARK => merge_spark(files).map(|r| Merged::Spark(Box::new(r))),
-        REPRESENTATION => merge_representation(files).map(|r| Merged::Representation(Box::new(r))),
+/// Merge shard files into their experiment's report (the experiment the first file's first
+/// line names): every check of [`sweep::read_sweep`], and, unless `allow_partial`, the set
+/// proved complete. Returns the report and what the files cover of the sweep
+/// ([`Coverage::incomplete`] says what is missing, with `allow_partial`).
+pub fn merge(files: &[PathBuf], allow_partial: bool) -> Result<(Merged, Coverage)> {
+    let first = files
+        .first()
+        .ok_or_else(|| Error::InvalidParam("give at least one file".into()))?;
+    match sweep::experiment_of(first)?.as_str() {
+        SPARK => merge_spark(files, allow_partial).map(|(r, c)| (Merged::Spark(Box::new(r)), c)),
+        REPRESENTATION => merge_representation(files, allow_partial)
+            .map(|(r, c)| (Merged::Representation(Box::new(r)), c)),
         other => Err(Error::InvalidParam(format!(
             "{}: unknown experiment {other:?}",
-            files
-                .first()
-                .map_or_else(String::new, |f| f.display().to_string())
+            first.display()
         ))),
     }
 }

@@ -5,7 +5,7 @@ use std::path::PathBuf;
 use clap::{Args, Subcommand};
 
 use crate::error::{Error, Result};
-use crate::experiment::sweep::Shard;
+use crate::experiment::sweep::{SeedRange, Shard, ShardOf};
 
 pub mod representation;
 pub mod spark;
@@ -51,34 +51,45 @@ pub struct SeedArgs {
 /// The first seed of `--seeds N`, for every command that runs seeds (1..=N).
 pub const FIRST_SEED: u64 = 1;
 
-/// The most seeds one command runs (each seed is a whole protocol: far more than any sweep
-/// needs, and a bound on what `--seeds` may allocate).
-pub const MAX_SEEDS: u64 = 100_000;
+/// The most seeds one command runs and the most shards a sweep is split into (each seed is a
+/// whole protocol: far more than any sweep needs, and a bound on what `--seeds`, `--shard` and
+/// `merge` may allocate): [`crate::experiment::sweep::MAX_SEEDS`].
+pub use crate::experiment::sweep::MAX_SEEDS;
 
 impl SeedArgs {
-    /// The seeds to run: `--seed S` alone, or `--seeds N` (`default_count` without either),
-    /// [`FIRST_SEED`]..=N, then this shard's part of them.
-    pub fn resolve(&self, default_count: u64) -> Result<Vec<u64>> {
-        let seeds: Vec<u64> = match (self.seed, self.seeds) {
-            (Some(s), _) => vec![s],
-            (None, Some(0)) => return Err(Error::InvalidParam("--seeds must be ≥ 1".into())),
-            (None, Some(n)) if n > MAX_SEEDS => {
-                return Err(Error::InvalidParam(format!(
-                    "--seeds must be at most {MAX_SEEDS}, got {n}"
-                )))
+    /// The seeds of the whole sweep: `--seed S` alone, or `--seeds N` (`default_count`
+    /// without either), [`FIRST_SEED`]..=N, at most [`MAX_SEEDS`].
+    pub fn sweep(&self, default_count: u64) -> Result<SeedRange> {
+        match (self.seed, self.seeds) {
+            (Some(s), _) => SeedRange::new(s, 1).map_err(Error::InvalidParam),
+            (None, Some(0)) => Err(Error::InvalidParam("--seeds must be ≥ 1".into())),
+            (None, Some(n)) if n > MAX_SEEDS => Err(Error::InvalidParam(format!(
+                "--seeds must be at most {MAX_SEEDS}, got {n}"
+            ))),
+            (None, n) => {
+                SeedRange::new(FIRST_SEED, n.unwrap_or(default_count)).map_err(Error::InvalidParam)
             }
-            (None, n) => (FIRST_SEED..FIRST_SEED + n.unwrap_or(default_count)).collect(),
-        };
-        let seeds = match self.shard {
-            Some(shard) => shard.select(&seeds),
-            None => seeds,
-        };
-        if seeds.is_empty() {
-            return Err(Error::InvalidParam(
-                "this shard has no seeds (more shards than seeds)".into(),
-            ));
         }
-        Ok(seeds)
+    }
+
+    /// With `--shard`: the part of the sweep it runs (every shard of it must run at least one
+    /// seed, or the sweep could never be merged complete).
+    pub fn part(&self, default_count: u64) -> Result<Option<ShardOf>> {
+        let sweep = self.sweep(default_count)?;
+        self.shard
+            .map(|shard| {
+                ShardOf::new(shard, sweep)
+                    .map_err(|e| Error::InvalidParam(format!("--shard {shard} with {sweep}: {e}")))
+            })
+            .transpose()
+    }
+
+    /// The seeds to run: the sweep's ([`Self::sweep`]), then this shard's part of them.
+    pub fn resolve(&self, default_count: u64) -> Result<Vec<u64>> {
+        Ok(match self.part(default_count)? {
+            Some(part) => part.seeds(),
+            None => self.sweep(default_count)?.seeds(),
+        })
     }
 }
 

@@ -316,7 +316,12 @@ pub fn execute(a: RepresentationArgs) -> Result<super::Outcome<ReprReport>> {
     }
     let mut shard_message = None;
     if let Some(path) = &a.seeds.shard_out {
-        let n = shards::write_representation(path, &params, a.seeds.shard, &report.per_seed)?;
+        let n = shards::write_representation(
+            path,
+            &params,
+            a.seeds.part(DEFAULT_SEEDS)?,
+            &report.per_seed,
+        )?;
         shard_message = Some(format!(
             "shard: {n} seed(s) {seeds:?} written to {}",
             path.display()

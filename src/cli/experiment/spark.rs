@@ -279,7 +279,12 @@ pub fn execute(args: SparkArgs) -> Result<super::Outcome<SparkReport>> {
     }
     let mut shard_message = None;
     if let Some(path) = &args.seeds.shard_out {
-        let n = shards::write_spark(path, &params, args.seeds.shard, &report.per_seed)?;
+        let n = shards::write_spark(
+            path,
+            &params,
+            args.seeds.part(DEFAULT_SEEDS)?,
+            &report.per_seed,
+        )?;
         shard_message = Some(format!(
             "shard: {n} seed(s) {:?} written to {}",
             report.seeds,
