@@ -50,13 +50,15 @@ pub fn write_representation(
 
 /// Read the shard files of one sweep of `experiment` ([`sweep::read_sweep`]) and, unless
 /// `allow_partial`, refuse a set not proved complete, naming what is missing; returns the
-/// settings, the results sorted by seed and what they cover.
+/// settings, the results sorted by seed and what they cover. `seed_of` is a result's own seed
+/// (checked equal to its line's).
 fn read<T: DeserializeOwned, P: DeserializeOwned>(
     files: &[PathBuf],
     experiment: &str,
+    seed_of: fn(&T) -> u64,
     allow_partial: bool,
 ) -> Result<(P, Vec<T>, Coverage)> {
-    let read = sweep::read_sweep::<T>(files, experiment)?;
+    let read = sweep::read_sweep::<T>(files, experiment, |r| Some(seed_of(r)))?;
     if let (Some(why), false) = (read.coverage.incomplete(), allow_partial) {
         return Err(Error::InvalidParam(format!(
             "{why} (merge every shard of the sweep, or pass --allow-partial for the statistics \
@@ -73,7 +75,7 @@ fn read<T: DeserializeOwned, P: DeserializeOwned>(
 /// unsharded run (only `elapsed_s` is 0), with what the files cover of the sweep.
 pub fn merge_spark(files: &[PathBuf], allow_partial: bool) -> Result<(SparkReport, Coverage)> {
     let (params, runs, coverage) =
-        read::<SeedRun, SparkProtocolParams>(files, SPARK, allow_partial)?;
+        read::<SeedRun, SparkProtocolParams>(files, SPARK, |r| r.seed, allow_partial)?;
     Ok((
         spark::report(runs, params.test_every_actions, 0.0),
         coverage,
@@ -87,7 +89,7 @@ pub fn merge_representation(
     allow_partial: bool,
 ) -> Result<(ReprReport, Coverage)> {
     let (params, results, coverage) =
-        read::<SeedResult, ReprExperimentParams>(files, REPRESENTATION, allow_partial)?;
+        read::<SeedResult, ReprExperimentParams>(files, REPRESENTATION, |r| r.seed, allow_partial)?;
     Ok((representation::report(&params, results), coverage))
 }
 

@@ -548,11 +548,13 @@ struct FileHead {
 /// line of `experiment`, every file one shard of one sweep (its lines agree on the settings,
 /// the shard I/N and the sweep's seeds), all files of the same sweep (settings, seeds, shard
 /// count), no shard given twice, every seed in the sweep and in the shard that runs it, no seed
-/// twice. What the lines cover of the sweep (missing seeds and shards) is in
+/// twice, and each result of the seed of its line (`seed_of` tells a result's own seed, when it
+/// records one). What the lines cover of the sweep (missing seeds and shards) is in
 /// [`Sweep::coverage`]; the caller decides whether an incomplete set is an error.
 pub fn read_sweep<T: DeserializeOwned>(
     paths: &[impl AsRef<Path>],
     experiment: &str,
+    seed_of: impl Fn(&T) -> Option<u64>,
 ) -> Result<Sweep<T>> {
     if paths.is_empty() {
         return Err(bad("give at least one shard file".into()));
@@ -577,6 +579,13 @@ pub fn read_sweep<T: DeserializeOwned>(
                      shards of one sweep)",
                     p.display(),
                     l.experiment
+                )));
+            }
+            if let Some(own) = seed_of(&l.result).filter(|own| *own != l.seed) {
+                return Err(bad(format!(
+                    "{}:{n}: the line of seed {} holds the result of seed {own}",
+                    p.display(),
+                    l.seed
                 )));
             }
             let record = Record::of(&l).map_err(|e| bad(format!("{}:{n}: {e}", p.display())))?;
@@ -733,7 +742,7 @@ mod tests {
     }
 
     fn refused(files: &[PathBuf]) -> String {
-        match read_sweep::<f64>(files, "fake") {
+        match read_sweep::<f64>(files, "fake", |_| None) {
             Err(e @ Error::InvalidParam(_)) => e.to_string(),
             other => panic!("not refused: {other:?}"),
         }
@@ -756,7 +765,7 @@ mod tests {
         }
         files.reverse();
         assert_eq!(experiment_of(&files[0]).unwrap(), "fake");
-        let sweep = read_sweep::<f64>(&files, "fake").unwrap();
+        let sweep = read_sweep::<f64>(&files, "fake", |_| None).unwrap();
         assert!(sweep.coverage.is_complete(), "{:?}", sweep.coverage);
         let merged = mean_ci95(&sweep.lines.iter().map(|l| l.result).collect::<Vec<_>>());
         assert_eq!(merged, whole);
@@ -773,7 +782,9 @@ mod tests {
             shard_file(dir.path(), 1, 4, 8),
             shard_file(dir.path(), 3, 4, 8),
         ];
-        let c = read_sweep::<f64>(&files, "fake").unwrap().coverage;
+        let c = read_sweep::<f64>(&files, "fake", |_| None)
+            .unwrap()
+            .coverage;
         assert_eq!(c.missing_shards, vec![2, 4]);
         assert_eq!(c.missing_seeds, Some(vec![2, 4, 6, 8]));
         let why = c.incomplete().unwrap();
@@ -787,14 +798,18 @@ mod tests {
             .collect();
         assert_eq!(kept.len(), 1);
         std::fs::write(&files[0], kept.join("\n")).unwrap();
-        let c = read_sweep::<f64>(&files, "fake").unwrap().coverage;
+        let c = read_sweep::<f64>(&files, "fake", |_| None)
+            .unwrap()
+            .coverage;
         assert_eq!(c.missing_seeds, Some(vec![2, 4, 5, 6, 8]));
         let why = c.incomplete().unwrap();
         assert!(why.contains("seed 5 missing from shard 1/4 ("), "{why}");
         // Files before issue 14 (no shard) and issue 25 (no sweep) cannot be proved complete.
         let old = dir.path().join("old.jsonl");
         write_lines(&old, "fake", "{}", &[(9, &1.0)]).unwrap();
-        let c = read_sweep::<f64>(&[&old], "fake").unwrap().coverage;
+        let c = read_sweep::<f64>(&[&old], "fake", |_| None)
+            .unwrap()
+            .coverage;
         assert!(c
             .incomplete()
             .unwrap()
@@ -804,7 +819,9 @@ mod tests {
             "{\"experiment\":\"fake\",\"config\":\"{}\",\"seed\":1,\"shard\":{\"index\":1,\"count\":2},\"result\":1.0}\n",
         )
         .unwrap();
-        let c = read_sweep::<f64>(&[&old], "fake").unwrap().coverage;
+        let c = read_sweep::<f64>(&[&old], "fake", |_| None)
+            .unwrap()
+            .coverage;
         let why = c.incomplete().unwrap();
         assert!(
             why.contains("cannot be proved complete") && why.contains("2/2"),
@@ -842,7 +859,7 @@ mod tests {
             &[(2, &1.0), (3, &1.0)],
         )
         .unwrap();
-        assert!(refused(&[a.clone(), b.clone()]).contains("belongs to shard 1/2"));
+        assert!(refused(&[b.clone()]).contains("belongs to shard 1/2"));
         // A seed beyond the sweep.
         write_shard_lines(
             &b,
@@ -926,7 +943,7 @@ mod tests {
         assert!(refused(&[a.clone(), b.clone()]).contains("seed 1 appears twice"));
         write_lines(&b, "fake", "{\"other\":1}", &[(2, &2.0)]).unwrap();
         assert!(refused(&[a.clone(), b.clone()]).contains("other settings"));
-        assert!(read_sweep::<f64>(&[&a], "spark").is_err());
+        assert!(read_sweep::<f64>(&[&a], "spark", |_| None).is_err());
         std::fs::write(&b, "not json\n").unwrap();
         assert!(refused(&[b.clone()]).contains("b.jsonl:1: not a fake shard line"));
         std::fs::write(&b, "\n\n").unwrap();
