@@ -34,6 +34,14 @@ fn check(experiment: &str, args: &[String]) {
     }
     let merged = json(bin().arg("merge").args(&files).arg("--json"));
     assert_eq!(merged, whole, "{experiment}");
+    // Without shard 2/3 (seed 2 of 1..=4) the merge is refused, naming it.
+    let out = bin().arg("merge").args(&files[..2]).output().unwrap();
+    assert_eq!(out.status.code(), Some(2), "{experiment}");
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("shard 2/3 missing (seed 2,"),
+        "{experiment}: {err}"
+    );
 }
 
 #[test]

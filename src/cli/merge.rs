@@ -45,18 +45,24 @@ pub fn run(args: MergeArgs) -> Result<()> {
     if let Some(why) = &incomplete {
         eprintln!("spark-rover: --allow-partial: {why}; the statistics cover the seeds given");
     }
-    let io = |e: serde_json::Error| crate::Error::Io(std::io::Error::other(e));
     if args.json {
-        let mut value = match &merged {
-            Merged::Spark(report) => serde_json::to_value(report),
-            Merged::Representation(report) => serde_json::to_value(report),
-        }
-        .map_err(io)?;
-        if let (Some(why), Some(map)) = (incomplete, value.as_object_mut()) {
-            let mut what = serde_json::to_value(&coverage).map_err(io)?;
-            if let Some(w) = what.as_object_mut() {
-                w.insert("reason".into(), why.into());
-            }
+        let Some(why) = incomplete else {
+            return match &merged {
+                Merged::Spark(report) => super::print_json(report),
+                Merged::Representation(report) => super::print_json(report),
+            };
+        };
+        let text = match &merged {
+            Merged::Spark(report) => serde_json::to_string(report),
+            Merged::Representation(report) => serde_json::to_string(report),
+        };
+        // Through the text, not serde_json::to_value, which widens f32 fields (0.1 →
+        // 0.10000000149011612).
+        let io = |e: serde_json::Error| crate::Error::Io(std::io::Error::other(e));
+        let mut value: serde_json::Value = serde_json::from_str(&text.map_err(io)?).map_err(io)?;
+        let mut what = serde_json::to_value(&coverage).map_err(io)?;
+        if let (Some(map), Some(w)) = (value.as_object_mut(), what.as_object_mut()) {
+            w.insert("reason".into(), why.into());
             map.insert("incomplete".into(), what);
         }
         return super::print_json(&value);
