@@ -741,7 +741,7 @@ mod tests {
         path
     }
 
-    fn refused(files: &[PathBuf]) -> String {
+    fn refused(files: &[impl AsRef<Path>]) -> String {
         match read_sweep::<f64>(files, "fake", |_| None) {
             Err(e @ Error::InvalidParam(_)) => e.to_string(),
             other => panic!("not refused: {other:?}"),
@@ -834,15 +834,15 @@ mod tests {
         let dir = tempfile::tempdir().unwrap();
         let a = shard_file(dir.path(), 1, 2, 4);
         let b = shard_file(dir.path(), 2, 2, 6);
-        let why = refused(&[a.clone(), b]);
+        let why = refused(&[&a, &b]);
         assert!(why.contains("different sweeps"), "{why}");
         let b = shard_file(dir.path(), 2, 3, 4);
-        assert!(refused(&[a.clone(), b]).contains("different sweeps"));
+        assert!(refused(&[&a, &b]).contains("different sweeps"));
         // The same shard twice, and an old file beside a new one.
-        assert!(refused(&[a.clone(), a.clone()]).contains("given twice"));
+        assert!(refused(&[&a, &a]).contains("given twice"));
         let old = dir.path().join("old.jsonl");
         write_lines(&old, "fake", "{}", &[(2, &1.0)]).unwrap();
-        assert!(refused(&[a, old]).contains("different versions"));
+        assert!(refused(&[&a, &old]).contains("different versions"));
     }
 
     #[test]
@@ -859,7 +859,7 @@ mod tests {
             &[(2, &1.0), (3, &1.0)],
         )
         .unwrap();
-        assert!(refused(&[b.clone()]).contains("belongs to shard 1/2"));
+        assert!(refused(&[&b]).contains("belongs to shard 1/2"));
         // A seed beyond the sweep.
         write_shard_lines(
             &b,
@@ -869,24 +869,24 @@ mod tests {
             &[(2, &1.0), (6, &1.0)],
         )
         .unwrap();
-        assert!(refused(&[a.clone(), b.clone()]).contains("not one of the sweep's seeds 1..=4"));
+        assert!(refused(&[&a, &b]).contains("not one of the sweep's seeds 1..=4"));
         // Two shards in one file.
         let text = std::fs::read_to_string(&a).unwrap();
         write_shard_lines(&b, "fake", "{}", Some(part(2, 2, 4)), &[(2, &1.0)]).unwrap();
         let both = format!("{text}{}", std::fs::read_to_string(&b).unwrap());
         std::fs::write(&b, both).unwrap();
-        assert!(refused(&[b.clone()]).contains("one shard of one sweep"));
+        assert!(refused(&[&b]).contains("one shard of one sweep"));
         // A seed twice (a line duplicated).
         let first = text.lines().next().unwrap();
         std::fs::write(&b, format!("{text}{first}\n")).unwrap();
-        assert!(refused(&[b.clone()]).contains("seed 1 appears twice"));
+        assert!(refused(&[&b]).contains("seed 1 appears twice"));
         // Shard 0/0 and a shard count beyond the limit, in a file.
         for bad in [
             "\"index\":0,\"count\":0",
             "\"index\":1,\"count\":1000000000",
         ] {
             std::fs::write(&b, text.replace("\"index\":1,\"count\":2", bad)).unwrap();
-            let why = refused(&[b.clone()]);
+            let why = refused(&[&b]);
             assert!(
                 why.contains("1 ≤ I ≤ N") || why.contains("at most 100000"),
                 "{why}"
@@ -895,11 +895,11 @@ mod tests {
         // A seed count of 0 or beyond the limit.
         for bad in ["\"count\":0}", "\"count\":1000000000}"] {
             std::fs::write(&b, text.replace("\"count\":4}", bad)).unwrap();
-            assert!(refused(&[b.clone()]).contains("a sweep runs 1 to 100000 seeds"));
+            assert!(refused(&[&b]).contains("a sweep runs 1 to 100000 seeds"));
         }
         // More shards than seeds.
         std::fs::write(&b, text.replace("\"count\":4}", "\"count\":1}")).unwrap();
-        assert!(refused(&[b.clone()]).contains("more shards than seeds"));
+        assert!(refused(&[&b]).contains("more shards than seeds"));
     }
 
     #[test]
@@ -940,17 +940,17 @@ mod tests {
         let (a, b) = (dir.path().join("a.jsonl"), dir.path().join("b.jsonl"));
         write_lines(&a, "fake", "{}", &[(1, &1.0)]).unwrap();
         write_lines(&b, "fake", "{}", &[(1, &2.0)]).unwrap();
-        assert!(refused(&[a.clone(), b.clone()]).contains("seed 1 appears twice"));
+        assert!(refused(&[&a, &b]).contains("seed 1 appears twice"));
         write_lines(&b, "fake", "{\"other\":1}", &[(2, &2.0)]).unwrap();
-        assert!(refused(&[a.clone(), b.clone()]).contains("other settings"));
+        assert!(refused(&[&a, &b]).contains("other settings"));
         assert!(read_sweep::<f64>(&[&a], "spark", |_| None).is_err());
         std::fs::write(&b, "not json\n").unwrap();
-        assert!(refused(&[b.clone()]).contains("b.jsonl:1: not a fake shard line"));
+        assert!(refused(&[&b]).contains("b.jsonl:1: not a fake shard line"));
         std::fs::write(&b, "\n\n").unwrap();
-        assert!(refused(&[b.clone()]).contains("holds no results"));
+        assert!(refused(&[&b]).contains("holds no results"));
         assert!(refused(&[PathBuf::from("/dev/zero")]).contains("not a regular file"));
         assert!(refused(&[dir.path().to_path_buf()]).contains("not a regular file"));
         std::fs::write(&b, [b'{', 0xff, b'\n']).unwrap();
-        assert!(refused(&[b]).contains("not UTF-8"));
+        assert!(refused(&[&b]).contains("not UTF-8"));
     }
 }
