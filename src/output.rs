@@ -243,7 +243,7 @@ fn temp_file_with_suffix(path: &Path, suffix: &str) -> Result<tempfile::NamedTem
     builder.permissions(output_permissions());
     builder
         .tempfile_in(parent_of(path))
-        .map_err(|e| write_failed(path, e))
+        .map_err(|e| unwritable_io(path, e))
 }
 
 /// A uniquely named temporary file beside `path` that the caller deletes or renames itself

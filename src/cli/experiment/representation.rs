@@ -323,7 +323,7 @@ pub fn execute(a: RepresentationArgs) -> Result<super::Outcome<ReprReport>> {
         let n = shards::write_representation(
             path,
             &params,
-            a.seeds.shard,
+            a.seeds.part(DEFAULT_SEEDS)?,
             &report.per_seed,
             a.output.force,
         )?;

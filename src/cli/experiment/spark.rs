@@ -287,7 +287,7 @@ pub fn execute(args: SparkArgs) -> Result<super::Outcome<SparkReport>> {
         let n = shards::write_spark(
             path,
             &params,
-            args.seeds.shard,
+            args.seeds.part(DEFAULT_SEEDS)?,
             &report.per_seed,
             args.output.force,
         )?;
