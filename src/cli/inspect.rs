@@ -22,9 +22,9 @@ uncompressed), and every CRC the file sets must match: each chunk's uncompressed
 section's and the summary's. Exit codes: 0 ok; 2 when the file cannot be read or is not a sound
 recording: not MCAP, truncated, a CRC mismatch (a damaged byte: the message names the chunk
 or the section), a length that does not fit, a record that does not decode. --recover then
-reads what is sound (exit 0): it skips each damaged chunk and lists it (SKIPPED lines;
-`skipped_chunks` in the JSON, with offset, bytes and reason) and says what else is cut or
-damaged (RECOVERED; `recovered`).")]
+reads what is sound (exit 0 unless the file is not MCAP at all): it skips each damaged chunk
+and lists it (SKIPPED lines; `skipped_chunks` in the JSON, with offset, bytes and reason) and
+says what else is cut or damaged (RECOVERED; `recovered`).")]
 pub struct InspectArgs {
     /// The MCAP recording to read.
     pub file: PathBuf,
