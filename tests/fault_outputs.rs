@@ -318,6 +318,9 @@ fn an_input_that_is_a_fifo_or_a_device_is_refused() {
                 "--load-brain",
             ],
             vec!["regress", "check", "--suite"],
+            vec!["inspect"],
+            vec!["inspect", "--recover"],
+            vec!["merge"],
         ] {
             let out = output_within(bin().args(&args).arg(input), Duration::from_secs(10));
             assert_eq!(
