@@ -18,6 +18,14 @@ pub trait ActionSpace: Clone {
     fn explore<R: Rng + ?Sized>(&self, a_q: f64, cfg: &Self::Config, rng: &mut R) -> Self;
     /// The weighted average (1−ρ)·self + ρ·executed (7.45, as the text describes it).
     fn blend(&self, executed: &Self, rho: f64) -> Self;
+    /// The action brought back within the space's limits. A convex combination of two actions
+    /// inside the limits is inside them in exact arithmetic, but rounding can put it one ulp
+    /// past a limit (π/4·(1−ρ) + π/4·ρ > π/4); [`ActionElement::learn`] confines every blend so
+    /// that a learned action stays within the limits a loaded brain is validated against.
+    /// Identity for actions already inside. Default: the identity.
+    fn confine(self, _cfg: &Self::Config) -> Self {
+        self
+    }
 }
 
 /// What happens to a pattern's action after an unsuccessful one (DRF ≤ 0).
@@ -95,7 +103,8 @@ impl<A: ActionSpace> ActionElement<A> {
 
     /// Learn from the reward change `drf` that `executed` brought (Appendix II):
     /// DRF ≤ 0 → the failure policy; DRF > b_q → w ← (1−ρ)·w + ρ·A with ρ = min(DRF − b_q, 1)
-    /// (7.45, 7.46); then b_q ← b_q + ρ_b·(DRF − b_q) (7.41).
+    /// (7.45, 7.46), confined to the space's limits ([`ActionSpace::confine`]: changes only a
+    /// blend rounded past a limit); then b_q ← b_q + ρ_b·(DRF − b_q) (7.41).
     pub fn learn<R: Rng + ?Sized>(
         &mut self,
         executed: &A,
@@ -110,7 +119,7 @@ impl<A: ActionSpace> ActionElement<A> {
             }
         } else if drf > self.b_q {
             let rho = (drf - self.b_q).min(1.0);
-            self.w = self.w.blend(executed, rho);
+            self.w = self.w.blend(executed, rho).confine(cfg);
         }
         self.b_q += p.rho_b * (drf - self.b_q);
     }
@@ -167,6 +176,13 @@ impl ActionSpace for MotorAction {
         Self {
             module: (1.0 - rho) * self.module + rho * executed.module,
             phase_rad: (1.0 - rho) * self.phase_rad + rho * executed.phase_rad,
+        }
+    }
+    /// Module in [0, 1], phase in [−max_turn_rad, max_turn_rad], as [`Self::explore`] clamps.
+    fn confine(self, cfg: &MotorConfig) -> Self {
+        Self {
+            module: self.module.clamp(0.0, 1.0),
+            phase_rad: self.phase_rad.clamp(-cfg.max_turn_rad, cfg.max_turn_rad),
         }
     }
 }
@@ -227,6 +243,10 @@ impl ActionSpace for Simplex3 {
             *v = (1.0 - rho) * self.0[i] + rho * executed.0[i];
         }
         Self(k)
+    }
+    /// Each weight in [0, 1] (a blend of weights ≤ 1 can round to 1 + 1 ulp).
+    fn confine(self, _cfg: &SimplexConfig) -> Self {
+        Self(self.0.map(|v| v.clamp(0.0, 1.0)))
     }
 }
 
@@ -316,6 +336,90 @@ mod tests {
         let w = e.w;
         e.learn(&executed, -1.0, &keep, &cfg, &mut rng);
         assert_eq!(e.w, w);
+    }
+
+    /// A value in [lo, hi], often exactly at an end (explored and random actions sit there).
+    fn edgy(rng: &mut ChaCha8Rng, lo: f64, hi: f64) -> f64 {
+        match rng.random_range(0..4) {
+            0 => lo,
+            1 => hi,
+            _ => rng.random_range(lo..=hi),
+        }
+    }
+
+    /// A reward change: half the time just above b_q (ρ = DRF − b_q from 1e-18 to 1, where
+    /// (1−ρ)·w + ρ·w rounds past w), else anything in [−2, 3].
+    fn learning_drf(rng: &mut ChaCha8Rng, b_q: f64) -> f64 {
+        if rng.random_bool(0.5) {
+            b_q + 10f64.powf(rng.random_range(-18.0..=0.0))
+        } else {
+            rng.random_range(-2.0..=3.0)
+        }
+    }
+
+    #[test]
+    fn learning_keeps_motor_actions_within_their_limits() {
+        // The invariant a loaded brain is validated against (issue 25, item 1): whatever the
+        // update's inputs, the learned module stays in [0, 1] and the phase within
+        // ±max_turn_rad. Without the confine, w = e = −π/4 and ρ = 1e-16 round to −π/4 − 1 ulp.
+        let mut rng = ChaCha8Rng::seed_from_u64(25);
+        for max_turn in [std::f64::consts::FRAC_PI_4, 0.3, 1.0, std::f64::consts::PI] {
+            let cfg = MotorConfig {
+                max_turn_rad: max_turn,
+                ..MotorConfig::default()
+            };
+            let p = ActionParams::default();
+            for _ in 0..50_000 {
+                let mut e = ActionElement {
+                    w: MotorAction {
+                        module: edgy(&mut rng, 0.0, 1.0),
+                        phase_rad: edgy(&mut rng, -max_turn, max_turn),
+                    },
+                    a_q: rng.random_range(0.0..=1.0),
+                    b_q: rng.random_range(-1.0..=1.0),
+                };
+                let executed = MotorAction {
+                    module: edgy(&mut rng, 0.0, 1.0),
+                    phase_rad: edgy(&mut rng, -max_turn, max_turn),
+                };
+                let drf = learning_drf(&mut rng, e.b_q);
+                e.learn(&executed, drf, &p, &cfg, &mut rng);
+                assert!(
+                    (0.0..=1.0).contains(&e.w.module)
+                        && (-max_turn..=max_turn).contains(&e.w.phase_rad),
+                    "{:?} left the limits (max_turn {max_turn}, drf {drf})",
+                    e.w
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn learning_keeps_modulations_within_0_and_1() {
+        let mut rng = ChaCha8Rng::seed_from_u64(26);
+        let cfg = SimplexConfig::default();
+        let p = ActionParams::default();
+        for _ in 0..50_000 {
+            let vertex = |rng: &mut ChaCha8Rng| {
+                if rng.random_bool(0.5) {
+                    let mut k = [0.0; 3];
+                    k[rng.random_range(0..3)] = 1.0;
+                    Simplex3(k)
+                } else {
+                    Simplex3::uniform(rng)
+                }
+            };
+            let mut e = ActionElement {
+                w: vertex(&mut rng),
+                a_q: 1.0,
+                b_q: rng.random_range(-1.0..=1.0),
+            };
+            let executed = vertex(&mut rng);
+            let drf = learning_drf(&mut rng, e.b_q);
+            e.learn(&executed, drf, &p, &cfg, &mut rng);
+            assert!(e.w.0.iter().all(|v| (0.0..=1.0).contains(v)), "{:?}", e.w);
+            assert!((e.w.0.iter().sum::<f64>() - 1.0).abs() < 1e-9, "{:?}", e.w);
+        }
     }
 
     #[test]
