@@ -15,7 +15,7 @@ pub mod trials;
 pub mod turing;
 
 pub use laplacian::Laplacian;
-pub use params::{RdCnnParams, GAMMA_PATTERNS, GAMMA_ROBOT, MAX_CELLS};
+pub use params::{RdCnnParams, GAMMA_PATTERNS, GAMMA_ROBOT, MAX_CELLS, MAX_TIME_CAP_STEPS};
 pub use pattern::Pattern;
-pub use settle::{output, RdCnn, Settled};
+pub use settle::{output, RdCnn, Settled, MAX_INITIAL_STATE, MAX_SETTLE_ATTEMPTS};
 pub use turing::{Spectrum, TuringConditions};

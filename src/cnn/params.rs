@@ -105,10 +105,75 @@ impl RdCnnParams {
     }
 
     /// Check every field; parameters that break a Turing condition are allowed (see
-    /// [`crate::cnn::TuringConditions`]), values outside the model's domain are not.
+    /// [`crate::cnn::TuringConditions`]), values outside the model's domain are not, nor values
+    /// whose arithmetic could overflow the settle's single precision or whose settle could not
+    /// end in bounded work (see [`RANGES`] and [`MAX_TIME_CAP_STEPS`]).
     pub fn validate(&self) -> Result<()> {
+        let problems = self.problems();
+        if problems.is_empty() {
+            Ok(())
+        } else {
+            Err(Error::InvalidParam(
+                problems
+                    .iter()
+                    .map(|(field, why)| format!("{field} {why}"))
+                    .collect::<Vec<_>>()
+                    .join("; "),
+            ))
+        }
+    }
+
+    /// Every field out of its range, as (field, why): what [`Self::validate`] refuses, for
+    /// callers that name the field by its path (a brain's `params.cnn.dt`).
+    pub fn problems(&self) -> Vec<(String, String)> {
         let mut problems = Vec::new();
-        for (name, v) in [
+        for (name, v) in self.numbers() {
+            let (lo, hi, lo_open) = range_of(name);
+            let inside = v.is_finite() && (if lo_open { v > lo } else { v >= lo }) && v <= hi;
+            if !inside {
+                let open = if lo_open { "(" } else { "[" };
+                problems.push((
+                    name.to_string(),
+                    format!("must be in {open}{lo}, {hi}] (got {v})"),
+                ));
+            }
+        }
+        if self.dt.is_finite() && self.dt_max.is_finite() && !(self.dt <= self.dt_max) {
+            problems.push((
+                "dt".into(),
+                format!(
+                    "must be ≤ dt_max (got dt = {}, dt_max = {})",
+                    self.dt, self.dt_max
+                ),
+            ));
+        }
+        let steps = self.time_cap / self.dt;
+        if self.time_cap > 0.0 && self.dt > 0.0 && !(steps <= MAX_TIME_CAP_STEPS) {
+            problems.push((
+                "time_cap".into(),
+                format!(
+                    "must be ≤ {MAX_TIME_CAP_STEPS} · dt, so that the settle ends in bounded \
+                     work (got time_cap = {}, dt = {})",
+                    self.time_cap, self.dt
+                ),
+            ));
+        }
+        let cells = self.rows.checked_mul(self.cols);
+        match cells {
+            Some(c) if c > 0 && c <= MAX_CELLS => {}
+            _ => problems.push((
+                "rows × cols".into(),
+                format!(
+                    "grid {}×{} must have between 1 and {MAX_CELLS} cells",
+                    self.rows, self.cols
+                ),
+            )),
+        }
+        problems
+    }
+
+    fn numbers(&self) -> [(&'static str, f64); 10] {
+        [
             ("mu", self.mu),
             ("epsilon", self.epsilon),
             ("s", self.s),
@@ -119,50 +184,43 @@ impl RdCnnParams {
             ("dt", self.dt),
             ("dt_max", self.dt_max),
             ("step_tolerance", self.step_tolerance),
-        ] {
-            if !v.is_finite() {
-                problems.push(format!("{name} must be finite (got {v})"));
-            }
-        }
-        if !(self.gamma > 0.0) {
-            problems.push(format!("gamma must be > 0 (got {})", self.gamma));
-        }
-        if !(self.d > 0.0) {
-            problems.push(format!("d must be > 0 (got {})", self.d));
-        }
-        if !(self.tolerance > 0.0) {
-            problems.push(format!("tolerance must be > 0 (got {})", self.tolerance));
-        }
-        if !(self.time_cap > 0.0) {
-            problems.push(format!("time_cap must be > 0 (got {})", self.time_cap));
-        }
-        if !(self.dt > 0.0 && self.dt <= self.dt_max && self.dt_max <= 10.0) {
-            problems.push(format!(
-                "need 0 < dt ≤ dt_max ≤ 10 (got dt = {}, dt_max = {})",
-                self.dt, self.dt_max
-            ));
-        }
-        if !(self.step_tolerance > 0.0) {
-            problems.push(format!(
-                "step_tolerance must be > 0 (got {})",
-                self.step_tolerance
-            ));
-        }
-        let cells = self.rows.checked_mul(self.cols);
-        match cells {
-            Some(c) if c > 0 && c <= MAX_CELLS => {}
-            _ => problems.push(format!(
-                "grid {}×{} must have between 1 and {MAX_CELLS} cells",
-                self.rows, self.cols
-            )),
-        }
-        if problems.is_empty() {
-            Ok(())
-        } else {
-            Err(Error::InvalidParam(problems.join("; ")))
-        }
+        ]
     }
 }
+
+/// The range of each number of [`RdCnnParams`]: (field, lowest, highest, lowest excluded).
+///
+/// The bounds keep the settle's arithmetic finite in single precision (reaction coefficients
+/// and diffusion coefficients far below 3.4e38 whatever the state) and its steps finite
+/// (dt ≥ 1e-6); they are orders of magnitude wider than any value the chapter or this crate
+/// uses (γ 5 and 20, d 300, dt 0.0625).
+pub const RANGES: [(&str, f64, f64, bool); 10] = [
+    ("mu", -1e3, 1e3, false),
+    ("epsilon", -1e3, 1e3, false),
+    ("s", -1e3, 1e3, false),
+    ("d", 0.0, 1e6, true),
+    ("gamma", 1e-3, 1e6, false),
+    ("tolerance", 0.0, 1e3, true),
+    ("time_cap", 0.0, 1e6, true),
+    ("dt", 1e-6, 10.0, false),
+    ("dt_max", 1e-6, 10.0, false),
+    ("step_tolerance", 0.0, 1e3, true),
+];
+
+fn range_of(name: &str) -> (f64, f64, bool) {
+    RANGES
+        .iter()
+        .find(|r| r.0 == name)
+        .map_or((f64::NEG_INFINITY, f64::INFINITY, false), |r| {
+            (r.1, r.2, r.3)
+        })
+}
+
+/// The largest `time_cap / dt`: every accepted step of the settle advances time by at least
+/// dt, so at most this many are accepted before the time cap, and each rejected step undoes
+/// one doubling of the step (at most one per accepted step). With the default 500 / 0.0625 =
+/// 8000.
+pub const MAX_TIME_CAP_STEPS: f64 = 262_144.0;
 
 #[cfg(test)]
 mod tests {
@@ -189,13 +247,85 @@ mod tests {
             ..Default::default()
         };
         let msg = bad.validate().unwrap_err().to_string();
-        assert!(msg.contains("gamma must be > 0"), "{msg}");
-        assert!(msg.contains("d must be finite"), "{msg}");
+        assert!(msg.contains("gamma must be in [0.001, 1000000]"), "{msg}");
+        assert!(msg.contains("d must be in (0, 1000000] (got NaN)"), "{msg}");
         assert!(msg.contains("9×8"), "{msg}");
         let zero = RdCnnParams {
             rows: 0,
             ..Default::default()
         };
         assert!(zero.validate().is_err());
+    }
+
+    #[test]
+    fn values_that_overflow_or_never_end_are_refused() {
+        // Issue 25, item 8: a brain with dt 1e-300 passed and its first settle never ended.
+        for (field, p) in [
+            (
+                "dt",
+                RdCnnParams {
+                    dt: 1e-300,
+                    ..Default::default()
+                },
+            ),
+            (
+                "time_cap",
+                RdCnnParams {
+                    time_cap: 1e308,
+                    ..Default::default()
+                },
+            ),
+            (
+                "time_cap",
+                RdCnnParams {
+                    dt: 1e-5,
+                    ..Default::default()
+                },
+            ),
+            (
+                "mu",
+                RdCnnParams {
+                    mu: 1e308,
+                    ..Default::default()
+                },
+            ),
+            (
+                "gamma",
+                RdCnnParams {
+                    gamma: 1e-300,
+                    ..Default::default()
+                },
+            ),
+            (
+                "d",
+                RdCnnParams {
+                    d: 1e300,
+                    ..Default::default()
+                },
+            ),
+            (
+                "dt",
+                RdCnnParams {
+                    dt: 4.0,
+                    ..Default::default()
+                },
+            ),
+        ] {
+            let problems = p.problems();
+            assert!(
+                problems.iter().any(|(f, _)| f == field),
+                "{field}: {problems:?}"
+            );
+            assert!(p.validate().is_err());
+        }
+        // The edges are valid.
+        RdCnnParams {
+            dt: 1e-6,
+            time_cap: 0.26,
+            dt_max: 1e-6,
+            ..Default::default()
+        }
+        .validate()
+        .unwrap();
     }
 }

@@ -18,7 +18,10 @@
 //!    The result is an exact steady state (ẋ = 0 up to rounding), checked against the tolerance.
 //!
 //! Anything else (slow, non-saturated steady states) is integrated until max |ẋ| < tolerance or
-//! the time cap. [`RdCnn::settle_euler`] is the plain explicit-Euler reference.
+//! the time cap. The loop itself is bounded in work: it stops, not converged, after
+//! [`MAX_SETTLE_ATTEMPTS`] step attempts, a cap that valid parameters never reach before the
+//! time cap (so it changes no result), but that holds whatever the arithmetic does.
+//! [`RdCnn::settle_euler`] is the plain explicit-Euler reference, bounded the same way.
 //!
 //! The hot loop is single precision, its matrix–vector products fused multiply-adds in a fixed
 //! order (see `acc4`). A 4 × 4 grid runs, by CPU, a hand-written AVX-512 kernel (each layer one
@@ -81,6 +84,22 @@ impl Kernel {
         }
     }
 }
+
+/// The settle's work cap: step attempts (accepted or rejected) after which it stops, not
+/// converged. Valid parameters keep time_cap / dt ≤
+/// [`MAX_TIME_CAP_STEPS`](super::params::MAX_TIME_CAP_STEPS) = 2^18; every
+/// accepted step advances time by at least dt, and every rejection undoes one doubling of the
+/// step (at most one per accepted step), so the time cap stops a settle after at most
+/// 2·(2^18 + 1) + 1 attempts, below this cap: it never changes a result, it bounds the loop.
+pub const MAX_SETTLE_ATTEMPTS: u32 = 1 << 20;
+
+/// The explicit-Euler reference's work cap: steps after which it stops, not converged (the
+/// Table 7.1 comparison at dt = 0.004 takes at most 125 000).
+pub const MAX_EULER_STEPS: u32 = 1 << 24;
+
+/// The largest magnitude of an initial state: far beyond any sensing level or Table 7.1
+/// trial, far below where single precision overflows.
+pub const MAX_INITIAL_STATE: f64 = 1e6;
 
 /// See [`RdCnn::max_level`]: the time after which the step ladder loses a rung, in time units.
 pub const LATE_SETTLE_TIME: f64 = 40.0;
@@ -334,6 +353,11 @@ impl RdCnn {
                 "initial conditions must be finite".into(),
             ));
         }
+        if x1.iter().chain(x2).any(|v| v.abs() > MAX_INITIAL_STATE) {
+            return Err(Error::InvalidParam(format!(
+                "initial conditions must be within ±{MAX_INITIAL_STATE}"
+            )));
+        }
         Ok(())
     }
 
@@ -432,6 +456,7 @@ impl RdCnn {
         let mut snap = Snap::<N>::new();
         let mut level = 0usize;
         let mut steps = 0u32;
+        let mut attempts = 0u32;
         let mut t = 0.0;
         loop {
             // 1. Inside "layer 1 saturated, layer 2 linear"? Then try the exact equilibrium.
@@ -444,10 +469,13 @@ impl RdCnn {
             if in_region && snap.try_jump(self, n, &u[..n], &v[..n], signs) {
                 return snap.finish(self, n, t, steps);
             }
-            if t >= p.time_cap {
+            // The work cap: never reached before the time cap for valid parameters (see
+            // `MAX_SETTLE_ATTEMPTS`), it bounds the loop whatever the arithmetic does.
+            if t >= p.time_cap || attempts >= MAX_SETTLE_ATTEMPTS {
                 let (w1, w2) = widen::<N>(&u, &v);
                 return self.finish(&w1[..n], &w2[..n], t, steps, false);
             }
+            attempts += 1;
             // 2. One ETD2RK step (Cox & Matthews): the linear part −x + D∇²x exactly, the
             //    reaction to second order. Its first stage is ETD1, and their difference is
             //    the local error estimate: reject and halve above `step_tolerance`, double
@@ -517,6 +545,11 @@ impl RdCnn {
         if !(dt > 0.0 && dt.is_finite()) {
             return Err(Error::InvalidParam(format!("dt must be > 0 (got {dt})")));
         }
+        if !(self.params.time_cap / dt <= f64::from(MAX_EULER_STEPS)) {
+            return Err(Error::InvalidParam(format!(
+                "the reference needs time_cap / dt ≤ {MAX_EULER_STEPS} (got dt = {dt})"
+            )));
+        }
         let n = self.n;
         let mut u = x1.to_vec();
         let mut v = x2.to_vec();
@@ -528,7 +561,7 @@ impl RdCnn {
             if worst < self.params.tolerance {
                 return Ok(self.finish(&u, &v, t, steps, true));
             }
-            if t >= self.params.time_cap {
+            if t >= self.params.time_cap || steps >= MAX_EULER_STEPS {
                 return Ok(self.finish(&u, &v, t, steps, false));
             }
             for c in 0..n {

@@ -11,7 +11,7 @@ use std::arch::x86_64::{
     _mm512_store_ps, _mm512_sub_ps, _CMP_GE_OQ, _CMP_GT_OQ, _CMP_LT_OQ,
 };
 
-use super::{widen, RdCnn, Settled, Snap, F};
+use super::{widen, RdCnn, Settled, Snap, F, MAX_SETTLE_ATTEMPTS};
 
 /// One 16 × 16 matrix, column-major, 64-byte aligned: `acc4` reads each column with
 /// `vmovaps`, which faults on an address that is not a multiple of 64, so the alignment is
@@ -161,6 +161,7 @@ impl RdCnn {
         let mut snap = Snap::<16>::new();
         let mut level = 0usize;
         let mut steps = 0u32;
+        let mut attempts = 0u32;
         let mut t = 0.0;
         loop {
             // 1. Inside "layer 1 saturated, layer 2 linear"? Then try the exact equilibrium.
@@ -173,10 +174,11 @@ impl RdCnn {
                     return snap.finish(self, 16, t, steps);
                 }
             }
-            if t >= p.time_cap {
+            if t >= p.time_cap || attempts >= MAX_SETTLE_ATTEMPTS {
                 let (w1, w2) = widen::<16>(&Lanes::store(u).0, &Lanes::store(v).0);
                 return self.finish(&w1, &w2, t, steps, false);
             }
+            attempts += 1;
             // 2. One ETD2RK step, as in `settle_core`.
             let h = self.steps_h[level];
             let tol_step = p.step_tolerance as F;

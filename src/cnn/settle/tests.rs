@@ -175,3 +175,34 @@ fn snap_gain_bounds_the_flow() {
     assert!((g - numeric).abs() < 1e-6, "{g} vs {numeric}");
     assert!(snap_gain(0.9, 0.1).is_infinite());
 }
+
+#[test]
+fn the_settle_stops_after_its_work_cap_whatever_the_time_cap() {
+    // Issue 25, item 8: a settle whose time never reaches the cap (dt 1e-300 once passed
+    // validation) looped forever. Validation now refuses such parameters; the loop is also
+    // bounded by a count of step attempts. Here the time cap is unreachable and nothing
+    // converges: the settle must still end, not converged, after MAX_SETTLE_ATTEMPTS attempts.
+    let mut cnn = RdCnn::new(RdCnnParams::with_gamma(crate::cnn::GAMMA_ROBOT)).unwrap();
+    cnn.params.time_cap = f64::INFINITY;
+    cnn.params.tolerance = 0.0;
+    cnn.snap_gain = f64::INFINITY; // no equilibrium jump either
+    let t = &trials::random_trials(16, 1, 3).unwrap()[0];
+    let s = cnn.settle(&t.x1, &t.x2).unwrap();
+    assert!(!s.converged);
+    assert!(s.steps <= MAX_SETTLE_ATTEMPTS, "{}", s.steps);
+    // Rejections are at most as many as accepted steps.
+    assert!(s.steps >= MAX_SETTLE_ATTEMPTS / 2, "{}", s.steps);
+    // The portable loop too.
+    let s = cnn.settle_core::<16>(&t.x1, &t.x2);
+    assert!(!s.converged && s.steps <= MAX_SETTLE_ATTEMPTS);
+}
+
+#[test]
+fn initial_states_beyond_single_precision_are_errors() {
+    let cnn = RdCnn::new(RdCnnParams::default()).unwrap();
+    let mut x1 = [0.0; 16];
+    x1[0] = 1e300;
+    assert!(cnn.settle(&x1, &[0.0; 16]).is_err());
+    x1[0] = 1e6;
+    assert!(cnn.settle(&x1, &[0.0; 16]).is_ok());
+}
