@@ -35,9 +35,33 @@ pub fn load<T: DeserializeOwned>(path: &Path, what: &str) -> Result<T> {
     from_str(&read(path)?, &path.display().to_string(), what)
 }
 
-/// Parse a `what` from RON `text`; `origin` names the text in errors.
+/// Parse a `what` from RON `text`; `origin` names the text in errors, each with the line and
+/// column and the path of the field where parsing stopped ([`parse_error`]).
 pub fn from_str<T: DeserializeOwned>(text: &str, origin: &str, what: &str) -> Result<T> {
-    ron::from_str(text).map_err(|e| Error::InvalidParam(format!("{origin}: not a {what}: {e}")))
+    let mut de =
+        ron::Deserializer::from_str(text).map_err(|e| parse_error(origin, what, "", &e))?;
+    let value = serde_path_to_error::deserialize(&mut de).map_err(|e| {
+        let path = e.path().to_string();
+        parse_error(origin, what, &path, &de.span_error(e.into_inner()))
+    })?;
+    de.end()
+        .map_err(|e| parse_error(origin, what, "", &de.span_error(e)))?;
+    Ok(value)
+}
+
+/// The error of a RON text that is not a `what`: `origin:line:column: not a what: path: why`,
+/// the path (serde_path_to_error's, e.g. `patterns.slots[3].count`) left out when empty or
+/// the root.
+pub fn parse_error(origin: &str, what: &str, path: &str, e: &ron::error::SpannedError) -> Error {
+    let at = e.span.start;
+    let path = match path {
+        "" | "." | "?" => String::new(),
+        p => format!("{p}: "),
+    };
+    Error::InvalidParam(format!(
+        "{origin}:{}:{}: not a {what}: {path}{}",
+        at.line, at.col, e.code
+    ))
 }
 
 #[cfg(test)]
@@ -55,7 +79,10 @@ mod tests {
         assert!(crate::output::partials_of(&p).is_empty());
         std::fs::write(&p, "(").unwrap();
         let e = super::load::<Vec<f64>>(&p, "list").unwrap_err().to_string();
-        assert!(e.contains("not a list"), "{e}");
+        assert!(e.contains("v.ron:1:1: not a list: "), "{e}");
+        std::fs::write(&p, "[1.5,\n \"x\"]").unwrap();
+        let e = super::load::<Vec<f64>>(&p, "list").unwrap_err().to_string();
+        assert!(e.contains("v.ron:2:2: not a list: [1]: "), "{e}");
         assert!(super::load::<Vec<f64>>(&dir.path().join("none.ron"), "list").is_err());
         assert!(super::save(&dir.path().join("no/such/dir.ron"), &1).is_err());
     }

@@ -66,6 +66,11 @@ impl Default for ActionParams {
     }
 }
 
+/// The largest search amplitude a_q (and a_init, a_∞) a brain may hold: the explored action
+/// `w + a_q·λ` must stay where double precision resolves the simplex's unit sum (a modulation
+/// explored by a_q = 1.8e19 projected to weights summing to 2). The default a_init is 1.
+pub const AMPLITUDE_LIMIT: f64 = 1e3;
+
 /// One element q of the action network.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ActionElement<A> {
@@ -87,9 +92,11 @@ impl<A: ActionSpace> ActionElement<A> {
         }
     }
 
-    /// The pattern emerged: a_q ← a_q + η_a·(a_∞ − a_q) (7.42 without neighbourhood).
+    /// The pattern emerged: a_q ← a_q + η_a·(a_∞ − a_q) (7.42 without neighbourhood), kept
+    /// at most [`AMPLITUDE_LIMIT`] (a step toward a_∞ ≤ the limit can round one ulp past it;
+    /// the cap changes nothing else).
     pub fn emerged(&mut self, p: &ActionParams) {
-        self.a_q += p.eta_a * (p.a_inf - self.a_q);
+        self.a_q = (self.a_q + p.eta_a * (p.a_inf - self.a_q)).min(AMPLITUDE_LIMIT);
     }
 
     /// The action to execute: explored (7.44) while learning, the learned one otherwise.

@@ -13,7 +13,7 @@ mod sensing;
 
 pub use action::{
     project_to_simplex, ActionElement, ActionParams, ActionSpace, FailurePolicy, MotorAction,
-    MotorConfig, Simplex3, SimplexConfig,
+    MotorConfig, Simplex3, SimplexConfig, AMPLITUDE_LIMIT,
 };
 pub use memory::{
     object_difference, objects_difference, objects_max_difference, Consult, Follow, MatchMetric,
@@ -22,4 +22,4 @@ pub use memory::{
 };
 pub use pattern_vector::{PatternSlot, PatternVector};
 pub use reward::{drf, reward_representation, reward_spark, SparkRewardGains};
-pub use sensing::{SensingNeuron, SENSING_LEVELS};
+pub use sensing::{SensingNeuron, H_LIMIT, LEVEL_LIMIT, SENSING_LEVELS};

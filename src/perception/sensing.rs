@@ -7,6 +7,16 @@ use serde::{Deserialize, Serialize};
 /// Number of steps of a sensing neuron's activation (§7.3.4).
 pub const SENSING_LEVELS: usize = 10;
 
+/// The largest |θ| of a level: [`SensingNeuron::learn`] keeps every level within it, and a
+/// loaded brain's levels must be (they become the RD-CNN's initial states, which must stay far
+/// from single precision's overflow). Learned levels reach ±100 at most (docs/table-7-2.md),
+/// so the bound changes no learned number.
+pub const LEVEL_LIMIT: f64 = 1e6;
+
+/// The largest h a brain may hold: the random step U[−h, h] needs a finite width (h = 1e308
+/// made it infinite and the draw panicked). Learning only shrinks h (it starts at 0.5).
+pub const H_LIMIT: f64 = 1e3;
+
 /// One sensing neuron: output = the level θ_i of the input's bin. All levels start at 0
 /// (Fig. 7.10); the random search amplitude h starts at 0.5 and ages by 0.999 (7.11).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -48,18 +58,26 @@ impl SensingNeuron {
 
     /// One learning step after an unsuccessful action (DRF < 0), (7.9)–(7.11): rnd ~ U[−h, h];
     /// rnd > 0 raises θ_j for j ≥ i, rnd < 0 lowers θ_j for j ≤ i, so the staircase stays
-    /// non-decreasing; then h ← 0.999·h.
+    /// non-decreasing; then h ← 0.999·h. A level is kept within ±[`LEVEL_LIMIT`] (a monotone
+    /// clamp, so the staircase stays sorted; learning never gets near it).
     pub fn learn<R: Rng + ?Sized>(&mut self, input: f64, rng: &mut R) {
         let i = Self::bin(input);
+        // A brain holds h ≤ H_LIMIT (validated); the min only keeps U[−h, h] finite for a
+        // neuron built by hand.
         let rnd = if self.h > 0.0 {
-            rng.random_range(-self.h..=self.h)
+            let h = self.h.min(H_LIMIT);
+            rng.random_range(-h..=h)
         } else {
             0.0
         };
         if rnd > 0.0 {
-            self.levels[i..].iter_mut().for_each(|t| *t += rnd);
+            self.levels[i..]
+                .iter_mut()
+                .for_each(|t| *t = (*t + rnd).min(LEVEL_LIMIT));
         } else if rnd < 0.0 {
-            self.levels[..=i].iter_mut().for_each(|t| *t -= -rnd);
+            self.levels[..=i]
+                .iter_mut()
+                .for_each(|t| *t = (*t - -rnd).max(-LEVEL_LIMIT));
         }
         self.h *= Self::AGING;
     }

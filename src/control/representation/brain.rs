@@ -216,49 +216,139 @@ impl RepresentationBrain {
 
     /// Read a brain written by [`Self::save`].
     pub fn load(path: &Path) -> Result<Self> {
-        let origin = path.display().to_string();
         let text = crate::ronfile::read(path)?;
-        let brain: Self = super::super::brain_check::parse(&text, &origin, "representation brain")?;
-        brain.validate(&origin)?;
+        Self::from_ron(&text, &path.display().to_string())
+    }
+
+    /// The brain as RON text, as [`Self::save`] writes it.
+    pub fn to_ron(&self) -> Result<String> {
+        crate::ronfile::to_string(self)
+    }
+
+    /// A brain from RON text; `origin` names it in errors. Validated ([`Self::validate`]).
+    pub fn from_ron(text: &str, origin: &str) -> Result<Self> {
+        let brain: Self = super::super::brain_check::parse(text, origin, "representation brain")?;
+        brain.validate(origin)?;
         Ok(brain)
     }
 
-    /// Check the brain (issue 14): positive sizes, sorted sensing levels, the pattern
-    /// vector's capacity and unique codes, each action in its range, a_q ≥ 0; errors name
-    /// the field.
+    /// Check the brain (issues 14, 25): every parameter in its range
+    /// ([`RepresentationParams::check`]), sorted sensing levels within their bound, the pattern
+    /// vector's capacity and unique codes, each learned and remembered action in its range,
+    /// a_q ≥ 0; errors name the file and the field's path.
     pub fn validate(&self, origin: &str) -> Result<()> {
         use super::super::brain_check as check;
         let p = &self.params;
         let max_turn = p.motor.max_turn_rad;
-        let mut checked = Ok(());
-        for (what, v) in [
-            ("params.gamma", p.gamma),
-            ("params.max_step_px", p.max_step_px),
-            ("params.motor.max_turn_rad", max_turn),
-        ] {
-            if !(v > 0.0 && v.is_finite()) && checked.is_ok() {
-                checked = Err((what.to_string(), format!("{v} is not > 0")));
+        let action = |w: &MotorAction| -> check::Checked {
+            check::within(".module", w.module, 0.0, 1.0)?;
+            if !(w.phase_rad.abs() <= max_turn) {
+                return Err((
+                    ".phase_rad".into(),
+                    format!("{} is beyond ±max_turn_rad ({max_turn})", w.phase_rad),
+                ));
             }
-        }
-        if p.pattern_capacity == 0 && checked.is_ok() {
-            checked = Err(("params.pattern_capacity".into(), "0 is not ≥ 1".into()));
-        }
-        let checked = checked
+            Ok(())
+        };
+        let checked = p
+            .check()
+            .map_err(|(path, why)| (format!("params.{path}"), why))
             .and_then(|()| check::sensing(&self.sensing))
+            .and_then(|()| check::patterns(&self.patterns, p.pattern_capacity, action))
             .and_then(|()| {
-                check::patterns(&self.patterns, p.pattern_capacity, |w| {
-                    if !(w.module >= 0.0 && w.module <= 1.0) {
-                        return Err((".module".into(), format!("{} is not in [0, 1]", w.module)));
+                let at = |path: String| move |(p, why): check::Problem| (format!("{path}{p}"), why);
+                for (i, e) in self.memory.stm().iter().enumerate() {
+                    action(&e.action).map_err(at(format!("memory.stm[{i}].action")))?;
+                }
+                for (s, seq) in self.memory.ltm().iter().enumerate() {
+                    for (i, e) in seq.entries.iter().enumerate() {
+                        action(&e.action)
+                            .map_err(at(format!("memory.ltm[{s}].entries[{i}].action")))?;
                     }
-                    if !(w.phase_rad.abs() <= max_turn) {
-                        return Err((
-                            ".phase_rad".into(),
-                            format!("{} is beyond ±max_turn_rad ({max_turn})", w.phase_rad),
-                        ));
-                    }
-                    Ok(())
-                })
+                }
+                // The memory's constants are the params' (the controller keeps both).
+                memory_params("memory.params.", &self.memory.params)
             });
         check::invariant(origin, "representation brain", checked)
     }
+}
+
+impl RepresentationParams {
+    /// Check every constant (see [`Self::check`]); the controller refuses parameters that fail.
+    pub fn validate(&self) -> Result<()> {
+        self.check().map_err(|(path, why)| {
+            crate::error::Error::InvalidParam(format!("representation parameters: {path}: {why}"))
+        })
+    }
+
+    /// Every constant against a range that keeps the arithmetic finite and the settle bounded
+    /// in work: the first one outside, as (its path within the parameters, why). Learning
+    /// rates follow the one rule of both brains ([`super::super::brain_check::rate`]).
+    pub fn check(&self) -> std::result::Result<(), (String, String)> {
+        use super::super::brain_check::{self as check, GAIN_LIMIT, SIGMA_LIMIT};
+        // γ within the RD-CNN's own range (the other RD-CNN constants are the chapter's).
+        check::cnn("", &crate::cnn::RdCnnParams::with_gamma(self.gamma))?;
+        check::count(
+            "pattern_capacity",
+            self.pattern_capacity,
+            1,
+            check::PATTERN_CAPACITY_LIMIT,
+        )?;
+        check::action_params("action.", &self.action)?;
+        check::positive(
+            "motor.max_turn_rad",
+            self.motor.max_turn_rad,
+            check::ANGLE_LIMIT_RAD,
+        )?;
+        check::within(
+            "motor.sigma_module",
+            self.motor.sigma_module,
+            0.0,
+            SIGMA_LIMIT,
+        )?;
+        check::within(
+            "motor.sigma_phase",
+            self.motor.sigma_phase,
+            0.0,
+            SIGMA_LIMIT,
+        )?;
+        for (i, &k) in self.reward.k.iter().enumerate() {
+            check::within(format!("reward.k[{i}]"), k, 0.0, GAIN_LIMIT)?;
+        }
+        check::within("reward.h_d", self.reward.h_d, 0.0, GAIN_LIMIT)?;
+        check::within("reward.h_a", self.reward.h_a, 0.0, GAIN_LIMIT)?;
+        check::within(
+            "reward.reach_drf",
+            self.reward.reach_drf,
+            -GAIN_LIMIT,
+            GAIN_LIMIT,
+        )?;
+        memory_params("memory.", &self.memory)?;
+        check::positive("max_step_px", self.max_step_px, check::STEP_LIMIT_PX)?;
+        check::within("contact_px", self.contact_px, 0.0, check::STEP_LIMIT_PX)?;
+        if let Some(b) = self.sensing_bound {
+            check::within("sensing_bound", b, 0.0, crate::perception::LEVEL_LIMIT)?;
+        }
+        Ok(())
+    }
+}
+
+/// The memory block's constants: sizes up to [`MEMORY_LIMIT`](super::super::brain_check),
+/// thresholds and reliability steps in [0, 1] (a difference and `valid` live there).
+fn memory_params(at: &str, m: &MemoryParams) -> std::result::Result<(), (String, String)> {
+    use super::super::brain_check::{self as check, MEMORY_LIMIT};
+    check::count(format!("{at}stm_len"), m.stm_len, 0, MEMORY_LIMIT)?;
+    check::count(format!("{at}ltm_capacity"), m.ltm_capacity, 0, MEMORY_LIMIT)?;
+    check::count(format!("{at}track_window"), m.track_window, 0, MEMORY_LIMIT)?;
+    for (what, v) in [
+        ("match_threshold", m.match_threshold),
+        ("valid_init", m.valid_init),
+        ("valid_up", m.valid_up),
+        ("valid_down", m.valid_down),
+        ("valid_down_collision", m.valid_down_collision),
+        ("clear_threshold", m.clear_threshold),
+    ] {
+        check::within(format!("{at}{what}"), v, 0.0, 1.0)?;
+    }
+    Ok(())
 }

@@ -129,6 +129,7 @@ impl RepresentationController {
 
     /// Drive with `brain` in `mode`; every stream derived from `seed`.
     pub fn with_brain(brain: RepresentationBrain, mode: ReprMode, seed: u64) -> Result<Self> {
+        brain.params.validate()?;
         let cnn = RdCnn::new(RdCnnParams::with_gamma(brain.params.gamma))?;
         if cnn.cells() != 16 {
             return Err(Error::InvalidParam(

@@ -129,36 +129,75 @@ impl Default for SparkParams {
 }
 
 impl SparkParams {
-    /// Check every value a user can set.
+    /// Check every value a user can set (see [`Self::check`]).
     pub fn validate(&self) -> Result<()> {
-        self.cnn.validate()?;
-        let bad = |what: &str, v: f64| Error::InvalidParam(format!("SPARK {what} = {v}"));
-        if !(self.x2_noise >= 0.0 && self.x2_noise.is_finite()) {
-            return Err(bad("x2_noise", self.x2_noise));
-        }
-        if self.pattern_capacity == 0 {
-            return Err(bad("pattern_capacity", 0.0));
-        }
-        let a = &self.action;
+        self.check()
+            .map_err(|(path, why)| Error::InvalidParam(format!("SPARK parameters: {path}: {why}")))
+    }
+
+    /// Every value against a range that keeps the arithmetic finite and the settle bounded in
+    /// work: the first one outside, as (its path within the parameters, why), e.g.
+    /// (`action.eta_a`, `5 is not in [0, 1]`). Learning rates follow the one rule of both
+    /// brains ([`super::brain_check::rate`]).
+    pub fn check(&self) -> std::result::Result<(), (String, String)> {
+        use super::brain_check::{self as check, GAIN_LIMIT, SIGMA_LIMIT};
+        check::cnn("cnn.", &self.cnn)?;
+        check::within(
+            "x2_noise",
+            self.x2_noise,
+            0.0,
+            crate::cnn::MAX_INITIAL_STATE,
+        )?;
+        check::count(
+            "pattern_capacity",
+            self.pattern_capacity,
+            1,
+            check::PATTERN_CAPACITY_LIMIT,
+        )?;
+        check::action_params("action.", &self.action)?;
+        check::within(
+            "exploration.sigma",
+            self.exploration.sigma,
+            0.0,
+            SIGMA_LIMIT,
+        )?;
+        let r = &self.reward;
         for (what, v) in [
-            ("a_init", a.a_init),
-            ("eta_a", a.eta_a),
-            ("a_inf", a.a_inf),
-            ("rho_b", a.rho_b),
-            ("exploration sigma", self.exploration.sigma),
-            ("reward c_front", self.reward.c_front),
-            ("reward c_side", self.reward.c_side),
+            ("reward.h_o", r.h_o),
+            ("reward.h_a", r.h_a),
+            ("reward.h_p", r.h_p),
+            ("reward.c_front", r.c_front),
+            ("reward.c_side", r.c_side),
         ] {
-            if !(v >= 0.0 && v.is_finite()) {
-                return Err(bad(what, v));
-            }
+            check::within(what, v, 0.0, GAIN_LIMIT)?;
         }
-        if a.eta_a > 1.0 {
-            return Err(bad("eta_a", a.eta_a));
+        let b = &self.behaviours;
+        check::within(
+            "behaviours.step_px",
+            f64::from(b.step_px),
+            0.0,
+            check::STEP_LIMIT_PX,
+        )?;
+        for (what, v) in [
+            ("behaviours.max_turn_rad", b.max_turn_rad),
+            ("behaviours.avoid_max_rad", b.avoid_max_rad),
+            ("behaviours.phonotaxis_max_rad", b.phonotaxis_max_rad),
+        ] {
+            check::within(what, f64::from(v), 0.0, check::ANGLE_LIMIT_RAD)?;
+        }
+        for (what, v) in [
+            ("behaviours.avoid_front_gain", b.avoid_front_gain),
+            ("behaviours.avoid_side_gain", b.avoid_side_gain),
+            ("behaviours.phonotaxis_gain", b.phonotaxis_gain),
+        ] {
+            check::within(what, f64::from(v), -GAIN_LIMIT, GAIN_LIMIT)?;
         }
         let unit = self.drf_unit_size();
         if !(unit > 0.0 && unit.is_finite()) {
-            return Err(bad("DRF unit (the span of RF)", unit));
+            return Err((
+                "drf_unit".into(),
+                format!("the DRF unit (the span of RF) is {unit}, not > 0"),
+            ));
         }
         Ok(())
     }
@@ -215,19 +254,12 @@ impl SparkBrain {
     /// and unique codes, each modulation on the simplex, a_q ≥ 0; errors name the field.
     pub fn validate(&self, origin: &str) -> Result<()> {
         use super::brain_check as check;
-        self.params.validate()?;
-        let b = &self.params.behaviours;
-        for (what, v) in [
-            ("params.behaviours.step_px", b.step_px),
-            ("params.behaviours.max_turn_rad", b.max_turn_rad),
-        ] {
-            if !(v >= 0.0 && v.is_finite()) {
-                return check::invariant(
-                    origin,
-                    "SPARK brain",
-                    Err((what.into(), format!("{v} is not ≥ 0"))),
-                );
-            }
+        let params = self
+            .params
+            .check()
+            .map_err(|(path, why)| (format!("params.{path}"), why));
+        if params.is_err() {
+            return check::invariant(origin, "SPARK brain", params);
         }
         let checked = check::sensing(&self.sensing).and_then(|()| {
             check::patterns(&self.patterns, self.params.pattern_capacity, |w| {
