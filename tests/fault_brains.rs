@@ -290,10 +290,13 @@ fn cnn_dt_1e_300_exits_2_instead_of_a_settle_that_never_ends() {
     refused(Kind::Spark, &b.to_ron().unwrap(), &["params.cnn.time_cap"]);
 }
 
+/// An edit of a brain.
+type Edit<B> = Box<dyn Fn(&mut B)>;
+
 #[test]
 fn values_that_overflow_the_arithmetic_exit_2_naming_the_field() {
     let spark = learned_spark(1, 300);
-    let cases: Vec<(Box<dyn Fn(&mut SparkBrain)>, &str)> = vec![
+    let cases: Vec<(Edit<SparkBrain>, &str)> = vec![
         (Box::new(|b| b.params.x2_noise = 1e308), "params.x2_noise"),
         (Box::new(|b| b.params.cnn.mu = 1e308), "params.cnn.mu"),
         (
@@ -323,7 +326,7 @@ fn values_that_overflow_the_arithmetic_exit_2_naming_the_field() {
         refused(Kind::Spark, &b.to_ron().unwrap(), &[field]);
     }
     let repr = learned_repr(1, 600);
-    let cases: Vec<(Box<dyn Fn(&mut RepresentationBrain)>, &str)> = vec![
+    let cases: Vec<(Edit<RepresentationBrain>, &str)> = vec![
         (Box::new(|b| b.params.gamma = 1e-300), "params.gamma"),
         (
             Box::new(|b| b.params.motor.max_turn_rad = 1e308),
