@@ -134,7 +134,7 @@ impl RdCnnParams {
                 let open = if lo_open { "(" } else { "[" };
                 problems.push((
                     name.to_string(),
-                    format!("must be in {open}{lo}, {hi}] (got {v})"),
+                    format!("must be in {open}{lo:?}, {hi:?}] (got {v:?})"),
                 ));
             }
         }
@@ -142,7 +142,7 @@ impl RdCnnParams {
             problems.push((
                 "dt".into(),
                 format!(
-                    "must be ≤ dt_max (got dt = {}, dt_max = {})",
+                    "must be ≤ dt_max (got dt = {:?}, dt_max = {:?})",
                     self.dt, self.dt_max
                 ),
             ));
@@ -153,7 +153,7 @@ impl RdCnnParams {
                 "time_cap".into(),
                 format!(
                     "must be ≤ {MAX_TIME_CAP_STEPS} · dt, so that the settle ends in bounded \
-                     work (got time_cap = {}, dt = {})",
+                     work (got time_cap = {:?}, dt = {:?})",
                     self.time_cap, self.dt
                 ),
             ));
@@ -247,8 +247,14 @@ mod tests {
             ..Default::default()
         };
         let msg = bad.validate().unwrap_err().to_string();
-        assert!(msg.contains("gamma must be in [0.001, 1000000]"), "{msg}");
-        assert!(msg.contains("d must be in (0, 1000000] (got NaN)"), "{msg}");
+        assert!(
+            msg.contains("gamma must be in [0.001, 1000000.0] (got 0.0)"),
+            "{msg}"
+        );
+        assert!(
+            msg.contains("d must be in (0.0, 1000000.0] (got NaN)"),
+            "{msg}"
+        );
         assert!(msg.contains("9×8"), "{msg}");
         let zero = RdCnnParams {
             rows: 0,
