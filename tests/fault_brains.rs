@@ -162,7 +162,7 @@ fn spark_text() -> String {
 fn repr_text() -> String {
     let dir = tempfile::tempdir().unwrap();
     let p = dir.path().join("b.ron");
-    learned_repr(1, 600).save(&p).unwrap();
+    learned_repr(1, 600).save(&p, true).unwrap();
     std::fs::read_to_string(&p).unwrap()
 }
 
@@ -196,8 +196,31 @@ fn a_learned_phase_one_ulp_past_the_limit_is_confined_and_the_brain_loads() {
     assert!(w.phase_rad >= -m && w.module <= 1.0, "{w:?}");
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("b.ron");
-    brain.save(&path).unwrap();
+    brain.save(&path, true).unwrap();
     assert_eq!(RepresentationBrain::load(&path).unwrap(), brain);
+}
+
+#[test]
+fn a_brain_saved_before_the_fix_with_a_phase_one_ulp_past_the_limit_still_loads() {
+    // What main at 44f3830 wrote for `experiment representation --seed 14`: a phase of
+    // −0.7853981633974484. A rounding of a few ulps is accepted on load; a real excess is not.
+    let text = repr_text();
+    let at = text.find("phase_rad: ").expect("a learned phase") + "phase_rad: ".len();
+    let end = at + text[at..].find([',', ')']).unwrap();
+    for (phase, ok) in [
+        ("-0.7853981633974484", true),
+        ("0.7853981633974484", true),
+        ("-0.786", false),
+    ] {
+        let mut t = text.clone();
+        t.replace_range(at..end, phase);
+        let loaded = RepresentationBrain::from_ron(&t, "old.ron");
+        assert_eq!(loaded.is_ok(), ok, "{phase}: {loaded:?}");
+        if !ok {
+            let e = loaded.unwrap_err().to_string();
+            assert!(e.contains("beyond ±max_turn_rad"), "{e}");
+        }
+    }
 }
 
 #[test]
@@ -242,7 +265,7 @@ fn representation_brains_learned_in_process_load_back_over_32_seeds() {
     for seed in 1..=32 {
         let brain = learned_repr(seed, 1500);
         let p = dir.path().join(format!("r{seed}.ron"));
-        brain.save(&p).unwrap();
+        brain.save(&p, true).unwrap();
         let back = RepresentationBrain::load(&p).unwrap_or_else(|e| panic!("seed {seed}: {e}"));
         assert_eq!(back, brain, "seed {seed}");
     }
@@ -255,7 +278,7 @@ fn spark_brains_load_back_over_32_seeds() {
         let brain = learned_spark(seed, 1500);
         assert!(!brain.patterns.slots().is_empty());
         let p = dir.path().join(format!("s{seed}.ron"));
-        brain.save(&p).unwrap();
+        brain.save(&p, true).unwrap();
         let back = SparkBrain::load(&p).unwrap_or_else(|e| panic!("seed {seed}: {e}"));
         assert_eq!(back, brain, "seed {seed}");
     }

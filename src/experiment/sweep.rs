@@ -736,7 +736,7 @@ mod tests {
         let p = part(index, count, seeds);
         let path = dir.join(format!("s{index}.jsonl"));
         let lines: Vec<(u64, &f64)> = p.seeds().into_iter().map(|s| (s, &1.0)).collect();
-        write_shard_lines(&path, "fake", "{}", Some(p), &lines, false).unwrap();
+        write_shard_lines(&path, "fake", "{}", Some(p), &lines, true).unwrap();
         path
     }
 

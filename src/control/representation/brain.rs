@@ -240,9 +240,13 @@ impl RepresentationBrain {
         use super::super::brain_check as check;
         let p = &self.params;
         let max_turn = p.motor.max_turn_rad;
+        // Brains saved before learning confined its blends (issue 25) may hold a phase a
+        // rounding past the limit (one ulp was seen): accepted up to 4 ulps, since the world
+        // clamps every command to the limit and the next update confines the weight.
+        let max_turn_loaded = max_turn * (1.0 + 4.0 * f64::EPSILON);
         let action = |w: &MotorAction| -> check::Checked {
             check::within(".module", w.module, 0.0, 1.0)?;
-            if !(w.phase_rad.abs() <= max_turn) {
+            if !(w.phase_rad.abs() <= max_turn_loaded) {
                 return Err((
                     ".phase_rad".into(),
                     format!("{} is beyond ±max_turn_rad ({max_turn})", w.phase_rad),
