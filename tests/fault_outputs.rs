@@ -12,7 +12,7 @@ use std::process::{Child, Command, Output, Stdio};
 use std::time::{Duration, Instant};
 
 mod common;
-use common::{arena, bin, short_spark_protocol};
+use common::{arena, bin, short_spark_protocol, Tmpfs};
 
 fn stderr(out: &Output) -> String {
     String::from_utf8_lossy(&out.stderr).into_owned()
@@ -396,34 +396,6 @@ fn outputs_follow_the_umask() {
 }
 
 // Item 13: a full disk is a failure while working (exit 1) for every output kind.
-struct Tmpfs(PathBuf);
-
-impl Tmpfs {
-    /// A `size` tmpfs, or `None` (with a message) where this process may not mount one.
-    fn mount(size: &str) -> Option<(tempfile::TempDir, Tmpfs)> {
-        let dir = tempfile::tempdir().unwrap();
-        let point = dir.path().join("disk");
-        std::fs::create_dir(&point).unwrap();
-        let ok = Command::new("mount")
-            .args(["-t", "tmpfs", "-o", &format!("size={size}"), "tmpfs"])
-            .arg(&point)
-            .stderr(Stdio::null())
-            .status()
-            .is_ok_and(|s| s.success());
-        if !ok {
-            eprintln!("SKIPPED: cannot mount a tmpfs here (needs root); full-disk cases not run");
-            return None;
-        }
-        Some((dir, Tmpfs(point)))
-    }
-}
-
-impl Drop for Tmpfs {
-    fn drop(&mut self) {
-        let _ = Command::new("umount").arg(&self.0).status();
-    }
-}
-
 #[test]
 fn a_full_disk_exits_1_for_every_output_kind() {
     let Some((_guard, disk)) = Tmpfs::mount("64k") else {

@@ -11,7 +11,7 @@ use spark_rover::control::SparkBrain;
 use spark_rover::perception::Simplex3;
 
 mod common;
-use common::{arena, bin, short_spark_protocol};
+use common::{arena, bin, short_spark_protocol, Tmpfs};
 
 fn spawn(cmd: &mut Command) -> Child {
     cmd.stdout(Stdio::piped())
@@ -555,35 +555,7 @@ fn save_brain_into_a_missing_folder_fails_before_the_episode() {
     assert!(start.elapsed() < Duration::from_secs(20));
 }
 
-// Case 7: a full disk, on a tiny tmpfs.
-struct Tmpfs(PathBuf);
-
-impl Tmpfs {
-    /// A `size` tmpfs, or `None` (with a message) where this process may not mount one.
-    fn mount(size: &str) -> Option<(tempfile::TempDir, Tmpfs)> {
-        let dir = tempfile::tempdir().unwrap();
-        let point = dir.path().join("disk");
-        std::fs::create_dir(&point).unwrap();
-        let ok = Command::new("mount")
-            .args(["-t", "tmpfs", "-o", &format!("size={size}"), "tmpfs"])
-            .arg(&point)
-            .stderr(Stdio::null())
-            .status()
-            .is_ok_and(|s| s.success());
-        if !ok {
-            eprintln!("SKIPPED: cannot mount a tmpfs here (needs root); full-disk cases not run");
-            return None;
-        }
-        Some((dir, Tmpfs(point)))
-    }
-}
-
-impl Drop for Tmpfs {
-    fn drop(&mut self) {
-        let _ = Command::new("umount").arg(&self.0).status();
-    }
-}
-
+// Case 7: a full disk, on a tiny tmpfs (common::Tmpfs).
 /// Files under `dir` (none of them `.partial`).
 fn names(dir: &Path) -> Vec<String> {
     let mut v: Vec<String> = std::fs::read_dir(dir)

@@ -113,3 +113,32 @@ pub fn synthetic_metadata() -> spark_rover::record::RunMetadata {
         ..Default::default()
     }
 }
+
+/// A small tmpfs mounted for full-disk cases, unmounted when dropped.
+pub struct Tmpfs(pub std::path::PathBuf);
+
+impl Tmpfs {
+    /// A `size` tmpfs, or `None` (with a message) where this process may not mount one.
+    pub fn mount(size: &str) -> Option<(tempfile::TempDir, Tmpfs)> {
+        let dir = tempfile::tempdir().unwrap();
+        let point = dir.path().join("disk");
+        std::fs::create_dir(&point).unwrap();
+        let ok = std::process::Command::new("mount")
+            .args(["-t", "tmpfs", "-o", &format!("size={size}"), "tmpfs"])
+            .arg(&point)
+            .stderr(std::process::Stdio::null())
+            .status()
+            .is_ok_and(|s| s.success());
+        if !ok {
+            eprintln!("SKIPPED: cannot mount a tmpfs here (needs root); full-disk cases not run");
+            return None;
+        }
+        Some((dir, Tmpfs(point)))
+    }
+}
+
+impl Drop for Tmpfs {
+    fn drop(&mut self) {
+        let _ = std::process::Command::new("umount").arg(&self.0).status();
+    }
+}
