@@ -39,8 +39,9 @@ pub struct SeedArgs {
     /// Run seeds 1..=N (without --seed or --seeds: see below).
     #[arg(long, value_name = "N")]
     pub seeds: Option<u64>,
-    /// Run only shard I of N of the seeds (every N-th, from the I-th) and write their results
-    /// as JSON lines to --shard-out; `spark-rover merge` computes the report from the shards.
+    /// Run only shard I of N of the seeds (every N-th, from the I-th; N at most the number of
+    /// seeds, so that no shard is empty) and write their results as JSON lines to
+    /// --shard-out; `spark-rover merge` computes the report from the shards.
     #[arg(long, value_name = "I/N", requires = "shard_out", conflicts_with_all = ["out", "save_brain", "load_brain"])]
     pub shard: Option<Shard>,
     /// Where `--shard` writes its per-seed results (JSON lines).
@@ -154,10 +155,40 @@ impl<R: serde::Serialize> Outcome<R> {
         if !self.interrupted {
             return serde_json::to_string_pretty(&self.report).map_err(io);
         }
-        let mut value = serde_json::to_value(&self.report).map_err(io)?;
-        if let Some(map) = value.as_object_mut() {
-            map.insert("interrupted".into(), serde_json::Value::Bool(true));
+        // Flattened, not through serde_json::Value: a Value holds f32 settings as f64 and
+        // would print 0.1 as 0.10000000149011612.
+        #[derive(serde::Serialize)]
+        struct Interrupted<'a, R> {
+            #[serde(flatten)]
+            report: &'a R,
+            interrupted: bool,
         }
-        serde_json::to_string_pretty(&value).map_err(io)
+        serde_json::to_string_pretty(&Interrupted {
+            report: &self.report,
+            interrupted: true,
+        })
+        .map_err(io)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn the_interrupted_json_keeps_f32_settings_short() {
+        #[derive(serde::Serialize)]
+        struct Report {
+            sigma: f32,
+            n: u64,
+        }
+        let outcome = super::Outcome {
+            report: Report { sigma: 0.1, n: 3 },
+            interrupted: true,
+            shard_message: None,
+        };
+        let text = outcome.json_text().unwrap();
+        assert!(text.contains("\"sigma\": 0.1,"), "{text}");
+        assert!(text.contains("\"interrupted\": true"), "{text}");
+        let v: serde_json::Value = serde_json::from_str(&text).unwrap();
+        assert_eq!(v["n"], 3);
     }
 }
