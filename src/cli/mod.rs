@@ -29,6 +29,7 @@ pub mod experiment;
 pub mod inspect;
 pub mod live;
 pub mod merge;
+pub mod progress;
 pub mod regress;
 pub mod reproduce;
 pub mod run;

@@ -1,11 +1,9 @@
 //! `spark-rover reproduce`: every result of the chapter in one command, written to
 //! `DIR/REPORT.md` with its figures, the chapter's numbers beside ours (issue 7).
 
-use std::io::IsTerminal;
 use std::path::PathBuf;
 
 use clap::Args;
-use indicatif::{ProgressBar, ProgressStyle};
 
 use crate::error::{Error, Result};
 use crate::experiment::chapter::{self, Budget};
@@ -38,64 +36,6 @@ pub struct ReproduceArgs {
     pub force: bool,
 }
 
-/// The reproduction's progress: a bar with a steady tick on a terminal, else one line per
-/// section on stderr (Slurm, CI, a pipe), each with the elapsed time.
-struct Progress {
-    bar: ProgressBar,
-    plain: bool,
-    len: u64,
-    start: std::time::Instant,
-}
-
-impl Progress {
-    fn new(len: u64) -> Self {
-        let plain = !std::io::stderr().is_terminal();
-        let bar = if plain {
-            ProgressBar::hidden()
-        } else {
-            let bar = ProgressBar::new(len);
-            bar.set_style(
-                ProgressStyle::with_template(
-                    "{spinner} [{elapsed_precise}] {bar:30} {pos}/{len} {msg}",
-                )
-                .unwrap_or_else(|_| ProgressStyle::default_bar()),
-            );
-            bar.enable_steady_tick(std::time::Duration::from_millis(200));
-            bar
-        };
-        Self {
-            bar,
-            plain,
-            len,
-            start: std::time::Instant::now(),
-        }
-    }
-
-    /// A section starts.
-    fn set_message(&self, msg: &'static str) {
-        if self.plain {
-            eprintln!(
-                "[{:>6.1} s] {}/{} {msg}",
-                self.start.elapsed().as_secs_f64(),
-                self.bar.position() + 1,
-                self.len
-            );
-        }
-        self.bar.set_message(msg);
-    }
-
-    fn inc(&self, n: u64) {
-        self.bar.inc(n);
-    }
-
-    fn finish_and_clear(&self) {
-        if self.plain {
-            eprintln!("[{:>6.1} s] done", self.start.elapsed().as_secs_f64());
-        }
-        self.bar.finish_and_clear();
-    }
-}
-
 /// [`Error::Interrupted`] once SIGINT or SIGTERM arrived: the reproduction stops between
 /// sections (the experiments' episodes stop at their next tick, their recordings closed).
 fn stop_if_interrupted() -> Result<()> {
@@ -124,37 +64,39 @@ pub fn run(args: ReproduceArgs) -> Result<()> {
     // failed run deletes the staging folder and leaves the earlier reproduction as it was.
     let staged = crate::output::Staged::new(&args.out, args.force)?;
     let out = staged.path();
-    let bar = Progress::new(7);
+    // A bar on a terminal, a line per section and at least every 10 s on a pipe; the same
+    // section numbers in both (crate::cli::progress).
+    let bar = super::progress::Progress::staged(7);
     let mut report = Report {
         preamble: budget.preamble(),
         ..Report::default()
     };
-    bar.set_message("Turing analysis");
+    bar.stage(1, "Turing analysis");
     let modes = chapter::modes();
     report
         .sections
         .push(modes.section(plot::chapter::modes(out, &modes)?));
     bar.inc(1);
     stop_if_interrupted()?;
-    bar.set_message("Table 7.1");
+    bar.stage(2, "Table 7.1");
     report.sections.push(chapter::table_7_1(budget)?);
     bar.inc(1);
     stop_if_interrupted()?;
-    bar.set_message("Fig. 7.6");
+    bar.stage(3, "Fig. 7.6");
     let subsets = chapter::subsets(budget)?;
     report
         .sections
         .push(subsets.section(plot::chapter::subsets(out, &subsets)?));
     bar.inc(1);
     stop_if_interrupted()?;
-    bar.set_message("Fig. 7.8");
+    bar.stage(4, "Fig. 7.8");
     let basins = chapter::basins(budget)?;
     report
         .sections
         .push(basins.section(plot::chapter::basins(out, &basins)?));
     bar.inc(1);
     stop_if_interrupted()?;
-    bar.set_message("Table 7.2 (representation layer)");
+    bar.stage(5, "Table 7.2 (representation layer)");
     let repr = chapter::representation(budget)?;
     plot::repr::figures(
         out,
@@ -165,7 +107,7 @@ pub fn run(args: ReproduceArgs) -> Result<()> {
     report.sections.push(section);
     bar.inc(1);
     stop_if_interrupted()?;
-    bar.set_message("Table 7.3 (SPARK)");
+    bar.stage(6, "Table 7.3 (SPARK)");
     let spark = chapter::spark(budget)?;
     let paths = plot::spark::FigurePaths::in_dir(out);
     plot::spark::draw_all(&paths, &spark.report, &spark.arenas.testing)?;
@@ -173,10 +115,10 @@ pub fn run(args: ReproduceArgs) -> Result<()> {
     report.sections.push(section);
     bar.inc(1);
     stop_if_interrupted()?;
-    bar.set_message("recordings");
+    bar.stage(7, "recordings");
     let recordings = chapter::record_episodes(out, repr_brain, spark_brain)?;
     report.preamble.push(chapter::recordings_line(&recordings));
-    bar.finish_and_clear();
+    bar.finish();
     // An interrupted reproduction writes no REPORT.md: its sections would be cut short.
     stop_if_interrupted()?;
     report.write(out)?;

@@ -1,10 +1,8 @@
 //! `spark-rover experiment representation`: Table 7.2 (§7.4) over seeds, with Figs. 7.13–7.17.
 
-use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 
 use clap::Args;
-use indicatif::{ProgressBar, ProgressStyle};
 
 use crate::control::{RepresentationBrain, RepresentationParams, SearchStep};
 use crate::error::{Error, Result};
@@ -265,29 +263,17 @@ pub fn execute(a: RepresentationArgs) -> Result<super::Outcome<ReprReport>> {
         .map(RepresentationBrain::load)
         .transpose()?;
     let total = cycles_per_seed(&params, loaded.is_none()) * seeds.len() as u64;
-    let progress = (!a.json && std::io::stderr().is_terminal()).then(|| {
-        let pb = ProgressBar::new(total);
-        if let Ok(style) =
-            ProgressStyle::with_template("{bar:40} {pos}/{len} cycles  {elapsed} (eta {eta})")
-        {
-            pb.set_style(style);
-        }
-        pb
-    });
-    let on_progress = || {
-        if let Some(pb) = &progress {
-            pb.inc(1);
-        }
-    };
+    // A bar on a terminal, a line at least every 10 s on a pipe (crate::cli::progress).
+    let progress = crate::cli::progress::Progress::counted(total, "cycles");
+    progress.set_message(format!("{} seed(s)", seeds.len()));
+    let on_progress = || progress.inc(1);
     let report = run_seeds(&arenas, &params, &seeds, loaded.as_ref(), &on_progress);
     // The end of the run, or Ctrl-C: close the live clients' connections.
     if let Some(server) = &live {
         server.shutdown();
     }
     let report = report?;
-    if let Some(pb) = &progress {
-        pb.finish_and_clear();
-    }
+    progress.finish();
     let interrupted = crate::interrupt::interrupted();
     if let Some(base) = &a.save_brain {
         for r in &report.per_seed {

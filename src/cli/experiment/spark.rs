@@ -1,10 +1,8 @@
 //! `spark-rover experiment spark`: the SPARK protocol and Table 7.3 (§7.7).
 
-use std::io::IsTerminal;
 use std::path::PathBuf;
 
 use clap::Args;
-use indicatif::{ProgressBar, ProgressStyle};
 
 use crate::behaviour::BehaviourLimit;
 use crate::control::{DrfUnit, SparkBrain};
@@ -231,30 +229,20 @@ pub fn execute(args: SparkArgs) -> Result<super::Outcome<SparkReport>> {
         }
         None => None,
     };
-    let bar = (!args.json && std::io::stderr().is_terminal()).then(|| {
-        let bar = ProgressBar::new(params.max_targets * seeds.len() as u64);
-        if let Ok(style) =
-            ProgressStyle::with_template("{elapsed_precise} [{bar:40}] {pos}/{len} targets {msg}")
-        {
-            bar.set_style(style.progress_chars("=> "));
-        }
-        bar.set_message(format!("learning, {} seed(s)", seeds.len()));
-        bar
-    });
-    let progress = || {
-        if let Some(b) = &bar {
-            b.inc(1);
-        }
-    };
+    // A bar on a terminal, a line at least every 10 s on a pipe (crate::cli::progress).
+    let bar = crate::cli::progress::Progress::counted(
+        params.max_targets * seeds.len() as u64,
+        "learning targets",
+    );
+    bar.set_message(format!("{} seed(s)", seeds.len()));
+    let progress = || bar.inc(1);
     let report = run_seeds(&arenas, &params, initial.as_ref(), &seeds, &progress);
     // The end of the run, or Ctrl-C: close the live clients' connections.
     if let Some(server) = &live {
         server.shutdown();
     }
     let report = report?;
-    if let Some(b) = &bar {
-        b.finish_and_clear();
-    }
+    bar.finish();
     let interrupted = crate::interrupt::interrupted();
     if let (Some(path), Some(brain)) = (
         &args.save_brain,
