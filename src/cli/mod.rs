@@ -25,6 +25,7 @@ macro_rules! out {
     };
 }
 
+pub mod arenas;
 pub mod experiment;
 pub mod inspect;
 pub mod live;
@@ -46,6 +47,7 @@ Start here:
   spark-rover reproduce                 every result of the chapter → reproduction/REPORT.md
   spark-rover turing table              Table 7.1
   spark-rover run --arena arenas/spark-testing.ron --controller basic --targets 10
+  spark-rover arenas                    the built-in arenas; `arenas show NAME` prints one
 Each subcommand's --help has examples. Run, experiment and reproduce stop at the next tick
 after SIGINT / SIGTERM and close their files, marked interrupted; a second signal exits at once.
 
@@ -75,6 +77,9 @@ pub enum Command {
     /// The chapter's experiments (Tables 7.2 and 7.3).
     #[command(subcommand)]
     Experiment(experiment::ExperimentCommand),
+    /// The built-in arenas: what each is for and which experiment uses it; `show NAME` prints
+    /// one's RON to copy and edit.
+    Arenas(arenas::ArenasArgs),
 }
 
 /// Run the parsed command line.
@@ -94,6 +99,7 @@ pub fn dispatch(cli: Cli) -> Result<()> {
         Command::Reproduce(args) => reproduce::run(args),
         Command::Merge(args) => merge::run(args),
         Command::Regress(args) => regress::run(args),
+        Command::Arenas(args) => arenas::run(args),
     };
     // The work's own error first; else whether everything it printed reached stdout.
     done.and_then(|()| stdout_result())

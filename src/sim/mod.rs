@@ -15,7 +15,8 @@ mod sensors;
 mod world;
 
 pub use arena::{
-    Arena, Obstacle, ObstacleShape, PointPx, Rover, SensorSuiteSpec, Target, TargetRule, Wall,
+    Arena, BuiltinArena, Obstacle, ObstacleShape, PointPx, Rover, SensorSuiteSpec, Target,
+    TargetRule, Wall,
 };
 pub use sensors::{
     angle_reading, bearing_rad, read_distance_sensor, scale_distance, wrap_angle_rad, AngleReading,
