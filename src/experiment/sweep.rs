@@ -424,8 +424,11 @@ impl Record {
 impl fmt::Display for Record {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
-            Record::Nothing => write!(f, "no shard I/N (written before issue 14)"),
-            Record::Shard(s) => write!(f, "shard {s}, no sweep seeds (written before issue 25)"),
+            Record::Nothing => write!(f, "no shard I/N (written by an older spark-rover)"),
+            Record::Shard(s) => write!(
+                f,
+                "shard {s}, no sweep seeds (written by an older spark-rover)"
+            ),
             Record::Part(p) => write!(f, "{p}"),
         }
     }
@@ -489,8 +492,8 @@ impl Coverage {
     pub fn incomplete(&self) -> Option<String> {
         let (Some(sweep), Some(n), Some(missing)) = (self.sweep, self.shards, &self.missing_seeds)
         else {
-            let mut why = "the shard files do not record their sweep's seeds (written by \
-                           spark-rover before issue 25), so the set cannot be proved complete"
+            let mut why = "the shard files do not record their sweep's seeds (written by an \
+                           older spark-rover), so the set cannot be proved complete"
                 .to_string();
             if let Some(n) = self.shards {
                 if !self.missing_shards.is_empty() {

@@ -96,8 +96,8 @@ pub struct RepresentationArgs {
     /// The random search's step with no target visible (overrides the params).
     #[arg(long, value_enum, value_name = "STEP")]
     pub search: Option<SearchStep>,
-    /// What a step does at a wall or obstacle: stop (where it touches, no sliding, SPEC §8;
-    /// default) | slide (the solver slides the disc along it; the world before issue 12).
+    /// What a step does at a wall or obstacle: stop (where it touches, no sliding; default) |
+    /// slide (the solver slides the disc along it; the earlier world, docs/usage.md).
     #[arg(long, value_enum, value_name = "RESPONSE", hide_possible_values = true)]
     pub contact: Option<crate::sim::ContactResponse>,
     /// How the memory compares object sets (overrides the params).

@@ -68,39 +68,41 @@ pub struct SparkArgs {
     pub failure: Option<FailurePolicy>,
     /// The unit of DRF when the modulations learn (7.46's ρ = min(DRF − b_q, 1)): raw (the
     /// reward's own unit, SPARK's default, see SparkParams) | range (a fraction of RF's span,
-    /// the reading before issue 12).
+    /// the earlier reading).
     #[arg(long, value_enum, value_name = "UNIT", hide_possible_values = true)]
     pub drf_unit: Option<DrfUnit>,
-    /// The forward step of every action, px [default: 10, one rover diameter; 3 before
-    /// issue 12].
+    /// The forward step of every action, px [default: 10, one rover diameter; 3 in the earlier
+    /// readings].
     #[arg(long, value_name = "PX")]
     pub step: Option<f32>,
     /// What a step does at a wall or obstacle: stop (where it touches, no sliding; default) |
-    /// slide (the solver slides the disc along it; before issue 12).
+    /// slide (the solver slides the disc along it; the earlier reading).
     #[arg(long, value_enum, value_name = "RESPONSE", hide_possible_values = true)]
     pub contact: Option<ContactResponse>,
-    /// What counts as a collision: actions-in-contact (default) | contact-starts (before issue
-    /// 12). Both are reported.
+    /// What counts as a collision: actions-in-contact (default) | contact-starts (the earlier
+    /// reading). Both are reported.
     #[arg(long, value_enum, value_name = "COUNT", hide_possible_values = true)]
     pub collisions: Option<CollisionCount>,
     /// How far each basic behaviour may propose to turn: turn-limit (the executed 45°; default)
-    /// | own (avoidance and phonotaxis up to 90°; before issue 12).
+    /// | own (avoidance and phonotaxis up to 90°; the earlier reading).
     #[arg(long, value_enum, value_name = "LIMIT", hide_possible_values = true)]
     pub behaviour_limit: Option<BehaviourLimit>,
     /// Table 7.3's random baseline: every-target (one modulation drawn per target; default) |
-    /// every-action (redrawn before every action; before issue 12) | untrained-brain (each
+    /// every-action (redrawn before every action; the earlier reading) | untrained-brain (each
     /// pattern's first random draw, 7.15). docs/readings.md compares them.
     #[arg(long, value_enum, value_name = "READING", hide_possible_values = true)]
     pub random: Option<RandomReading>,
     /// A test target not found within the cap (1000 actions): move-on (count it, go to the next
-    /// target; default) | end-test (count it, end the test; before issue 12).
+    /// target; default) | end-test (count it, end the test; the earlier reading).
     #[arg(long, value_enum, value_name = "WHAT", hide_possible_values = true)]
     pub capped_target: Option<CappedTarget>,
-    /// All the readings as they were before issue 12 (3 px step, sliding contacts, contact
-    /// starts, behaviours at their own limits, DRF in RF's span, the random modulation redrawn every action, a capped target ends the test at
-    /// 2000 actions); the flags above override single readings.
-    #[arg(long)]
-    pub issue5_readings: bool,
+    /// Restore every earlier reading of the SPARK task, as this project first ran it (3 px
+    /// step, sliding contacts, collisions counted by contact starts, behaviours at their own
+    /// limits, DRF in RF's span, the random modulation redrawn every action, a capped target
+    /// ends the test at 2000 actions; docs/readings.md); the flags above override single
+    /// readings.
+    #[arg(long, alias = "issue5-readings")]
+    pub earlier_readings: bool,
     /// c_F of (7.17): the front sensor's weight in r_F (the chapter prints no value; it says
     /// the obstacle terms weigh more than the target's, the front most: at 40 the front term
     /// matches the largest target term ≈ 9 px from an obstacle).
@@ -154,7 +156,7 @@ pub fn execute(args: SparkArgs) -> Result<super::Outcome<SparkReport>> {
     params.spark.reward.c_front = args.c_front;
     params.spark.reward.c_side = args.c_side;
     params.spark.action.eta_a = args.eta_a;
-    if args.issue5_readings {
+    if args.earlier_readings {
         params.apply_issue5_readings();
     }
     if let Some(f) = args.failure {

@@ -100,7 +100,7 @@ pub enum SearchStep {
     /// A random motor action: module U[0, 1] (half the full step on average) and a random turn;
     /// the search then dominates Nsteps (measured in docs/table-7-2.md).
     Uniform,
-    /// A random turn and the full step (SPEC §6: "a random turn and the full step"): the
+    /// A random turn and the full step (the reading of §7.3.1's random search): the
     /// search covers the arena twice as fast (docs/table-7-2.md).
     #[default]
     Full,

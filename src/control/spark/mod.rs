@@ -103,7 +103,7 @@ pub struct SparkParams {
     /// case near obstacles, so the learning ignores how large an improvement was, and in the
     /// patterns that emerge both near obstacles and in free space (the sensing neurons settle
     /// into an "anything in range" step) the many small free-space updates toward phonotaxis
-    /// outweigh the rare large near-obstacle ones toward avoidance (docs/spark-issue5.md, where
+    /// outweigh the rare large near-obstacle ones toward avoidance (docs/spark-earlier-readings.md, where
     /// both units are measured under that task; docs/readings.md under today's).
     #[serde(default)]
     pub drf_unit: DrfUnit,

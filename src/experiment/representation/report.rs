@@ -164,7 +164,7 @@ impl std::fmt::Display for ReprAcceptance {
         let (centre, half_width) = PHASE2_NSTEPS_BAND;
         write!(
             f,
-            "Acceptance (issue 13): phase-3 gain {:.1} > half the CI sum {:.1}: {}; lower in {} of {} seeds (≥ {num}/{den}): {};\n  phase 2 with/without context within CIs: {}; phase 2 within {centre} ± {half_width}: {}; phase 3 above phase 2: {};\n  phase-2 Pnew ≤ {PHASE2_PNEW_MAX}: {}; basins fall: {}; all: {}",
+            "Acceptance checks: phase-3 gain {:.1} > half the CI sum {:.1}: {}; lower in {} of {} seeds (≥ {num}/{den}): {};\n  phase 2 with/without context within CIs: {}; phase 2 within {centre} ± {half_width}: {}; phase 3 above phase 2: {};\n  phase-2 Pnew ≤ {PHASE2_PNEW_MAX}: {}; basins fall: {}; all: {}",
             self.phase3_context_gain,
             self.phase3_half_ci_sum,
             ok(self.phase3_context_lowers),

@@ -1,0 +1,142 @@
+//! Docs and `--help` stand on their own: no reference a user cannot follow — no "SPEC §N" or
+//! "SPEC.md" (a specification users do not have), no "issue N" (a tracker they cannot see), no
+//! tracker-numbered flag (`--issue5-readings` is only a hidden alias of `--earlier-readings`).
+
+use clap::CommandFactory;
+
+/// Files whose owner is changing them elsewhere at the time of writing; remove an entry once its
+/// references are gone (the test then covers it like the others).
+const OWNED_ELSEWHERE: &[&str] = &["docs/performance.md"];
+
+/// The references found in `text`, as `what: excerpt`.
+fn references(text: &str) -> Vec<String> {
+    let mut found: Vec<usize> = Vec::new();
+    let lower = text.to_lowercase();
+    for (i, _) in lower
+        .match_indices("spec §")
+        .chain(lower.match_indices("spec.md"))
+    {
+        // "SPEC" in capitals only: "spec" is an ordinary word.
+        if text[i..].starts_with("SPEC") {
+            found.push(i);
+        }
+    }
+    for (i, _) in lower.match_indices("issue") {
+        if lower[..i].ends_with(|c: char| c.is_alphanumeric()) {
+            continue; // "tissue"
+        }
+        let rest = &lower[i + "issue".len()..];
+        let rest = rest.strip_prefix('s').unwrap_or(rest);
+        if rest.starts_with(' ') && rest[1..].starts_with(|c: char| c.is_ascii_digit()) {
+            found.push(i);
+        }
+        if rest.starts_with(|c: char| c.is_ascii_digit()) {
+            found.push(i);
+        }
+    }
+    for (i, _) in lower.match_indices("--issue") {
+        found.push(i);
+    }
+    found.sort();
+    found.dedup();
+    found.into_iter().map(|i| excerpt(text, i)).collect()
+}
+
+fn excerpt(text: &str, i: usize) -> String {
+    let start = text[..i].char_indices().rev().nth(30).map_or(0, |(j, _)| j);
+    let end = text[i..]
+        .char_indices()
+        .nth(40)
+        .map_or(text.len(), |(j, _)| i + j);
+    text[start..end].replace('\n', " ")
+}
+
+#[test]
+fn the_check_finds_each_kind_of_reference() {
+    assert_eq!(references("as SPEC §8 says").len(), 1);
+    assert_eq!(references("see ../shared/SPEC.md").len(), 1);
+    assert_eq!(references("before issue 12, and Issue 5").len(), 2);
+    assert_eq!(references("issues 5/12").len(), 1);
+    assert!(!references("`--issue5-readings`").is_empty());
+    assert!(references("the spec § of a file, no issue here, an issue: none, tissue 5").is_empty());
+}
+
+#[test]
+fn readme_and_docs_cite_nothing_a_user_does_not_have() {
+    let root = env!("CARGO_MANIFEST_DIR");
+    let mut files = vec!["README.md".to_string(), "ARCHITECTURE.md".to_string()];
+    for dir in ["docs", "assets"] {
+        let mut names: Vec<String> = std::fs::read_dir(format!("{root}/{dir}"))
+            .unwrap()
+            .filter_map(|e| {
+                let name = e.unwrap().file_name().to_string_lossy().into_owned();
+                name.ends_with(".md").then(|| format!("{dir}/{name}"))
+            })
+            .collect();
+        names.sort();
+        files.extend(names);
+    }
+    let mut bad = Vec::new();
+    for file in files
+        .iter()
+        .filter(|f| !OWNED_ELSEWHERE.contains(&f.as_str()))
+    {
+        let text = std::fs::read_to_string(format!("{root}/{file}")).unwrap();
+        for r in references(&text) {
+            bad.push(format!("{file}: …{r}…"));
+        }
+    }
+    assert!(
+        bad.is_empty(),
+        "references a user cannot follow:\n{}",
+        bad.join("\n")
+    );
+}
+
+#[test]
+fn no_subcommand_s_help_cites_what_a_user_does_not_have() {
+    fn walk(cmd: &mut clap::Command, path: String, bad: &mut Vec<String>) {
+        let help = cmd.render_long_help().to_string();
+        for r in references(&help) {
+            bad.push(format!("{path} --help: …{r}…"));
+        }
+        for sub in cmd.get_subcommands_mut() {
+            let name = format!("{path} {}", sub.get_name());
+            walk(sub, name, bad);
+        }
+    }
+    let mut cmd = spark_rover::cli::Cli::command();
+    cmd.build();
+    let mut bad = Vec::new();
+    walk(&mut cmd, "spark-rover".into(), &mut bad);
+    assert!(
+        bad.is_empty(),
+        "references a user cannot follow:\n{}",
+        bad.join("\n")
+    );
+}
+
+#[test]
+fn the_old_flag_name_still_works_but_is_not_shown() {
+    use clap::Parser;
+    let args = ["spark-rover", "experiment", "spark", "--issue5-readings"];
+    let cli = spark_rover::cli::Cli::try_parse_from(args).unwrap();
+    let spark_rover::cli::Command::Experiment(
+        spark_rover::cli::experiment::ExperimentCommand::Spark(a),
+    ) = cli.command
+    else {
+        panic!("not experiment spark");
+    };
+    assert!(a.earlier_readings);
+    let mut cmd = spark_rover::cli::Cli::command();
+    let help = cmd
+        .find_subcommand_mut("experiment")
+        .and_then(|e| e.find_subcommand_mut("spark"))
+        .unwrap()
+        .render_long_help()
+        .to_string();
+    assert!(
+        help.contains("--earlier-readings") && !help.contains("issue5"),
+        "{help}"
+    );
+}
