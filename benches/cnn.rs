@@ -1,13 +1,17 @@
 //! Settle time of the RD-CNN: the fast integrator beside a plain explicit Euler (dt 0.004), for
 //! the Table 7.1 input (γ = 5) and the robot's input (γ = 20, six sensor cells from [−1, 1]).
 //!
+//! `settle/fast/…` is the path this CPU runs by default; `settle/fast_portable/…`,
+//! `settle/fast_avx2/…`, `settle/fast_avx512/…` force each path the CPU has
+//! (`RdCnn::with_kernel`; `SPARK_ROVER_KERNEL` changes only the default one).
+//!
 //! `cargo bench --bench cnn`; compare against a saved baseline with
 //! `cargo bench --bench cnn -- --save-baseline before` then `-- --baseline before`.
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use spark_rover::cnn::{trials, RdCnn, RdCnnParams};
+use spark_rover::cnn::{trials, KernelPath, RdCnn, RdCnnParams};
 
 /// The robot's input: the six sensor cells of Fig. 7.2b from U[−1, 1], the rest 0.
 fn robot_inputs(count: usize, seed: u64) -> Vec<trials::Initial> {
@@ -76,11 +80,22 @@ fn bench(c: &mut Criterion) {
         let fast = median_over_inputs(&cnn, &inputs, 200, false);
         let euler = median_over_inputs(&cnn, &inputs, 3, true);
         println!(
-            "median over 64 inputs, {name}: fast {:.2} µs, euler dt 0.004 {:.1} µs, ratio {:.0}×",
+            "median over 64 inputs, {name}: fast ({:?}) {:.2} µs, euler dt 0.004 {:.1} µs, ratio {:.0}×",
+            cnn.kernel(),
             fast.as_secs_f64() * 1e6,
             euler.as_secs_f64() * 1e6,
             euler.as_secs_f64() / fast.as_secs_f64()
         );
+        for path in KernelPath::available_paths() {
+            let forced = RdCnn::with_kernel(RdCnnParams::with_gamma(gamma), path).unwrap();
+            let t = median_over_inputs(&forced, &inputs, 200, false);
+            println!(
+                "median over 64 inputs, {name}: fast_{} {:.2} µs, ratio to euler {:.0}×",
+                path.name(),
+                t.as_secs_f64() * 1e6,
+                euler.as_secs_f64() / t.as_secs_f64()
+            );
+        }
     }
     let cases = [
         (
@@ -100,6 +115,19 @@ fn bench(c: &mut Criterion) {
                 cnn.settle(&inputs[i].x1, &inputs[i].x2).unwrap().pattern
             })
         });
+        for path in KernelPath::available_paths() {
+            let forced = RdCnn::with_kernel(RdCnnParams::with_gamma(*gamma), path).unwrap();
+            let mut i = 0;
+            group.bench_function(
+                BenchmarkId::new(format!("fast_{}", path.name()), name),
+                |b| {
+                    b.iter(|| {
+                        i = (i + 1) % inputs.len();
+                        forced.settle(&inputs[i].x1, &inputs[i].x2).unwrap().pattern
+                    })
+                },
+            );
+        }
         let mut i = 0;
         group.sample_size(10);
         group.bench_function(BenchmarkId::new("euler_dt0.004", name), |b| {

@@ -17,5 +17,7 @@ pub mod turing;
 pub use laplacian::Laplacian;
 pub use params::{RdCnnParams, GAMMA_PATTERNS, GAMMA_ROBOT, MAX_CELLS, MAX_TIME_CAP_STEPS};
 pub use pattern::Pattern;
-pub use settle::{output, RdCnn, Settled, MAX_INITIAL_STATE, MAX_SETTLE_ATTEMPTS};
+pub use settle::{
+    output, Kernel, KernelPath, RdCnn, Settled, KERNEL_ENV, MAX_INITIAL_STATE, MAX_SETTLE_ATTEMPTS,
+};
 pub use turing::{Spectrum, TuringConditions};

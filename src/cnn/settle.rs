@@ -61,26 +61,140 @@ pub enum Kernel {
     PortableAny,
 }
 
+/// The name of the environment variable that forces the settle's path for every [`RdCnn::new`]
+/// of the process (read once): `portable`, `avx2` or `avx512`. Unset or empty: the CPU's
+/// fastest path. A value that is not one of these, or a path this CPU cannot run, makes
+/// [`RdCnn::new`] return [`Error::InvalidParam`] naming the variable (never a silent fallback).
+pub const KERNEL_ENV: &str = "SPARK_ROVER_KERNEL";
+
+/// A settle path to force, by instruction set ([`RdCnn::with_kernel`], [`KERNEL_ENV`]).
+///
+/// The hand-written AVX-512 kernel covers 4 × 4 grids only: [`KernelPath::Avx512`] runs it there
+/// and, on other grids, the AVX2 + FMA loop (the fastest loop for them on an AVX-512 CPU).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum KernelPath {
+    /// The portable loop, compiled for the build's baseline target (no runtime features).
+    Portable,
+    /// The portable loop compiled for AVX2 and FMA (x86-64 CPUs with both).
+    Avx2,
+    /// The hand-written AVX-512 kernel (x86-64 CPUs with AVX-512F and DQ).
+    Avx512,
+}
+
+impl KernelPath {
+    /// Every path, portable first.
+    pub const ALL: [KernelPath; 3] = [KernelPath::Portable, KernelPath::Avx2, KernelPath::Avx512];
+
+    /// The name [`KERNEL_ENV`] takes: `portable`, `avx2`, `avx512`.
+    pub fn name(self) -> &'static str {
+        match self {
+            KernelPath::Portable => "portable",
+            KernelPath::Avx2 => "avx2",
+            KernelPath::Avx512 => "avx512",
+        }
+    }
+
+    /// The path named `name` (as [`KernelPath::name`] spells it, case-insensitive).
+    pub fn parse(name: &str) -> Option<Self> {
+        Self::ALL
+            .into_iter()
+            .find(|p| p.name().eq_ignore_ascii_case(name.trim()))
+    }
+
+    /// Whether this CPU can run the path.
+    pub fn available(self) -> bool {
+        match self {
+            KernelPath::Portable => true,
+            #[cfg(target_arch = "x86_64")]
+            KernelPath::Avx2 => {
+                std::arch::is_x86_feature_detected!("avx2")
+                    && std::arch::is_x86_feature_detected!("fma")
+            }
+            #[cfg(target_arch = "x86_64")]
+            KernelPath::Avx512 => {
+                std::arch::is_x86_feature_detected!("avx512f")
+                    && std::arch::is_x86_feature_detected!("avx512dq")
+            }
+            #[cfg(not(target_arch = "x86_64"))]
+            _ => false,
+        }
+    }
+
+    /// The paths this CPU can run, portable first.
+    pub fn available_paths() -> Vec<KernelPath> {
+        Self::ALL.into_iter().filter(|p| p.available()).collect()
+    }
+
+    /// The path [`KERNEL_ENV`] forces, read once per process: `Ok(None)` if unset or empty.
+    pub fn from_env() -> Result<Option<KernelPath>> {
+        static FORCED: std::sync::OnceLock<std::result::Result<Option<KernelPath>, String>> =
+            std::sync::OnceLock::new();
+        FORCED
+            .get_or_init(|| match std::env::var(KERNEL_ENV) {
+                Err(std::env::VarError::NotPresent) => Ok(None),
+                Err(std::env::VarError::NotUnicode(v)) => Err(format!(
+                    "{KERNEL_ENV}={v:?} is not one of portable, avx2, avx512"
+                )),
+                Ok(v) if v.trim().is_empty() => Ok(None),
+                Ok(v) => match KernelPath::parse(&v) {
+                    Some(p) => Ok(Some(p)),
+                    None => Err(format!(
+                        "{KERNEL_ENV}={v:?} is not one of portable, avx2, avx512"
+                    )),
+                },
+            })
+            .clone()
+            .map_err(Error::InvalidParam)
+    }
+}
+
 impl Kernel {
     /// The fastest loop this CPU supports for an `n`-cell grid.
     fn detect(n: usize) -> Self {
-        #[cfg(target_arch = "x86_64")]
-        {
-            let avx512 = std::arch::is_x86_feature_detected!("avx512f")
-                && std::arch::is_x86_feature_detected!("avx512dq");
-            let avx2 = std::arch::is_x86_feature_detected!("avx2")
-                && std::arch::is_x86_feature_detected!("fma");
-            match (n == 16, avx512, avx2) {
-                (true, true, _) => return Kernel::Avx512x16,
-                (true, false, true) => return Kernel::Avx2x16,
-                (false, _, true) => return Kernel::Avx2Any,
-                _ => {}
-            }
-        }
-        if n == 16 {
-            Kernel::Portable16
+        let path = if KernelPath::Avx512.available() {
+            KernelPath::Avx512
+        } else if KernelPath::Avx2.available() {
+            KernelPath::Avx2
         } else {
-            Kernel::PortableAny
+            KernelPath::Portable
+        };
+        Self::for_path(path, n).expect("an available path")
+    }
+
+    /// The loop of `path` for an `n`-cell grid; an error if this CPU cannot run it.
+    fn for_path(path: KernelPath, n: usize) -> Result<Self> {
+        if !path.available() {
+            return Err(Error::InvalidParam(format!(
+                "settle path {} is not available on this CPU (available: {})",
+                path.name(),
+                KernelPath::available_paths()
+                    .iter()
+                    .map(|p| p.name())
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            )));
+        }
+        Ok(match (path, n == 16) {
+            #[cfg(target_arch = "x86_64")]
+            (KernelPath::Avx512, true) => Kernel::Avx512x16,
+            #[cfg(target_arch = "x86_64")]
+            (KernelPath::Avx2, true) => Kernel::Avx2x16,
+            // An AVX-512 CPU has AVX2 and FMA: the hand-written kernel is 4 × 4 only.
+            #[cfg(target_arch = "x86_64")]
+            (KernelPath::Avx2 | KernelPath::Avx512, false) => Kernel::Avx2Any,
+            (_, true) => Kernel::Portable16,
+            (_, false) => Kernel::PortableAny,
+        })
+    }
+
+    /// The instruction-set path this loop belongs to.
+    pub fn path(self) -> KernelPath {
+        match self {
+            #[cfg(target_arch = "x86_64")]
+            Kernel::Avx512x16 => KernelPath::Avx512,
+            #[cfg(target_arch = "x86_64")]
+            Kernel::Avx2x16 | Kernel::Avx2Any => KernelPath::Avx2,
+            Kernel::Portable16 | Kernel::PortableAny => KernelPath::Portable,
         }
     }
 }
@@ -156,7 +270,7 @@ pub struct RdCnn {
     step1: Vec<EtdMatrices>,
     /// The same for the second layer.
     step2: Vec<EtdMatrices>,
-    /// The settle loop this CPU runs, chosen once in [`RdCnn::new`].
+    /// The settle loop this CPU runs, chosen once in [`RdCnn::new`] / [`RdCnn::with_kernel`].
     kernel: Kernel,
     /// Both layers' matrices per rung, aligned for the AVX-512 kernel (4 × 4 grids only).
     #[cfg(target_arch = "x86_64")]
@@ -257,9 +371,26 @@ fn widen<const N: usize>(u: &[F; N], v: &[F; N]) -> ([f64; N], [f64; N]) {
 }
 
 impl RdCnn {
-    /// Validate `params` and precompute the integrator's matrices.
+    /// Validate `params` and precompute the integrator's matrices. The settle runs the
+    /// CPU's fastest path, or the one [`KERNEL_ENV`] forces: an unknown value of it, or a path
+    /// this CPU cannot run, is an [`Error::InvalidParam`] (see [`KernelPath::from_env`]).
     pub fn new(params: RdCnnParams) -> Result<Self> {
+        Self::build(params, KernelPath::from_env()?)
+    }
+
+    /// As [`RdCnn::new`], but running `path` whatever [`KERNEL_ENV`] says (for tests and
+    /// benches comparing paths in one process); an [`Error::InvalidParam`] if this CPU cannot
+    /// run it ([`KernelPath::available`]).
+    pub fn with_kernel(params: RdCnnParams, path: KernelPath) -> Result<Self> {
+        Self::build(params, Some(path))
+    }
+
+    fn build(params: RdCnnParams, path: Option<KernelPath>) -> Result<Self> {
         params.validate()?;
+        let kernel = match path {
+            Some(p) => Kernel::for_path(p, params.cells())?,
+            None => Kernel::detect(params.cells()),
+        };
         let n = params.cells();
         let lap = Laplacian::new(params.rows, params.cols);
         let l = DMatrix::from_row_slice(n, n, &lap.dense());
@@ -304,7 +435,7 @@ impl RdCnn {
         let g1 = &a1 * (&eye * (1.0 + params.mu + params.epsilon) - &g2 * params.s);
         Ok(Self {
             params,
-            kernel: Kernel::detect(n),
+            kernel,
             n,
             lap,
             steps_h,
@@ -398,7 +529,7 @@ impl RdCnn {
     pub fn settle(&self, x1: &[f64], x2: &[f64]) -> Result<Settled> {
         self.check_input(x1, x2)?;
         Ok(match self.kernel {
-            // SAFETY (all three): `Kernel::detect` chose the variant only after checking that
+            // SAFETY (all three): `Kernel::for_path` chose the variant only after checking that
             // this CPU has the features its function is compiled for, and `kernel` is private
             // and never changed after `new`.
             #[cfg(target_arch = "x86_64")]
@@ -412,7 +543,7 @@ impl RdCnn {
         })
     }
 
-    /// The settle loop this CPU runs for this grid (chosen once, when the network was built).
+    /// The settle loop this network runs (chosen once, when it was built).
     pub fn kernel(&self) -> Kernel {
         self.kernel
     }

@@ -82,59 +82,133 @@ fn a_settled_state_is_a_steady_state() {
 
 #[test]
 fn portable_and_specialised_paths_agree_bit_for_bit() {
-    let mut skipped = std::collections::BTreeSet::new();
+    // Every path this CPU can run, forced with `RdCnn::with_kernel`, against the portable
+    // loop (any-grid instance, `settle_core::<MAX_CELLS>`) on the Table 7.1 input and the
+    // robot's input: the same states to the bit, the same steps, time and convergence.
+    let available = KernelPath::available_paths();
     for (gamma, inputs) in [
         (5.0, trials::random_trials(16, 40, 5).unwrap()),
         (20.0, robot_inputs(40, 6)),
     ] {
-        let cnn = RdCnn::new(RdCnnParams::with_gamma(gamma)).unwrap();
+        let params = RdCnnParams::with_gamma(gamma);
+        let default = RdCnn::new(params).unwrap();
+        let forced: Vec<RdCnn> = available
+            .iter()
+            .map(|&p| RdCnn::with_kernel(params, p).unwrap())
+            .collect();
+        for (cnn, &p) in forced.iter().zip(&available) {
+            assert_eq!(cnn.kernel().path(), p);
+        }
         for t in &inputs {
-            let portable = cnn.settle_core::<MAX_CELLS>(&t.x1, &t.x2);
-            let mut others = vec![cnn.settle(&t.x1, &t.x2).unwrap()];
-            others.push(cnn.settle_core::<16>(&t.x1, &t.x2));
-            #[cfg(target_arch = "x86_64")]
-            {
-                if std::arch::is_x86_feature_detected!("avx512f")
-                    && std::arch::is_x86_feature_detected!("avx512dq")
-                {
-                    others.push(unsafe { cnn.settle_16_avx512(&t.x1, &t.x2) });
-                } else {
-                    skipped.insert("the AVX-512 kernel (no AVX-512F/DQ on this CPU)");
-                }
-                if std::arch::is_x86_feature_detected!("avx2")
-                    && std::arch::is_x86_feature_detected!("fma")
-                {
-                    others.push(unsafe { cnn.settle_16_avx2(&t.x1, &t.x2) });
-                } else {
-                    skipped.insert("the AVX2 + FMA loop (no AVX2/FMA on this CPU)");
-                }
+            let portable = default.settle_core::<MAX_CELLS>(&t.x1, &t.x2);
+            let mut others = vec![
+                (
+                    format!("default {:?}", default.kernel()),
+                    default.settle(&t.x1, &t.x2).unwrap(),
+                ),
+                (
+                    "Portable16".to_string(),
+                    default.settle_core::<16>(&t.x1, &t.x2),
+                ),
+            ];
+            for cnn in &forced {
+                others.push((
+                    format!("forced {:?}", cnn.kernel()),
+                    cnn.settle(&t.x1, &t.x2).unwrap(),
+                ));
             }
-            for other in &others {
-                assert_eq!(portable.x1(), other.x1());
-                assert_eq!(portable.x2(), other.x2());
+            for (what, other) in &others {
+                assert_eq!(portable.x1(), other.x1(), "{what}, gamma {gamma}");
+                assert_eq!(portable.x2(), other.x2(), "{what}, gamma {gamma}");
                 assert_eq!(
                     (portable.steps, portable.time, portable.converged),
-                    (other.steps, other.time, other.converged)
+                    (other.steps, other.time, other.converged),
+                    "{what}, gamma {gamma}"
                 );
             }
         }
     }
-    #[cfg(not(target_arch = "x86_64"))]
-    {
-        skipped.insert("the AVX-512 kernel (not an x86-64 build)");
-        skipped.insert("the AVX2 + FMA loop (not an x86-64 build)");
-    }
     // A path this CPU cannot run is not checked here: say so, loudly, instead of passing
-    // as if it had been (the kernel that runs is `RdCnn::kernel`).
-    for what in &skipped {
-        eprintln!("WARNING: bit-identity NOT checked for {what}");
+    // as if it had been (the kernel that runs by default is `RdCnn::kernel`).
+    for p in KernelPath::ALL {
+        if !available.contains(&p) {
+            eprintln!(
+                "WARNING: bit-identity NOT checked for the {} path (not on this CPU)",
+                p.name()
+            );
+        }
     }
     let cnn = RdCnn::new(RdCnnParams::with_gamma(20.0)).unwrap();
-    let others_checked = 2 - skipped.len();
     println!(
-        "kernel {:?}; specialised x86 paths checked: {others_checked} of 2",
-        cnn.kernel()
+        "default kernel {:?}; paths checked: {} of {}",
+        cnn.kernel(),
+        available.len(),
+        KernelPath::ALL.len()
     );
+}
+
+#[test]
+fn forcing_a_path_the_cpu_lacks_is_an_error_and_names_are_exact() {
+    for p in KernelPath::ALL {
+        assert_eq!(KernelPath::parse(p.name()), Some(p));
+        let r = RdCnn::with_kernel(RdCnnParams::default(), p);
+        assert_eq!(r.is_ok(), p.available(), "{p:?}");
+        if let Err(e) = r {
+            assert!(e.to_string().contains("not available on this CPU"), "{e}");
+        }
+    }
+    assert!(KernelPath::Portable.available());
+    assert_eq!(KernelPath::parse("AVX2"), Some(KernelPath::Avx2));
+    for bad in ["", "avx", "sse", "neon", "avx-512", "portable,avx2"] {
+        assert_eq!(KernelPath::parse(bad), None, "{bad}");
+    }
+    // Other grids: the AVX-512 path runs the AVX2 + FMA loop there (the kernel is 4 × 4 only).
+    #[cfg(target_arch = "x86_64")]
+    if KernelPath::Avx512.available() {
+        let p = RdCnnParams {
+            rows: 3,
+            cols: 5,
+            ..Default::default()
+        };
+        let cnn = RdCnn::with_kernel(p, KernelPath::Avx512).unwrap();
+        assert_eq!(cnn.kernel(), Kernel::Avx2Any);
+    }
+}
+
+/// Run this test binary's test `name` again with `SPARK_ROVER_KERNEL=value`: whether it ran
+/// (not filtered out) and passed.
+fn rerun_with_kernel_env(name: &str, value: &str) -> bool {
+    let out = std::process::Command::new(std::env::current_exe().unwrap())
+        .args([name, "--exact", "--test-threads=1"])
+        .env(KERNEL_ENV, value)
+        .env("SPARK_ROVER_KERNEL_TEST_CHILD", value)
+        .output()
+        .unwrap();
+    out.status.success() && String::from_utf8_lossy(&out.stdout).contains("1 passed")
+}
+
+#[test]
+fn the_kernel_env_var_forces_a_path_or_is_refused() {
+    // The variable is read once per process, so each value runs in a child process (this
+    // same test, which then checks what `RdCnn::new` does under it).
+    const NAME: &str = "cnn::settle::tests::the_kernel_env_var_forces_a_path_or_is_refused";
+    if let Ok(value) = std::env::var("SPARK_ROVER_KERNEL_TEST_CHILD") {
+        let r = RdCnn::new(RdCnnParams::default());
+        match KernelPath::parse(&value) {
+            Some(p) if p.available() => assert_eq!(r.unwrap().kernel().path(), p),
+            Some(_) => assert!(r.unwrap_err().to_string().contains("not available")),
+            None => {
+                let e = r.unwrap_err().to_string();
+                assert!(e.contains(KERNEL_ENV) && e.contains("not one of"), "{e}");
+            }
+        }
+        // `with_kernel` ignores the variable.
+        assert!(RdCnn::with_kernel(RdCnnParams::default(), KernelPath::Portable).is_ok());
+        return;
+    }
+    for value in ["portable", "avx2", "avx512", "bogus", "neon"] {
+        assert!(rerun_with_kernel_env(NAME, value), "{KERNEL_ENV}={value}");
+    }
 }
 
 #[test]
