@@ -25,8 +25,10 @@
 //!
 //! The hot loop is single precision, its matrix–vector products fused multiply-adds in a fixed
 //! order (see `acc4`). A 4 × 4 grid runs, by CPU, a hand-written AVX-512 kernel (each layer one
-//! register, `settle/avx512.rs`), the portable loop compiled for AVX2 + FMA, or the portable
-//! loop as is; all three give bit-identical results, and a test checks it.
+//! register, `settle/avx512.rs`), a hand-written AVX2 + FMA kernel (each layer two registers,
+//! `settle/avx2.rs`), or the portable loop as is; other grids the portable loop compiled for
+//! AVX2 + FMA, or as is. All give bit-identical results, and a test checks it;
+//! [`KERNEL_ENV`] or [`RdCnn::with_kernel`] force a path.
 
 use nalgebra::DMatrix;
 
@@ -35,6 +37,8 @@ use super::params::{RdCnnParams, MAX_CELLS};
 use super::pattern::Pattern;
 use crate::error::{Error, Result};
 
+#[cfg(target_arch = "x86_64")]
+mod avx2;
 #[cfg(target_arch = "x86_64")]
 mod avx512;
 mod etd;
@@ -49,7 +53,8 @@ pub enum Kernel {
     /// 4 × 4 grid, the hand-written AVX-512 kernel (AVX-512F and DQ).
     #[cfg(target_arch = "x86_64")]
     Avx512x16,
-    /// 4 × 4 grid, the portable loop compiled for AVX2 and FMA.
+    /// 4 × 4 grid, the hand-written AVX2 + FMA kernel (`settle/avx2.rs`: each layer two
+    /// 8-lane registers).
     #[cfg(target_arch = "x86_64")]
     Avx2x16,
     /// Any grid, the portable loop compiled for AVX2 and FMA.
@@ -535,7 +540,7 @@ impl RdCnn {
             #[cfg(target_arch = "x86_64")]
             Kernel::Avx512x16 => unsafe { self.settle_16_avx512(x1, x2) },
             #[cfg(target_arch = "x86_64")]
-            Kernel::Avx2x16 => unsafe { self.settle_16_avx2(x1, x2) },
+            Kernel::Avx2x16 => unsafe { self.settle_16_avx2_kernel(x1, x2) },
             #[cfg(target_arch = "x86_64")]
             Kernel::Avx2Any => unsafe { self.settle_any_avx2(x1, x2) },
             Kernel::Portable16 => self.settle_core::<16>(x1, x2),
@@ -555,9 +560,11 @@ impl RdCnn {
         self.settle_core::<MAX_CELLS>(x1, x2)
     }
 
-    /// The 4×4 case compiled for AVX2 and FMA. The arithmetic is the same as the portable
-    /// path's (no reordering; the same fused multiply-adds), so the results are bit-identical.
-    #[cfg(target_arch = "x86_64")]
+    /// The 4×4 case of the portable loop compiled for AVX2 and FMA (the default before the
+    /// hand-written kernel; now compared in the bit-identity test only). The arithmetic is the
+    /// same as the portable path's (no reordering; the same fused multiply-adds), so the
+    /// results are bit-identical.
+    #[cfg(all(test, target_arch = "x86_64"))]
     #[target_feature(enable = "avx2,fma")]
     unsafe fn settle_16_avx2(&self, x1: &[f64], x2: &[f64]) -> Settled {
         self.settle_core::<16>(x1, x2)

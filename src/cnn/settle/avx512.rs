@@ -18,17 +18,17 @@ use super::{widen, RdCnn, Settled, Snap, F, MAX_SETTLE_ATTEMPTS};
 /// part of the type rather than a property of where the matrix happens to sit.
 #[derive(Debug, Clone)]
 #[repr(C, align(64))]
-pub(super) struct Matrix16([F; 256]);
+pub(super) struct Matrix16(pub(super) [F; 256]);
 
-/// One rung's ETD matrices for both layers.
+/// One rung's ETD matrices for both layers (read by this kernel and the AVX2 one).
 #[derive(Debug, Clone)]
 pub(super) struct Packed16 {
-    exp1: Matrix16,
-    phi1_1: Matrix16,
-    phi2_1: Matrix16,
-    exp2: Matrix16,
-    phi1_2: Matrix16,
-    phi2_2: Matrix16,
+    pub(super) exp1: Matrix16,
+    pub(super) phi1_1: Matrix16,
+    pub(super) phi2_1: Matrix16,
+    pub(super) exp2: Matrix16,
+    pub(super) phi1_2: Matrix16,
+    pub(super) phi2_2: Matrix16,
 }
 
 impl Packed16 {

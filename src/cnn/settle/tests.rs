@@ -111,6 +111,13 @@ fn portable_and_specialised_paths_agree_bit_for_bit() {
                     default.settle_core::<16>(&t.x1, &t.x2),
                 ),
             ];
+            #[cfg(target_arch = "x86_64")]
+            if KernelPath::Avx2.available() {
+                others.push((
+                    "the portable loop compiled for AVX2 + FMA".to_string(),
+                    unsafe { default.settle_16_avx2(&t.x1, &t.x2) },
+                ));
+            }
             for cnn in &forced {
                 others.push((
                     format!("forced {:?}", cnn.kernel()),

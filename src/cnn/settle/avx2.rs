@@ -1,0 +1,225 @@
+//! The 4 × 4 settle as a hand-written AVX2 + FMA kernel: each layer's 16 cells are two 8-lane
+//! registers (cells 0–7 and 8–15).
+//!
+//! It does exactly what [`RdCnn::settle_core`](super::RdCnn) does for `N = 16`, operation for
+//! operation (the same fused multiply-adds in the same order, see `acc4`, the same clamps,
+//! products and comparisons), as the AVX-512 kernel (`avx512.rs`) does with one register per
+//! layer, so its results are bit-identical to the portable path's; a test checks it. Only the
+//! decisions are taken with lane masks instead of loops.
+
+use std::arch::x86_64::{
+    __m256, _mm256_add_ps, _mm256_andnot_ps, _mm256_broadcast_ss, _mm256_cmp_ps, _mm256_fmadd_ps,
+    _mm256_load_ps, _mm256_loadu_ps, _mm256_max_ps, _mm256_min_ps, _mm256_movemask_ps,
+    _mm256_mul_ps, _mm256_set1_ps, _mm256_setzero_ps, _mm256_storeu_ps, _mm256_sub_ps, _CMP_GE_OQ,
+    _CMP_GT_OQ, _CMP_LT_OQ,
+};
+
+use super::avx512::Matrix16;
+use super::{widen, RdCnn, Settled, Snap, F, MAX_SETTLE_ATTEMPTS};
+
+/// 16 cells as two registers: cells 0–7, cells 8–15.
+#[derive(Clone, Copy)]
+struct V16([__m256; 2]);
+
+/// Lane-wise `f` on both halves.
+#[inline(always)]
+fn map2(a: V16, b: V16, f: impl Fn(__m256, __m256) -> __m256) -> V16 {
+    V16([f(a.0[0], b.0[0]), f(a.0[1], b.0[1])])
+}
+
+impl V16 {
+    #[inline]
+    #[target_feature(enable = "avx2,fma")]
+    fn splat(x: F) -> Self {
+        V16([_mm256_set1_ps(x); 2])
+    }
+
+    #[inline]
+    #[target_feature(enable = "avx2,fma")]
+    fn to_array(self) -> [F; 16] {
+        let mut out = [0.0 as F; 16];
+        // SAFETY: `out` holds 16 floats; unaligned stores.
+        unsafe {
+            _mm256_storeu_ps(out.as_mut_ptr(), self.0[0]);
+            _mm256_storeu_ps(out.as_mut_ptr().add(8), self.0[1]);
+        }
+        out
+    }
+
+    #[inline]
+    #[target_feature(enable = "avx2,fma")]
+    fn from_array(x: &[F; 16]) -> Self {
+        // SAFETY: `x` holds 16 floats; unaligned loads.
+        unsafe {
+            V16([
+                _mm256_loadu_ps(x.as_ptr()),
+                _mm256_loadu_ps(x.as_ptr().add(8)),
+            ])
+        }
+    }
+
+    /// |x| (clears the sign bit, as `f32::abs`).
+    #[inline]
+    #[target_feature(enable = "avx2,fma")]
+    fn abs(self) -> Self {
+        let sign = _mm256_set1_ps(-0.0);
+        V16([
+            _mm256_andnot_ps(sign, self.0[0]),
+            _mm256_andnot_ps(sign, self.0[1]),
+        ])
+    }
+
+    /// The 16-bit lane mask of `self <op> b` (cell c is bit c).
+    #[inline]
+    #[target_feature(enable = "avx2,fma")]
+    fn mask<const OP: i32>(self, b: __m256) -> u32 {
+        let lo = _mm256_movemask_ps(_mm256_cmp_ps::<OP>(self.0[0], b)) as u32;
+        let hi = _mm256_movemask_ps(_mm256_cmp_ps::<OP>(self.0[1], b)) as u32;
+        lo | (hi << 8)
+    }
+
+    /// The largest lane (the lanes are finite and ≥ 0 where this is used, so the order of
+    /// the comparisons does not matter).
+    #[inline]
+    #[target_feature(enable = "avx2,fma")]
+    fn max_lane(self) -> F {
+        self.to_array().into_iter().fold(0.0, super::fmax)
+    }
+}
+
+/// `acc[k] += column(j)·x[j]` for the columns j ≡ k (mod 4), in column order: `acc4` of the
+/// portable path, each term one `vfmadd` per half with `x[j]` broadcast.
+#[inline]
+#[target_feature(enable = "avx2,fma")]
+fn acc4(m: &Matrix16, x: &[F; 16], acc: &mut [V16; 4]) {
+    let p = m.0.as_ptr();
+    for (j, xj) in x.iter().enumerate() {
+        let k = j % 4;
+        // SAFETY: column j is floats 16j..16j+16 of the 256 of `m`; `Matrix16` is 64-byte
+        // aligned, so both 8-float halves are 32-byte aligned for `vmovaps`.
+        let (lo, hi) = unsafe {
+            (
+                _mm256_load_ps(p.add(16 * j)),
+                _mm256_load_ps(p.add(16 * j + 8)),
+            )
+        };
+        let xj = _mm256_broadcast_ss(xj);
+        acc[k].0[0] = _mm256_fmadd_ps(lo, xj, acc[k].0[0]);
+        acc[k].0[1] = _mm256_fmadd_ps(hi, xj, acc[k].0[1]);
+    }
+}
+
+/// `(acc0 + acc1) + (acc2 + acc3)`, as `matvec_sum`.
+#[inline]
+#[target_feature(enable = "avx2,fma")]
+fn reduce(acc: [V16; 4]) -> V16 {
+    let add = |a: V16, b: V16| map2(a, b, |x, y| _mm256_add_ps(x, y));
+    add(add(acc[0], acc[1]), add(acc[2], acc[3]))
+}
+
+impl RdCnn {
+    /// [`settle_core::<16>`](RdCnn::settle_core) with every 16-cell vector in two registers.
+    #[target_feature(enable = "avx2,fma")]
+    pub(super) fn settle_16_avx2_kernel(&self, x1: &[f64], x2: &[f64]) -> Settled {
+        let p = &self.params;
+        let a1 = V16::splat((1.0 + p.mu + p.epsilon) as F);
+        let a2 = V16::splat((1.0 + p.mu - p.epsilon) as F);
+        let s = V16::splat(p.s as F);
+        let (one, zero) = (_mm256_set1_ps(1.0), _mm256_setzero_ps());
+        let minus_one = _mm256_set1_ps(-1.0);
+        // clamp(x, −1, 1) for finite x, as `f32::clamp`.
+        let clamp = |x: V16| {
+            V16([
+                _mm256_min_ps(_mm256_max_ps(x.0[0], minus_one), one),
+                _mm256_min_ps(_mm256_max_ps(x.0[1], minus_one), one),
+            ])
+        };
+        let mul = |a: V16, b: V16| map2(a, b, |x, y| _mm256_mul_ps(x, y));
+        let add = |a: V16, b: V16| map2(a, b, |x, y| _mm256_add_ps(x, y));
+        let sub = |a: V16, b: V16| map2(a, b, |x, y| _mm256_sub_ps(x, y));
+        // N1 = a1·y1 − s·y2, N2 = s·y1 + a2·y2, as `reaction_n`.
+        let reaction = |u: V16, v: V16| {
+            let (y1, y2) = (clamp(u), clamp(v));
+            (sub(mul(a1, y1), mul(s, y2)), add(mul(s, y1), mul(a2, y2)))
+        };
+        let load = |x: &[f64]| {
+            let mut l = [0.0 as F; 16];
+            for (o, &xi) in l.iter_mut().zip(x) {
+                *o = xi as F;
+            }
+            V16::from_array(&l)
+        };
+        let (mut u, mut v) = (load(x1), load(x2));
+        let mut snap = Snap::<16>::new();
+        let mut level = 0usize;
+        let mut steps = 0u32;
+        let mut attempts = 0u32;
+        let mut t = 0.0;
+        let zero16 = V16([zero; 2]);
+        loop {
+            // 1. Inside "layer 1 saturated, layer 2 linear"? Then try the exact equilibrium.
+            let saturated1 = u.abs().mask::<_CMP_GE_OQ>(one);
+            let linear2 = v.abs().mask::<_CMP_LT_OQ>(one);
+            if saturated1 == 0xFFFF && linear2 == 0xFFFF {
+                let signs = u64::from(u.mask::<_CMP_GT_OQ>(zero));
+                let (ul, vl) = (u.to_array(), v.to_array());
+                if snap.try_jump(self, 16, &ul, &vl, signs) {
+                    return snap.finish(self, 16, t, steps);
+                }
+            }
+            if t >= p.time_cap || attempts >= MAX_SETTLE_ATTEMPTS {
+                let (w1, w2) = widen::<16>(&u.to_array(), &v.to_array());
+                return self.finish(&w1, &w2, t, steps, false);
+            }
+            attempts += 1;
+            // 2. One ETD2RK step, as in `settle_core`.
+            let h = self.steps_h[level];
+            let tol_step = p.step_tolerance as F;
+            let m = &self.packed16[level];
+            let (r1, r2) = reaction(u, v);
+            let (ul, vl, r1l, r2l) = (u.to_array(), v.to_array(), r1.to_array(), r2.to_array());
+            // One layer at a time: its eight accumulators (and the two column halves) fit in
+            // the sixteen ymm registers; the layers' sums are independent, so the order
+            // between them changes no bit.
+            let mut acc1 = [zero16; 4];
+            acc4(&m.exp1, &ul, &mut acc1);
+            acc4(&m.phi1_1, &r1l, &mut acc1);
+            let old1 = reduce(acc1);
+            let mut acc2 = [zero16; 4];
+            acc4(&m.exp2, &vl, &mut acc2);
+            acc4(&m.phi1_2, &r2l, &mut acc2);
+            let old2 = reduce(acc2);
+            let (n1, n2) = reaction(old1, old2);
+            let (d1, d2) = (sub(n1, r1).to_array(), sub(n2, r2).to_array());
+            let mut acc1 = [zero16; 4];
+            acc4(&m.phi2_1, &d1, &mut acc1);
+            let c1 = reduce(acc1);
+            let mut acc2 = [zero16; 4];
+            acc4(&m.phi2_2, &d2, &mut acc2);
+            let c2 = reduce(acc2);
+            let err = map2(c1.abs(), c2.abs(), |x, y| _mm256_max_ps(x, y)).max_lane();
+            if err > tol_step && level > 0 {
+                level -= 1;
+                continue;
+            }
+            let (nu, nv) = (add(old1, c1), add(old2, c2));
+            let moved = map2(sub(nu, u).abs(), sub(nv, v).abs(), |x, y| {
+                _mm256_max_ps(x, y)
+            })
+            .max_lane();
+            u = nu;
+            v = nv;
+            steps += 1;
+            t += h;
+            if err < 0.25 * tol_step && level + 1 < self.max_level(t) {
+                level += 1;
+            }
+            if moved as f64 / h < p.tolerance {
+                let (w1, w2) = widen::<16>(&u.to_array(), &v.to_array());
+                if let Some(done) = self.finish_if_steady(&w1, &w2, t, steps) {
+                    return done;
+                }
+            }
+        }
+    }
+}
