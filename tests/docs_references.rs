@@ -4,10 +4,6 @@
 
 use clap::CommandFactory;
 
-/// Files whose owner is changing them elsewhere at the time of writing; remove an entry once its
-/// references are gone (the test then covers it like the others).
-const OWNED_ELSEWHERE: &[&str] = &["docs/performance.md"];
-
 /// The references found in `text`, as `what: excerpt`.
 fn references(text: &str) -> Vec<String> {
     let mut found: Vec<usize> = Vec::new();
@@ -77,10 +73,7 @@ fn readme_and_docs_cite_nothing_a_user_does_not_have() {
         files.extend(names);
     }
     let mut bad = Vec::new();
-    for file in files
-        .iter()
-        .filter(|f| !OWNED_ELSEWHERE.contains(&f.as_str()))
-    {
+    for file in files.iter() {
         let text = std::fs::read_to_string(format!("{root}/{file}")).unwrap();
         for r in references(&text) {
             bad.push(format!("{file}: …{r}…"));
