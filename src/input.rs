@@ -19,13 +19,12 @@ fn refuse(why: String) -> std::io::Error {
     std::io::Error::new(std::io::ErrorKind::InvalidInput, why)
 }
 
-/// Check that `path` is a regular file of at most `limit` bytes (following links), without
-/// opening it.
-pub fn check_regular(path: &Path, limit: u64) -> std::io::Result<u64> {
-    let meta = std::fs::metadata(path)?;
+/// Refuse what the metadata `meta` of `path` says is not a regular file of at most `limit`
+/// bytes.
+fn check_metadata(meta: &std::fs::Metadata, limit: u64) -> std::io::Result<u64> {
     if !meta.is_file() {
         let what = if meta.is_dir() {
-            "a directory"
+            "a directory, not a regular file"
         } else {
             "not a regular file (a FIFO, socket or device)"
         };
@@ -40,10 +39,26 @@ pub fn check_regular(path: &Path, limit: u64) -> std::io::Result<u64> {
     Ok(meta.len())
 }
 
+/// Open the regular file `path` of at most `limit` bytes for reading, and its length: checked
+/// before it is opened (opening a FIFO would block) and again once open (it may have been
+/// replaced in between; opened non-blocking, so that a FIFO put there cannot block either).
+pub fn open_regular(path: &Path, limit: u64) -> std::io::Result<(std::fs::File, u64)> {
+    check_metadata(&std::fs::metadata(path)?, limit)?;
+    let mut options = std::fs::OpenOptions::new();
+    options.read(true);
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::OpenOptionsExt;
+        options.custom_flags(libc::O_NONBLOCK);
+    }
+    let file = options.open(path)?;
+    let len = check_metadata(&file.metadata()?, limit)?;
+    Ok((file, len))
+}
+
 /// The bytes of the regular file `path`, at most `limit` of them (see the module's text).
 pub fn read_bytes(path: &Path, limit: u64) -> std::io::Result<Vec<u8>> {
-    let len = check_regular(path, limit)?;
-    let file = std::fs::File::open(path)?;
+    let (file, len) = open_regular(path, limit)?;
     let mut data = Vec::with_capacity(len as usize);
     file.take(limit + 1).read_to_end(&mut data)?;
     if data.len() as u64 > limit {

@@ -58,10 +58,10 @@ pub fn run(args: ReproduceArgs) -> Result<()> {
             || name.ends_with(".png")
             || name.ends_with(".mcap")
     })?;
-    super::prepare_dir(&args.out)?;
     // A reproduction is one unit: every file is written into a staging folder inside --out
-    // and moved onto its final name only once all of them are complete; an interrupted or
-    // failed run deletes the staging folder and leaves the earlier reproduction as it was.
+    // (which creating it proves writable) and moved onto its final name only once all of
+    // them are complete; an interrupted or failed run deletes the staging folder and leaves
+    // the earlier reproduction as it was.
     let staged = crate::output::Staged::new(&args.out, args.force)?;
     let out = staged.path();
     // A bar on a terminal, a line per section and at least every 10 s on a pipe; the same

@@ -272,44 +272,19 @@ fn bad(msg: String) -> Error {
     Error::InvalidParam(msg)
 }
 
-/// Refuse what is not a shard file by its metadata: not a regular file (a folder, a FIFO,
-/// `/dev/zero`), or larger than [`MAX_SHARD_FILE_BYTES`].
-fn check_metadata(path: &Path, m: &std::fs::Metadata) -> Result<()> {
-    if !m.is_file() {
-        return Err(bad(format!(
-            "{}: not a shard file (not a regular file)",
-            path.display()
-        )));
-    }
-    if m.len() > MAX_SHARD_FILE_BYTES {
-        return Err(bad(format!(
-            "{}: {} bytes, more than a shard file's limit of {MAX_SHARD_FILE_BYTES}",
-            path.display(),
-            m.len()
-        )));
-    }
-    Ok(())
-}
-
-/// Open a shard file for reading: a regular file of at most [`MAX_SHARD_FILE_BYTES`], checked
-/// before it is opened (opening a FIFO would block) and again once open (it may have been
-/// replaced in between; opened non-blocking, so that a FIFO put there cannot block either).
+/// Open a shard file for reading: a regular file of at most [`MAX_SHARD_FILE_BYTES`]
+/// ([`crate::input::open_regular`]: a FIFO, a folder or `/dev/zero` is refused unopened).
 fn open_shard_file(path: &Path) -> Result<std::fs::File> {
-    let unreadable = |e| Error::Unreadable {
-        path: path.to_path_buf(),
-        source: e,
-    };
-    check_metadata(path, &std::fs::metadata(path).map_err(unreadable)?)?;
-    let mut options = std::fs::OpenOptions::new();
-    options.read(true);
-    #[cfg(unix)]
-    {
-        use std::os::unix::fs::OpenOptionsExt;
-        options.custom_flags(libc::O_NONBLOCK);
+    match crate::input::open_regular(path, MAX_SHARD_FILE_BYTES) {
+        Ok((file, _)) => Ok(file),
+        Err(e) if e.kind() == std::io::ErrorKind::InvalidInput => {
+            Err(bad(format!("{}: not a shard file ({e})", path.display())))
+        }
+        Err(e) => Err(Error::Unreadable {
+            path: path.to_path_buf(),
+            source: e,
+        }),
     }
-    let f = options.open(path).map_err(unreadable)?;
-    check_metadata(path, &f.metadata().map_err(unreadable)?)?;
-    Ok(f)
 }
 
 /// Call `each` with every non-blank line of the shard file `path` (its 1-based number and its
