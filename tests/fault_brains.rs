@@ -15,7 +15,6 @@
 //!   101 or 134, killed if it overruns).
 
 use std::panic::{catch_unwind, AssertUnwindSafe};
-use std::process::{Command, Output, Stdio};
 use std::time::{Duration, Instant};
 
 use rand::{Rng, SeedableRng};
@@ -28,7 +27,7 @@ use spark_rover::perception::{ActionElement, MotorAction};
 use spark_rover::sim::{Arena, World};
 
 mod common;
-use common::{arena, bin};
+use common::{arena, bin, run_bounded};
 
 #[derive(Debug, Clone, Copy, PartialEq)]
 enum Kind {
@@ -65,44 +64,6 @@ fn learned_repr(seed: u64, ticks: u64) -> RepresentationBrain {
     let mut c = RepresentationController::new(seed).unwrap();
     Episode::run(&mut world, &mut c, EpisodeLimits::ticks(ticks), &mut ()).unwrap();
     c.into_brain()
-}
-
-/// Run `cmd`, killing it after `timeout`: its output, or `None` when it overran. Its pipes
-/// are drained while it runs (a full pipe would stall it).
-fn run_bounded(cmd: &mut Command, timeout: Duration) -> Option<Output> {
-    use std::io::Read;
-    let mut child = cmd
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    let drain = |mut r: Box<dyn Read + Send>| {
-        std::thread::spawn(move || {
-            let mut buf = Vec::new();
-            let _ = r.read_to_end(&mut buf);
-            buf
-        })
-    };
-    let out = drain(Box::new(child.stdout.take().unwrap()));
-    let err = drain(Box::new(child.stderr.take().unwrap()));
-    let start = Instant::now();
-    let status = loop {
-        if let Some(status) = child.try_wait().unwrap() {
-            break Some(status);
-        }
-        if start.elapsed() > timeout {
-            let _ = child.kill();
-            let _ = child.wait();
-            break None;
-        }
-        std::thread::sleep(Duration::from_millis(5));
-    };
-    let (stdout, stderr) = (out.join().unwrap(), err.join().unwrap());
-    status.map(|status| Output {
-        status,
-        stdout,
-        stderr,
-    })
 }
 
 /// `run --load-brain` of `text` for 50 ticks: (exit code, stderr, seconds).

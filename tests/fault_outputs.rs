@@ -8,54 +8,17 @@
 use std::os::unix::fs::PermissionsExt;
 use std::os::unix::process::CommandExt;
 use std::path::{Path, PathBuf};
-use std::process::{Child, Command, Output, Stdio};
-use std::time::{Duration, Instant};
+use std::process::{Command, Output, Stdio};
+use std::time::Duration;
 
 mod common;
-use common::{arena, bin, short_spark_protocol, Tmpfs};
+use common::{
+    arena, bin, partials, run_bounded, short_spark_protocol, signal, spawn, stderr, Tmpfs,
+};
 
-fn stderr(out: &Output) -> String {
-    String::from_utf8_lossy(&out.stderr).into_owned()
-}
-
-fn spawn(cmd: &mut Command) -> Child {
-    cmd.stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap()
-}
-
-fn signal(child: &Child, sig: i32) {
-    // SAFETY: kill(2) on a child of this process, which has not been waited for yet.
-    let r = unsafe { libc::kill(child.id() as libc::pid_t, sig) };
-    assert_eq!(r, 0, "kill failed");
-}
-
-/// `cmd`'s output, killing it (and failing) if it runs longer than `limit`.
+/// `cmd`'s output, failing if it runs longer than `limit` (it is killed then).
 fn output_within(cmd: &mut Command, limit: Duration) -> Output {
-    let mut child = spawn(cmd);
-    let start = Instant::now();
-    loop {
-        if child.try_wait().unwrap().is_some() {
-            return child.wait_with_output().unwrap();
-        }
-        if start.elapsed() > limit {
-            let _ = child.kill();
-            let out = child.wait_with_output().unwrap();
-            panic!("still running after {limit:?}: {}", stderr(&out));
-        }
-        std::thread::sleep(Duration::from_millis(20));
-    }
-}
-
-/// Every entry of `dir` whose name holds `.partial` (temporary files, staging folders).
-fn partials(dir: &Path) -> Vec<PathBuf> {
-    std::fs::read_dir(dir)
-        .unwrap()
-        .filter_map(|e| e.ok())
-        .map(|e| e.path())
-        .filter(|p| p.to_string_lossy().contains(".partial"))
-        .collect()
+    run_bounded(cmd, limit).unwrap_or_else(|| panic!("still running after {limit:?}: {cmd:?}"))
 }
 
 /// A `run` of the spark controller for `ticks` ticks.

@@ -3,32 +3,15 @@
 //! SIGINT / SIGTERM on every long command, outputs that are inputs, a full disk (a tiny tmpfs,
 //! when this process may mount one), a truncated recording, a partial merge, a huge arena.
 
-use std::path::{Path, PathBuf};
-use std::process::{Child, Command, Output, Stdio};
+use std::path::Path;
+use std::process::Command;
 use std::time::{Duration, Instant};
 
 use spark_rover::control::SparkBrain;
 use spark_rover::perception::Simplex3;
 
 mod common;
-use common::{arena, bin, short_spark_protocol, Tmpfs};
-
-fn spawn(cmd: &mut Command) -> Child {
-    cmd.stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap()
-}
-
-fn stderr(out: &Output) -> String {
-    String::from_utf8_lossy(&out.stderr).into_owned()
-}
-
-fn signal(child: &Child, sig: i32) {
-    // SAFETY: kill(2) on a child of this process, which has not been waited for yet.
-    let r = unsafe { libc::kill(child.id() as libc::pid_t, sig) };
-    assert_eq!(r, 0, "kill failed");
-}
+use common::{arena, bin, partials, short_spark_protocol, signal, spawn, stderr, Tmpfs};
 
 /// Wait until `cond` holds (polling), at most `timeout`.
 fn wait_until(timeout: Duration, cond: impl Fn() -> bool) -> bool {
@@ -40,16 +23,6 @@ fn wait_until(timeout: Duration, cond: impl Fn() -> bool) -> bool {
         std::thread::sleep(Duration::from_millis(20));
     }
     cond()
-}
-
-/// Every temporary `.partial` file under `dir`.
-fn partials(dir: &Path) -> Vec<PathBuf> {
-    std::fs::read_dir(dir)
-        .unwrap()
-        .filter_map(|e| e.ok())
-        .map(|e| e.path())
-        .filter(|p| p.to_string_lossy().contains(".partial"))
-        .collect()
 }
 
 fn any_partial(dir: &Path) -> bool {
