@@ -68,7 +68,7 @@ fn quick_reproduction_writes_the_report_and_figures() {
     // The Turing results agree with the chapter (the experiments' verdicts are computed too,
     // and may say they differ).
     let turing = &md[md.find("## Turing").unwrap()..md.find("## Table 7.2").unwrap()];
-    assert!(!turing.contains("They differ"), "{turing}");
+    assert!(!turing.contains("**Agreement.** Differ"), "{turing}");
     // One recording per controller, each a finished MCAP file named in the report.
     for rec in [
         "basic-spark-testing.mcap",

@@ -57,6 +57,60 @@ pub fn existing(dir: &Path, list: &[(&str, &str)]) -> Vec<Figure> {
         .collect()
 }
 
+/// The report's opening, for a reader who has not read the chapter: what it claims, what
+/// each measure means, and what the verdict words say.
+pub const HOW_TO_READ: &str = "\
+## How to read this report
+
+**What the chapter claims.** A robot's perception can be a *Turing pattern*. A small grid of \
+cells (4 × 4 here), two coupled layers of a reaction-diffusion cellular nonlinear network \
+(RD-CNN), starts from values set by the robot's sensors and settles to one of a few stable \
+patterns of on and off cells; the pattern is what the robot perceives. The robot learns, from a \
+reward and without a teacher, how its sensors should set the grid and which action each pattern \
+calls for. The chapter shows (1) why the network forms such patterns and which ones emerge \
+(Table 7.1, Figs. 7.3–7.8); (2) a robot that learns to reach targets this way, with and without \
+a contextual memory that replays what worked before (Table 7.2); (3) the SPARK architecture, \
+where each pattern chooses a mix of three basic behaviours — a reflex, obstacle avoidance and \
+steering towards a target's sound (phonotaxis) — and the learned mix beats a fixed and a random \
+one (Table 7.3).
+
+**Each section** quotes the chapter's numbers (*The chapter*), gives what this run computed \
+(*Ours*), shows the figure, says in words where the two agree and where they differ \
+(*Agreement*), and gives the command that recomputes that section alone (*Regenerate*). Numbers \
+in parentheses such as (7.4) are the chapter's equation numbers.
+
+**The measures.**
+
+- *mean ± 95 % CI*: the mean over seeds (independent runs, each with its own random streams) \
+and the half-width of its 95 % confidence interval (Student's t). An interval of ± 0.0 means \
+every seed gave the same number: that run draws no random number that the seed changes (the \
+fixed mix of Table 7.3 is one).
+- *pattern code*: a settled grid written as a number, one bit per cell (bit c is cell c, row by \
+row from the top left, set when the cell is on); 255 is the top two rows on, 65280 the bottom two.
+- *γ*: the network's scale parameter; more grid modes are unstable, and more patterns possible, \
+at γ = 20 than at γ = 5.
+- *basins of attraction*: the regions of starting values that settle to the same pattern; their \
+count is the number of distinct patterns a sweep of two inputs finds.
+- *cycle* (Table 7.2): one search, from one target reached to the next. *Nsteps*: the mean number \
+of actions per cycle. *Pnew*: the mean number of patterns per cycle that the robot had never \
+seen. *Capped cycle*: a cycle that reached the action limit without finding its target; it \
+counts at the limit. *Phase 1* is learning, *phase 2* a test in the learning arena, *phase 3* a \
+test in an unknown arena.
+- *pinned step*: an action of at least 1 px that moved the rover less than 1 px, because it stood \
+against a wall or an obstacle.
+- *actions per target*, *collisions per target* (Table 7.3): the actions taken to reach each of \
+the test's targets, and those of them taken while touching an obstacle.
+- *fixed*, *random*, *learned* (Table 7.3): the behaviours' weights are 1/3 each, drawn at \
+random, or chosen by the learned network from the pattern.
+
+**The verdicts.** *Identical*: the same numbers. *Agree*: the chapter's claim holds here, within \
+the bounds the section states (for Table 7.3: learned needs at most 0.35× the fixed mix's \
+actions and 0.25× its collisions, about twice the chapter's own ratios of 0.17× and 0.05×, and \
+fewer of both than random with the two 95 % intervals apart). *Close*: the same shape, with the \
+numbers off by the amount given. *Differ* or *not reproduced*: the claim does not hold in this \
+run; the section gives the numbers, which way they went, and what we measured of why.
+";
+
 /// The whole report.
 #[derive(Debug, Clone, Default, Serialize)]
 pub struct Report {
@@ -73,6 +127,8 @@ impl Report {
             let _ = writeln!(md, "{line}");
         }
         md.push('\n');
+        md.push_str(HOW_TO_READ);
+        md.push_str("\n## Summary\n\n");
         md.push_str(&self.summary_table(true));
         md.push('\n');
         for s in &self.sections {
@@ -200,6 +256,12 @@ mod tests {
         assert!(md.contains("![Fig. 1: patterns](fig.png)"));
         assert!(md.contains("`spark-rover turing table`"));
         assert!(md.contains("(#table-71--patterns)"));
+        // The opening explains the report before any result.
+        let guide = md.find("## How to read this report").unwrap();
+        assert!(guide < md.find("## Table 7.1").unwrap());
+        for term in ["Nsteps", "Pnew", "pinned", "Capped cycle", "± 0.0", "0.35×"] {
+            assert!(md[guide..].contains(term), "the guide defines {term}");
+        }
         let dir = tempfile::tempdir().unwrap();
         r.write(dir.path()).unwrap();
         assert!(dir.path().join("REPORT.md").exists());

@@ -275,31 +275,26 @@ impl SparkRun {
             curve.join(", "),
             readings_table()
         );
-        let yes_no = |b: bool| if b { "yes" } else { "no" };
+        let same_fixed_test = r.per_seed.windows(2).all(|w| {
+            w[0].fixed.actions_per_target == w[1].fixed.actions_per_target
+                && w[0].fixed.collisions_per_target == w[1].fixed.collisions_per_target
+        });
+        let ours = if same_fixed_test && r.per_seed.len() > 1 {
+            format!(
+                "{ours}\n\nThe fixed mix shows ± 0.0: it draws no random number, so every seed ran \
+                 the same test."
+            )
+        } else {
+            ours
+        };
         let verdict = format!(
-            "{}. Learned needs {:.2}× the actions of the fixed mix (the chapter: 0.17×, the bound \
-             0.35×) and collides {:.3}× as often (the chapter: 0.05×, the bound 0.25×); below random \
-             with the 95 % CIs apart: actions {}, collisions {}; seeds with a capped learned test \
-             target: {}; the test curve {} as learning proceeds. The task follows the chapter's: a \
-             10 px step, a rover that stops where it touches (no sliding), collisions counted as \
-             actions in contact (contact starts per target: fixed {:.1}, random {:.1}, learned \
-             {:.2}), every behaviour within the 45° turn limit, the random modulation drawn once \
-             per target (docs/readings.md).",
-            if a.actions_ok && a.collisions_ok && a.below_random_actions && a.below_random_collisions {
-                "They agree"
-            } else {
-                "They differ"
-            },
-            a.actions_ratio,
-            a.collisions_ratio,
-            yes_no(a.below_random_actions),
-            yes_no(a.below_random_collisions),
-            a.seeds_with_capped_learned_target,
-            if a.curve_improves {
-                "improves"
-            } else {
-                "does not improve"
-            },
+            "{} {} {} The task follows the chapter's: a 10 px step, a rover that stops where it \
+             touches (no sliding), collisions counted as actions in contact (contact starts per \
+             target: fixed {:.1}, random {:.1}, learned {:.2}), every behaviour within the 45° \
+             turn limit, the random modulation drawn once per target (docs/readings.md).",
+            spark_ratio_sentence(a),
+            spark_random_sentence(t, a),
+            spark_curve_sentence(&r.tests, a.seeds_with_capped_learned_target),
             contact_starts_mean(r.per_seed.iter().map(|s| s.fixed.contact_starts_per_target)),
             contact_starts_mean(
                 r.per_seed
@@ -330,6 +325,88 @@ impl SparkRun {
             brain,
         )
     }
+}
+
+/// Table 7.3's first sentence: the verdict and learned / fixed against the chapter and our bounds.
+fn spark_ratio_sentence(a: &crate::experiment::spark::Acceptance) -> String {
+    let agree =
+        a.actions_ok && a.collisions_ok && a.below_random_actions && a.below_random_collisions;
+    format!(
+        "{}: the learned mix needs {:.2}× the actions of the fixed mix (the chapter: 0.17×; we \
+         accept up to 0.35×) and {:.3}× its collisions (the chapter: 0.05×; we accept up to \
+         0.25×){}.",
+        if agree { "Agree" } else { "Differ" },
+        a.actions_ratio,
+        a.collisions_ratio,
+        match (a.actions_ok, a.collisions_ok) {
+            (true, true) => "",
+            (false, true) => ", so its actions are outside the bound",
+            (true, false) => ", so its collisions are outside the bound",
+            (false, false) => ", so both are outside the bounds",
+        }
+    )
+}
+
+/// Table 7.3's second sentence: learned against random, with the direction of each difference
+/// and whether the two 95 % intervals are apart.
+fn spark_random_sentence(
+    t: &crate::experiment::spark::Table73,
+    a: &crate::experiment::spark::Acceptance,
+) -> String {
+    let part = |what: &str, l: f64, r: f64, apart: bool, digits: usize| {
+        format!(
+            "{} {what} than random ({l:.digits$} against {r:.digits$} per target; the 95 % \
+             intervals {})",
+            if l < r { "fewer" } else { "more" },
+            if apart {
+                "are apart"
+            } else {
+                "overlap, so more seeds are needed to tell"
+            }
+        )
+    };
+    format!(
+        "Learned takes {} and has {}.",
+        part(
+            "actions",
+            t.learned.actions.mean,
+            t.random.actions.mean,
+            a.below_random_actions,
+            1
+        ),
+        part(
+            "collisions",
+            t.learned.collisions.mean,
+            t.random.collisions.mean,
+            a.below_random_collisions,
+            2
+        )
+    )
+}
+
+/// Table 7.3's third sentence: the test curve's direction and the capped learned targets.
+fn spark_curve_sentence(
+    tests: &[crate::experiment::spark::CurvePoint],
+    capped_seeds: usize,
+) -> String {
+    let curve = match (tests.first(), tests.last()) {
+        (Some(f), Some(l)) if tests.len() > 1 => format!(
+            "While it learned, the test's actions per target {} from {:.1} to {:.1}",
+            if l.actions.mean < f.actions.mean {
+                "fell"
+            } else {
+                "rose"
+            },
+            f.actions.mean,
+            l.actions.mean
+        ),
+        _ => "Learning was too short for a second test, so the test curve has one point".into(),
+    };
+    format!(
+        "{curve}; {} seed{} had a learned test target capped at the action limit.",
+        capped_seeds,
+        if capped_seeds == 1 { "" } else { "s" }
+    )
 }
 
 /// Mean contact starts per target over the seeds, for one of the three final tests.

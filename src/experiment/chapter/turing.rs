@@ -89,8 +89,14 @@ impl Modes {
                 .to_string()
         } else {
             format!(
-                "They differ: conditions hold: {all_hold}, k² table as printed: {table_matches}, \
-                 unstable counts {counts:?} (chapter: 3, 12)."
+                "Differ: the four conditions {}, the k² table {} the printed (7.5), and the \
+                 unstable counts are {counts:?} (the chapter: 3 and 12).",
+                if all_hold { "hold" } else { "do not all hold" },
+                if table_matches {
+                    "matches"
+                } else {
+                    "does not match"
+                }
             )
         };
         let k2_rows: Vec<Vec<String>> = k2
@@ -173,13 +179,13 @@ pub fn table_7_1(b: Budget) -> Result<Section> {
             });
             if top4 {
                 format!(
-                    "The same four patterns dominate with near-equal shares, each a little under \
+                    "Close: the same four patterns dominate with near-equal shares, each a little under \
                      the chapter's because {rest:.1} % of trials settle instead to slow, \
                      non-saturated diagonal steady states of (7.1), real equilibria that the \
                      chapter does not list (it may have stopped its integration earlier)."
                 )
             } else {
-                "They differ: the chapter's four patterns are not the four most frequent in \
+                "Differ: the chapter's four patterns are not the four most frequent in \
                  every seed."
                     .to_string()
             }
@@ -267,7 +273,7 @@ impl Subsets {
                 )
             } else {
                 format!(
-                    "They differ: not every subset's named pattern is its most frequent (lowest \
+                    "Differ: not every subset's named pattern is its most frequent (lowest \
                      share of a named pattern {:.0} %).",
                     100.0 * worst
                 )
@@ -321,15 +327,18 @@ impl Basins {
             ),
             figures,
             verdict: format!(
-                "{}: {:.0} basins against the chapter's 39 (wedge-shaped, point-symmetric about the \
-                 origin with complementary patterns: see the figure); the exact count depends on the \
-                 resolution and on slivers along basin boundaries.",
+                "{}: {:.0} basins on average over {} noise seeds ({} in seed 1, the one the figure \
+                 draws) against the chapter's 39; they are wedge-shaped and point-symmetric about \
+                 the origin with complementary patterns, as the chapter's (see the figure). The \
+                 exact count depends on the resolution and on slivers along basin boundaries.",
                 if (m.mean - FIG_7_8_BASINS).abs() <= FIG_7_8_BASINS * 0.25 {
                     "Close"
                 } else {
-                    "Different"
+                    "Differ"
                 },
-                m.mean
+                m.mean,
+                b.seeds,
+                self.map.distinct()
             ),
             command: format!(
                 "spark-rover turing basins --gamma 20 --res {} --seeds {} --plot basins.png",
