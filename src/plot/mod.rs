@@ -29,6 +29,19 @@ fn register_font() {
     });
 }
 
+/// An axis tick as a reader writes it: "100", not plotters' "100.0"; "0.25", not "0.250000"
+/// (at most six decimals, trailing zeros dropped).
+pub fn tick<T: Copy + Into<f64>>(v: &T) -> String {
+    let v: f64 = (*v).into();
+    let s = format!("{v:.6}");
+    let s = s.trim_end_matches('0').trim_end_matches('.');
+    if s == "-0" {
+        "0".into()
+    } else {
+        s.into()
+    }
+}
+
 /// The kind of figure file, from the path's extension.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Format {
@@ -178,6 +191,8 @@ pub fn basin_map_labelled(
             .disable_mesh()
             .x_desc(x_desc)
             .y_desc(y_desc)
+            .x_label_formatter(&tick::<f64>)
+            .y_label_formatter(&tick::<f64>)
             .label_style((FONT_FAMILY, 14))
             .draw()
             .map_err(plot_err)?;
@@ -284,6 +299,8 @@ pub fn dispersion(path: &Path, curves: &[DispersionCurve]) -> Result<()> {
             .configure_mesh()
             .x_desc("k²")
             .y_desc("Re λ")
+            .x_label_formatter(&tick::<f64>)
+            .y_label_formatter(&tick::<f64>)
             .label_style((FONT_FAMILY, 14))
             .draw()
             .map_err(plot_err)?;
@@ -381,6 +398,7 @@ pub fn subset_bars(path: &Path, panels: &[SubsetBars]) -> Result<()> {
                     _ => String::new(),
                 })
                 .y_desc("% of trials")
+                .y_label_formatter(&tick::<f64>)
                 .label_style((FONT_FAMILY, 12))
                 .draw()
                 .map_err(plot_err)?;
@@ -415,3 +433,20 @@ pub mod repr;
 pub mod spark;
 
 pub use repr::{actions_map, new_patterns_per_interval, sensing_neurons, trajectory};
+
+#[cfg(test)]
+mod tests {
+    use super::tick;
+
+    #[test]
+    fn ticks_print_integers_without_a_decimal_point() {
+        assert_eq!(tick(&100.0f64), "100");
+        assert_eq!(tick(&1000.0f64), "1000");
+        assert_eq!(tick(&0.0f64), "0");
+        assert_eq!(tick(&-0.0f64), "0");
+        assert_eq!(tick(&0.25f64), "0.25");
+        assert_eq!(tick(&-0.5f64), "-0.5");
+        assert_eq!(tick(&300.0f32), "300");
+        assert_eq!(tick(&2.47f32), "2.47");
+    }
+}

@@ -267,6 +267,8 @@ pub fn trajectories(
             chart
                 .configure_mesh()
                 .disable_mesh()
+                .x_label_formatter(&super::tick::<f64>)
+                .y_label_formatter(&super::tick::<f64>)
                 .label_style((FONT_FAMILY, 11))
                 .draw()
                 .map_err(plot_err)?;
@@ -406,8 +408,12 @@ pub fn test_curve(path: &Path, report: &SparkReport) -> Result<()> {
             chart
                 .configure_mesh()
                 .x_desc("actions learned")
-                .x_label_formatter(&|v| format!("{:.0}k", v / 1000.0))
+                .x_label_formatter(&|v| match super::tick(&(v / 1000.0)) {
+                    zero if zero == "0" => zero,
+                    k => format!("{k}k"),
+                })
                 .y_desc(name)
+                .y_label_formatter(&super::tick::<f64>)
                 .label_style((FONT_FAMILY, 13))
                 .draw()
                 .map_err(plot_err)?;
