@@ -312,17 +312,29 @@ pub fn run(args: RunArgs) -> Result<()> {
     );
     if !summary.per_target.is_empty() {
         const SHOWN: usize = 10;
+        // A target that reappears elsewhere (the SPARK learning arena) keeps its number: the
+        // list then counts the finds instead of repeating "#1".
+        let numbered = summary.per_target.len() < 2
+            || summary
+                .per_target
+                .iter()
+                .any(|t| t.number != summary.per_target[0].number);
         let mut list: Vec<String> = summary
             .per_target
             .iter()
+            .enumerate()
             .take(SHOWN)
-            .map(|t| {
+            .map(|(k, t)| {
                 let plural = |n: u64, one: &str, many: &str| {
                     format!("{n} {}", if n == 1 { one } else { many })
                 };
                 format!(
-                    "#{}: {}, {}",
-                    t.number,
+                    "{}: {}, {}",
+                    if numbered {
+                        format!("#{}", t.number)
+                    } else {
+                        format!("find {}", k + 1)
+                    },
                     plural(t.actions, "action", "actions"),
                     plural(t.collisions, "collision", "collisions")
                 )

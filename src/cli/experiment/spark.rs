@@ -345,8 +345,13 @@ fn print_table(r: &SparkReport) {
         a.actions_ratio, a.collisions_ratio
     );
     outln!(
-        "learned below random with the 95 % CIs apart: actions {}, collisions {}; seeds with a capped learned test target: {}",
-        a.below_random_actions, a.below_random_collisions, a.seeds_with_capped_learned_target
+        "learned below random, the two 95 % intervals apart: in actions {}, in collisions {}; seeds with a capped learned test target: {}",
+        if a.below_random_actions { "yes" } else { "no" },
+        if a.below_random_collisions { "yes" } else { "no" },
+        a.seeds_with_capped_learned_target
     );
-    outln!("elapsed {:.1} s", r.elapsed_s);
+    // A merged sweep has no wall time of its own (its shards ran apart): `merge` reports 0.
+    if r.elapsed_s > 0.0 {
+        outln!("elapsed {:.1} s", r.elapsed_s);
+    }
 }
