@@ -86,9 +86,13 @@ fn quick_reproduction_writes_the_report_and_figures() {
         let bytes = std::fs::read(dir.join(file)).unwrap();
         assert_eq!(&bytes[..4], b"\x89PNG", "{file}");
     }
+    // Each result section (every "## " heading but the reading guide and the summary) says
+    // how to regenerate it.
+    assert!(md.contains("\n## How to read this report\n"));
+    assert!(md.contains("\n## Summary\n"));
     assert_eq!(
         md.matches("Regenerate: `spark-rover").count(),
-        md.matches("\n## ").count()
+        md.matches("\n## ").count() - 2
     );
 }
 

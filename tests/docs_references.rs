@@ -133,3 +133,35 @@ fn the_old_flag_name_still_works_but_is_not_shown() {
         "{help}"
     );
 }
+
+/// Every `cargo install` line in README and docs pins `Cargo.lock`'s versions (`--locked`):
+/// without it Cargo resolves newer dependency versions than the tests ran with.
+#[test]
+fn every_install_line_is_locked() {
+    let root = env!("CARGO_MANIFEST_DIR");
+    let mut files = vec!["README.md".to_string()];
+    for entry in std::fs::read_dir(format!("{root}/docs")).unwrap() {
+        let name = entry.unwrap().file_name().to_string_lossy().into_owned();
+        if name.ends_with(".md") {
+            files.push(format!("docs/{name}"));
+        }
+    }
+    let mut seen = 0;
+    let mut bad = Vec::new();
+    for file in &files {
+        let text = std::fs::read_to_string(format!("{root}/{file}")).unwrap();
+        for (i, _) in text.match_indices("cargo install") {
+            seen += 1;
+            let line_end = text[i..].find('`').map_or(text.len(), |j| i + j);
+            if !text[i..line_end].contains("--locked") {
+                bad.push(format!("{file}: {}", &text[i..line_end]));
+            }
+        }
+    }
+    assert!(seen > 0, "README gives no cargo install line");
+    assert!(
+        bad.is_empty(),
+        "unlocked install lines:\n{}",
+        bad.join("\n")
+    );
+}
