@@ -5,22 +5,9 @@ use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-use crate::behaviour::{BehaviourParams, Modulation, SparkBehaviours};
-use crate::control::SparkController;
-use crate::perception::{reward_spark, SparkRewardGains};
-use crate::sim::{Arena, Command, World as SimWorld, WorldParams};
-
-use super::convert::{arena_err, inputs_f32, load_arena, with_overrides};
+use super::convert::arena_err;
+use super::episode::{EnvConfig, Episode};
 use super::raster::Raster;
-
-/// What the environment's action means.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum ActionKind {
-    /// `(k_o, k_a, k_p)`, projected onto the simplex, weighing the basic behaviours (7.16).
-    Modulation,
-    /// The turn directly, a fraction of the behaviours' turn limit in [−1, 1].
-    Turn,
-}
 
 /// The engine of `spark_rover.gym`: one target-finding episode at a time in an arena.
 ///
@@ -31,14 +18,8 @@ enum ActionKind {
 /// truncated after `max_steps` steps.
 #[pyclass(module = "spark_rover._native")]
 pub struct SparkEnvCore {
-    arena: Arena,
-    world_params: WorldParams,
-    behaviours: SparkBehaviours,
-    gains: SparkRewardGains,
-    kind: ActionKind,
-    max_steps: u64,
-    world: Option<SimWorld>,
-    steps: u64,
+    cfg: EnvConfig,
+    episode: Option<Episode>,
     raster: Raster,
 }
 
@@ -53,54 +34,19 @@ impl SparkEnvCore {
         world_params: Option<&Bound<'_, PyAny>>,
         behaviour_params: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
-        let kind = match action {
-            "modulation" => ActionKind::Modulation,
-            "turn" => ActionKind::Turn,
-            _ => {
-                return Err(PyValueError::new_err(format!(
-                    "unknown action {action:?} (known: modulation, turn)"
-                )))
-            }
-        };
-        if max_steps == 0 {
-            return Err(PyValueError::new_err("max_steps must be ≥ 1"));
-        }
-        let world_params: WorldParams = with_overrides("world params", world_params)?;
-        let behaviour: BehaviourParams = with_overrides("behaviour params", behaviour_params)?;
-        for (what, v) in [
-            ("step_px", behaviour.step_px),
-            ("max_turn_rad", behaviour.max_turn_rad),
-        ] {
-            if !(v.is_finite() && v >= 0.0) {
-                return Err(PyValueError::new_err(format!(
-                    "behaviour params: {what} = {v} is not ≥ 0"
-                )));
-            }
-        }
-        let arena = load_arena(arena)?;
-        // Build one world now so a bad arena or bad world params fail here, not at reset.
-        SimWorld::with_params(&arena, world_params.clone(), 0).map_err(arena_err)?;
+        let cfg = EnvConfig::new(arena, action, max_steps, world_params, behaviour_params)?;
         Ok(Self {
-            raster: Raster::new(&arena),
-            arena,
-            world_params,
-            behaviours: SparkBehaviours::new(behaviour),
-            gains: SparkRewardGains::default(),
-            kind,
-            max_steps,
-            world: None,
-            steps: 0,
+            raster: Raster::new(&cfg.arena),
+            cfg,
+            episode: None,
         })
     }
 
     /// Start an episode: a new world from `seed`; returns the first observation.
     fn reset<'py>(&mut self, py: Python<'py>, seed: u64) -> PyResult<Bound<'py, PyArray1<f32>>> {
-        let world = SimWorld::with_params(&self.arena, self.world_params.clone(), seed)
-            .map_err(arena_err)?;
-        let obs = inputs_f32(world.observation());
-        self.world = Some(world);
-        self.behaviours.reset();
-        self.steps = 0;
+        let episode = Episode::new(&self.cfg, seed).map_err(arena_err)?;
+        let obs = episode.obs();
+        self.episode = Some(episode);
         Ok(PyArray1::from_slice(py, &obs))
     }
 
@@ -109,22 +55,21 @@ impl SparkEnvCore {
     /// behaviours' previous turn kept — the SPARK learning protocol's sequence of target
     /// findings. Returns the observation.
     fn resume<'py>(&mut self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f32>>> {
-        let Some(world) = &self.world else {
+        let Some(episode) = self.episode.as_mut() else {
             return Err(PyRuntimeError::new_err("call reset() before resume()"));
         };
-        self.steps = 0;
-        Ok(PyArray1::from_slice(py, &inputs_f32(world.observation())))
+        Ok(PyArray1::from_slice(py, &episode.resume()))
     }
 
     /// Give up the active target of a numbered-sequence arena (the testing arena) and enable
     /// the next one, as a test does with a capped target (`World::skip_target`); the step
     /// count restarts. Whether the arena's rule allowed it.
     fn skip_target(&mut self) -> PyResult<bool> {
-        let Some(world) = self.world.as_mut() else {
+        let Some(episode) = self.episode.as_mut() else {
             return Err(PyRuntimeError::new_err("call reset() before skip_target()"));
         };
-        self.steps = 0;
-        Ok(world.skip_target())
+        episode.steps = 0;
+        Ok(episode.world.skip_target())
     }
 
     /// One step; see the class doc.
@@ -161,10 +106,7 @@ impl SparkEnvCore {
                 v.len()
             }
         };
-        let want = match self.kind {
-            ActionKind::Modulation => 3,
-            ActionKind::Turn => 1,
-        };
+        let want = self.cfg.kind.dim();
         if n != want {
             return Err(PyValueError::new_err(format!(
                 "action has {n} components, the action space {want}"
@@ -176,60 +118,34 @@ impl SparkEnvCore {
                 &a[..n]
             )));
         }
-        let kind = self.kind;
-        let max_turn = self.behaviours.params.max_turn_rad;
-        let step_px = self.behaviours.params.step_px;
-        let Some(world) = self.world.as_mut() else {
+        let Some(episode) = self.episode.as_mut() else {
             return Err(PyRuntimeError::new_err("call reset() before step()"));
         };
-        let cmd = match kind {
-            ActionKind::Modulation => {
-                let basic = self.behaviours.propose(world.observation());
-                self.behaviours.act(&Modulation::project(a), &basic)
-            }
-            ActionKind::Turn => Command {
-                turn_rad: a[0].clamp(-1.0, 1.0) * max_turn,
-                step_px,
-            },
-        };
-        let cmd = world.clamp_command(&cmd);
-        let out = world.step(&cmd);
-        let inputs = SparkController::inputs(world.observation());
-        let reward = reward_spark(
-            f64::from(cmd.turn_rad),
-            inputs[0],
-            inputs[1],
-            inputs[2],
-            inputs[3],
-            &self.gains,
-        );
-        self.steps += 1;
-        let terminated = out.target_reached.is_some();
-        let truncated = !terminated && self.steps >= self.max_steps;
+        let r = episode.step(&self.cfg, &a);
         let info = PyDict::new(py);
-        info.set_item("in_contact", out.in_contact)?;
-        info.set_item("turn_rad", cmd.turn_rad)?;
-        info.set_item("target_reached", out.target_reached)?;
-        let obs = PyArray1::from_slice(py, &inputs.map(|v| v as f32));
-        Ok((obs, reward, terminated, truncated, info))
+        info.set_item("in_contact", r.in_contact)?;
+        info.set_item("turn_rad", r.turn_rad)?;
+        info.set_item("target_reached", r.target_reached)?;
+        let obs = PyArray1::from_slice(py, &r.obs);
+        Ok((obs, r.reward, r.terminated, r.truncated, info))
     }
 
     /// The behaviours' turn limit, rad (the turn action's unit).
     #[getter]
     fn max_turn_rad(&self) -> f32 {
-        self.behaviours.params.max_turn_rad
+        self.cfg.behaviour.max_turn_rad
     }
 
     /// Steps in this episode.
     #[getter]
     fn steps(&self) -> u64 {
-        self.steps
+        self.episode.as_ref().map_or(0, |e| e.steps)
     }
 
     /// The world, as a dict of its live state: pose, tick, collisions, targets found.
     fn state<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let d = PyDict::new(py);
-        if let Some(w) = &self.world {
+        if let Some(Episode { world: w, .. }) = &self.episode {
             let p = w.pose();
             d.set_item("pose", (p.x_px, p.y_px, p.heading_rad))?;
             d.set_item("tick", w.tick())?;
@@ -241,8 +157,8 @@ impl SparkEnvCore {
 
     /// An RGB image `(height, width, 3)` uint8 of the arena, target and rover.
     fn render<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        match &self.world {
-            Some(w) => self.raster.draw(py, w),
+        match &self.episode {
+            Some(e) => self.raster.draw(py, &e.world),
             None => Err(PyRuntimeError::new_err("call reset() before render()")),
         }
     }

@@ -12,6 +12,7 @@
 
 mod convert;
 mod env;
+mod episode;
 mod functions;
 mod raster;
 mod world;

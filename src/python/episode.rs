@@ -1,0 +1,184 @@
+//! One environment's episode logic, shared by `SparkEnvCore` (one env) and `SparkVecCore` (a
+//! batch): the configuration checked once, and the step — action → command (the SPARK basic
+//! behaviours with the modulation, or the turn) → world step → RF (7.17).
+
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+
+use crate::behaviour::{BehaviourParams, Modulation, SparkBehaviours};
+use crate::control::SparkController;
+use crate::perception::{reward_spark, SparkRewardGains};
+use crate::sim::{Arena, ArenaError, Command, World as SimWorld, WorldParams};
+
+use super::convert::{arena_err, inputs_f32, load_arena, with_overrides};
+
+/// What the environment's action means.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(super) enum ActionKind {
+    /// `(k_o, k_a, k_p)`, projected onto the simplex, weighing the basic behaviours (7.16).
+    Modulation,
+    /// The turn directly, a fraction of the behaviours' turn limit in [−1, 1].
+    Turn,
+}
+
+impl ActionKind {
+    /// The number of action components.
+    pub(super) fn dim(self) -> usize {
+        match self {
+            ActionKind::Modulation => 3,
+            ActionKind::Turn => 1,
+        }
+    }
+}
+
+/// An environment's configuration, checked: the arena, the world's and the behaviours'
+/// parameters, the reward gains, the action kind, the step cap.
+#[derive(Debug, Clone)]
+pub(super) struct EnvConfig {
+    pub(super) arena: Arena,
+    pub(super) world_params: WorldParams,
+    pub(super) behaviour: BehaviourParams,
+    pub(super) gains: SparkRewardGains,
+    pub(super) kind: ActionKind,
+    pub(super) max_steps: u64,
+}
+
+impl EnvConfig {
+    /// The configuration from the constructor's arguments; bad input is a `ValueError`.
+    pub(super) fn new(
+        arena: &str,
+        action: &str,
+        max_steps: u64,
+        world_params: Option<&Bound<'_, PyAny>>,
+        behaviour_params: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<Self> {
+        let kind = match action {
+            "modulation" => ActionKind::Modulation,
+            "turn" => ActionKind::Turn,
+            _ => {
+                return Err(PyValueError::new_err(format!(
+                    "unknown action {action:?} (known: modulation, turn)"
+                )))
+            }
+        };
+        if max_steps == 0 {
+            return Err(PyValueError::new_err("max_steps must be ≥ 1"));
+        }
+        let world_params: WorldParams = with_overrides("world params", world_params)?;
+        let behaviour: BehaviourParams = with_overrides("behaviour params", behaviour_params)?;
+        for (what, v) in [
+            ("step_px", behaviour.step_px),
+            ("max_turn_rad", behaviour.max_turn_rad),
+        ] {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(PyValueError::new_err(format!(
+                    "behaviour params: {what} = {v} is not ≥ 0"
+                )));
+            }
+        }
+        let arena = load_arena(arena)?;
+        // Build one world now so a bad arena or bad world params fail here, not at reset.
+        SimWorld::with_params(&arena, world_params.clone(), 0).map_err(arena_err)?;
+        Ok(Self {
+            arena,
+            world_params,
+            behaviour,
+            gains: SparkRewardGains::default(),
+            kind,
+            max_steps,
+        })
+    }
+
+    /// A fresh world from `seed`.
+    pub(super) fn world(&self, seed: u64) -> Result<SimWorld, ArenaError> {
+        SimWorld::with_params(&self.arena, self.world_params.clone(), seed)
+    }
+}
+
+/// What one step gives.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(super) struct StepResult {
+    /// The new observation, the SPARK inputs scaled to [−1, 1].
+    pub(super) obs: [f32; 4],
+    /// RF (7.17) of the new observation with the executed turn as AF(t−1).
+    pub(super) reward: f64,
+    /// A target was reached.
+    pub(super) terminated: bool,
+    /// Not terminated and the episode's step count reached the cap.
+    pub(super) truncated: bool,
+    /// The rover touched a wall or obstacle during the action.
+    pub(super) in_contact: bool,
+    /// The executed turn, rad.
+    pub(super) turn_rad: f32,
+    /// The number of the target reached, if any.
+    pub(super) target_reached: Option<u32>,
+}
+
+/// One environment's live state: the world, the behaviours' memory, the episode's step count.
+pub(super) struct Episode {
+    pub(super) world: SimWorld,
+    pub(super) behaviours: SparkBehaviours,
+    pub(super) steps: u64,
+}
+
+impl Episode {
+    /// A new episode in a fresh world from `seed`: the behaviours' memory cleared, 0 steps.
+    pub(super) fn new(cfg: &EnvConfig, seed: u64) -> Result<Self, ArenaError> {
+        Ok(Self {
+            world: cfg.world(seed)?,
+            behaviours: SparkBehaviours::new(cfg.behaviour.clone()),
+            steps: 0,
+        })
+    }
+
+    /// The current observation.
+    pub(super) fn obs(&self) -> [f32; 4] {
+        inputs_f32(self.world.observation())
+    }
+
+    /// The next episode in the same world (the step count from 0, the behaviours' previous
+    /// turn kept); returns the observation.
+    pub(super) fn resume(&mut self) -> [f32; 4] {
+        self.steps = 0;
+        self.obs()
+    }
+
+    /// One step with the action `a` (its first `cfg.kind.dim()` components, finite: the
+    /// caller checks).
+    pub(super) fn step(&mut self, cfg: &EnvConfig, a: &[f32]) -> StepResult {
+        let world = &mut self.world;
+        let cmd = match cfg.kind {
+            ActionKind::Modulation => {
+                let basic = self.behaviours.propose(world.observation());
+                self.behaviours
+                    .act(&Modulation::project([a[0], a[1], a[2]]), &basic)
+            }
+            ActionKind::Turn => Command {
+                turn_rad: a[0].clamp(-1.0, 1.0) * self.behaviours.params.max_turn_rad,
+                step_px: self.behaviours.params.step_px,
+            },
+        };
+        let cmd = world.clamp_command(&cmd);
+        let out = world.step(&cmd);
+        let inputs = SparkController::inputs(world.observation());
+        let reward = reward_spark(
+            f64::from(cmd.turn_rad),
+            inputs[0],
+            inputs[1],
+            inputs[2],
+            inputs[3],
+            &cfg.gains,
+        );
+        self.steps += 1;
+        let terminated = out.target_reached.is_some();
+        StepResult {
+            obs: inputs.map(|v| v as f32),
+            reward,
+            terminated,
+            truncated: !terminated && self.steps >= cfg.max_steps,
+            in_contact: out.in_contact,
+            turn_rad: cmd.turn_rad,
+            target_reached: out.target_reached,
+        }
+    }
+}
