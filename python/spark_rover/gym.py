@@ -23,7 +23,8 @@ generator instead). With the uniform modulation every step, the observations are
 ``spark-rover run --controller basic --seed s --trace``.
 
 ``info`` per step: ``in_contact`` (a collision, as Table 7.3 counts them), ``turn_rad``,
-``target_reached`` (the target's number or None).
+``target_reached`` (the target's number, -1 when none: always an int, so that a vector env can
+batch it into one int array).
 """
 
 from __future__ import annotations

@@ -99,7 +99,8 @@ def test_uniform_modulation_is_the_cli_basic_controller(cli, tmp_path):
         obs, _, term, trunc, info = env.step(UNIFORM)
         assert np.float32(info["turn_rad"]) == np.float32(line["turn_rad"]), f"tick {k}"
         assert info["in_contact"] == line["in_contact"], f"tick {k}"
-        assert info["target_reached"] == line["target_reached"], f"tick {k}"
+        reached = line["target_reached"]
+        assert info["target_reached"] == (-1 if reached is None else reached), f"tick {k}"
         if term or trunc:
             found += term
             obs, _ = env.reset()
@@ -198,3 +199,24 @@ def test_skip_target_in_the_testing_arena():
     learning = gym.make("SparkRover/Spark-v0")
     learning.reset(seed=0)
     assert not learning.unwrapped.skip_target()
+
+
+def test_sync_vector_env_batches_the_info():
+    """SyncVectorEnv batches each info key into one array typed by the first env's value: with
+    `target_reached` None in some envs and a number in others it raised TypeError (seed 1,
+    4 envs, uniform modulation: at step 391). It is an int, -1 when no target was reached."""
+    env = gym.make_vec("SparkRover/Spark-v0", num_envs=4, vectorization_mode="sync")
+    env.reset(seed=1)
+    actions = np.tile(UNIFORM, (4, 1))
+    reached = 0
+    for _ in range(1000):
+        _, _, term, _, info = env.step(actions)
+        if "target_reached" not in info:  # every env on its autoreset step (reset info: {})
+            assert not term.any()
+            continue
+        assert info["target_reached"].dtype == np.int64
+        seen = info["_target_reached"]  # False on an env's autoreset step
+        assert np.all((info["target_reached"][seen] >= 0) == term[seen])
+        assert not term[~seen].any()
+        reached += int(term.sum())
+    assert reached >= 8, f"only {reached} targets in 4 x 1000 steps"

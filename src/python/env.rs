@@ -15,7 +15,8 @@ use super::raster::Raster;
 /// command (the SPARK basic behaviours with the modulation, or the turn), the world steps,
 /// the reward is RF (7.17) of the new observation with the executed turn as AF(t−1) — the RF
 /// the SPARK controller computes at its next tick; terminated when a target is reached,
-/// truncated after `max_steps` steps.
+/// truncated after `max_steps` steps. `info`: `in_contact`, `turn_rad`, `target_reached` (the
+/// target's number, −1 when none: always an int, so that Gymnasium's vector envs can batch it).
 #[pyclass(module = "spark_rover._native")]
 pub struct SparkEnvCore {
     cfg: EnvConfig,
@@ -125,7 +126,7 @@ impl SparkEnvCore {
         let info = PyDict::new(py);
         info.set_item("in_contact", r.in_contact)?;
         info.set_item("turn_rad", r.turn_rad)?;
-        info.set_item("target_reached", r.target_reached)?;
+        info.set_item("target_reached", r.target_reached.map_or(-1, i64::from))?;
         let obs = PyArray1::from_slice(py, &r.obs);
         Ok((obs, r.reward, r.terminated, r.truncated, info))
     }
