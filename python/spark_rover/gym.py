@@ -22,6 +22,11 @@ target findings (``options={"new_world": True}`` draws a fresh world from the en
 generator instead). With the uniform modulation every step, the observations are those of
 ``spark-rover run --controller basic --seed s --trace``.
 
+Vector env: ``gymnasium.make_vec(id, num_envs=N)`` gives the native
+:class:`spark_rover.vector.SparkVectorEnv` (N worlds stepped in parallel in Rust);
+``vectorization_mode="sync"`` gives Gymnasium's ``SyncVectorEnv`` over N of these envs instead,
+with the same numbers.
+
 ``info`` per step: ``in_contact`` (a collision, as Table 7.3 counts them), ``turn_rad``,
 ``target_reached`` (the target's number, -1 when none: always an int, so that a vector env can
 batch it into one int array).
@@ -113,6 +118,7 @@ def _register() -> None:
             gym.register(
                 id=env_id,
                 entry_point="spark_rover.gym:SparkEnv",
+                vector_entry_point="spark_rover.vector:SparkVectorEnv",
                 kwargs=kwargs,
                 disable_env_checker=False,
             )

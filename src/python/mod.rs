@@ -15,11 +15,13 @@ mod env;
 mod episode;
 mod functions;
 mod raster;
+mod vector;
 mod world;
 
 use pyo3::prelude::*;
 
 use env::SparkEnvCore;
+use vector::SparkVecCore;
 use world::World;
 
 /// The native part of the `spark_rover` package.
@@ -29,6 +31,7 @@ fn native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add_class::<World>()?;
     m.add_class::<SparkEnvCore>()?;
+    m.add_class::<SparkVecCore>()?;
     m.add_function(wrap_pyfunction!(functions::settle, m)?)?;
     m.add_function(wrap_pyfunction!(functions::pattern_code, m)?)?;
     m.add_function(wrap_pyfunction!(functions::spark_cell_map, m)?)?;

@@ -1,0 +1,252 @@
+"""The native vector environment of ``SparkRover/Spark-v0`` and ``SparkRover/SparkTurn-v0``.
+
+``gymnasium.make_vec(id, num_envs=N)`` (or ``vectorization_mode="vector_entry_point"``) gives a
+:class:`SparkVectorEnv`: the N worlds live in one Rust object (``_native.SparkVecCore``) and
+``step`` steps them in parallel (rayon, one thread per core) with the GIL released -- no
+per-env Python object. Each env is exactly ``SparkRover/Spark-v0`` (or ``SparkTurn-v0``): the
+same seeds and actions give the same numbers as ``SyncVectorEnv`` over ``gymnasium.make``,
+at any thread count.
+
+Seeding: ``reset(seed=s)`` seeds env ``i`` with ``s + i`` (``SyncVectorEnv``'s rule); a list of
+N seeds (ints or None) gives each its own. An env with no seed builds a fresh world the first
+time (its seed drawn from its own generator, itself seeded from the OS) and otherwise
+*continues* its world, as the single env's ``reset()`` does: the rover where it found the
+target, the next target. ``options={"new_world": True}`` draws fresh worlds instead;
+``options={"reset_mask": m}`` (a bool array of shape ``(N,)``) resets only the envs where ``m``
+is True (the way to reset under ``AutoresetMode.DISABLED``).
+
+Autoreset (``metadata["autoreset_mode"]``, chosen with ``autoreset_mode=``):
+
+- ``NEXT_STEP`` (the default): the step after an env terminated or was truncated ignores its
+  action and continues its world (the single env's ``reset()``): it returns the reset
+  observation, reward 0, ``terminated`` and ``truncated`` False, and no info for that env.
+- ``SAME_STEP``: the step that ends an episode resets the env at once and returns the reset
+  observation; ``info["final_obs"]`` (an object array, None elsewhere) holds the observation
+  it ended on and ``info["final_info"]`` its info.
+- ``DISABLED``: no autoreset; stepping an env that ended before resetting it is a
+  RuntimeError.
+
+``info``: ``in_contact`` (bool), ``turn_rad`` (float32), ``target_reached`` (int64, -1 when
+none), each of shape ``(N,)`` with its Gymnasium mask ``_in_contact`` ... (False where the env
+has no info this step).
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+from gymnasium import spaces
+from gymnasium.utils import seeding
+from gymnasium.vector import AutoresetMode, VectorEnv
+from gymnasium.vector.utils import batch_space
+
+from ._native import SparkVecCore
+
+_MODES = {
+    AutoresetMode.NEXT_STEP: "next_step",
+    AutoresetMode.SAME_STEP: "same_step",
+    AutoresetMode.DISABLED: "disabled",
+}
+_INFO_KEYS = ("in_contact", "turn_rad", "target_reached")
+_SEED_LIMIT = 2**64
+
+
+def _positive_int(what: str, v: Any) -> int:
+    if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < 1:
+        raise ValueError(f"{what} must be an int >= 1, not {v!r}")
+    return int(v)
+
+
+def _seed(v: Any, i: int) -> int | None:
+    if v is None:
+        return None
+    if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or not 0 <= v < _SEED_LIMIT:
+        raise ValueError(f"seed for env {i} must be an int in [0, 2**64), not {v!r}")
+    return int(v)
+
+
+class SparkVectorEnv(VectorEnv):
+    """N SPARK target-finding environments stepped together in Rust; see the module doc."""
+
+    metadata = {
+        "render_modes": ["rgb_array"],
+        "render_fps": 10,
+        "autoreset_mode": AutoresetMode.NEXT_STEP,
+    }
+
+    def __init__(
+        self,
+        num_envs: int = 1,
+        arena: str | None = None,
+        action: str = "modulation",
+        max_steps: int = 1000,
+        render_mode: str | None = None,
+        world_params: dict | None = None,
+        behaviour_params: dict | None = None,
+        autoreset_mode: AutoresetMode | str = AutoresetMode.NEXT_STEP,
+        num_threads: int | None = None,
+    ):
+        from .gym import LEARNING_ARENA
+
+        num_envs = _positive_int("num_envs", num_envs)
+        if num_threads is not None:
+            num_threads = _positive_int("num_threads", num_threads)
+        max_steps = _positive_int("max_steps", max_steps)
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ValueError(f"render_mode {render_mode!r} (known: rgb_array)")
+        try:
+            mode = AutoresetMode(autoreset_mode)
+        except ValueError:
+            known = ", ".join(m.value for m in AutoresetMode)
+            raise ValueError(f"autoreset_mode {autoreset_mode!r} (known: {known})") from None
+        self._core = SparkVecCore(
+            num_envs,
+            LEARNING_ARENA if arena is None else arena,
+            action=action,
+            max_steps=max_steps,
+            world_params=world_params,
+            behaviour_params=behaviour_params,
+            autoreset=_MODES[mode],
+            num_threads=num_threads,
+        )
+        self.num_envs = num_envs
+        self.render_mode = render_mode
+        self.autoreset_mode = mode
+        self.metadata = dict(type(self).metadata)
+        self.metadata["autoreset_mode"] = mode
+        self.single_observation_space = spaces.Box(-1.0, 1.0, shape=(4,), dtype=np.float32)
+        if action == "modulation":
+            self.single_action_space = spaces.Box(0.0, 1.0, shape=(3,), dtype=np.float32)
+        else:
+            self.single_action_space = spaces.Box(-1.0, 1.0, shape=(1,), dtype=np.float32)
+        self.observation_space = batch_space(self.single_observation_space, num_envs)
+        self.action_space = batch_space(self.single_action_space, num_envs)
+        self._dim = self._core.action_dim
+        # Each env's own generator, as each single env's np_random: seeded by reset(seed=...),
+        # drawn from for a fresh world without a seed.
+        self._rngs: list[np.random.Generator | None] = [None] * num_envs
+
+    def reset(
+        self,
+        *,
+        seed: int | list[int | None] | None = None,
+        options: dict[str, Any] | None = None,
+    ):
+        n = self.num_envs
+        if seed is None:
+            seeds: list[int | None] = [None] * n
+        elif isinstance(seed, (int, np.integer)) and not isinstance(seed, bool):
+            seeds = [_seed(seed, 0) + i for i in range(n)]
+            super().reset(seed=int(seed))
+        else:
+            try:
+                seeds = list(seed)
+            except TypeError:
+                raise ValueError(f"seed must be an int, a list of {n} or None, not {seed!r}") from None
+            if len(seeds) != n:
+                raise ValueError(f"{len(seeds)} seeds for {n} environments")
+        seeds = [_seed(s, i) for i, s in enumerate(seeds)]
+        options = dict(options or {})
+        mask = options.pop("reset_mask", None)
+        if mask is not None:
+            if not isinstance(mask, np.ndarray) or mask.dtype != np.bool_ or mask.shape != (n,):
+                raise ValueError(f"options['reset_mask'] must be a bool numpy array of shape ({n},)")
+            if not mask.any():
+                raise ValueError("options['reset_mask'] resets no environment")
+            mask = [bool(m) for m in mask]
+        else:
+            mask = [True] * n
+        new_world = bool(options.get("new_world"))
+        started = self._core.started()
+        fresh = [False] * n
+        resume = [False] * n
+        world_seeds = [0] * n
+        for i in range(n):
+            if not mask[i]:
+                continue
+            if seeds[i] is not None:
+                self._rngs[i], _ = seeding.np_random(seeds[i])
+                world_seeds[i], fresh[i] = seeds[i], True
+            elif new_world or not started[i]:
+                if self._rngs[i] is None:
+                    self._rngs[i], _ = seeding.np_random()
+                world_seeds[i] = int(self._rngs[i].integers(0, 2**63 - 1))
+                fresh[i] = True
+            else:
+                resume[i] = True
+        obs = None
+        if any(fresh):
+            obs = self._core.reset(world_seeds, fresh)
+        if any(resume):
+            obs = self._core.resume(resume)
+        return obs, {}
+
+    def step(self, actions):
+        try:
+            a = np.asarray(actions, dtype=np.float32)
+        except (TypeError, ValueError) as e:
+            raise ValueError(f"actions must be a float array of shape {self.action_space.shape}: {e}") from None
+        if self._dim == 1 and a.shape == (self.num_envs,):
+            a = a.reshape(self.num_envs, 1)
+        obs, reward, terminated, truncated, contact, turn, reached, stepped, final_obs, ended = (
+            self._core.step(np.ascontiguousarray(a))
+        )
+        if final_obs is None:
+            mask = stepped
+            info = {
+                "in_contact": contact,
+                "_in_contact": mask,
+                "turn_rad": turn,
+                "_turn_rad": mask.copy(),
+                "target_reached": reached,
+                "_target_reached": mask.copy(),
+            }
+        else:
+            info = self._same_step_info(contact, turn, reached, final_obs, ended)
+        return obs, reward, terminated, truncated, info
+
+    def _same_step_info(self, contact, turn, reached, final_obs, ended) -> dict:
+        """SyncVectorEnv's SAME_STEP info: an env that ended has its step's info in
+        ``final_info`` and the (empty) reset info at the top level."""
+        kept = ~ended
+        info = {
+            "in_contact": contact,
+            "_in_contact": kept,
+            "turn_rad": turn,
+            "_turn_rad": kept.copy(),
+            "target_reached": reached,
+            "_target_reached": kept.copy(),
+        }
+        if ended.any():
+            fo = np.full(self.num_envs, None, dtype=object)
+            for i in np.flatnonzero(ended):
+                fo[i] = final_obs[i].copy()
+            info["final_obs"] = fo
+            info["_final_obs"] = ended.copy()
+            info["final_info"] = {
+                "in_contact": contact.copy(),
+                "_in_contact": ended.copy(),
+                "turn_rad": turn.copy(),
+                "_turn_rad": ended.copy(),
+                "target_reached": reached.copy(),
+                "_target_reached": ended.copy(),
+            }
+            info["_final_info"] = ended.copy()
+        return info
+
+    def render(self):
+        """``render_mode="rgb_array"``: the N frames, a tuple of ``(H, W, 3)`` uint8 arrays (as
+        ``SyncVectorEnv.render``); otherwise None."""
+        if self.render_mode != "rgb_array":
+            return None
+        return tuple(self._core.render(i) for i in range(self.num_envs))
+
+    def skip_target(self, i: int) -> bool:
+        """Env ``i``: give up the active target of a numbered-sequence arena and go on to the
+        next (the single env's ``skip_target``). Whether the arena's rule allowed it."""
+        return self._core.skip_target(int(i))
+
+    def state(self, i: int) -> dict:
+        """Env ``i``'s live state: pose, tick, collisions, targets found, the episode's steps."""
+        return self._core.state(int(i))
