@@ -12,11 +12,14 @@ target (collision = an action in contact, as Table 7.3 counts), capped targets.
 - SPARK: `spark_rover.experiment_spark(seed=S, max_actions=BUDGET, test_every=BUDGET, ...)`,
   the chapter's protocol (Rust), whose report also gives the fixed (1/3 each) and random
   modulation on the same test.
-- PPO: stable-baselines3 PPO (MlpPolicy, its defaults) on SparkRover/Spark-v0 for BUDGET
-  steps, seed S; tested deterministically on the testing arena.
+- PPO: stable-baselines3 PPO (MlpPolicy, its defaults but n_steps) on SparkRover/Spark-v0
+  for BUDGET steps, seed S, on NUM_ENVS (16) envs of the native vector env through
+  spark_rover.sb3 (env i seeded S + i); n_steps = 2048 // NUM_ENVS, so that each update sees
+  2048 steps as with PPO's default on one env. Tested deterministically on the testing arena.
 
     pip install -r examples/python/requirements.txt
     python examples/python/spark_vs_ppo.py --budget 100000 --seeds 1 2 3
+    python examples/python/spark_vs_ppo.py --num-envs 1    # PPO on one env
 """
 
 from __future__ import annotations
@@ -62,16 +65,18 @@ def test_policy(act, env_id: str, seed: int) -> dict:
     }
 
 
-def run_ppo(env_id: str, budget: int, seed: int) -> tuple[dict, float]:
+def run_ppo(env_id: str, budget: int, seed: int, num_envs: int) -> tuple[dict, float]:
     import torch
     from stable_baselines3 import PPO
+
+    from spark_rover.sb3 import make_sb3_vec_env
 
     # One thread: on a small shared machine torch's default (one per core) oversubscribes
     # and PPO runs several times slower (measured: 2048 steps in 5.0 s with 2, 2.0 s with 1).
     torch.set_num_threads(1)
-    env = gym.make(env_id)
-    env.reset(seed=seed)
-    model = PPO("MlpPolicy", env, seed=seed, verbose=0, device="cpu")
+    venv = make_sb3_vec_env(env_id, num_envs=num_envs)
+    n_steps = max(1, 2048 // num_envs)
+    model = PPO("MlpPolicy", venv, n_steps=n_steps, seed=seed, verbose=0, device="cpu")
     t0 = time.perf_counter()
     model.learn(total_timesteps=budget)
     learn_s = time.perf_counter() - t0
@@ -105,22 +110,26 @@ def main() -> None:
     ap.add_argument("--budget", type=int, default=100_000, help="learning steps per learner")
     ap.add_argument("--seeds", type=int, nargs="+", default=[1, 2, 3])
     ap.add_argument("--env", default="SparkRover/Spark-v0", help="the PPO agent's env id")
+    ap.add_argument("--num-envs", type=int, default=16,
+                    help="PPO's parallel envs (the native vector env)")
     a = ap.parse_args()
+    if a.num_envs < 1 or a.num_envs > 2048:
+        ap.error("--num-envs must be 1 to 2048")
 
     rows: dict[str, list[dict]] = {}
     for seed in a.seeds:
         spark, spark_s = run_spark(a.budget, seed)
-        ppo, ppo_s = run_ppo(a.env, a.budget, seed)
+        ppo, ppo_s = run_ppo(a.env, a.budget, seed, a.num_envs)
         results = {
             "fixed (1/3 each)": spark["fixed"],
             "random modulation": spark["random"],
             f"SPARK ({a.budget} actions)": spark["learned"],
-            f"PPO on {a.env} ({a.budget} steps)": ppo,
+            f"PPO on {a.env} ({a.budget} steps, {a.num_envs} envs)": ppo,
         }
         print(f"seed {seed}: SPARK learned in {spark_s:.1f} s (with its tests), "
               f"PPO in {ppo_s:.1f} s")
         for name, r in results.items():
-            print(f"  {name:42s} actions/target {r['actions']:7.1f}  "
+            print(f"  {name:52s} actions/target {r['actions']:7.1f}  "
                   f"collisions/target {r['collisions']:7.2f}  capped {r['failures']}")
             rows.setdefault(name, []).append(r)
 
