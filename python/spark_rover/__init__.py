@@ -9,7 +9,9 @@ Built from the Rust crate (cargo feature ``python``) by maturin; see docs/python
 - :func:`experiment_spark`, :func:`experiment_representation` -- Tables 7.3 and 7.2, the
   same dicts as ``spark-rover experiment spark|representation --json``.
 - ``spark_rover.gym`` -- Gymnasium environments ``SparkRover/Spark-v0`` and
-  ``SparkRover/SparkTurn-v0`` (import it to register them).
+  ``SparkRover/SparkTurn-v0`` (import it to register them); ``gymnasium.make_vec`` gives their
+  native vector env, ``spark_rover.vector.SparkVectorEnv``; ``spark_rover.sb3`` adapts it to
+  Stable-Baselines3.
 
 Bad input raises ``ValueError``; a failure while working raises ``RuntimeError``.
 """
@@ -22,6 +24,7 @@ from typing import Any
 from . import _native
 from ._native import (
     SparkEnvCore,
+    SparkVecCore,
     World,
     __version__,
     arena_dict,
@@ -34,6 +37,7 @@ from ._native import (
 
 __all__ = [
     "SparkEnvCore",
+    "SparkVecCore",
     "World",
     "__version__",
     "arena_dict",
