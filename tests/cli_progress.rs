@@ -23,7 +23,7 @@ fn piped_experiments_write_progress_lines() {
             .args(short_spark_protocol()),
     );
     assert!(
-        err.contains("0/40 learning targets (0 %) 2 seed(s)"),
+        err.contains("0/40 learning targets (0 %), 2 seed(s)"),
         "no start line: {err}"
     );
     assert!(err.trim_end().ends_with("done"), "no end line: {err}");
@@ -39,7 +39,7 @@ fn piped_experiments_write_progress_lines() {
         "--cycle-cap",
         "200",
     ]));
-    assert!(err.contains(" cycles (0 %) 2 seed(s)"), "{err}");
+    assert!(err.contains(" cycles (0 %), 2 seed(s)"), "{err}");
     assert!(err.trim_end().ends_with("done"), "{err}");
 }
 

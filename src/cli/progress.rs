@@ -23,7 +23,7 @@ struct Shared {
 }
 
 impl Shared {
-    /// The plain line: `[  12.3 s] 40/1000 cycles (4 %), eta 3m` or, for stages,
+    /// The plain line: `[  12.3 s] 40/1000 cycles (4 %), eta 3m, 2 seed(s)` or, for stages,
     /// `[  12.3 s] 5/7 Table 7.2`.
     fn line(&self) -> String {
         let t = self.start.elapsed().as_secs_f64();
@@ -41,7 +41,7 @@ impl Shared {
         let msg = if msg.is_empty() {
             msg
         } else {
-            format!(" {msg}")
+            format!(", {msg}")
         };
         format!("[{t:>7.1} s] {pos}/{len} {} ({pct} %){eta}{msg}", self.unit)
     }
