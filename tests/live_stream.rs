@@ -1,7 +1,8 @@
 //! `run --live` end to end (issue 18): a WebSocket client speaking Foxglove's WebSocket
 //! protocol v1 (written here from the protocol's spec: JSON text frames, binary message
 //! frames; the `foxglove` SDK 0.30's server negotiates it under its current name
-//! `foxglove.sdk.v1`, formerly `foxglove.websocket.v1`, which it no longer accepts) connects
+//! `foxglove.sdk.v1`, formerly `foxglove.websocket.v1`, which it accepts through the run's
+//! front door that renames it) connects
 //! to a running episode, subscribes to `/tf`, `/perception/pattern` and `/controller/scalars`,
 //! decodes what it receives with the advertised schemas, and finds the messages of a recording
 //! of the same seed, in the same order, with the same log times. `--live-wait 3` makes the run
@@ -127,17 +128,22 @@ fn live_url(child: &mut Child) -> (String, mpsc::Receiver<String>) {
 }
 
 fn connect(url: &str) -> WebSocket<MaybeTlsStream<TcpStream>> {
+    connect_as(url, "foxglove.sdk.v1")
+}
+
+/// Connects offering only `subprotocol`, and checks that the server chose it.
+fn connect_as(url: &str, subprotocol: &str) -> WebSocket<MaybeTlsStream<TcpStream>> {
     let mut request = url.into_client_request().unwrap();
     request
         .headers_mut()
-        .insert("Sec-WebSocket-Protocol", "foxglove.sdk.v1".parse().unwrap());
+        .insert("Sec-WebSocket-Protocol", subprotocol.parse().unwrap());
     let (ws, response) = tungstenite::connect(request).expect("connects");
     assert_eq!(
         response
             .headers()
             .get("Sec-WebSocket-Protocol")
             .and_then(|v| v.to_str().ok()),
-        Some("foxglove.sdk.v1")
+        Some(subprotocol)
     );
     if let MaybeTlsStream::Plain(s) = ws.get_ref() {
         s.set_read_timeout(Some(Duration::from_millis(500)))
@@ -340,6 +346,36 @@ fn wait(child: &mut Child) -> std::process::ExitStatus {
     }
 }
 
+/// Foxglove Studio 1.x and Lichtblick before its rename offer only the protocol's former name,
+/// `foxglove.websocket.v1`: they are answered under that name and get the same messages.
+#[test]
+fn a_client_offering_the_former_subprotocol_name_gets_the_episode() {
+    let mut child = run_ticks(TICKS)
+        .args(["--controller", "spark", "--seed", SEED])
+        .args(["--live", "127.0.0.1:0", "--live-wait", "3", "--speed", "40"])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let (url, stderr) = live_url(&mut child);
+    let mut ws = connect_as(&url, "foxglove.websocket.v1");
+    let session = listen(&mut ws, &TOPICS);
+    let waited = wait(&mut child);
+    let rest: Vec<String> = stderr.try_iter().collect();
+    assert!(waited.success(), "the run failed: {}", rest.join("\n"));
+    assert!(session.closed, "the server did not close the connection");
+    assert_eq!(session.subscribed, 3);
+    let got = session.by_topic();
+    for topic in TOPICS {
+        assert_eq!(got[topic].len(), 150, "{topic}: messages received");
+        let decoder = &session.advertised[topic].2;
+        // Every message decodes with the advertised schema.
+        for (_, payload) in &got[topic] {
+            let _ = decode(decoder, payload);
+        }
+    }
+}
+
 #[test]
 fn a_busy_address_exits_2_naming_it_before_any_work() {
     let taken = std::net::TcpListener::bind("127.0.0.1:0").unwrap();
@@ -363,6 +399,25 @@ fn a_busy_address_exits_2_naming_it_before_any_work() {
         0,
         "no file written"
     );
+}
+
+#[test]
+fn a_server_on_all_interfaces_names_an_address_a_client_can_connect_to() {
+    let mut child = run_ticks("100000")
+        .args(["--live", "0.0.0.0:0", "--speed", "1"])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let (url, rx) = live_url(&mut child);
+    let line = rx.try_recv().unwrap_or_default();
+    assert!(!url.contains("0.0.0.0"), "{url} {line}");
+    assert!(url.starts_with("ws://127.0.0.1:"), "{url}");
+    // The address it names accepts the viewer's handshake.
+    let ws = connect(&url);
+    drop(ws);
+    let _ = child.kill();
+    let _ = child.wait();
 }
 
 #[test]

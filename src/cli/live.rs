@@ -25,11 +25,13 @@ fn speed(s: &str) -> std::result::Result<Speed, String> {
 #[derive(Debug, Clone, Args)]
 pub struct LiveArgs {
     /// Stream the episode to Foxglove over WebSocket while it runs: the topics, schemas and
-    /// messages of a recording (with --record or --record-dir, the same messages to both). Listens on ADDR
-    /// (HOST:PORT, default 127.0.0.1:8765, loopback only; port 0 picks a free one, printed on
-    /// stderr). In Foxglove: Open connection → Foxglove WebSocket → ws://127.0.0.1:8765, then
-    /// import the layout assets/foxglove-layout.json (assets/FOXGLOVE.md). The run never
-    /// waits for a client; with none connected it costs nothing.
+    /// messages of a recording (with `run --record` or `experiment --record-dir` as well, the
+    /// same messages go to both). Listens on ADDR (HOST:PORT, default 127.0.0.1:8765, loopback
+    /// only; 0.0.0.0:PORT listens on all interfaces; port 0 picks a free one). The address to
+    /// connect to is printed on stderr. In Foxglove or Lichtblick: Open connection → Foxglove
+    /// WebSocket → ws://127.0.0.1:8765, then import the layout assets/foxglove-layout.json
+    /// (assets/FOXGLOVE.md). The run never waits for a client; with none connected it costs
+    /// nothing.
     #[arg(long, value_name = "ADDR", num_args = 0..=1, default_missing_value = DEFAULT_ADDR)]
     pub live: Option<String>,
     /// With --live: pace the episode so that simulated time runs at real time × X (a number
@@ -57,12 +59,22 @@ impl LiveArgs {
             Some(x) => format!("simulated time at {x}× real time"),
             None => "as fast as it runs".to_string(),
         };
-        eprintln!(
-            "spark-rover: live on {} ({pace}); in Foxglove: Open connection → Foxglove \
-             WebSocket → {}, layout assets/foxglove-layout.json",
-            server.url(),
-            server.url()
-        );
+        let url = server.url();
+        if server.on_all_interfaces() {
+            let port = server.local_addr().port();
+            let host = crate::record::live::host_name().unwrap_or_else(|| "HOST".to_string());
+            eprintln!(
+                "spark-rover: live on {url} ({pace}; listening on all interfaces, port {port}); \
+                 in Foxglove: Open connection → Foxglove WebSocket → {url} on this machine, \
+                 ws://{host}:{port} (or this machine's IP address) from another, layout \
+                 assets/foxglove-layout.json"
+            );
+        } else {
+            eprintln!(
+                "spark-rover: live on {url} ({pace}); in Foxglove: Open connection → Foxglove \
+                 WebSocket → {url}, layout assets/foxglove-layout.json"
+            );
+        }
         if let Some(n) = self.live_wait {
             eprintln!(
                 "spark-rover: waiting for a client to subscribe to {n} topic(s) (--live-wait)"

@@ -1,6 +1,8 @@
 //! `--live`: the episode streamed to Foxglove over WebSocket (issue 18), with the topics,
 //! schemas and messages of a recording ([module docs](super)), through the `foxglove` SDK's
-//! WebSocket server (protocol `foxglove.websocket.v1`).
+//! WebSocket server (Foxglove's WebSocket protocol v1, negotiated as `foxglove.sdk.v1` or
+//! `.v1.1`, and under its former name `foxglove.websocket.v1` through the front door of
+//! `super::front`, which renames it for the SDK).
 //!
 //! One [`LiveServer`] per command: its own [`Context`] and channels, kept for the whole run, so
 //! a client's subscriptions outlive the episodes of an experiment. The episode's
@@ -16,7 +18,7 @@
 //! phase) starts a new session ([`LiveServer::new_episode`]), so that the viewer resets its
 //! clock instead of seeing time go back.
 
-use std::net::{SocketAddr, ToSocketAddrs};
+use std::net::{IpAddr, Ipv4Addr, Ipv6Addr, SocketAddr, TcpListener, ToSocketAddrs};
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
@@ -25,13 +27,14 @@ use foxglove::websocket::{ChannelView, Client, ServerListener, Status};
 use foxglove::{Context, WebSocketServer, WebSocketServerHandle};
 
 use super::channels::{ChannelSet, LiveLink};
+use super::front::Front;
 use crate::error::{Error, Result};
 
 /// The default `--live` address: loopback only.
 pub const DEFAULT_ADDR: &str = "127.0.0.1:8765";
 
 /// Messages queued per client before the oldest are dropped (a slow client never slows the
-/// run): about 400 ticks of all nine topics at full rate.
+/// run): about 400 ticks of all the per-tick topics at full rate.
 pub const BACKLOG: usize = 4096;
 
 /// The longest sleep of the pacing at once, so that Ctrl-C is seen within this.
@@ -62,6 +65,8 @@ impl ServerListener for Watchers {
 /// connections); [`shutdown`](Self::shutdown) also waits for its tasks to end.
 pub struct LiveServer {
     addr: SocketAddr,
+    /// The front door on `addr` (renames the legacy subprotocol; see `front`).
+    front: Mutex<Option<Front>>,
     handle: Mutex<Option<WebSocketServerHandle>>,
     _context: Arc<Context>,
     channels: ChannelSet,
@@ -77,6 +82,33 @@ impl std::fmt::Debug for LiveServer {
             .field("speed", &self.speed)
             .finish_non_exhaustive()
     }
+}
+
+/// The address a client on this machine connects to for a server bound to `addr`: `addr`
+/// itself, or loopback (same family and port) when `addr` is unspecified (all interfaces).
+pub fn connectable(addr: SocketAddr) -> SocketAddr {
+    match addr.ip() {
+        IpAddr::V4(ip) if ip.is_unspecified() => {
+            SocketAddr::new(IpAddr::V4(Ipv4Addr::LOCALHOST), addr.port())
+        }
+        IpAddr::V6(ip) if ip.is_unspecified() => {
+            SocketAddr::new(IpAddr::V6(Ipv6Addr::LOCALHOST), addr.port())
+        }
+        _ => addr,
+    }
+}
+
+/// This machine's host name, if it has one (for the address other machines connect to).
+pub fn host_name() -> Option<String> {
+    let mut buf = [0u8; 256];
+    // SAFETY: the buffer is valid for its length; gethostname writes at most that many bytes.
+    let rc = unsafe { libc::gethostname(buf.as_mut_ptr().cast(), buf.len()) };
+    if rc != 0 {
+        return None;
+    }
+    let end = buf.iter().position(|&b| b == 0).unwrap_or(buf.len());
+    let name = String::from_utf8_lossy(&buf[..end]).trim().to_string();
+    (!name.is_empty()).then_some(name)
 }
 
 /// Parses a `--speed` value: a positive number (simulated time = real time × X), or `max`
@@ -115,22 +147,27 @@ impl LiveServer {
             .map_err(|e| bad(format!("not a HOST:PORT address ({e})")))?
             .next()
             .ok_or_else(|| bad("resolves to no address".to_string()))?;
+        // The user's address is the front door's (see `front`); the SDK's server listens on
+        // a loopback port of its own behind it.
+        let listener = TcpListener::bind(resolved).map_err(|e| bad(e.to_string()))?;
         let context = Context::new();
         let channels = ChannelSet::new(&context)?;
         let watchers = Arc::new(Watchers::default());
         let server = WebSocketServer::new()
             .name(format!("spark-rover {}", env!("CARGO_PKG_VERSION")))
             .context(&context)
-            .bind(resolved.ip().to_string(), resolved.port())
+            .bind(Ipv4Addr::LOCALHOST.to_string(), 0)
             .message_backlog_size(BACKLOG)
             .listener(watchers.clone());
         let handle = server.start_blocking().map_err(|e| match e {
-            foxglove::FoxgloveError::Bind(io) => bad(io.to_string()),
+            foxglove::FoxgloveError::Bind(io) => bad(format!("the server behind it: {io}")),
             other => bad(other.to_string()),
         })?;
-        let bound = SocketAddr::new(resolved.ip(), handle.port());
+        let backend = SocketAddr::new(IpAddr::V4(Ipv4Addr::LOCALHOST), handle.port());
+        let front = Front::start(listener, backend).map_err(|e| bad(e.to_string()))?;
         Ok(Self {
-            addr: bound,
+            addr: front.local_addr(),
+            front: Mutex::new(Some(front)),
             handle: Mutex::new(Some(handle)),
             _context: context,
             channels,
@@ -144,9 +181,17 @@ impl LiveServer {
         self.addr
     }
 
-    /// The URL to give Foxglove's "Open connection" → "Foxglove WebSocket".
+    /// The URL to give Foxglove's "Open connection" → "Foxglove WebSocket" on this machine:
+    /// the bound address, or loopback for a server bound to all interfaces (`0.0.0.0`, `::`),
+    /// which is no address a client can connect to.
     pub fn url(&self) -> String {
-        format!("ws://{}", self.addr)
+        format!("ws://{}", connectable(self.addr))
+    }
+
+    /// Whether the server listens on all interfaces (`0.0.0.0` or `::`), so that other
+    /// machines can connect too.
+    pub fn on_all_interfaces(&self) -> bool {
+        self.addr.ip().is_unspecified()
     }
 
     /// The pacing: simulated seconds per real second, `None` for as fast as it runs.
@@ -216,6 +261,9 @@ impl LiveServer {
     /// Stops the server: closes the clients' connections and waits for its tasks to end.
     /// Called at the end of the run and after Ctrl-C; dropping the server does the same.
     pub fn shutdown(&self) {
+        if let Some(mut front) = self.front.lock().ok().and_then(|mut g| g.take()) {
+            front.stop();
+        }
         let handle = self.handle.lock().ok().and_then(|mut g| g.take());
         if let Some(handle) = handle {
             handle.stop().wait_blocking();
@@ -264,6 +312,16 @@ impl Pacer {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_server_on_all_interfaces_gives_a_connectable_address() {
+        let any: SocketAddr = "0.0.0.0:8765".parse().unwrap();
+        assert_eq!(connectable(any).to_string(), "127.0.0.1:8765");
+        let any6: SocketAddr = "[::]:9".parse().unwrap();
+        assert_eq!(connectable(any6).to_string(), "[::1]:9");
+        let one: SocketAddr = "192.168.1.5:1".parse().unwrap();
+        assert_eq!(connectable(one), one);
+    }
 
     #[test]
     fn speeds_parse() {

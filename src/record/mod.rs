@@ -38,6 +38,7 @@ use serde::Serialize;
 mod channels;
 pub mod episode;
 mod frame_builder;
+mod front;
 mod handoff;
 pub mod inspect;
 mod json;
