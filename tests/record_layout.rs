@@ -26,9 +26,13 @@ fn layout() -> serde_json::Value {
 /// The layout's panels that do not apply to `controller` (their titles say so).
 fn excepted(controller: &str) -> &'static [&'static str] {
     match controller {
-        "basic" | "random" => &["Image!pattern"],
+        "basic" | "random" => &["ImageViewPanel!pattern", "3D!arena /perception/grid"],
         "representation" => &["Plot!modulation"],
-        "random-motor" => &["Image!pattern", "Plot!modulation"],
+        "random-motor" => &[
+            "ImageViewPanel!pattern",
+            "3D!arena /perception/grid",
+            "Plot!modulation",
+        ],
         _ => &[],
     }
 }
@@ -79,11 +83,14 @@ fn the_layout_refers_to_recorded_topics_and_scalars() {
     }
     assert_eq!(plotted, 5);
     assert_eq!(
-        panels["Image!pattern"]["imageMode"]["imageTopic"],
+        panels["ImageViewPanel!pattern"]["cameraTopic"],
         topics::PATTERN
     );
     assert_eq!(panels["RosOut!events"]["topicToRender"], topics::EVENTS);
-    assert_eq!(panels["3D!arena"]["followTf"], "rover");
+    // North up: the view is fixed on the world frame, it does not follow the rover.
+    assert_eq!(panels["3D!arena"]["followTf"], "world");
+    assert_eq!(panels["3D!arena"]["followMode"], "follow-pose");
+    assert_eq!(panels["3D!arena"]["topics"][topics::GRID]["visible"], true);
 }
 
 #[test]

@@ -1,4 +1,4 @@
-//! The recording's channels: the JSON schemas of its two JSON topics, the nine channels of a
+//! The recording's channels: the JSON schemas of its two JSON topics, the ten channels of a
 //! context ([`ChannelSet`]), and the outputs a writer logs each message to (the file's channel
 //! and the live server's, [`Channels`]).
 
@@ -91,7 +91,7 @@ fn readings_schema() -> String {
     .to_string()
 }
 
-/// The nine channels of one context: a recording's own, or the live server's (which keeps
+/// The ten channels of one context: a recording's own, or the live server's (which keeps
 /// them for the whole run, so that a client's subscriptions outlive the episodes). Created in
 /// the order of [`topics::ALL`]'s first writes, as they always were (the file's channel ids).
 #[derive(Clone)]
@@ -105,6 +105,7 @@ pub(crate) struct ChannelSet {
     pattern: Arc<RawChannel>,
     scalars: Arc<RawChannel>,
     events: Arc<RawChannel>,
+    grid: Arc<RawChannel>,
 }
 
 impl ChannelSet {
@@ -138,11 +139,12 @@ impl ChannelSet {
                 scalars_schema(),
             )?,
             events: proto::<Log>(context, topics::EVENTS),
+            grid: proto::<SceneUpdate>(context, topics::GRID),
         })
     }
 
     /// Every channel, in creation order.
-    pub(crate) fn all(&self) -> [&Arc<RawChannel>; 9] {
+    pub(crate) fn all(&self) -> [&Arc<RawChannel>; 10] {
         [
             &self.arena,
             &self.rover,
@@ -153,6 +155,7 @@ impl ChannelSet {
             &self.pattern,
             &self.scalars,
             &self.events,
+            &self.grid,
         ]
     }
 }
@@ -253,6 +256,7 @@ pub(super) struct Channels {
     pub(super) pattern: Proto<RawImage>,
     pub(super) scalars: Out,
     pub(super) events: Proto<Log>,
+    pub(super) grid: Proto<SceneUpdate>,
 }
 
 impl Channels {
@@ -268,6 +272,7 @@ impl Channels {
             pattern: Proto::new(file, live, |c| &c.pattern),
             scalars: Out::new(file, live, |c| &c.scalars),
             events: Proto::new(file, live, |c| &c.events),
+            grid: Proto::new(file, live, |c| &c.grid),
         }
     }
 }

@@ -22,6 +22,9 @@
 //! - `/sensors/readings` (JSON): `{tick, time_s, sensors: {NAME: {raw_px, scaled}}}`.
 //! - `/perception/pattern` (`foxglove.RawImage`, mono8, frame `rover`): the first-layer
 //!   output, scaled up.
+//! - `/perception/grid` (`foxglove.SceneUpdate`, frame `world`): the same pattern as a grid of
+//!   cubes beside the arena, for any 3D panel (white where y1 > 0, as the pattern code reads
+//!   it); written when the pattern code changes.
 //! - `/controller/scalars` (JSON): `{tick, time_s, rf, drf, k_o, …}` for Plot panels; every
 //!   recorded scalar is declared in the channel's JSON schema (`properties`), which is what
 //!   the viewers read.
@@ -82,9 +85,11 @@ pub mod topics {
     pub const SCALARS: &str = "/controller/scalars";
     /// Events (`foxglove.Log`).
     pub const EVENTS: &str = "/events";
-    /// Every topic, in the order the recorder first writes them.
-    pub const ALL: [&str; 9] = [
-        ARENA, ROVER, TF, TRAJECTORY, RAYS, READINGS, PATTERN, SCALARS, EVENTS,
+    /// The first-layer pattern as a grid of cubes beside the arena (`foxglove.SceneUpdate`).
+    pub const GRID: &str = "/perception/grid";
+    /// Every topic, in the order the recorder creates their channels.
+    pub const ALL: [&str; 10] = [
+        ARENA, ROVER, TF, TRAJECTORY, RAYS, READINGS, PATTERN, SCALARS, EVENTS, GRID,
     ];
 }
 

@@ -399,32 +399,44 @@ pub(crate) fn trajectory_update(time_ns: u64, points_px: &[(f64, f64)]) -> Scene
     }
 }
 
+/// The grey of the lines between the pattern image's cells: apart from black and white, so
+/// that a white cell does not melt into a light panel background nor a black one into a dark.
+pub(crate) const PATTERN_LINE: u8 = 96;
+
 /// The first-layer outputs as a mono8 image, each cell `scale` × `scale` pixels; y1 = −1 is
-/// black, +1 white. Missing values (a short `y1`) and NaN are drawn black.
+/// black, +1 white. Missing values (a short `y1`) and NaN are drawn black. With `scale` ≥ 3
+/// the cells are framed by one-pixel lines of [`PATTERN_LINE`] grey (each cell's first row
+/// and column, and a last row and column closing the grid: `cols × scale + 1` pixels wide),
+/// so that the grid reads as cells in any viewer.
 pub(crate) fn pattern_image(time_ns: u64, pattern: &PatternFrame, scale: usize) -> RawImage {
     let scale = scale.max(1);
-    let width = pattern.cols * scale;
-    let height = pattern.rows * scale;
+    let lines = scale >= 3;
+    let extra = usize::from(lines);
+    let width = pattern.cols * scale + extra;
+    let height = pattern.rows * scale + extra;
     let mut data = Vec::with_capacity(width * height);
+    let rule = vec![PATTERN_LINE; width];
     for row in 0..pattern.rows {
-        let line: Vec<u8> = (0..pattern.cols)
-            .flat_map(|col| {
-                let y = pattern
-                    .y1
-                    .get(row * pattern.cols + col)
-                    .copied()
-                    .unwrap_or(-1.0);
-                let v = if y.is_finite() {
-                    ((y.clamp(-1.0, 1.0) + 1.0) * 127.5).round() as u8
-                } else {
-                    0
-                };
-                std::iter::repeat_n(v, scale)
-            })
-            .collect();
-        for _ in 0..scale {
+        let mut line: Vec<u8> = Vec::with_capacity(width);
+        for col in 0..pattern.cols {
+            let v = pattern_level(pattern, row, col);
+            if lines {
+                line.push(PATTERN_LINE);
+                line.extend(std::iter::repeat_n(v, scale - 1));
+            } else {
+                line.extend(std::iter::repeat_n(v, scale));
+            }
+        }
+        if lines {
+            line.push(PATTERN_LINE);
+            data.extend_from_slice(&rule);
+        }
+        for _ in extra..scale {
             data.extend_from_slice(&line);
         }
+    }
+    if lines {
+        data.extend_from_slice(&rule);
     }
     RawImage {
         timestamp: Some(timestamp(time_ns)),
@@ -435,6 +447,109 @@ pub(crate) fn pattern_image(time_ns: u64, pattern: &PatternFrame, scale: usize) 
         encoding: "mono8".to_string(),
         step: width as u32,
         data: data.into(),
+    }
+}
+
+/// The grey level (0 black … 255 white) of a first-layer output: y1 = −1 black, +1 white;
+/// missing values and NaN black.
+pub(crate) fn pattern_level(pattern: &PatternFrame, row: usize, col: usize) -> u8 {
+    let y = pattern
+        .y1
+        .get(row * pattern.cols + col)
+        .copied()
+        .unwrap_or(-1.0);
+    if y.is_finite() {
+        ((y.clamp(-1.0, 1.0) + 1.0) * 127.5).round() as u8
+    } else {
+        0
+    }
+}
+
+/// A cell's level on the grid: white (255) where y1 > 0, black (0) elsewhere (NaN and
+/// missing values too): the cells as the pattern code (7.6) reads them, bit set where
+/// y1 > 0. The grid is therefore written again only when the pattern code changes, not on
+/// every small change of an unsaturated cell (the image has the grey levels).
+pub(crate) fn grid_level(pattern: &PatternFrame, row: usize, col: usize) -> u8 {
+    let y = pattern.y1.get(row * pattern.cols + col).copied();
+    if matches!(y, Some(y) if y > 0.0) {
+        255
+    } else {
+        0
+    }
+}
+
+/// The side of the pattern grid drawn beside the arena, pixels (scene units).
+pub(crate) const GRID_SIDE_PX: f64 = 120.0;
+/// The gap between the arena's right edge and the grid, pixels.
+pub(crate) const GRID_GAP_PX: f64 = 20.0;
+
+/// Where the pattern grid is drawn in the `world` frame: its top-left corner (x, y) and the
+/// side of a cell. Beside the arena (to the right of its floor, top edges level), so a
+/// top-down 3D view of the arena shows it too.
+pub(crate) fn grid_placement(size_px: (f64, f64), rows: usize, cols: usize) -> (f64, f64, f64) {
+    let cell = GRID_SIDE_PX / rows.max(cols).max(1) as f64;
+    (size_px.0 + GRID_GAP_PX, size_px.1, cell)
+}
+
+/// The first layer as a grid of cubes beside the arena (`world` frame), black and white as
+/// the pattern code reads it (row 0 at the top, as in [`pattern_image`]): the pattern in any 3D panel, whether or not the
+/// viewer's Image panel draws the image. `levels` are the cells' levels, row-major
+/// ([`grid_level`]). A black square carries one cube per cell that is not black (black
+/// cells are the square showing through), so that a message holds only
+/// what differs from an all-black grid.
+pub(crate) fn pattern_grid(
+    time_ns: u64,
+    size_px: (f64, f64),
+    rows: usize,
+    cols: usize,
+    levels: &[u8],
+) -> SceneUpdate {
+    let (left, top, cell) = grid_placement(size_px, rows, cols);
+    let (w, h) = (cols as f64 * cell, rows as f64 * cell);
+    // No timestamp: the frame is the fixed one, and a message is then the same bytes each
+    // time the same pattern comes back (the patterns recur), which compresses to little.
+    let _ = time_ns;
+    let mut e = SceneEntity {
+        frame_id: frames::WORLD.to_string(),
+        id: "pattern".to_string(),
+        ..Default::default()
+    };
+    let border = 0.06 * cell;
+    e.cubes.push(CubePrimitive {
+        pose: Some(pose(left + 0.5 * w, top - 0.5 * h, -0.5, 0.0)),
+        size: Some(Vector3 {
+            x: w + 2.0 * border,
+            y: h + 2.0 * border,
+            z: 1.0,
+        }),
+        color: Some(color(0.0, 0.0, 0.0, 1.0)),
+    });
+    for row in 0..rows {
+        for col in 0..cols {
+            let level = levels.get(row * cols + col).copied().unwrap_or(0);
+            if level == 0 {
+                continue;
+            }
+            let v = f64::from(level) / 255.0;
+            e.cubes.push(CubePrimitive {
+                pose: Some(pose(
+                    left + (col as f64 + 0.5) * cell,
+                    top - (row as f64 + 0.5) * cell,
+                    0.5,
+                    0.0,
+                )),
+                size: Some(Vector3 {
+                    x: cell - 2.0 * border,
+                    y: cell - 2.0 * border,
+                    z: 1.0,
+                }),
+                color: Some(color(v, v, v, 1.0)),
+            });
+        }
+    }
+    SceneUpdate {
+        deletions: Vec::new(),
+        entities: vec![e],
     }
 }
 
@@ -542,6 +657,54 @@ mod tests {
             set_rover_transform(&mut tf, ns, frame.pose);
             assert_eq!(tf, rover_transform(ns, frame.pose));
         }
+    }
+
+    #[test]
+    fn the_pattern_image_frames_its_cells_with_grey_lines() {
+        let pattern = PatternFrame {
+            rows: 1,
+            cols: 2,
+            y1: vec![-1.0, 1.0],
+            code: 0,
+        };
+        let image = pattern_image(0, &pattern, 3);
+        assert_eq!((image.width, image.height, image.step), (7, 4, 7));
+        let l = PATTERN_LINE;
+        #[rustfmt::skip]
+        let expected = [
+            l, l, l, l, l, l, l,
+            l, 0, 0, l, 255, 255, l,
+            l, 0, 0, l, 255, 255, l,
+            l, l, l, l, l, l, l,
+        ];
+        assert_eq!(image.data.as_ref(), &expected);
+    }
+
+    #[test]
+    fn the_grid_draws_a_cube_per_cell_that_is_not_black_beside_the_arena() {
+        let pattern = PatternFrame {
+            rows: 2,
+            cols: 2,
+            y1: vec![1.0, -1.0, 0.1, f64::NAN],
+            code: 0,
+        };
+        let levels: Vec<u8> = (0..4).map(|i| grid_level(&pattern, i / 2, i % 2)).collect();
+        assert_eq!(levels, [255, 0, 255, 0]);
+        let update = pattern_grid(0, (300.0, 200.0), 2, 2, &levels);
+        let e = &update.entities[0];
+        assert_eq!(e.frame_id, frames::WORLD);
+        // The black square, then the white cells: top left and bottom left (y1 = 0.1 > 0).
+        assert_eq!(e.cubes.len(), 3);
+        let at = |i: usize| {
+            let p = e.cubes[i].pose.as_ref().unwrap().position.as_ref().unwrap();
+            (p.x, p.y)
+        };
+        let cell = GRID_SIDE_PX / 2.0;
+        let left = 300.0 + GRID_GAP_PX;
+        assert_eq!(at(1), (left + 0.5 * cell, 200.0 - 0.5 * cell));
+        assert_eq!(at(2), (left + 0.5 * cell, 200.0 - 1.5 * cell));
+        assert_eq!(e.cubes[1].color.as_ref().unwrap().r, 1.0);
+        assert!(at(0).0 > 300.0, "beside the arena, not on it");
     }
 
     #[test]

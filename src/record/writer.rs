@@ -130,6 +130,10 @@ pub(super) struct Writer {
     /// The per-tick messages, rewritten in place each tick.
     tf: FrameTransform,
     rays: scene::RaysUpdate,
+    /// The pattern grid last written to `/perception/grid`: rows, columns and cell levels.
+    grid: Option<(usize, usize, Vec<u8>)>,
+    /// The cell levels of this tick's pattern, reused.
+    levels: Vec<u8>,
     /// The file again, to start its writeback now and then (see [`start_writeback`]).
     writeback: Option<File>,
     /// Where the next writeback starts: the file's end at the last one.
@@ -209,6 +213,8 @@ impl Writer {
             buf: Vec::with_capacity(64 * 1024),
             tf: FrameTransform::default(),
             rays: scene::RaysUpdate::default(),
+            grid: None,
+            levels: Vec::new(),
             writeback,
             written_back: 0,
             interrupted: interrupted.clone(),
@@ -272,6 +278,10 @@ impl Writer {
                 self.channels
                     .trajectory
                     .log_live(&update, ns, &mut self.buf)?;
+            }
+            if let Some((rows, cols, levels)) = &self.grid {
+                let update = scene::pattern_grid(ns, self.scene.size_px, *rows, *cols, levels);
+                self.channels.grid.log_live(&update, ns, &mut self.buf)?;
             }
         }
         if whole {
@@ -366,6 +376,22 @@ impl Writer {
             let image = scene::pattern_image(ns, pattern, self.options.pattern_scale);
             self.channels.pattern.log(&image, ns, &mut self.buf)?;
             self.messages += 1;
+            // The grid, whole, whenever the pattern code changes (a cell changes sign).
+            let (rows, cols) = (pattern.rows, pattern.cols);
+            self.levels.clear();
+            for row in 0..rows {
+                for col in 0..cols {
+                    self.levels.push(scene::grid_level(pattern, row, col));
+                }
+            }
+            let changed = !matches!(&self.grid,
+                Some((r, c, levels)) if (*r, *c) == (rows, cols) && *levels == self.levels);
+            if changed {
+                let update = scene::pattern_grid(ns, self.scene.size_px, rows, cols, &self.levels);
+                self.channels.grid.log(&update, ns, &mut self.buf)?;
+                self.messages += 1;
+                self.grid = Some((rows, cols, self.levels.clone()));
+            }
         }
 
         self.buf.clear();

@@ -421,6 +421,11 @@ fn panel_uses(id: &str, config: &Value) -> Result<Vec<(String, Option<String>)>,
             Some(t) => uses.push((t.to_string(), None)),
             None => return Err(format!("{id}: no imageMode.imageTopic")),
         },
+        // The legacy Image panel (Foxglove Studio 1.x; newer viewers migrate it to "Image").
+        "ImageViewPanel" => match config["cameraTopic"].as_str() {
+            Some(t) => uses.push((t.to_string(), None)),
+            None => return Err(format!("{id}: no cameraTopic")),
+        },
         "Plot" => {
             for p in config["paths"].as_array().into_iter().flatten() {
                 if p["enabled"] == false {
@@ -650,6 +655,17 @@ pub fn check(
         let mut shown = Vec::new();
         for (topic, field) in uses {
             let n = rec.on(&topic).count();
+            // One topic of a panel excepted ("PANEL TOPIC"): it has nothing to show.
+            if excepted.contains(&format!("{id} {topic}").as_str()) {
+                if n > 0 {
+                    problems.push(format!(
+                        "{id}: {topic} excepted for {controller}, yet it is there"
+                    ));
+                } else {
+                    shown.push(format!("{topic} (none for {controller})"));
+                }
+                continue;
+            }
             if n == 0 {
                 problems.push(format!("{id}: topic {topic} has no message"));
                 continue;
