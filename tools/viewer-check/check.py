@@ -261,9 +261,14 @@ def main():
     ap.add_argument("--cache", required=True, help="where run.sh installed the viewer bundle")
     ap.add_argument("--out", required=True, help="where the screenshots go")
     ap.add_argument("--chromium", default="/usr/bin/chromium")
+    ap.add_argument("--layout", default=os.path.join(ROOT, "assets/foxglove-layout.json"),
+                    help="the layout to import (default: the shipped one)")
+    ap.add_argument("--only", choices=["spark", "basic", "live"], action="append",
+                    help="run only these cases (repeatable; default: all)")
     args = ap.parse_args()
     os.makedirs(args.out, exist_ok=True)
-    layout = open(os.path.join(ROOT, "assets/foxglove-layout.json")).read()
+    layout = open(args.layout).read()
+    only = set(args.only or ["spark", "basic", "live"])
     rec = tempfile.mkdtemp(prefix="viewer-check-")
     for c in ("spark", "basic"):
         record(args.bin, c, os.path.join(rec, f"{c}.mcap"))
@@ -280,6 +285,8 @@ def main():
             args=["--use-angle=swiftshader", "--enable-unsafe-swiftshader", "--ignore-gpu-blocklist"],
         )
         for c in ("spark", "basic"):
+            if c not in only:
+                continue
             print(f"{c}: {rec}/{c}.mcap")
             v = Viewer(browser, base, layout, args.out, c)
             try:
@@ -304,6 +311,10 @@ def main():
                 print(f"  FAIL {e}")
                 failures.append(str(e))
         # Live: a spark run streamed at 5x real time; the viewer connects as its users do.
+        if "live" not in only:
+            browser.close()
+            server.shutdown()
+            sys.exit(1 if failures else 0)
         print("live: run --controller spark --ticks 100000 --live 127.0.0.1:0 --speed 5")
         live = subprocess.Popen(
             [args.bin, "run", "--arena", os.path.join(ROOT, "arenas/spark-testing.ron"),
