@@ -76,7 +76,9 @@ fn every_message_decodes_with_its_schema_and_time_never_goes_back() {
             ("protobuf", "foxglove.RawImage") => {
                 let image = RawImage::decode(bytes).unwrap();
                 assert_eq!(image.data.len(), (image.step * image.height) as usize);
-                assert_eq!((image.width, image.height), (16, 16));
+                // 4 x 4 cells of 4 pixels (default scale), one-pixel grey lines between and
+                // around the cells: 4 * 4 + 1.
+                assert_eq!((image.width, image.height), (17, 17));
             }
             ("protobuf", "foxglove.Log") => {
                 let log = Log::decode(bytes).unwrap();
