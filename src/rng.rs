@@ -22,9 +22,19 @@ pub const STREAM_SEARCH: u64 = 5;
 /// Stream of the SPARK sensing neurons' learning draws (7.9): its own concern, so that
 /// exploration and CNN noise keep their draws when the afferent learning changes.
 pub const STREAM_SPARK_SENSING: u64 = 12;
+/// Stream of the distance rays' Gaussian range noise (`noise.range_sigma`, `sim::noise`).
+pub const STREAM_RANGE_NOISE: u64 = 13;
+/// Stream of the distance rays' dropout draws (`noise.dropout`).
+pub const STREAM_DROPOUT: u64 = 14;
+/// Stream of the heading noise on each turn (`noise.turn_sigma`).
+pub const STREAM_TURN_NOISE: u64 = 15;
+/// Stream of the length noise on each step (`noise.step_sigma`).
+pub const STREAM_STEP_NOISE: u64 = 16;
+/// Stream of `arena generate`'s layout draws.
+pub const STREAM_ARENA_LAYOUT: u64 = 17;
 
 /// Every stream, with its name.
-pub const STREAMS: [(&str, u64); 7] = [
+pub const STREAMS: [(&str, u64); 12] = [
     ("trials", STREAM_TRIALS),
     ("targets", STREAM_TARGETS),
     ("controller", STREAM_CONTROLLER),
@@ -32,6 +42,11 @@ pub const STREAMS: [(&str, u64); 7] = [
     ("sensing", STREAM_SENSING),
     ("search", STREAM_SEARCH),
     ("spark_sensing", STREAM_SPARK_SENSING),
+    ("range_noise", STREAM_RANGE_NOISE),
+    ("dropout", STREAM_DROPOUT),
+    ("turn_noise", STREAM_TURN_NOISE),
+    ("step_noise", STREAM_STEP_NOISE),
+    ("arena_layout", STREAM_ARENA_LAYOUT),
 ];
 
 /// The ChaCha8 generator for one concern: key from `seed`, stream number `stream`

@@ -25,6 +25,7 @@ macro_rules! out {
     };
 }
 
+pub mod arena;
 pub mod arenas;
 pub mod experiment;
 pub mod inspect;
@@ -81,6 +82,10 @@ pub enum Command {
     /// The built-in arenas: what each is for and which experiment uses it; `show NAME` prints
     /// one's RON to copy and edit.
     Arenas(arenas::ArenasArgs),
+    /// Generated arenas: `arena generate --seed S --out FILE.ron` writes a seeded arena with
+    /// every target reachable.
+    #[command(subcommand)]
+    Arena(arena::ArenaCommand),
 }
 
 /// Run the parsed command line.
@@ -101,6 +106,7 @@ pub fn dispatch(cli: Cli) -> Result<()> {
         Command::Merge(args) => merge::run(args),
         Command::Regress(args) => regress::run(args),
         Command::Arenas(args) => arenas::run(args),
+        Command::Arena(cmd) => arena::run(cmd),
     };
     // The work's own error first; else whether everything it printed reached stdout.
     done.and_then(|()| stdout_result())

@@ -29,6 +29,8 @@ Examples:
                                           # ws://127.0.0.1:8765 (assets/FOXGLOVE.md)
   spark-rover run --arena arenas/representation-unknown.ron --controller representation \\
       --load-brain brain.ron --frozen --context off   # a learned brain without its memory
+  spark-rover run --arena arenas/spark-testing.ron --controller basic --targets 10 \\
+      --sensor-noise 0.05 --actuation-noise 0.05      # noisy rays, slipping wheels
 
 Without --ticks or --targets the episode runs 10000 ticks. With --targets the episode is capped
 at 1000000 ticks. The trace has one JSON object per tick (pandas: read_json(path, lines=True)).
@@ -88,6 +90,8 @@ pub struct RunArgs {
     /// representation only: switch the contextual layer (memory block, §7.3.5) off.
     #[arg(long)]
     pub no_context: bool,
+    #[command(flatten)]
+    pub noise: super::arena::NoiseArgs,
 }
 
 /// `--context on|off`.
@@ -193,7 +197,8 @@ pub fn run(args: RunArgs) -> Result<()> {
         _ => return Err(Error::InvalidParam("no controller".into())),
     };
     debug_assert!(CONTROLLERS.contains(&controller.name()));
-    let arena = Arena::load(&args.arena)?;
+    let mut arena = Arena::load(&args.arena)?;
+    args.noise.apply(&mut arena);
     let mut world = World::new(&arena, args.seed)?;
     // Open every output before the episode runs, so a bad path fails before any work.
     let mut trace = args

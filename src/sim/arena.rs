@@ -13,6 +13,7 @@ use serde::{Deserialize, Serialize};
 
 use super::ArenaError;
 
+pub mod generate;
 mod shape;
 mod suite;
 
@@ -51,6 +52,10 @@ pub struct Arena {
     /// The rover's sensor suite: a preset with optional overrides.
     #[serde(default)]
     pub sensors: SensorSuiteSpec,
+    /// Sensor and actuation noise (`sim::noise`): `noise: (range_sigma: 0.05, dropout: 0.01,
+    /// turn_sigma: 0.05, step_sigma: 0.05)`, every field optional; default none.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub noise: Option<super::noise::NoiseSpec>,
 }
 
 fn default_border_thickness_px() -> f32 {
@@ -538,6 +543,9 @@ impl Arena {
         }
         if let Err(mut more) = self.sensors.resolve() {
             p.append(&mut more);
+        }
+        if let Some(noise) = &self.noise {
+            p.extend(noise.problems());
         }
         p
     }

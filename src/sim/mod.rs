@@ -11,6 +11,7 @@
 use std::path::PathBuf;
 
 mod arena;
+pub mod noise;
 mod sensors;
 mod world;
 
@@ -29,6 +30,10 @@ pub use world::{
 };
 
 pub use crate::rng::{rng_stream, STREAM_CNN_INIT, STREAM_CONTROLLER, STREAM_TARGETS};
+// Issue 29: noise and generated arenas.
+pub use crate::rng::STREAM_ARENA_LAYOUT;
+pub use arena::generate::{self, ArenaKind, GenerateParams};
+pub use noise::NoiseSpec;
 
 /// An arena file that cannot be read, does not parse, or makes no sense.
 #[derive(Debug, thiserror::Error)]

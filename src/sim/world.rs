@@ -27,8 +27,8 @@ use rapier2d::prelude::*;
 
 use super::arena::{Arena, TargetRule};
 use super::sensors::{
-    angle_reading, bearing_rad, read_distance_sensor, scale_distance, wrap_angle_rad, AngleReading,
-    Observation, RoverPose, SensorSuite, TargetRangeReading,
+    angle_reading, bearing_rad, scale_distance, wrap_angle_rad, AngleReading, Observation,
+    RoverPose, SensorSuite, TargetRangeReading,
 };
 use super::{rng_stream, ArenaError, STREAM_TARGETS};
 
@@ -106,6 +106,8 @@ pub struct World {
     collisions_since_target: u64,
     targets_found: u64,
     obs: Observation,
+    /// Sensor and actuation noise (`sim::noise`), none without the arena's `noise` section.
+    noise: Option<super::noise::NoiseState>,
 }
 
 impl World {
@@ -226,6 +228,7 @@ impl World {
             collisions_since_target: 0,
             targets_found: 0,
             obs: Observation::default(),
+            noise: super::noise::NoiseState::new(arena.noise.as_ref(), seed),
         };
         world.update_observation();
         Ok(world)
@@ -325,6 +328,7 @@ impl World {
     /// targets, refresh the observation.
     pub fn step(&mut self, cmd: &Command) -> StepOutcome {
         let cmd = self.clamp_command(cmd);
+        let cmd = super::noise::perturb_command(self.noise.as_mut(), cmd);
         self.heading_rad = wrap_angle_rad(self.heading_rad + cmd.turn_rad);
         // Substeps no longer than max_substep_px nor half the rover's radius, at most
         // MAX_SUBSTEPS (a 10 px step of a 1 px rover takes 20).
@@ -512,7 +516,8 @@ impl World {
         let query = self.physics.query_pipeline_with_filter(filter);
         self.obs.distance.clear();
         for spec in &self.suite.distance {
-            self.obs.distance.push(read_distance_sensor(
+            self.obs.distance.push(super::noise::read_distance(
+                self.noise.as_mut(),
                 &query,
                 centre,
                 heading,

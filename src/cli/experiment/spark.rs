@@ -30,6 +30,7 @@ Examples:
   spark-rover experiment spark --seeds 8 --load-brain brain.ron --max-actions 0
   spark-rover experiment spark --seed 1 --record-dir recordings/
   spark-rover experiment spark --seed 1 --live --speed 20   # watch seed 1 learn in Foxglove
+  spark-rover experiment spark --seeds 2 --sensor-noise 0.05 --actuation-noise 0.05 --json
 
 --seeds N runs seeds 1..=N (without --seed or --seeds: seed 1), in parallel; a progress bar
 shows on a terminal (never with --json). --out writes fig_7_20_modulation.png,
@@ -127,6 +128,9 @@ pub struct SparkArgs {
     pub json: bool,
     #[command(flatten)]
     pub output: super::OutputArgs,
+    /// Noise in both arenas (learning and tests), over each arena's own `noise` section.
+    #[command(flatten)]
+    pub noise: crate::cli::arena::NoiseArgs,
 }
 
 /// Print a report as a table.
@@ -222,6 +226,9 @@ pub fn execute(args: SparkArgs) -> Result<super::Outcome<SparkReport>> {
         learning: Arena::load(&args.learning_arena)?,
         testing: Arena::load(&args.testing_arena)?,
     };
+    let mut arenas = arenas;
+    args.noise.apply(&mut arenas.learning);
+    args.noise.apply(&mut arenas.testing);
     let figures = match &args.out {
         Some(dir) => {
             crate::cli::prepare_dir(dir)?;
