@@ -104,4 +104,65 @@ fn control_tick(c: &mut Criterion) {
 }
 
 criterion_group!(benches, control_tick);
-criterion_main!(benches);
+
+/// Issue 29: what noise costs a world tick. The same 1000 commands (from a `random` episode on
+/// spark-testing) stepped through a fresh world without noise, with sensor noise (range noise
+/// and dropout on all 15 rays) and with every noise (also turn and step slip); only the steps
+/// are timed (`iter_custom`), a new world every 1000 ticks.
+fn noise_tick(c: &mut Criterion) {
+    use spark_rover::sim::{Command, NoiseSpec};
+    use std::time::{Duration, Instant};
+    let clean = arena();
+    let mut world = World::new(&clean, 1).unwrap();
+    let mut random = controller_by_name("random", 1).unwrap();
+    let cmds: Vec<Command> = (0..1000)
+        .map(|_| {
+            let cmd = random.act(world.observation());
+            world.step(&cmd);
+            cmd
+        })
+        .collect();
+    let with = |noise: NoiseSpec| Arena {
+        noise: Some(noise),
+        ..clean.clone()
+    };
+    let sensor = with(NoiseSpec {
+        range_sigma: 0.05,
+        dropout: 0.01,
+        ..NoiseSpec::default()
+    });
+    let all = with(NoiseSpec {
+        range_sigma: 0.05,
+        dropout: 0.01,
+        turn_sigma: 0.05,
+        step_sigma: 0.05,
+    });
+    let mut g = c.benchmark_group("noise");
+    for (name, a) in [
+        ("tick_clean", &clean),
+        ("tick_sensor_noise", &sensor),
+        ("tick_all_noise", &all),
+    ] {
+        g.bench_function(name, |b| {
+            b.iter_custom(|iters| {
+                let mut total = Duration::ZERO;
+                let mut done = 0u64;
+                while done < iters {
+                    let mut w = World::new(a, 1).unwrap();
+                    let n = (iters - done).min(cmds.len() as u64) as usize;
+                    let t = Instant::now();
+                    for cmd in &cmds[..n] {
+                        black_box(w.step(cmd));
+                    }
+                    total += t.elapsed();
+                    done += n as u64;
+                }
+                total
+            })
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(noise_benches, noise_tick);
+criterion_main!(benches, noise_benches);

@@ -196,9 +196,14 @@ pub fn read_distance(
         if dropped {
             continue;
         }
+        // Only a hit nearer than `best` after its noise matters: toi − r + σz < best.
+        let reach = (best + rover_radius_px - sigma_px * z).min(max_toi);
+        if reach <= 0.0 {
+            continue;
+        }
         let (s, c) = (heading_rad + spec.angle_rad + offset).sin_cos();
         let ray = Ray::new(centre, Vector::new(c, s));
-        if let Some((handle, toi)) = query.cast_ray(&ray, max_toi, true) {
+        if let Some((handle, toi)) = query.cast_ray(&ray, reach, true) {
             let d = (toi - rover_radius_px + sigma_px * z).clamp(0.0, spec.range_px);
             if d < best {
                 best = d;
