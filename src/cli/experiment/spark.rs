@@ -149,43 +149,7 @@ pub fn run(args: SparkArgs) -> Result<()> {
 /// [`super::Outcome::to_json`] gives its `--json`).
 pub fn execute(args: SparkArgs) -> Result<super::Outcome<SparkReport>> {
     let seeds = args.seeds.resolve(DEFAULT_SEEDS)?;
-    let mut params = SparkProtocolParams {
-        max_targets: args.max_targets,
-        test_every_actions: args.test_every,
-        max_learning_actions: args.max_actions,
-        ..SparkProtocolParams::default()
-    };
-    params.spark.reward.c_front = args.c_front;
-    params.spark.reward.c_side = args.c_side;
-    params.spark.action.eta_a = args.eta_a;
-    if args.earlier_readings {
-        params.apply_issue5_readings();
-    }
-    if let Some(f) = args.failure {
-        params.spark.action.failure = f;
-    }
-    if let Some(u) = args.drf_unit {
-        params.spark.drf_unit = u;
-    }
-    if let Some(step) = args.step {
-        params.spark.behaviours.step_px = step;
-    }
-    if let Some(c) = args.contact {
-        params.world.contact = c;
-    }
-    if let Some(c) = args.collisions {
-        params.world.collisions = c;
-    }
-    if let Some(l) = args.behaviour_limit {
-        params.spark.behaviours.limit = l;
-    }
-    if let Some(r) = args.random {
-        params.random = r;
-    }
-    if let Some(c) = args.capped_target {
-        params.capped_target = c;
-    }
-    params.validate()?;
+    let params = protocol_params(&args)?;
     // Every output checked before any work (crate::output).
     let figure_paths = args
         .out
@@ -299,6 +263,48 @@ pub fn execute(args: SparkArgs) -> Result<super::Outcome<SparkReport>> {
         interrupted: false,
         shard_message,
     })
+}
+
+/// The protocol's constants from the command line, validated.
+pub(crate) fn protocol_params(args: &SparkArgs) -> Result<SparkProtocolParams> {
+    let mut params = SparkProtocolParams {
+        max_targets: args.max_targets,
+        test_every_actions: args.test_every,
+        max_learning_actions: args.max_actions,
+        ..SparkProtocolParams::default()
+    };
+    params.spark.reward.c_front = args.c_front;
+    params.spark.reward.c_side = args.c_side;
+    params.spark.action.eta_a = args.eta_a;
+    if args.earlier_readings {
+        params.apply_issue5_readings();
+    }
+    if let Some(f) = args.failure {
+        params.spark.action.failure = f;
+    }
+    if let Some(u) = args.drf_unit {
+        params.spark.drf_unit = u;
+    }
+    if let Some(step) = args.step {
+        params.spark.behaviours.step_px = step;
+    }
+    if let Some(c) = args.contact {
+        params.world.contact = c;
+    }
+    if let Some(c) = args.collisions {
+        params.world.collisions = c;
+    }
+    if let Some(l) = args.behaviour_limit {
+        params.spark.behaviours.limit = l;
+    }
+    if let Some(r) = args.random {
+        params.random = r;
+    }
+    if let Some(c) = args.capped_target {
+        params.capped_target = c;
+    }
+    params.validate()?;
+    Ok(params)
 }
 
 fn print_table(r: &SparkReport) {
