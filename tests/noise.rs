@@ -256,3 +256,70 @@ fn experiment_spark_with_noise_is_deterministic_and_zero_noise_is_noiseless() {
         clean
     );
 }
+
+/// `experiment spark --noise-sweep` (short protocol, 2 seeds): the same JSON twice; six
+/// conditions and the generated arenas; the no-noise row is Table 7.3's final tests of the
+/// same seeds (the same brains, the same fresh test worlds); "learned wins" follows the
+/// intervals.
+#[test]
+fn the_noise_sweep_is_deterministic_and_its_clean_row_is_table_7_3() {
+    let run = |extra: &[&str]| {
+        let mut v = json_of(
+            bin()
+                .args(["experiment", "spark", "--seeds", "2", "--json"])
+                .args(short_spark_protocol())
+                .args(extra),
+        );
+        without_timings(&mut v);
+        v
+    };
+    let sweep = run(&["--noise-sweep"]);
+    assert_eq!(sweep, run(&["--noise-sweep"]));
+    let rows = sweep["rows"].as_array().unwrap();
+    let conditions: Vec<(f64, f64)> = rows
+        .iter()
+        .map(|r| {
+            let c = &r["condition"];
+            (
+                c["sensor_noise"].as_f64().unwrap(),
+                c["actuation_noise"].as_f64().unwrap(),
+            )
+        })
+        .collect();
+    let round = |v: f64| (v * 100.0).round() / 100.0;
+    let conditions: Vec<(f64, f64)> = conditions
+        .into_iter()
+        .map(|(s, a)| (round(s), round(a)))
+        .collect();
+    assert_eq!(
+        conditions,
+        vec![
+            (0.0, 0.0),
+            (0.05, 0.0),
+            (0.1, 0.0),
+            (0.2, 0.0),
+            (0.0, 0.05),
+            (0.0, 0.1)
+        ]
+    );
+    let table = run(&[]);
+    for (i, seed) in table["per_seed"].as_array().unwrap().iter().enumerate() {
+        let clean = &sweep["per_seed"][i]["noisy"][0];
+        for (k, mix) in ["fixed", "random", "learned"].iter().enumerate() {
+            assert_eq!(clean[k], seed[mix], "seed {i} {mix}");
+        }
+    }
+    for r in rows.iter().chain([&sweep["generated"]]) {
+        let t = &r["table"];
+        let hi = |m: &str| {
+            t[m]["actions"]["mean"].as_f64().unwrap() + t[m]["actions"]["ci95"].as_f64().unwrap()
+        };
+        let lo = |m: &str| {
+            t[m]["actions"]["mean"].as_f64().unwrap() - t[m]["actions"]["ci95"].as_f64().unwrap()
+        };
+        let wins = hi("learned") < lo("fixed") && hi("learned") < lo("random");
+        assert_eq!(r["learned_wins"].as_bool().unwrap(), wins);
+    }
+    // Noise changes the tests: some noisy row differs from the clean one.
+    assert!(rows[1..].iter().any(|r| r["table"] != rows[0]["table"]));
+}

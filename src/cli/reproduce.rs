@@ -66,7 +66,7 @@ pub fn run(args: ReproduceArgs) -> Result<()> {
     let out = staged.path();
     // A bar on a terminal, a line per section and at least every 10 s on a pipe; the same
     // section numbers in both (crate::cli::progress).
-    let bar = super::progress::Progress::staged(7);
+    let bar = super::progress::Progress::staged(8);
     let mut report = Report {
         preamble: budget.preamble(),
         ..Report::default()
@@ -109,13 +109,35 @@ pub fn run(args: ReproduceArgs) -> Result<()> {
     stop_if_interrupted()?;
     bar.stage(6, "Table 7.3 (SPARK)");
     let spark = chapter::spark(budget)?;
+    // Every seed's learned brain and the arenas, for the robustness section (issue 29).
+    let spark_brains: Vec<_> = spark
+        .report
+        .per_seed
+        .iter()
+        .filter_map(|s| s.brain.clone())
+        .collect();
+    let spark_arenas = spark.arenas.clone();
     let paths = plot::spark::FigurePaths::in_dir(out);
     plot::spark::draw_all(&paths, &spark.report, &spark.arenas.testing)?;
     let (section, spark_brain) = spark.section(existing(out, &plot::spark::FIGURES));
     report.sections.push(section);
     bar.inc(1);
     stop_if_interrupted()?;
-    bar.stage(7, "recordings");
+    bar.stage(7, "robustness (noise, generated arenas)");
+    // Tests only (the brains learned above): the protocol's default test constants.
+    let robust = chapter::robustness(
+        budget,
+        &spark_arenas,
+        &crate::experiment::spark::SparkProtocolParams::default(),
+        &spark_brains,
+    )?;
+    plot::robustness::draw(&out.join(plot::robustness::FIGURE.0), &robust.report)?;
+    report
+        .sections
+        .push(robust.section(existing(out, &[plot::robustness::FIGURE])));
+    bar.inc(1);
+    stop_if_interrupted()?;
+    bar.stage(8, "recordings");
     let recordings = chapter::record_episodes(out, repr_brain, spark_brain)?;
     report.preamble.push(chapter::recordings_line(&recordings));
     bar.finish();

@@ -430,6 +430,7 @@ fn obstacle_outline(shape: &crate::sim::ObstacleShape) -> Vec<(f64, f64)> {
 
 pub mod chapter;
 pub mod repr;
+pub mod robustness;
 pub mod spark;
 
 pub use repr::{actions_map, new_patterns_per_interval, sensing_neurons, trajectory};

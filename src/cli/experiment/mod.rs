@@ -8,6 +8,7 @@ use crate::error::{Error, Result};
 use crate::experiment::sweep::{SeedRange, Shard, ShardOf};
 
 pub mod representation;
+pub mod robustness;
 pub mod spark;
 
 pub use representation::RepresentationArgs;

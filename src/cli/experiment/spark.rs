@@ -31,6 +31,7 @@ Examples:
   spark-rover experiment spark --seed 1 --record-dir recordings/
   spark-rover experiment spark --seed 1 --live --speed 20   # watch seed 1 learn in Foxglove
   spark-rover experiment spark --seeds 2 --sensor-noise 0.05 --actuation-noise 0.05 --json
+  spark-rover experiment spark --noise-sweep --out figs/   # the robustness table, 16 seeds
 
 --seeds N runs seeds 1..=N (without --seed or --seeds: seed 1), in parallel; a progress bar
 shows on a terminal (never with --json). --out writes fig_7_20_modulation.png,
@@ -131,6 +132,11 @@ pub struct SparkArgs {
     /// Noise in both arenas (learning and tests), over each arena's own `noise` section.
     #[command(flatten)]
     pub noise: crate::cli::arena::NoiseArgs,
+    /// The robustness table instead of Table 7.3: each seed learns once, clean, then fixed,
+    /// random and learned are tested at sensor noise 0, 5, 10, 20 %, actuation noise 5, 10 %
+    /// and on the generated arena of the seed [default seeds: 1..=16].
+    #[arg(long, conflicts_with_all = ["sensor_noise", "actuation_noise", "shard", "save_brain", "record_dir", "live"])]
+    pub noise_sweep: bool,
 }
 
 /// Print a report as a table.
@@ -140,6 +146,9 @@ pub fn print_report(r: &SparkReport) {
 
 /// Run the experiment and print its report (a table, or JSON with `--json`).
 pub fn run(args: SparkArgs) -> Result<()> {
+    if args.noise_sweep {
+        return super::robustness::run(args);
+    }
     let json = args.json;
     execute(args)?.print(json, print_table)
 }

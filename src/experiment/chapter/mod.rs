@@ -10,10 +10,12 @@ use std::path::{Path, PathBuf};
 use crate::error::{Error, Result};
 
 mod recordings;
+mod robustness;
 mod tables;
 mod turing;
 
 pub use recordings::{record_episodes, recordings_line};
+pub use robustness::{robustness, RobustnessRun};
 pub use tables::{representation, spark, ReprRun, SparkRun};
 pub use turing::{basins, modes, subsets, table_7_1, Basins, GammaModes, Modes, Subsets};
 

@@ -129,7 +129,7 @@ pub struct SeedRun {
     /// Fig. 7.20: modulations of the last `record_actions` actions (when recorded).
     #[serde(skip)]
     pub last_modulations: Vec<ModulationSample>,
-    /// The learned brain.
+    /// The learned brain (every seed's: the robustness sweep tests each one).
     #[serde(skip)]
     pub brain: Option<SparkBrain>,
 }
@@ -345,6 +345,6 @@ pub fn run_seed_from(
         learned,
         first_modulations: first,
         last_modulations: last.into_iter().collect(),
-        brain: record.then_some(brain),
+        brain: Some(brain),
     })
 }

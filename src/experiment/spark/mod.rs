@@ -19,6 +19,7 @@
 mod learning;
 mod readings;
 mod report;
+pub mod robustness;
 mod testing;
 #[cfg(test)]
 mod tests;

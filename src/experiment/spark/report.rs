@@ -18,7 +18,7 @@ pub struct TableCell {
 }
 
 impl TableCell {
-    fn of<'a>(tests: impl Iterator<Item = &'a TestOutcome> + Clone) -> Self {
+    pub(super) fn of<'a>(tests: impl Iterator<Item = &'a TestOutcome> + Clone) -> Self {
         let a: Vec<f64> = tests.clone().map(|t| t.actions_per_target).collect();
         let c: Vec<f64> = tests.clone().map(|t| t.collisions_per_target).collect();
         Self {
