@@ -51,10 +51,15 @@ fn piped_reproduce_numbers_every_section() {
             .args(["reproduce", "--quick", "--out"])
             .arg(dir.path().join("r")),
     );
-    for (k, name) in [(1, "Turing analysis"), (5, "Table 7.2"), (7, "recordings")] {
+    for (k, name) in [
+        (1, "Turing analysis"),
+        (5, "Table 7.2"),
+        (7, "robustness"),
+        (8, "recordings"),
+    ] {
         assert!(
-            err.contains(&format!("s] {k}/7 {name}")),
-            "no {k}/7 {name}: {err}"
+            err.contains(&format!("s] {k}/8 {name}")),
+            "no {k}/8 {name}: {err}"
         );
     }
     assert!(err.trim_end().ends_with("done"), "{err}");

@@ -241,7 +241,7 @@ fn every_figure_of_the_report_has_its_own_alt_text() {
     for line in md.lines().filter(|l| l.starts_with("![")) {
         let file = &line[line.find("](").unwrap() + 2..line.len() - 1];
         assert!(
-            file.starts_with("fig_7_") || file == "test_curve.png",
+            file.starts_with("fig_7_") || file == "test_curve.png" || file == "robustness.png",
             "{file}"
         );
     }
