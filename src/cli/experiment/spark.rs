@@ -30,6 +30,8 @@ Examples:
   spark-rover experiment spark --seeds 8 --load-brain brain.ron --max-actions 0
   spark-rover experiment spark --seed 1 --record-dir recordings/
   spark-rover experiment spark --seed 1 --live --speed 20   # watch seed 1 learn in Foxglove
+  spark-rover experiment spark --seeds 2 --sensor-noise 0.05 --actuation-noise 0.05 --json
+  spark-rover experiment spark --noise-sweep --out figs/   # the robustness table, 16 seeds
 
 --seeds N runs seeds 1..=N (without --seed or --seeds: seed 1), in parallel; a progress bar
 shows on a terminal (never with --json). --out writes fig_7_20_modulation.png,
@@ -127,6 +129,14 @@ pub struct SparkArgs {
     pub json: bool,
     #[command(flatten)]
     pub output: super::OutputArgs,
+    /// Noise in both arenas (learning and tests), over each arena's own `noise` section.
+    #[command(flatten)]
+    pub noise: crate::cli::arena::NoiseArgs,
+    /// The robustness table instead of Table 7.3: each seed learns once, clean, then fixed,
+    /// random and learned are tested at sensor noise 0, 5, 10, 20 %, actuation noise 5, 10 %
+    /// and on the generated arena of the seed [default seeds: 1..=16].
+    #[arg(long, conflicts_with_all = ["sensor_noise", "actuation_noise", "shard", "save_brain", "record_dir", "live"])]
+    pub noise_sweep: bool,
 }
 
 /// Print a report as a table.
@@ -136,6 +146,9 @@ pub fn print_report(r: &SparkReport) {
 
 /// Run the experiment and print its report (a table, or JSON with `--json`).
 pub fn run(args: SparkArgs) -> Result<()> {
+    if args.noise_sweep {
+        return super::robustness::run(args);
+    }
     let json = args.json;
     execute(args)?.print(json, print_table)
 }
@@ -145,43 +158,7 @@ pub fn run(args: SparkArgs) -> Result<()> {
 /// [`super::Outcome::to_json`] gives its `--json`).
 pub fn execute(args: SparkArgs) -> Result<super::Outcome<SparkReport>> {
     let seeds = args.seeds.resolve(DEFAULT_SEEDS)?;
-    let mut params = SparkProtocolParams {
-        max_targets: args.max_targets,
-        test_every_actions: args.test_every,
-        max_learning_actions: args.max_actions,
-        ..SparkProtocolParams::default()
-    };
-    params.spark.reward.c_front = args.c_front;
-    params.spark.reward.c_side = args.c_side;
-    params.spark.action.eta_a = args.eta_a;
-    if args.earlier_readings {
-        params.apply_issue5_readings();
-    }
-    if let Some(f) = args.failure {
-        params.spark.action.failure = f;
-    }
-    if let Some(u) = args.drf_unit {
-        params.spark.drf_unit = u;
-    }
-    if let Some(step) = args.step {
-        params.spark.behaviours.step_px = step;
-    }
-    if let Some(c) = args.contact {
-        params.world.contact = c;
-    }
-    if let Some(c) = args.collisions {
-        params.world.collisions = c;
-    }
-    if let Some(l) = args.behaviour_limit {
-        params.spark.behaviours.limit = l;
-    }
-    if let Some(r) = args.random {
-        params.random = r;
-    }
-    if let Some(c) = args.capped_target {
-        params.capped_target = c;
-    }
-    params.validate()?;
+    let params = protocol_params(&args)?;
     // Every output checked before any work (crate::output).
     let figure_paths = args
         .out
@@ -222,6 +199,9 @@ pub fn execute(args: SparkArgs) -> Result<super::Outcome<SparkReport>> {
         learning: Arena::load(&args.learning_arena)?,
         testing: Arena::load(&args.testing_arena)?,
     };
+    let mut arenas = arenas;
+    args.noise.apply(&mut arenas.learning);
+    args.noise.apply(&mut arenas.testing);
     let figures = match &args.out {
         Some(dir) => {
             crate::cli::prepare_dir(dir)?;
@@ -292,6 +272,48 @@ pub fn execute(args: SparkArgs) -> Result<super::Outcome<SparkReport>> {
         interrupted: false,
         shard_message,
     })
+}
+
+/// The protocol's constants from the command line, validated.
+pub(crate) fn protocol_params(args: &SparkArgs) -> Result<SparkProtocolParams> {
+    let mut params = SparkProtocolParams {
+        max_targets: args.max_targets,
+        test_every_actions: args.test_every,
+        max_learning_actions: args.max_actions,
+        ..SparkProtocolParams::default()
+    };
+    params.spark.reward.c_front = args.c_front;
+    params.spark.reward.c_side = args.c_side;
+    params.spark.action.eta_a = args.eta_a;
+    if args.earlier_readings {
+        params.apply_issue5_readings();
+    }
+    if let Some(f) = args.failure {
+        params.spark.action.failure = f;
+    }
+    if let Some(u) = args.drf_unit {
+        params.spark.drf_unit = u;
+    }
+    if let Some(step) = args.step {
+        params.spark.behaviours.step_px = step;
+    }
+    if let Some(c) = args.contact {
+        params.world.contact = c;
+    }
+    if let Some(c) = args.collisions {
+        params.world.collisions = c;
+    }
+    if let Some(l) = args.behaviour_limit {
+        params.spark.behaviours.limit = l;
+    }
+    if let Some(r) = args.random {
+        params.random = r;
+    }
+    if let Some(c) = args.capped_target {
+        params.capped_target = c;
+    }
+    params.validate()?;
+    Ok(params)
 }
 
 fn print_table(r: &SparkReport) {
