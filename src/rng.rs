@@ -19,18 +19,22 @@ pub const STREAM_CNN_INIT: u64 = 3;
 pub const STREAM_SENSING: u64 = 4;
 /// Stream of the representation layer's random search with no target visible (§7.3.1).
 pub const STREAM_SEARCH: u64 = 5;
+/// Stream of the representation layer's test-phase random actions: the escape on DRF ≤ 0
+/// (`TestEscape::RandomOnDrf`) and the placebo arm's replacement of the memory's actions.
+pub const STREAM_REPR_TEST_RANDOM: u64 = 6;
 /// Stream of the SPARK sensing neurons' learning draws (7.9): its own concern, so that
 /// exploration and CNN noise keep their draws when the afferent learning changes.
 pub const STREAM_SPARK_SENSING: u64 = 12;
 
 /// Every stream, with its name.
-pub const STREAMS: [(&str, u64); 7] = [
+pub const STREAMS: [(&str, u64); 8] = [
     ("trials", STREAM_TRIALS),
     ("targets", STREAM_TARGETS),
     ("controller", STREAM_CONTROLLER),
     ("cnn_init", STREAM_CNN_INIT),
     ("sensing", STREAM_SENSING),
     ("search", STREAM_SEARCH),
+    ("repr_test_random", STREAM_REPR_TEST_RANDOM),
     ("spark_sensing", STREAM_SPARK_SENSING),
 ];
 

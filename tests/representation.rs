@@ -1,12 +1,13 @@
 //! The representation layer end to end (§7.4): a short fixed-seed learning run lowers the rate
-//! of new patterns; learning is deterministic; the experiment's JSON has the issue's shape; the
-//! contextual layer lowers phase-3 Nsteps in the gated unknown arena (Table 7.2).
+//! of new patterns; learning is deterministic; the experiment's JSON has its shape (with the
+//! paired context comparison and its placebo); the comparison's machinery claims nothing for
+//! the placebo and claims an injected effect.
 
 use std::path::PathBuf;
 mod common;
 
 use spark_rover::control::{Controller, ReprMode, RepresentationBrain, RepresentationController};
-use spark_rover::experiment::representation::{learn, run_seeds, ReprArenas, ReprExperimentParams};
+use spark_rover::experiment::representation::{learn, ReprExperimentParams};
 use spark_rover::sim::{Arena, World};
 
 fn arena(name: &str) -> Arena {
@@ -144,6 +145,11 @@ fn experiment_json_has_the_issue_shape() {
         2
     );
     assert!(v["basins"]["before"].is_number() && v["basins"]["after"].is_number());
+    let c = &v["context_effect"];
+    assert!(c["paired_context"]["paired_nsteps"]["diff"]["mean"].is_number());
+    assert!(c["placebo"]["paired_nsteps"]["diff"]["ci95"].is_number());
+    assert!(c["verdict"]["claimed"].is_boolean());
+    assert!(v["per_seed"][0]["phase3_placebo"]["nsteps"].is_number());
     // One brain per seed; it loads back and tests without relearning.
     let b0 = dir.path().join("b-seed1.ron");
     assert!(RepresentationBrain::load(&b0).is_ok());
@@ -197,47 +203,75 @@ fn experiment_json_has_the_issue_shape() {
     assert_eq!(out.status.code(), Some(2));
 }
 
-/// Table 7.2's main claim, "such a layer causes a large improvement in the phase 3": over the
-/// experiment's first eight seeds (`experiment representation --seeds 8`, each learning the
-/// full 1000 cycles), phase 3 in the gated unknown arena takes fewer steps with the contextual
-/// layer than without, in most seeds and on average.
-///
-/// Ignored, not weakened: it held before main's no-sliding world (5f2e1d6, then seeds 0–7:
-/// 7 of 8 seeds, 326.7 → 204.5, 14 s) and does not on top of it (seeds 1–16: 10 of 16,
-/// 786.7 → 761.3), nor in that sliding world over seeds 1–16 (`--contact slide`: 9 of 16,
-/// 402.2 → 433.3), see docs/table-7-2.md. Run it with
-/// `cargo test --release --test representation -- --ignored context_lowers`.
+/// The machinery of the context comparison, on one fixed brain: the placebo arm (random actions
+/// where the contextual layer would act) against the run without context gives a paired CI that
+/// contains 0, so the placebo claims nothing; a synthetic effect injected into the same runs
+/// (every cycle of the arm 30 % shorter) is claimed, with the real placebo as its control.
 #[test]
-#[ignore = "issue 13: the context effect does not hold, with or without sliding (docs/table-7-2.md)"]
-fn context_lowers_phase_3_nsteps_in_the_gated_arena() {
-    const SEEDS: u64 = 8;
-    let params = ReprExperimentParams::default();
-    let arenas = ReprArenas {
-        learning: arena("representation-learning.ron"),
-        unknown: arena("representation-unknown.ron"),
-        record: None,
+fn the_placebo_claims_nothing_and_an_injected_effect_is_claimed() {
+    use spark_rover::experiment::representation::{
+        test_arm, ContextComparison, CycleLog, PhaseRun, TestArm,
     };
-    let seeds: Vec<u64> = (1..=SEEDS).collect();
-    let results = run_seeds(&arenas, &params, &seeds, None, &|| {}).unwrap();
-    let pairs: Vec<(f64, f64)> = results
-        .per_seed
+    let params = ReprExperimentParams {
+        learning_cycles: 100,
+        test_cycles: 10,
+        cycle_cap: 1000,
+        ..Default::default()
+    };
+    let (learning, unknown) = (
+        arena("representation-learning.ron"),
+        arena("representation-unknown.ron"),
+    );
+    let (brain, _) = learn(&learning, &params, 1, &|| {}, None).unwrap();
+    let arm = |a: TestArm, seed: u64| {
+        test_arm(&unknown, &brain, a, &params, seed, 0, &|| {}, None).unwrap()
+    };
+    let seeds: Vec<u64> = (1..=8).collect();
+    let none: Vec<PhaseRun> = seeds.iter().map(|&s| arm(TestArm::NoContext, s)).collect();
+    let placebo: Vec<PhaseRun> = seeds.iter().map(|&s| arm(TestArm::Placebo, s)).collect();
+    assert!(
+        placebo.iter().map(|r| r.from_memory).sum::<u64>() > 0,
+        "the placebo never acted"
+    );
+    let of = |arms: &[PhaseRun]| {
+        ContextComparison::of(
+            &(0..seeds.len())
+                .map(|k| (&none[k], &arms[k], Some(&placebo[k])))
+                .collect::<Vec<_>>(),
+        )
+    };
+    let c = of(&placebo);
+    let p = &c.placebo.as_ref().unwrap().paired_nsteps;
+    eprintln!("placebo − none: {p}");
+    assert!(p.contains_zero(), "{p}");
+    assert!(
+        c.verdict.placebo_ci_contains_zero && !c.verdict.claimed,
+        "{c:?}"
+    );
+    // The same runs with a synthetic effect: every cycle 30 % shorter than without context.
+    let shorter: Vec<PhaseRun> = none
         .iter()
-        .map(|r| (r.phase3_no_context.nsteps, r.phase3_context.nsteps))
+        .map(|r| {
+            let cycles: Vec<CycleLog> = r
+                .cycles
+                .iter()
+                .map(|c| CycleLog {
+                    iterations: c.iterations * 7 / 10,
+                    ..*c
+                })
+                .collect();
+            PhaseRun {
+                nsteps: cycles.iter().map(|c| c.iterations as f64).sum::<f64>()
+                    / cycles.len() as f64,
+                cycles,
+                ..r.clone()
+            }
+        })
         .collect();
-    let lower = pairs.iter().filter(|(off, on)| on < off).count();
-    let mean = |f: fn(&(f64, f64)) -> f64| pairs.iter().map(f).sum::<f64>() / pairs.len() as f64;
-    let (off, on) = (mean(|p| p.0), mean(|p| p.1));
-    eprintln!(
-        "phase 3 Nsteps without / with context, per seed: {pairs:.1?}; means {off:.1} / {on:.1}"
-    );
-    assert!(
-        lower >= 6,
-        "context lower in only {lower} of {SEEDS} seeds: {pairs:.1?}"
-    );
-    assert!(
-        on < 0.85 * off,
-        "mean Nsteps {off:.1} without, {on:.1} with context"
-    );
+    let c = of(&shorter);
+    eprintln!("injected − none: {}", c.paired_context.paired_nsteps);
+    assert!(c.verdict.claimed, "{c:?}");
+    assert_eq!(c.paired_context.paired_nsteps.lower, seeds.len());
 }
 
 #[test]

@@ -18,8 +18,8 @@ pub use episode::{
 };
 pub use representation::{
     RandomMotorController, ReprCounters, ReprMode, ReprRewardParams, ReprSensor, ReprStep,
-    RepresentationBrain, RepresentationController, RepresentationParams, SearchStep, STREAM_SEARCH,
-    STREAM_SENSING,
+    RepresentationBrain, RepresentationController, RepresentationParams, SearchStep, TestEscape,
+    STREAM_SEARCH, STREAM_SENSING,
 };
 pub use spark::{
     DrfUnit, SparkBrain, SparkController, SparkParams, SparkStep, SPARK_INPUTS,

@@ -37,8 +37,14 @@ that moved the rover less than 1 px (it stood against a wall or an obstacle); --
 per seed and phase (pinned_search, pinned_driven) beside search, patterns_emerged and
 from_memory (docs/table-7-2.md).
 
+Phase 3 also runs a placebo arm (--no-placebo skips it): the contextual layer acts at the same
+moments but executes random actions. The report compares, seed by seed, phase-3 Nsteps with the
+contextual layer (and with the placebo) against without it: mean difference, 95 % CI, seeds
+lower; the effect is claimed only if that CI lies below 0, the placebo's contains 0 and the
+difference is negative in both halves of the seeds (context_effect in --json).
+
 --record-dir writes, per seed S, representation-learning-representation-seedS.mcap (phase 1),
-representation-{phase2,phase2-context,phase3,phase3-context}-representation-seedS.mcap and
+representation-{phase2,phase2-context,phase3,phase3-context,phase3-placebo}-representation-seedS.mcap and
 representation-baseline-{phase2,phase3}-random-motor-seedS.mcap.
 
 ", crate::output::policy_help!()))]
@@ -110,6 +116,15 @@ pub struct RepresentationArgs {
     /// Bound of the sensing neurons' levels, a number > 0 or `none` (overrides the params).
     #[arg(long, value_name = "B|none", value_parser = parse_bound)]
     pub sensing_bound: Option<SensingBound>,
+    /// After an action that did not raise the reward (DRF ≤ 0), the test phases: none (no
+    /// random action; default) | random-on-drf (the next pattern-driven action is a random one,
+    /// the memory's exempt; docs/table-7-2.md). Overrides the params.
+    #[arg(long, value_enum, value_name = "RULE", hide_possible_values = true)]
+    pub test_escape: Option<crate::control::TestEscape>,
+    /// Skip phase 3's placebo arm (the contextual layer's actions replaced by random ones, the
+    /// control of the context comparison).
+    #[arg(long)]
+    pub no_placebo: bool,
     /// Every target's visibility radius in both arenas, px (default: each arena's own).
     #[arg(long, value_name = "PX", value_parser = parse_radius)]
     pub visibility_radius: Option<f32>,
@@ -207,6 +222,9 @@ pub fn execute(a: RepresentationArgs) -> Result<super::Outcome<ReprReport>> {
     if let Some(SensingBound(b)) = a.sensing_bound {
         controller.sensing_bound = b;
     }
+    if let Some(v) = a.test_escape {
+        controller.test_escape = v;
+    }
     let params = ReprExperimentParams {
         controller,
         visibility_radius_px: a.visibility_radius,
@@ -216,9 +234,12 @@ pub fn execute(a: RepresentationArgs) -> Result<super::Outcome<ReprReport>> {
         basin_res: a.basin_res,
         restart_on_cap: !a.no_restart,
         world: crate::sim::WorldParams {
-            contact: a.contact.unwrap_or_default(),
+            contact: a
+                .contact
+                .unwrap_or(ReprExperimentParams::default().world.contact),
             ..Default::default()
         },
+        placebo: !a.no_placebo,
     };
     // Bad parameters are refused before any output is prepared.
     params.validate(a.load_brain.is_none())?;
@@ -399,4 +420,26 @@ fn print_table(r: &ReprReport) {
         chapter::FIG_7_15_BASINS
     );
     outln!("{}", r.acceptance);
+    print_context_effect(r);
+}
+
+/// The paired comparison of phase 3 with its placebo control, and the verdict.
+fn print_context_effect(r: &ReprReport) {
+    let c = &r.context_effect;
+    outln!("Context effect, phase 3, paired per seed (arm − without context), mean ± 95 % CI:");
+    let arm = |name: &str, a: &crate::experiment::representation::ArmComparison| {
+        outln!("  {name:<8} Nsteps          {}", a.paired_nsteps);
+        outln!("  {:<8} reached cycles  {}", "", a.paired_reached_nsteps);
+        outln!("  {:<8} capped cycles   {}", "", a.paired_capped_cycles);
+    };
+    arm("context", &c.paired_context);
+    if let Some(p) = &c.placebo {
+        arm("placebo", p);
+    }
+    outln!(
+        "  halves of the seeds: {} | {}",
+        c.paired_first_half,
+        c.paired_second_half
+    );
+    outln!("  {}", c.sentence());
 }

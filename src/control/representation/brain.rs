@@ -116,6 +116,23 @@ pub enum SearchStep {
     Reactive,
 }
 
+/// What the frozen controller of the test phases (2 and 3) does after an action that did not
+/// raise the reward. Appendix II: "Once performed the Aq, the current DRF is evaluated. If
+/// DRF ≤ 0 the action is replaced by a random one. If DRF is positive the action is confirmed
+/// and if DRF > bq the weights … are updated"; §7.4 says the test phases perform no random
+/// actions, and gives the contextual layer the role of "self-confidence" where "it is often
+/// required to worsen temporarily the RF" (measured in docs/table-7-2.md).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, clap::ValueEnum)]
+pub enum TestEscape {
+    /// No random action in the test phases (§7.4: "it no longer performs random actions").
+    #[default]
+    None,
+    /// In the test phases, when the last DRF was ≤ 0 the next pattern-driven action is replaced
+    /// by a random motor action (module U[0, 1], turn within the limit); the weights are not
+    /// touched, and actions the memory block drives are exempt (its "self-confidence").
+    RandomOnDrf,
+}
+
 /// Every constant of the representation controller. Defaults in each field's doc.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct RepresentationParams {
@@ -149,6 +166,10 @@ pub struct RepresentationParams {
     /// {−3, 0, 3}"), made phases 2 and 3 worse (measured in docs/table-7-2.md).
     #[serde(default)]
     pub sensing_bound: Option<f64>,
+    /// What the frozen controller does after DRF ≤ 0 in the test phases. Default
+    /// [`TestEscape::None`].
+    #[serde(default)]
+    pub test_escape: TestEscape,
 }
 
 impl Default for RepresentationParams {
@@ -164,6 +185,7 @@ impl Default for RepresentationParams {
             contact_px: 0.5,
             search: SearchStep::Full,
             sensing_bound: None,
+            test_escape: TestEscape::None,
         }
     }
 }

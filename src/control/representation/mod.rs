@@ -32,12 +32,12 @@ use crate::sim::{
     rng_stream, Command, Observation, SensorRole, STREAM_CNN_INIT, STREAM_CONTROLLER,
 };
 
-pub use crate::rng::{STREAM_SEARCH, STREAM_SENSING};
+pub use crate::rng::{STREAM_REPR_TEST_RANDOM, STREAM_SEARCH, STREAM_SENSING};
 
 mod brain;
 
 pub use brain::{
-    ReprRewardParams, ReprSensor, RepresentationBrain, RepresentationParams, SearchStep,
+    ReprRewardParams, ReprSensor, RepresentationBrain, RepresentationParams, SearchStep, TestEscape,
 };
 
 /// The attribute of the target-distance object in the memory block's object list.
@@ -78,6 +78,10 @@ pub struct ReprCounters {
     pub from_memory: u64,
     /// Settles that hit the CNN's time cap.
     pub not_converged: u64,
+    /// Pattern-driven actions replaced by a random one after DRF ≤ 0
+    /// ([`TestEscape::RandomOnDrf`]).
+    #[serde(default)]
+    pub escapes: u64,
 }
 
 /// What the last iteration did, for observers (Fig. 7.17).
@@ -111,6 +115,9 @@ pub struct RepresentationController {
     rng_cnn: ChaCha8Rng,
     rng_sensing: ChaCha8Rng,
     rng_search: ChaCha8Rng,
+    rng_test: ChaCha8Rng,
+    placebo: bool,
+    last_drf: Option<f64>,
     pending: Option<Pending>,
     reached: bool,
     counters: ReprCounters,
@@ -144,6 +151,9 @@ impl RepresentationController {
             rng_cnn: rng_stream(seed, STREAM_CNN_INIT),
             rng_sensing: rng_stream(seed, STREAM_SENSING),
             rng_search: rng_stream(seed, STREAM_SEARCH),
+            rng_test: rng_stream(seed, STREAM_REPR_TEST_RANDOM),
+            placebo: false,
+            last_drf: None,
             pending: None,
             reached: false,
             counters: ReprCounters::default(),
@@ -165,6 +175,17 @@ impl RepresentationController {
     pub fn set_context(&mut self, on: bool) {
         self.brain.params.memory.enabled = on;
         self.brain.memory.params.enabled = on;
+    }
+
+    /// The placebo arm of the context comparison: the contextual layer runs as it would (it
+    /// matches, follows and scores its sequences, at the same moments), but wherever it would
+    /// drive the action a random motor action (module U[0, 1], turn within the limit) is
+    /// executed instead. Turns the contextual layer on when `on`.
+    pub fn set_placebo(&mut self, on: bool) {
+        self.placebo = on;
+        if on {
+            self.set_context(true);
+        }
     }
 
     /// The running counts.
@@ -251,6 +272,7 @@ impl RepresentationController {
         } else {
             rf - p.rf
         };
+        self.last_drf = Some(drf);
         if self.mode != ReprMode::Learning {
             return;
         }
@@ -327,6 +349,7 @@ impl Controller for RepresentationController {
 
     fn act(&mut self, obs: &Observation) -> Command {
         let rf = self.reward(obs);
+        self.last_drf = None;
         self.learn_previous(rf);
         self.reached = false;
         if self.touching(obs) {
@@ -359,12 +382,16 @@ impl Controller for RepresentationController {
         let (action, slot, code, from_memory) = if let Some(e) = remembered {
             self.counters.from_memory += 1;
             recorded_code = e.code;
-            let a = match params.memory.follow {
-                Follow::StoredActions => e.action,
-                Follow::StoredPatterns => e
-                    .code
-                    .and_then(|c| self.brain.patterns.find(c))
-                    .map_or(e.action, |i| self.brain.patterns.slots()[i].data.w),
+            let a = if self.placebo {
+                MotorAction::random(&params.motor, &mut self.rng_test)
+            } else {
+                match params.memory.follow {
+                    Follow::StoredActions => e.action,
+                    Follow::StoredPatterns => e
+                        .code
+                        .and_then(|c| self.brain.patterns.find(c))
+                        .map_or(e.action, |i| self.brain.patterns.slots()[i].data.w),
+                }
             };
             (a, None, None, true)
         } else if !pattern_driven {
@@ -394,7 +421,16 @@ impl Controller for RepresentationController {
             if explore {
                 element.emerged(&params.action);
             }
-            let a = element.propose(explore, &params.motor, &mut self.rng_explore);
+            let mut a = element.propose(explore, &params.motor, &mut self.rng_explore);
+            // Appendix II's "If DRF ≤ 0 the action is replaced by a random one", in the test
+            // phases only and without touching the weights (TestEscape::RandomOnDrf).
+            if self.mode == ReprMode::Frozen
+                && params.test_escape == TestEscape::RandomOnDrf
+                && self.last_drf.is_some_and(|d| d <= 0.0)
+            {
+                a = MotorAction::random(&params.motor, &mut self.rng_test);
+                self.counters.escapes += 1;
+            }
             (a, Some(slot), Some(code), false)
         };
         // The STM holds the patterns the robot went through (§7.3.5), emerged or replayed, so
@@ -434,6 +470,7 @@ impl Controller for RepresentationController {
             self.learn_previous(0.0);
         }
         self.pending = None;
+        self.last_drf = None;
         self.reached = false;
         self.brain.memory.reset_episode();
     }

@@ -14,16 +14,21 @@
 //! T = 0 (half the visibility radius), O = 0 (target ahead); "before" is Fig. 7.8's map of the
 //! raw corner inputs (with flat newborn neurons every input would map to the same zero state).
 
+mod paired;
 mod phases;
 mod protocol;
 mod report;
 
+pub use paired::{
+    compare, reached_nsteps, ArmComparison, ContextComparison, ContextVerdict, PairedDiff,
+    MIN_SEEDS,
+};
 pub use phases::{
     CycleLog, PhaseRecording, PhaseRun, ReprExperimentParams, TrajectoryPoint, PIN_STEP_PX,
 };
 pub use protocol::{
     baseline, cycles_per_seed, learn, learned_basins, run_seed, run_seeds, sweep_inputs, test,
-    ReprArenas, SeedResult,
+    test_arm, ReprArenas, SeedResult, TestArm,
 };
 pub use report::{
     acceptance, report, BaselineStats, BasinStats, ContextPair, LearningStats, PhaseStats,

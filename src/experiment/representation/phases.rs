@@ -35,6 +35,14 @@ pub struct ReprExperimentParams {
     /// [`WorldParams::default`]: a step stops where it touches (SPEC §8).
     #[serde(default)]
     pub world: WorldParams,
+    /// Run phase 3's placebo arm (the contextual layer's actions replaced by random ones), the
+    /// control of the context comparison. Default true.
+    #[serde(default = "yes")]
+    pub placebo: bool,
+}
+
+fn yes() -> bool {
+    true
 }
 
 impl Default for ReprExperimentParams {
@@ -48,6 +56,7 @@ impl Default for ReprExperimentParams {
             visibility_radius_px: None,
             controller: RepresentationParams::default(),
             world: WorldParams::default(),
+            placebo: true,
         }
     }
 }
@@ -119,6 +128,10 @@ pub struct PhaseRun {
     /// Iterations a pattern emerged and drove the action.
     #[serde(default)]
     pub patterns_emerged: u64,
+    /// Pattern-driven actions replaced by a random one after DRF ≤ 0 (the test phases'
+    /// `TestEscape::RandomOnDrf`).
+    #[serde(default)]
+    pub escapes: u64,
     /// Random-search iterations that were pinned: the step asked for at least
     /// [`PIN_STEP_PX`] and the rover moved less than that (against a wall or obstacle, in the
     /// world of SPEC §8 where a step stops where it touches). In the untrained baseline's runs
@@ -320,6 +333,7 @@ pub(super) fn run_cycles(
         from_memory: c1.from_memory - c0.from_memory,
         search: c1.search - c0.search,
         patterns_emerged: c1.patterns_emerged - c0.patterns_emerged,
+        escapes: c1.escapes - c0.escapes,
         pinned_search,
         pinned_driven,
         memory: MemoryStats {

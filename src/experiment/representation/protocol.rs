@@ -29,6 +29,11 @@ pub struct SeedResult {
     pub phase3_no_context: PhaseRun,
     /// Phase 3 with it.
     pub phase3_context: PhaseRun,
+    /// Phase 3's placebo arm: the contextual layer on, its actions replaced by random ones
+    /// ([`RepresentationController::set_placebo`]); absent when
+    /// [`ReprExperimentParams::placebo`] is off (and in results written before it existed).
+    #[serde(default)]
+    pub phase3_placebo: Option<PhaseRun>,
     /// The untrained baseline in the learning arena.
     pub baseline_phase2: PhaseRun,
     /// The untrained baseline in the unknown arena.
@@ -144,6 +149,18 @@ pub fn learn(
     Ok((brain, run))
 }
 
+/// The arms of a frozen test run.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum TestArm {
+    /// The contextual layer off.
+    NoContext,
+    /// The contextual layer on.
+    Context,
+    /// The contextual layer on, every action it would drive replaced by a random one (the
+    /// control of the context comparison).
+    Placebo,
+}
+
 /// A frozen test run of `brain` in `arena`, with or without the contextual layer.
 #[allow(clippy::too_many_arguments)]
 pub fn test(
@@ -156,8 +173,33 @@ pub fn test(
     on_cycle: &(dyn Fn() + Sync),
     recording: Option<PhaseRecording<'_>>,
 ) -> Result<PhaseRun> {
-    let mut c = RepresentationController::with_brain(brain.clone(), ReprMode::Frozen, seed)?;
-    c.set_context(context);
+    let arm = if context {
+        TestArm::Context
+    } else {
+        TestArm::NoContext
+    };
+    test_arm(arena, brain, arm, params, seed, record, on_cycle, recording)
+}
+
+/// A frozen test run of `brain` in `arena` in one of the [`TestArm`]s.
+#[allow(clippy::too_many_arguments)]
+pub fn test_arm(
+    arena: &Arena,
+    brain: &RepresentationBrain,
+    arm: TestArm,
+    params: &ReprExperimentParams,
+    seed: u64,
+    record: usize,
+    on_cycle: &(dyn Fn() + Sync),
+    recording: Option<PhaseRecording<'_>>,
+) -> Result<PhaseRun> {
+    let mut brain = brain.clone();
+    // The test phases' reading of DRF ≤ 0 is the experiment's (a loaded brain keeps the one
+    // it was learned with otherwise).
+    brain.params.test_escape = params.controller.test_escape;
+    let mut c = RepresentationController::with_brain(brain, ReprMode::Frozen, seed)?;
+    c.set_context(arm != TestArm::NoContext);
+    c.set_placebo(arm == TestArm::Placebo);
     run_cycles(
         arena,
         &params.world,
@@ -193,7 +235,8 @@ pub fn baseline(
 /// Cycles one seed runs (for a progress bar).
 pub fn cycles_per_seed(params: &ReprExperimentParams, learning: bool) -> u64 {
     let l = if learning { params.learning_cycles } else { 0 };
-    (l + 6 * params.test_cycles) as u64
+    let arms = if params.placebo { 7 } else { 6 };
+    (l + arms * params.test_cycles) as u64
 }
 
 /// Run the whole protocol for one seed; `loaded` skips phase 1.
@@ -218,12 +261,19 @@ pub fn run_seed(
         }
     };
     let plan = arenas.record.as_ref();
-    let t = |arena: &Arena, context: bool, phase: u64, record: usize| {
-        let name = format!("phase{phase}{}", if context { "-context" } else { "" });
-        test(
+    let t = |arena: &Arena, arm: TestArm, phase: u64, record: usize| {
+        let name = format!(
+            "phase{phase}{}",
+            match arm {
+                TestArm::NoContext => "",
+                TestArm::Context => "-context",
+                TestArm::Placebo => "-placebo",
+            }
+        );
+        test_arm(
             arena,
             &brain,
-            context,
+            arm,
             params,
             phase_seed(seed, phase),
             record,
@@ -231,10 +281,15 @@ pub fn run_seed(
             PhaseRecording::of(plan, &name, false, seed),
         )
     };
-    let phase2_no_context = t(&arenas.learning, false, 2, 5)?;
-    let phase2_context = t(&arenas.learning, true, 2, 0)?;
-    let phase3_no_context = t(&arenas.unknown, false, 3, 0)?;
-    let phase3_context = t(&arenas.unknown, true, 3, 0)?;
+    let phase2_no_context = t(&arenas.learning, TestArm::NoContext, 2, 5)?;
+    let phase2_context = t(&arenas.learning, TestArm::Context, 2, 0)?;
+    let phase3_no_context = t(&arenas.unknown, TestArm::NoContext, 3, 0)?;
+    let phase3_context = t(&arenas.unknown, TestArm::Context, 3, 0)?;
+    let phase3_placebo = if params.placebo {
+        Some(t(&arenas.unknown, TestArm::Placebo, 3, 0)?)
+    } else {
+        None
+    };
     let b = |arena: &Arena, phase: u64| {
         let name = format!("baseline-phase{phase}");
         baseline(
@@ -256,6 +311,7 @@ pub fn run_seed(
         phase2_context.interrupted,
         phase3_no_context.interrupted,
         phase3_context.interrupted,
+        phase3_placebo.as_ref().is_some_and(|r| r.interrupted),
         baseline_phase2.interrupted,
         baseline_phase3.interrupted,
     ];
@@ -273,6 +329,7 @@ pub fn run_seed(
         phase2_context,
         phase3_no_context,
         phase3_context,
+        phase3_placebo,
         baseline_phase2,
         baseline_phase3,
         basins_before: before.distinct(),

@@ -249,12 +249,17 @@ pub struct ReprReport {
     pub table_7_2: Table72,
     /// The untrained baseline.
     pub baseline: BaselineStats,
+    /// Phase 3's placebo arm (absent when it did not run).
+    #[serde(default)]
+    pub phase3_placebo: Option<PhaseStats>,
     /// Phase 1 (absent with a loaded brain).
     pub learning: Option<LearningStats>,
     /// Basin counts.
     pub basins: BasinStats,
     /// Issue 13's acceptance checks.
     pub acceptance: ReprAcceptance,
+    /// The context effect as a paired comparison with its placebo control, and its verdict.
+    pub context_effect: super::ContextComparison,
     /// Per-seed results.
     pub per_seed: Vec<SeedResult>,
 }
@@ -324,11 +329,18 @@ pub fn report(params: &ReprExperimentParams, results: Vec<SeedResult>) -> ReprRe
         seeds: results.iter().map(|r| r.seed).collect(),
         params: params.clone(),
         acceptance: acceptance(&table_7_2, &basins, &results),
+        context_effect: super::compare(&results),
         table_7_2,
         baseline: BaselineStats {
             phase2: pick(|r| &r.baseline_phase2),
             phase3: pick(|r| &r.baseline_phase3),
         },
+        phase3_placebo: results
+            .iter()
+            .map(|r| r.phase3_placebo.as_ref())
+            .collect::<Option<Vec<_>>>()
+            .filter(|v| !v.is_empty())
+            .map(|v| stats(&v)),
         learning,
         basins,
         per_seed: results,
