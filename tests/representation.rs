@@ -7,7 +7,7 @@ use std::path::PathBuf;
 mod common;
 
 use spark_rover::control::{Controller, ReprMode, RepresentationBrain, RepresentationController};
-use spark_rover::experiment::representation::{learn, ReprExperimentParams};
+use spark_rover::experiment::representation::{learn, ReprArenas, ReprExperimentParams};
 use spark_rover::sim::{Arena, World};
 
 fn arena(name: &str) -> Arena {
@@ -81,17 +81,22 @@ fn a_frozen_brain_does_not_change_but_still_drives() {
 fn pinned_steps_are_counted_by_kind_and_the_stop_world_pins_the_search() {
     use spark_rover::experiment::representation::test as test_phase;
     use spark_rover::sim::{ContactResponse, WorldParams};
-    let stop = ReprExperimentParams {
+    let slide = ReprExperimentParams {
         learning_cycles: 50,
         test_cycles: 20,
         ..Default::default()
     };
-    let slide = ReprExperimentParams {
+    assert_eq!(
+        slide.world.contact,
+        ContactResponse::Slide,
+        "the default world"
+    );
+    let stop = ReprExperimentParams {
         world: WorldParams {
-            contact: ContactResponse::Slide,
+            contact: ContactResponse::Stop,
             ..Default::default()
         },
-        ..stop.clone()
+        ..slide.clone()
     };
     let a = arena("representation-learning.ron");
     let (brain, _) = learn(&a, &stop, 3, &|| {}, None).unwrap();
@@ -346,4 +351,31 @@ fn run_context_on_off_overrides_the_brain_and_no_context_is_context_off() {
         .output()
         .unwrap();
     assert_eq!(out.status.code(), Some(2));
+}
+
+#[test]
+fn per_object_attributes_name_each_obstacle_and_keep_it_across_the_arenas() {
+    use spark_rover::experiment::representation::OBJECT_ATTRIBUTE_BASE;
+    let a = ReprArenas {
+        learning: arena("representation-learning.ron"),
+        unknown: arena("representation-unknown.ron"),
+        record: None,
+    }
+    .with_object_attributes();
+    let ids = |ar: &Arena| ar.obstacles.iter().map(|o| o.attribute).collect::<Vec<_>>();
+    let (l, u) = (ids(&a.learning), ids(&a.unknown));
+    assert_eq!(
+        l,
+        (0..3)
+            .map(|i| OBJECT_ATTRIBUTE_BASE + i)
+            .collect::<Vec<_>>()
+    );
+    // The unknown arena holds the learning arena's three obstacles first, then 15 gate pillars.
+    assert_eq!(&u[..3], &l[..]);
+    let mut rest = u[3..].to_vec();
+    rest.sort_unstable();
+    rest.dedup();
+    assert_eq!(rest.len(), 15);
+    assert!(rest.iter().all(|&x| x >= OBJECT_ATTRIBUTE_BASE + 3));
+    assert_eq!(a.learning.wall_attribute, 0);
 }

@@ -100,8 +100,9 @@ pub struct RepresentationArgs {
     /// The random search's step with no target visible (overrides the params).
     #[arg(long, value_enum, value_name = "STEP")]
     pub search: Option<SearchStep>,
-    /// What a step does at a wall or obstacle: stop (where it touches, no sliding; default) |
-    /// slide (the solver slides the disc along it; the earlier world, docs/usage.md).
+    /// What a step does at a wall or obstacle: slide (the solver slides the disc along it;
+    /// default here, the world Table 7.2's printed phase-2 numbers call for) | stop (where it
+    /// touches, no sliding; the SPARK experiment's world). docs/table-7-2.md.
     #[arg(long, value_enum, value_name = "RESPONSE", hide_possible_values = true)]
     pub contact: Option<crate::sim::ContactResponse>,
     /// How the memory compares object sets (overrides the params).
@@ -121,6 +122,11 @@ pub struct RepresentationArgs {
     /// the memory's exempt; docs/table-7-2.md). Overrides the params.
     #[arg(long, value_enum, value_name = "RULE", hide_possible_values = true)]
     pub test_escape: Option<crate::control::TestEscape>,
+    /// What an obstacle's attribute names: per-class (the arenas' own, one per kind of
+    /// obstacle; default) | per-object (each obstacle its own, so the memory can tell single
+    /// objects apart).
+    #[arg(long, value_enum, value_name = "READING", hide_possible_values = true)]
+    pub attributes: Option<crate::experiment::representation::Attributes>,
     /// Skip phase 3's placebo arm (the contextual layer's actions replaced by random ones, the
     /// control of the context comparison).
     #[arg(long)]
@@ -239,6 +245,7 @@ pub fn execute(a: RepresentationArgs) -> Result<super::Outcome<ReprReport>> {
                 .unwrap_or(ReprExperimentParams::default().world.contact),
             ..Default::default()
         },
+        attributes: a.attributes.unwrap_or_default(),
         placebo: !a.no_placebo,
     };
     // Bad parameters are refused before any output is prepared.

@@ -25,7 +25,12 @@ pub struct ReprRun {
     pub report: ReprReport,
 }
 
-/// Run Table 7.2's protocol (shortened when `quick`) for seeds 1..=budget.seeds.
+/// Seeds of Table 7.2's section in a full reproduction (at least; more when the budget has
+/// more): the paired context comparison needs them (`quick` keeps the budget's).
+pub const REPR_SEEDS: u64 = 32;
+
+/// Run Table 7.2's protocol (shortened when `quick`) for seeds 1..=max(budget.seeds,
+/// [`REPR_SEEDS`]) (the budget's seeds when `quick`).
 pub fn representation(b: Budget) -> Result<ReprRun> {
     let arenas = ReprArenas::load(
         &arena_path("representation-learning.ron"),
@@ -41,7 +46,12 @@ pub fn representation(b: Budget) -> Result<ReprRun> {
     } else {
         ReprExperimentParams::default()
     };
-    let seeds: Vec<u64> = (1..=b.seeds).collect();
+    let n = if b.quick {
+        b.seeds
+    } else {
+        b.seeds.max(REPR_SEEDS)
+    };
+    let seeds: Vec<u64> = (1..=n).collect();
     let report = run_repr_seeds(&arenas, &params, &seeds, None, &|| {})?;
     Ok(ReprRun {
         budget: b,
@@ -50,10 +60,27 @@ pub fn representation(b: Budget) -> Result<ReprRun> {
     })
 }
 
+/// The share of a phase's iterations spent in cycles cut at the cap, pooled over seeds.
+fn capped_share(runs: &[&crate::experiment::representation::PhaseRun]) -> f64 {
+    let (mut capped, mut all) = (0u64, 0u64);
+    for r in runs {
+        for c in &r.cycles {
+            all += c.iterations;
+            if c.capped {
+                capped += c.iterations;
+            }
+        }
+    }
+    if all == 0 {
+        0.0
+    } else {
+        capped as f64 / all as f64
+    }
+}
+
 impl ReprRun {
     /// The section, with `figures` (Figs. 7.13–7.17), and the first seed's learned brain.
     pub fn section(self, figures: Vec<Figure>) -> (Section, Option<RepresentationBrain>) {
-        let b = self.budget;
         let brain = self.report.per_seed.first().and_then(|r| r.brain.clone());
         let r = self.report;
         let params = &r.params;
@@ -88,7 +115,7 @@ impl ReprRun {
                 c.phase3_context,
             ),
         ];
-        let rows: Vec<Vec<String>> = cols
+        let mut rows: Vec<Vec<String>> = cols
             .iter()
             .map(|(name, (n, p, f), theirs)| {
                 vec![
@@ -101,24 +128,97 @@ impl ReprRun {
                 ]
             })
             .collect();
-        let base2 = r.baseline.phase2.nsteps;
-        let ratio = t.phase2.no_context.nsteps.mean / base2.mean;
-        let acc = r.acceptance;
-        let context_helps = acc.phase3_context_lowers;
-        let learning = r.learning.as_ref();
-        let falls = learning.map(|l| (l.pnew_first_50.mean, l.pnew_last_200.mean));
+        if let Some(p) = &r.phase3_placebo {
+            let (n, pn, f) = cell(p);
+            rows.push(vec![
+                "phase 3, placebo".into(),
+                "—".into(),
+                n,
+                "—".into(),
+                pn,
+                f.to_string(),
+            ]);
+        }
+        let slide = params.world.contact == crate::sim::ContactResponse::Slide;
+        let world = if slide {
+            "the rover slides along what it touches (the world the chapter's phase-2 numbers \
+             call for: with a step that stops where it touches, phase 2 takes about 147 steps; \
+             `--contact stop`)"
+        } else {
+            "a step stops where it touches (no sliding)"
+        };
+        let e = &r.context_effect;
+        let diff_row =
+            |name: &str, what: &str, d: &crate::experiment::representation::PairedDiff| {
+                vec![
+                    name.to_string(),
+                    what.to_string(),
+                    format!("{:.1}", d.without),
+                    format!("{:.1}", d.with),
+                    format!("{:+.1} ± {:.1}", d.diff.mean, d.diff.ci95),
+                    format!("{} of {}", d.lower, d.diff.n),
+                ]
+            };
+        let mut paired_rows = Vec::new();
+        let mut arm = |name: &str, a: &crate::experiment::representation::ArmComparison| {
+            paired_rows.push(diff_row(name, "Nsteps, all cycles", &a.paired_nsteps));
+            paired_rows.push(diff_row(
+                name,
+                "Nsteps, reached cycles only",
+                &a.paired_reached_nsteps,
+            ));
+            paired_rows.push(diff_row(name, "capped cycles", &a.paired_capped_cycles));
+        };
+        arm("context", &e.paired_context);
+        if let Some(p) = &e.placebo {
+            arm("placebo", p);
+        }
+        let paired_table = markdown_table(
+            &[
+                "arm",
+                "phase 3",
+                "without context",
+                "with the arm",
+                "difference (arm − without), mean ± 95 % CI",
+                "seeds lower",
+            ],
+            &paired_rows,
+        );
+        let v = &e.verdict;
+        let capped3 = capped_share(
+            &r.per_seed
+                .iter()
+                .map(|s| &s.phase3_no_context)
+                .collect::<Vec<_>>(),
+        );
         let ours = format!(
-            "{} seeds, {} learning cycles, {} test cycles per phase; mean ± 95 % CI.\n\n{}\n\
+            "Seeds 1–{}, {} learning cycles, {} test cycles per phase; {world}; mean ± 95 % CI \
+             over seeds. A cycle is the run from one target to the next; Nsteps is the mean \
+             number of steps per cycle and Pnew the mean number of new Turing patterns per \
+             cycle (patterns the robot had never seen). A cycle with no target after {} steps \
+             is cut there (a capped cycle), counted at {} steps, and the rover restarts from \
+             its start pose.\n\n{}\n\
              Untrained baseline (random actions): Nsteps {:.1} in phase 2, {:.1} in phase 3. \
              New patterns per cycle: first 50 cycles {}, last 200 {}. Basins of the Right × Left \
              sweep: {:.1} before learning, {:.1} after (the chapter: 39 → 15). Pinned steps \
              (a step of at least 1 px that moved the rover less than 1 px, against a wall or an \
              obstacle): {:.0} % of the phase-2 random-search steps, {:.0} % of the phase-3 \
              pattern- and memory-driven steps; with the contextual layer the memory drives \
-             {:.1} % of the phase-2 and {:.1} % of the phase-3 iterations.",
+             {:.1} % of the phase-2 and {:.1} % of the phase-3 iterations; capped cycles hold \
+             {:.0} % of the phase-3 steps without context.\n\n\
+             **The context effect, seed by seed.** Each seed tests its learned robot in the \
+             unknown arena three times from the same start: without the contextual layer, \
+             with it, and with a placebo — the contextual layer decides when to act as usual, \
+             but a random action is executed instead of the remembered one. The rule, fixed \
+             before the runs: the effect is claimed only if the 95 % interval of the paired \
+             difference (with − without) lies below zero, the placebo's contains zero, and the \
+             mean difference is negative in both halves of the seeds (1–{h} and {}–{}).\n\n{}\n\
+             Halves of the seeds: {:+.1} ± {:.1} and {:+.1} ± {:.1}. Claimed: {}.",
             r.seeds.len(),
             params.learning_cycles,
             params.test_cycles,
+            params.cycle_cap,
+            params.cycle_cap,
             markdown_table(
                 &[
                     "",
@@ -130,49 +230,81 @@ impl ReprRun {
                 ],
                 &rows
             ),
-            base2,
+            r.baseline.phase2.nsteps,
             r.baseline.phase3.nsteps,
-            learning.map_or("—".into(), |l| format!("{:.2}", l.pnew_first_50)),
-            learning.map_or("—".into(), |l| format!("{:.3}", l.pnew_last_200)),
+            r.learning
+                .as_ref()
+                .map_or("—".into(), |l| format!("{:.2}", l.pnew_first_50)),
+            r.learning
+                .as_ref()
+                .map_or("—".into(), |l| format!("{:.3}", l.pnew_last_200)),
             r.basins.before,
             r.basins.after,
             100.0 * t.phase2.no_context.pinned_search,
             100.0 * t.phase3.no_context.pinned_driven,
             100.0 * t.phase2.context.from_memory,
             100.0 * t.phase3.context.from_memory,
+            100.0 * capped3,
+            e.paired_first_half.diff.n + 1,
+            r.seeds.len(),
+            paired_table,
+            e.paired_first_half.diff.mean,
+            e.paired_first_half.diff.ci95,
+            e.paired_second_half.diff.mean,
+            e.paired_second_half.diff.ci95,
+            if v.claimed { "yes" } else { "no" },
+            h = e.paired_first_half.diff.n,
         );
+        let base2 = r.baseline.phase2.nsteps;
+        let ratio = t.phase2.no_context.nsteps.mean / base2.mean;
+        let learning = r.learning.as_ref();
+        let falls = learning.map(|l| (l.pnew_first_50.mean, l.pnew_last_200.mean));
         let learns = falls.is_some_and(|(a, z)| z <= a / 5.0)
             && r.basins.after < r.basins.before
             && ratio <= 0.5;
+        let p = &e.paired_context.paired_nsteps;
+        let moved = |d: f64| if d < 0.0 { "fell" } else { "rose" };
+        let placebo = e.placebo.as_ref().map_or(String::new(), |pl| {
+            format!(
+                ", and random actions at the same moments (a placebo) give {:+.1} ± {:.1}",
+                pl.paired_nsteps.diff.mean, pl.paired_nsteps.diff.ci95
+            )
+        });
         let verdict = format!(
-            "{}: new patterns per cycle go from {} to {} (first 50 vs last 200 cycles), the \
-             basins from {:.0} to {:.0}, and phase-2 Nsteps is {:.2} of the untrained baseline's. \
-             Our Nsteps are {:.1}× the chapter's in phase 2, and the contextual layer {} phase-3 \
-             Nsteps ({:.1} → {:.1}, lower in {} of {} seeds), where the chapter found 176 → 135: \
-             {:.0} % of our phase-2 search steps are pinned against a wall or an obstacle, and in phase 3 the \
-             memory drives only {:.1} % of the iterations.",
-            if learns {
-                "Learning works as in the chapter"
+            "{}: with the contextual layer the unknown arena's Nsteps {} from {:.1} to {:.1} \
+             (paired difference {:+.1} ± {:.1}, lower in {} of {} seeds), where the chapter \
+             found 176 → 135{placebo}. {} phase 2 takes {:.1} steps per target (the chapter: \
+             97.2) with {:.3} / {:.3} new patterns per cycle, new patterns per cycle go from \
+             {} to {} during learning and the basins from {:.0} to {:.0}. In the unknown arena \
+             the memory drives {:.1} % of the iterations, and {:.0} % of the steps without it \
+             are spent in capped cycles, where the learned policy circles or stands at the \
+             obstacles round a target until the cap.",
+            if v.claimed {
+                "The contextual layer's effect is reproduced"
             } else {
-                "Learning falls short of the chapter"
+                "The contextual layer's effect is not reproduced"
             },
+            moved(p.diff.mean),
+            p.without,
+            p.with,
+            p.diff.mean,
+            p.diff.ci95,
+            p.lower,
+            p.diff.n,
+            if learns {
+                "Learning works as in the chapter:"
+            } else {
+                "Learning falls short of the chapter:"
+            },
+            t.phase2.no_context.nsteps.mean,
+            t.phase2.no_context.pnew.mean,
+            t.phase2.context.pnew.mean,
             falls.map_or("—".into(), |f| format!("{:.2}", f.0)),
             falls.map_or("—".into(), |f| format!("{:.3}", f.1)),
             r.basins.before,
             r.basins.after,
-            ratio,
-            t.phase2.no_context.nsteps.mean / c.phase2_no_context.nsteps.value,
-            if context_helps {
-                "lowers"
-            } else {
-                "does not significantly lower"
-            },
-            t.phase3.no_context.nsteps.mean,
-            t.phase3.context.nsteps.mean,
-            acc.phase3_paired_lower,
-            acc.seeds,
-            100.0 * t.phase2.no_context.pinned_search,
             100.0 * t.phase3.context.from_memory,
+            100.0 * capped3,
         );
         (
             Section {
@@ -189,7 +321,7 @@ impl ReprRun {
                 verdict,
                 command: format!(
                     "spark-rover experiment representation --seeds {} --out figs",
-                    b.seeds
+                    r.seeds.len()
                 ),
             },
             brain,

@@ -31,10 +31,17 @@ pub struct ReprExperimentParams {
     pub visibility_radius_px: Option<f32>,
     /// The controller's constants.
     pub controller: RepresentationParams,
-    /// The world's constants (contact response, collision counting), as for SPARK; default
-    /// [`WorldParams::default`]: a step stops where it touches (SPEC §8).
+    /// The world's constants (contact response, collision counting). Default: the rover slides
+    /// along what it touches (`ContactResponse::Slide`), chosen by Table 7.2's printed phase-2
+    /// numbers; the SPARK experiment keeps its own world. Results written without this field
+    /// were run in the stop world ([`WorldParams::default`]).
     #[serde(default)]
     pub world: WorldParams,
+    /// What the obstacles' attributes name (§7.3.5: "an attribute distinguishing different
+    /// obstacles … allows the robot to recognize single objects"). Default
+    /// [`Attributes::PerClass`], the arenas' own.
+    #[serde(default)]
+    pub attributes: Attributes,
     /// Run phase 3's placebo arm (the contextual layer's actions replaced by random ones), the
     /// control of the context comparison. Default true.
     #[serde(default = "yes")]
@@ -43,6 +50,18 @@ pub struct ReprExperimentParams {
 
 fn yes() -> bool {
     true
+}
+
+/// The readings of the obstacles' attributes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, clap::ValueEnum)]
+pub enum Attributes {
+    /// The arenas' attributes: one per kind of obstacle (walls 0, the block 1, pillars 2, the
+    /// unknown arena's gate pillars 4).
+    #[default]
+    PerClass,
+    /// Each obstacle its own attribute, the same obstacle in both arenas the same one (matched
+    /// by shape and place); the border walls keep theirs.
+    PerObject,
 }
 
 impl Default for ReprExperimentParams {
@@ -55,7 +74,14 @@ impl Default for ReprExperimentParams {
             restart_on_cap: true,
             visibility_radius_px: None,
             controller: RepresentationParams::default(),
-            world: WorldParams::default(),
+            // Table 7.2's world is the one its printed phase-2 numbers call for: with sliding
+            // contacts phase 2 gives 95.9 steps and Pnew 0.016 / 0.028 (the chapter: 97.2,
+            // 0.013 / 0), where a step that stops where it touches gives 147 (docs/table-7-2.md).
+            world: WorldParams {
+                contact: crate::sim::ContactResponse::Slide,
+                ..WorldParams::default()
+            },
+            attributes: Attributes::PerClass,
             placebo: true,
         }
     }

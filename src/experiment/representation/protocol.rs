@@ -83,6 +83,34 @@ impl ReprArenas {
         a
     }
 
+    /// Both arenas with each obstacle its own attribute ([`super::Attributes::PerObject`]):
+    /// the learning arena's obstacle `i` gets `OBJECT_ATTRIBUTE_BASE + i`, an obstacle of the
+    /// unknown arena the same as the learning arena's of the same shape and place, else the
+    /// next free one; the border walls and wall segments keep theirs.
+    pub fn with_object_attributes(&self) -> Self {
+        let mut a = self.clone();
+        let n = a.learning.obstacles.len() as u32;
+        for (i, o) in a.learning.obstacles.iter_mut().enumerate() {
+            o.attribute = OBJECT_ATTRIBUTE_BASE + i as u32;
+        }
+        let mut next = OBJECT_ATTRIBUTE_BASE + n;
+        for o in a.unknown.obstacles.iter_mut() {
+            o.attribute = match self
+                .learning
+                .obstacles
+                .iter()
+                .position(|l| l.shape == o.shape)
+            {
+                Some(i) => OBJECT_ATTRIBUTE_BASE + i as u32,
+                None => {
+                    next += 1;
+                    next - 1
+                }
+            };
+        }
+        a
+    }
+
     /// Load both.
     pub fn load(learning: &PathBuf, unknown: &PathBuf) -> Result<Self> {
         Ok(Self {
@@ -211,6 +239,9 @@ pub fn test_arm(
         recording,
     )
 }
+
+/// The first attribute of [`ReprArenas::with_object_attributes`] (clear of the arenas' own).
+pub const OBJECT_ATTRIBUTE_BASE: u32 = 100;
 
 /// The untrained baseline in `arena`.
 pub fn baseline(
@@ -362,6 +393,14 @@ pub fn run_seeds(
             &resized
         }
         None => arenas,
+    };
+    let per_object;
+    let arenas = match params.attributes {
+        super::Attributes::PerObject => {
+            per_object = arenas.with_object_attributes();
+            &per_object
+        }
+        super::Attributes::PerClass => arenas,
     };
     let results: Vec<SeedResult> = seeds
         .par_iter()
