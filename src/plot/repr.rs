@@ -113,12 +113,16 @@ pub fn new_patterns_per_interval(path: &Path, mean: &[f64], per_seed: &[Vec<f64>
                 (FONT_FAMILY, 18),
             )
             .margin(12)
+            // Room on the right for the last x tick's label (centred on the plot's edge).
+            .margin_right(30)
             .x_label_area_size(40)
             .y_label_area_size(55)
             .build_cartesian_2d(0f64..(5 * n) as f64, 0f64..top * 1.05)
             .map_err(plot_err)?;
         chart
             .configure_mesh()
+            .x_label_formatter(&super::tick::<f64>)
+            .y_label_formatter(&super::tick::<f64>)
             .x_desc("learning cycle")
             .y_desc("mean new patterns per cycle")
             .label_style((FONT_FAMILY, 14))
@@ -171,6 +175,8 @@ pub fn sensing_neurons(path: &Path, neurons: &[(String, SensingNeuron)]) -> Resu
                 .map_err(plot_err)?;
             chart
                 .configure_mesh()
+                .x_label_formatter(&super::tick::<f64>)
+                .y_label_formatter(&super::tick::<f64>)
                 .x_desc("sensor input (scaled)")
                 .y_desc("output θ")
                 .axis_desc_style((FONT_FAMILY, 12))
@@ -220,6 +226,8 @@ pub fn actions_map(
             .map_err(plot_err)?;
         chart
             .configure_mesh()
+            .x_label_formatter(&super::tick::<f64>)
+            .y_label_formatter(&super::tick::<f64>)
             .x_desc("sideways, px (left < 0)")
             .y_desc("forward, px")
             .label_style((FONT_FAMILY, 14))
@@ -288,6 +296,8 @@ pub fn trajectory(
             .map_err(plot_err)?;
         chart
             .configure_mesh()
+            .x_label_formatter(&super::tick::<f64>)
+            .y_label_formatter(&super::tick::<f64>)
             .disable_mesh()
             .label_style((FONT_FAMILY, 12))
             .draw()
