@@ -44,7 +44,8 @@ lower; the effect is claimed only if that CI lies below 0, the placebo's contain
 difference is negative in both halves of the seeds (context_effect in --json).
 
 --record-dir writes, per seed S, representation-learning-representation-seedS.mcap (phase 1),
-representation-{phase2,phase2-context,phase3,phase3-context,phase3-placebo}-representation-seedS.mcap and
+representation-PHASE-representation-seedS.mcap for each PHASE of phase2, phase2-context,
+phase3, phase3-context and phase3-placebo, and
 representation-baseline-{phase2,phase3}-random-motor-seedS.mcap.
 
 ", crate::output::policy_help!()))]
