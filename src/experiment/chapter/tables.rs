@@ -263,34 +263,92 @@ impl ReprRun {
             && r.basins.after < r.basins.before
             && ratio <= 0.5;
         let p = &e.paired_context.paired_nsteps;
-        let moved = |d: f64| if d < 0.0 { "fell" } else { "rose" };
+        let (h1, h2) = (
+            e.paired_first_half.diff.mean,
+            e.paired_second_half.diff.mean,
+        );
+        // Why the rule did (not) claim it, from the verdict's own flags.
+        let mut why_not = Vec::new();
+        if v.paired_ci_above_zero {
+            why_not.push(
+                "the difference's 95 % interval lies above zero: the memory makes it worse"
+                    .to_string(),
+            );
+        } else if !v.paired_ci_below_zero {
+            why_not.push("the difference's 95 % interval contains zero".to_string());
+        }
+        if !v.holds_in_both_halves {
+            why_not.push(format!(
+                "the difference is not negative in both halves of the seeds ({h1:+.1} and {h2:+.1})"
+            ));
+        }
+        if e.placebo.is_none() {
+            why_not.push("no placebo ran to compare it with".to_string());
+        } else if !v.placebo_ci_contains_zero {
+            why_not.push("the placebo's interval does not contain zero either".to_string());
+        }
+        if !v.enough_seeds {
+            why_not.push("too few seeds".to_string());
+        }
         let placebo = e.placebo.as_ref().map_or(String::new(), |pl| {
             format!(
-                ", and random actions at the same moments (a placebo) give {:+.1} ± {:.1}",
+                "; random actions at the same moments (a placebo) make {:+.1} ± {:.1}",
                 pl.paired_nsteps.diff.mean, pl.paired_nsteps.diff.ci95
             )
         });
-        let verdict = format!(
-            "{}: with the contextual layer the unknown arena's Nsteps {} from {:.1} to {:.1} \
-             (paired difference {:+.1} ± {:.1}, lower in {} of {} seeds), where the chapter \
-             found 176 → 135{placebo}. {} phase 2 takes {:.1} steps per target (the chapter: \
-             97.2) with {:.3} / {:.3} new patterns per cycle, new patterns per cycle go from \
-             {} to {} during learning and the basins from {:.0} to {:.0}. In the unknown arena \
-             the memory drives {:.1} % of the iterations, and {:.0} % of the steps without it \
-             are spent in capped cycles, where the learned policy circles or stands at the \
-             obstacles round a target until the cap.",
+        let claim = format!(
+            "{}: in the chapter the contextual layer (a memory of step sequences that once led \
+             to a target, followed when the robot recognises the situation) cuts the steps per \
+             target in an unknown arena from 176 to 135; here it changes them from {:.1} to \
+             {:.1}, a difference of {:+.1} ± {:.1} (mean ± 95 % interval over the paired \
+             seeds, lower in {} of {}){placebo}{}",
             if v.claimed {
-                "The contextual layer's effect is reproduced"
+                "Reproduced"
             } else {
-                "The contextual layer's effect is not reproduced"
+                "Not reproduced"
             },
-            moved(p.diff.mean),
             p.without,
             p.with,
             p.diff.mean,
             p.diff.ci95,
             p.lower,
             p.diff.n,
+            if v.claimed {
+                ", below zero in both halves of the seeds.".to_string()
+            } else {
+                format!(", so no effect is claimed: {}.", why_not.join(", "))
+            },
+        );
+        let (replays, reached) = r.per_seed.iter().fold((0u64, 0u64), |(a, b), s| {
+            (
+                a + s.phase3_context.memory.replays,
+                b + s.phase3_context.memory.replay_successes,
+            )
+        });
+        let cause = format!(
+            "{}: without the memory {:.0} % of the unknown arena's steps are spent in cycles \
+             cut at the {}-step limit, where the learned policy circles the pillars round a \
+             target or stands against them ({:.0} % of its steps there are pinned), and these \
+             cycles make the means and their wide intervals; the memory drives only {:.1} % of \
+             the iterations there, and {} of the {} sequences it starts to follow reach a \
+             target.",
+            if v.claimed {
+                "Measured"
+            } else {
+                "Why, as measured"
+            },
+            100.0 * capped3,
+            params.cycle_cap,
+            100.0 * t.phase3.no_context.pinned_driven,
+            100.0 * t.phase3.context.from_memory,
+            reached,
+            replays,
+        );
+        let learning_sentence = format!(
+            "{} phase 2 (the learning arena) takes {:.1} steps per target (the chapter: 97.2) \
+             with {:.3} / {:.3} new patterns per cycle without / with the memory (the chapter: \
+             0.013 / 0), new patterns per cycle go from {} to {} during learning and the \
+             basins from {:.0} to {:.0} (the chapter: 39 → 15).",
             if learns {
                 "Learning works as in the chapter:"
             } else {
@@ -303,9 +361,8 @@ impl ReprRun {
             falls.map_or("—".into(), |f| format!("{:.3}", f.1)),
             r.basins.before,
             r.basins.after,
-            100.0 * t.phase3.context.from_memory,
-            100.0 * capped3,
         );
+        let verdict = format!("{claim} {cause} {learning_sentence}");
         (
             Section {
                 title:
