@@ -89,14 +89,13 @@ pub fn objects_max_difference(a: &[SensedObject], b: &[SensedObject]) -> f64 {
 /// chapter gives no metric).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, clap::ValueEnum)]
 pub enum MatchMetric {
-    /// The mean per-sensor difference ([`objects_difference`]). With four empty obstacle
-    /// sensors the difference is at most 2/6, so any open-space entry matches whatever the
-    /// target's distance and bearing.
+    /// The mean per-sensor difference. With four empty obstacle sensors the difference is at
+    /// most 2/6, so any open-space entry matches whatever the target's distance and bearing.
     Mean,
     /// The maximum per-sensor difference, ignoring agreeing empty sensors and failing when
-    /// nothing else agrees ([`objects_max_difference`]): one object that differs by half
-    /// fails the match ("When the best matching element of the LTM differs from the current
-    /// position less then 50 %", §7.3.5, read per object).
+    /// nothing else agrees: one object that differs by half fails the match ("When the best
+    /// matching element of the LTM differs from the current position less then 50 %", §7.3.5,
+    /// read per object).
     #[default]
     MaxSeen,
 }
