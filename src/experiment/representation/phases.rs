@@ -31,10 +31,37 @@ pub struct ReprExperimentParams {
     pub visibility_radius_px: Option<f32>,
     /// The controller's constants.
     pub controller: RepresentationParams,
-    /// The world's constants (contact response, collision counting), as for SPARK; default
-    /// [`WorldParams::default`]: a step stops where it touches (SPEC §8).
+    /// The world's constants (contact response, collision counting). Default: the rover slides
+    /// along what it touches (`ContactResponse::Slide`), chosen by Table 7.2's printed phase-2
+    /// numbers; the SPARK experiment keeps its own world. Results written without this field
+    /// were run in the stop world ([`WorldParams::default`]).
     #[serde(default)]
     pub world: WorldParams,
+    /// What the obstacles' attributes name (§7.3.5: "an attribute distinguishing different
+    /// obstacles … allows the robot to recognize single objects"). Default
+    /// [`Attributes::PerClass`], the arenas' own.
+    #[serde(default)]
+    pub attributes: Attributes,
+    /// Run phase 3's placebo arm (the contextual layer's actions replaced by random ones), the
+    /// control of the context comparison. Default true.
+    #[serde(default = "yes")]
+    pub placebo: bool,
+}
+
+fn yes() -> bool {
+    true
+}
+
+/// The readings of the obstacles' attributes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, clap::ValueEnum)]
+pub enum Attributes {
+    /// The arenas' attributes: one per kind of obstacle (walls 0, the block 1, pillars 2, the
+    /// unknown arena's gate pillars 4).
+    #[default]
+    PerClass,
+    /// Each obstacle its own attribute, the same obstacle in both arenas the same one (matched
+    /// by shape and place); the border walls keep theirs.
+    PerObject,
 }
 
 impl Default for ReprExperimentParams {
@@ -47,7 +74,15 @@ impl Default for ReprExperimentParams {
             restart_on_cap: true,
             visibility_radius_px: None,
             controller: RepresentationParams::default(),
-            world: WorldParams::default(),
+            // Table 7.2's world is the one its printed phase-2 numbers call for: with sliding
+            // contacts phase 2 gives 95.9 steps and Pnew 0.016 / 0.028 (the chapter: 97.2,
+            // 0.013 / 0), where a step that stops where it touches gives 147 (docs/table-7-2.md).
+            world: WorldParams {
+                contact: crate::sim::ContactResponse::Slide,
+                ..WorldParams::default()
+            },
+            attributes: Attributes::PerClass,
+            placebo: true,
         }
     }
 }
@@ -119,6 +154,10 @@ pub struct PhaseRun {
     /// Iterations a pattern emerged and drove the action.
     #[serde(default)]
     pub patterns_emerged: u64,
+    /// Pattern-driven actions replaced by a random one after DRF ≤ 0 (the test phases'
+    /// `TestEscape::RandomOnDrf`).
+    #[serde(default)]
+    pub escapes: u64,
     /// Random-search iterations that were pinned: the step asked for at least
     /// [`PIN_STEP_PX`] and the rover moved less than that (against a wall or obstacle, in the
     /// world of SPEC §8 where a step stops where it touches). In the untrained baseline's runs
@@ -320,6 +359,7 @@ pub(super) fn run_cycles(
         from_memory: c1.from_memory - c0.from_memory,
         search: c1.search - c0.search,
         patterns_emerged: c1.patterns_emerged - c0.patterns_emerged,
+        escapes: c1.escapes - c0.escapes,
         pinned_search,
         pinned_driven,
         memory: MemoryStats {

@@ -29,6 +29,11 @@ pub struct SeedResult {
     pub phase3_no_context: PhaseRun,
     /// Phase 3 with it.
     pub phase3_context: PhaseRun,
+    /// Phase 3's placebo arm: the contextual layer on, its actions replaced by random ones
+    /// ([`RepresentationController::set_placebo`]); absent when
+    /// [`ReprExperimentParams::placebo`] is off (and in results written before it existed).
+    #[serde(default)]
+    pub phase3_placebo: Option<PhaseRun>,
     /// The untrained baseline in the learning arena.
     pub baseline_phase2: PhaseRun,
     /// The untrained baseline in the unknown arena.
@@ -74,6 +79,34 @@ impl ReprArenas {
             .chain(a.unknown.targets.iter_mut())
         {
             t.visibility_radius_px = radius_px;
+        }
+        a
+    }
+
+    /// Both arenas with each obstacle its own attribute ([`super::Attributes::PerObject`]):
+    /// the learning arena's obstacle `i` gets `OBJECT_ATTRIBUTE_BASE + i`, an obstacle of the
+    /// unknown arena the same as the learning arena's of the same shape and place, else the
+    /// next free one; the border walls and wall segments keep theirs.
+    pub fn with_object_attributes(&self) -> Self {
+        let mut a = self.clone();
+        let n = a.learning.obstacles.len() as u32;
+        for (i, o) in a.learning.obstacles.iter_mut().enumerate() {
+            o.attribute = OBJECT_ATTRIBUTE_BASE + i as u32;
+        }
+        let mut next = OBJECT_ATTRIBUTE_BASE + n;
+        for o in a.unknown.obstacles.iter_mut() {
+            o.attribute = match self
+                .learning
+                .obstacles
+                .iter()
+                .position(|l| l.shape == o.shape)
+            {
+                Some(i) => OBJECT_ATTRIBUTE_BASE + i as u32,
+                None => {
+                    next += 1;
+                    next - 1
+                }
+            };
         }
         a
     }
@@ -144,6 +177,18 @@ pub fn learn(
     Ok((brain, run))
 }
 
+/// The arms of a frozen test run.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum TestArm {
+    /// The contextual layer off.
+    NoContext,
+    /// The contextual layer on.
+    Context,
+    /// The contextual layer on, every action it would drive replaced by a random one (the
+    /// control of the context comparison).
+    Placebo,
+}
+
 /// A frozen test run of `brain` in `arena`, with or without the contextual layer.
 #[allow(clippy::too_many_arguments)]
 pub fn test(
@@ -156,8 +201,33 @@ pub fn test(
     on_cycle: &(dyn Fn() + Sync),
     recording: Option<PhaseRecording<'_>>,
 ) -> Result<PhaseRun> {
-    let mut c = RepresentationController::with_brain(brain.clone(), ReprMode::Frozen, seed)?;
-    c.set_context(context);
+    let arm = if context {
+        TestArm::Context
+    } else {
+        TestArm::NoContext
+    };
+    test_arm(arena, brain, arm, params, seed, record, on_cycle, recording)
+}
+
+/// A frozen test run of `brain` in `arena` in one of the [`TestArm`]s.
+#[allow(clippy::too_many_arguments)]
+pub fn test_arm(
+    arena: &Arena,
+    brain: &RepresentationBrain,
+    arm: TestArm,
+    params: &ReprExperimentParams,
+    seed: u64,
+    record: usize,
+    on_cycle: &(dyn Fn() + Sync),
+    recording: Option<PhaseRecording<'_>>,
+) -> Result<PhaseRun> {
+    let mut brain = brain.clone();
+    // The test phases' reading of DRF ≤ 0 is the experiment's (a loaded brain keeps the one
+    // it was learned with otherwise).
+    brain.params.test_escape = params.controller.test_escape;
+    let mut c = RepresentationController::with_brain(brain, ReprMode::Frozen, seed)?;
+    c.set_context(arm != TestArm::NoContext);
+    c.set_placebo(arm == TestArm::Placebo);
     run_cycles(
         arena,
         &params.world,
@@ -169,6 +239,9 @@ pub fn test(
         recording,
     )
 }
+
+/// The first attribute of [`ReprArenas::with_object_attributes`] (clear of the arenas' own).
+pub const OBJECT_ATTRIBUTE_BASE: u32 = 100;
 
 /// The untrained baseline in `arena`.
 pub fn baseline(
@@ -193,7 +266,8 @@ pub fn baseline(
 /// Cycles one seed runs (for a progress bar).
 pub fn cycles_per_seed(params: &ReprExperimentParams, learning: bool) -> u64 {
     let l = if learning { params.learning_cycles } else { 0 };
-    (l + 6 * params.test_cycles) as u64
+    let arms = if params.placebo { 7 } else { 6 };
+    (l + arms * params.test_cycles) as u64
 }
 
 /// Run the whole protocol for one seed; `loaded` skips phase 1.
@@ -218,12 +292,19 @@ pub fn run_seed(
         }
     };
     let plan = arenas.record.as_ref();
-    let t = |arena: &Arena, context: bool, phase: u64, record: usize| {
-        let name = format!("phase{phase}{}", if context { "-context" } else { "" });
-        test(
+    let t = |arena: &Arena, arm: TestArm, phase: u64, record: usize| {
+        let name = format!(
+            "phase{phase}{}",
+            match arm {
+                TestArm::NoContext => "",
+                TestArm::Context => "-context",
+                TestArm::Placebo => "-placebo",
+            }
+        );
+        test_arm(
             arena,
             &brain,
-            context,
+            arm,
             params,
             phase_seed(seed, phase),
             record,
@@ -231,10 +312,15 @@ pub fn run_seed(
             PhaseRecording::of(plan, &name, false, seed),
         )
     };
-    let phase2_no_context = t(&arenas.learning, false, 2, 5)?;
-    let phase2_context = t(&arenas.learning, true, 2, 0)?;
-    let phase3_no_context = t(&arenas.unknown, false, 3, 0)?;
-    let phase3_context = t(&arenas.unknown, true, 3, 0)?;
+    let phase2_no_context = t(&arenas.learning, TestArm::NoContext, 2, 5)?;
+    let phase2_context = t(&arenas.learning, TestArm::Context, 2, 0)?;
+    let phase3_no_context = t(&arenas.unknown, TestArm::NoContext, 3, 0)?;
+    let phase3_context = t(&arenas.unknown, TestArm::Context, 3, 0)?;
+    let phase3_placebo = if params.placebo {
+        Some(t(&arenas.unknown, TestArm::Placebo, 3, 0)?)
+    } else {
+        None
+    };
     let b = |arena: &Arena, phase: u64| {
         let name = format!("baseline-phase{phase}");
         baseline(
@@ -256,6 +342,7 @@ pub fn run_seed(
         phase2_context.interrupted,
         phase3_no_context.interrupted,
         phase3_context.interrupted,
+        phase3_placebo.as_ref().is_some_and(|r| r.interrupted),
         baseline_phase2.interrupted,
         baseline_phase3.interrupted,
     ];
@@ -273,6 +360,7 @@ pub fn run_seed(
         phase2_context,
         phase3_no_context,
         phase3_context,
+        phase3_placebo,
         baseline_phase2,
         baseline_phase3,
         basins_before: before.distinct(),
@@ -305,6 +393,14 @@ pub fn run_seeds(
             &resized
         }
         None => arenas,
+    };
+    let per_object;
+    let arenas = match params.attributes {
+        super::Attributes::PerObject => {
+            per_object = arenas.with_object_attributes();
+            &per_object
+        }
+        super::Attributes::PerClass => arenas,
     };
     let results: Vec<SeedResult> = seeds
         .par_iter()
