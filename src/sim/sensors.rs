@@ -238,14 +238,31 @@ pub fn scale_distance(d_px: f32, range_px: f32) -> f32 {
 
 /// Read one distance sensor: cast its fan from the rover's centre and keep the nearest hit.
 ///
-/// `attribute_of` maps a collider's `user_data` to its attribute. The query pipeline's filter
-/// must exclude the rover itself.
+/// The reading's attribute is the low 32 bits of the nearest hit collider's `user_data`. The
+/// query pipeline's filter must exclude the rover itself.
 pub fn read_distance_sensor(
     query: &QueryPipeline<'_>,
     centre: Vector,
     heading_rad: f32,
     rover_radius_px: f32,
     spec: &DistanceSensorSpec,
+) -> DistanceReading {
+    read_distance_sensor_pruned(query, centre, heading_rad, rover_radius_px, spec, |_, _| {
+        true
+    })
+}
+
+/// [`read_distance_sensor`], casting a ray through the query pipeline only when
+/// `may_hit(&ray, max_toi)` says it may hit something closer than `max_toi` (the nearest hit of
+/// the fan so far, or the sensor's reach). `may_hit` must answer true whenever the cast could
+/// find a hit; then the reading is that of [`read_distance_sensor`], bit for bit.
+pub(crate) fn read_distance_sensor_pruned(
+    query: &QueryPipeline<'_>,
+    centre: Vector,
+    heading_rad: f32,
+    rover_radius_px: f32,
+    spec: &DistanceSensorSpec,
+    mut may_hit: impl FnMut(&Ray, f32) -> bool,
 ) -> DistanceReading {
     let max_toi = rover_radius_px + spec.range_px;
     let mut best = max_toi;
@@ -259,6 +276,9 @@ pub fn read_distance_sensor(
         };
         let (s, c) = (heading_rad + spec.angle_rad + offset).sin_cos();
         let ray = Ray::new(centre, Vector::new(c, s));
+        if !may_hit(&ray, best) {
+            continue;
+        }
         if let Some((handle, toi)) = query.cast_ray(&ray, best, true) {
             if toi < best {
                 best = toi;

@@ -27,12 +27,15 @@ use rapier2d::prelude::*;
 
 use super::arena::{Arena, TargetRule};
 use super::sensors::{
-    angle_reading, bearing_rad, read_distance_sensor, scale_distance, wrap_angle_rad, AngleReading,
-    Observation, RoverPose, SensorSuite, TargetRangeReading,
+    angle_reading, bearing_rad, read_distance_sensor_pruned, scale_distance, wrap_angle_rad,
+    AngleReading, Observation, RoverPose, SensorSuite, TargetRangeReading,
 };
 use super::{rng_stream, ArenaError, STREAM_TARGETS};
 
+mod bounds;
 mod params;
+
+use bounds::SolidBounds;
 
 pub use params::{
     CollisionCount, Command, ContactResponse, StepOutcome, TargetState, WorldParams, MAX_SUBSTEPS,
@@ -91,6 +94,14 @@ pub struct World {
     rover_body: RigidBodyHandle,
     rover_shape: Ball,
     rover_radius_px: f32,
+    /// Boxes around the fixed walls and obstacles: a scene query none of them can answer is
+    /// skipped (same answers, less work; `world/bounds.rs`).
+    solids: SolidBounds,
+    /// Scratch: the boxes within a distance sensor's reach.
+    near_solids: Vec<u32>,
+    /// Whether queries the boxes prove empty are skipped (always, but for the test that
+    /// compares both ways).
+    prune_queries: bool,
     heading_rad: f32,
     targets: Vec<TargetState>,
     /// Under `NumberedSequence`: index (into `targets`, sorted by number) of the active one.
@@ -146,14 +157,22 @@ impl World {
         ip.dt = params.dt_s;
         ip.num_solver_iterations = params.solver_iterations;
 
+        let mut solid_aabbs = Vec::new();
         for (pose, shape, attribute) in arena.solid_shapes_with_attributes() {
             let co = ColliderBuilder::new(shape)
                 .position(pose)
                 .friction(0.0)
                 .restitution(0.0)
-                .user_data((KIND_SOLID << KIND_SHIFT) | attribute as u128);
+                .user_data((KIND_SOLID << KIND_SHIFT) | attribute as u128)
+                .build();
+            solid_aabbs.push(co.compute_aabb());
             physics.colliders.insert(co);
         }
+        let largest = solid_aabbs
+            .iter()
+            .flat_map(|a| [a.mins.x, a.mins.y, a.maxs.x, a.maxs.y])
+            .fold(0.0f32, |m, v| m.max(v.abs()));
+        let solids = SolidBounds::new(solid_aabbs, bounds::margin_px(largest));
 
         let r = &arena.rover;
         let body = RigidBodyBuilder::dynamic()
@@ -211,6 +230,9 @@ impl World {
             // The disc the Stop response casts: the rover less the contact tolerance.
             rover_shape: Ball::new(r.radius_px - gap),
             rover_radius_px: r.radius_px,
+            solids,
+            near_solids: Vec::new(),
+            prune_queries: true,
             heading_rad: wrap_angle_rad(r.heading_rad),
             targets,
             sequence_index: 0,
@@ -373,6 +395,15 @@ impl World {
     /// cast of its disc, less that tolerance, through the query pipeline; a motion away from
     /// what it touches is free).
     fn unobstructed_velocity(&self, v: Vector, dt: f32) -> Vector {
+        if self.prune_queries
+            && !self.solids.swept_disc_may_touch(
+                self.rover_centre(),
+                v * dt,
+                self.rover_shape.radius,
+            )
+        {
+            return v;
+        }
         let filter = QueryFilter::default()
             .exclude_rigid_body(self.rover_body)
             .exclude_sensors();
@@ -396,6 +427,10 @@ impl World {
     /// the start of each physics step, so after a control tick its contacts describe the pose
     /// before the last substep; the `Started` edges are still counted beside this.)
     fn touching(&self) -> bool {
+        let reach = self.rover_radius_px + self.params.contact_gap_px;
+        if self.prune_queries && !self.solids.disc_may_touch(self.rover_centre(), reach) {
+            return false;
+        }
         let filter = QueryFilter::default()
             .exclude_rigid_body(self.rover_body)
             .exclude_sensors();
@@ -511,13 +546,18 @@ impl World {
             .exclude_sensors();
         let query = self.physics.query_pipeline_with_filter(filter);
         self.obs.distance.clear();
+        let (solids, near, prune) = (&self.solids, &mut self.near_solids, self.prune_queries);
         for spec in &self.suite.distance {
-            self.obs.distance.push(read_distance_sensor(
+            // Only the boxes within the sensor's reach; a ray that meets none of them is not
+            // cast (it would hit nothing).
+            solids.near(centre, self.rover_radius_px + spec.range_px, near);
+            self.obs.distance.push(read_distance_sensor_pruned(
                 &query,
                 centre,
                 heading,
                 self.rover_radius_px,
                 spec,
+                |ray, max_toi| !prune || solids.ray_may_hit(near, ray.origin, ray.dir, max_toi),
             ));
         }
         self.obs.tick = self.tick;
