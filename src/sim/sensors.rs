@@ -247,22 +247,32 @@ pub fn read_distance_sensor(
     rover_radius_px: f32,
     spec: &DistanceSensorSpec,
 ) -> DistanceReading {
-    read_distance_sensor_pruned(query, centre, heading_rad, rover_radius_px, spec, |_, _| {
-        true
-    })
+    read_distance_sensor_with(
+        centre,
+        heading_rad,
+        rover_radius_px,
+        spec,
+        |ray, max_toi| {
+            query.cast_ray(ray, max_toi, true).map(|(handle, toi)| {
+                (
+                    toi,
+                    query.colliders.get(handle).map(|co| co.user_data as u32),
+                )
+            })
+        },
+    )
 }
 
-/// [`read_distance_sensor`], casting a ray through the query pipeline only when
-/// `may_hit(&ray, max_toi)` says it may hit something closer than `max_toi` (the nearest hit of
-/// the fan so far, or the sensor's reach). `may_hit` must answer true whenever the cast could
-/// find a hit; then the reading is that of [`read_distance_sensor`], bit for bit.
-pub(crate) fn read_distance_sensor_pruned(
-    query: &QueryPipeline<'_>,
+/// [`read_distance_sensor`] with the ray cast done by `cast(&ray, max_toi)`: the nearest hit
+/// closer than `max_toi` (the nearest hit of the fan so far, or the sensor's reach) as its
+/// distance and the hit collider's attribute, or `None`. Given the answers of
+/// `QueryPipeline::cast_ray`, the reading is that of [`read_distance_sensor`], bit for bit.
+pub(crate) fn read_distance_sensor_with(
     centre: Vector,
     heading_rad: f32,
     rover_radius_px: f32,
     spec: &DistanceSensorSpec,
-    mut may_hit: impl FnMut(&Ray, f32) -> bool,
+    mut cast: impl FnMut(&Ray, f32) -> Option<(f32, Option<u32>)>,
 ) -> DistanceReading {
     let max_toi = rover_radius_px + spec.range_px;
     let mut best = max_toi;
@@ -276,13 +286,10 @@ pub(crate) fn read_distance_sensor_pruned(
         };
         let (s, c) = (heading_rad + spec.angle_rad + offset).sin_cos();
         let ray = Ray::new(centre, Vector::new(c, s));
-        if !may_hit(&ray, best) {
-            continue;
-        }
-        if let Some((handle, toi)) = query.cast_ray(&ray, best, true) {
+        if let Some((toi, hit_attribute)) = cast(&ray, best) {
             if toi < best {
                 best = toi;
-                attribute = query.colliders.get(handle).map(|co| co.user_data as u32);
+                attribute = hit_attribute;
             }
         }
     }

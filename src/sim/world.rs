@@ -27,7 +27,7 @@ use rapier2d::prelude::*;
 
 use super::arena::{Arena, TargetRule};
 use super::sensors::{
-    angle_reading, bearing_rad, read_distance_sensor_pruned, scale_distance, wrap_angle_rad,
+    angle_reading, bearing_rad, read_distance_sensor_with, scale_distance, wrap_angle_rad,
     AngleReading, Observation, RoverPose, SensorSuite, TargetRangeReading,
 };
 use super::{rng_stream, ArenaError, STREAM_TARGETS};
@@ -165,12 +165,12 @@ impl World {
                 .restitution(0.0)
                 .user_data((KIND_SOLID << KIND_SHIFT) | attribute as u128)
                 .build();
-            solid_aabbs.push(co.compute_aabb());
-            physics.colliders.insert(co);
+            let aabb = co.compute_aabb();
+            solid_aabbs.push((physics.colliders.insert(co), aabb));
         }
         let largest = solid_aabbs
             .iter()
-            .flat_map(|a| [a.mins.x, a.mins.y, a.maxs.x, a.maxs.y])
+            .flat_map(|(_, a)| [a.mins.x, a.mins.y, a.maxs.x, a.maxs.y])
             .fold(0.0f32, |m, v| m.max(v.abs()));
         let solids = SolidBounds::new(solid_aabbs, bounds::margin_px(largest));
 
@@ -392,18 +392,13 @@ impl World {
 
     /// The velocity that moves the rover along `v` for `dt` s but no further than where it
     /// would sink more than [`WorldParams::contact_gap_px`] into a wall or obstacle (a shape
-    /// cast of its disc, less that tolerance, through the query pipeline; a motion away from
-    /// what it touches is free).
-    fn unobstructed_velocity(&self, v: Vector, dt: f32) -> Vector {
-        if self.prune_queries
-            && !self.solids.swept_disc_may_touch(
-                self.rover_centre(),
-                v * dt,
-                self.rover_shape.radius,
-            )
-        {
-            return v;
-        }
+    /// cast of its disc, less that tolerance; a motion away from what it touches is free).
+    ///
+    /// The cast is that of Rapier's query pipeline (`QueryPipeline::cast_shape`): with query
+    /// skipping on, it is made directly against the solids whose boxes the swept disc meets,
+    /// with the pipeline's own dispatcher and frames, and the pipeline is asked only on a near
+    /// tie, where its tree could keep another time of impact.
+    fn unobstructed_velocity(&mut self, v: Vector, dt: f32) -> Vector {
         let filter = QueryFilter::default()
             .exclude_rigid_body(self.rover_body)
             .exclude_sensors();
@@ -415,28 +410,82 @@ impl World {
             stop_at_penetration: false,
             compute_impact_geometry_on_penetration: false,
         };
-        match query.cast_shape(&pose, v, &self.rover_shape, options) {
-            Some((_, hit)) if hit.time_of_impact < dt => v * (hit.time_of_impact / dt),
+        let via_query = || {
+            query
+                .cast_shape(&pose, v, &self.rover_shape, options)
+                .map(|(_, hit)| hit.time_of_impact)
+        };
+        let toi = if self.prune_queries {
+            let near = &mut self.near_solids;
+            self.solids
+                .near_swept_disc(pose.translation, v * dt, self.rover_shape.radius, near);
+            // The nearest and second-nearest times of impact below dt, as the pipeline's
+            // leaf test finds them.
+            let (mut first, mut second) = (None::<f32>, f32::INFINITY);
+            for &i in near.iter() {
+                let co = &query.colliders[self.solids.handle(i)];
+                let part_pose = co.position();
+                let hit = query
+                    .dispatcher
+                    .cast_shapes(
+                        &part_pose.inv_mul(&pose),
+                        part_pose.rotation.inverse() * v,
+                        co.shape(),
+                        &self.rover_shape,
+                        options,
+                    )
+                    .ok()
+                    .flatten();
+                if let Some(t) = hit.map(|h| h.time_of_impact).filter(|&t| t < dt) {
+                    match first {
+                        Some(f) if t >= f => second = second.min(t),
+                        _ => {
+                            second = second.min(first.unwrap_or(f32::INFINITY));
+                            first = Some(t);
+                        }
+                    }
+                }
+            }
+            match first {
+                Some(t) if bounds::near_tie(t, second) || bounds::near_tie(t, dt) => via_query(),
+                other => other,
+            }
+        } else {
+            via_query()
+        };
+        match toi {
+            Some(t) if t < dt => v * (t / dt),
             _ => v,
         }
     }
 
     /// Whether the rover is within [`WorldParams::contact_gap_px`] of a wall or obstacle:
-    /// an intersection test of its inflated disc through the query pipeline, at the pose the
-    /// last substep left. (Rapier's narrow phase, which raises the contact events, runs at
-    /// the start of each physics step, so after a control tick its contacts describe the pose
-    /// before the last substep; the `Started` edges are still counted beside this.)
+    /// an intersection test of its inflated disc, at the pose the last substep left, that of
+    /// Rapier's query pipeline (`QueryPipeline::intersect_shape`; with query skipping on, made
+    /// directly against the solids whose boxes the disc reaches). (Rapier's narrow phase, which
+    /// raises the contact events, runs at the start of each physics step, so after a control
+    /// tick its contacts describe the pose before the last substep; the `Started` edges are
+    /// still counted beside this.)
     fn touching(&self) -> bool {
-        let reach = self.rover_radius_px + self.params.contact_gap_px;
-        if self.prune_queries && !self.solids.disc_may_touch(self.rover_centre(), reach) {
-            return false;
-        }
         let filter = QueryFilter::default()
             .exclude_rigid_body(self.rover_body)
             .exclude_sensors();
         let query = self.physics.query_pipeline_with_filter(filter);
-        let inflated = Ball::new(self.rover_radius_px + self.params.contact_gap_px);
+        let reach = self.rover_radius_px + self.params.contact_gap_px;
+        let inflated = Ball::new(reach);
         let pose = Pose::from_translation(self.rover_centre());
+        if self.prune_queries {
+            return self
+                .solids
+                .each_near_disc(pose.translation, reach)
+                .any(|i| {
+                    let co = &query.colliders[self.solids.handle(i)];
+                    query
+                        .dispatcher
+                        .intersection_test(&pose.inv_mul(co.position()), &inflated, co.shape())
+                        .is_ok_and(|hit| hit.intersecting)
+                });
+        }
         let touching = query
             .intersect_shape(pose, &inflated)
             .any(|(_, c)| c.user_data >> KIND_SHIFT == KIND_SOLID);
@@ -548,16 +597,50 @@ impl World {
         self.obs.distance.clear();
         let (solids, near, prune) = (&self.solids, &mut self.near_solids, self.prune_queries);
         for spec in &self.suite.distance {
-            // Only the boxes within the sensor's reach; a ray that meets none of them is not
-            // cast (it would hit nothing).
+            // Only the boxes within the sensor's reach; each ray is cast directly on the
+            // solids whose boxes it meets (the pipeline's leaf test: `Shape::cast_ray` at the
+            // collider's pose), and through the pipeline only on a near tie.
             solids.near(centre, self.rover_radius_px + spec.range_px, near);
-            self.obs.distance.push(read_distance_sensor_pruned(
-                &query,
+            let near = &*near;
+            let cast = |ray: &Ray, max_toi: f32| {
+                let via_query = || {
+                    query
+                        .cast_ray(ray, max_toi, true)
+                        .map(|(h, toi)| (toi, query.colliders.get(h).map(|co| co.user_data as u32)))
+                };
+                if !prune {
+                    return via_query();
+                }
+                let (mut first, mut second) = (None::<(f32, u32)>, f32::INFINITY);
+                for &i in near {
+                    if !solids.ray_meets(i, ray.origin, ray.dir, max_toi) {
+                        continue;
+                    }
+                    let co = &query.colliders[solids.handle(i)];
+                    let hit = co.shape().cast_ray(co.position(), ray, max_toi, true);
+                    if let Some(t) = hit.filter(|&t| t < max_toi) {
+                        match first {
+                            Some((f, _)) if t >= f => second = second.min(t),
+                            _ => {
+                                second = second.min(first.map_or(f32::INFINITY, |f| f.0));
+                                first = Some((t, co.user_data as u32));
+                            }
+                        }
+                    }
+                }
+                match first {
+                    Some((t, _)) if bounds::near_tie(t, second) || bounds::near_tie(t, max_toi) => {
+                        via_query()
+                    }
+                    other => other.map(|(t, a)| (t, Some(a))),
+                }
+            };
+            self.obs.distance.push(read_distance_sensor_with(
                 centre,
                 heading,
                 self.rover_radius_px,
                 spec,
-                |ray, max_toi| !prune || solids.ray_may_hit(near, ray.origin, ray.dir, max_toi),
+                cast,
             ));
         }
         self.obs.tick = self.tick;

@@ -1,21 +1,25 @@
-//! Boxes around the arena's fixed walls and obstacles, to skip scene queries that provably find
-//! nothing.
+//! Boxes around the arena's fixed walls and obstacles, so that scene queries skip Rapier's
+//! query-pipeline tree.
 //!
 //! Walls and obstacles never move, so their axis-aligned bounding boxes are computed once per
-//! world. A shape cast, an intersection test or a ray cast through Rapier's query pipeline can
-//! only report a wall or obstacle whose shape the cast disc, the tested disc or the ray reaches,
-//! and every shape lies inside its box; so when no box is within reach the query's answer is
-//! known ("nothing"), and [`crate::sim::World::step`] does not ask it. The answers are the same
-//! whether the query runs or not, so skipping changes no number: it only saves the query
-//! pipeline's tree traversal and the narrow-phase tests on the ticks when the rover is in the
-//! open.
+//! world. A shape cast, an intersection test or a ray cast can only report a wall or obstacle
+//! whose shape the cast disc, the tested disc or the ray reaches, and every shape lies inside
+//! its box. So [`crate::sim::World::step`] asks nothing when no box is within reach, and
+//! otherwise makes the query's own leaf test (the same `parry` call, dispatcher and frames as
+//! `QueryPipeline::cast_shape`, `intersect_shape`, `cast_ray`) directly on the few solids whose
+//! boxes are within reach, keeping the nearest answer as the pipeline's tree would. Where the
+//! tree could keep another answer — two hits within [`near_tie`] of each other or of the
+//! query's limit, which it may prune by its own boxes — the pipeline itself is asked. The
+//! answers are thus those of the pipeline, bit for bit (a test drives a world that skips and
+//! one that asks every query through every shipped arena and compares each tick); what is
+//! saved is the tree traversal.
 //!
 //! The boxes are widened by [`margin_px`] (far larger than the queries' rounding, far smaller
-//! than anything the rover perceives), and every test says "maybe" when an input is not finite,
-//! so a skip is only ever taken when the query could not have found anything.
+//! than anything the rover perceives), and every test says "maybe" when an input is not finite.
 
 use rapier2d::math::Vector;
 use rapier2d::parry::bounding_volume::Aabb;
+use rapier2d::prelude::ColliderHandle;
 
 /// How far each box is widened beyond its shape, px: 0.05 px plus 1e-4 of the arena's largest
 /// coordinate (so the margin stays far above `f32` rounding in large arenas too).
@@ -23,72 +27,98 @@ pub(super) fn margin_px(largest_coordinate_px: f32) -> f32 {
     0.05 + 1e-4 * largest_coordinate_px.abs()
 }
 
-/// The widened boxes of the fixed solids, `[min_x, min_y, max_x, max_y]`.
+/// Two times of impact (or ray distances) closer than this, or one this close to the query's
+/// limit, are a near tie: the query pipeline's tree, which prunes by its own boxes, could then
+/// pick another answer than the nearest one found directly, so the query itself is asked.
+pub(super) fn near_tie(a: f32, b: f32) -> bool {
+    if a.is_finite() && b == f32::INFINITY {
+        return false;
+    }
+    !((b - a).abs() > 1e-3 + 1e-5 * a.abs().max(b.abs()))
+}
+
+/// The widened boxes of the fixed solids, `[min_x, min_y, max_x, max_y]`, and their colliders.
 #[derive(Debug, Clone, Default)]
 pub(super) struct SolidBounds {
     boxes: Vec<[f32; 4]>,
+    handles: Vec<ColliderHandle>,
 }
 
 impl SolidBounds {
-    /// The boxes `aabbs`, each widened by `margin` px on every side.
-    pub(super) fn new(aabbs: impl IntoIterator<Item = Aabb>, margin: f32) -> SolidBounds {
-        let boxes = aabbs
+    /// The colliders with their boxes `aabbs`, each widened by `margin` px on every side.
+    pub(super) fn new(
+        solids: impl IntoIterator<Item = (ColliderHandle, Aabb)>,
+        margin: f32,
+    ) -> SolidBounds {
+        let (handles, boxes) = solids
             .into_iter()
-            .map(|a| {
-                [
+            .map(|(h, a)| {
+                let b = [
                     a.mins.x - margin,
                     a.mins.y - margin,
                     a.maxs.x + margin,
                     a.maxs.y + margin,
-                ]
+                ];
+                (h, b)
             })
-            .collect();
-        SolidBounds { boxes }
+            .unzip();
+        SolidBounds { boxes, handles }
     }
 
-    /// Whether some box comes within `radius` of `centre` (false: a disc of that radius there
-    /// overlaps no wall or obstacle).
-    pub(super) fn disc_may_touch(&self, centre: Vector, radius: f32) -> bool {
-        let r2 = radius * radius;
-        self.boxes.iter().any(|b| !(dist2_to_box(centre, b) > r2))
+    /// The collider of box `i`.
+    pub(super) fn handle(&self, i: u32) -> ColliderHandle {
+        self.handles[i as usize]
     }
 
-    /// Whether some box meets the bounding box of a disc of `radius` swept from `start` along
-    /// `motion` (false: the swept disc overlaps no wall or obstacle).
-    pub(super) fn swept_disc_may_touch(&self, start: Vector, motion: Vector, radius: f32) -> bool {
+    /// The indices of the boxes that meet the bounding box of a disc of `radius` swept from
+    /// `start` along `motion`, into `out` (cleared first).
+    pub(super) fn near_swept_disc(
+        &self,
+        start: Vector,
+        motion: Vector,
+        radius: f32,
+        out: &mut Vec<u32>,
+    ) {
+        out.clear();
         let end = start + motion;
         let lo = start.min(end) - Vector::splat(radius);
         let hi = start.max(end) + Vector::splat(radius);
-        self.boxes
-            .iter()
-            .any(|b| !(lo.x > b[2] || lo.y > b[3] || hi.x < b[0] || hi.y < b[1]))
-    }
-
-    /// The indices of the boxes within `radius` of `centre`, into `out` (cleared first).
-    pub(super) fn near(&self, centre: Vector, radius: f32, out: &mut Vec<u32>) {
-        out.clear();
-        let r2 = radius * radius;
+        let finite = lo.is_finite() && hi.is_finite();
         out.extend(
             self.boxes
                 .iter()
                 .enumerate()
-                .filter(|(_, b)| !(dist2_to_box(centre, b) > r2))
+                .filter(|(_, b)| {
+                    !finite || !(lo.x > b[2] || lo.y > b[3] || hi.x < b[0] || hi.y < b[1])
+                })
                 .map(|(i, _)| i as u32),
         );
     }
 
-    /// Whether the ray `origin + t·dir`, `0 ≤ t ≤ max_t`, meets one of the boxes `candidates`
-    /// (false: a ray cast up to `max_t` hits no wall or obstacle among them).
-    pub(super) fn ray_may_hit(
+    /// Whether the ray `origin + t·dir`, `0 ≤ t ≤ max_t`, meets box `i`.
+    pub(super) fn ray_meets(&self, i: u32, origin: Vector, dir: Vector, max_t: f32) -> bool {
+        ray_meets_box(origin, dir, max_t, &self.boxes[i as usize])
+    }
+
+    /// The indices of the boxes within `radius` of `centre` (a disc of that radius there
+    /// overlaps no wall or obstacle but those).
+    pub(super) fn each_near_disc(
         &self,
-        candidates: &[u32],
-        origin: Vector,
-        dir: Vector,
-        max_t: f32,
-    ) -> bool {
-        candidates
+        centre: Vector,
+        radius: f32,
+    ) -> impl Iterator<Item = u32> + '_ {
+        let r2 = radius * radius;
+        self.boxes
             .iter()
-            .any(|&i| ray_meets_box(origin, dir, max_t, &self.boxes[i as usize]))
+            .enumerate()
+            .filter(move |(_, b)| !(dist2_to_box(centre, b) > r2))
+            .map(|(i, _)| i as u32)
+    }
+
+    /// [`Self::each_near_disc`], into `out` (cleared first).
+    pub(super) fn near(&self, centre: Vector, radius: f32, out: &mut Vec<u32>) {
+        out.clear();
+        out.extend(self.each_near_disc(centre, radius));
     }
 }
 
@@ -182,7 +212,7 @@ mod tests {
                     );
                     let reach = pruned.rover_radius_px + 10.0;
                     let centre = pruned.rover_centre();
-                    if pruned.solids.disc_may_touch(centre, reach) {
+                    if touches(&pruned.solids, centre, reach) {
                         near += 1;
                     } else {
                         open += 1;
@@ -200,53 +230,72 @@ mod tests {
     fn unit_box() -> SolidBounds {
         // The box [10, 20] × [10, 20], not widened.
         SolidBounds::new(
-            [Aabb::new(Vector::new(10.0, 10.0), Vector::new(20.0, 20.0))],
+            [(
+                ColliderHandle::invalid(),
+                Aabb::new(Vector::new(10.0, 10.0), Vector::new(20.0, 20.0)),
+            )],
             0.0,
         )
+    }
+
+    fn touches(b: &SolidBounds, centre: Vector, radius: f32) -> bool {
+        b.each_near_disc(centre, radius).next().is_some()
+    }
+
+    fn swept_touches(b: &SolidBounds, start: Vector, motion: Vector, radius: f32) -> bool {
+        let mut out = Vec::new();
+        b.near_swept_disc(start, motion, radius, &mut out);
+        !out.is_empty()
     }
 
     #[test]
     fn discs_touch_only_within_reach() {
         let b = unit_box();
-        assert!(b.disc_may_touch(Vector::new(15.0, 15.0), 0.1));
-        assert!(b.disc_may_touch(Vector::new(5.0, 15.0), 5.0));
-        assert!(!b.disc_may_touch(Vector::new(5.0, 15.0), 4.9));
+        assert!(touches(&b, Vector::new(15.0, 15.0), 0.1));
+        assert!(touches(&b, Vector::new(5.0, 15.0), 5.0));
+        assert!(!touches(&b, Vector::new(5.0, 15.0), 4.9));
         // Corner: distance √2 · 3 ≈ 4.24.
-        assert!(!b.disc_may_touch(Vector::new(7.0, 7.0), 4.2));
-        assert!(b.disc_may_touch(Vector::new(7.0, 7.0), 4.3));
-        assert!(b.disc_may_touch(Vector::new(f32::NAN, 0.0), 1.0));
+        assert!(!touches(&b, Vector::new(7.0, 7.0), 4.2));
+        assert!(touches(&b, Vector::new(7.0, 7.0), 4.3));
+        assert!(touches(&b, Vector::new(f32::NAN, 0.0), 1.0));
     }
 
     #[test]
     fn swept_discs_cover_the_whole_motion() {
         let b = unit_box();
         let start = Vector::new(0.0, 15.0);
-        assert!(!b.swept_disc_may_touch(start, Vector::new(4.0, 0.0), 5.0));
-        assert!(b.swept_disc_may_touch(start, Vector::new(5.5, 0.0), 5.0));
-        assert!(b.swept_disc_may_touch(start, Vector::new(30.0, 0.0), 1.0));
-        assert!(b.swept_disc_may_touch(start, Vector::new(f32::NAN, 0.0), 1.0));
+        assert!(!swept_touches(&b, start, Vector::new(4.0, 0.0), 5.0));
+        assert!(swept_touches(&b, start, Vector::new(5.5, 0.0), 5.0));
+        assert!(swept_touches(&b, start, Vector::new(30.0, 0.0), 1.0));
+        assert!(swept_touches(&b, start, Vector::new(f32::NAN, 0.0), 1.0));
     }
 
     #[test]
     fn rays_meet_boxes_in_range_and_direction() {
         let b = unit_box();
-        let all: Vec<u32> = vec![0];
         let o = Vector::new(0.0, 15.0);
-        assert!(b.ray_may_hit(&all, o, Vector::new(1.0, 0.0), 10.0));
-        assert!(!b.ray_may_hit(&all, o, Vector::new(1.0, 0.0), 9.9));
-        assert!(!b.ray_may_hit(&all, o, Vector::new(-1.0, 0.0), 100.0));
-        assert!(!b.ray_may_hit(&all, o, Vector::new(0.0, 1.0), 100.0));
-        assert!(!b.ray_may_hit(&[], o, Vector::new(1.0, 0.0), 100.0));
+        assert!(b.ray_meets(0, o, Vector::new(1.0, 0.0), 10.0));
+        assert!(!b.ray_meets(0, o, Vector::new(1.0, 0.0), 9.9));
+        assert!(!b.ray_meets(0, o, Vector::new(-1.0, 0.0), 100.0));
+        assert!(!b.ray_meets(0, o, Vector::new(0.0, 1.0), 100.0));
         // Inside the box every direction meets it at t = 0.
-        assert!(b.ray_may_hit(&all, Vector::new(15.0, 15.0), Vector::new(0.0, -1.0), 0.0));
+        assert!(b.ray_meets(0, Vector::new(15.0, 15.0), Vector::new(0.0, -1.0), 0.0));
         // Parallel to a face, inside and outside its slab.
-        assert!(b.ray_may_hit(&all, Vector::new(0.0, 10.0), Vector::new(1.0, 0.0), 50.0));
-        assert!(!b.ray_may_hit(&all, Vector::new(0.0, 9.99), Vector::new(1.0, 0.0), 50.0));
-        assert!(b.ray_may_hit(&all, o, Vector::new(f32::NAN, 0.0), 1.0));
+        assert!(b.ray_meets(0, Vector::new(0.0, 10.0), Vector::new(1.0, 0.0), 50.0));
+        assert!(!b.ray_meets(0, Vector::new(0.0, 9.99), Vector::new(1.0, 0.0), 50.0));
+        assert!(b.ray_meets(0, o, Vector::new(f32::NAN, 0.0), 1.0));
         let mut near = Vec::new();
         b.near(o, 9.0, &mut near);
         assert!(near.is_empty());
         b.near(o, 10.0, &mut near);
         assert_eq!(near, vec![0]);
+    }
+
+    #[test]
+    fn near_ties() {
+        assert!(near_tie(10.0, 10.0005));
+        assert!(!near_tie(10.0, 10.01));
+        assert!(near_tie(3.0, f32::NAN));
+        assert!(!near_tie(3.0, f32::INFINITY));
     }
 }
