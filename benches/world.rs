@@ -12,7 +12,7 @@ use criterion::{criterion_group, criterion_main, Criterion};
 use rapier2d::math::Vector;
 use rapier2d::prelude::*;
 use spark_rover::control::controller_by_name;
-use spark_rover::sim::{Arena, World};
+use spark_rover::sim::{Arena, StopCast, World, WorldParams};
 
 fn arena() -> Arena {
     Arena::load(concat!(
@@ -29,6 +29,21 @@ fn control_tick(c: &mut Criterion) {
     let mut world = World::new(&arena, 1).unwrap();
     let mut basic = controller_by_name("basic", 1).unwrap();
     g.bench_function("control_tick_basic", |b| {
+        b.iter(|| {
+            let cmd = basic.act(world.observation());
+            black_box(world.step(&cmd))
+        })
+    });
+
+    // The same under Stop with one cast and one Rapier step per action (StopCast::WholeStep,
+    // not the default; its episodes differ from the default's after a while).
+    let params = WorldParams {
+        stop_cast: StopCast::WholeStep,
+        ..WorldParams::default()
+    };
+    let mut world = World::with_params(&arena, params, 1).unwrap();
+    let mut basic = controller_by_name("basic", 1).unwrap();
+    g.bench_function("control_tick_basic_whole_step_cast", |b| {
         b.iter(|| {
             let cmd = basic.act(world.observation());
             black_box(world.step(&cmd))

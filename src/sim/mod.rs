@@ -24,8 +24,8 @@ pub use sensors::{
     TargetRangeReading, DEFAULT_HALF_CONE_RAD, DEFAULT_RAYS_PER_CONE, REPRESENTATION_RANGE_PX,
 };
 pub use world::{
-    CollisionCount, Command, ContactResponse, StepOutcome, TargetState, World, WorldParams,
-    MAX_SUBSTEPS,
+    CollisionCount, Command, ContactResponse, StepOutcome, StopCast, TargetState, World,
+    WorldParams, MAX_SUBSTEPS,
 };
 
 pub use crate::rng::{rng_stream, STREAM_CNN_INIT, STREAM_CONTROLLER, STREAM_TARGETS};

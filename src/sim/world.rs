@@ -38,7 +38,8 @@ mod params;
 use bounds::SolidBounds;
 
 pub use params::{
-    CollisionCount, Command, ContactResponse, StepOutcome, TargetState, WorldParams, MAX_SUBSTEPS,
+    CollisionCount, Command, ContactResponse, StepOutcome, StopCast, TargetState, WorldParams,
+    MAX_SUBSTEPS,
 };
 
 /// Collider `user_data`: low 32 bits the attribute, bits 32.. the kind.
@@ -351,7 +352,14 @@ impl World {
         // Substeps no longer than max_substep_px nor half the rover's radius, at most
         // MAX_SUBSTEPS (a 10 px step of a 1 px rover takes 20).
         let substep_px = self.params.max_substep_px.min(self.rover_radius_px);
-        let substeps = ((cmd.step_px.abs() / substep_px).ceil() as u32).clamp(1, MAX_SUBSTEPS);
+        // Under Stop with StopCast::WholeStep, one substep: its cast covers the whole step.
+        let substeps = if self.params.contact == ContactResponse::Stop
+            && self.params.stop_cast == StopCast::WholeStep
+        {
+            1
+        } else {
+            ((cmd.step_px.abs() / substep_px).ceil() as u32).clamp(1, MAX_SUBSTEPS)
+        };
         let dt = self.params.dt_s / substeps as f32;
         self.physics.integration_parameters.dt = dt;
         let (s, c) = self.heading_rad.sin_cos();

@@ -44,6 +44,35 @@ pub struct WorldParams {
     /// distance of a wall or obstacle (any response).
     #[serde(default = "default_contact_gap_px")]
     pub contact_gap_px: f32,
+    /// Under [`ContactResponse::Stop`], how often the rover's disc is cast; default
+    /// [`StopCast::PerSubstep`] (not serialised when default, so older files and reports are
+    /// unchanged).
+    #[serde(default, skip_serializing_if = "StopCast::is_default")]
+    pub stop_cast: StopCast,
+}
+
+/// Under [`ContactResponse::Stop`], how a step finds where it stops.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum StopCast {
+    /// The step is cut into physics substeps of at most [`WorldParams::max_substep_px`]; each
+    /// casts the disc along its own motion and moves up to the time of impact; the touching test
+    /// runs after each substep.
+    #[default]
+    PerSubstep,
+    /// One cast of the disc along the whole step, then one physics step of the whole tick up to
+    /// the time of impact, and the touching test after it (the cast already keeps the disc from
+    /// passing through anything, so substeps are not needed under Stop). Where the rover stops
+    /// is the same as with [`StopCast::PerSubstep`] up to `f32` rounding, but one substep's
+    /// rounding differs from two, so episodes diverge after a while; a step that grazes
+    /// something only half-way and ends clear of it no longer counts as touching.
+    WholeStep,
+}
+
+impl StopCast {
+    fn is_default(&self) -> bool {
+        *self == StopCast::default()
+    }
 }
 
 fn default_contact_gap_px() -> f32 {
@@ -95,6 +124,7 @@ impl Default for WorldParams {
             contact: ContactResponse::Stop,
             collisions: CollisionCount::ActionsInContact,
             contact_gap_px: default_contact_gap_px(),
+            stop_cast: StopCast::PerSubstep,
         }
     }
 }
@@ -165,3 +195,49 @@ pub struct TargetState {
 
 /// Upper bound on physics substeps per control tick.
 pub const MAX_SUBSTEPS: u32 = 64;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sim::{Arena, BuiltinArena, World};
+
+    /// Both Stop casts stop a full-speed run into the square block (its face at x = 125, the
+    /// rover's radius 5) at the same place up to rounding, pinned there with every later action
+    /// in contact; the poses of the free ticks before agree to rounding too.
+    #[test]
+    fn both_stop_casts_stop_where_the_block_is() {
+        let builtin = BuiltinArena::all()
+            .into_iter()
+            .find(|b| b.name == "spark-testing")
+            .unwrap();
+        let arena = Arena::from_ron_str(builtin.text, builtin.name).unwrap();
+        let world = |stop_cast| {
+            let params = WorldParams {
+                stop_cast,
+                ..WorldParams::default()
+            };
+            World::with_params(&arena, params, 1).unwrap()
+        };
+        let (mut per, mut whole) = (world(StopCast::PerSubstep), world(StopCast::WholeStep));
+        let cmd = Command {
+            turn_rad: 0.0,
+            step_px: 10.0,
+        };
+        for tick in 0..20 {
+            let (a, b) = (per.step(&cmd), whole.step(&cmd));
+            assert!(
+                (a.pose.x_px - b.pose.x_px).abs() < 1e-3,
+                "tick {tick}: {a:?} {b:?}"
+            );
+            assert!(
+                (a.pose.y_px - b.pose.y_px).abs() < 1e-3,
+                "tick {tick}: {a:?} {b:?}"
+            );
+            assert_eq!(a.in_contact, b.in_contact, "tick {tick}");
+            if tick >= 10 {
+                assert!(b.in_contact, "tick {tick}: {b:?}");
+                assert!((b.pose.x_px - 120.0).abs() < 0.2, "tick {tick}: {b:?}");
+            }
+        }
+    }
+}
