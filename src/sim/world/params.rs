@@ -62,10 +62,12 @@ pub enum StopCast {
     PerSubstep,
     /// One cast of the disc along the whole step, then one physics step of the whole tick up to
     /// the time of impact, and the touching test after it (the cast already keeps the disc from
-    /// passing through anything, so substeps are not needed under Stop). Where the rover stops
-    /// is the same as with [`StopCast::PerSubstep`] up to `f32` rounding, but one substep's
-    /// rounding differs from two, so episodes diverge after a while; a step that grazes
-    /// something only half-way and ends clear of it no longer counts as touching.
+    /// passing through anything, so substeps are not needed under Stop). A step that grazes
+    /// something only half-way and ends clear of it no longer counts as touching. Not the same
+    /// behaviour as [`StopCast::PerSubstep`], and not only by rounding: `basic` on
+    /// `spark-testing.ron` from six starting headings, 30 000 actions each, is in contact on
+    /// 77–89 % of actions and finds 89–176 targets, against 71–74 % and 202–236 (`random`:
+    /// 21–23 % and 581–633 either way); the cause is not yet found.
     WholeStep,
 }
 
