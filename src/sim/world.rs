@@ -352,15 +352,13 @@ impl World {
         // Substeps no longer than max_substep_px nor half the rover's radius, at most
         // MAX_SUBSTEPS (a 10 px step of a 1 px rover takes 20).
         let substep_px = self.params.max_substep_px.min(self.rover_radius_px);
-        // Under Stop with StopCast::WholeStep, one substep: its cast covers the whole step.
-        let substeps = if self.params.contact == ContactResponse::Stop
-            && self.params.stop_cast == StopCast::WholeStep
-        {
-            1
-        } else {
-            ((cmd.step_px.abs() / substep_px).ceil() as u32).clamp(1, MAX_SUBSTEPS)
-        };
-        let dt = self.params.dt_s / substeps as f32;
+        let planned = ((cmd.step_px.abs() / substep_px).ceil() as u32).clamp(1, MAX_SUBSTEPS);
+        // Under Stop with StopCast::WholeStep, one substep as long in time as the first of the
+        // planned ones, whose cast covers the whole step.
+        let whole = self.params.contact == ContactResponse::Stop
+            && self.params.stop_cast == StopCast::WholeStep;
+        let substeps = if whole { 1 } else { planned };
+        let dt = self.params.dt_s / planned as f32;
         self.physics.integration_parameters.dt = dt;
         let (s, c) = self.heading_rad.sin_cos();
         let v = Vector::new(c, s) * (cmd.step_px / self.params.dt_s);
@@ -368,6 +366,9 @@ impl World {
         for _ in 0..substeps {
             let v_sub = match self.params.contact {
                 ContactResponse::Slide => v,
+                ContactResponse::Stop if whole => {
+                    self.unobstructed_velocity(v, self.params.dt_s) * planned as f32
+                }
                 ContactResponse::Stop => self.unobstructed_velocity(v, dt),
             };
             self.physics.bodies[self.rover_body].set_linvel(v_sub, true);

@@ -60,14 +60,16 @@ pub enum StopCast {
     /// runs after each substep.
     #[default]
     PerSubstep,
-    /// One cast of the disc along the whole step, then one physics step of the whole tick up to
-    /// the time of impact, and the touching test after it (the cast already keeps the disc from
-    /// passing through anything, so substeps are not needed under Stop). A step that grazes
-    /// something only half-way and ends clear of it no longer counts as touching. Not the same
-    /// behaviour as [`StopCast::PerSubstep`], and not only by rounding: `basic` on
-    /// `spark-testing.ron` from six starting headings, 30 000 actions each, is in contact on
-    /// 77–89 % of actions and finds 89–176 targets, against 71–74 % and 202–236 (`random`:
-    /// 21–23 % and 581–633 either way); the cause is not yet found.
+    /// One cast of the disc along the whole step, then one physics step up to the time of
+    /// impact, as long in time as the first of the substeps [`StopCast::PerSubstep`] would take
+    /// (so a step that starts in contact is solved over the same time), and the touching test
+    /// after it (the cast already keeps the disc from passing through anything, so substeps
+    /// are not needed under Stop). A step that grazes something only half-way and ends clear
+    /// of it no longer counts as touching. Not the same behaviour as
+    /// [`StopCast::PerSubstep`], and not only by rounding: `basic` on `spark-testing.ron` from
+    /// six starting headings, 30 000 actions each, is in contact on 77–79 % of actions and
+    /// finds 152–182 targets, against 71–74 % and 202–236 (`random`: 21–23 % and 572–633 either
+    /// way); the cause is not yet found.
     WholeStep,
 }
 
