@@ -26,10 +26,12 @@ use rand::Rng;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::StandardNormal;
 use rapier2d::math::Vector;
-use rapier2d::prelude::{QueryPipeline, Ray};
+use rapier2d::prelude::Ray;
 use serde::{Deserialize, Serialize};
 
-use super::sensors::{read_distance_sensor, scale_distance, DistanceReading, DistanceSensorSpec};
+use super::sensors::{
+    read_distance_sensor_with, scale_distance, DistanceReading, DistanceSensorSpec,
+};
 use super::{rng_stream, Command};
 pub use crate::rng::{STREAM_DROPOUT, STREAM_RANGE_NOISE, STREAM_STEP_NOISE, STREAM_TURN_NOISE};
 
@@ -163,18 +165,21 @@ pub fn perturb_command(noise: Option<&mut NoiseState>, cmd: Command) -> Command 
 }
 
 /// One distance sensor's reading, noisy when `noise` has range noise or dropout, else exactly
-/// [`read_distance_sensor`]'s.
-pub fn read_distance(
+/// [`read_distance_sensor`](super::sensors::read_distance_sensor)'s.
+///
+/// `cast(&ray, max_toi)` is the world's ray cast (the nearest hit closer than `max_toi`, as its
+/// time of impact and the hit collider's attribute; see `sensors::read_distance_sensor_with`).
+pub(crate) fn read_distance(
     noise: Option<&mut NoiseState>,
-    query: &QueryPipeline<'_>,
     centre: Vector,
     heading_rad: f32,
     rover_radius_px: f32,
     spec: &DistanceSensorSpec,
+    mut cast: impl FnMut(&Ray, f32) -> Option<(f32, Option<u32>)>,
 ) -> DistanceReading {
     let n = match noise {
         Some(n) if n.range.is_some() || n.dropout.is_some() => n,
-        _ => return read_distance_sensor(query, centre, heading_rad, rover_radius_px, spec),
+        _ => return read_distance_sensor_with(centre, heading_rad, rover_radius_px, spec, cast),
     };
     let sigma_px = n.spec.range_sigma * spec.range_px;
     let max_toi = rover_radius_px + spec.range_px;
@@ -203,11 +208,11 @@ pub fn read_distance(
         }
         let (s, c) = (heading_rad + spec.angle_rad + offset).sin_cos();
         let ray = Ray::new(centre, Vector::new(c, s));
-        if let Some((handle, toi)) = query.cast_ray(&ray, reach, true) {
+        if let Some((toi, hit_attribute)) = cast(&ray, reach) {
             let d = (toi - rover_radius_px + sigma_px * z).clamp(0.0, spec.range_px);
             if d < best {
                 best = d;
-                attribute = query.colliders.get(handle).map(|co| co.user_data as u32);
+                attribute = hit_attribute;
             }
         }
     }

@@ -238,14 +238,41 @@ pub fn scale_distance(d_px: f32, range_px: f32) -> f32 {
 
 /// Read one distance sensor: cast its fan from the rover's centre and keep the nearest hit.
 ///
-/// `attribute_of` maps a collider's `user_data` to its attribute. The query pipeline's filter
-/// must exclude the rover itself.
+/// The reading's attribute is the low 32 bits of the nearest hit collider's `user_data`. The
+/// query pipeline's filter must exclude the rover itself.
 pub fn read_distance_sensor(
     query: &QueryPipeline<'_>,
     centre: Vector,
     heading_rad: f32,
     rover_radius_px: f32,
     spec: &DistanceSensorSpec,
+) -> DistanceReading {
+    read_distance_sensor_with(
+        centre,
+        heading_rad,
+        rover_radius_px,
+        spec,
+        |ray, max_toi| {
+            query.cast_ray(ray, max_toi, true).map(|(handle, toi)| {
+                (
+                    toi,
+                    query.colliders.get(handle).map(|co| co.user_data as u32),
+                )
+            })
+        },
+    )
+}
+
+/// [`read_distance_sensor`] with the ray cast done by `cast(&ray, max_toi)`: the nearest hit
+/// closer than `max_toi` (the nearest hit of the fan so far, or the sensor's reach) as its
+/// distance and the hit collider's attribute, or `None`. Given the answers of
+/// `QueryPipeline::cast_ray`, the reading is that of [`read_distance_sensor`], bit for bit.
+pub(crate) fn read_distance_sensor_with(
+    centre: Vector,
+    heading_rad: f32,
+    rover_radius_px: f32,
+    spec: &DistanceSensorSpec,
+    mut cast: impl FnMut(&Ray, f32) -> Option<(f32, Option<u32>)>,
 ) -> DistanceReading {
     let max_toi = rover_radius_px + spec.range_px;
     let mut best = max_toi;
@@ -259,10 +286,10 @@ pub fn read_distance_sensor(
         };
         let (s, c) = (heading_rad + spec.angle_rad + offset).sin_cos();
         let ray = Ray::new(centre, Vector::new(c, s));
-        if let Some((handle, toi)) = query.cast_ray(&ray, best, true) {
+        if let Some((toi, hit_attribute)) = cast(&ray, best) {
             if toi < best {
                 best = toi;
-                attribute = query.colliders.get(handle).map(|co| co.user_data as u32);
+                attribute = hit_attribute;
             }
         }
     }
