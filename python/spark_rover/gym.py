@@ -19,7 +19,11 @@ start, the world's randomness -- where the target reappears -- from ``s``, as
 ``spark-rover run --seed s``). ``reset()`` without a seed continues the same world: the rover
 where it found the last target, the next target, like the chapter's learning sequence of
 target findings (``options={"new_world": True}`` draws a fresh world from the env's seeded
-generator instead). With the uniform modulation every step, the observations are those of
+generator instead). ``options={"arena": "generated", "arena_seed": k, "size": (w, h),
+"obstacles": n, "kind": "spark"}`` (all but ``arena`` optional; ``arena_seed`` defaults to the
+reset's seed) replaces the arena by the one ``spark-rover arena generate --seed k`` writes and
+starts a fresh world in it; the env stays in that arena until another such reset. With the
+uniform modulation every step, the observations are those of
 ``spark-rover run --controller basic --seed s --trace``.
 
 Vector env: ``gymnasium.make_vec(id, num_envs=N)`` gives the native
@@ -80,6 +84,23 @@ class SparkEnv(gym.Env):
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
         super().reset(seed=seed)
         new_world = bool(options and options.get("new_world"))
+        arena = options.get("arena") if options else None
+        if arena is not None:
+            if arena != "generated":
+                raise ValueError(f"options['arena'] = {arena!r} (known: 'generated')")
+            known = {"arena", "arena_seed", "size", "obstacles", "kind", "new_world"}
+            unknown = set(options) - known
+            if unknown:
+                raise ValueError(f"unknown reset options {sorted(unknown)} (known: {sorted(known)})")
+            arena_seed = options.get("arena_seed")
+            if arena_seed is None:
+                arena_seed = seed if seed is not None else int(self.np_random.integers(0, 2**63 - 1))
+            width, height = options.get("size", (300.0, 300.0))
+            self._core.use_generated_arena(
+                int(arena_seed), float(width), float(height),
+                options.get("obstacles"), options.get("kind", "spark"),
+            )
+            new_world = True
         if seed is not None:
             obs = self._core.reset(int(seed))
         elif new_world or not self._started:

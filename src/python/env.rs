@@ -43,6 +43,42 @@ impl SparkEnvCore {
         })
     }
 
+    /// Replace the arena by a generated one — the layout `spark-rover arena generate --seed
+    /// SEED --size WxH --obstacles N --kind KIND` writes — keeping the world's and the
+    /// behaviours' parameters; the next `reset` starts in it. Bad arguments raise ValueError.
+    #[pyo3(signature = (seed, width = 300.0, height = 300.0, obstacles = None, kind = "spark"))]
+    fn use_generated_arena(
+        &mut self,
+        seed: u64,
+        width: f32,
+        height: f32,
+        obstacles: Option<usize>,
+        kind: &str,
+    ) -> PyResult<()> {
+        use crate::sim::{generate::generate, ArenaKind, GenerateParams};
+        let kind = match kind {
+            "spark" => ArenaKind::Spark,
+            "representation" => ArenaKind::Representation,
+            other => {
+                return Err(PyValueError::new_err(format!(
+                    "unknown arena kind {other:?} (known: spark, representation)"
+                )))
+            }
+        };
+        let mut p = GenerateParams::new(seed, kind);
+        p.size_px = (width, height);
+        if let Some(n) = obstacles {
+            p.obstacles = n;
+        }
+        let arena = generate(&p).map_err(arena_err)?;
+        crate::sim::World::with_params(&arena, self.cfg.world_params.clone(), 0)
+            .map_err(arena_err)?;
+        self.raster = Raster::new(&arena);
+        self.cfg.arena = arena;
+        self.episode = None;
+        Ok(())
+    }
+
     /// Start an episode: a new world from `seed`; returns the first observation.
     fn reset<'py>(&mut self, py: Python<'py>, seed: u64) -> PyResult<Bound<'py, PyArray1<f32>>> {
         let episode = Episode::new(&self.cfg, seed).map_err(arena_err)?;
