@@ -231,21 +231,25 @@ fn run_traces_zero_noise_exactly_and_noise_deterministically() {
     assert_ne!(a, clean);
 }
 
+/// `experiment spark --seeds 2 --json` on the short protocol with `extra` flags, without its
+/// wall-clock fields.
+fn spark_json(extra: &[&str]) -> serde_json::Value {
+    let mut v = json_of(
+        bin()
+            .args(["experiment", "spark", "--seeds", "2", "--json"])
+            .args(short_spark_protocol())
+            .args(extra),
+    );
+    without_timings(&mut v);
+    v
+}
+
 /// `experiment spark --seeds 2 --sensor-noise 0.05 --actuation-noise 0.05 --json` (on a
 /// short protocol): identical on two runs, different from the noiseless one; noise 0 gives
 /// the noiseless JSON.
 #[test]
 fn experiment_spark_with_noise_is_deterministic_and_zero_noise_is_noiseless() {
-    let run = |extra: &[&str]| {
-        let mut v = json_of(
-            bin()
-                .args(["experiment", "spark", "--seeds", "2", "--json"])
-                .args(short_spark_protocol())
-                .args(extra),
-        );
-        without_timings(&mut v);
-        v
-    };
+    let run = spark_json;
     let clean = run(&[]);
     let noisy = ["--sensor-noise", "0.05", "--actuation-noise", "0.05"];
     let a = run(&noisy);
@@ -263,16 +267,7 @@ fn experiment_spark_with_noise_is_deterministic_and_zero_noise_is_noiseless() {
 /// intervals.
 #[test]
 fn the_noise_sweep_is_deterministic_and_its_clean_row_is_table_7_3() {
-    let run = |extra: &[&str]| {
-        let mut v = json_of(
-            bin()
-                .args(["experiment", "spark", "--seeds", "2", "--json"])
-                .args(short_spark_protocol())
-                .args(extra),
-        );
-        without_timings(&mut v);
-        v
-    };
+    let run = spark_json;
     let sweep = run(&["--noise-sweep"]);
     assert_eq!(sweep, run(&["--noise-sweep"]));
     let rows = sweep["rows"].as_array().unwrap();

@@ -7,7 +7,7 @@ use plotters::prelude::*;
 
 use super::{check_output, pattern_colour, plot_err, register_font, Format, FONT_FAMILY};
 use crate::error::Result;
-use crate::experiment::spark::robustness::RobustnessReport;
+use crate::experiment::spark::robustness::{Condition, RobustnessReport};
 use crate::experiment::spark::TableCell;
 
 /// The figure's file name and alt text.
@@ -20,20 +20,17 @@ pub const FIGURE: (&str, &str) = (
 /// Draw the figure to `path` (.png or .svg).
 pub fn draw(path: &Path, r: &RobustnessReport) -> Result<()> {
     // (panel title, x axis, points: (noise %, row index))
-    let sensor: Vec<(f64, usize)> = r
-        .rows
-        .iter()
-        .enumerate()
-        .filter(|(_, row)| row.condition.actuation_noise == 0.0)
-        .map(|(i, row)| (100.0 * f64::from(row.condition.sensor_noise), i))
-        .collect();
-    let actuation: Vec<(f64, usize)> = r
-        .rows
-        .iter()
-        .enumerate()
-        .filter(|(_, row)| row.condition.sensor_noise == 0.0)
-        .map(|(i, row)| (100.0 * f64::from(row.condition.actuation_noise), i))
-        .collect();
+    // The rows where `other` is 0, at `noise` %.
+    let points = |noise: fn(&Condition) -> f32, other: fn(&Condition) -> f32| {
+        r.rows
+            .iter()
+            .enumerate()
+            .filter(|(_, row)| other(&row.condition) == 0.0)
+            .map(|(i, row)| (100.0 * f64::from(noise(&row.condition)), i))
+            .collect::<Vec<(f64, usize)>>()
+    };
+    let sensor = points(|c| c.sensor_noise, |c| c.actuation_noise);
+    let actuation = points(|c| c.actuation_noise, |c| c.sensor_noise);
     let hi = r
         .rows
         .iter()

@@ -30,7 +30,7 @@ use rapier2d::prelude::Ray;
 use serde::{Deserialize, Serialize};
 
 use super::sensors::{
-    read_distance_sensor_with, scale_distance, DistanceReading, DistanceSensorSpec,
+    fan_rays, read_distance_sensor_with, scale_distance, DistanceReading, DistanceSensorSpec,
 };
 use super::{rng_stream, Command};
 pub use crate::rng::{STREAM_DROPOUT, STREAM_RANGE_NOISE, STREAM_STEP_NOISE, STREAM_TURN_NOISE};
@@ -185,13 +185,7 @@ pub(crate) fn read_distance(
     let max_toi = rover_radius_px + spec.range_px;
     let mut best = spec.range_px;
     let mut attribute = None;
-    let rays = spec.rays.max(1);
-    for i in 0..rays {
-        let offset = if rays == 1 {
-            0.0
-        } else {
-            -spec.half_cone_rad + 2.0 * spec.half_cone_rad * (i as f32) / ((rays - 1) as f32)
-        };
+    for ray in fan_rays(centre, heading_rad, spec) {
         // Both draws happen for every ray, so each stream's use is the same whatever is hit.
         let z: f32 = n.range.as_mut().map_or(0.0, |r| r.sample(StandardNormal));
         let dropped = n
@@ -206,8 +200,6 @@ pub(crate) fn read_distance(
         if reach <= 0.0 {
             continue;
         }
-        let (s, c) = (heading_rad + spec.angle_rad + offset).sin_cos();
-        let ray = Ray::new(centre, Vector::new(c, s));
         if let Some((toi, hit_attribute)) = cast(&ray, reach) {
             let d = (toi - rover_radius_px + sigma_px * z).clamp(0.0, spec.range_px);
             if d < best {

@@ -277,15 +277,7 @@ pub(crate) fn read_distance_sensor_with(
     let max_toi = rover_radius_px + spec.range_px;
     let mut best = max_toi;
     let mut attribute = None;
-    let n = spec.rays.max(1);
-    for i in 0..n {
-        let offset = if n == 1 {
-            0.0
-        } else {
-            -spec.half_cone_rad + 2.0 * spec.half_cone_rad * (i as f32) / ((n - 1) as f32)
-        };
-        let (s, c) = (heading_rad + spec.angle_rad + offset).sin_cos();
-        let ray = Ray::new(centre, Vector::new(c, s));
+    for ray in fan_rays(centre, heading_rad, spec) {
         if let Some((toi, hit_attribute)) = cast(&ray, best) {
             if toi < best {
                 best = toi;
@@ -301,6 +293,26 @@ pub(crate) fn read_distance_sensor_with(
         range_px: spec.range_px,
         attribute,
     }
+}
+
+/// The rays of a distance sensor's fan from `centre`: `spec.rays` (at least one) spread evenly
+/// over the cone `spec.angle_rad ± spec.half_cone_rad` about the heading, one ray on its axis
+/// when there is one.
+pub(crate) fn fan_rays(
+    centre: Vector,
+    heading_rad: f32,
+    spec: &DistanceSensorSpec,
+) -> impl Iterator<Item = Ray> + '_ {
+    let n = spec.rays.max(1);
+    (0..n).map(move |i| {
+        let offset = if n == 1 {
+            0.0
+        } else {
+            -spec.half_cone_rad + 2.0 * spec.half_cone_rad * (i as f32) / ((n - 1) as f32)
+        };
+        let (s, c) = (heading_rad + spec.angle_rad + offset).sin_cos();
+        Ray::new(centre, Vector::new(c, s))
+    })
 }
 
 /// The angle from the heading to the direction `from → to`, wrapped to (−π, π].
