@@ -56,15 +56,18 @@ impl SparkEnvCore {
         kind: &str,
     ) -> PyResult<()> {
         use crate::sim::{generate::generate, ArenaKind, GenerateParams};
-        let kind = match kind {
-            "spark" => ArenaKind::Spark,
-            "representation" => ArenaKind::Representation,
-            other => {
-                return Err(PyValueError::new_err(format!(
-                    "unknown arena kind {other:?} (known: spark, representation)"
-                )))
-            }
-        };
+        use clap::ValueEnum;
+        // The names `arena generate --kind` takes.
+        let kind = ArenaKind::from_str(kind, false).map_err(|_| {
+            let known: Vec<&str> = ArenaKind::value_variants()
+                .iter()
+                .map(|k| k.name())
+                .collect();
+            PyValueError::new_err(format!(
+                "unknown arena kind {kind:?} (known: {})",
+                known.join(", ")
+            ))
+        })?;
         let mut p = GenerateParams::new(seed, kind);
         p.size_px = (width, height);
         if let Some(n) = obstacles {
