@@ -7,6 +7,7 @@ use super::{RandomReading, SparkProtocolParams, TestOutcome};
 use crate::behaviour::Modulation;
 use crate::control::{
     BasicController, Controller, RandomController, RandomRedraw, SparkBrain, SparkController,
+    SparkParams,
 };
 use crate::error::Result;
 use crate::experiment::recording::{MaybeRecording, RecordPlan};
@@ -299,24 +300,8 @@ pub fn run_seed_from(
         plan,
         "test",
     )?;
-    let mut random_controller: Box<dyn Controller> = match p.random {
-        RandomReading::EveryAction | RandomReading::EveryTarget => Box::new(
-            RandomController::with_params(p.spark.behaviours.clone(), seed).with_redraw(
-                if p.random == RandomReading::EveryAction {
-                    RandomRedraw::EveryAction
-                } else {
-                    RandomRedraw::EveryTarget
-                },
-            ),
-        ),
-        RandomReading::UntrainedBrain => {
-            // A fresh brain of the same constants: nothing learned.
-            let brain = SparkBrain::new(initial.map_or(&p.spark, |b| &b.params).clone())?;
-            let mut c = SparkController::from_brain(brain, seed)?.named("random");
-            c.set_learning(false);
-            Box::new(c)
-        }
-    };
+    let mut random_controller =
+        random_test_controller(p, initial.map_or(&p.spark, |b| &b.params), seed)?;
     let random = run_test_recorded(
         &arenas.testing,
         seed,
@@ -346,5 +331,32 @@ pub fn run_seed_from(
         first_modulations: first,
         last_modulations: last.into_iter().collect(),
         brain: Some(brain),
+    })
+}
+
+/// The "random" mix of Table 7.3's tests under the protocol's reading `p.random`: the random
+/// modulation redrawn every action or every target, or (`UntrainedBrain`) a fresh brain of
+/// `brain_params` — nothing learned — frozen.
+pub(super) fn random_test_controller(
+    p: &SparkProtocolParams,
+    brain_params: &SparkParams,
+    seed: u64,
+) -> Result<Box<dyn Controller>> {
+    Ok(match p.random {
+        RandomReading::EveryAction | RandomReading::EveryTarget => Box::new(
+            RandomController::with_params(p.spark.behaviours.clone(), seed).with_redraw(
+                if p.random == RandomReading::EveryAction {
+                    RandomRedraw::EveryAction
+                } else {
+                    RandomRedraw::EveryTarget
+                },
+            ),
+        ),
+        RandomReading::UntrainedBrain => {
+            let brain = SparkBrain::new(brain_params.clone())?;
+            let mut c = SparkController::from_brain(brain, seed)?.named("random");
+            c.set_learning(false);
+            Box::new(c)
+        }
     })
 }

@@ -12,13 +12,12 @@
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
+use super::learning::random_test_controller;
 use super::report::TableCell;
 use super::testing::run_test_recorded;
-use super::{run_seed_from, RandomReading, SparkArenas, SparkProtocolParams, Table73, TestOutcome};
+use super::{run_seed_from, SparkArenas, SparkProtocolParams, Table73, TestOutcome};
 use crate::behaviour::Modulation;
-use crate::control::{
-    BasicController, Controller, RandomController, RandomRedraw, SparkBrain, SparkController,
-};
+use crate::control::{BasicController, Controller, SparkBrain, SparkController};
 use crate::error::{Error, Result};
 use crate::sim::{generate, Arena, ArenaKind, GenerateParams, NoiseSpec};
 
@@ -145,23 +144,7 @@ fn three_tests(
         p.spark.behaviours.clone(),
         Modulation::uniform(),
     ))?;
-    let random = match p.random {
-        RandomReading::EveryAction | RandomReading::EveryTarget => test(
-            &mut RandomController::with_params(p.spark.behaviours.clone(), seed).with_redraw(
-                if p.random == RandomReading::EveryAction {
-                    RandomRedraw::EveryAction
-                } else {
-                    RandomRedraw::EveryTarget
-                },
-            ),
-        )?,
-        RandomReading::UntrainedBrain => {
-            let mut c = SparkController::from_brain(SparkBrain::new(brain.params.clone())?, seed)?
-                .named("random");
-            c.set_learning(false);
-            test(&mut c)?
-        }
-    };
+    let random = test(random_test_controller(p, &brain.params, seed)?.as_mut())?;
     let mut learned = SparkController::from_brain(brain.clone(), seed)?;
     learned.set_learning(false);
     let learned = test(&mut learned)?;
