@@ -8,10 +8,10 @@
 //! decisions are taken with lane masks instead of loops.
 
 use std::arch::x86_64::{
-    __m256, _mm256_add_ps, _mm256_andnot_ps, _mm256_broadcast_ss, _mm256_cmp_ps, _mm256_fmadd_ps,
-    _mm256_load_ps, _mm256_loadu_ps, _mm256_max_ps, _mm256_min_ps, _mm256_movemask_ps,
-    _mm256_mul_ps, _mm256_set1_ps, _mm256_setzero_ps, _mm256_storeu_ps, _mm256_sub_ps, _CMP_GE_OQ,
-    _CMP_GT_OQ, _CMP_LT_OQ,
+    __m256, _mm256_add_ps, _mm256_andnot_ps, _mm256_cmp_ps, _mm256_cvtss_f32, _mm256_loadu_ps,
+    _mm256_max_ps, _mm256_min_ps, _mm256_movemask_ps, _mm256_mul_ps, _mm256_permute2f128_ps,
+    _mm256_permute_ps, _mm256_set1_ps, _mm256_setzero_ps, _mm256_store_ps, _mm256_storeu_ps,
+    _mm256_sub_ps, _CMP_GE_OQ, _CMP_GT_OQ, _CMP_LT_OQ,
 };
 
 use super::avx512::Matrix16;
@@ -83,30 +83,121 @@ impl V16 {
     #[inline]
     #[target_feature(enable = "avx2,fma")]
     fn max_lane(self) -> F {
-        self.to_array().into_iter().fold(0.0, super::fmax)
+        // In registers (halves, then 128-bit lanes, pairs, neighbours): a max is exact, so
+        // this gives the portable fold's value.
+        let m = _mm256_max_ps(self.0[0], self.0[1]);
+        let m = _mm256_max_ps(m, _mm256_permute2f128_ps::<1>(m, m));
+        let m = _mm256_max_ps(m, _mm256_permute_ps::<0b0100_1110>(m));
+        let m = _mm256_max_ps(m, _mm256_permute_ps::<0b1011_0001>(m));
+        _mm256_cvtss_f32(m)
+    }
+}
+
+/// 16 floats, 32-byte aligned: a vector stored for [`acc4`]'s broadcasts from memory.
+#[derive(Clone, Copy)]
+#[repr(C, align(32))]
+struct Lanes([F; 16]);
+
+impl Lanes {
+    #[inline]
+    #[target_feature(enable = "avx2,fma")]
+    fn store(v: V16) -> Self {
+        let mut out = Lanes([0.0; 16]);
+        // SAFETY: `out` holds 16 floats and is 32-byte aligned, as `vmovaps` requires.
+        unsafe {
+            _mm256_store_ps(out.0.as_mut_ptr(), v.0[0]);
+            _mm256_store_ps(out.0.as_mut_ptr().add(8), v.0[1]);
+        }
+        out
     }
 }
 
 /// `acc[k] += column(j)·x[j]` for the columns j ≡ k (mod 4), in column order: `acc4` of the
 /// portable path, each term one `vfmadd` per half with `x[j]` broadcast.
+///
+/// Inline assembly, as the AVX-512 kernel's: each `x[j]` is broadcast by a load
+/// (`vbroadcastss` from memory, a load-port µop) and each column half is the fused
+/// multiply-add's memory operand. Left to itself the compiler keeps `x` in registers and
+/// broadcasts lane j with two shuffles, which made the shuffle port the kernel's bottleneck
+/// (96 broadcasts a step).
 #[inline]
 #[target_feature(enable = "avx2,fma")]
-fn acc4(m: &Matrix16, x: &[F; 16], acc: &mut [V16; 4]) {
-    let p = m.0.as_ptr();
-    for (j, xj) in x.iter().enumerate() {
-        let k = j % 4;
-        // SAFETY: column j is floats 16j..16j+16 of the 256 of `m`; `Matrix16` is 64-byte
-        // aligned, so both 8-float halves are 32-byte aligned for `vmovaps`.
-        let (lo, hi) = unsafe {
-            (
-                _mm256_load_ps(p.add(16 * j)),
-                _mm256_load_ps(p.add(16 * j + 8)),
-            )
-        };
-        let xj = _mm256_broadcast_ss(xj);
-        acc[k].0[0] = _mm256_fmadd_ps(lo, xj, acc[k].0[0]);
-        acc[k].0[1] = _mm256_fmadd_ps(hi, xj, acc[k].0[1]);
+fn acc4(m: &Matrix16, x: &Lanes, acc: &mut [V16; 4]) {
+    let [V16([mut lo0, mut hi0]), V16([mut lo1, mut hi1]), V16([mut lo2, mut hi2]), V16([mut lo3, mut hi3])] =
+        *acc;
+    // SAFETY: `m` is 256 floats, 64-byte aligned (`Matrix16`), read at offsets 0..1024;
+    // `x` is 16 floats, read at offsets 0..64. Only the named registers are written.
+    unsafe {
+        std::arch::asm!(
+            "vbroadcastss {b0}, dword ptr [{x} + 0]",
+            "vfmadd231ps {lo0}, {b0}, ymmword ptr [{m} + 0]",
+            "vfmadd231ps {hi0}, {b0}, ymmword ptr [{m} + 32]",
+            "vbroadcastss {b1}, dword ptr [{x} + 4]",
+            "vfmadd231ps {lo1}, {b1}, ymmword ptr [{m} + 64]",
+            "vfmadd231ps {hi1}, {b1}, ymmword ptr [{m} + 96]",
+            "vbroadcastss {b0}, dword ptr [{x} + 8]",
+            "vfmadd231ps {lo2}, {b0}, ymmword ptr [{m} + 128]",
+            "vfmadd231ps {hi2}, {b0}, ymmword ptr [{m} + 160]",
+            "vbroadcastss {b1}, dword ptr [{x} + 12]",
+            "vfmadd231ps {lo3}, {b1}, ymmword ptr [{m} + 192]",
+            "vfmadd231ps {hi3}, {b1}, ymmword ptr [{m} + 224]",
+            "vbroadcastss {b0}, dword ptr [{x} + 16]",
+            "vfmadd231ps {lo0}, {b0}, ymmword ptr [{m} + 256]",
+            "vfmadd231ps {hi0}, {b0}, ymmword ptr [{m} + 288]",
+            "vbroadcastss {b1}, dword ptr [{x} + 20]",
+            "vfmadd231ps {lo1}, {b1}, ymmword ptr [{m} + 320]",
+            "vfmadd231ps {hi1}, {b1}, ymmword ptr [{m} + 352]",
+            "vbroadcastss {b0}, dword ptr [{x} + 24]",
+            "vfmadd231ps {lo2}, {b0}, ymmword ptr [{m} + 384]",
+            "vfmadd231ps {hi2}, {b0}, ymmword ptr [{m} + 416]",
+            "vbroadcastss {b1}, dword ptr [{x} + 28]",
+            "vfmadd231ps {lo3}, {b1}, ymmword ptr [{m} + 448]",
+            "vfmadd231ps {hi3}, {b1}, ymmword ptr [{m} + 480]",
+            "vbroadcastss {b0}, dword ptr [{x} + 32]",
+            "vfmadd231ps {lo0}, {b0}, ymmword ptr [{m} + 512]",
+            "vfmadd231ps {hi0}, {b0}, ymmword ptr [{m} + 544]",
+            "vbroadcastss {b1}, dword ptr [{x} + 36]",
+            "vfmadd231ps {lo1}, {b1}, ymmword ptr [{m} + 576]",
+            "vfmadd231ps {hi1}, {b1}, ymmword ptr [{m} + 608]",
+            "vbroadcastss {b0}, dword ptr [{x} + 40]",
+            "vfmadd231ps {lo2}, {b0}, ymmword ptr [{m} + 640]",
+            "vfmadd231ps {hi2}, {b0}, ymmword ptr [{m} + 672]",
+            "vbroadcastss {b1}, dword ptr [{x} + 44]",
+            "vfmadd231ps {lo3}, {b1}, ymmword ptr [{m} + 704]",
+            "vfmadd231ps {hi3}, {b1}, ymmword ptr [{m} + 736]",
+            "vbroadcastss {b0}, dword ptr [{x} + 48]",
+            "vfmadd231ps {lo0}, {b0}, ymmword ptr [{m} + 768]",
+            "vfmadd231ps {hi0}, {b0}, ymmword ptr [{m} + 800]",
+            "vbroadcastss {b1}, dword ptr [{x} + 52]",
+            "vfmadd231ps {lo1}, {b1}, ymmword ptr [{m} + 832]",
+            "vfmadd231ps {hi1}, {b1}, ymmword ptr [{m} + 864]",
+            "vbroadcastss {b0}, dword ptr [{x} + 56]",
+            "vfmadd231ps {lo2}, {b0}, ymmword ptr [{m} + 896]",
+            "vfmadd231ps {hi2}, {b0}, ymmword ptr [{m} + 928]",
+            "vbroadcastss {b1}, dword ptr [{x} + 60]",
+            "vfmadd231ps {lo3}, {b1}, ymmword ptr [{m} + 960]",
+            "vfmadd231ps {hi3}, {b1}, ymmword ptr [{m} + 992]",
+            m = in(reg) m.0.as_ptr(),
+            x = in(reg) x.0.as_ptr(),
+            lo0 = inout(ymm_reg) lo0,
+            hi0 = inout(ymm_reg) hi0,
+            lo1 = inout(ymm_reg) lo1,
+            hi1 = inout(ymm_reg) hi1,
+            lo2 = inout(ymm_reg) lo2,
+            hi2 = inout(ymm_reg) hi2,
+            lo3 = inout(ymm_reg) lo3,
+            hi3 = inout(ymm_reg) hi3,
+            b0 = out(ymm_reg) _,
+            b1 = out(ymm_reg) _,
+            options(pure, readonly, nostack, preserves_flags),
+        );
     }
+    *acc = [
+        V16([lo0, hi0]),
+        V16([lo1, hi1]),
+        V16([lo2, hi2]),
+        V16([lo3, hi3]),
+    ];
 }
 
 /// `(acc0 + acc1) + (acc2 + acc3)`, as `matvec_sum`.
@@ -177,7 +268,12 @@ impl RdCnn {
             let tol_step = p.step_tolerance as F;
             let m = &self.packed16[level];
             let (r1, r2) = reaction(u, v);
-            let (ul, vl, r1l, r2l) = (u.to_array(), v.to_array(), r1.to_array(), r2.to_array());
+            let (ul, vl, r1l, r2l) = (
+                Lanes::store(u),
+                Lanes::store(v),
+                Lanes::store(r1),
+                Lanes::store(r2),
+            );
             // One layer at a time: its eight accumulators (and the two column halves) fit in
             // the sixteen ymm registers; the layers' sums are independent, so the order
             // between them changes no bit.
@@ -190,7 +286,7 @@ impl RdCnn {
             acc4(&m.phi1_2, &r2l, &mut acc2);
             let old2 = reduce(acc2);
             let (n1, n2) = reaction(old1, old2);
-            let (d1, d2) = (sub(n1, r1).to_array(), sub(n2, r2).to_array());
+            let (d1, d2) = (Lanes::store(sub(n1, r1)), Lanes::store(sub(n2, r2)));
             let mut acc1 = [zero16; 4];
             acc4(&m.phi2_1, &d1, &mut acc1);
             let c1 = reduce(acc1);
