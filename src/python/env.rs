@@ -55,27 +55,9 @@ impl SparkEnvCore {
         obstacles: Option<usize>,
         kind: &str,
     ) -> PyResult<()> {
-        use crate::sim::{generate::generate, ArenaKind, GenerateParams};
-        use clap::ValueEnum;
-        // The names `arena generate --kind` takes.
-        let kind = ArenaKind::from_str(kind, false).map_err(|_| {
-            let known: Vec<&str> = ArenaKind::value_variants()
-                .iter()
-                .map(|k| k.name())
-                .collect();
-            PyValueError::new_err(format!(
-                "unknown arena kind {kind:?} (known: {})",
-                known.join(", ")
-            ))
-        })?;
-        let mut p = GenerateParams::new(seed, kind);
-        p.size_px = (width, height);
-        if let Some(n) = obstacles {
-            p.obstacles = n;
-        }
-        let arena = generate(&p).map_err(arena_err)?;
-        crate::sim::World::with_params(&arena, self.cfg.world_params.clone(), 0)
-            .map_err(arena_err)?;
+        let arena = self
+            .cfg
+            .generated_arena(seed, width, height, obstacles, kind)?;
         self.raster = Raster::new(&arena);
         self.cfg.arena = arena;
         self.episode = None;

@@ -89,9 +89,43 @@ impl EnvConfig {
         })
     }
 
-    /// A fresh world from `seed`.
-    pub(super) fn world(&self, seed: u64) -> Result<SimWorld, ArenaError> {
-        SimWorld::with_params(&self.arena, self.world_params.clone(), seed)
+    /// A fresh world of `arena` from `seed`, with this configuration's world parameters.
+    pub(super) fn world_in(&self, arena: &Arena, seed: u64) -> Result<SimWorld, ArenaError> {
+        SimWorld::with_params(arena, self.world_params.clone(), seed)
+    }
+
+    /// The arena `spark-rover arena generate --seed SEED --size WxH --obstacles N --kind KIND`
+    /// writes, checked to build a world with this configuration's parameters. Bad arguments
+    /// raise ValueError.
+    pub(super) fn generated_arena(
+        &self,
+        seed: u64,
+        width: f32,
+        height: f32,
+        obstacles: Option<usize>,
+        kind: &str,
+    ) -> PyResult<Arena> {
+        use crate::sim::{generate::generate, ArenaKind, GenerateParams};
+        use clap::ValueEnum;
+        // The names `arena generate --kind` takes.
+        let kind = ArenaKind::from_str(kind, false).map_err(|_| {
+            let known: Vec<&str> = ArenaKind::value_variants()
+                .iter()
+                .map(|k| k.name())
+                .collect();
+            PyValueError::new_err(format!(
+                "unknown arena kind {kind:?} (known: {})",
+                known.join(", ")
+            ))
+        })?;
+        let mut p = GenerateParams::new(seed, kind);
+        p.size_px = (width, height);
+        if let Some(n) = obstacles {
+            p.obstacles = n;
+        }
+        let arena = generate(&p).map_err(arena_err)?;
+        self.world_in(&arena, 0).map_err(arena_err)?;
+        Ok(arena)
     }
 }
 
@@ -124,8 +158,13 @@ pub(super) struct Episode {
 impl Episode {
     /// A new episode in a fresh world from `seed`: the behaviours' memory cleared, 0 steps.
     pub(super) fn new(cfg: &EnvConfig, seed: u64) -> Result<Self, ArenaError> {
+        Self::new_in(cfg, &cfg.arena, seed)
+    }
+
+    /// As [`Episode::new`], in `arena` instead of the configuration's.
+    pub(super) fn new_in(cfg: &EnvConfig, arena: &Arena, seed: u64) -> Result<Self, ArenaError> {
         Ok(Self {
-            world: cfg.world(seed)?,
+            world: cfg.world_in(arena, seed)?,
             behaviours: SparkBehaviours::new(cfg.behaviour.clone()),
             steps: 0,
         })
