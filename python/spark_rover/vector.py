@@ -15,6 +15,13 @@ target, the next target. ``options={"new_world": True}`` draws fresh worlds inst
 ``options={"reset_mask": m}`` (a bool array of shape ``(N,)``) resets only the envs where ``m``
 is True (the way to reset under ``AutoresetMode.DISABLED``).
 
+Generated arenas: ``options={"arena": "generated", "arena_seed": k, "size": (w, h),
+"obstacles": n, "kind": "spark"}`` (all but ``arena`` optional) puts each reset env ``i`` in the
+arena ``spark-rover arena generate --seed k + i`` writes (``arena_seed`` may also be a list of N
+seeds), in a fresh world; without ``arena_seed`` env ``i``'s arena seed is its episode seed
+(``s + i`` for ``reset(seed=s)``), so env ``i`` is the single env's ``reset(seed=s + i,
+options={"arena": "generated"})``. The arena stays with the env until another such reset.
+
 Autoreset (``metadata["autoreset_mode"]``, chosen with ``autoreset_mode=``):
 
 - ``NEXT_STEP`` (the default): the step after an env terminated or was truncated ignores its
@@ -148,6 +155,16 @@ class SparkVectorEnv(VectorEnv):
                 raise ValueError(f"{len(seeds)} seeds for {n} environments")
         seeds = [_seed(s, i) for i, s in enumerate(seeds)]
         options = dict(options or {})
+        arena = options.pop("arena", None)
+        if arena is not None and arena != "generated":
+            raise ValueError(f"options['arena'] = {arena!r} (known: 'generated')")
+        if arena is not None:
+            known = {"reset_mask", "new_world", "arena_seed", "size", "obstacles", "kind"}
+            unknown = set(options) - known
+            if unknown:
+                raise ValueError(
+                    f"unknown reset options {sorted(unknown)} (known: {sorted(known | {'arena'})})"
+                )
         mask = options.pop("reset_mask", None)
         if mask is not None:
             if not isinstance(mask, np.ndarray) or mask.dtype != np.bool_ or mask.shape != (n,):
@@ -157,7 +174,8 @@ class SparkVectorEnv(VectorEnv):
             mask = [bool(m) for m in mask]
         else:
             mask = [True] * n
-        new_world = bool(options.get("new_world"))
+        new_world = bool(options.get("new_world")) or arena is not None
+        arena_seeds = self._arena_seeds(options.get("arena_seed")) if arena is not None else None
         started = self._core.started()
         fresh = [False] * n
         resume = [False] * n
@@ -165,6 +183,15 @@ class SparkVectorEnv(VectorEnv):
         for i in range(n):
             if not mask[i]:
                 continue
+            if arena_seeds is not None and arena_seeds[i] is None:
+                # As the single env: the arena seed is the episode's seed, else a draw from
+                # the env's generator (before the world's).
+                if seeds[i] is not None:
+                    arena_seeds[i] = seeds[i]
+                else:
+                    if self._rngs[i] is None:
+                        self._rngs[i], _ = seeding.np_random()
+                    arena_seeds[i] = int(self._rngs[i].integers(0, 2**63 - 1))
             if seeds[i] is not None:
                 self._rngs[i], _ = seeding.np_random(seeds[i])
                 world_seeds[i], fresh[i] = seeds[i], True
@@ -175,12 +202,33 @@ class SparkVectorEnv(VectorEnv):
                 fresh[i] = True
             else:
                 resume[i] = True
+        if arena_seeds is not None:
+            width, height = options.get("size", (300.0, 300.0))
+            self._core.use_generated_arenas(
+                [s if s is not None else 0 for s in arena_seeds], mask,
+                float(width), float(height), options.get("obstacles"), options.get("kind", "spark"),
+            )
         obs = None
         if any(fresh):
             obs = self._core.reset(world_seeds, fresh)
         if any(resume):
             obs = self._core.resume(resume)
         return obs, {}
+
+    def _arena_seeds(self, v: Any) -> list[int | None]:
+        """``options["arena_seed"]`` as one seed (or None) per env: an int ``k`` gives ``k + i``."""
+        n = self.num_envs
+        if v is None:
+            return [None] * n
+        if isinstance(v, (int, np.integer)) and not isinstance(v, bool):
+            return [_seed(int(v) + i, i) for i in range(n)]
+        try:
+            vs = list(v)
+        except TypeError:
+            raise ValueError(f"options['arena_seed'] must be an int, a list of {n} or None, not {v!r}") from None
+        if len(vs) != n:
+            raise ValueError(f"{len(vs)} arena seeds for {n} environments")
+        return [_seed(s, i) for i, s in enumerate(vs)]
 
     def step(self, actions):
         try:

@@ -60,3 +60,76 @@ def test_generated_options_and_their_errors():
         env.reset(seed=2, options={"arena": "somewhere.ron"})
     with pytest.raises(ValueError, match="unknown reset options"):
         env.reset(seed=2, options={"arena": "generated", "obstacle": 3})
+
+
+def vec_steps(venv, n: int) -> np.ndarray:
+    a = np.tile(UNIFORM, (venv.num_envs, 1))
+    return np.array([venv.step(a)[0] for _ in range(n)])
+
+
+def test_vector_env_generated_arenas_are_the_single_envs():
+    """Env i of the native vector env with arena_seed k is the single env with arena_seed
+    k + i and seed s + i (the vector's seeding rule): the same observations, autoreset
+    (NEXT_STEP) or not."""
+    n = 3
+    venv = gym.make_vec("SparkRover/Spark-v0", num_envs=n, vectorization_mode="vector_entry_point")
+    obs, _ = venv.reset(seed=4, options={"arena": "generated", "arena_seed": 10})
+    batch = vec_steps(venv, 300)
+    for i in range(n):
+        env = gym.make("SparkRover/Spark-v0")
+        o, _ = env.reset(seed=4 + i, options={"arena": "generated", "arena_seed": 10 + i})
+        assert np.array_equal(obs[i], o)
+        single = []
+        ended = False
+        for _ in range(300):
+            if ended:
+                o, _ = env.reset()  # NEXT_STEP: the step after the end is the reset
+                ended = False
+            else:
+                o, _, term, trunc, _ = env.step(UNIFORM)
+                ended = term or trunc
+            single.append(o)
+        assert np.array_equal(batch[:, i], np.array(single)), f"env {i}"
+
+
+def test_vector_env_generated_arena_defaults_lists_masks_and_errors():
+    n = 2
+    make = lambda: gym.make_vec("SparkRover/Spark-v0", num_envs=n,  # noqa: E731
+                                vectorization_mode="vector_entry_point")
+    # Without arena_seed, env i's arena seed is its episode seed s + i.
+    a, b = make(), make()
+    a.reset(seed=7, options={"arena": "generated"})
+    b.reset(seed=7, options={"arena": "generated", "arena_seed": [7, 8]})
+    assert np.array_equal(vec_steps(a, 150), vec_steps(b, 150))
+    # The arena stays with the env: a plain reset(seed) keeps it, and differs from the default.
+    b.reset(seed=7)
+    default = make()
+    default.reset(seed=7)
+    kept = vec_steps(b, 150)
+    assert not np.array_equal(kept, vec_steps(default, 150))
+    # A masked reset gives a new arena to the masked env only.
+    c = make()
+    c.reset(seed=7, options={"arena": "generated"})
+    c.reset(seed=[None, 8], options={"arena": "generated", "arena_seed": [0, 99],
+                                     "reset_mask": np.array([False, True])})
+    d = make()
+    d.reset(seed=[7, 8], options={"arena": "generated", "arena_seed": [7, 99]})
+    # env 0 of c continues its world, d's env 0 starts it: compare env 1 only.
+    assert np.array_equal(vec_steps(c, 100)[:, 1], vec_steps(d, 100)[:, 1])
+    # The render draws the generated arena (its walls differ from the default's).
+    r = gym.make_vec("SparkRover/Spark-v0", num_envs=1, vectorization_mode="vector_entry_point",
+                     render_mode="rgb_array")
+    r.reset(seed=1)
+    plain = r.render()[0]
+    r.reset(seed=1, options={"arena": "generated", "size": (200, 200)})
+    assert r.render()[0].shape != plain.shape or not np.array_equal(r.render()[0], plain)
+    with pytest.raises(ValueError, match="kind"):
+        make().reset(seed=1, options={"arena": "generated", "kind": "maze"})
+    with pytest.raises(ValueError, match="arena seeds"):
+        make().reset(seed=1, options={"arena": "generated", "arena_seed": [1, 2, 3]})
+    with pytest.raises(ValueError, match="known"):
+        make().reset(seed=1, options={"arena": "x.ron"})
+    with pytest.raises(ValueError, match="unknown reset options"):
+        make().reset(seed=1, options={"arena": "generated", "obstacle": 3})
+    with pytest.raises(ValueError):
+        make().reset(seed=1, options={"arena": "generated", "size": (10, 10)})

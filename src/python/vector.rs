@@ -16,6 +16,7 @@ use rayon::prelude::*;
 use super::convert::arena_err;
 use super::episode::{EnvConfig, Episode, StepResult};
 use super::raster::Raster;
+use crate::sim::Arena;
 
 /// The most environments one batch holds.
 const MAX_ENVS: usize = 65_536;
@@ -39,6 +40,8 @@ enum Autoreset {
 /// One environment of the batch and the last step's output for it.
 struct Slot {
     episode: Option<Episode>,
+    /// This env's generated arena (`use_generated_arenas`), else the configuration's.
+    arena: Option<Box<Arena>>,
     /// Ended at the last step; under `NextStep` the next step resets it.
     ended: bool,
     out: StepResult,
@@ -52,6 +55,7 @@ impl Slot {
     fn idle() -> Self {
         Self {
             episode: None,
+            arena: None,
             ended: false,
             out: StepResult {
                 obs: [0.0; 4],
@@ -259,7 +263,13 @@ impl SparkVecCore {
                 seeds
                     .par_iter()
                     .zip(&mask)
-                    .map(|(&seed, &m)| m.then(|| Episode::new(cfg, seed)))
+                    .zip(&self.slots)
+                    .map(|((&seed, &m), slot)| {
+                        m.then(|| {
+                            let arena = slot.arena.as_deref().unwrap_or(&cfg.arena);
+                            Episode::new_in(cfg, arena, seed)
+                        })
+                    })
                     .collect()
             };
             match &self.pool {
@@ -275,11 +285,65 @@ impl SparkVecCore {
             if let Some(e) = e {
                 *slot = Slot {
                     episode: Some(e),
+                    arena: slot.arena.take(),
                     ..Slot::idle()
                 };
             }
         }
         self.observations(py)
+    }
+
+    /// Put each env `i` with `mask[i]` (all without a mask) in the arena `spark-rover arena
+    /// generate --seed seeds[i] --size WxH --obstacles N --kind KIND` writes (one seed per env;
+    /// unmasked entries are ignored), the single env's `use_generated_arena`; its next `reset`
+    /// starts there. The arenas are generated in parallel; bad arguments raise ValueError and
+    /// change no env.
+    #[pyo3(signature = (seeds, mask = None, width = 300.0, height = 300.0, obstacles = None, kind = "spark"))]
+    #[allow(clippy::too_many_arguments)]
+    fn use_generated_arenas(
+        &mut self,
+        py: Python<'_>,
+        seeds: Vec<u64>,
+        mask: Option<Vec<bool>>,
+        width: f32,
+        height: f32,
+        obstacles: Option<usize>,
+        kind: &str,
+    ) -> PyResult<()> {
+        let mask = self.mask(mask)?;
+        if seeds.len() != self.n() {
+            return Err(PyValueError::new_err(format!(
+                "{} arena seeds for a batch of {} environments",
+                seeds.len(),
+                self.n()
+            )));
+        }
+        let cfg = &self.cfg;
+        let built: Vec<Option<PyResult<Arena>>> = py.detach(|| {
+            let run = || {
+                seeds
+                    .par_iter()
+                    .zip(&mask)
+                    .map(|(&seed, &m)| {
+                        m.then(|| cfg.generated_arena(seed, width, height, obstacles, kind))
+                    })
+                    .collect()
+            };
+            match &self.pool {
+                Some(p) => p.install(run),
+                None => run(),
+            }
+        });
+        let mut arenas = Vec::with_capacity(self.n());
+        for b in built {
+            arenas.push(b.transpose()?);
+        }
+        for (slot, a) in self.slots.iter_mut().zip(arenas) {
+            if let Some(a) = a {
+                slot.arena = Some(Box::new(a));
+            }
+        }
+        Ok(())
     }
 
     /// Start the next episode in the same world in each env `i` with `mask[i]` (all without a
@@ -424,7 +488,11 @@ impl SparkVecCore {
 
     /// Env `i`'s RGB image `(height, width, 3)` uint8, as the single env's `render()`.
     fn render<'py>(&self, py: Python<'py>, i: usize) -> PyResult<Bound<'py, PyAny>> {
-        match &self.slot(i)?.episode {
+        let slot = self.slot(i)?;
+        match &slot.episode {
+            // A generated arena's env is drawn from its world's own arena (the one its
+            // last reset built, whatever `use_generated_arenas` set since).
+            Some(e) if slot.arena.is_some() => Raster::new(e.world.arena()).draw(py, &e.world),
             Some(e) => self.raster.draw(py, &e.world),
             None => Err(PyRuntimeError::new_err(format!(
                 "env {i}: call reset() before render()"
