@@ -319,6 +319,68 @@ fn matvec64(m: &[f64], x: &[f64], out: &mut [f64]) {
     }
 }
 
+/// Whether the portable loop's `f32::mul_add` is an instruction on the build's target (any
+/// x86-64 build with FMA enabled, every aarch64). Otherwise (the baseline x86-64 target) it is a
+/// call to the `fmaf` routine, and [`fma_column`] takes an exact road without calls.
+const PORTABLE_HW_FMA: bool = cfg!(any(target_feature = "fma", target_arch = "aarch64"));
+
+/// `r = a·b + c` in double precision, and whether `r` rounded to f32 is the fused
+/// multiply-add's result (bit for bit).
+///
+/// The product of two floats is exact in f64 (24 + 24 bits < 53), so `r` is the exact sum
+/// rounded once, and rounding `r` to f32 gives the fused result unless `r` lies exactly halfway
+/// between two floats (where the first rounding may have decided the second) or below the
+/// floats' normal range (where their spacing is coarser than the halfway test assumes); those
+/// rare cases, and NaN, are `false` (take `f32::mul_add`, the exact routine). Tested against it on
+/// random and constructed halfway cases, and through the settle's bit-identity test.
+#[inline(always)]
+fn sum_via_f64(a: F, b: F, c: F) -> (f64, bool) {
+    let r = f64::from(a) * f64::from(b) + f64::from(c);
+    // The 29 bits f64 keeps below an f32's last bit: exactly 1 then 28 zeros is halfway.
+    let halfway = r.to_bits() & 0x1fff_ffff == 0x1000_0000;
+    // Non-short-circuit operators, so that a column of these vectorises.
+    (
+        r,
+        !halfway & ((r.abs() >= f64::from(F::MIN_POSITIVE)) | (r == 0.0)),
+    )
+}
+
+/// A fused multiply-add through [`sum_via_f64`] (the scalar form of [`fma_column`]'s).
+#[cfg(test)]
+fn fma_via_f64(a: F, b: F, c: F) -> F {
+    match sum_via_f64(a, b, c) {
+        (r, true) => r as F,
+        _ => a.mul_add(b, c),
+    }
+}
+
+/// `acc[i] = col[i]·xj + acc[i]` for the first `n` cells, each one fused multiply-add.
+///
+/// `HW`: `f32::mul_add` (an instruction where the target has one). Otherwise the column in
+/// double precision ([`sum_via_f64`]), and if any cell of it is one of the rare cases, the
+/// column again with `f32::mul_add`: one branch a column, and no call in the common case.
+#[inline(always)]
+fn fma_column<const N: usize, const HW: bool>(n: usize, col: &[F], xj: F, acc: &mut [F; N]) {
+    if !HW {
+        let mut r = [0.0f64; N];
+        let mut ok = true;
+        for i in 0..n {
+            let (ri, oki) = sum_via_f64(col[i], xj, acc[i]);
+            r[i] = ri;
+            ok &= oki;
+        }
+        if ok {
+            for i in 0..n {
+                acc[i] = r[i] as F;
+            }
+            return;
+        }
+    }
+    for i in 0..n {
+        acc[i] = col[i].mul_add(xj, acc[i]);
+    }
+}
+
 /// Four partial sums of `m·x` for a column-major `n × n` matrix: column `j` goes to
 /// `acc[j mod 4]` (counted within this matrix), each as one fused multiply-add, in column order.
 ///
@@ -326,33 +388,27 @@ fn matvec64(m: &[f64], x: &[f64], out: &mut [f64]) {
 /// hand-written AVX-512 kernel), so that their results are bit-identical; four independent sums
 /// also keep the multiply-add latency off the critical path.
 #[inline(always)]
-fn acc4<const N: usize>(n: usize, m: &[F], x: &[F], acc: &mut [[F; N]; 4]) {
+fn acc4<const N: usize, const HW: bool>(n: usize, m: &[F], x: &[F], acc: &mut [[F; N]; 4]) {
     let mut j = 0;
     while j + 4 <= n {
         for (k, a) in acc.iter_mut().enumerate() {
             let col = &m[(j + k) * n..(j + k + 1) * n];
-            let xj = x[j + k];
-            for i in 0..n {
-                a[i] = col[i].mul_add(xj, a[i]);
-            }
+            fma_column::<N, HW>(n, col, x[j + k], a);
         }
         j += 4;
     }
     for (k, a) in acc.iter_mut().enumerate().take(n - j) {
         let col = &m[(j + k) * n..(j + k + 1) * n];
-        let xj = x[j + k];
-        for i in 0..n {
-            a[i] = col[i].mul_add(xj, a[i]);
-        }
+        fma_column::<N, HW>(n, col, x[j + k], a);
     }
 }
 
 /// `out = Σ m·x` over `terms`, summed as [`acc4`] describes, then `(acc0 + acc1) + (acc2 + acc3)`.
 #[inline(always)]
-fn matvec_sum<const N: usize>(n: usize, terms: &[(&[F], &[F])], out: &mut [F]) {
+fn matvec_sum<const N: usize, const HW: bool>(n: usize, terms: &[(&[F], &[F])], out: &mut [F]) {
     let mut acc = [[0.0 as F; N]; 4];
     for &(m, x) in terms {
-        acc4::<N>(n, m, x, &mut acc);
+        acc4::<N, HW>(n, m, x, &mut acc);
     }
     for i in 0..n {
         out[i] = (acc[0][i] + acc[1][i]) + (acc[2][i] + acc[3][i]);
@@ -543,8 +599,8 @@ impl RdCnn {
             Kernel::Avx2x16 => unsafe { self.settle_16_avx2_kernel(x1, x2) },
             #[cfg(target_arch = "x86_64")]
             Kernel::Avx2Any => unsafe { self.settle_any_avx2(x1, x2) },
-            Kernel::Portable16 => self.settle_core::<16>(x1, x2),
-            Kernel::PortableAny => self.settle_core::<MAX_CELLS>(x1, x2),
+            Kernel::Portable16 => self.settle_core::<16, PORTABLE_HW_FMA>(x1, x2),
+            Kernel::PortableAny => self.settle_core::<MAX_CELLS, PORTABLE_HW_FMA>(x1, x2),
         })
     }
 
@@ -557,7 +613,7 @@ impl RdCnn {
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2,fma")]
     unsafe fn settle_any_avx2(&self, x1: &[f64], x2: &[f64]) -> Settled {
-        self.settle_core::<MAX_CELLS>(x1, x2)
+        self.settle_core::<MAX_CELLS, true>(x1, x2)
     }
 
     /// The 4×4 case of the portable loop compiled for AVX2 and FMA (the default before the
@@ -567,13 +623,13 @@ impl RdCnn {
     #[cfg(all(test, target_arch = "x86_64"))]
     #[target_feature(enable = "avx2,fma")]
     unsafe fn settle_16_avx2(&self, x1: &[f64], x2: &[f64]) -> Settled {
-        self.settle_core::<16>(x1, x2)
+        self.settle_core::<16, true>(x1, x2)
     }
 
     /// The settle loop. `N` is the grid size when it is known at compile time (16), or
     /// [`MAX_CELLS`] for any grid, with the real size read from `self`.
     #[inline(always)]
-    fn settle_core<const N: usize>(&self, x1: &[f64], x2: &[f64]) -> Settled {
+    fn settle_core<const N: usize, const HW: bool>(&self, x1: &[f64], x2: &[f64]) -> Settled {
         let n = if N == MAX_CELLS { self.n } else { N };
         let p = &self.params;
         let (a1, a2) = ((1.0 + p.mu + p.epsilon) as F, (1.0 + p.mu - p.epsilon) as F);
@@ -622,12 +678,12 @@ impl RdCnn {
             let tol_step = p.step_tolerance as F;
             let (m1, m2) = (&self.step1[level], &self.step2[level]);
             reaction(&u[..n], &v[..n], &mut r1[..n], &mut r2[..n]);
-            matvec_sum::<N>(
+            matvec_sum::<N, HW>(
                 n,
                 &[(&m1.exp, &u[..n]), (&m1.phi1, &r1[..n])],
                 &mut old1[..n],
             );
-            matvec_sum::<N>(
+            matvec_sum::<N, HW>(
                 n,
                 &[(&m2.exp, &v[..n]), (&m2.phi1, &r2[..n])],
                 &mut old2[..n],
@@ -637,8 +693,8 @@ impl RdCnn {
                 d1[c] -= r1[c];
                 d2[c] -= r2[c];
             }
-            matvec_sum::<N>(n, &[(&m1.phi2, &d1[..n])], &mut r1[..n]);
-            matvec_sum::<N>(n, &[(&m2.phi2, &d2[..n])], &mut r2[..n]);
+            matvec_sum::<N, HW>(n, &[(&m1.phi2, &d1[..n])], &mut r1[..n]);
+            matvec_sum::<N, HW>(n, &[(&m2.phi2, &d2[..n])], &mut r2[..n]);
             let mut err: F = 0.0;
             for c in 0..n {
                 err = fmax(fmax(err, r1[c].abs()), r2[c].abs());

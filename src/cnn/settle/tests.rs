@@ -1,5 +1,7 @@
 use super::*;
 use crate::cnn::trials;
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
 
 fn fraction_of(h: &trials::Histogram, code: u64) -> f64 {
     h.patterns
@@ -83,7 +85,7 @@ fn a_settled_state_is_a_steady_state() {
 #[test]
 fn portable_and_specialised_paths_agree_bit_for_bit() {
     // Every path this CPU can run, forced with `RdCnn::with_kernel`, against the portable
-    // loop (any-grid instance, `settle_core::<MAX_CELLS>`) on the Table 7.1 input and the
+    // loop (any-grid instance with `f32::mul_add`, `settle_core::<MAX_CELLS, true>`) on the Table 7.1 input and the
     // robot's input: the same states to the bit, the same steps, time and convergence.
     let available = KernelPath::available_paths();
     for (gamma, inputs) in [
@@ -100,7 +102,7 @@ fn portable_and_specialised_paths_agree_bit_for_bit() {
             assert_eq!(cnn.kernel().path(), p);
         }
         for t in &inputs {
-            let portable = default.settle_core::<MAX_CELLS>(&t.x1, &t.x2);
+            let portable = default.settle_core::<MAX_CELLS, true>(&t.x1, &t.x2);
             let mut others = vec![
                 (
                     format!("default {:?}", default.kernel()),
@@ -108,7 +110,15 @@ fn portable_and_specialised_paths_agree_bit_for_bit() {
                 ),
                 (
                     "Portable16".to_string(),
-                    default.settle_core::<16>(&t.x1, &t.x2),
+                    default.settle_core::<16, true>(&t.x1, &t.x2),
+                ),
+                (
+                    "Portable16, fused multiply-adds through f64".to_string(),
+                    default.settle_core::<16, false>(&t.x1, &t.x2),
+                ),
+                (
+                    "PortableAny, fused multiply-adds through f64".to_string(),
+                    default.settle_core::<MAX_CELLS, false>(&t.x1, &t.x2),
                 ),
             ];
             #[cfg(target_arch = "x86_64")]
@@ -274,7 +284,7 @@ fn the_settle_stops_after_its_work_cap_whatever_the_time_cap() {
     // Rejections are at most as many as accepted steps.
     assert!(s.steps >= MAX_SETTLE_ATTEMPTS / 2, "{}", s.steps);
     // The portable loop too.
-    let s = cnn.settle_core::<16>(&t.x1, &t.x2);
+    let s = cnn.settle_core::<16, true>(&t.x1, &t.x2);
     assert!(!s.converged && s.steps <= MAX_SETTLE_ATTEMPTS);
 }
 
@@ -286,4 +296,41 @@ fn initial_states_beyond_single_precision_are_errors() {
     assert!(cnn.settle(&x1, &[0.0; 16]).is_err());
     x1[0] = 1e6;
     assert!(cnn.settle(&x1, &[0.0; 16]).is_ok());
+}
+
+#[test]
+fn fused_multiply_add_through_f64_is_the_fused_one() {
+    let exact = |a: f32, b: f32, c: f32| a.mul_add(b, c);
+    let same = |a: f32, b: f32, c: f32| {
+        let (x, y) = (fma_via_f64(a, b, c), exact(a, b, c));
+        assert!(
+            x.to_bits() == y.to_bits() || (x.is_nan() && y.is_nan()),
+            "fma({a:e}, {b:e}, {c:e}): {x:e} against {y:e}"
+        );
+    };
+    // Halfway after the rounding to f64: a·b = (2^30 ± 1)·2^-54 beside c, so that c + a·b
+    // rounds in f64 to exactly a midpoint between two floats; rounding that to f32 again
+    // (ties to even) is wrong in both cases, the fused result is not.
+    let (a, b) = (33025.0 * 2f32.powi(-27), 32513.0 * 2f32.powi(-27)); // 2^30 + 1
+    let naive = |a: f32, b: f32, c: f32| (f64::from(a) * f64::from(b) + f64::from(c)) as f32;
+    assert_eq!(exact(a, b, 1.0), 1.0 + f32::EPSILON);
+    assert_eq!(naive(a, b, 1.0), 1.0);
+    same(a, b, 1.0);
+    same(-a, b, -1.0);
+    let (a, b) = (21483.0 * 2f32.powi(-27), 49981.0 * 2f32.powi(-27)); // 2^30 − 1
+    let c = 1.0 + f32::EPSILON;
+    assert_eq!(exact(a, b, c), c);
+    assert_eq!(naive(a, b, c), 1.0 + 2.0 * f32::EPSILON);
+    same(a, b, c);
+    same(a, -b, -c);
+    // Random operands: any bit patterns (subnormals, infinities, NaN included), and the
+    // settle's own range.
+    let mut rng = ChaCha8Rng::seed_from_u64(31);
+    for _ in 0..200_000 {
+        let [a, b, c] = [0; 3].map(|_: u8| f32::from_bits(rng.random()));
+        same(a, b, c);
+        let [a, b, c] = [0; 3].map(|_: u8| rng.random_range(-4.0f32..4.0));
+        same(a, b, c);
+        same(a * 1e-20, b * 1e-19, c * 1e-38);
+    }
 }
