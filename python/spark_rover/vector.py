@@ -73,6 +73,23 @@ def _seed(v: Any, i: int) -> int | None:
     return int(v)
 
 
+def _per_env(what: str, v: Any, n: int) -> list[int | None]:
+    """``v`` as one seed (or None) per env: None for every env, an int ``k`` gives env ``i``
+    ``k + i``, a list of ``n`` is taken as it is."""
+    if v is None:
+        return [None] * n
+    if isinstance(v, (int, np.integer)) and not isinstance(v, bool):
+        k = _seed(v, 0)
+        return [_seed(k + i, i) for i in range(n)]
+    try:
+        vs = list(v)
+    except TypeError:
+        raise ValueError(f"{what} must be an int, a list of {n} or None, not {v!r}") from None
+    if len(vs) != n:
+        raise ValueError(f"{len(vs)} {what}s for {n} environments")
+    return [_seed(s, i) for i, s in enumerate(vs)]
+
+
 class SparkVectorEnv(VectorEnv):
     """N SPARK target-finding environments stepped together in Rust; see the module doc."""
 
@@ -141,19 +158,9 @@ class SparkVectorEnv(VectorEnv):
         options: dict[str, Any] | None = None,
     ):
         n = self.num_envs
-        if seed is None:
-            seeds: list[int | None] = [None] * n
-        elif isinstance(seed, (int, np.integer)) and not isinstance(seed, bool):
-            seeds = [_seed(seed, 0) + i for i in range(n)]
+        seeds = _per_env("seed", seed, n)
+        if isinstance(seed, (int, np.integer)) and not isinstance(seed, bool):
             super().reset(seed=int(seed))
-        else:
-            try:
-                seeds = list(seed)
-            except TypeError:
-                raise ValueError(f"seed must be an int, a list of {n} or None, not {seed!r}") from None
-            if len(seeds) != n:
-                raise ValueError(f"{len(seeds)} seeds for {n} environments")
-        seeds = [_seed(s, i) for i, s in enumerate(seeds)]
         options = dict(options or {})
         arena = options.pop("arena", None)
         if arena is not None and arena != "generated":
@@ -175,7 +182,7 @@ class SparkVectorEnv(VectorEnv):
         else:
             mask = [True] * n
         new_world = bool(options.get("new_world")) or arena is not None
-        arena_seeds = self._arena_seeds(options.get("arena_seed")) if arena is not None else None
+        arena_seeds = _per_env("arena seed", options.get("arena_seed"), n) if arena is not None else None
         started = self._core.started()
         fresh = [False] * n
         resume = [False] * n
@@ -214,21 +221,6 @@ class SparkVectorEnv(VectorEnv):
         if any(resume):
             obs = self._core.resume(resume)
         return obs, {}
-
-    def _arena_seeds(self, v: Any) -> list[int | None]:
-        """``options["arena_seed"]`` as one seed (or None) per env: an int ``k`` gives ``k + i``."""
-        n = self.num_envs
-        if v is None:
-            return [None] * n
-        if isinstance(v, (int, np.integer)) and not isinstance(v, bool):
-            return [_seed(int(v) + i, i) for i in range(n)]
-        try:
-            vs = list(v)
-        except TypeError:
-            raise ValueError(f"options['arena_seed'] must be an int, a list of {n} or None, not {v!r}") from None
-        if len(vs) != n:
-            raise ValueError(f"{len(vs)} arena seeds for {n} environments")
-        return [_seed(s, i) for i, s in enumerate(vs)]
 
     def step(self, actions):
         try:

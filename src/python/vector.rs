@@ -132,6 +132,42 @@ impl SparkVecCore {
         }
     }
 
+    /// `f(i, seeds[i])` for each env `i` with `mask[i]` (all without a mask; `None`
+    /// elsewhere), in parallel on the batch's pool with the GIL released. `what` names the
+    /// seeds in the error for a wrong count.
+    fn per_env<T: Send>(
+        &self,
+        py: Python<'_>,
+        what: &str,
+        seeds: &[u64],
+        mask: Option<Vec<bool>>,
+        f: impl Fn(usize, u64) -> T + Sync,
+    ) -> PyResult<Vec<Option<T>>> {
+        let mask = self.mask(mask)?;
+        if seeds.len() != self.n() {
+            return Err(PyValueError::new_err(format!(
+                "{} {what} for a batch of {} environments",
+                seeds.len(),
+                self.n()
+            )));
+        }
+        let pool = &self.pool;
+        Ok(py.detach(|| {
+            let run = || {
+                seeds
+                    .par_iter()
+                    .zip(&mask)
+                    .enumerate()
+                    .map(|(i, (&seed, &m))| m.then(|| f(i, seed)))
+                    .collect()
+            };
+            match pool {
+                Some(p) => p.install(run),
+                None => run(),
+            }
+        }))
+    }
+
     fn slot(&self, i: usize) -> PyResult<&Slot> {
         self.slots.get(i).ok_or_else(|| {
             PyIndexError::new_err(format!("env {i} of a batch of {} environments", self.n()))
@@ -249,34 +285,11 @@ impl SparkVecCore {
         seeds: Vec<u64>,
         mask: Option<Vec<bool>>,
     ) -> PyResult<Bound<'py, PyAny>> {
-        let mask = self.mask(mask)?;
-        if seeds.len() != self.n() {
-            return Err(PyValueError::new_err(format!(
-                "{} seeds for a batch of {} environments",
-                seeds.len(),
-                self.n()
-            )));
-        }
-        let cfg = &self.cfg;
-        let built: Vec<Option<Result<Episode, _>>> = py.detach(|| {
-            let run = || {
-                seeds
-                    .par_iter()
-                    .zip(&mask)
-                    .zip(&self.slots)
-                    .map(|((&seed, &m), slot)| {
-                        m.then(|| {
-                            let arena = slot.arena.as_deref().unwrap_or(&cfg.arena);
-                            Episode::new_in(cfg, arena, seed)
-                        })
-                    })
-                    .collect()
-            };
-            match &self.pool {
-                Some(p) => p.install(run),
-                None => run(),
-            }
-        });
+        let (cfg, slots) = (&self.cfg, &self.slots);
+        let built = self.per_env(py, "seeds", &seeds, mask, |i, seed| {
+            let arena = slots[i].arena.as_deref().unwrap_or(&cfg.arena);
+            Episode::new_in(cfg, arena, seed)
+        })?;
         let mut fresh = Vec::with_capacity(self.n());
         for b in built {
             fresh.push(b.transpose().map_err(arena_err)?);
@@ -310,30 +323,10 @@ impl SparkVecCore {
         obstacles: Option<usize>,
         kind: &str,
     ) -> PyResult<()> {
-        let mask = self.mask(mask)?;
-        if seeds.len() != self.n() {
-            return Err(PyValueError::new_err(format!(
-                "{} arena seeds for a batch of {} environments",
-                seeds.len(),
-                self.n()
-            )));
-        }
         let cfg = &self.cfg;
-        let built: Vec<Option<PyResult<Arena>>> = py.detach(|| {
-            let run = || {
-                seeds
-                    .par_iter()
-                    .zip(&mask)
-                    .map(|(&seed, &m)| {
-                        m.then(|| cfg.generated_arena(seed, width, height, obstacles, kind))
-                    })
-                    .collect()
-            };
-            match &self.pool {
-                Some(p) => p.install(run),
-                None => run(),
-            }
-        });
+        let built = self.per_env(py, "arena seeds", &seeds, mask, |_, seed| {
+            cfg.generated_arena(seed, width, height, obstacles, kind)
+        })?;
         let mut arenas = Vec::with_capacity(self.n());
         for b in built {
             arenas.push(b.transpose()?);
