@@ -65,11 +65,11 @@ def _positive_int(what: str, v: Any) -> int:
     return int(v)
 
 
-def _seed(v: Any, i: int) -> int | None:
+def _seed(v: Any, i: int, what: str = "seed") -> int | None:
     if v is None:
         return None
     if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or not 0 <= v < _SEED_LIMIT:
-        raise ValueError(f"seed for env {i} must be an int in [0, 2**64), not {v!r}")
+        raise ValueError(f"{what} for env {i} must be an int in [0, 2**64), not {v!r}")
     return int(v)
 
 
@@ -79,15 +79,15 @@ def _per_env(what: str, v: Any, n: int) -> list[int | None]:
     if v is None:
         return [None] * n
     if isinstance(v, (int, np.integer)) and not isinstance(v, bool):
-        k = _seed(v, 0)
-        return [_seed(k + i, i) for i in range(n)]
+        k = _seed(v, 0, what)
+        return [_seed(k + i, i, what) for i in range(n)]
     try:
         vs = list(v)
     except TypeError:
         raise ValueError(f"{what} must be an int, a list of {n} or None, not {v!r}") from None
     if len(vs) != n:
         raise ValueError(f"{len(vs)} {what}s for {n} environments")
-    return [_seed(s, i) for i, s in enumerate(vs)]
+    return [_seed(s, i, what) for i, s in enumerate(vs)]
 
 
 class SparkVectorEnv(VectorEnv):

@@ -125,6 +125,8 @@ def test_vector_env_generated_arena_defaults_lists_masks_and_errors():
     assert r.render()[0].shape != plain.shape or not np.array_equal(r.render()[0], plain)
     with pytest.raises(ValueError, match="kind"):
         make().reset(seed=1, options={"arena": "generated", "kind": "maze"})
+    with pytest.raises(ValueError, match="arena seed for env 1"):
+        make().reset(seed=1, options={"arena": "generated", "arena_seed": [1, -1]})
     with pytest.raises(ValueError, match="arena seeds"):
         make().reset(seed=1, options={"arena": "generated", "arena_seed": [1, 2, 3]})
     with pytest.raises(ValueError, match="known"):
