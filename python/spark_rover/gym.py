@@ -92,14 +92,22 @@ class SparkEnv(gym.Env):
             unknown = set(options) - known
             if unknown:
                 raise ValueError(f"unknown reset options {sorted(unknown)} (known: {sorted(known)})")
-            arena_seed = options.get("arena_seed")
-            if arena_seed is None:
-                arena_seed = seed if seed is not None else int(self.np_random.integers(0, 2**63 - 1))
-            width, height = options.get("size", (300.0, 300.0))
-            self._core.use_generated_arena(
-                int(arena_seed), float(width), float(height),
-                options.get("obstacles"), options.get("kind", "spark"),
-            )
+            from .vector import _size
+
+            width, height = _size(options.get("size", (300.0, 300.0)))
+            # A reset that fails leaves the generator as it was.
+            state = self.np_random.bit_generator.state
+            try:
+                arena_seed = options.get("arena_seed")
+                if arena_seed is None:
+                    arena_seed = seed if seed is not None else int(self.np_random.integers(0, 2**63 - 1))
+                self._core.use_generated_arena(
+                    int(arena_seed), width, height,
+                    options.get("obstacles"), options.get("kind", "spark"),
+                )
+            except BaseException:
+                self.np_random.bit_generator.state = state
+                raise
             new_world = True
         if seed is not None:
             obs = self._core.reset(int(seed))

@@ -73,6 +73,15 @@ def _seed(v: Any, i: int, what: str = "seed") -> int | None:
     return int(v)
 
 
+def _size(v: Any) -> tuple[float, float]:
+    """``options["size"]`` as ``(width, height)`` in px (the generator checks the range)."""
+    try:
+        width, height = (float(x) for x in v)
+    except (TypeError, ValueError):
+        raise ValueError(f"options['size'] must be (width, height) in px, not {v!r}") from None
+    return width, height
+
+
 def _per_env(what: str, v: Any, n: int) -> list[int | None]:
     """``v`` as one seed (or None) per env: None for every env, an int ``k`` gives env ``i``
     ``k + i``, a list of ``n`` is taken as it is."""
@@ -183,6 +192,20 @@ class SparkVectorEnv(VectorEnv):
             mask = [True] * n
         new_world = bool(options.get("new_world")) or arena is not None
         arena_seeds = _per_env("arena seed", options.get("arena_seed"), n) if arena is not None else None
+        size = _size(options.get("size", (300.0, 300.0))) if arena is not None else None
+        # A reset that fails leaves every env's generator as it was.
+        saved = [(r, None if r is None else r.bit_generator.state) for r in self._rngs]
+        try:
+            return self._reset_envs(seeds, mask, new_world, arena_seeds, options, size)
+        except BaseException:
+            for i, (r, state) in enumerate(saved):
+                if r is not None:
+                    r.bit_generator.state = state
+                self._rngs[i] = r
+            raise
+
+    def _reset_envs(self, seeds, mask, new_world, arena_seeds, options, size):
+        n = self.num_envs
         started = self._core.started()
         fresh = [False] * n
         resume = [False] * n
@@ -210,10 +233,9 @@ class SparkVectorEnv(VectorEnv):
             else:
                 resume[i] = True
         if arena_seeds is not None:
-            width, height = options.get("size", (300.0, 300.0))
             self._core.use_generated_arenas(
                 [s if s is not None else 0 for s in arena_seeds], mask,
-                float(width), float(height), options.get("obstacles"), options.get("kind", "spark"),
+                size[0], size[1], options.get("obstacles"), options.get("kind", "spark"),
             )
         obs = None
         if any(fresh):

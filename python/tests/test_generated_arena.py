@@ -135,3 +135,42 @@ def test_vector_env_generated_arena_defaults_lists_masks_and_errors():
         make().reset(seed=1, options={"arena": "generated", "obstacle": 3})
     with pytest.raises(ValueError):
         make().reset(seed=1, options={"arena": "generated", "size": (10, 10)})
+
+
+def test_a_failed_generated_reset_changes_no_generator():
+    """A reset refused for a bad option leaves the envs as they were: the next unseeded
+    fresh worlds are those of an env that never saw it (single and vector env)."""
+    bad = [{"arena": "generated", "size": (10, 10)}, {"arena": "generated", "kind": "maze"},
+           {"arena": "generated", "size": None}, {"arena": "generated", "size": (300,)}]
+    a, b = gym.make("SparkRover/Spark-v0"), gym.make("SparkRover/Spark-v0")
+    a.reset(seed=1)
+    b.reset(seed=1)
+    for options in bad:
+        with pytest.raises(ValueError):
+            a.reset(options=options)
+    oa, _ = a.reset(options={"new_world": True})
+    ob, _ = b.reset(options={"new_world": True})
+    assert np.array_equal(oa, ob)
+    make = lambda: gym.make_vec("SparkRover/Spark-v0", num_envs=2,  # noqa: E731
+                                vectorization_mode="vector_entry_point")
+    va, vb = make(), make()
+    va.reset(seed=1)
+    vb.reset(seed=1)
+    for options in bad:
+        with pytest.raises(ValueError):
+            va.reset(options=options)
+    assert np.array_equal(va.reset(options={"new_world": True})[0],
+                          vb.reset(options={"new_world": True})[0])
+    assert np.array_equal(vec_steps(va, 50), vec_steps(vb, 50))
+
+
+def test_vector_render_of_a_generated_arena_is_built_once():
+    """The raster of a generated arena's world is built at its first render, not each frame:
+    two renders of one state are equal, and a new arena gives a new picture."""
+    r = gym.make_vec("SparkRover/Spark-v0", num_envs=1, vectorization_mode="vector_entry_point",
+                     render_mode="rgb_array")
+    r.reset(seed=1, options={"arena": "generated", "arena_seed": 3})
+    first = r.render()[0]
+    assert np.array_equal(first, r.render()[0])
+    r.reset(seed=1, options={"arena": "generated", "arena_seed": 4})
+    assert not np.array_equal(first, r.render()[0])

@@ -7,6 +7,8 @@
 //! at any thread count, and the same as N single environments (`SparkEnvCore`) stepped one
 //! after the other — Gymnasium's `SyncVectorEnv` over `SparkRover/Spark-v0` (tested).
 
+use std::sync::OnceLock;
+
 use numpy::{PyArray1, PyArrayMethods, PyReadonlyArray2, PyUntypedArrayMethods};
 use pyo3::exceptions::{PyIndexError, PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
@@ -42,6 +44,9 @@ struct Slot {
     episode: Option<Episode>,
     /// This env's generated arena (`use_generated_arenas`), else the configuration's.
     arena: Option<Box<Arena>>,
+    /// With a generated arena, the raster of the episode's world, built at its first render
+    /// (empty again with every new episode).
+    raster: OnceLock<Raster>,
     /// Ended at the last step; under `NextStep` the next step resets it.
     ended: bool,
     out: StepResult,
@@ -56,6 +61,7 @@ impl Slot {
         Self {
             episode: None,
             arena: None,
+            raster: OnceLock::new(),
             ended: false,
             out: StepResult {
                 obs: [0.0; 4],
@@ -484,8 +490,11 @@ impl SparkVecCore {
         let slot = self.slot(i)?;
         match &slot.episode {
             // A generated arena's env is drawn from its world's own arena (the one its
-            // last reset built, whatever `use_generated_arenas` set since).
-            Some(e) if slot.arena.is_some() => Raster::new(e.world.arena()).draw(py, &e.world),
+            // last reset built, whatever `use_generated_arenas` set since), rastered once.
+            Some(e) if slot.arena.is_some() => slot
+                .raster
+                .get_or_init(|| Raster::new(e.world.arena()))
+                .draw(py, &e.world),
             Some(e) => self.raster.draw(py, &e.world),
             None => Err(PyRuntimeError::new_err(format!(
                 "env {i}: call reset() before render()"
