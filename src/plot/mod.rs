@@ -94,6 +94,23 @@ fn plot_err<E: std::fmt::Display>(e: E) -> Error {
     Error::Plot(e.to_string())
 }
 
+/// The chart's series legend in its upper-left corner (the SPARK test curve and the robustness
+/// figure).
+fn legend_upper_left<'a, DB, CT>(chart: &mut ChartContext<'a, DB, CT>) -> Result<()>
+where
+    DB: DrawingBackend + 'a,
+    CT: CoordTranslate,
+{
+    chart
+        .configure_series_labels()
+        .position(SeriesLabelPosition::UpperLeft)
+        .background_style(WHITE.mix(0.9))
+        .border_style(BLACK)
+        .label_font((FONT_FAMILY, 13))
+        .draw()
+        .map_err(plot_err)
+}
+
 /// A distinct colour for the pattern of rank `rank` (0 = most frequent).
 pub fn pattern_colour(rank: usize) -> RGBColor {
     const FIRST: [RGBColor; 10] = [

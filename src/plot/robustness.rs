@@ -5,7 +5,9 @@ use std::path::Path;
 
 use plotters::prelude::*;
 
-use super::{check_output, pattern_colour, plot_err, register_font, Format, FONT_FAMILY};
+use super::{
+    check_output, legend_upper_left, pattern_colour, plot_err, register_font, Format, FONT_FAMILY,
+};
 use crate::error::Result;
 use crate::experiment::spark::robustness::{Condition, RobustnessReport};
 use crate::experiment::spark::TableCell;
@@ -123,14 +125,7 @@ pub fn draw(path: &Path, r: &RobustnessReport) -> Result<()> {
                     }))
                     .map_err(plot_err)?;
             }
-            chart
-                .configure_series_labels()
-                .position(SeriesLabelPosition::UpperLeft)
-                .background_style(WHITE.mix(0.9))
-                .border_style(BLACK)
-                .label_font((FONT_FAMILY, 13))
-                .draw()
-                .map_err(plot_err)?;
+            legend_upper_left(&mut chart)?;
         }
     })
 }

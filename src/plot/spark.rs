@@ -6,7 +6,9 @@ use std::path::{Path, PathBuf};
 
 use plotters::prelude::*;
 
-use super::{check_output, pattern_colour, plot_err, register_font, Format, FONT_FAMILY};
+use super::{
+    check_output, legend_upper_left, pattern_colour, plot_err, register_font, Format, FONT_FAMILY,
+};
 use crate::error::{Error, Result};
 use crate::experiment::spark::{ModulationSample, SparkReport, TestOutcome};
 use crate::sim::Arena;
@@ -485,14 +487,7 @@ pub fn test_curve(path: &Path, report: &SparkReport) -> Result<()> {
                     f.filled(),
                 )))
                 .map_err(plot_err)?;
-            chart
-                .configure_series_labels()
-                .position(SeriesLabelPosition::UpperLeft)
-                .background_style(WHITE.mix(0.9))
-                .border_style(BLACK)
-                .label_font((FONT_FAMILY, 13))
-                .draw()
-                .map_err(plot_err)?;
+            legend_upper_left(&mut chart)?;
         }
     })
 }
