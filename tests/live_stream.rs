@@ -152,6 +152,19 @@ fn connect_as(url: &str, subprotocol: &str) -> WebSocket<MaybeTlsStream<TcpStrea
     ws
 }
 
+/// Spawns `run` streaming live on a free loopback port, waiting for 3 subscribed topics before
+/// its first tick, at 40× real time: the child, the URL it printed and its stderr lines.
+fn spawn_live_waiting(run: &mut Command) -> (Child, String, mpsc::Receiver<String>) {
+    let mut child = run
+        .args(["--live", "127.0.0.1:0", "--live-wait", "3", "--speed", "40"])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let (url, stderr) = live_url(&mut child);
+    (child, url, stderr)
+}
+
 /// `spark-rover run --arena arenas/spark-testing.ron --ticks N`: each test adds its flags.
 fn run_ticks(ticks: &str) -> Command {
     let mut run = bin();
@@ -178,14 +191,7 @@ fn a_live_episode_streams_the_recording_s_messages() {
     let (want, decoders) = recorded(&path);
     assert_eq!(want.len(), 3 * 150, "the reference recording");
 
-    let mut child = run_ticks(TICKS)
-        .args(episode)
-        .args(["--live", "127.0.0.1:0", "--live-wait", "3", "--speed", "40"])
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    let (url, stderr) = live_url(&mut child);
+    let (mut child, url, stderr) = spawn_live_waiting(run_ticks(TICKS).args(episode));
     let mut ws = connect(&url);
 
     let session = listen(&mut ws, &TOPICS);
@@ -350,14 +356,8 @@ fn wait(child: &mut Child) -> std::process::ExitStatus {
 /// `foxglove.websocket.v1`: they are answered under that name and get the same messages.
 #[test]
 fn a_client_offering_the_former_subprotocol_name_gets_the_episode() {
-    let mut child = run_ticks(TICKS)
-        .args(["--controller", "spark", "--seed", SEED])
-        .args(["--live", "127.0.0.1:0", "--live-wait", "3", "--speed", "40"])
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    let (url, stderr) = live_url(&mut child);
+    let (mut child, url, stderr) =
+        spawn_live_waiting(run_ticks(TICKS).args(["--controller", "spark", "--seed", SEED]));
     let mut ws = connect_as(&url, "foxglove.websocket.v1");
     let session = listen(&mut ws, &TOPICS);
     let waited = wait(&mut child);
