@@ -13,7 +13,8 @@ use std::time::Duration;
 
 mod common;
 use common::{
-    arena, bin, partials, run_bounded, short_spark_protocol, signal, spawn, stderr, Tmpfs,
+    arena, bin, partials, run_bounded, short_spark_protocol, signal, signal_at_line, spawn, stderr,
+    Tmpfs,
 };
 
 /// `cmd`'s output, failing if it runs longer than `limit` (it is killed then).
@@ -48,12 +49,9 @@ fn an_interrupted_reproduce_force_replaces_no_earlier_file() {
     let mut c = bin();
     c.args(["reproduce", "--quick", "--force", "--out"])
         .arg(&out);
-    let child = spawn(&mut c);
-    // Long enough for the first sections' figures to be drawn (they are, into the staging
+    // Once Table 7.2's section starts, the first sections' figures are drawn (into the staging
     // folder), far from the end of a quick reproduction.
-    std::thread::sleep(Duration::from_millis(2500));
-    signal(&child, libc::SIGINT);
-    let o = child.wait_with_output().unwrap();
+    let o = signal_at_line(spawn(&mut c), "Table 7.2", libc::SIGINT);
     assert_eq!(o.status.code(), Some(130), "{}", stderr(&o));
     for name in earlier {
         assert_eq!(
@@ -161,7 +159,16 @@ fn an_interrupted_save_brain_force_keeps_the_old_brain_and_saves_beside_it() {
     for (what, mut cmd) in [
         ("experiment spark", {
             let mut c = bin();
-            c.args(["experiment", "spark", "--seed", "1"]);
+            // Learning until the safety cap of actions, several seconds: the signal below
+            // comes while it learns (5000 targets alone take about 1.4 s on a fast machine).
+            c.args([
+                "experiment",
+                "spark",
+                "--seed",
+                "1",
+                "--max-targets",
+                "1000000",
+            ]);
             c
         }),
         ("run", spark_run(50_000_000)),

@@ -11,7 +11,9 @@ use spark_rover::control::SparkBrain;
 use spark_rover::perception::Simplex3;
 
 mod common;
-use common::{arena, bin, partials, short_spark_protocol, signal, spawn, stderr, Tmpfs};
+use common::{
+    arena, bin, partials, short_spark_protocol, signal, signal_at_line, spawn, stderr, Tmpfs,
+};
 
 /// Wait until `cond` holds (polling), at most `timeout`.
 fn wait_until(timeout: Duration, cond: impl Fn() -> bool) -> bool {
@@ -113,11 +115,15 @@ fn a_killed_experiment_leaves_the_old_brain_intact() {
     // With --force, a kill during the run leaves the old brain as it was.
     let mut child = spawn(
         bin()
+            // Learning until the safety cap of actions, several seconds: the kill below comes
+            // while it learns (5000 targets alone take about 1.4 s on a fast machine).
             .args([
                 "experiment",
                 "spark",
                 "--seed",
                 "1",
+                "--max-targets",
+                "1000000",
                 "--force",
                 "--save-brain",
             ])
@@ -347,7 +353,10 @@ fn sigterm_on_experiment_spark_stops_it_with_its_recordings_valid() {
     let shard = dir.path().join("s.jsonl");
     let child = spawn(
         bin()
+            // Learning until the safety cap of actions: the signal comes while it learns
+            // (the whole run takes about 2 s on a fast machine otherwise).
             .args(["experiment", "spark", "--seeds", "2", "--json"])
+            .args(["--max-targets", "1000000"])
             .args(["--shard", "1/1", "--shard-out"])
             .arg(&shard)
             .arg("--record-dir")
@@ -401,9 +410,8 @@ fn sigterm_on_reproduce_exits_143_without_a_report() {
             .args(["reproduce", "--quick", "--out"])
             .arg(dir.path()),
     );
-    std::thread::sleep(Duration::from_millis(1500));
-    signal(&child, libc::SIGTERM);
-    let out = child.wait_with_output().unwrap();
+    // Mid-run, timed by its progress (a quick reproduction takes under 2 s on a fast machine).
+    let out = signal_at_line(child, "Table 7.2", libc::SIGTERM);
     assert_eq!(out.status.code(), Some(143), "{}", stderr(&out));
     assert!(!dir.path().join("REPORT.md").exists());
     all_recordings_valid(dir.path());

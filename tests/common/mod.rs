@@ -156,6 +156,33 @@ pub fn spawn(cmd: &mut std::process::Command) -> std::process::Child {
         .unwrap()
 }
 
+/// Read `child`'s stderr (piped, as [`spawn`] leaves it) up to the first line that contains
+/// `marker`, send it `sig`, and wait for it: its output, with all it wrote on stderr. A
+/// signal timed by the child's own progress, not by a sleep, so that a faster machine cannot
+/// finish the work first. If the child ends without printing `marker`, no signal is sent.
+pub fn signal_at_line(
+    mut child: std::process::Child,
+    marker: &str,
+    sig: i32,
+) -> std::process::Output {
+    use std::io::{BufRead, Read};
+    let mut err = std::io::BufReader::new(child.stderr.take().expect("stderr piped"));
+    let mut seen = String::new();
+    let mut line = String::new();
+    while err.read_line(&mut line).unwrap() > 0 {
+        seen.push_str(&line);
+        if line.contains(marker) {
+            signal(&child, sig);
+            break;
+        }
+        line.clear();
+    }
+    err.read_to_string(&mut seen).unwrap();
+    let mut out = child.wait_with_output().unwrap();
+    out.stderr = seen.into_bytes();
+    out
+}
+
 /// Send `sig` to `child`.
 pub fn signal(child: &std::process::Child, sig: i32) {
     // SAFETY: kill(2) on a child of this process, which has not been waited for yet.
