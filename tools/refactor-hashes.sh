@@ -22,7 +22,7 @@ print(json.dumps(strip(json.load(sys.stdin)), sort_keys=True))'
 sha256sum tests/golden/* tests/data/record_golden.txt
 "$bin" experiment spark --seeds 16 --json 2>/dev/null | strip_elapsed > "$out/spark16.json"
 "$bin" experiment representation --json 2>/dev/null | strip_elapsed > "$out/repr.json"
-"$bin" run --arena arenas/spark-training.ron --controller spark --ticks 3000 --seed 1 \
+"$bin" run --arena arenas/spark-learning.ron --controller spark --ticks 3000 --seed 1 \
     --record "$out/spark3000.mcap" --trace "$out/spark3000.jsonl" >/dev/null 2>&1
 "$bin" reproduce --quick --out "$out/repro" >/dev/null 2>&1
 (cd "$out" && sha256sum spark16.json repr.json spark3000.mcap spark3000.jsonl)
