@@ -2,7 +2,7 @@
 //! layout or check the file with other tools:
 //! `cargo run --release --example record_synthetic -- /tmp/synthetic.mcap [TICKS]`.
 
-use spark_rover::record::{self, synthetic, McapRecorder, RunMetadata};
+use spark_rover::record::{synthetic, McapRecorder, RunMetadata};
 
 fn main() -> Result<(), spark_rover::Error> {
     let mut args = std::env::args().skip(1);
@@ -13,7 +13,7 @@ fn main() -> Result<(), spark_rover::Error> {
             .map_err(|_| spark_rover::Error::InvalidParam(format!("TICKS = {t}")))?,
         None => 2000,
     };
-    record::install_interrupt_handler()?;
+    spark_rover::interrupt::install()?;
     let metadata = RunMetadata {
         arena: "synthetic".into(),
         controller: "synthetic".into(),
@@ -23,7 +23,7 @@ fn main() -> Result<(), spark_rover::Error> {
     };
     let mut recorder = McapRecorder::create(&path, true, &metadata, &synthetic::scene())?;
     for tick in 0..ticks {
-        if record::interrupted() {
+        if spark_rover::interrupt::interrupted() {
             break;
         }
         recorder.record(&synthetic::frame(tick))?;

@@ -19,7 +19,7 @@ use std::time::Instant;
 
 use foxglove::messages::Log;
 use foxglove::Encode;
-use spark_rover::record::inspect::{inspect_bytes, recover_bytes, InspectReport};
+use spark_rover::record::read::{inspect_bytes, recover_bytes, InspectReport};
 use spark_rover::record::{synthetic, McapRecorder, RecordOptions};
 use spark_rover::Error;
 

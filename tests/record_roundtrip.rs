@@ -169,7 +169,7 @@ fn inspect_counts_the_events_like_the_recorder() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("inspect.mcap");
     let summary = record_episode(&path, TICKS);
-    let report = record::inspect::inspect(&path).unwrap();
+    let report = record::read::inspect(&path).unwrap();
     assert_eq!(summary.targets_reached, 4); // ticks 100, 200, 300, 400
     assert_eq!(summary.collisions, 499 / 37);
     assert_eq!(report.targets_reached, summary.targets_reached);
@@ -191,7 +191,7 @@ fn recording_every_k_ticks_keeps_every_event() {
         ..Default::default()
     };
     let summary = record_episode_with(&path, TICKS, options);
-    let report = record::inspect::inspect(&path).unwrap();
+    let report = record::read::inspect(&path).unwrap();
     let count = |topic: &str| {
         report
             .topics

@@ -101,7 +101,7 @@ fn time_going_back_or_nan_is_an_error_not_a_panic() {
     odd.scalars.insert("RF".into(), f64::INFINITY);
     rec.record(&odd).unwrap();
     rec.finish().unwrap();
-    assert!(record::inspect::inspect(&path).is_ok());
+    assert!(record::read::inspect(&path).is_ok());
     let data = std::fs::read(&path).unwrap();
     let last_scalars = mcap::MessageStream::new(&data)
         .unwrap()
@@ -116,9 +116,9 @@ fn time_going_back_or_nan_is_an_error_not_a_panic() {
 
 #[test]
 fn the_interrupt_flag_starts_clear() {
-    record::install_interrupt_handler().unwrap();
-    record::install_interrupt_handler().unwrap();
-    assert!(!record::interrupted());
+    spark_rover::interrupt::install().unwrap();
+    spark_rover::interrupt::install().unwrap();
+    assert!(!spark_rover::interrupt::interrupted());
 }
 
 #[test]

@@ -1,11 +1,11 @@
-//! `spark-rover inspect FILE.mcap [--json]`: what a recording holds (see [`crate::record::inspect`]).
+//! `spark-rover inspect FILE.mcap [--json]`: what a recording holds (see [`crate::record::read`]).
 
 use std::path::PathBuf;
 
 use clap::Args;
 
 use crate::error::Result;
-use crate::record::inspect::inspect;
+use crate::record::read::inspect;
 
 /// Arguments of `inspect`.
 #[derive(Debug, Args)]
@@ -41,7 +41,7 @@ pub struct InspectArgs {
 /// Runs `inspect`.
 pub fn run(args: InspectArgs) -> Result<()> {
     let report = if args.recover {
-        crate::record::inspect::recover(&args.file)?
+        crate::record::read::recover(&args.file)?
     } else {
         inspect(&args.file)?
     };

@@ -5,7 +5,7 @@
 
 use std::collections::BTreeMap;
 
-use super::{
+use super::schema::{
     ArenaScene, Event, EventKind, PatternFrame, Pose2, Ray, SensorReading, Shape, ShapeKind,
     TargetMark, TargetMarkState, TickFrame, WallMark,
 };

@@ -2,7 +2,7 @@
 //! serializing the documents with serde_json (which writes every number and string here, so
 //! the number format and the escaping are serde_json's), without its per-entry overhead.
 
-use super::TickFrame;
+use crate::record::schema::TickFrame;
 
 fn number(buf: &mut Vec<u8>, v: impl serde::Serialize) {
     // Writing into a Vec cannot fail, and numbers always serialize (non-finite as null).

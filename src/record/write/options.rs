@@ -1,8 +1,5 @@
 //! [`RecordOptions`]: what a recording republishes and how often, and how it is written.
 
-#[cfg(doc)]
-use super::McapRecorder;
-
 /// How often the recorder republishes what does not change every tick.
 #[derive(Debug, Clone, PartialEq)]
 pub struct RecordOptions {
@@ -23,12 +20,12 @@ pub struct RecordOptions {
     pub trajectory_max_points: usize,
     /// Each pattern cell is drawn as `pattern_scale` × `pattern_scale` image pixels. Default 4.
     pub pattern_scale: usize,
-    /// Record the per-tick topics on every `every_ticks`-th call to [`McapRecorder::record`]
+    /// Record the per-tick topics on every `every_ticks`-th call to [`McapRecorder::record`](crate::record::McapRecorder::record)
     /// only (the first call included); the other calls still write their events and target
     /// changes, so counts stay right. Default 1 (full rate).
     pub every_ticks: u64,
     /// Build, encode, compress and write the messages on a writer thread of the recording's
-    /// own, so that [`McapRecorder::record`] only hands the tick off. Default true; false runs
+    /// own, so that [`McapRecorder::record`](crate::record::McapRecorder::record) only hands the tick off. Default true; false runs
     /// all of it inside `record` (same bytes; for measuring the writer's work alone).
     pub writer_thread: bool,
     /// Compress the chunks with zstd (level 1). Default true; false writes them uncompressed,

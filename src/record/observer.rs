@@ -1,20 +1,29 @@
 //! The recorder as an episode observer: turns the world and the controller's telemetry into
-//! [`TickFrame`](super::TickFrame)s each tick (the glue between `sim`/`control` and the
-//! plain-data recorder); the compact ticks and their frames are `frame_builder`'s.
+//! [`TickFrame`](crate::record::TickFrame)s each tick (the glue between `sim`/`control` and the
+//! plain-data recorder). This is the one file of `record` that knows the control loop's
+//! [`TickRecord`] and the [`World`]: it copies each tick into the writer's compact
+//! [`RawTick`], which the writer side turns into the frame.
 
 use std::path::Path;
 use std::sync::Arc;
 
-use super::frame_builder::FrameBuilder;
 use super::live::{LiveServer, Pacer};
-use super::{
-    ArenaScene, McapRecorder, Pose2, RecordOptions, RecordingSummary, RunMetadata, Shape,
-    ShapeKind, TargetMark, TargetMarkState, WallMark,
+use super::schema::{
+    ArenaScene, Pose2, RunMetadata, Shape, ShapeKind, TargetMark, TargetMarkState, WallMark,
 };
+use super::write::{FrameBuilder, McapRecorder, RawTick, RecordOptions, RecordingSummary};
 use crate::control::{EpisodeObserver, EpisodeSummary, TickRecord};
 use crate::error::Result;
 use crate::sim::TargetState;
 use crate::sim::{Arena, ObstacleShape, World};
+
+/// The writer-side frame builder of `world`'s rover and distance sensors.
+fn frame_builder(world: &World) -> FrameBuilder {
+    FrameBuilder::new(
+        world.arena().rover.radius_px as f64,
+        world.sensor_suite().distance.clone(),
+    )
+}
 
 /// The arena as a scene: the implied border walls (outside the arena), the extra walls, the
 /// obstacles with their attributes and the targets.
@@ -112,7 +121,7 @@ fn target_mark(t: &TargetState, just_reached: Option<u32>) -> TargetMark {
     }
 }
 
-pub(super) fn target_marks(world: &World, just_reached: Option<u32>) -> Vec<TargetMark> {
+fn target_marks(world: &World, just_reached: Option<u32>) -> Vec<TargetMark> {
     world
         .targets()
         .iter()
@@ -121,7 +130,7 @@ pub(super) fn target_marks(world: &World, just_reached: Option<u32>) -> Vec<Targ
 }
 
 /// Whether the world's targets still look like `marks` (compared without allocating).
-pub(super) fn same_marks(world: &World, marks: &[TargetMark]) -> bool {
+fn same_marks(world: &World, marks: &[TargetMark]) -> bool {
     let targets = world.targets();
     targets.len() == marks.len()
         && targets
@@ -207,7 +216,7 @@ impl McapObserver {
         let paced = live.and_then(|l| l.speed());
         let recorder = match file {
             Some((path, force)) => {
-                let builder = FrameBuilder::new(world);
+                let builder = frame_builder(world);
                 let mut recorder = McapRecorder::create_inner(
                     path,
                     force,
@@ -281,7 +290,7 @@ impl McapObserver {
                     targets: targets.clone(),
                     ..live.scene.clone()
                 };
-                let mut builder = FrameBuilder::new(world);
+                let mut builder = frame_builder(world);
                 builder.targets_so_far = live.targets_found;
                 let mut recorder = McapRecorder::live_only(
                     &scene,
@@ -343,5 +352,121 @@ impl EpisodeObserver for McapObserver {
             }
         }
         Ok(())
+    }
+}
+
+impl RawTick {
+    /// Copy the tick `r` of `world` into `self` as the recording's tick `tick`, reusing its
+    /// allocations; `last_targets` are the target marks last recorded, updated when they
+    /// changed.
+    fn fill(
+        &mut self,
+        world: &World,
+        tick: u64,
+        r: &TickRecord<'_>,
+        last_targets: &mut Vec<TargetMark>,
+    ) {
+        let seen = r.observation;
+        self.tick = tick;
+        self.time_s = tick as f64 * world.params().dt_s as f64;
+        self.pose = r.outcome.pose;
+        self.seen = seen.pose;
+        self.distance.clear();
+        self.distance
+            .extend(seen.distance.iter().map(|d| (d.raw_px, d.scaled)));
+        self.phase = seen.target_phase.as_ref().map(|p| (p.angle_rad, p.scaled));
+        self.telemetry.clear();
+        r.controller.telemetry(&mut self.telemetry);
+        self.turn_rad = r.command.turn_rad;
+        self.step_px = r.command.step_px;
+        self.collisions_total = r.collisions_total;
+        self.collisions_counted = match world.params().collisions {
+            crate::sim::CollisionCount::ActionsInContact => u32::from(r.outcome.in_contact),
+            crate::sim::CollisionCount::ContactStarts => r.outcome.collisions_started,
+        };
+        self.target_reached = r.outcome.target_reached;
+        self.targets_changed = match r.outcome.target_reached {
+            Some(n) => Some(target_marks(world, Some(n))),
+            None if !same_marks(world, last_targets) => Some(target_marks(world, None)),
+            None => None,
+        };
+        if let Some(t) = &self.targets_changed {
+            last_targets.clone_from(t);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::control::{Episode, EpisodeLimits, SparkController};
+    use crate::record::schema::TickFrame;
+
+    /// Fills the observer's compact ticks and compares the reward the recorder computes for
+    /// controllers without one with SPARK's own `rf` on the same ticks.
+    struct Compare {
+        builder: FrameBuilder,
+        raw: RawTick,
+        frame: TickFrame,
+        last_targets: Vec<TargetMark>,
+        compared: u64,
+    }
+
+    impl EpisodeObserver for Compare {
+        fn on_tick(&mut self, world: &World, r: &TickRecord<'_>) -> Result<()> {
+            self.raw
+                .fill(world, world.tick(), r, &mut self.last_targets);
+            let own = self
+                .raw
+                .telemetry
+                .scalars
+                .iter()
+                .find(|(k, _)| *k == "rf")
+                .map(|&(_, v)| v);
+            if let Some(own) = own {
+                assert_eq!(
+                    self.builder.spark_reward(&self.raw),
+                    own,
+                    "tick {}",
+                    world.tick()
+                );
+                self.compared += 1;
+            }
+            self.builder.build(&self.raw, &mut self.frame);
+            if own.is_some() {
+                assert_eq!(self.frame.scalars.get("rf"), own.as_ref());
+            }
+            Ok(())
+        }
+    }
+
+    #[test]
+    fn the_reward_recorded_for_controllers_without_one_is_spark_s_own() {
+        let arena = Arena::load(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/arenas/spark-testing.ron"
+        ))
+        .unwrap();
+        let mut world = World::new(&arena, 1).unwrap();
+        let mut spark = SparkController::new(1).unwrap();
+        let mut compare = Compare {
+            builder: frame_builder(&world),
+            raw: RawTick::default(),
+            frame: TickFrame::default(),
+            last_targets: Vec::new(),
+            compared: 0,
+        };
+        Episode::run(
+            &mut world,
+            &mut spark,
+            EpisodeLimits::ticks(300),
+            &mut compare,
+        )
+        .unwrap();
+        assert!(
+            compare.compared > 250,
+            "{} ticks compared",
+            compare.compared
+        );
     }
 }

@@ -1,12 +1,12 @@
-//! `--live`: the episode streamed to Foxglove over WebSocket (issue 18), with the topics,
-//! schemas and messages of a recording ([module docs](super)), through the `foxglove` SDK's
+//! `--live`: the episode streamed to Foxglove over WebSocket, with the topics,
+//! schemas and messages of a recording ([module docs](crate::record)), through the `foxglove` SDK's
 //! WebSocket server (Foxglove's WebSocket protocol v1, negotiated as `foxglove.sdk.v1` or
 //! `.v1.1`, and under its former name `foxglove.websocket.v1` through the front door of
 //! `super::front`, which renames it for the SDK).
 //!
 //! One [`LiveServer`] per command: its own [`Context`] and channels, kept for the whole run, so
 //! a client's subscriptions outlive the episodes of an experiment. The episode's
-//! [`super::McapObserver`] writes to it: alone (`--live`) or together with a file (`--live
+//! [`McapObserver`](crate::record::McapObserver) writes to it: alone (`--live`) or together with a file (`--live
 //! --record`), when the same writer logs each message, encoded once, to both.
 //!
 //! Costs: the run never waits for a client. With no client subscribed, the observer of a
@@ -18,7 +18,7 @@
 //! phase) starts a new session ([`LiveServer::new_episode`]), so that the viewer resets its
 //! clock instead of seeing time go back.
 
-use std::net::{IpAddr, Ipv4Addr, Ipv6Addr, SocketAddr, TcpListener, ToSocketAddrs};
+use std::net::{IpAddr, Ipv4Addr, SocketAddr, TcpListener, ToSocketAddrs};
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
@@ -26,19 +26,14 @@ use std::time::{Duration, Instant};
 use foxglove::websocket::{ChannelView, Client, ServerListener, Status};
 use foxglove::{Context, WebSocketServer, WebSocketServerHandle};
 
-use super::channels::{ChannelSet, LiveLink};
+use super::address::connectable;
 use super::front::Front;
 use crate::error::{Error, Result};
-
-/// The default `--live` address: loopback only.
-pub const DEFAULT_ADDR: &str = "127.0.0.1:8765";
+use crate::record::write::{ChannelSet, LiveLink};
 
 /// Messages queued per client before the oldest are dropped (a slow client never slows the
 /// run): about 400 ticks of all the per-tick topics at full rate.
 pub const BACKLOG: usize = 4096;
-
-/// The longest sleep of the pacing at once, so that Ctrl-C is seen within this.
-const PACE_SLICE: Duration = Duration::from_millis(50);
 
 /// Counts the channel subscriptions of all clients, and raises the resync flag on each new one.
 #[derive(Default)]
@@ -81,48 +76,6 @@ impl std::fmt::Debug for LiveServer {
             .field("addr", &self.addr)
             .field("speed", &self.speed)
             .finish_non_exhaustive()
-    }
-}
-
-/// The address a client on this machine connects to for a server bound to `addr`: `addr`
-/// itself, or loopback (same family and port) when `addr` is unspecified (all interfaces).
-pub fn connectable(addr: SocketAddr) -> SocketAddr {
-    match addr.ip() {
-        IpAddr::V4(ip) if ip.is_unspecified() => {
-            SocketAddr::new(IpAddr::V4(Ipv4Addr::LOCALHOST), addr.port())
-        }
-        IpAddr::V6(ip) if ip.is_unspecified() => {
-            SocketAddr::new(IpAddr::V6(Ipv6Addr::LOCALHOST), addr.port())
-        }
-        _ => addr,
-    }
-}
-
-/// This machine's host name, if it has one (for the address other machines connect to).
-pub fn host_name() -> Option<String> {
-    let mut buf = [0u8; 256];
-    // SAFETY: the buffer is valid for its length; gethostname writes at most that many bytes.
-    let rc = unsafe { libc::gethostname(buf.as_mut_ptr().cast(), buf.len()) };
-    if rc != 0 {
-        return None;
-    }
-    let end = buf.iter().position(|&b| b == 0).unwrap_or(buf.len());
-    let name = String::from_utf8_lossy(&buf[..end]).trim().to_string();
-    (!name.is_empty()).then_some(name)
-}
-
-/// Parses a `--speed` value: a positive number (simulated time = real time × X), or `max`
-/// (also `inf`, `unlimited`): as fast as it runs.
-pub fn parse_speed(s: &str) -> std::result::Result<Option<f64>, String> {
-    match s.trim().to_ascii_lowercase().as_str() {
-        "max" | "inf" | "unlimited" => Ok(None),
-        t => match t.parse::<f64>() {
-            Ok(x) if x.is_finite() && x > 0.0 => Ok(Some(x)),
-            Ok(x) if x == f64::INFINITY => Ok(None),
-            _ => Err(format!(
-                "expected a number > 0 (× real time) or max, not {s:?}"
-            )),
-        },
     }
 }
 
@@ -277,75 +230,9 @@ impl Drop for LiveServer {
     }
 }
 
-/// Paces an episode: simulated time never runs ahead of real time × speed. Sleeps in slices
-/// so that Ctrl-C is seen at once.
-#[derive(Debug)]
-pub(crate) struct Pacer {
-    speed: f64,
-    /// The real time and the simulated time of the first paced tick.
-    start: Option<(Instant, f64)>,
-}
-
-impl Pacer {
-    pub(crate) fn new(speed: f64) -> Self {
-        Self { speed, start: None }
-    }
-
-    /// Waits until simulated time `time_s` is due.
-    pub(crate) fn pace(&mut self, time_s: f64) {
-        let (t0, s0) = *self.start.get_or_insert((Instant::now(), time_s));
-        let ahead_s = (time_s - s0) / self.speed;
-        if !(ahead_s.is_finite() && ahead_s > 0.0) {
-            return;
-        }
-        let due = t0 + Duration::from_secs_f64(ahead_s.min(1e9));
-        loop {
-            let now = Instant::now();
-            if now >= due || crate::interrupt::interrupted() {
-                return;
-            }
-            std::thread::sleep((due - now).min(PACE_SLICE));
-        }
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn a_server_on_all_interfaces_gives_a_connectable_address() {
-        let any: SocketAddr = "0.0.0.0:8765".parse().unwrap();
-        assert_eq!(connectable(any).to_string(), "127.0.0.1:8765");
-        let any6: SocketAddr = "[::]:9".parse().unwrap();
-        assert_eq!(connectable(any6).to_string(), "[::1]:9");
-        let one: SocketAddr = "192.168.1.5:1".parse().unwrap();
-        assert_eq!(connectable(one), one);
-    }
-
-    #[test]
-    fn speeds_parse() {
-        assert_eq!(parse_speed("1"), Ok(Some(1.0)));
-        assert_eq!(parse_speed("0.5"), Ok(Some(0.5)));
-        assert_eq!(parse_speed("max"), Ok(None));
-        assert_eq!(parse_speed("inf"), Ok(None));
-        for bad in ["0", "-1", "nan", "fast", ""] {
-            assert!(parse_speed(bad).is_err(), "{bad}");
-        }
-    }
-
-    #[test]
-    fn the_pacer_keeps_simulated_time_behind_real_time() {
-        let mut pacer = Pacer::new(10.0);
-        let start = Instant::now();
-        for tick in 0..=10 {
-            pacer.pace(tick as f64 * 0.1);
-        }
-        // 1 simulated second at 10× = 0.1 s.
-        let took = start.elapsed();
-        assert!(took >= Duration::from_millis(99), "{took:?}");
-        assert!(took < Duration::from_secs(2), "{took:?}");
-    }
 
     #[test]
     fn an_address_in_use_is_a_typed_error_naming_it() {

@@ -1,6 +1,6 @@
 //! [`Writer`]: everything that builds, encodes and writes a recording's messages, tick by
 //! tick; it runs on the writer thread ([`super::handoff`]) or inside
-//! [`McapRecorder::record`] without one.
+//! [`McapRecorder::record`](crate::record::McapRecorder::record) without one.
 
 use std::fs::File;
 use std::io::{BufWriter, Write};
@@ -13,21 +13,20 @@ use foxglove::{Context, McapCompression, McapWriteOptions, McapWriterHandle};
 use super::channels::{ChannelSet, Channels, LiveLink};
 use super::frame_builder::{FrameBuilder, RawTick};
 use super::json;
-use super::recorder::INTERRUPTED_METADATA;
+use super::options::RecordOptions;
 use super::scene::{self, quantize};
 use super::watched::{FirstError, WatchedWriter};
-#[cfg(doc)]
-use super::McapRecorder;
-use super::{
-    ArenaScene, EventKind, RecordOptions, RunMetadata, TargetMark, TickFrame, METADATA_NAME,
-};
 use crate::error::{Error, Result};
+use crate::record::schema::{
+    record_error, ArenaScene, EventKind, RunMetadata, TargetMark, TickFrame, INTERRUPTED_METADATA,
+    METADATA_NAME,
+};
 
 /// Every this many ticks the writer starts the writeback of what it wrote so far.
 const WRITEBACK_TICKS: u64 = 1024;
 
 /// Starts writing the file's dirty pages from byte `from` to its current end to disk without
-/// waiting for it, so the `sync_all` in [`McapRecorder::finish`] finds little left to write
+/// waiting for it, so the `sync_all` in [`McapRecorder::finish`](crate::record::McapRecorder::finish) finds little left to write
 /// (without it, a recording's whole file is still in the page cache at the end, and the episode
 /// waits for all of it there). Returns the end, where the next call starts: each call covers
 /// only what was written since the last, because a whole-file range makes the kernel walk all
@@ -58,8 +57,8 @@ fn start_writeback(_file: &File, from: u64) -> u64 {
     from
 }
 
-/// One tick for the writer: a finished frame (the public [`McapRecorder::record`]), or the
-/// compact tick of [`super::McapObserver`], which the writer turns into a frame itself.
+/// One tick for the writer: a finished frame (the public [`McapRecorder::record`](crate::record::McapRecorder::record)), or the
+/// compact tick of [`McapObserver`](crate::record::McapObserver), which the writer turns into a frame itself.
 pub(crate) enum Work {
     Frame(TickFrame),
     Raw(RawTick),
@@ -91,7 +90,7 @@ pub(super) struct WriterDone {
 }
 
 /// Everything that builds, encodes and writes the messages: runs on the writer thread (or
-/// inside [`McapRecorder::record`] without one), in tick order, so the bytes do not depend on
+/// inside [`McapRecorder::record`](crate::record::McapRecorder::record) without one), in tick order, so the bytes do not depend on
 /// where it runs.
 pub(super) struct Writer {
     options: RecordOptions,
@@ -138,7 +137,7 @@ pub(super) struct Writer {
     writeback: Option<File>,
     /// Where the next writeback starts: the file's end at the last one.
     written_back: u64,
-    /// Set by [`McapRecorder::mark_interrupted`]: closing then adds the
+    /// Set by [`McapRecorder::mark_interrupted`](crate::record::McapRecorder::mark_interrupted): closing then adds the
     /// [`INTERRUPTED_METADATA`] record (an uninterrupted recording's bytes are unchanged).
     interrupted: Arc<AtomicBool>,
 }
@@ -244,7 +243,7 @@ impl Writer {
         }
     }
 
-    /// One tick's messages; the tick's time was checked by [`McapRecorder::record`].
+    /// One tick's messages; the tick's time was checked by [`McapRecorder::record`](crate::record::McapRecorder::record).
     fn write(&mut self, frame: &TickFrame) -> Result<()> {
         let ns = (frame.time_s * 1e9).round() as u64;
         let first = !self.started;
@@ -472,8 +471,4 @@ impl Drop for Writer {
             let _ = handle.close();
         }
     }
-}
-
-pub(super) fn record_error(e: impl std::fmt::Display) -> Error {
-    Error::Record(e.to_string())
 }

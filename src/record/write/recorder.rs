@@ -10,10 +10,11 @@ use serde::Serialize;
 use super::channels::LiveLink;
 use super::frame_builder::{FrameBuilder, RawTick};
 use super::handoff::{Handoff, BATCH_TICKS, SPARE_TICKS};
+use super::options::RecordOptions;
 use super::watched::FirstError;
 use super::writer::{Work, Writer};
-use super::{ArenaScene, RecordOptions, RunMetadata, TickFrame};
 use crate::error::{Error, Result};
+use crate::record::schema::{ArenaScene, RunMetadata, TickFrame};
 
 /// What a finished recording holds.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -39,9 +40,6 @@ pub struct RecordingSummary {
 pub fn partial_paths(path: &Path) -> Vec<PathBuf> {
     crate::output::partials_of(path)
 }
-
-/// The metadata record a recording stopped by SIGINT or SIGTERM ends with.
-pub const INTERRUPTED_METADATA: &str = "spark-rover.interrupted";
 
 enum Mode {
     Inline(Box<Writer>),
@@ -113,7 +111,7 @@ impl McapRecorder {
         Self::create_inner(path.as_ref(), force, metadata, scene, options, None, None)
     }
 
-    /// [`create_with_options`](Self::create_with_options) for [`super::McapObserver`], whose
+    /// [`create_with_options`](Self::create_with_options) for [`McapObserver`](crate::record::McapObserver), whose
     /// compact ticks `builder` turns into frames on the writer's side; with `live`, every
     /// message also goes to the live server's channels.
     pub(crate) fn create_inner(
@@ -275,7 +273,7 @@ impl McapRecorder {
         RawTick::default()
     }
 
-    /// [`record`](Self::record) for [`super::McapObserver`]'s compact ticks.
+    /// [`record`](Self::record) for [`McapObserver`](crate::record::McapObserver)'s compact ticks.
     pub(crate) fn record_raw(&mut self, raw: RawTick) -> Result<()> {
         self.submit(Work::Raw(raw))
     }

@@ -1,6 +1,6 @@
 //! A writer that remembers its first I/O error. The SDK's channels log write failures and go
 //! on, so without this a failed write in the middle of an episode could still end up renamed
-//! under the final name; with it, [`super::McapRecorder`] stops at the next tick and never
+//! under the final name; with it, [`McapRecorder`](crate::record::McapRecorder) stops at the next tick and never
 //! publishes the file. The writer thread records its other failures here too.
 
 use std::io::{self, Seek, SeekFrom, Write};

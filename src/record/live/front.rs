@@ -201,7 +201,7 @@ impl Front {
         };
         self.stop.store(true, Ordering::Release);
         // Wake the accept with a connection of our own.
-        let wake = super::live::connectable(self.addr);
+        let wake = super::address::connectable(self.addr);
         if TcpStream::connect_timeout(&wake, Duration::from_secs(1)).is_ok() {
             let _ = thread.join();
         }

@@ -1,11 +1,10 @@
 //! The observer's compact ticks: [`RawTick`], what the episode's thread copies of a tick, and
 //! [`FrameBuilder`], which turns them into [`TickFrame`]s on the writer's side.
 
-use super::episode::{same_marks, target_marks};
-use super::{Event, EventKind, Pose2, Ray, SensorReading, TargetMark, TickFrame};
-use crate::control::{SparkParams, Telemetry, TickRecord};
+use crate::control::{SparkParams, Telemetry};
 use crate::perception::{drf, reward_spark, SparkRewardGains};
-use crate::sim::{DistanceSensorSpec, RoverPose, SensorRole, World};
+use crate::record::schema::{Event, EventKind, Pose2, Ray, SensorReading, TargetMark, TickFrame};
+use crate::sim::{DistanceSensorSpec, RoverPose, SensorRole};
 
 /// One tick as the episode's thread copies it: what [`FrameBuilder`] needs to build the
 /// [`TickFrame`] on the writer's side, so the episode does not pay for the frame's strings,
@@ -15,21 +14,21 @@ pub(crate) struct RawTick {
     pub(crate) tick: u64,
     pub(crate) time_s: f64,
     /// The pose after the tick.
-    pose: RoverPose,
+    pub(crate) pose: RoverPose,
     /// The pose the observation was taken at (the start of the tick).
-    seen: RoverPose,
+    pub(crate) seen: RoverPose,
     /// Raw and scaled reading of each distance sensor, in the suite's order.
-    distance: Vec<(f32, f32)>,
+    pub(crate) distance: Vec<(f32, f32)>,
     /// The target phase reading: angle and scaled value.
-    phase: Option<(f32, f32)>,
-    telemetry: Telemetry,
-    turn_rad: f32,
-    step_px: f32,
-    collisions_total: u64,
+    pub(crate) phase: Option<(f32, f32)>,
+    pub(crate) telemetry: Telemetry,
+    pub(crate) turn_rad: f32,
+    pub(crate) step_px: f32,
+    pub(crate) collisions_total: u64,
     /// Collisions this tick as the world counts them (an action in contact, or contact starts).
-    collisions_counted: u32,
-    target_reached: Option<u32>,
-    targets_changed: Option<Vec<TargetMark>>,
+    pub(crate) collisions_counted: u32,
+    pub(crate) target_reached: Option<u32>,
+    pub(crate) targets_changed: Option<Vec<TargetMark>>,
 }
 
 /// The static part of the frames (sensor layout, rover radius) and the running values
@@ -39,7 +38,7 @@ pub(crate) struct RawTick {
 pub(crate) struct FrameBuilder {
     radius_px: f64,
     sensors: Vec<DistanceSensorSpec>,
-    pub(super) targets_so_far: u64,
+    pub(crate) targets_so_far: u64,
     /// The controller's scalar names of the last frame, in order.
     scalar_names: Vec<&'static str>,
     /// The gains of the reward computed for controllers that compute none.
@@ -51,10 +50,11 @@ pub(crate) struct FrameBuilder {
 }
 
 impl FrameBuilder {
-    pub(super) fn new(world: &World) -> Self {
+    /// The builder of a rover of `radius_px` with these distance sensors.
+    pub(crate) fn new(radius_px: f64, sensors: Vec<DistanceSensorSpec>) -> Self {
         Self {
-            radius_px: world.arena().rover.radius_px as f64,
-            sensors: world.sensor_suite().distance.clone(),
+            radius_px,
+            sensors,
             targets_so_far: 0,
             scalar_names: Vec::new(),
             gains: SparkParams::default().reward,
@@ -67,7 +67,7 @@ impl FrameBuilder {
     /// tick's turn, as [`crate::control::SparkController`] computes it when it acts: the
     /// `rf` of controllers that compute no reward (basic, random), so that their recordings
     /// plot what SPARK would have been rewarded with.
-    fn spark_reward(&self, raw: &RawTick) -> f64 {
+    pub(crate) fn spark_reward(&self, raw: &RawTick) -> f64 {
         let scaled = |role: SensorRole| {
             self.sensors
                 .iter()
@@ -232,122 +232,5 @@ impl FrameBuilder {
             (Some(src), Some(p)) => p.clone_from(src),
             (Some(src), p) => *p = Some(src.clone()),
         }
-    }
-}
-
-impl RawTick {
-    /// Copy the tick `r` of `world` into `self` as the recording's tick `tick`, reusing its
-    /// allocations; `last_targets` are the target marks last recorded, updated when they
-    /// changed.
-    pub(super) fn fill(
-        &mut self,
-        world: &World,
-        tick: u64,
-        r: &TickRecord<'_>,
-        last_targets: &mut Vec<TargetMark>,
-    ) {
-        let seen = r.observation;
-        self.tick = tick;
-        self.time_s = tick as f64 * world.params().dt_s as f64;
-        self.pose = r.outcome.pose;
-        self.seen = seen.pose;
-        self.distance.clear();
-        self.distance
-            .extend(seen.distance.iter().map(|d| (d.raw_px, d.scaled)));
-        self.phase = seen.target_phase.as_ref().map(|p| (p.angle_rad, p.scaled));
-        self.telemetry.clear();
-        r.controller.telemetry(&mut self.telemetry);
-        self.turn_rad = r.command.turn_rad;
-        self.step_px = r.command.step_px;
-        self.collisions_total = r.collisions_total;
-        self.collisions_counted = match world.params().collisions {
-            crate::sim::CollisionCount::ActionsInContact => u32::from(r.outcome.in_contact),
-            crate::sim::CollisionCount::ContactStarts => r.outcome.collisions_started,
-        };
-        self.target_reached = r.outcome.target_reached;
-        self.targets_changed = match r.outcome.target_reached {
-            Some(n) => Some(target_marks(world, Some(n))),
-            None if !same_marks(world, last_targets) => Some(target_marks(world, None)),
-            None => None,
-        };
-        if let Some(t) = &self.targets_changed {
-            last_targets.clone_from(t);
-        }
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::control::{Episode, EpisodeLimits, EpisodeObserver, SparkController};
-    use crate::error::Result;
-    use crate::sim::Arena;
-
-    /// Fills the observer's compact ticks and compares the reward the recorder computes for
-    /// controllers without one with SPARK's own `rf` on the same ticks.
-    struct Compare {
-        builder: FrameBuilder,
-        raw: RawTick,
-        frame: TickFrame,
-        last_targets: Vec<TargetMark>,
-        compared: u64,
-    }
-
-    impl EpisodeObserver for Compare {
-        fn on_tick(&mut self, world: &World, r: &TickRecord<'_>) -> Result<()> {
-            self.raw
-                .fill(world, world.tick(), r, &mut self.last_targets);
-            let own = self
-                .raw
-                .telemetry
-                .scalars
-                .iter()
-                .find(|(k, _)| *k == "rf")
-                .map(|&(_, v)| v);
-            if let Some(own) = own {
-                assert_eq!(
-                    self.builder.spark_reward(&self.raw),
-                    own,
-                    "tick {}",
-                    world.tick()
-                );
-                self.compared += 1;
-            }
-            self.builder.build(&self.raw, &mut self.frame);
-            if own.is_some() {
-                assert_eq!(self.frame.scalars.get("rf"), own.as_ref());
-            }
-            Ok(())
-        }
-    }
-
-    #[test]
-    fn the_reward_recorded_for_controllers_without_one_is_spark_s_own() {
-        let arena = Arena::load(concat!(
-            env!("CARGO_MANIFEST_DIR"),
-            "/arenas/spark-testing.ron"
-        ))
-        .unwrap();
-        let mut world = World::new(&arena, 1).unwrap();
-        let mut spark = SparkController::new(1).unwrap();
-        let mut compare = Compare {
-            builder: FrameBuilder::new(&world),
-            raw: RawTick::default(),
-            frame: TickFrame::default(),
-            last_targets: Vec::new(),
-            compared: 0,
-        };
-        Episode::run(
-            &mut world,
-            &mut spark,
-            EpisodeLimits::ticks(300),
-            &mut compare,
-        )
-        .unwrap();
-        assert!(
-            compare.compared > 250,
-            "{} ticks compared",
-            compare.compared
-        );
     }
 }

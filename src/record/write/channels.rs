@@ -9,11 +9,8 @@ use std::sync::Arc;
 use foxglove::messages::{FrameTransform, Log, RawImage, SceneUpdate};
 use foxglove::{Context, Encode, PartialMetadata, RawChannel, Schema};
 
-use super::topics;
-use super::writer::record_error;
-#[cfg(doc)]
-use super::McapRecorder;
 use crate::error::{Error, Result};
+use crate::record::schema::{record_error, topics};
 
 /// The scalars of `/controller/scalars` that the JSON schema declares: name, JSON type and
 /// what it is. Foxglove's and Lichtblick's schema parser only reads `properties` (never
@@ -43,7 +40,7 @@ const SCALAR_FIELDS: [(&str, &str, &str); 17] = [
 const SENSOR_NAMES: [&str; 6] = ["front", "left", "right", "back", "other", "phase"];
 
 /// The JSON schema of `/controller/scalars`: every [`SCALAR_FIELDS`] entry under
-/// `properties`; other names a caller of [`McapRecorder::record`] adds are allowed
+/// `properties`; other names a caller of [`McapRecorder::record`](crate::record::McapRecorder::record) adds are allowed
 /// (`additionalProperties`) but not offered by the viewers. Non-finite values are written as
 /// `null`.
 fn scalars_schema() -> String {

@@ -8,14 +8,12 @@ use std::thread::JoinHandle;
 
 use super::watched::FirstError;
 use super::writer::{Work, Writer, WriterDone};
-#[cfg(doc)]
-use super::McapRecorder;
 use crate::error::{Error, Result};
 
 /// Ticks handed to the writer thread at once: one channel operation (and at most one wake-up of
 /// the writer) per batch instead of per tick.
 pub(super) const BATCH_TICKS: usize = 64;
-/// Batches queued for the writer before [`McapRecorder::record`] waits for it: when the writer
+/// Batches queued for the writer before [`McapRecorder::record`](crate::record::McapRecorder::record) waits for it: when the writer
 /// is slower than the episode, the episode runs at the writer's pace from here on.
 const BATCHES_IN_FLIGHT: usize = 16;
 /// At most this many processed episode ticks are kept for reuse.
