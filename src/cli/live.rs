@@ -30,12 +30,14 @@ pub struct LiveArgs {
     /// only; 0.0.0.0:PORT listens on all interfaces; port 0 picks a free one). The address to
     /// connect to is printed on stderr. In Foxglove or Lichtblick: Open connection → Foxglove
     /// WebSocket → ws://127.0.0.1:8765, then import the layout assets/foxglove-layout.json
-    /// (assets/FOXGLOVE.md). The run never waits for a client; with none connected it costs
-    /// nothing.
+    /// (assets/FOXGLOVE.md). The run never waits for a client: a slow one loses the oldest
+    /// messages, one that reads nothing for 10 s is disconnected, at most 32 are served at
+    /// once; with none connected it costs nothing.
     #[arg(long, value_name = "ADDR", num_args = 0..=1, default_missing_value = DEFAULT_ADDR)]
     pub live: Option<String>,
     /// With --live: pace the episode so that simulated time runs at real time × X (a number
-    /// > 0, or max for as fast as it runs). Default: 1 for `run`, max for `experiment`.
+    /// from 0.001 to 1000000, or max for as fast as it runs). Default: 1 for `run`, max for
+    /// `experiment`.
     #[arg(long, value_name = "X", requires = "live", value_parser = speed)]
     pub speed: Option<Speed>,
     /// With --live: before the first tick, wait (at most 60 s) until clients are subscribed

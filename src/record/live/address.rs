@@ -33,16 +33,21 @@ pub fn host_name() -> Option<String> {
     (!name.is_empty()).then_some(name)
 }
 
-/// Parses a `--speed` value: a positive number (simulated time = real time × X), or `max`
-/// (also `inf`, `unlimited`): as fast as it runs.
+/// The slowest `--speed`: a simulated second every 1000 real seconds.
+pub const MIN_SPEED: f64 = 1e-3;
+/// The fastest numeric `--speed`; `max` runs unpaced.
+pub const MAX_SPEED: f64 = 1e6;
+
+/// Parses a `--speed` value: a number in [[`MIN_SPEED`], [`MAX_SPEED`]] (simulated time = real
+/// time × X), or `max` (also `inf`, `unlimited`): as fast as it runs.
 pub fn parse_speed(s: &str) -> std::result::Result<Option<f64>, String> {
     match s.trim().to_ascii_lowercase().as_str() {
         "max" | "inf" | "unlimited" => Ok(None),
         t => match t.parse::<f64>() {
-            Ok(x) if x.is_finite() && x > 0.0 => Ok(Some(x)),
+            Ok(x) if (MIN_SPEED..=MAX_SPEED).contains(&x) => Ok(Some(x)),
             Ok(x) if x == f64::INFINITY => Ok(None),
             _ => Err(format!(
-                "expected a number > 0 (× real time) or max, not {s:?}"
+                "expected a number from {MIN_SPEED} to {MAX_SPEED:.0} (× real time) or max, not {s:?}"
             )),
         },
     }
@@ -68,7 +73,9 @@ mod tests {
         assert_eq!(parse_speed("0.5"), Ok(Some(0.5)));
         assert_eq!(parse_speed("max"), Ok(None));
         assert_eq!(parse_speed("inf"), Ok(None));
-        for bad in ["0", "-1", "nan", "fast", ""] {
+        assert_eq!(parse_speed("0.001"), Ok(Some(0.001)));
+        assert_eq!(parse_speed("1e6"), Ok(Some(1e6)));
+        for bad in ["0", "-1", "nan", "fast", "", "1e-300", "0.0009", "2e6"] {
             assert!(parse_speed(bad).is_err(), "{bad}");
         }
     }

@@ -13,10 +13,10 @@
 
 use std::io::{self, Read, Write};
 use std::net::{Shutdown, SocketAddr, TcpListener, TcpStream};
-use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering};
+use std::sync::{Arc, Mutex, Weak};
 use std::thread::JoinHandle;
-use std::time::Duration;
+use std::time::{Duration, Instant};
 
 /// The protocol's former subprotocol name, which older viewers offer.
 pub const LEGACY_SUBPROTOCOL: &str = "foxglove.websocket.v1";
@@ -28,6 +28,12 @@ const RENAMED_TO: &str = "foxglove.sdk.v1";
 const HEAD_LIMIT: usize = 16 * 1024;
 /// How long a connection may take to send its handshake.
 const HEAD_TIMEOUT: Duration = Duration::from_secs(10);
+/// The most connections served at once; one more is closed as soon as it is accepted (each
+/// served connection has two relay threads).
+pub const MAX_CONNECTIONS: usize = 32;
+/// How long a write to a client may block: a client that reads nothing for this long is
+/// disconnected (one that reads slowly only loses the oldest messages, in the SDK's queue).
+pub const CLIENT_STALL: Duration = Duration::from_secs(10);
 
 /// The header that carries the subprotocols.
 fn is_protocol_header(name: &str) -> bool {
@@ -120,9 +126,10 @@ fn pump(mut from: TcpStream, mut to: TcpStream) {
 }
 
 /// One client connection: the handshake, renamed if need be, then both ways as they are.
-fn relay(mut client: TcpStream, backend: SocketAddr) -> io::Result<()> {
+fn relay(mut client: TcpStream, backend: SocketAddr, relays: &Relays) -> io::Result<()> {
     client.set_nodelay(true)?;
     client.set_read_timeout(Some(HEAD_TIMEOUT))?;
+    client.set_write_timeout(Some(CLIENT_STALL))?;
     let (head, rest, complete) = read_head(&mut client)?;
     let renamed = if complete {
         rename_request(&head)
@@ -146,16 +153,106 @@ fn relay(mut client: TcpStream, backend: SocketAddr) -> io::Result<()> {
     }
     client.set_read_timeout(None)?;
     let (up_from, up_to) = (client.try_clone()?, server.try_clone()?);
+    let state = Arc::new(Relay {
+        client: client.try_clone()?,
+        server: server.try_clone()?,
+        writing_since_ms: AtomicU64::new(0),
+    });
+    relays.add(&state);
     std::thread::Builder::new()
         .name("live-relay".to_string())
         .spawn(move || pump(up_from, up_to))?;
-    pump(server, client);
+    pump_to_client(server, client, &state);
     Ok(())
+}
+
+/// Milliseconds since the first call (never 0, which means "not writing").
+fn now_ms() -> u64 {
+    static EPOCH: std::sync::OnceLock<Instant> = std::sync::OnceLock::new();
+    EPOCH.get_or_init(Instant::now).elapsed().as_millis() as u64 + 1
+}
+
+/// A relayed connection as the front door sees it: its two sockets and, while a write to the
+/// client is under way, when it started (a client that does not read blocks it).
+struct Relay {
+    client: TcpStream,
+    server: TcpStream,
+    writing_since_ms: AtomicU64,
+}
+
+impl Relay {
+    /// Whether a write to the client has been blocked for at least `stall`.
+    fn blocked_for(&self, stall: Duration) -> bool {
+        let since = self.writing_since_ms.load(Ordering::Acquire);
+        since != 0 && now_ms().saturating_sub(since) >= stall.as_millis() as u64
+    }
+
+    fn cut(&self) {
+        let _ = self.client.shutdown(Shutdown::Both);
+        let _ = self.server.shutdown(Shutdown::Both);
+    }
+}
+
+/// The relays still running.
+#[derive(Default, Clone)]
+struct Relays(Arc<Mutex<Vec<Weak<Relay>>>>);
+
+impl Relays {
+    fn add(&self, relay: &Arc<Relay>) {
+        if let Ok(mut list) = self.0.lock() {
+            list.retain(|w| w.strong_count() > 0);
+            list.push(Arc::downgrade(relay));
+        }
+    }
+
+    /// Cuts every relay whose write to its client has been blocked for `stall`: the count cut.
+    fn cut_blocked(&self, stall: Duration) -> usize {
+        let Ok(list) = self.0.lock() else { return 0 };
+        let mut cut = 0;
+        for relay in list.iter().filter_map(Weak::upgrade) {
+            if relay.blocked_for(stall) {
+                relay.cut();
+                cut += 1;
+            }
+        }
+        cut
+    }
+}
+
+/// Copies the server's bytes to the client, marking each write while it is under way, until
+/// either ends; then closes both ways of both.
+fn pump_to_client(mut from: TcpStream, mut to: TcpStream, state: &Relay) {
+    let mut buf = vec![0u8; 64 * 1024];
+    loop {
+        let n = match from.read(&mut buf) {
+            Ok(0) | Err(_) => break,
+            Ok(n) => n,
+        };
+        state.writing_since_ms.store(now_ms(), Ordering::Release);
+        let written = to.write_all(&buf[..n]);
+        state.writing_since_ms.store(0, Ordering::Release);
+        if written.is_err() {
+            break;
+        }
+    }
+    let _ = from.shutdown(Shutdown::Both);
+    let _ = to.shutdown(Shutdown::Both);
+}
+
+/// One served connection in the count of the front door; dropped when its relay ends (also when
+/// its thread could not be started).
+struct Served(Arc<AtomicUsize>);
+
+impl Drop for Served {
+    fn drop(&mut self) {
+        self.0.fetch_sub(1, Ordering::AcqRel);
+    }
 }
 
 /// The front door: a listening socket and the thread that accepts on it.
 pub(crate) struct Front {
     addr: SocketAddr,
+    relays: Relays,
     stop: Arc<AtomicBool>,
     thread: Option<JoinHandle<()>>,
 }
@@ -167,23 +264,35 @@ impl Front {
         let addr = listener.local_addr()?;
         let stop = Arc::new(AtomicBool::new(false));
         let flag = stop.clone();
+        let relays = Relays::default();
+        let registry = relays.clone();
         let thread = std::thread::Builder::new()
             .name("live-front".to_string())
             .spawn(move || {
+                let served = Arc::new(AtomicUsize::new(0));
                 for conn in listener.incoming() {
                     if flag.load(Ordering::Acquire) {
                         break;
                     }
                     let Ok(conn) = conn else { continue };
+                    if served.load(Ordering::Acquire) >= MAX_CONNECTIONS {
+                        let _ = conn.shutdown(Shutdown::Both);
+                        continue;
+                    }
+                    served.fetch_add(1, Ordering::AcqRel);
+                    let count = Served(served.clone());
+                    let relays = registry.clone();
                     let _ = std::thread::Builder::new()
                         .name("live-relay".to_string())
                         .spawn(move || {
-                            let _ = relay(conn, backend);
+                            let _count = count;
+                            let _ = relay(conn, backend, &relays);
                         });
                 }
             })?;
         Ok(Self {
             addr,
+            relays,
             stop,
             thread: Some(thread),
         })
@@ -192,6 +301,12 @@ impl Front {
     /// The address it listens on.
     pub(crate) fn local_addr(&self) -> SocketAddr {
         self.addr
+    }
+
+    /// Cuts the connections of the clients a write to has been blocked for `stall` (clients
+    /// that do not read): the count cut.
+    pub(crate) fn cut_blocked(&self, stall: Duration) -> usize {
+        self.relays.cut_blocked(stall)
     }
 
     /// Stops accepting (connections already relayed end when the SDK's server closes them).

@@ -9,6 +9,7 @@ mod front;
 mod pace;
 mod server;
 
-pub use address::{connectable, host_name, parse_speed, DEFAULT_ADDR};
+pub use address::{connectable, host_name, parse_speed, DEFAULT_ADDR, MAX_SPEED, MIN_SPEED};
+pub use front::{CLIENT_STALL, MAX_CONNECTIONS};
 pub(crate) use pace::Pacer;
-pub use server::{LiveServer, BACKLOG};
+pub use server::{LiveServer, BACKLOG, SHUTDOWN_GRACE};

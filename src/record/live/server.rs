@@ -9,10 +9,14 @@
 //! [`McapObserver`](crate::record::McapObserver) writes to it: alone (`--live`) or together with a file (`--live
 //! --record`), when the same writer logs each message, encoded once, to both.
 //!
-//! Costs: the run never waits for a client. With no client subscribed, the observer of a
+//! Costs: the run never waits for a client. A slow client loses the oldest messages
+//! ([`BACKLOG`]); one that reads nothing for [`CLIENT_STALL`](super::CLIENT_STALL) is
+//! disconnected; at the end the server waits at most [`SHUTDOWN_GRACE`] for the clients'
+//! connections to close; at most [`MAX_CONNECTIONS`](super::MAX_CONNECTIONS) connections are
+//! served at once. With no client subscribed, the observer of a
 //! live-only episode only counts the tick (one atomic load tells it nobody watches); when a
 //! client subscribes, it starts a writer (on its own thread, as a recording's) from the world
-//! as it is then. A slow client loses the oldest messages ([`BACKLOG`]), never slows the run.
+//! as it is then.
 //!
 //! Log time is the simulated time, as in a recording; each new episode (an experiment's next
 //! phase) starts a new session ([`LiveServer::new_episode`]), so that the viewer resets its
@@ -34,6 +38,13 @@ use crate::record::write::{ChannelSet, LiveLink};
 /// Messages queued per client before the oldest are dropped (a slow client never slows the
 /// run): about 400 ticks of all the per-tick topics at full rate.
 pub const BACKLOG: usize = 4096;
+
+/// How long [`LiveServer::shutdown`] waits at most for the clients' connections to close.
+pub const SHUTDOWN_GRACE: Duration = Duration::from_secs(2);
+
+/// At shutdown, a client a write to has been blocked this long is taken not to read, and its
+/// connection is cut rather than waited for.
+const STUCK_WRITE: Duration = Duration::from_millis(20);
 
 /// Counts the channel subscriptions of all clients, and raises the resync flag on each new one.
 #[derive(Default)]
@@ -211,15 +222,39 @@ impl LiveServer {
         }
     }
 
-    /// Stops the server: closes the clients' connections and waits for its tasks to end.
-    /// Called at the end of the run and after Ctrl-C; dropping the server does the same.
+    /// Stops the server: closes the clients' connections and waits for its tasks to end, at
+    /// most [`SHUTDOWN_GRACE`]: a client that does not read cannot be sent its close, and the
+    /// run does not wait for it (its connection ends with the process). Called at the end of
+    /// the run and after Ctrl-C; dropping the server does the same.
     pub fn shutdown(&self) {
-        if let Some(mut front) = self.front.lock().ok().and_then(|mut g| g.take()) {
+        let mut front = self.front.lock().ok().and_then(|mut g| g.take());
+        if let Some(front) = front.as_mut() {
             front.stop();
         }
         let handle = self.handle.lock().ok().and_then(|mut g| g.take());
         if let Some(handle) = handle {
-            handle.stop().wait_blocking();
+            let stopping = handle.stop();
+            let (done_tx, done_rx) = std::sync::mpsc::channel();
+            let waiter = std::thread::Builder::new()
+                .name("live-shutdown".to_string())
+                .spawn(move || {
+                    stopping.wait_blocking();
+                    let _ = done_tx.send(());
+                });
+            if waiter.is_err() {
+                return;
+            }
+            // Clients that read close at once; the connection of one a write to has been
+            // blocked for a moment (it reads nothing) is cut, so that its task ends too.
+            let start = Instant::now();
+            while start.elapsed() < SHUTDOWN_GRACE {
+                if done_rx.recv_timeout(Duration::from_millis(10)).is_ok() {
+                    break;
+                }
+                if let Some(front) = &front {
+                    front.cut_blocked(STUCK_WRITE);
+                }
+            }
         }
     }
 }
