@@ -567,3 +567,64 @@ fn a_record_length_that_wraps_is_refused_not_a_panic() {
         "{text}"
     );
 }
+
+/// The data section's top-level records before the data end: (offset, opcode).
+fn top_level_records(data: &[u8]) -> Vec<(usize, u8)> {
+    let mut out = Vec::new();
+    let mut pos = MAGIC.len();
+    while pos + 9 <= data.len() {
+        let opcode = data[pos];
+        let len = u64::from_le_bytes(data[pos + 1..pos + 9].try_into().unwrap()) as usize;
+        if opcode == 0x0F {
+            break; // the data end
+        }
+        out.push((pos, opcode));
+        pos += 9 + len;
+    }
+    out
+}
+
+#[test]
+fn recover_never_counts_a_record_rewritten_as_a_message_outside_a_chunk() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("run.mcap");
+    let out = common::bin()
+        .args(["run", "--arena", &common::arena("spark-testing.ron")])
+        .args(["--controller", "spark", "--ticks", "1500", "--record"])
+        .arg(&file)
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", stderr(&out));
+    let intact = std::fs::read(&file).unwrap();
+    let recover_json = |bytes: &[u8]| {
+        let path = write(dir.path(), "m.mcap", bytes);
+        let out = common::bin()
+            .args(["inspect", "--recover", "--json"])
+            .arg(&path)
+            .output()
+            .unwrap();
+        assert!(out.status.success(), "{}", stderr(&out));
+        serde_json::from_slice::<serde_json::Value>(&out.stdout).unwrap()
+    };
+    let total = recover_json(&intact)["messages"].as_u64().unwrap();
+    let records = top_level_records(&intact);
+    let indexes: Vec<usize> = records
+        .iter()
+        .filter(|&&(_, op)| op == 0x07)
+        .map(|&(pos, _)| pos)
+        .collect();
+    assert!(!indexes.is_empty(), "no message index in {records:?}");
+    let mut unverified = 0;
+    for pos in indexes {
+        let mut bytes = intact.clone();
+        bytes[pos] = 0x05; // MessageIndex → Message
+        let r = recover_json(&bytes);
+        let messages = r["messages"].as_u64().unwrap();
+        assert!(
+            messages <= total,
+            "the message index at {pos} rewritten as a message: {messages} counted, {total} in the intact file"
+        );
+        unverified += r["unverified_messages"].as_u64().unwrap_or(0);
+    }
+    assert!(unverified > 0, "no rewritten record reported apart");
+}

@@ -67,6 +67,14 @@ pub struct InspectReport {
     /// in file order.
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub skipped_chunks: Vec<SkippedChunk>,
+    /// Only from [`recover`]: message records outside chunks that no CRC vouches for (the data
+    /// section's CRC mismatched, or the file ends before it): not in `messages`.
+    #[serde(skip_serializing_if = "is_zero")]
+    pub unverified_messages: u64,
+}
+
+fn is_zero(n: &u64) -> bool {
+    *n == 0
 }
 
 impl std::fmt::Display for InspectReport {

@@ -35,6 +35,12 @@ pub(super) struct Scan<'a> {
     /// `recover`: what was damaged or cut, in file order.
     pub(super) notes: Vec<String>,
     pub(super) skipped: Vec<SkippedChunk>,
+    /// `recover`: the message records outside chunks (offset, body range), held until the
+    /// data end record's CRC vouches for them: no chunk CRC covers them.
+    pub(super) loose: Vec<(usize, std::ops::Range<usize>)>,
+    /// `recover`: loose messages no CRC vouches for (the data section's mismatched, or the
+    /// file ends before it), reported apart and not counted.
+    pub(super) unverified: u64,
 }
 
 impl<'a> Scan<'a> {
@@ -57,6 +63,32 @@ impl<'a> Scan<'a> {
             summary_crc_checked: false,
             notes: Vec::new(),
             skipped: Vec::new(),
+            loose: Vec::new(),
+            unverified: 0,
+        }
+    }
+
+    /// The loose messages held so far: counted when `vouched`, else reported apart.
+    pub(super) fn settle_loose(&mut self, vouched: bool) {
+        let loose = std::mem::take(&mut self.loose);
+        if loose.is_empty() {
+            return;
+        }
+        if !vouched {
+            self.unverified += loose.len() as u64;
+            self.notes.push(format!(
+                "{} message record(s) outside chunks not counted: no CRC vouches for them \
+                 (first at offset {})",
+                loose.len(),
+                loose[0].0
+            ));
+            return;
+        }
+        for (pos, range) in loose {
+            if let Err(why) = self.tally.add(op::MESSAGE, &self.data[range]) {
+                self.notes
+                    .push(format!("the message record at offset {pos}: {why}"));
+            }
         }
     }
 
@@ -222,6 +254,10 @@ impl<'a> Scan<'a> {
                     ));
                 }
                 let saved = u32::from_le_bytes([body[0], body[1], body[2], body[3]]);
+                let vouched = saved == 0 || crc32fast::hash(&self.data[..pos]) == saved;
+                if !self.strict {
+                    self.settle_loose(vouched);
+                }
                 if saved != 0 {
                     let calculated = crc32fast::hash(&self.data[..pos]);
                     if calculated != saved {
@@ -255,6 +291,12 @@ impl<'a> Scan<'a> {
                 Ok(_) => {}
                 Err(why) => self.damaged(format!("the metadata record at offset {pos}: {why}"))?,
             },
+            // Outside a chunk, a message's bytes are vouched for only by the data section's
+            // CRC, at its end: `recover` holds them until then.
+            op::MESSAGE if !self.strict => {
+                let start = body.as_ptr() as usize - self.data.as_ptr() as usize;
+                self.loose.push((pos, start..start + body.len()));
+            }
             // One record changes the tally only when it is sound (`Tally::add` checks first).
             op::SCHEMA | op::CHANNEL | op::MESSAGE => {
                 if let Err(why) = self.tally.add(opcode, body) {
@@ -365,7 +407,9 @@ impl<'a> Scan<'a> {
         Ok(())
     }
 
-    pub(super) fn report(self, footer: bool) -> InspectReport {
+    pub(super) fn report(mut self, footer: bool) -> InspectReport {
+        // A pass that ended before the data end record: nothing vouches for loose messages.
+        self.settle_loose(false);
         let tally = self.tally;
         let count = |kind: EventKind| tally.events.get(kind.as_str()).copied().unwrap_or(0);
         let recovered = (!self.strict).then(|| {
@@ -415,6 +459,7 @@ impl<'a> Scan<'a> {
             events: tally.events.clone(),
             recovered,
             skipped_chunks: self.skipped,
+            unverified_messages: self.unverified,
         }
     }
 }
