@@ -14,8 +14,10 @@ use std::arch::x86_64::{
     _mm256_sub_ps, _CMP_GE_OQ, _CMP_GT_OQ, _CMP_LT_OQ,
 };
 
+use super::arith::{widen, F};
 use super::avx512::Matrix16;
-use super::{widen, RdCnn, Settled, Snap, F, MAX_SETTLE_ATTEMPTS};
+use super::snap::Snap;
+use super::{RdCnn, Settled, MAX_SETTLE_ATTEMPTS};
 
 /// 16 cells as two registers: cells 0–7, cells 8–15.
 #[derive(Clone, Copy)]

@@ -11,7 +11,9 @@ use std::arch::x86_64::{
     _mm512_store_ps, _mm512_sub_ps, _CMP_GE_OQ, _CMP_GT_OQ, _CMP_LT_OQ,
 };
 
-use super::{widen, RdCnn, Settled, Snap, F, MAX_SETTLE_ATTEMPTS};
+use super::arith::{widen, F};
+use super::snap::Snap;
+use super::{RdCnn, Settled, MAX_SETTLE_ATTEMPTS};
 
 /// One 16 × 16 matrix, column-major, 64-byte aligned: `acc4` reads each column with
 /// `vmovaps`, which faults on an address that is not a multiple of 64, so the alignment is
@@ -32,7 +34,7 @@ pub(super) struct Packed16 {
 }
 
 impl Packed16 {
-    pub(super) fn new(l1: &super::EtdMatrices, l2: &super::EtdMatrices) -> Box<Self> {
+    pub(super) fn new(l1: &super::etd::EtdMatrices, l2: &super::etd::EtdMatrices) -> Box<Self> {
         let copy = |m: &[F]| -> Matrix16 { Matrix16(m.try_into().expect("a 16 × 16 matrix")) };
         Box::new(Self {
             exp1: copy(&l1.exp),

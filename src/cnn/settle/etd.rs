@@ -3,7 +3,7 @@
 
 use nalgebra::DMatrix;
 
-use super::F;
+use super::arith::F;
 
 /// The exponential-integrator matrices of one layer at one step h.
 #[derive(Debug, Clone)]

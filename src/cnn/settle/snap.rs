@@ -2,7 +2,8 @@
 //! description): the bound on the linear flow in the region "layer 1 saturated, layer 2
 //! linear", and the jump itself.
 
-use super::{fmax, matvec64, RdCnn, Settled, F};
+use super::arith::{fmax, matvec64, F};
+use super::{RdCnn, Settled};
 
 /// In the region "layer 1 saturated, layer 2 linear" the errors from the equilibrium obey
 /// δx2' = ((µ−ε)I + D2∇²)δx2 and δx1' = (−I + D1∇²)δx1 − s·δx2. Both matrices are Metzler with

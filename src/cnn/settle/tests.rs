@@ -1,3 +1,5 @@
+use super::arith::*;
+use super::snap::snap_gain;
 use super::*;
 use crate::cnn::trials;
 use rand::{Rng, SeedableRng};
