@@ -18,7 +18,8 @@ use rand_chacha::ChaCha8Rng;
 use rapier2d::math::Vector;
 use serde::{Deserialize, Serialize};
 
-use super::{Arena, Obstacle, ObstacleShape, Rover, SensorSuiteSpec, Target, TargetRule};
+use super::schema::{Arena, Obstacle, ObstacleShape, Rover, Target, TargetRule};
+use super::suite::SensorSuiteSpec;
 use crate::sim::{rng_stream, ArenaError, STREAM_ARENA_LAYOUT};
 
 /// What the arena is for: its targets, target rule and sensor preset.

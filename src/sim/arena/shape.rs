@@ -3,7 +3,8 @@
 use rapier2d::math::{Pose, Vector};
 use rapier2d::parry::shape::SharedShape;
 
-use super::{finite2, ObstacleShape, PointPx};
+use super::schema::{finite2, ObstacleShape, PointPx};
+use super::validation::MAX_POLYGON_POINTS;
 
 impl ObstacleShape {
     /// The closed outline, px (the first point repeated at the end): a rectangle's four
@@ -79,11 +80,11 @@ impl ObstacleShape {
                 }
             }
             ObstacleShape::Polygon { points_px } => {
-                if points_px.len() > super::MAX_POLYGON_POINTS {
+                if points_px.len() > MAX_POLYGON_POINTS {
                     p.push(format!(
                         "Polygon: {} points, above the limit of {}",
                         points_px.len(),
-                        super::MAX_POLYGON_POINTS
+                        MAX_POLYGON_POINTS
                     ));
                 } else if points_px.len() < 3 {
                     p.push(format!(
