@@ -38,29 +38,19 @@ pub fn load<T: DeserializeOwned>(path: &Path, what: &str) -> Result<T> {
 /// Parse a `what` from RON `text`; `origin` names the text in errors, each with the line and
 /// column and the path of the field where parsing stopped ([`parse_error`]).
 pub fn from_str<T: DeserializeOwned>(text: &str, origin: &str, what: &str) -> Result<T> {
-    let mut de =
-        ron::Deserializer::from_str(text).map_err(|e| parse_error(origin, what, "", &e))?;
-    let value = serde_path_to_error::deserialize(&mut de).map_err(|e| {
-        let path = e.path().to_string();
-        parse_error(origin, what, &path, &de.span_error(e.into_inner()))
-    })?;
-    de.end()
-        .map_err(|e| parse_error(origin, what, "", &de.span_error(e)))?;
-    Ok(value)
+    crate::input::parse_ron(text, &ron::Options::default())
+        .map_err(|e| parse_error(origin, what, &e))
 }
 
 /// The error of a RON text that is not a `what`: `origin:line:column: not a what: path: why`,
-/// the path (serde_path_to_error's, e.g. `patterns.slots[3].count`) left out when empty or
-/// the root.
-pub fn parse_error(origin: &str, what: &str, path: &str, e: &ron::error::SpannedError) -> Error {
-    let at = e.span.start;
-    let path = match path {
-        "" | "." | "?" => String::new(),
-        p => format!("{p}: "),
-    };
+/// the path (e.g. `patterns.slots[3].count`, or `seeds[1]` where the parser stopped after that
+/// item) left out at the top level.
+pub fn parse_error(origin: &str, what: &str, e: &crate::input::RonError) -> Error {
     Error::InvalidParam(format!(
-        "{origin}:{}:{}: not a {what}: {path}{}",
-        at.line, at.col, e.code
+        "{origin}:{}:{}: not a {what}: {}",
+        e.line,
+        e.column,
+        e.what()
     ))
 }
 

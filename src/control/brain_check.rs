@@ -1,4 +1,4 @@
-//! Brains validated at load like arenas (issue 14): the RON text may hold no unknown field
+//! Brains validated at load like arenas: the RON text may hold no unknown field
 //! and no number that is not finite, and the learned values must keep their invariants
 //! (sorted sensing levels, weights on the simplex, unique pattern codes within the capacity);
 //! every error names the field's path, e.g. `patterns.slots[3].data.a_q`.
@@ -23,10 +23,11 @@ fn bad(origin: &str, what: &str, path: &str, why: impl std::fmt::Display) -> Err
 /// a wrong array length, a negative count) names the line, column and field path where it
 /// stopped ([`crate::ronfile::parse_error`]).
 pub(crate) fn parse<T: DeserializeOwned>(text: &str, origin: &str, what: &str) -> Result<T> {
-    use crate::ronfile::parse_error;
+    let refused = |path: &str, e: &ron::error::SpannedError| {
+        crate::ronfile::parse_error(origin, what, &crate::input::ron_error(text, path, e))
+    };
     let mut unknown = Vec::new();
-    let mut de =
-        ron::Deserializer::from_str(text).map_err(|e| parse_error(origin, what, "", &e))?;
+    let mut de = ron::Deserializer::from_str(text).map_err(|e| refused("", &e))?;
     let mut ignored = |path: serde_ignored::Path| unknown.push(path.to_string());
     let parsed: std::result::Result<T, _> =
         serde_path_to_error::deserialize(serde_ignored::Deserializer::new(&mut de, &mut ignored));
@@ -34,16 +35,10 @@ pub(crate) fn parse<T: DeserializeOwned>(text: &str, origin: &str, what: &str) -
         Ok(v) => v,
         Err(e) => {
             let path = e.path().to_string();
-            return Err(parse_error(
-                origin,
-                what,
-                &path,
-                &de.span_error(e.into_inner()),
-            ));
+            return Err(refused(&path, &de.span_error(e.into_inner())));
         }
     };
-    de.end()
-        .map_err(|e| parse_error(origin, what, "", &de.span_error(e)))?;
+    de.end().map_err(|e| refused("", &de.span_error(e)))?;
     if let Some(path) = unknown.first() {
         return Err(bad(origin, what, path, "unknown field"));
     }

@@ -40,12 +40,12 @@ fn parse_ron<T: DeserializeOwned>(text: &str, file: &Path) -> Result<T> {
         Ok(v) => v,
         Err(e) => {
             let path = e.path().to_string();
-            let field = if path == "." || path == "?" {
-                "(top level)".to_string()
-            } else {
-                path
-            };
             let spanned = de.span_error(e.into_inner());
+            // The item the parser stopped after when it stopped between two (`seeds[1]`).
+            let field = match crate::input::ron_error(text, &path, &spanned).path {
+                p if p.is_empty() => "(top level)".to_string(),
+                p => p,
+            };
             return Err(bad(file, field, at(&spanned)));
         }
     };

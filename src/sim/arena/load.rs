@@ -56,14 +56,14 @@ impl Arena {
 
     fn parse(text: &str, file: &str) -> Result<Arena, ArenaError> {
         // IMPLICIT_SOME: optional fields take a bare value (`attribute: 3`, not `Some(3)`).
-        ron::Options::default()
-            .with_default_extension(ron::extensions::Extensions::IMPLICIT_SOME)
-            .from_str::<Arena>(text)
-            .map_err(|e| ArenaError::Parse {
-                file: file.to_string(),
-                line: e.span.start.line,
-                column: e.span.start.col,
-                message: e.code.to_string(),
-            })
+        let options = ron::Options::default()
+            .with_default_extension(ron::extensions::Extensions::IMPLICIT_SOME);
+        // The message names the field where parsing stopped (`noise.range_sigma: …`).
+        crate::input::parse_ron::<Arena>(text, &options).map_err(|e| ArenaError::Parse {
+            file: file.to_string(),
+            line: e.line,
+            column: e.column,
+            message: e.what(),
+        })
     }
 }

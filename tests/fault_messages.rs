@@ -1,0 +1,60 @@
+//! Refusals that name what is wrong: a bad brain, shard file, suite or arena exits 2 with an
+//! error naming the file, the line and column, and the field's path (or, for a merge of shards
+//! of two experiments, which file holds which), not only what the parser expected.
+
+mod common;
+use common::{arena, bin, stderr};
+
+/// Run `cmd`, asserting it exits 2 (bad input); its stderr.
+fn refused(cmd: &mut std::process::Command) -> String {
+    let out = cmd.output().unwrap();
+    let err = stderr(&out);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    err
+}
+
+/// The 1-based line and column of the first `needle` in `text`.
+fn line_col(text: &str, needle: &str) -> (usize, usize) {
+    let at = text.find(needle).unwrap();
+    let line = 1 + text[..at].matches('\n').count();
+    let start = text[..at].rfind('\n').map_or(0, |i| i + 1);
+    (line, 1 + text[start..at].chars().count())
+}
+
+#[test]
+fn a_suite_seed_that_is_not_an_integer_names_its_index() {
+    let dir = tempfile::tempdir().unwrap();
+    let suite = dir.path().join("suite.ron");
+    let text = format!(
+        "(\n    arenas: [{:?}],\n    controllers: [(controller: \"basic\")],\n    seeds: [1, \
+         2.5],\n    targets: 1,\n)\n",
+        arena("spark-learning.ron")
+    );
+    std::fs::write(&suite, &text).unwrap();
+    let err = refused(bin().args(["regress", "bless", "--suite"]).arg(&suite));
+    let (line, column) = line_col(&text, ".5");
+    let want = format!("suite.ron: seeds[1]: Expected comma (line {line}, column {column})");
+    assert!(err.contains(&want), "{err}\nwanted: {want}");
+}
+
+#[test]
+fn an_arena_noise_field_of_the_wrong_type_is_named() {
+    let dir = tempfile::tempdir().unwrap();
+    let shipped = std::fs::read_to_string(arena("spark-learning.ron")).unwrap();
+    let end = shipped.rfind(')').unwrap();
+    let text = format!(
+        "{}    noise: (range_sigma: \"big\"),\n{}",
+        &shipped[..end],
+        &shipped[end..]
+    );
+    let file = dir.path().join("noisy.ron");
+    std::fs::write(&file, &text).unwrap();
+    let err = refused(
+        bin()
+            .args(["run", "--controller", "basic", "--ticks", "5", "--arena"])
+            .arg(&file),
+    );
+    let (line, column) = line_col(&text, "\"big\"");
+    let want = format!("noisy.ron:{line}:{column}: noise.range_sigma: Expected float");
+    assert!(err.contains(&want), "{err}\nwanted: {want}");
+}
