@@ -22,6 +22,42 @@ fn line_col(text: &str, needle: &str) -> (usize, usize) {
 }
 
 #[test]
+fn a_brain_whose_rd_cnn_is_not_4x4_names_the_field_and_where_it_is() {
+    let dir = tempfile::tempdir().unwrap();
+    let brain = dir.path().join("brain.ron");
+    common::succeed(
+        bin()
+            .args(["run", "--arena", &arena("spark-learning.ron")])
+            .args(["--controller", "spark", "--ticks", "20", "--seed", "1"])
+            .arg("--save-brain")
+            .arg(&brain),
+    );
+    let text = std::fs::read_to_string(&brain).unwrap();
+    for (from, to, field, shape) in [
+        ("rows: 4", "rows: 2", "params.cnn.rows", "2×4"),
+        ("cols: 4", "cols: 3", "params.cnn.cols", "4×3"),
+    ] {
+        assert_eq!(text.matches(from).count(), 1, "{from}");
+        let bad = text.replace(from, to);
+        let file = dir.path().join("bad.ron");
+        std::fs::write(&file, &bad).unwrap();
+        let (line, column) = line_col(&bad, to);
+        let err = refused(
+            bin()
+                .args(["run", "--arena", &arena("spark-learning.ron")])
+                .args(["--controller", "spark", "--ticks", "20", "--load-brain"])
+                .arg(&file),
+        );
+        let want = format!(
+            "bad.ron:{line}:{}: not a valid SPARK brain: {field}: the SPARK cell map needs a \
+             4×4 RD-CNN, not {shape}",
+            column + "rows: ".len()
+        );
+        assert!(err.contains(&want), "{err}\nwanted: {want}");
+    }
+}
+
+#[test]
 fn a_suite_seed_that_is_not_an_integer_names_its_index() {
     let dir = tempfile::tempdir().unwrap();
     let suite = dir.path().join("suite.ron");

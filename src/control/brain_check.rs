@@ -252,3 +252,15 @@ pub(crate) fn patterns<A>(
 pub(crate) fn invariant(origin: &str, what: &str, checked: Checked) -> Result<()> {
     checked.map_err(|(path, why)| bad(origin, what, &path, why))
 }
+
+/// [`invariant`] for the brain parsed from RON `text`: the error names the line and column
+/// where the text holds the field (or the deepest part of its path that it holds,
+/// [`crate::input::locate_ron`]), `origin:line:column: not a valid what: path: why`.
+pub(crate) fn invariant_in(text: &str, origin: &str, what: &str, checked: Checked) -> Result<()> {
+    checked.map_err(|(path, why)| match crate::input::locate_ron(text, &path) {
+        Some((line, column)) => Error::InvalidParam(format!(
+            "{origin}:{line}:{column}: not a valid {what}: {path}: {why}"
+        )),
+        None => bad(origin, what, &path, why),
+    })
+}

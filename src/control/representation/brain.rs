@@ -136,9 +136,9 @@ pub enum TestEscape {
 /// Every constant of the representation controller. Defaults in each field's doc.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct RepresentationParams {
-    /// γ of the RD-CNN (7.3): 20, the 39-pattern regime of Fig. 7.8 (SPEC §1).
+    /// γ of the RD-CNN (7.3): 20, the 39-pattern regime of Fig. 7.8.
     pub gamma: f64,
-    /// Capacity of the pattern vector (§7.3.2 gives none). Default 512: with SPEC §3's 64 the
+    /// Capacity of the pattern vector (§7.3.2 gives none). Default 512: with the SPARK brain's 64 the
     /// six inputs make more patterns than fit, LRU eviction never stops and Pnew never falls
     /// (measured in docs/table-7-2.md).
     pub pattern_capacity: usize,
@@ -249,20 +249,26 @@ impl RepresentationBrain {
 
     /// A brain from RON text; `origin` names it in errors. Validated ([`Self::validate`]).
     pub fn from_ron(text: &str, origin: &str) -> Result<Self> {
-        let brain: Self = super::super::brain_check::parse(text, origin, "representation brain")?;
-        brain.validate(origin)?;
+        use super::super::brain_check as check;
+        let brain: Self = check::parse(text, origin, "representation brain")?;
+        check::invariant_in(text, origin, "representation brain", brain.problem())?;
         Ok(brain)
     }
 
-    /// Check the brain (issues 14, 25): every parameter in its range
-    /// ([`RepresentationParams::check`]), sorted sensing levels within their bound, the pattern
-    /// vector's capacity and unique codes, each learned and remembered action in its range,
-    /// a_q ≥ 0; errors name the file and the field's path.
+    /// Check the brain: every parameter in its range ([`RepresentationParams::check`]),
+    /// sorted sensing levels within their bound, the pattern vector's capacity and unique
+    /// codes, each learned and remembered action in its range, a_q ≥ 0; errors name the file
+    /// and the field's path.
     pub fn validate(&self, origin: &str) -> Result<()> {
+        super::super::brain_check::invariant(origin, "representation brain", self.problem())
+    }
+
+    /// The first problem [`Self::validate`] finds: the field's path and why.
+    fn problem(&self) -> super::super::brain_check::Checked {
         use super::super::brain_check as check;
         let p = &self.params;
         let max_turn = p.motor.max_turn_rad;
-        // Brains saved before learning confined its blends (issue 25) may hold a phase a
+        // Brains saved before learning confined its blends may hold a phase a
         // rounding past the limit (one ulp was seen): accepted up to 4 ulps, since the world
         // clamps every command to the limit and the next update confines the weight.
         let max_turn_loaded = max_turn * (1.0 + 4.0 * f64::EPSILON);
@@ -276,8 +282,7 @@ impl RepresentationBrain {
             }
             Ok(())
         };
-        let checked = p
-            .check()
+        p.check()
             .map_err(|(path, why)| (format!("params.{path}"), why))
             .and_then(|()| check::sensing(&self.sensing))
             .and_then(|()| check::patterns(&self.patterns, p.pattern_capacity, action))
@@ -294,8 +299,7 @@ impl RepresentationBrain {
                 }
                 // The memory's constants are the params' (the controller keeps both).
                 memory_params("memory.params.", &self.memory.params)
-            });
-        check::invariant(origin, "representation brain", checked)
+            })
     }
 }
 

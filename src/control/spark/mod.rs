@@ -1,11 +1,11 @@
-//! The SPARK controller (§7.6, Appendix II; SPEC §2, §7): the RD-CNN pattern modulates the basic
+//! The SPARK controller (§7.6, Appendix II): the RD-CNN pattern modulates the basic
 //! behaviours instead of choosing the action.
 //!
 //! Each control tick:
 //! 1. the front, left, right distance readings and the target phase (all scaled to [−1, 1]) go
 //!    through one [`SensingNeuron`] each (7.9–7.11);
 //! 2. their outputs are the first-layer initial states of the RD-CNN (γ = 20) with the SPARK
-//!    cell map of SPEC §2 — Front → C(1,1), Right → C(1,4), Left → C(4,1), C(4,4) = 0,
+//!    cell map — Front → C(1,1), Right → C(1,4), Left → C(4,1), C(4,4) = 0,
 //!    phase → C(2,3) and C(3,2), every other cell 0 — and every second-layer cell drawn from
 //!    U[−0.005, 0.005];
 //! 3. the settled pattern's code selects an element of the [`PatternVector`], which holds a
@@ -48,8 +48,8 @@ pub use crate::rng::STREAM_SPARK_SENSING;
 /// the sensing neurons' learning (DRF < 0) are the same in any unit.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, clap::ValueEnum)]
 pub enum DrfUnit {
-    /// The reward's own unit, as (7.46) writes ρ = DRF − b_q with no scale: SPARK's default
-    /// (SPEC §7). The cap ρ ≤ 1 then binds on most large reward changes near obstacles
+    /// The reward's own unit, as (7.46) writes ρ = DRF − b_q with no scale: SPARK's default.
+    /// The cap ρ ≤ 1 then binds on most large reward changes near obstacles
     /// (|DRF| up to h_a·c_F = 400), each replacing the modulation by the explored one; in free
     /// space, where |DRF| is a fraction of one, ρ is proportional to the improvement, so the
     /// free-space modulation learns phonotaxis. Also the default of brain files written before
@@ -57,7 +57,7 @@ pub enum DrfUnit {
     #[default]
     Raw,
     /// DRF as a fraction of the span of RF ([`SparkRewardGains::range`], ≈ 811 with the
-    /// defaults), so DRF ∈ [−1, 1] (the reading of issue 5). In free space the median |DRF| is
+    /// defaults), so DRF ∈ [−1, 1] (the earlier reading, docs/spark-earlier-readings.md). In free space the median |DRF| is
     /// ≈ 0.28, so ρ ≈ 3e-4 and the free-space modulation never leaves its first random draw.
     #[value(name = "range")]
     RewardRange,
@@ -72,9 +72,9 @@ pub const SPARK_INPUTS: [&str; 4] = ["front", "left", "right", "phase"];
 pub struct SparkParams {
     /// The RD-CNN: the chapter's parameters with γ = 20 (§7.2, "both robot controllers").
     pub cnn: RdCnnParams,
-    /// Half-width of the uniform second-layer initial state, U[−x, x]; default 0.005 (SPEC §2).
+    /// Half-width of the uniform second-layer initial state, U[−x, x]; default 0.005.
     pub x2_noise: f64,
-    /// Capacity of the pattern vector; default 64 (SPEC §3).
+    /// Capacity of the pattern vector; default 64.
     pub pattern_capacity: usize,
     /// The action network's learning constants (Appendix II). Default: the shared defaults
     /// (a_init 1, a_∞ 0, ρ_b 0.1) except
@@ -97,8 +97,8 @@ pub struct SparkParams {
     /// The basic behaviours (7.12–7.14) and the fixed forward step.
     pub behaviours: BehaviourParams,
     /// The unit of DRF in the action network's learning; default [`DrfUnit::Raw`], the
-    /// reward's own unit (the reading of issue 12, see [`DrfUnit`]). Under issue 5's task
-    /// (3 px step, sliding contacts) [`DrfUnit::RewardRange`] was chosen because (7.46) caps ρ = DRF − b_q at 1 "to avoid that, if PI results
+    /// reward's own unit (see [`DrfUnit`] and docs/readings.md). Under the earlier readings' task
+    /// (3 px step, sliding contacts; docs/spark-earlier-readings.md) [`DrfUnit::RewardRange`] was chosen because (7.46) caps ρ = DRF − b_q at 1 "to avoid that, if PI results
     /// very high, ρ becomes greater than one"; in the reward's own unit that cap is the common
     /// case near obstacles, so the learning ignores how large an improvement was, and in the
     /// patterns that emerge both near obstacles and in free space (the sensing neurons settle
@@ -142,6 +142,15 @@ impl SparkParams {
     pub fn check(&self) -> std::result::Result<(), (String, String)> {
         use super::brain_check::{self as check, GAIN_LIMIT, SIGMA_LIMIT};
         check::cnn("cnn.", &self.cnn)?;
+        // The cell map places the sensing neurons on the corners of a 4 × 4 grid.
+        let (rows, cols) = (self.cnn.rows, self.cnn.cols);
+        if (rows, cols) != (4, 4) {
+            let field = if rows != 4 { "cnn.rows" } else { "cnn.cols" };
+            return Err((
+                field.into(),
+                format!("the SPARK cell map needs a 4×4 RD-CNN, not {rows}×{cols}"),
+            ));
+        }
         check::within(
             "x2_noise",
             self.x2_noise,
@@ -246,22 +255,23 @@ impl SparkBrain {
     /// ([`Self::validate`]).
     pub fn from_ron(text: &str, origin: &str) -> Result<Self> {
         let brain: Self = super::brain_check::parse(text, origin, "SPARK brain")?;
-        brain.validate(origin)?;
+        super::brain_check::invariant_in(text, origin, "SPARK brain", brain.problem())?;
         Ok(brain)
     }
 
     /// Check the brain: its parameters, sorted sensing levels, the pattern vector's capacity
     /// and unique codes, each modulation on the simplex, a_q ≥ 0; errors name the field.
     pub fn validate(&self, origin: &str) -> Result<()> {
+        super::brain_check::invariant(origin, "SPARK brain", self.problem())
+    }
+
+    /// The first problem [`Self::validate`] finds: the field's path and why.
+    fn problem(&self) -> super::brain_check::Checked {
         use super::brain_check as check;
-        let params = self
-            .params
+        self.params
             .check()
-            .map_err(|(path, why)| (format!("params.{path}"), why));
-        if params.is_err() {
-            return check::invariant(origin, "SPARK brain", params);
-        }
-        let checked = check::sensing(&self.sensing).and_then(|()| {
+            .map_err(|(path, why)| (format!("params.{path}"), why))?;
+        check::sensing(&self.sensing).and_then(|()| {
             check::patterns(&self.patterns, self.params.pattern_capacity, |w| {
                 let Simplex3(k) = *w;
                 if let Some(i) = k.iter().position(|v| !(*v >= 0.0 && *v <= 1.0)) {
@@ -273,8 +283,7 @@ impl SparkBrain {
                 }
                 Ok(())
             })
-        });
-        check::invariant(origin, "SPARK brain", checked)
+        })
     }
 
     /// Write the brain to a RON file.
@@ -421,7 +430,7 @@ impl SparkController {
         ]
     }
 
-    /// The SPARK cell map (SPEC §2): first-layer initial states from the sensing neurons'
+    /// The SPARK cell map: first-layer initial states from the sensing neurons'
     /// outputs `[front, left, right, phase]`, cell index c = 4·(i−1) + (j−1).
     pub fn cell_map(sn: [f64; 4]) -> [f64; 16] {
         let mut x1 = [0.0; 16];
