@@ -2,6 +2,8 @@
 //! error naming the file, the line and column, and the field's path (or, for a merge of shards
 //! of two experiments, which file holds which), not only what the parser expected.
 
+use std::path::{Path, PathBuf};
+
 mod common;
 use common::{arena, bin, stderr};
 
@@ -19,6 +21,37 @@ fn line_col(text: &str, needle: &str) -> (usize, usize) {
     let line = 1 + text[..at].matches('\n').count();
     let start = text[..at].rfind('\n').map_or(0, |i| i + 1);
     (line, 1 + text[start..at].chars().count())
+}
+
+/// A SPARK protocol of a fraction of a second per seed.
+fn tiny_spark() -> Vec<String> {
+    [
+        "experiment",
+        "spark",
+        "--learning-arena",
+        &arena("spark-learning.ron"),
+        "--testing-arena",
+        &arena("spark-testing.ron"),
+        "--max-targets",
+        "2",
+        "--test-every",
+        "100",
+        "--max-actions",
+        "200",
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .collect()
+}
+
+/// Shard `shard` of a tiny SPARK sweep of `seeds` seeds, written to `path`.
+fn spark_shard(path: &Path, seeds: &str, shard: &str) {
+    common::succeed(
+        bin()
+            .args(tiny_spark())
+            .args(["--seeds", seeds, "--shard", shard, "--shard-out"])
+            .arg(path),
+    );
 }
 
 #[test]
@@ -54,6 +87,81 @@ fn a_brain_whose_rd_cnn_is_not_4x4_names_the_field_and_where_it_is() {
             column + "rows: ".len()
         );
         assert!(err.contains(&want), "{err}\nwanted: {want}");
+    }
+}
+
+#[test]
+fn a_merge_of_spark_and_representation_shards_says_which_file_holds_which() {
+    let dir = tempfile::tempdir().unwrap();
+    let spark = dir.path().join("S-1.jsonl");
+    spark_shard(&spark, "2", "1/2");
+    let repr = dir.path().join("R-2.jsonl");
+    common::succeed(
+        bin()
+            .args([
+                "experiment",
+                "representation",
+                "--seeds",
+                "2",
+                "--shard",
+                "2/2",
+            ])
+            .args(["--cycles", "5", "--test-cycles", "2", "--basin-res", "5"])
+            .arg("--shard-out")
+            .arg(&repr),
+    );
+    let err = refused(bin().arg("merge").arg(&spark).arg(&repr));
+    assert!(
+        err.contains("R-2.jsonl holds a representation shard; the others are spark shards"),
+        "{err}"
+    );
+    // Two spark shards and the representation one, in any order: the odd one is named.
+    let spark2 = dir.path().join("S-2.jsonl");
+    spark_shard(&spark2, "2", "2/2");
+    let err = refused(bin().arg("merge").arg(&repr).arg(&spark).arg(&spark2));
+    assert!(
+        err.contains("R-2.jsonl holds a representation shard; the others are spark shards"),
+        "{err}"
+    );
+}
+
+#[test]
+fn a_result_that_is_not_an_object_names_the_line_and_the_field() {
+    let dir = tempfile::tempdir().unwrap();
+    let good = dir.path().join("S-1.jsonl");
+    spark_shard(&good, "2", "1/2");
+    let mut line: serde_json::Value =
+        serde_json::from_str(std::fs::read_to_string(&good).unwrap().trim()).unwrap();
+    for (result, field, why) in [
+        (
+            serde_json::json!(5),
+            "result",
+            "invalid type: integer `5`, expected struct SeedRun",
+        ),
+        (
+            serde_json::json!("x"),
+            "result",
+            "invalid type: string \"x\", expected struct SeedRun",
+        ),
+        // A list is read as the struct's fields in order: the second is refused.
+        (
+            serde_json::json!([1, 2]),
+            "result[1]",
+            "invalid type: integer `2`, expected struct LearningSummary",
+        ),
+    ] {
+        line["result"] = result;
+        let bad: PathBuf = dir.path().join("bad.jsonl");
+        std::fs::write(&bad, format!("{line}\n")).unwrap();
+        let err = refused(bin().arg("merge").arg(&bad));
+        let at = err.find("bad.jsonl:1:").expect(&err);
+        let rest = &err[at + "bad.jsonl:1:".len()..];
+        let digits = rest.chars().take_while(char::is_ascii_digit).count();
+        assert!(digits > 0, "{err}");
+        assert!(
+            rest[digits..].starts_with(&format!(": not a spark shard line: {field}: {why}")),
+            "{err}"
+        );
     }
 }
 

@@ -102,15 +102,30 @@ pub enum Merged {
     Representation(Box<ReprReport>),
 }
 
-/// Merge shard files into their experiment's report (the experiment the first file's first
-/// line names): every check of [`sweep::read_sweep`], and, unless `allow_partial`, the set
-/// proved complete. Returns the report and what the files cover of the sweep
-/// ([`Coverage::incomplete`] says what is missing, with `allow_partial`).
+/// Merge shard files into their experiment's report (the experiment most files name, the
+/// first file's on a tie; the files of another are refused by name): every check of
+/// [`sweep::read_sweep`], and, unless `allow_partial`, the set proved complete. Returns the
+/// report and what the files cover of the sweep ([`Coverage::incomplete`] says what is
+/// missing, with `allow_partial`).
 pub fn merge(files: &[PathBuf], allow_partial: bool) -> Result<(Merged, Coverage)> {
     let first = files
         .first()
         .ok_or_else(|| Error::InvalidParam("give at least one file".into()))?;
-    match sweep::experiment_of(first)?.as_str() {
+    let mut named: Vec<(String, usize)> = Vec::new();
+    for f in files {
+        let e = sweep::experiment_of(f)?;
+        match named.iter_mut().find(|(n, _)| *n == e) {
+            Some((_, count)) => *count += 1,
+            None => named.push((e, 1)),
+        }
+    }
+    // The first of the most named: `max_by_key` keeps the last of equals, so reversed.
+    let (experiment, _) = named
+        .iter()
+        .rev()
+        .max_by_key(|(_, count)| *count)
+        .expect("at least one file");
+    match experiment.as_str() {
         SPARK => merge_spark(files, allow_partial).map(|(r, c)| (Merged::Spark(Box::new(r)), c)),
         REPRESENTATION => merge_representation(files, allow_partial)
             .map(|(r, c)| (Merged::Representation(Box::new(r)), c)),

@@ -25,7 +25,7 @@ pub struct Coverage {
 }
 
 /// At most `max` of `items`, comma-separated, saying how many more there are.
-fn some_of(items: &[String], max: usize) -> String {
+pub(super) fn some_of(items: &[String], max: usize) -> String {
     let mut s = items[..items.len().min(max)].join(", ");
     if items.len() > max {
         s.push_str(&format!(", … ({} more)", items.len() - max));

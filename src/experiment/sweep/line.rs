@@ -5,6 +5,7 @@ use std::fmt;
 use std::io::{BufRead, Read, Write};
 use std::path::Path;
 
+use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
 
 use super::seeds::{SeedRange, Shard, ShardOf};
@@ -142,16 +143,53 @@ pub(super) fn for_each_line(
     Ok(())
 }
 
+/// The experiment a line names, read before the rest of the line.
+#[derive(Deserialize)]
+pub(super) struct Head {
+    pub(super) experiment: String,
+}
+
+/// Parse line `n` of the shard file `path` (its `text`) as a `T`, or refuse it as not a
+/// `what`, naming the file, the line and column and the field where parsing stopped
+/// (`path:3:1370: not a spark shard line: result: invalid type: …`).
+pub(super) fn parse_line<T: DeserializeOwned>(
+    path: &Path,
+    n: usize,
+    text: &str,
+    what: &str,
+) -> Result<T> {
+    let refused = |field: String, e: serde_json::Error| {
+        let why = e.to_string();
+        let why = why
+            .strip_suffix(&format!(" at line {} column {}", e.line(), e.column()))
+            .unwrap_or(&why);
+        let field = match field.as_str() {
+            "" | "." | "?" => String::new(),
+            f => format!("{f}: "),
+        };
+        let at = match e.line() {
+            0 => String::new(),
+            _ => format!(":{}", e.column()),
+        };
+        bad(format!(
+            "{}:{n}{at}: not a {what}: {field}{why}",
+            path.display()
+        ))
+    };
+    let mut de = serde_json::Deserializer::from_str(text);
+    let value = serde_path_to_error::deserialize(&mut de).map_err(|e| {
+        let field = e.path().to_string();
+        refused(field, e.into_inner())
+    })?;
+    de.end().map_err(|e| refused(String::new(), e))?;
+    Ok(value)
+}
+
 /// The experiment named by the first line of `path`.
 pub fn experiment_of(path: &Path) -> Result<String> {
-    #[derive(Deserialize)]
-    struct Head {
-        experiment: String,
-    }
     let mut found = None;
     for_each_line(path, |n, text| {
-        let head = serde_json::from_str::<Head>(text)
-            .map_err(|e| bad(format!("{}:{n}: not a shard file: {e}", path.display())))?;
+        let head: Head = parse_line(path, n, text, "shard file")?;
         found = Some(head.experiment);
         Ok(false)
     })?;

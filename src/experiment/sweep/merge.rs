@@ -8,7 +8,7 @@ use serde::de::DeserializeOwned;
 
 use super::bad;
 use super::coverage::Coverage;
-use super::line::{empty_file, for_each_line, Line, Record};
+use super::line::{empty_file, experiment_of, for_each_line, parse_line, Head, Line, Record};
 use crate::error::Result;
 
 /// A sharded sweep read back ([`read_sweep`]): its settings, its lines sorted by seed, and
@@ -45,6 +45,7 @@ pub fn read_sweep<T: DeserializeOwned>(
     if paths.is_empty() {
         return Err(bad("give at least one shard file".into()));
     }
+    one_experiment(paths, experiment)?;
     let mut files: Vec<FileHead> = Vec::new();
     // (file, line number, line)
     let mut lines: Vec<(usize, usize, Line<T>)> = Vec::new();
@@ -53,20 +54,19 @@ pub fn read_sweep<T: DeserializeOwned>(
         let file = files.len();
         let mut head: Option<(usize, Record, String)> = None;
         for_each_line(p, |n, text| {
-            let l: Line<T> = serde_json::from_str(text).map_err(|e| {
-                bad(format!(
-                    "{}:{n}: not a {experiment} shard line: {e}",
-                    p.display()
-                ))
-            })?;
-            if l.experiment != experiment {
+            // The experiment first: a line of another one is refused as that, not as a line
+            // that lacks this one's fields.
+            let what = format!("{experiment} shard line");
+            let named: Head = parse_line(p, n, text, &what)?;
+            if named.experiment != experiment {
                 return Err(bad(format!(
                     "{}:{n}: a line of experiment {:?}, not {experiment:?} (a merge takes the \
                      shards of one sweep)",
                     p.display(),
-                    l.experiment
+                    named.experiment
                 )));
             }
+            let l: Line<T> = parse_line(p, n, text, &what)?;
             if let Some(own) = seed_of(&l.result).filter(|own| *own != l.seed) {
                 return Err(bad(format!(
                     "{}:{n}: the line of seed {} holds the result of seed {own}",
@@ -202,4 +202,44 @@ pub fn read_sweep<T: DeserializeOwned>(
         lines: lines.into_iter().map(|(_, _, l)| l).collect(),
         coverage,
     })
+}
+
+/// Refuse shard files of another experiment than `experiment`, by name and by what they hold
+/// ("R-2.jsonl holds a representation shard; the others are spark shards"), before any is
+/// read whole.
+fn one_experiment(paths: &[impl AsRef<Path>], experiment: &str) -> Result<()> {
+    let mut other: BTreeMap<String, Vec<String>> = BTreeMap::new();
+    for p in paths {
+        let p = p.as_ref();
+        let named = experiment_of(p)?;
+        if named != experiment {
+            other
+                .entry(named)
+                .or_default()
+                .push(p.display().to_string());
+        }
+    }
+    if other.is_empty() {
+        return Ok(());
+    }
+    let odd: usize = other.values().map(Vec::len).sum();
+    let held: Vec<String> = other
+        .iter()
+        .map(|(named, files)| match files.len() {
+            1 => format!("{} holds a {named} shard", files[0]),
+            _ => format!(
+                "{} hold {named} shards",
+                super::coverage::some_of(files, 12)
+            ),
+        })
+        .collect();
+    let rest = if odd == paths.len() {
+        format!(", not {experiment} shards")
+    } else {
+        format!("; the others are {experiment} shards")
+    };
+    Err(bad(format!(
+        "{}{rest} (a merge takes the shards of one sweep)",
+        held.join(", ")
+    )))
 }

@@ -228,8 +228,32 @@ fn mixed_or_unreadable_files_are_refused() {
     write_lines(&b, "fake", "{\"other\":1}", &[(2, &2.0)], true).unwrap();
     assert!(refused(&[&a, &b]).contains("other settings"));
     assert!(read_sweep::<f64>(&[&a], "spark", |_| None).is_err());
+    // A file of another experiment is named with what it holds, before any is read whole.
+    write_lines(&b, "spark", "{}", &[(2, &2.0)], true).unwrap();
+    let why = refused(&[&a, &b]);
+    assert!(
+        why.contains("b.jsonl holds a spark shard; the others are fake shards"),
+        "{why}"
+    );
+    let why = refused(&[&b]);
+    assert!(
+        why.contains("b.jsonl holds a spark shard, not fake shards"),
+        "{why}"
+    );
+    // A line of another experiment in a file of this one.
+    let other = std::fs::read_to_string(&b).unwrap();
+    std::fs::write(
+        &b,
+        format!("{}{other}", std::fs::read_to_string(&a).unwrap()),
+    )
+    .unwrap();
+    let why = refused(&[&b]);
+    assert!(
+        why.contains("b.jsonl:2: a line of experiment \"spark\""),
+        "{why}"
+    );
     std::fs::write(&b, "not json\n").unwrap();
-    assert!(refused(&[&b]).contains("b.jsonl:1: not a fake shard line"));
+    assert!(refused(&[&b]).contains("b.jsonl:1:2: not a shard file: expected ident"));
     std::fs::write(&b, "\n\n").unwrap();
     assert!(refused(&[&b]).contains("holds no results"));
     assert!(refused(&[PathBuf::from("/dev/zero")]).contains("not a regular file"));
