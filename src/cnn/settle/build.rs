@@ -15,15 +15,16 @@ use crate::error::{Error, Result};
 
 impl RdCnn {
     /// Validate `params` and precompute the integrator's matrices. The settle runs the
-    /// CPU's fastest path, or the one [`KERNEL_ENV`] forces: an unknown value of it, or a path
-    /// this CPU cannot run, is an [`Error::InvalidParam`] (see [`KernelPath::from_env`]).
+    /// CPU's fastest path, or the one [`KERNEL_ENV`](super::KERNEL_ENV) forces: an unknown
+    /// value of it, or a path this CPU cannot run, is an [`Error::InvalidParam`] (see
+    /// [`KernelPath::from_env`]).
     pub fn new(params: RdCnnParams) -> Result<Self> {
         Self::build(params, KernelPath::from_env()?)
     }
 
-    /// As [`RdCnn::new`], but running `path` whatever [`KERNEL_ENV`] says (for tests and
-    /// benches comparing paths in one process); an [`Error::InvalidParam`] if this CPU cannot
-    /// run it ([`KernelPath::available`]).
+    /// As [`RdCnn::new`], but running `path` whatever [`KERNEL_ENV`](super::KERNEL_ENV) says
+    /// (for tests and benches comparing paths in one process); an [`Error::InvalidParam`] if
+    /// this CPU cannot run it ([`KernelPath::available`]).
     pub fn with_kernel(params: RdCnnParams, path: KernelPath) -> Result<Self> {
         Self::build(params, Some(path))
     }
