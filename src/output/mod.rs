@@ -2,8 +2,10 @@
 //! files, figures, reports):
 //!
 //! 1. **Checked before any work starts** ([`Outputs::check`]): the folder exists and is
-//!    writable, the path is not a folder, an existing file is kept unless `--force`, and no
-//!    output path equals an input path or another output path (compared canonicalised).
+//!    writable, an existing file is kept unless `--force`, and no output path equals an input
+//!    path or another output path (compared canonicalised). `--force` replaces only a regular
+//!    file; a character device or a FIFO is written into, any other kind (a folder, a socket,
+//!    a block device) refused ([`kind`]).
 //! 2. **Written under a unique temporary name in the target folder**
 //!    (`.NAME.XXXXXX.partial`, [`temp_file`]) and renamed onto the final name only when
 //!    complete ([`persist`]): two concurrent runs never share a temporary file, and a run that
@@ -17,6 +19,7 @@ use std::path::{Path, PathBuf};
 
 use crate::error::{Error, Result};
 
+mod kind;
 mod staged;
 pub use staged::Staged;
 
@@ -26,7 +29,8 @@ macro_rules! policy_help {
         "Outputs: each is checked before any work starts (folder writable, not an input, an
 existing file kept unless --force), written under a unique temporary name
 .NAME.XXXXXX.partial beside it and renamed when complete: a failed or killed run leaves the
-old file intact. SIGINT / SIGTERM stop at the next tick with the files closed, marked
+old file intact. --force replaces only a regular file: a character device or FIFO
+(/dev/null, a named pipe) is written into, a folder, socket or block device refused. SIGINT / SIGTERM stop at the next tick with the files closed, marked
 interrupted; exit 130 / 143."
     };
 }
@@ -92,14 +96,20 @@ pub fn canonical(path: &Path) -> PathBuf {
     }
 }
 
-/// Check one output file before any work: its folder exists and is writable, it is not a
-/// folder, and it does not exist unless `force`.
+/// Check one output file before any work: its folder exists and is writable, it does not
+/// exist unless `force`, and what exists is a regular file (replaced), a character device or a
+/// FIFO (written into, so it must be writable); anything else is refused.
 pub fn check_file(path: &Path, force: bool) -> Result<()> {
     if path.file_name().is_none() {
         return Err(unwritable(path, "no file name"));
     }
-    if path.is_dir() {
-        return Err(unwritable(path, "is a directory"));
+    let now = kind::existing(path);
+    match now {
+        kind::Existing::Refused(k) => return Err(kind::refused(path, k)),
+        kind::Existing::Stream(k) if force && !kind::writable(path) => {
+            return Err(unwritable(path, format!("{k} this user may not write")));
+        }
+        _ => {}
     }
     let dir = parent_of(path);
     if !dir.is_dir() {
@@ -108,15 +118,15 @@ pub fn check_file(path: &Path, force: bool) -> Result<()> {
             format!("folder {} does not exist", dir.display()),
         ));
     }
-    if path.exists() && !force {
+    if now.exists() && !force {
         return Err(Error::AlreadyExists {
             path: path.to_path_buf(),
         });
     }
-    // Prove the folder writable without touching the file itself.
+    // Prove the folder of the temporary file writable without touching the file itself.
     tempfile::Builder::new()
         .prefix(".spark-rover-probe.")
-        .tempfile_in(&dir)
+        .tempfile_in(kind::temp_folder(path))
         .map_err(|e| unwritable_io(path, e))?;
     Ok(())
 }
@@ -193,23 +203,29 @@ impl Outputs {
     }
 }
 
-/// Check an output folder before any work: unless `force`, no file in `dir` whose name
-/// `ours` claims (a file this command would write) may exist already.
+/// Check an output folder before any work: no entry of `dir` whose name `ours` claims (a
+/// file this command would write) may exist already unless `force`, nor be of a kind an output
+/// never replaces (a folder, a socket, a block device) even with `force`.
 pub fn check_dir(dir: &Path, force: bool, ours: impl Fn(&str) -> bool) -> Result<()> {
-    if force || !dir.is_dir() {
+    if !dir.is_dir() {
         return Ok(());
     }
     let entries = std::fs::read_dir(dir).map_err(|e| unwritable(dir, e))?;
-    let mut existing: Vec<PathBuf> = entries
+    let mut claimed: Vec<PathBuf> = entries
         .filter_map(|e| e.ok())
         .filter(|e| ours(&e.file_name().to_string_lossy()))
         .map(|e| e.path())
         .collect();
-    existing.sort();
-    match existing.into_iter().next() {
-        Some(path) => Err(Error::AlreadyExists { path }),
-        None => Ok(()),
+    claimed.sort();
+    for path in claimed {
+        match kind::existing(&path) {
+            kind::Existing::Refused(k) => return Err(kind::refused(&path, k)),
+            kind::Existing::Missing => {}
+            _ if !force => return Err(Error::AlreadyExists { path }),
+            _ => {}
+        }
     }
+    Ok(())
 }
 
 fn partial_prefix(path: &Path) -> Result<OsString> {
@@ -245,7 +261,7 @@ fn temp_file_with_suffix(path: &Path, suffix: &str) -> Result<tempfile::NamedTem
     #[cfg(unix)]
     builder.permissions(output_permissions());
     builder
-        .tempfile_in(parent_of(path))
+        .tempfile_in(kind::temp_folder(path))
         .map_err(|e| unwritable_io(path, e))
 }
 
@@ -281,8 +297,20 @@ pub fn partials_of(path: &Path) -> Vec<PathBuf> {
 
 /// Rename the complete temporary file `tmp` onto `path`. Without `force` an existing file
 /// (for example one another run wrote meanwhile) is never replaced: the result is
-/// [`Error::AlreadyExists`] and `tmp` is deleted.
+/// [`Error::AlreadyExists`] and `tmp` is deleted. With `force`, a character device or a FIFO
+/// at `path` is written into instead (its node stays), and any other kind but a regular file
+/// is refused ([`kind`]); `tmp` is deleted then too.
 pub fn persist(tmp: tempfile::TempPath, path: &Path, force: bool) -> Result<()> {
+    match kind::existing(path) {
+        kind::Existing::Refused(k) => return Err(kind::refused(path, k)),
+        kind::Existing::Stream(_) if force => return kind::write_into(&tmp, path),
+        kind::Existing::Stream(_) => {
+            return Err(Error::AlreadyExists {
+                path: path.to_path_buf(),
+            })
+        }
+        kind::Existing::Regular | kind::Existing::Missing => {}
+    }
     let done = if force {
         tmp.persist(path)
     } else {

@@ -4,6 +4,7 @@
 use std::ffi::OsString;
 use std::path::{Path, PathBuf};
 
+use super::kind::Existing;
 use super::{persist, unwritable_io, write_failed};
 use crate::error::{Error, Result};
 
@@ -49,7 +50,8 @@ impl Staged {
     /// Move every staged file onto its final name in the target folder, the files named in
     /// `last` after the others (a report after its figures). Without `force`, if any final
     /// name exists (another run's file), nothing is moved and the result is
-    /// [`Error::AlreadyExists`]. Returns the final paths.
+    /// [`Error::AlreadyExists`]; nor is anything moved if a final name is of a kind an output
+    /// never replaces (a folder, a socket). Returns the final paths.
     pub fn commit(self, last: &[&str]) -> Result<Vec<PathBuf>> {
         let read = std::fs::read_dir(self.dir.path()).map_err(|e| write_failed(&self.target, e))?;
         let mut names: Vec<OsString> = Vec::new();
@@ -65,11 +67,14 @@ impl Staged {
                 .position(|l| n.as_os_str() == std::ffi::OsStr::new(l));
             (rank.map_or(0, |r| r + 1), n.clone())
         });
-        if !self.force {
-            if let Some(n) = names.iter().find(|n| self.target.join(n).exists()) {
-                return Err(Error::AlreadyExists {
-                    path: self.target.join(n),
-                });
+        // Nothing is moved unless every final name may take its file.
+        for n in &names {
+            let to = self.target.join(n);
+            match super::kind::existing(&to) {
+                Existing::Refused(k) => return Err(super::kind::refused(&to, k)),
+                Existing::Missing => {}
+                _ if !self.force => return Err(Error::AlreadyExists { path: to }),
+                _ => {}
             }
         }
         let mut done = Vec::new();

@@ -1,0 +1,363 @@
+//! Output paths that are not regular files, against the binary: `--force` replaces only a
+//! regular file. A character device or a FIFO is written into (its node stays), a folder, a
+//! socket or a block device is refused with exit 2 naming it and its kind. Every node is made
+//! by the test in its own temporary folder, never a system one.
+
+use std::ffi::CString;
+use std::os::unix::ffi::OsStrExt;
+use std::os::unix::fs::FileTypeExt;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+use std::time::Duration;
+
+mod common;
+use common::{arena, bin, partials, run_bounded, short_spark_protocol, stderr};
+
+fn c_path(p: &Path) -> CString {
+    CString::new(p.as_os_str().as_bytes()).unwrap()
+}
+
+fn mkfifo(p: &Path) {
+    // SAFETY: mkfifo(3) on a path in the test's own temporary folder.
+    assert_eq!(unsafe { libc::mkfifo(c_path(p).as_ptr(), 0o600) }, 0);
+}
+
+/// A device node at `p` (in the test's folder); `false` where this process may not make one.
+fn mknod(p: &Path, kind: libc::mode_t, major: u32, minor: u32) -> bool {
+    let dev = libc::makedev(major, minor);
+    // SAFETY: mknod(2) on a path in the test's own temporary folder.
+    unsafe { libc::mknod(c_path(p).as_ptr(), kind | 0o666, dev) == 0 }
+}
+
+/// What is at `p`: "file", "fifo", "char", "block", "socket", "dir" or "missing".
+fn kind(p: &Path) -> &'static str {
+    let Ok(m) = std::fs::symlink_metadata(p) else {
+        return "missing";
+    };
+    let t = m.file_type();
+    if t.is_file() {
+        "file"
+    } else if t.is_fifo() {
+        "fifo"
+    } else if t.is_char_device() {
+        "char"
+    } else if t.is_block_device() {
+        "block"
+    } else if t.is_socket() {
+        "socket"
+    } else if t.is_dir() {
+        "dir"
+    } else {
+        "other"
+    }
+}
+
+/// One kind of output: its name, the file name it is given and its command line with the
+/// path appended (and `--force`, but for `regress --bless`, which is the explicit overwrite).
+struct Case {
+    what: &'static str,
+    name: &'static str,
+    args: Vec<String>,
+}
+
+fn strings(a: &[&str]) -> Vec<String> {
+    a.iter().map(|s| s.to_string()).collect()
+}
+
+/// Every kind of output the fault probe named, each on a short command.
+fn cases() -> Vec<Case> {
+    let testing = arena("spark-testing.ron");
+    let run = |flag: &str, controller: &str| {
+        strings(&[
+            "run",
+            "--arena",
+            &testing,
+            "--controller",
+            controller,
+            "--ticks",
+            "300",
+            "--force",
+            flag,
+        ])
+    };
+    let mut shard = strings(&["experiment", "spark"]);
+    shard.extend(short_spark_protocol());
+    shard.extend(strings(&[
+        "--seeds",
+        "1",
+        "--shard",
+        "1/1",
+        "--force",
+        "--shard-out",
+    ]));
+    vec![
+        Case {
+            what: "run --trace",
+            name: "t.jsonl",
+            args: run("--trace", "basic"),
+        },
+        Case {
+            what: "run --record",
+            name: "r.mcap",
+            args: run("--record", "basic"),
+        },
+        Case {
+            what: "run --save-brain",
+            name: "b.ron",
+            args: run("--save-brain", "spark"),
+        },
+        Case {
+            what: "arena generate --out",
+            name: "a.ron",
+            args: strings(&["arena", "generate", "--seed", "1", "--force", "--out"]),
+        },
+        Case {
+            what: "a figure (turing --plot)",
+            name: "f.png",
+            args: strings(&["turing", "dispersion", "--force", "--plot"]),
+        },
+        Case {
+            what: "experiment spark --shard-out",
+            name: "s.jsonl",
+            args: shard,
+        },
+        Case {
+            what: "regress --bless --golden",
+            name: "g.json",
+            args: strings(&[
+                "regress",
+                "--bless",
+                "--arena",
+                &testing,
+                "--controller",
+                "basic",
+                "--seeds",
+                "1",
+                "--targets",
+                "1",
+                "--golden",
+            ]),
+        },
+    ]
+}
+
+fn command(case: &Case, path: &Path) -> Command {
+    let mut c = bin();
+    c.args(&case.args).arg(path);
+    c
+}
+
+fn output_within(cmd: &mut Command, limit: Duration) -> Output {
+    run_bounded(cmd, limit).unwrap_or_else(|| panic!("still running after {limit:?}: {cmd:?}"))
+}
+
+const LIMIT: Duration = Duration::from_secs(60);
+
+/// A thread that opens the FIFO `p` for reading (waiting for a writer) and reads all.
+fn reader(p: &Path) -> std::thread::JoinHandle<Vec<u8>> {
+    let p = p.to_path_buf();
+    std::thread::spawn(move || {
+        use std::io::Read;
+        let mut buf = Vec::new();
+        std::fs::File::open(&p)
+            .unwrap()
+            .read_to_end(&mut buf)
+            .unwrap();
+        buf
+    })
+}
+
+/// Nothing but the node itself is left in `dir`: no temporary file, no staging folder.
+fn only(dir: &Path, node: &Path, what: &str) {
+    let names: Vec<PathBuf> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .collect();
+    assert_eq!(names, vec![node.to_path_buf()], "{what}");
+    assert!(partials(dir).is_empty(), "{what}");
+}
+
+#[test]
+fn force_writes_into_a_fifo_and_leaves_it_a_fifo() {
+    for case in cases() {
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join(case.name);
+        mkfifo(&p);
+        let read = reader(&p);
+        let out = output_within(&mut command(&case, &p), LIMIT);
+        // Checked before joining the reader: a FIFO renamed over leaves it waiting for ever.
+        assert_eq!(kind(&p), "fifo", "{}: {}", case.what, stderr(&out));
+        assert_eq!(
+            out.status.code(),
+            Some(0),
+            "{}: {}",
+            case.what,
+            stderr(&out)
+        );
+        let bytes = read.join().unwrap();
+        assert!(
+            !bytes.is_empty(),
+            "{}: nothing came through the FIFO",
+            case.what
+        );
+        only(dir.path(), &p, case.what);
+    }
+}
+
+#[test]
+fn a_fifo_is_kept_without_force_and_a_reader_that_leaves_is_exit_1() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path().join("t.jsonl");
+    mkfifo(&p);
+    let mut c = bin();
+    c.args([
+        "run",
+        "--arena",
+        &arena("spark-testing.ron"),
+        "--ticks",
+        "10",
+    ])
+    .arg("--trace")
+    .arg(&p);
+    let out = output_within(&mut c, LIMIT);
+    assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
+    assert!(stderr(&out).contains("already exists"), "{}", stderr(&out));
+    assert_eq!(kind(&p), "fifo");
+    // A reader that takes one byte and goes: the rest of a recording (far more than a pipe
+    // holds) fails with EPIPE, a failure while working named on stderr, not a silent death.
+    let r = p.with_file_name("r.mcap");
+    mkfifo(&r);
+    let rp = r.clone();
+    let early = std::thread::spawn(move || {
+        use std::io::Read;
+        let mut one = [0u8; 1];
+        let mut f = std::fs::File::open(&rp).unwrap();
+        f.read_exact(&mut one).unwrap();
+    });
+    let mut c = bin();
+    c.args([
+        "run",
+        "--arena",
+        &arena("spark-testing.ron"),
+        "--ticks",
+        "3000",
+    ])
+    .args(["--force", "--record"])
+    .arg(&r);
+    let out = output_within(&mut c, LIMIT);
+    assert_eq!(kind(&r), "fifo", "{}", stderr(&out));
+    early.join().unwrap();
+    assert_eq!(out.status.code(), Some(1), "{}", stderr(&out));
+    assert!(stderr(&out).contains("r.mcap"), "{}", stderr(&out));
+}
+
+#[test]
+fn force_writes_into_a_character_device_and_leaves_it_one() {
+    for case in cases() {
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join(case.name);
+        // A null device (1, 3) of the test's own.
+        if !mknod(&p, libc::S_IFCHR, 1, 3) {
+            eprintln!("SKIPPED: mknod needs CAP_MKNOD (root); device cases not run");
+            return;
+        }
+        let out = output_within(&mut command(&case, &p), LIMIT);
+        assert_eq!(kind(&p), "char", "{}: {}", case.what, stderr(&out));
+        assert_eq!(
+            out.status.code(),
+            Some(0),
+            "{}: {}",
+            case.what,
+            stderr(&out)
+        );
+        only(dir.path(), &p, case.what);
+        // A full device (1, 7): the write fails, exit 1, and the node stays.
+        let full = dir.path().join("full").join(case.name);
+        std::fs::create_dir(full.parent().unwrap()).unwrap();
+        assert!(mknod(&full, libc::S_IFCHR, 1, 7));
+        let out = output_within(&mut command(&case, &full), LIMIT);
+        assert_eq!(kind(&full), "char", "{}: {}", case.what, stderr(&out));
+        assert_eq!(
+            out.status.code(),
+            Some(1),
+            "{}: {}",
+            case.what,
+            stderr(&out)
+        );
+    }
+}
+
+/// `case` onto the node at `p`, which it must refuse naming it and `kind_name`, before any
+/// work, the node left as it was.
+fn refused(case: &Case, p: &Path, kind_name: &str, node: &str) {
+    let out = output_within(&mut command(case, p), LIMIT);
+    let err = stderr(&out);
+    assert_eq!(kind(p), node, "{}: {err}", case.what);
+    assert_eq!(out.status.code(), Some(2), "{}: {err}", case.what);
+    // A figure's own check names a folder "a folder".
+    let named = err.contains(kind_name) || (kind_name == "a directory" && err.contains("a folder"));
+    assert!(
+        err.contains(&p.display().to_string()) && named,
+        "{}: {err}",
+        case.what
+    );
+}
+
+#[test]
+fn a_socket_is_refused_with_or_without_force() {
+    for case in cases() {
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join(case.name);
+        let _listener = std::os::unix::net::UnixListener::bind(&p).unwrap();
+        refused(&case, &p, "a socket", "socket");
+        let mut plain = Case {
+            what: case.what,
+            name: case.name,
+            args: case.args.clone(),
+        };
+        plain.args.retain(|a| a != "--force");
+        refused(&plain, &p, "a socket", "socket");
+        only(dir.path(), &p, case.what);
+    }
+}
+
+#[test]
+fn a_block_device_is_refused() {
+    for case in cases() {
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join(case.name);
+        // A loop device node (7, 250) of the test's own: never opened.
+        if !mknod(&p, libc::S_IFBLK, 7, 250) {
+            eprintln!("SKIPPED: mknod needs CAP_MKNOD (root); device cases not run");
+            return;
+        }
+        refused(&case, &p, "a block device", "block");
+        only(dir.path(), &p, case.what);
+    }
+}
+
+#[test]
+fn a_folder_is_refused_also_in_a_folder_of_outputs() {
+    for case in cases() {
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join(case.name);
+        std::fs::create_dir(&p).unwrap();
+        refused(&case, &p, "a directory", "dir");
+    }
+    // A reproduction whose REPORT.md is a folder is refused before any work, --force or not,
+    // instead of failing at the end with the figures moved in.
+    let dir = tempfile::tempdir().unwrap();
+    let report = dir.path().join("REPORT.md");
+    std::fs::create_dir(&report).unwrap();
+    let mut c = bin();
+    c.args(["reproduce", "--quick", "--force", "--out"])
+        .arg(dir.path());
+    let out = output_within(&mut c, Duration::from_secs(10));
+    let err = stderr(&out);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("REPORT.md") && err.contains("a directory"),
+        "{err}"
+    );
+    only(dir.path(), &report, "reproduce");
+}
