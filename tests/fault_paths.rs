@@ -1,7 +1,8 @@
-//! Output paths that are not regular files, against the binary: `--force` replaces only a
-//! regular file. A character device or a FIFO is written into (its node stays), a folder, a
-//! socket or a block device is refused with exit 2 naming it and its kind. Every node is made
-//! by the test in its own temporary folder, never a system one.
+//! Output paths that must not be replaced, against the binary. `--force` replaces only a
+//! regular file: a character device or a FIFO is written into (its node stays), a folder, a
+//! socket or a block device is refused with exit 2 naming it and its kind; every node is made
+//! by the test in its own temporary folder, never a system one. The brain an interrupted run
+//! saves beside `--save-brain` never lands on an existing file, the run's input above all.
 
 use std::ffi::CString;
 use std::os::unix::ffi::OsStrExt;
@@ -11,7 +12,7 @@ use std::process::{Command, Output};
 use std::time::Duration;
 
 mod common;
-use common::{arena, bin, partials, run_bounded, short_spark_protocol, stderr};
+use common::{arena, bin, partials, run_bounded, short_spark_protocol, signal, spawn, stderr};
 
 fn c_path(p: &Path) -> CString {
     CString::new(p.as_os_str().as_bytes()).unwrap()
@@ -360,4 +361,94 @@ fn a_folder_is_refused_also_in_a_folder_of_outputs() {
         "{err}"
     );
     only(dir.path(), &report, "reproduce");
+}
+
+#[test]
+fn an_interrupted_save_never_overwrites_the_brain_it_loaded() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    // A brain to start from, named as an earlier interruption would have named it.
+    let input = d.join("x.interrupted.ron");
+    let mut c = bin();
+    c.args([
+        "run",
+        "--arena",
+        &arena("spark-testing.ron"),
+        "--controller",
+        "spark",
+    ])
+    .args(["--ticks", "300", "--save-brain"])
+    .arg(&input);
+    let made = c.output().unwrap();
+    assert!(made.status.success(), "{}", stderr(&made));
+    let brain = std::fs::read(&input).unwrap();
+    // The next name is taken too (another file of the user's).
+    let other = d.join("x.interrupted-2.ron");
+    let fresh = d.join("x.interrupted-3.ron");
+    for (what, mut cmd) in [
+        ("run", {
+            let mut c = bin();
+            c.args([
+                "run",
+                "--arena",
+                &arena("spark-testing.ron"),
+                "--controller",
+                "spark",
+            ])
+            .args(["--ticks", "50000000"]);
+            c
+        }),
+        ("experiment spark", {
+            let mut c = bin();
+            // Learning until the safety cap of actions, several seconds: the signal comes
+            // while it learns.
+            c.args([
+                "experiment",
+                "spark",
+                "--seed",
+                "1",
+                "--max-targets",
+                "1000000",
+            ]);
+            c
+        }),
+    ] {
+        std::fs::write(&other, "another file").unwrap();
+        let _ = std::fs::remove_file(&fresh);
+        cmd.arg("--load-brain")
+            .arg(&input)
+            .arg("--save-brain")
+            .arg(d.join("x.ron"))
+            .arg("--force");
+        let child = spawn(&mut cmd);
+        std::thread::sleep(Duration::from_millis(1500));
+        signal(&child, libc::SIGINT);
+        let out = child.wait_with_output().unwrap();
+        let err = stderr(&out);
+        assert_eq!(out.status.code(), Some(130), "{what}: {err}");
+        assert!(
+            std::fs::read(&input).unwrap() == brain,
+            "{what}: the interrupted save replaced the brain it loaded"
+        );
+        assert_eq!(std::fs::read_to_string(&other).unwrap(), "another file");
+        assert!(!d.join("x.ron").exists(), "{what}");
+        assert!(
+            err.contains(&fresh.display().to_string()),
+            "{what}: stderr does not name {}: {err}",
+            fresh.display()
+        );
+        // What was learned so far is a brain that loads.
+        let mut load = bin();
+        load.args([
+            "run",
+            "--arena",
+            &arena("spark-testing.ron"),
+            "--controller",
+            "spark",
+        ])
+        .args(["--ticks", "10", "--load-brain"])
+        .arg(&fresh);
+        let load = load.output().unwrap();
+        assert!(load.status.success(), "{what}: {}", stderr(&load));
+    }
 }

@@ -170,21 +170,28 @@ pub(crate) fn write_figure(
 }
 
 /// Save a learned brain to `path` (`save(path, force)`). After an interruption it goes beside
-/// it instead, as `NAME.interrupted.EXT` ([`crate::output::interrupted_name`]): a complete
-/// brain is never replaced by a part-trained one. Says which on stderr.
+/// it instead, as `NAME.interrupted.EXT` or, when that exists (an input of this run, an
+/// earlier interruption's brain), the first free `NAME.interrupted-N.EXT`
+/// ([`crate::output::save_interrupted`]): a complete brain, and an input, is never replaced by
+/// a part-trained one. Says which on stderr.
 pub(crate) fn save_brain(
     path: &std::path::Path,
     force: bool,
     interrupted: bool,
-    save: impl FnOnce(&std::path::Path, bool) -> Result<()>,
+    mut save: impl FnMut(&std::path::Path, bool) -> Result<()>,
 ) -> Result<()> {
     if !interrupted {
         return save(path, force);
     }
-    let beside = crate::output::interrupted_name(path);
-    save(&beside, force)?;
+    let beside = crate::output::save_interrupted(path, save)?;
+    let first = crate::output::interrupted_name(path);
+    let taken = if beside == first {
+        String::new()
+    } else {
+        format!(" ({} exists)", first.display())
+    };
     eprintln!(
-        "spark-rover: interrupted: the brain learned so far is saved as {}; {} is not written",
+        "spark-rover: interrupted: the brain learned so far is saved as {}{taken}; {} is not written",
         beside.display(),
         path.display()
     );

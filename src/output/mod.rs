@@ -347,15 +347,61 @@ pub fn write_atomic(path: &Path, force: bool, bytes: &[u8]) -> Result<()> {
 
 /// Where the result of an interrupted run goes instead of `path` (`b.ron` →
 /// `b.interrupted.ron`): beside it, under a name that says so, so that an interrupted run
-/// never replaces a complete output.
+/// never replaces a complete output. The first of [`interrupted_names`].
 pub fn interrupted_name(path: &Path) -> PathBuf {
+    interrupted_name_numbered(path, 1)
+}
+
+/// `b.interrupted.ron` for `n` = 1, `b.interrupted-N.ron` after.
+fn interrupted_name_numbered(path: &Path, n: u32) -> PathBuf {
+    let mark = match n {
+        1 => "interrupted".to_string(),
+        n => format!("interrupted-{n}"),
+    };
     let stem = path.file_stem().map(|s| s.to_string_lossy().into_owned());
     let name = match (stem, path.extension()) {
-        (Some(stem), Some(ext)) => format!("{stem}.interrupted.{}", ext.to_string_lossy()),
-        (Some(stem), None) => format!("{stem}.interrupted"),
-        _ => "interrupted".to_string(),
+        (Some(stem), Some(ext)) => format!("{stem}.{mark}.{}", ext.to_string_lossy()),
+        (Some(stem), None) => format!("{stem}.{mark}"),
+        _ => mark,
     };
     path.with_file_name(name)
+}
+
+/// The names the result of an interrupted run may take beside `path`, in the order they are
+/// tried: `b.interrupted.ron`, `b.interrupted-2.ron`, `b.interrupted-3.ron`, …
+pub fn interrupted_names(path: &Path) -> impl Iterator<Item = PathBuf> + '_ {
+    (1..=MAX_INTERRUPTED_NAMES).map(move |n| interrupted_name_numbered(path, n))
+}
+
+/// How many interrupted names [`save_interrupted`] tries before it gives up.
+const MAX_INTERRUPTED_NAMES: u32 = 1000;
+
+/// Save the result of an interrupted run beside `path` under the first of
+/// [`interrupted_names`] at which nothing exists, by `save(name, false)`: never onto an
+/// existing file, so never onto an input of the run (`run --load-brain b.interrupted.ron
+/// --save-brain b.ron`: every input exists, and a free name is none of them) nor onto the
+/// result of an earlier interruption. A name that appears meanwhile (another run's) is kept
+/// and the next one tried. Returns the name written.
+pub fn save_interrupted(
+    path: &Path,
+    mut save: impl FnMut(&Path, bool) -> Result<()>,
+) -> Result<PathBuf> {
+    for name in interrupted_names(path) {
+        if std::fs::symlink_metadata(&name).is_ok() {
+            continue;
+        }
+        match save(&name, false) {
+            Err(Error::AlreadyExists { .. }) => continue,
+            done => return done.map(|()| name),
+        }
+    }
+    Err(unwritable(
+        path,
+        format!(
+            "the interrupted result has no free name: {} exists",
+            interrupted_name_numbered(path, MAX_INTERRUPTED_NAMES).display()
+        ),
+    ))
 }
 
 /// Create the output folder `dir` if missing and prove it writable, before any work starts.
@@ -408,6 +454,34 @@ mod tests {
         assert!(partials(dir.path()).is_empty());
         let f = temp_file_keeping_extension(&dir.path().join("f.png")).unwrap();
         assert!(f.path().to_string_lossy().ends_with(".partial.png"));
+    }
+
+    #[test]
+    fn an_interrupted_result_takes_the_first_free_name() {
+        let dir = tempfile::tempdir().unwrap();
+        let b = dir.path().join("b.ron");
+        let names: Vec<PathBuf> = interrupted_names(&b).take(3).collect();
+        let want = [
+            "b.interrupted.ron",
+            "b.interrupted-2.ron",
+            "b.interrupted-3.ron",
+        ];
+        assert_eq!(names, want.map(|n| dir.path().join(n)));
+        // The first is the run's input, the second appears while it saves (another run's).
+        std::fs::write(&names[0], "the input").unwrap();
+        let saved = save_interrupted(&b, |p, force| {
+            assert!(!force);
+            if p == names[1] {
+                std::fs::write(p, "another run's").unwrap();
+            }
+            write_atomic(p, force, b"learned")
+        })
+        .unwrap();
+        assert_eq!(saved, names[2]);
+        assert_eq!(std::fs::read(&names[0]).unwrap(), b"the input");
+        assert_eq!(std::fs::read(&names[1]).unwrap(), b"another run's");
+        assert_eq!(std::fs::read(&names[2]).unwrap(), b"learned");
+        assert!(!b.exists());
     }
 
     #[test]
