@@ -452,3 +452,53 @@ fn an_interrupted_save_never_overwrites_the_brain_it_loaded() {
         assert!(load.status.success(), "{what}: {}", stderr(&load));
     }
 }
+
+/// The staging folders in `dir` (`.spark-rover-staging.*`).
+fn staging_folders(dir: &Path) -> Vec<PathBuf> {
+    let mut found: Vec<PathBuf> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| {
+            let name = p.file_name().unwrap().to_string_lossy().into_owned();
+            name.starts_with(".spark-rover-staging.")
+        })
+        .collect();
+    found.sort();
+    found
+}
+
+#[test]
+fn a_killed_reproductions_staging_folder_is_removed_by_the_next_and_a_live_one_kept() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("R");
+    let reproduce = || {
+        let mut c = bin();
+        c.args(["reproduce", "--quick", "--out"]).arg(&out);
+        c
+    };
+    // SIGKILL once Table 7.2's section starts: the first sections' figures are in the staging
+    // folder, which nothing deletes now.
+    let o = common::signal_at_line(spawn(&mut reproduce()), "Table 7.2", libc::SIGKILL);
+    assert_eq!(o.status.code(), None, "{}", stderr(&o));
+    let stale = staging_folders(&out);
+    assert_eq!(stale.len(), 1, "{stale:?}");
+    assert!(std::fs::read_dir(&stale[0]).unwrap().next().is_some());
+    // A staging folder a live run holds (this test, by its lock) is not removed.
+    let live = out.join(".spark-rover-staging.Live00.partial");
+    std::fs::create_dir(&live).unwrap();
+    let held = std::fs::File::open(&live).unwrap();
+    use std::os::unix::io::AsRawFd;
+    // SAFETY: flock(2) on a descriptor this test owns.
+    assert_eq!(unsafe { libc::flock(held.as_raw_fd(), libc::LOCK_EX) }, 0);
+    let o = output_within(&mut reproduce(), LIMIT);
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(0), "{err}");
+    assert!(!stale[0].exists(), "the killed run's staging folder stayed");
+    assert!(
+        err.contains(&stale[0].display().to_string()) && err.contains("removed"),
+        "stderr does not say it: {err}"
+    );
+    assert!(!err.contains("Live00"), "{err}");
+    assert_eq!(staging_folders(&out), vec![live.clone()]);
+    assert!(out.join("REPORT.md").exists());
+}
