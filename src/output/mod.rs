@@ -1,9 +1,11 @@
 //! The one output policy of every file spark-rover writes (recordings, traces, brains, shard
-//! files, figures, reports), issue 14:
+//! files, figures, reports):
 //!
 //! 1. **Checked before any work starts** ([`Outputs::check`]): the folder exists and is
-//!    writable, the path is not a folder, an existing file is kept unless `--force`, and no
-//!    output path equals an input path or another output path (compared canonicalised).
+//!    writable, an existing file is kept unless `--force`, and no output path equals an input
+//!    path or another output path (compared canonicalised). `--force` replaces only a regular
+//!    file; a character device or a FIFO is written into, any other kind (a folder, a socket,
+//!    a block device) refused ([`kind`]).
 //! 2. **Written under a unique temporary name in the target folder**
 //!    (`.NAME.XXXXXX.partial`, [`temp_file`]) and renamed onto the final name only when
 //!    complete ([`persist`]): two concurrent runs never share a temporary file, and a run that
@@ -17,13 +19,18 @@ use std::path::{Path, PathBuf};
 
 use crate::error::{Error, Result};
 
+mod kind;
+mod staged;
+pub use staged::Staged;
+
 /// The policy in one paragraph, for the `--help` texts (`concat!`-able).
 macro_rules! policy_help {
     () => {
         "Outputs: each is checked before any work starts (folder writable, not an input, an
 existing file kept unless --force), written under a unique temporary name
 .NAME.XXXXXX.partial beside it and renamed when complete: a failed or killed run leaves the
-old file intact. SIGINT / SIGTERM stop at the next tick with the files closed, marked
+old file intact. --force replaces only a regular file: a character device or FIFO
+(/dev/null, a named pipe) is written into, a folder, socket or block device refused. SIGINT / SIGTERM stop at the next tick with the files closed, marked
 interrupted; exit 130 / 143."
     };
 }
@@ -89,14 +96,20 @@ pub fn canonical(path: &Path) -> PathBuf {
     }
 }
 
-/// Check one output file before any work: its folder exists and is writable, it is not a
-/// folder, and it does not exist unless `force`.
+/// Check one output file before any work: its folder exists and is writable, it does not
+/// exist unless `force`, and what exists is a regular file (replaced), a character device or a
+/// FIFO (written into, so it must be writable); anything else is refused.
 pub fn check_file(path: &Path, force: bool) -> Result<()> {
     if path.file_name().is_none() {
         return Err(unwritable(path, "no file name"));
     }
-    if path.is_dir() {
-        return Err(unwritable(path, "is a directory"));
+    let now = kind::existing(path);
+    match now {
+        kind::Existing::Refused(k) => return Err(kind::refused(path, k)),
+        kind::Existing::Stream(k) if force && !kind::writable(path) => {
+            return Err(unwritable(path, format!("{k} this user may not write")));
+        }
+        _ => {}
     }
     let dir = parent_of(path);
     if !dir.is_dir() {
@@ -105,15 +118,15 @@ pub fn check_file(path: &Path, force: bool) -> Result<()> {
             format!("folder {} does not exist", dir.display()),
         ));
     }
-    if path.exists() && !force {
+    if now.exists() && !force {
         return Err(Error::AlreadyExists {
             path: path.to_path_buf(),
         });
     }
-    // Prove the folder writable without touching the file itself.
+    // Prove the folder of the temporary file writable without touching the file itself.
     tempfile::Builder::new()
         .prefix(".spark-rover-probe.")
-        .tempfile_in(&dir)
+        .tempfile_in(kind::temp_folder(path))
         .map_err(|e| unwritable_io(path, e))?;
     Ok(())
 }
@@ -190,23 +203,29 @@ impl Outputs {
     }
 }
 
-/// Check an output folder before any work: unless `force`, no file in `dir` whose name
-/// `ours` claims (a file this command would write) may exist already.
+/// Check an output folder before any work: no entry of `dir` whose name `ours` claims (a
+/// file this command would write) may exist already unless `force`, nor be of a kind an output
+/// never replaces (a folder, a socket, a block device) even with `force`.
 pub fn check_dir(dir: &Path, force: bool, ours: impl Fn(&str) -> bool) -> Result<()> {
-    if force || !dir.is_dir() {
+    if !dir.is_dir() {
         return Ok(());
     }
     let entries = std::fs::read_dir(dir).map_err(|e| unwritable(dir, e))?;
-    let mut existing: Vec<PathBuf> = entries
+    let mut claimed: Vec<PathBuf> = entries
         .filter_map(|e| e.ok())
         .filter(|e| ours(&e.file_name().to_string_lossy()))
         .map(|e| e.path())
         .collect();
-    existing.sort();
-    match existing.into_iter().next() {
-        Some(path) => Err(Error::AlreadyExists { path }),
-        None => Ok(()),
+    claimed.sort();
+    for path in claimed {
+        match kind::existing(&path) {
+            kind::Existing::Refused(k) => return Err(kind::refused(&path, k)),
+            kind::Existing::Missing => {}
+            _ if !force => return Err(Error::AlreadyExists { path }),
+            _ => {}
+        }
     }
+    Ok(())
 }
 
 fn partial_prefix(path: &Path) -> Result<OsString> {
@@ -242,7 +261,7 @@ fn temp_file_with_suffix(path: &Path, suffix: &str) -> Result<tempfile::NamedTem
     #[cfg(unix)]
     builder.permissions(output_permissions());
     builder
-        .tempfile_in(parent_of(path))
+        .tempfile_in(kind::temp_folder(path))
         .map_err(|e| unwritable_io(path, e))
 }
 
@@ -278,8 +297,20 @@ pub fn partials_of(path: &Path) -> Vec<PathBuf> {
 
 /// Rename the complete temporary file `tmp` onto `path`. Without `force` an existing file
 /// (for example one another run wrote meanwhile) is never replaced: the result is
-/// [`Error::AlreadyExists`] and `tmp` is deleted.
+/// [`Error::AlreadyExists`] and `tmp` is deleted. With `force`, a character device or a FIFO
+/// at `path` is written into instead (its node stays), and any other kind but a regular file
+/// is refused ([`kind`]); `tmp` is deleted then too.
 pub fn persist(tmp: tempfile::TempPath, path: &Path, force: bool) -> Result<()> {
+    match kind::existing(path) {
+        kind::Existing::Refused(k) => return Err(kind::refused(path, k)),
+        kind::Existing::Stream(_) if force => return kind::write_into(&tmp, path),
+        kind::Existing::Stream(_) => {
+            return Err(Error::AlreadyExists {
+                path: path.to_path_buf(),
+            })
+        }
+        kind::Existing::Regular | kind::Existing::Missing => {}
+    }
     let done = if force {
         tmp.persist(path)
     } else {
@@ -316,92 +347,61 @@ pub fn write_atomic(path: &Path, force: bool, bytes: &[u8]) -> Result<()> {
 
 /// Where the result of an interrupted run goes instead of `path` (`b.ron` →
 /// `b.interrupted.ron`): beside it, under a name that says so, so that an interrupted run
-/// never replaces a complete output.
+/// never replaces a complete output. The first of [`interrupted_names`].
 pub fn interrupted_name(path: &Path) -> PathBuf {
+    interrupted_name_numbered(path, 1)
+}
+
+/// `b.interrupted.ron` for `n` = 1, `b.interrupted-N.ron` after.
+fn interrupted_name_numbered(path: &Path, n: u32) -> PathBuf {
+    let mark = match n {
+        1 => "interrupted".to_string(),
+        n => format!("interrupted-{n}"),
+    };
     let stem = path.file_stem().map(|s| s.to_string_lossy().into_owned());
     let name = match (stem, path.extension()) {
-        (Some(stem), Some(ext)) => format!("{stem}.interrupted.{}", ext.to_string_lossy()),
-        (Some(stem), None) => format!("{stem}.interrupted"),
-        _ => "interrupted".to_string(),
+        (Some(stem), Some(ext)) => format!("{stem}.{mark}.{}", ext.to_string_lossy()),
+        (Some(stem), None) => format!("{stem}.{mark}"),
+        _ => mark,
     };
     path.with_file_name(name)
 }
 
-/// A set of output files written as one unit (a reproduction, an experiment's figures): drawn
-/// into a private staging folder inside the target folder (`.spark-rover-staging.XXXXXX.partial`),
-/// then moved onto their final names only by [`Staged::commit`], once all of them are complete.
-/// A failed or interrupted run drops it, which deletes the staging folder: the files of an
-/// earlier run are left as they were.
-#[derive(Debug)]
-pub struct Staged {
-    dir: tempfile::TempDir,
-    target: PathBuf,
-    force: bool,
+/// The names the result of an interrupted run may take beside `path`, in the order they are
+/// tried: `b.interrupted.ron`, `b.interrupted-2.ron`, `b.interrupted-3.ron`, …
+pub fn interrupted_names(path: &Path) -> impl Iterator<Item = PathBuf> + '_ {
+    (1..=MAX_INTERRUPTED_NAMES).map(move |n| interrupted_name_numbered(path, n))
 }
 
-impl Staged {
-    /// Stage files for the folder `target` (created if missing); `force` lets the commit
-    /// replace existing files.
-    pub fn new(target: &Path, force: bool) -> Result<Self> {
-        std::fs::create_dir_all(target).map_err(|e| unwritable_io(target, e))?;
-        let dir = tempfile::Builder::new()
-            .prefix(".spark-rover-staging.")
-            .suffix(".partial")
-            .tempdir_in(target)
-            .map_err(|e| unwritable_io(target, e))?;
-        Ok(Self {
-            dir,
-            target: target.to_path_buf(),
-            force,
-        })
-    }
+/// How many interrupted names [`save_interrupted`] tries before it gives up.
+const MAX_INTERRUPTED_NAMES: u32 = 1000;
 
-    /// The staging folder: write the files here, under their final names.
-    pub fn path(&self) -> &Path {
-        self.dir.path()
-    }
-
-    /// The final folder.
-    pub fn target(&self) -> &Path {
-        &self.target
-    }
-
-    /// Move every staged file onto its final name in the target folder, the files named in
-    /// `last` after the others (a report after its figures). Without `force`, if any final
-    /// name exists (another run's file), nothing is moved and the result is
-    /// [`Error::AlreadyExists`]. Returns the final paths.
-    pub fn commit(self, last: &[&str]) -> Result<Vec<PathBuf>> {
-        let read = std::fs::read_dir(self.dir.path()).map_err(|e| write_failed(&self.target, e))?;
-        let mut names: Vec<OsString> = Vec::new();
-        for entry in read {
-            let entry = entry.map_err(|e| write_failed(&self.target, e))?;
-            if entry.file_type().is_ok_and(|t| t.is_file()) {
-                names.push(entry.file_name());
-            }
+/// Save the result of an interrupted run beside `path` under the first of
+/// [`interrupted_names`] at which nothing exists, by `save(name, false)`: never onto an
+/// existing file, so never onto an input of the run (`run --load-brain b.interrupted.ron
+/// --save-brain b.ron`: every input exists, and a free name is none of them) nor onto the
+/// result of an earlier interruption. A name that appears meanwhile (another run's) is kept
+/// and the next one tried. Returns the name written.
+pub fn save_interrupted(
+    path: &Path,
+    mut save: impl FnMut(&Path, bool) -> Result<()>,
+) -> Result<PathBuf> {
+    for name in interrupted_names(path) {
+        if std::fs::symlink_metadata(&name).is_ok() {
+            continue;
         }
-        names.sort_by_key(|n| {
-            let rank = last
-                .iter()
-                .position(|l| n.as_os_str() == std::ffi::OsStr::new(l));
-            (rank.map_or(0, |r| r + 1), n.clone())
-        });
-        if !self.force {
-            if let Some(n) = names.iter().find(|n| self.target.join(n).exists()) {
-                return Err(Error::AlreadyExists {
-                    path: self.target.join(n),
-                });
-            }
+        match save(&name, false) {
+            Err(Error::AlreadyExists { .. }) => continue,
+            done => return done.map(|()| name),
         }
-        let mut done = Vec::new();
-        for n in names {
-            let from = tempfile::TempPath::try_from_path(self.dir.path().join(&n))
-                .map_err(|e| write_failed(&self.target, e))?;
-            let to = self.target.join(&n);
-            persist(from, &to, self.force)?;
-            done.push(to);
-        }
-        Ok(done)
     }
+    Err(unwritable(
+        path,
+        format!(
+            "the interrupted result has no free name: {} exists",
+            interrupted_name_numbered(path, MAX_INTERRUPTED_NAMES).display()
+        ),
+    ))
 }
 
 /// Create the output folder `dir` if missing and prove it writable, before any work starts.
@@ -454,6 +454,34 @@ mod tests {
         assert!(partials(dir.path()).is_empty());
         let f = temp_file_keeping_extension(&dir.path().join("f.png")).unwrap();
         assert!(f.path().to_string_lossy().ends_with(".partial.png"));
+    }
+
+    #[test]
+    fn an_interrupted_result_takes_the_first_free_name() {
+        let dir = tempfile::tempdir().unwrap();
+        let b = dir.path().join("b.ron");
+        let names: Vec<PathBuf> = interrupted_names(&b).take(3).collect();
+        let want = [
+            "b.interrupted.ron",
+            "b.interrupted-2.ron",
+            "b.interrupted-3.ron",
+        ];
+        assert_eq!(names, want.map(|n| dir.path().join(n)));
+        // The first is the run's input, the second appears while it saves (another run's).
+        std::fs::write(&names[0], "the input").unwrap();
+        let saved = save_interrupted(&b, |p, force| {
+            assert!(!force);
+            if p == names[1] {
+                std::fs::write(p, "another run's").unwrap();
+            }
+            write_atomic(p, force, b"learned")
+        })
+        .unwrap();
+        assert_eq!(saved, names[2]);
+        assert_eq!(std::fs::read(&names[0]).unwrap(), b"the input");
+        assert_eq!(std::fs::read(&names[1]).unwrap(), b"another run's");
+        assert_eq!(std::fs::read(&names[2]).unwrap(), b"learned");
+        assert!(!b.exists());
     }
 
     #[test]
