@@ -2,9 +2,27 @@
 //!
 //! [`Error::exit_code`] tells `main` how to exit: 2 for bad input (parameters, files, arenas,
 //! an output path that cannot be written), 1 for a failure while working (an I/O error, a full
-//! disk, a regression found); [`EXIT_CODES_HELP`] is that table for `--help`.
+//! disk, a regression found); the codes are the constants in [`exit`], and
+//! [`EXIT_CODES_HELP`] is their table for `--help`.
 
 use std::path::PathBuf;
+
+/// The process exit codes, as plain numbers: what `main` ends with and [`EXIT_CODES_HELP`]
+/// lists.
+pub mod exit {
+    /// The work is done.
+    pub const SUCCESS: i32 = 0;
+    /// A failure while working (an I/O error, a full disk, a regression found).
+    pub const FAILURE: i32 = 1;
+    /// Bad input (a parameter, a file, an arena, an output path that cannot be written).
+    pub const BAD_INPUT: i32 = 2;
+    /// A command stopped by a signal ends with this plus the signal's number.
+    pub const SIGNAL_BASE: i32 = 128;
+    /// Stopped by SIGINT (Ctrl-C): 128 + 2.
+    pub const SIGINT: i32 = SIGNAL_BASE + 2;
+    /// Stopped by SIGTERM: 128 + 15.
+    pub const SIGTERM: i32 = SIGNAL_BASE + 15;
+}
 
 /// A failure of any spark-rover operation.
 #[derive(Debug, thiserror::Error)]
@@ -49,9 +67,13 @@ pub enum Error {
     /// Drawing a figure failed after its path was checked.
     #[error("plotting failed: {0}")]
     Plot(String),
-    /// SIGINT or SIGTERM stopped the work ([`crate::interrupt`]); `main` exits 130 or 143.
+    /// SIGINT or SIGTERM stopped the work; `main` exits 130 or 143, after the signal that
+    /// arrived (this error's own code is SIGINT's).
     #[error("interrupted: {0}")]
     Interrupted(String),
+    /// The SIGINT / SIGTERM handlers could not be installed (before any work).
+    #[error("cannot install the SIGINT/SIGTERM handlers: {0}")]
+    SignalHandlers(String),
     /// A regression suite (or its golden file) that cannot be read, does not parse or makes
     /// no sense: the file, the field (`controllers[1].brain`) and why.
     #[error("{file}: {field}: {reason}")]
@@ -69,7 +91,9 @@ pub enum Error {
 }
 
 impl Error {
-    /// The process exit code for this error: 2 for bad input, 1 for a failure while working.
+    /// The process exit code for this error: [`exit::BAD_INPUT`] for bad input,
+    /// [`exit::FAILURE`] for a failure while working, [`exit::SIGINT`] for an interruption
+    /// (`main` takes the code of the signal that arrived first, 143 for SIGTERM).
     pub fn exit_code(&self) -> i32 {
         match self {
             Error::InvalidParam(_)
@@ -79,14 +103,15 @@ impl Error {
             | Error::Unreadable { .. }
             | Error::LiveAddress { .. }
             | Error::Arena(_)
-            | Error::Suite { .. } => 2,
+            | Error::Suite { .. } => exit::BAD_INPUT,
             Error::Plot(_)
             | Error::Record(_)
             | Error::Regression(_)
             | Error::Io(_)
             | Error::WriteFailed { .. }
-            | Error::Stdout(_) => 1,
-            Error::Interrupted(_) => crate::interrupt::exit_code().unwrap_or(130),
+            | Error::Stdout(_)
+            | Error::SignalHandlers(_) => exit::FAILURE,
+            Error::Interrupted(_) => exit::SIGINT,
         }
     }
 }

@@ -1,5 +1,5 @@
-//! SIGINT (Ctrl-C) and SIGTERM (what Slurm and Kubernetes send) for every long command (issue
-//! 14): the first signal sets a flag that the tick loops (episodes, experiments) poll with
+//! SIGINT (Ctrl-C) and SIGTERM (what Slurm and Kubernetes send) for every long command: the
+//! first signal sets a flag that the tick loops (episodes, experiments) poll with
 //! [`interrupted`], so the current episode or experiment stops at its next tick and every open
 //! file is closed valid and marked interrupted; the command then exits 130 (SIGINT) or 143
 //! (SIGTERM), see [`exit_code`]. A second signal exits at once with that code, which leaves at
@@ -10,7 +10,7 @@
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::{Arc, OnceLock};
 
-use crate::error::{Error, Result};
+use crate::error::{exit, Error, Result};
 
 struct Flags {
     interrupted: Arc<AtomicBool>,
@@ -36,7 +36,7 @@ fn register() -> std::io::Result<()> {
     for sig in [SIGINT, SIGTERM] {
         // Registered first, so it sees the flag as it was before this signal: a second
         // signal exits at once with 128 + its number.
-        flag::register_conditional_shutdown(sig, 128 + sig, f.interrupted.clone())?;
+        flag::register_conditional_shutdown(sig, exit::SIGNAL_BASE + sig, f.interrupted.clone())?;
         flag::register_usize(sig, f.signal.clone(), sig as usize)?;
         flag::register(sig, f.interrupted.clone())?;
     }
@@ -45,12 +45,12 @@ fn register() -> std::io::Result<()> {
 
 /// Installs the SIGINT and SIGTERM handlers once per process; later calls do nothing.
 ///
-/// Fails with [`Error::Record`] if they could not be installed.
+/// Fails with [`Error::SignalHandlers`] if they could not be installed.
 pub fn install() -> Result<()> {
     INSTALLED
         .get_or_init(|| register().map_err(|e| e.to_string()))
         .clone()
-        .map_err(|e| Error::Record(format!("cannot install the SIGINT/SIGTERM handlers: {e}")))
+        .map_err(Error::SignalHandlers)
 }
 
 /// Whether SIGINT or SIGTERM arrived since the start (or the last [`reset`]). The first call
@@ -74,16 +74,16 @@ fn signal_name(sig: usize) -> &'static str {
     }
 }
 
-/// The exit code a command stopped by a signal ends with: 128 + the signal's number (130 for
-/// SIGINT, 143 for SIGTERM); `None` without a signal.
+/// The exit code a command stopped by a signal ends with: 128 + the signal's number
+/// ([`exit::SIGINT`], [`exit::SIGTERM`]); `None` without a signal.
 pub fn exit_code() -> Option<i32> {
     let f = flags();
     if !f.interrupted.load(Ordering::SeqCst) {
         return None;
     }
     match f.signal.load(Ordering::SeqCst) {
-        0 => Some(130),
-        sig => Some(128 + sig as i32),
+        0 => Some(exit::SIGINT),
+        sig => Some(exit::SIGNAL_BASE + sig as i32),
     }
 }
 

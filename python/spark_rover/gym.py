@@ -45,9 +45,16 @@ import numpy as np
 from gymnasium import spaces
 
 from ._native import SparkEnvCore
+from ._options import (
+    GENERATED_OPTIONS,
+    LEARNING_ARENA,
+    TESTING_ARENA,
+    check_arena,
+    check_known,
+    size,
+)
 
-LEARNING_ARENA = "arenas/spark-learning.ron"
-TESTING_ARENA = "arenas/spark-testing.ron"
+__all__ = ["LEARNING_ARENA", "TESTING_ARENA", "SparkEnv"]
 
 
 class SparkEnv(gym.Env):
@@ -85,16 +92,10 @@ class SparkEnv(gym.Env):
         super().reset(seed=seed)
         new_world = bool(options and options.get("new_world"))
         arena = options.get("arena") if options else None
+        check_arena(arena)
         if arena is not None:
-            if arena != "generated":
-                raise ValueError(f"options['arena'] = {arena!r} (known: 'generated')")
-            known = {"arena", "arena_seed", "size", "obstacles", "kind", "new_world"}
-            unknown = set(options) - known
-            if unknown:
-                raise ValueError(f"unknown reset options {sorted(unknown)} (known: {sorted(known)})")
-            from .vector import _size
-
-            width, height = _size(options.get("size", (300.0, 300.0)))
+            check_known(options, {"arena", "new_world"} | GENERATED_OPTIONS)
+            width, height = size(options)
             # A reset that fails leaves the generator as it was.
             state = self.np_random.bit_generator.state
             try:

@@ -49,6 +49,7 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
 from ._native import SparkVecCore
+from ._options import GENERATED_OPTIONS, LEARNING_ARENA, check_arena, check_known, size
 
 _MODES = {
     AutoresetMode.NEXT_STEP: "next_step",
@@ -71,15 +72,6 @@ def _seed(v: Any, i: int, what: str = "seed") -> int | None:
     if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or not 0 <= v < _SEED_LIMIT:
         raise ValueError(f"{what} for env {i} must be an int in [0, 2**64), not {v!r}")
     return int(v)
-
-
-def _size(v: Any) -> tuple[float, float]:
-    """``options["size"]`` as ``(width, height)`` in px (the generator checks the range)."""
-    try:
-        width, height = (float(x) for x in v)
-    except (TypeError, ValueError):
-        raise ValueError(f"options['size'] must be (width, height) in px, not {v!r}") from None
-    return width, height
 
 
 def _per_env(what: str, v: Any, n: int) -> list[int | None]:
@@ -120,8 +112,6 @@ class SparkVectorEnv(VectorEnv):
         autoreset_mode: AutoresetMode | str = AutoresetMode.NEXT_STEP,
         num_threads: int | None = None,
     ):
-        from .gym import LEARNING_ARENA
-
         num_envs = _positive_int("num_envs", num_envs)
         if num_threads is not None:
             num_threads = _positive_int("num_threads", num_threads)
@@ -172,15 +162,9 @@ class SparkVectorEnv(VectorEnv):
             super().reset(seed=int(seed))
         options = dict(options or {})
         arena = options.pop("arena", None)
-        if arena is not None and arena != "generated":
-            raise ValueError(f"options['arena'] = {arena!r} (known: 'generated')")
+        check_arena(arena)
         if arena is not None:
-            known = {"reset_mask", "new_world", "arena_seed", "size", "obstacles", "kind"}
-            unknown = set(options) - known
-            if unknown:
-                raise ValueError(
-                    f"unknown reset options {sorted(unknown)} (known: {sorted(known | {'arena'})})"
-                )
+            check_known(options, {"arena", "reset_mask", "new_world"} | GENERATED_OPTIONS)
         mask = options.pop("reset_mask", None)
         if mask is not None:
             if not isinstance(mask, np.ndarray) or mask.dtype != np.bool_ or mask.shape != (n,):
@@ -192,11 +176,11 @@ class SparkVectorEnv(VectorEnv):
             mask = [True] * n
         new_world = bool(options.get("new_world")) or arena is not None
         arena_seeds = _per_env("arena seed", options.get("arena_seed"), n) if arena is not None else None
-        size = _size(options.get("size", (300.0, 300.0))) if arena is not None else None
+        size_px = size(options) if arena is not None else None
         # A reset that fails leaves every env's generator as it was.
         saved = [(r, None if r is None else r.bit_generator.state) for r in self._rngs]
         try:
-            return self._reset_envs(seeds, mask, new_world, arena_seeds, options, size)
+            return self._reset_envs(seeds, mask, new_world, arena_seeds, options, size_px)
         except BaseException:
             for i, (r, state) in enumerate(saved):
                 if r is not None:
@@ -204,7 +188,7 @@ class SparkVectorEnv(VectorEnv):
                 self._rngs[i] = r
             raise
 
-    def _reset_envs(self, seeds, mask, new_world, arena_seeds, options, size):
+    def _reset_envs(self, seeds, mask, new_world, arena_seeds, options, size_px):
         n = self.num_envs
         started = self._core.started()
         fresh = [False] * n
@@ -235,7 +219,7 @@ class SparkVectorEnv(VectorEnv):
         if arena_seeds is not None:
             self._core.use_generated_arenas(
                 [s if s is not None else 0 for s in arena_seeds], mask,
-                size[0], size[1], options.get("obstacles"), options.get("kind", "spark"),
+                size_px[0], size_px[1], options.get("obstacles"), options.get("kind", "spark"),
             )
         obs = None
         if any(fresh):

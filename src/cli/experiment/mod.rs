@@ -10,9 +10,10 @@ use crate::experiment::sweep::{SeedRange, Shard, ShardOf};
 pub mod representation;
 pub mod robustness;
 pub mod spark;
+pub mod spark_args;
 
 pub use representation::RepresentationArgs;
-pub use spark::SparkArgs;
+pub use spark_args::SparkArgs;
 
 /// The experiments.
 #[derive(Debug, Subcommand)]
@@ -27,6 +28,8 @@ pub enum ExperimentCommand {
 pub fn run(cmd: ExperimentCommand) -> Result<()> {
     match cmd {
         ExperimentCommand::Representation(args) => representation::run(*args),
+        // The robustness table replaces Table 7.3 (the same arguments, another report).
+        ExperimentCommand::Spark(args) if args.noise_sweep => robustness::run(*args),
         ExperimentCommand::Spark(args) => spark::run(*args),
     }
 }

@@ -6,7 +6,7 @@ use crate::experiment::spark::robustness::{condition_name, run_sweep, Robustness
 use crate::experiment::spark::SparkArenas;
 use crate::sim::Arena;
 
-use super::spark::{protocol_params, SparkArgs};
+use super::spark_args::{protocol_params, SparkArgs};
 
 /// Seeds of the sweep without `--seed` or `--seeds`.
 pub const DEFAULT_SWEEP_SEEDS: u64 = 16;

@@ -1,0 +1,41 @@
+"""What the single env (``spark_rover.gym``) and the native vector env
+(``spark_rover.vector``) share: the arenas they start in and the reading of a reset's
+generated-arena options. Both import this module; it imports neither.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+LEARNING_ARENA = "arenas/spark-learning.ron"
+TESTING_ARENA = "arenas/spark-testing.ron"
+
+#: ``options["size"]`` without a size: the generator's default arena, px.
+GENERATED_SIZE = (300.0, 300.0)
+
+#: The reset options of a generated arena besides ``arena`` itself.
+GENERATED_OPTIONS = frozenset({"arena_seed", "size", "obstacles", "kind"})
+
+
+def check_arena(arena: Any) -> None:
+    """``options["arena"]``: only ``"generated"`` (or absent) is known."""
+    if arena is not None and arena != "generated":
+        raise ValueError(f"options['arena'] = {arena!r} (known: 'generated')")
+
+
+def check_known(options: dict[str, Any], known: set[str]) -> None:
+    """A generated-arena reset takes no option outside ``known`` (which includes ``arena``)."""
+    unknown = set(options) - known
+    if unknown:
+        raise ValueError(f"unknown reset options {sorted(unknown)} (known: {sorted(known)})")
+
+
+def size(options: dict[str, Any]) -> tuple[float, float]:
+    """``options["size"]`` (default :data:`GENERATED_SIZE`) as ``(width, height)`` in px (the
+    generator checks the range)."""
+    v = options.get("size", GENERATED_SIZE)
+    try:
+        width, height = (float(x) for x in v)
+    except (TypeError, ValueError):
+        raise ValueError(f"options['size'] must be (width, height) in px, not {v!r}") from None
+    return width, height
