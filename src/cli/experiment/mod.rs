@@ -7,11 +7,13 @@ use clap::{Args, Subcommand};
 use crate::error::{Error, Result};
 use crate::experiment::sweep::{SeedRange, Shard, ShardOf};
 
+pub mod finish;
 pub mod representation;
 pub mod robustness;
 pub mod spark;
 pub mod spark_args;
 
+pub use finish::Outcome;
 pub use representation::RepresentationArgs;
 pub use spark_args::SparkArgs;
 
@@ -77,25 +79,38 @@ impl SeedArgs {
         }
     }
 
-    /// With `--shard`: the part of the sweep it runs (every shard of it must run at least one
-    /// seed, or the sweep could never be merged complete).
-    pub fn part(&self, default_count: u64) -> Result<Option<ShardOf>> {
+    /// The seeds to run, resolved once: the sweep's ([`Self::sweep`]), then with `--shard` the
+    /// part of them it runs (every shard of the sweep must run at least one seed, or the sweep
+    /// could never be merged complete).
+    pub fn plan(&self, default_count: u64) -> Result<SeedPlan> {
         let sweep = self.sweep(default_count)?;
-        self.shard
+        let part = self
+            .shard
             .map(|shard| {
                 ShardOf::new(shard, sweep)
                     .map_err(|e| Error::InvalidParam(format!("--shard {shard} with {sweep}: {e}")))
             })
-            .transpose()
-    }
-
-    /// The seeds to run: the sweep's ([`Self::sweep`]), then this shard's part of them.
-    pub fn resolve(&self, default_count: u64) -> Result<Vec<u64>> {
-        Ok(match self.part(default_count)? {
-            Some(part) => part.seeds(),
-            None => self.sweep(default_count)?.seeds(),
+            .transpose()?;
+        Ok(SeedPlan {
+            seeds: match part {
+                Some(part) => part.seeds(),
+                None => sweep.seeds(),
+            },
+            part,
+            shard_out: self.shard_out.clone(),
         })
     }
+}
+
+/// The seeds an experiment runs, as [`SeedArgs::plan`] resolved them.
+#[derive(Debug, Clone)]
+pub struct SeedPlan {
+    /// The seeds to run, in order (this shard's, with `--shard`).
+    pub seeds: Vec<u64>,
+    /// With `--shard`: the part of the sweep they are.
+    pub part: Option<ShardOf>,
+    /// `--shard-out`: where their results go as JSON lines.
+    pub shard_out: Option<PathBuf>,
 }
 
 /// Where an experiment's episodes go besides the report (MCAP files, a live stream) and
@@ -119,80 +134,4 @@ pub struct OutputArgs {
     /// recordings in --record-dir).
     #[arg(long)]
     pub force: bool,
-}
-
-/// What an experiment's `execute` produced, before anything is printed.
-#[derive(Debug)]
-pub struct Outcome<R> {
-    /// The report (cut short when `interrupted`).
-    pub report: R,
-    /// Whether SIGINT or SIGTERM stopped the run (figures and shard lines were then not
-    /// written).
-    pub interrupted: bool,
-    /// With `--shard-out`: the line saying what was written.
-    pub shard_message: Option<String>,
-}
-
-impl<R: serde::Serialize> Outcome<R> {
-    /// Print it as the command does: a table, or with `json` the report as JSON (with
-    /// `"interrupted": true` when cut short); a shard run without `json` prints only its line.
-    pub fn print(&self, json: bool, table: fn(&R)) -> Result<()> {
-        if json {
-            outln!("{}", self.json_text()?);
-            return Ok(());
-        }
-        if let (false, Some(msg)) = (self.interrupted, &self.shard_message) {
-            outln!("{msg}");
-            return Ok(());
-        }
-        table(&self.report);
-        if self.interrupted {
-            outln!("INTERRUPTED (SIGINT or SIGTERM): the results above are cut short");
-        }
-        Ok(())
-    }
-
-    /// The report as the command's `--json` prints it (`"interrupted": true` added when cut
-    /// short, the field exists only then).
-    pub fn json_text(&self) -> Result<String> {
-        let io = |e: serde_json::Error| crate::Error::Io(std::io::Error::other(e));
-        if !self.interrupted {
-            return serde_json::to_string_pretty(&self.report).map_err(io);
-        }
-        // Flattened, not through serde_json::Value: a Value holds f32 settings as f64 and
-        // would print 0.1 as 0.10000000149011612.
-        #[derive(serde::Serialize)]
-        struct Interrupted<'a, R> {
-            #[serde(flatten)]
-            report: &'a R,
-            interrupted: bool,
-        }
-        serde_json::to_string_pretty(&Interrupted {
-            report: &self.report,
-            interrupted: true,
-        })
-        .map_err(io)
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    #[test]
-    fn the_interrupted_json_keeps_f32_settings_short() {
-        #[derive(serde::Serialize)]
-        struct Report {
-            sigma: f32,
-            n: u64,
-        }
-        let outcome = super::Outcome {
-            report: Report { sigma: 0.1, n: 3 },
-            interrupted: true,
-            shard_message: None,
-        };
-        let text = outcome.json_text().unwrap();
-        assert!(text.contains("\"sigma\": 0.1,"), "{text}");
-        assert!(text.contains("\"interrupted\": true"), "{text}");
-        let v: serde_json::Value = serde_json::from_str(&text).unwrap();
-        assert_eq!(v["n"], 3);
-    }
 }

@@ -7,13 +7,17 @@ use clap::Args;
 use crate::control::{RepresentationBrain, RepresentationParams, SearchStep};
 use crate::error::{Error, Result};
 use crate::experiment::chapter;
+use crate::experiment::recording::RecordPlan;
 use crate::experiment::repr_figures::ReprFigures;
 use crate::experiment::representation::{
     cycles_per_seed, run_seeds, ReprArenas, ReprExperimentParams, ReprReport,
 };
 use crate::experiment::shards;
+use crate::experiment::sweep::ShardOf;
 use crate::perception::{Consult, Follow, MatchMetric};
 use crate::plot;
+
+use super::finish::SharedPlan;
 
 /// Seeds run without `--seed` or `--seeds`.
 const DEFAULT_SEEDS: u64 = 8;
@@ -190,19 +194,108 @@ pub fn run(a: RepresentationArgs) -> Result<()> {
         outln!("{text}");
         return Ok(());
     }
-    let json = a.json;
-    execute(a)?.print(json, print_table)
+    let plan = ReprPlan::new(a)?;
+    execute_plan(&plan)?.print(plan.json, print_table)
 }
 
 /// Run the experiment: every output it writes (figures, brains, shard lines, recordings), and
 /// the report, not printed ([`super::Outcome::print`] prints it as `run` does,
-/// [`super::Outcome::to_json`] gives its `--json`). `--print-params` is `run`'s alone.
+/// [`super::Outcome::json_text`] gives its `--json`). `--print-params` is `run`'s alone.
 pub fn execute(a: RepresentationArgs) -> Result<super::Outcome<ReprReport>> {
-    let seeds = a.seeds.resolve(DEFAULT_SEEDS)?;
-    if a.basin_res < 2 {
-        return Err(Error::InvalidParam("--basin-res must be ≥ 2".into()));
+    execute_plan(&ReprPlan::new(a)?)
+}
+
+/// `experiment representation` as one typed plan, built and validated once from
+/// [`RepresentationArgs`] before anything is read or written; the run uses only the plan.
+#[derive(Debug, Clone)]
+pub struct ReprPlan {
+    /// The seeds, the recordings, the live stream and the figures folder.
+    pub shared: SharedPlan,
+    /// The protocol's and the controller's constants, validated.
+    pub params: ReprExperimentParams,
+    /// `--learning-arena`.
+    pub learning_arena: PathBuf,
+    /// `--unknown-arena`.
+    pub unknown_arena: PathBuf,
+    /// `--load-brain`.
+    pub load_brain: Option<PathBuf>,
+    /// `--save-brain`.
+    pub save_brain: Option<PathBuf>,
+    /// `--params`: the file the controller's constants came from.
+    pub params_file: Option<PathBuf>,
+    /// `--json`.
+    pub json: bool,
+}
+
+impl ReprPlan {
+    /// The plan of `a`: its seeds (by default 1..=8) and its constants, the defaults
+    /// ([`ReprExperimentParams::default`], the controller's from `--params`) with what the
+    /// flags give over them, validated.
+    pub fn new(a: RepresentationArgs) -> Result<Self> {
+        let seeds = a.seeds.plan(DEFAULT_SEEDS)?;
+        if a.basin_res < 2 {
+            return Err(Error::InvalidParam("--basin-res must be ≥ 2".into()));
+        }
+        let mut params = ReprExperimentParams {
+            controller: controller_params(&a)?,
+            ..ReprExperimentParams::default()
+        };
+        params.learning_cycles = a.cycles;
+        params.test_cycles = a.test_cycles;
+        params.cycle_cap = a.cycle_cap;
+        params.basin_res = a.basin_res;
+        if a.no_restart {
+            params.restart_on_cap = false;
+        }
+        if let Some(r) = a.visibility_radius {
+            params.visibility_radius_px = Some(r);
+        }
+        if let Some(c) = a.contact {
+            params.world.contact = c;
+        }
+        if let Some(v) = a.attributes {
+            params.attributes = v;
+        }
+        if a.no_placebo {
+            params.placebo = false;
+        }
+        // Bad parameters are refused before any output is prepared.
+        params.validate(a.load_brain.is_none())?;
+        Ok(Self {
+            shared: SharedPlan {
+                seeds,
+                output: a.output,
+                out: a.out,
+            },
+            params,
+            learning_arena: a.learning_arena,
+            unknown_arena: a.unknown_arena,
+            load_brain: a.load_brain,
+            save_brain: a.save_brain,
+            params_file: a.params,
+            json: a.json,
+        })
     }
-    let controller = match &a.params {
+
+    /// The seeds to run.
+    pub fn seeds(&self) -> &[u64] {
+        &self.shared.seeds.seeds
+    }
+
+    /// Where seed `seed`'s learned brain goes (`--save-brain`; one file per seed with
+    /// several).
+    fn brain_path(&self, seed: u64) -> Option<PathBuf> {
+        let many = self.seeds().len() > 1;
+        self.save_brain
+            .as_deref()
+            .map(|base| brain_path(base, seed, many))
+    }
+}
+
+/// The controller's constants: `--params` (or the defaults), then the flags that override
+/// them.
+fn controller_params(a: &RepresentationArgs) -> Result<RepresentationParams> {
+    let mut controller = match &a.params {
         Some(p) => {
             let text = crate::input::read_text(p).map_err(|source| Error::Unreadable {
                 path: p.clone(),
@@ -213,7 +306,6 @@ pub fn execute(a: RepresentationArgs) -> Result<super::Outcome<ReprReport>> {
         }
         None => RepresentationParams::default(),
     };
-    let mut controller: RepresentationParams = controller;
     if let Some(v) = a.search {
         controller.search = v;
     }
@@ -232,126 +324,95 @@ pub fn execute(a: RepresentationArgs) -> Result<super::Outcome<ReprReport>> {
     if let Some(v) = a.test_escape {
         controller.test_escape = v;
     }
-    let params = ReprExperimentParams {
-        controller,
-        visibility_radius_px: a.visibility_radius,
-        learning_cycles: a.cycles,
-        test_cycles: a.test_cycles,
-        cycle_cap: a.cycle_cap,
-        basin_res: a.basin_res,
-        restart_on_cap: !a.no_restart,
-        world: crate::sim::WorldParams {
-            contact: a
-                .contact
-                .unwrap_or(ReprExperimentParams::default().world.contact),
-            ..Default::default()
-        },
-        attributes: a.attributes.unwrap_or_default(),
-        placebo: !a.no_placebo,
-    };
-    // Bad parameters are refused before any output is prepared.
-    params.validate(a.load_brain.is_none())?;
+    Ok(controller)
+}
+
+fn execute_plan(plan: &ReprPlan) -> Result<super::Outcome<ReprReport>> {
+    let out = plan.shared.out.as_deref();
     // Every output checked before any work (crate::output).
-    let mut outputs = crate::output::Outputs::new(a.output.force)
-        .input(Some(&a.learning_arena))
-        .input(Some(&a.unknown_arena))
-        .input(a.load_brain.as_deref())
-        .input(a.params.as_deref())
-        .file(a.seeds.shard_out.as_deref())
-        .dir(a.out.as_deref());
-    if let Some(base) = &a.save_brain {
-        for &s in &seeds {
-            outputs = outputs.file(Some(&brain_path(base, s, seeds.len() > 1)));
-        }
+    let mut outputs = crate::output::Outputs::new(plan.shared.output.force)
+        .input(Some(&plan.learning_arena))
+        .input(Some(&plan.unknown_arena))
+        .input(plan.load_brain.as_deref())
+        .input(plan.params_file.as_deref())
+        .file(plan.shared.seeds.shard_out.as_deref())
+        .dir(out);
+    for &s in plan.seeds() {
+        outputs = outputs.file(plan.brain_path(s).as_deref());
     }
-    if let Some(dir) = &a.out {
+    if let Some(dir) = out {
         outputs = outputs.files_in(dir, plot::repr::FIGURES.iter().map(|(f, _)| f.to_string()));
     }
     outputs.check()?;
-    if let Some(dir) = &a.out {
-        crate::cli::prepare_dir(dir)?;
+    let mut table = Table72 {
+        arenas: ReprArenas::load(&plan.learning_arena, &plan.unknown_arena)?,
+        loaded: plan
+            .load_brain
+            .as_deref()
+            .map(RepresentationBrain::load)
+            .transpose()?,
+        plan,
+    };
+    super::finish::execute(&plan.shared, &mut table)
+}
+
+/// Table 7.2's part of the shared run ([`super::finish::execute`]).
+struct Table72<'a> {
+    plan: &'a ReprPlan,
+    arenas: ReprArenas,
+    loaded: Option<RepresentationBrain>,
+}
+
+impl super::finish::Experiment for Table72<'_> {
+    type Report = ReprReport;
+    const RECORDINGS: &'static str = "representation-";
+
+    fn progress(&self, seeds: usize) -> (u64, &'static str) {
+        let per_seed = cycles_per_seed(&self.plan.params, self.loaded.is_none());
+        (per_seed * seeds as u64, "cycles")
     }
-    if let Some(dir) = &a.output.record_dir {
-        crate::cli::prepare_dir(dir)?;
-        let ours: Vec<String> = seeds.iter().map(|s| format!("-seed{s}.mcap")).collect();
-        crate::output::check_dir(dir, a.output.force, |name| {
-            name.starts_with("representation-") && ours.iter().any(|o| name.ends_with(o.as_str()))
-        })?;
+
+    fn run(
+        &mut self,
+        seeds: &[u64],
+        record: Option<RecordPlan>,
+        progress: &(dyn Fn() + Sync),
+    ) -> Result<ReprReport> {
+        self.arenas.record = record;
+        let p = &self.plan.params;
+        run_seeds(&self.arenas, p, seeds, self.loaded.as_ref(), progress)
     }
-    let mut arenas = ReprArenas::load(&a.learning_arena, &a.unknown_arena)?;
-    let live = a.output.live.start(None)?;
-    arenas.record = crate::experiment::recording::RecordPlan::new(
-        a.output.record_dir.clone(),
-        a.output.record_every,
-        live.clone(),
-        &seeds,
-    );
-    let loaded = a
-        .load_brain
-        .as_deref()
-        .map(RepresentationBrain::load)
-        .transpose()?;
-    let total = cycles_per_seed(&params, loaded.is_none()) * seeds.len() as u64;
-    // A bar on a terminal, a line at least every 10 s on a pipe (crate::cli::progress).
-    let progress = crate::cli::progress::Progress::counted(total, "cycles");
-    progress.set_message(format!("{} seed(s)", seeds.len()));
-    let on_progress = || progress.inc(1);
-    let report = run_seeds(&arenas, &params, &seeds, loaded.as_ref(), &on_progress);
-    // The end of the run, or Ctrl-C: close the live clients' connections.
-    if let Some(server) = &live {
-        server.shutdown();
-    }
-    let report = report?;
-    progress.finish();
-    let interrupted = crate::interrupt::interrupted();
-    if let Some(base) = &a.save_brain {
+
+    fn save_brains(&self, report: &ReprReport, force: bool, interrupted: bool) -> Result<()> {
+        let Some(base) = &self.plan.save_brain else {
+            return Ok(());
+        };
         for r in &report.per_seed {
             if let Some(b) = &r.brain {
                 let path = brain_path(base, r.seed, report.per_seed.len() > 1);
-                crate::cli::save_brain(&path, a.output.force, interrupted, |p, f| b.save(p, f))?;
+                crate::cli::save_brain(&path, force, interrupted, |p, f| b.save(p, f))?;
             }
         }
+        Ok(())
     }
-    if interrupted {
-        // Cut-short results are not written as if complete (a merge would take them).
-        if a.out.is_some() || a.seeds.shard_out.is_some() {
-            eprintln!("spark-rover: interrupted: --out and --shard-out not written");
-        }
-        return Ok(super::Outcome {
-            report,
-            interrupted: true,
-            shard_message: None,
-        });
-    }
-    if let Some(dir) = &a.out {
-        // The figures as one unit: staged, then moved onto their names together.
-        let staged = crate::output::Staged::new(dir, a.output.force)?;
+
+    fn draw_figures(&self, dir: &Path, report: &ReprReport) -> Result<()> {
         plot::repr::figures(
-            staged.path(),
-            &arenas.learning,
-            &ReprFigures::of(&params, &report.per_seed)?,
-        )?;
-        staged.commit(&[])?;
+            dir,
+            &self.arenas.learning,
+            &ReprFigures::of(&self.plan.params, &report.per_seed)?,
+        )
     }
-    let mut shard_message = None;
-    if let Some(path) = &a.seeds.shard_out {
-        let n = shards::write_representation(
-            path,
-            &params,
-            a.seeds.part(DEFAULT_SEEDS)?,
-            &report.per_seed,
-            a.output.force,
-        )?;
-        shard_message = Some(format!(
-            "shard: {n} seed(s) {seeds:?} written to {}",
-            path.display()
-        ));
+
+    fn write_shard(
+        &self,
+        path: &Path,
+        part: Option<ShardOf>,
+        report: &ReprReport,
+        force: bool,
+    ) -> Result<usize> {
+        shards::write_representation(path, &self.plan.params, part, &report.per_seed, force)
     }
-    Ok(super::Outcome {
-        report,
-        interrupted: false,
-        shard_message,
-    })
 }
 
 fn print_table(r: &ReprReport) {

@@ -3,59 +3,44 @@
 
 use crate::error::Result;
 use crate::experiment::spark::robustness::{condition_name, run_sweep, RobustnessReport};
-use crate::experiment::spark::SparkArenas;
-use crate::sim::Arena;
 
-use super::spark_args::{protocol_params, SparkArgs};
-
-/// Seeds of the sweep without `--seed` or `--seeds`.
-pub const DEFAULT_SWEEP_SEEDS: u64 = 16;
+use super::spark_args::{SparkArgs, SparkPlan};
 
 /// Run the sweep and print it (a table, or JSON with `--json`); `--out` draws
 /// `robustness.png`.
 pub fn run(args: SparkArgs) -> Result<()> {
-    let seeds = args.seeds.resolve(DEFAULT_SWEEP_SEEDS)?;
-    let params = protocol_params(&args)?;
-    let figure = args
-        .out
-        .as_deref()
-        .map(|d| d.join(crate::plot::robustness::FIGURE.0));
-    crate::output::Outputs::new(args.output.force)
-        .input(Some(&args.learning_arena))
-        .input(Some(&args.testing_arena))
-        .input(args.load_brain.as_deref())
+    let plan = SparkPlan::new(args)?;
+    let out = plan.shared.out.as_deref();
+    let force = plan.shared.output.force;
+    let figure = out.map(|d| d.join(crate::plot::robustness::FIGURE.0));
+    crate::output::Outputs::new(force)
+        .input(Some(&plan.learning_arena))
+        .input(Some(&plan.testing_arena))
+        .input(plan.load_brain.as_deref())
         .file(figure.as_deref())
-        .dir(args.out.as_deref())
+        .dir(out)
         .check()?;
-    let initial = match &args.load_brain {
-        Some(path) => Some(crate::control::SparkBrain::load(path)?),
-        None => None,
-    };
-    let arenas = SparkArenas {
-        learning: Arena::load(&args.learning_arena)?,
-        testing: Arena::load(&args.testing_arena)?,
-        record: None,
-    };
+    let initial = plan.initial_brain()?;
+    let arenas = plan.arenas()?;
+    let (seeds, params) = (plan.seeds(), &plan.params);
     let bar = crate::cli::progress::Progress::counted(
         params.max_targets * seeds.len() as u64,
         "learning targets",
     );
     bar.set_message(format!("{} seed(s), then the noisy tests", seeds.len()));
     let progress = || bar.inc(1);
-    let report = run_sweep(&arenas, &params, initial.as_ref(), &seeds, None, &progress)?;
+    let report = run_sweep(&arenas, params, initial.as_ref(), seeds, None, &progress)?;
     bar.finish();
     if crate::interrupt::interrupted() {
         return Err(crate::Error::Interrupted(
             "the sweep stopped; nothing was written".into(),
         ));
     }
-    if let (Some(dir), Some(path)) = (&args.out, &figure) {
+    if let (Some(dir), Some(path)) = (out, &figure) {
         crate::cli::prepare_dir(dir)?;
-        crate::cli::write_figure(path, args.output.force, |p| {
-            crate::plot::robustness::draw(p, &report)
-        })?;
+        crate::cli::write_figure(path, force, |p| crate::plot::robustness::draw(p, &report))?;
     }
-    if args.json {
+    if plan.json {
         return crate::cli::print_json(&report);
     }
     print_table(&report);

@@ -1,14 +1,16 @@
 //! `spark-rover experiment spark`: the SPARK protocol and Table 7.3 (§7.7).
 
+use std::path::Path;
+
 use crate::control::SparkBrain;
 use crate::error::Result;
 use crate::experiment::chapter;
 use crate::experiment::recording::RecordPlan;
 use crate::experiment::shards;
 use crate::experiment::spark::{run_seeds, SparkArenas, SparkReport, StoppedBy};
-use crate::sim::Arena;
+use crate::experiment::sweep::ShardOf;
 
-use super::spark_args::{protocol_params, SparkArgs, DEFAULT_SEEDS};
+use super::spark_args::{SparkArgs, SparkPlan};
 
 /// Print a report as a table.
 pub fn print_report(r: &SparkReport) {
@@ -17,129 +19,94 @@ pub fn print_report(r: &SparkReport) {
 
 /// Run the experiment and print its report (a table, or JSON with `--json`).
 pub fn run(args: SparkArgs) -> Result<()> {
-    let json = args.json;
-    execute(args)?.print(json, print_table)
+    let plan = SparkPlan::new(args)?;
+    execute_plan(&plan)?.print(plan.json, print_table)
 }
 
 /// Run the experiment: every output it writes (figures, brain, shard lines, recordings), and
 /// the report, not printed ([`super::Outcome::print`] prints it as `run` does,
-/// [`super::Outcome::to_json`] gives its `--json`).
+/// [`super::Outcome::json_text`] gives its `--json`).
 pub fn execute(args: SparkArgs) -> Result<super::Outcome<SparkReport>> {
-    let seeds = args.seeds.resolve(DEFAULT_SEEDS)?;
-    let params = protocol_params(&args)?;
+    execute_plan(&SparkPlan::new(args)?)
+}
+
+fn execute_plan(plan: &SparkPlan) -> Result<super::Outcome<SparkReport>> {
+    let out = plan.shared.out.as_deref();
     // Every output checked before any work (crate::output).
-    let figure_paths = args
-        .out
-        .as_deref()
-        .map(crate::plot::spark::FigurePaths::in_dir);
-    crate::output::Outputs::new(args.output.force)
-        .input(Some(&args.learning_arena))
-        .input(Some(&args.testing_arena))
-        .input(args.load_brain.as_deref())
-        .file(args.save_brain.as_deref())
-        .file(args.seeds.shard_out.as_deref())
+    let figure_paths = out.map(crate::plot::spark::FigurePaths::in_dir);
+    crate::output::Outputs::new(plan.shared.output.force)
+        .input(Some(&plan.learning_arena))
+        .input(Some(&plan.testing_arena))
+        .input(plan.load_brain.as_deref())
+        .file(plan.save_brain.as_deref())
+        .file(plan.shared.seeds.shard_out.as_deref())
         .file(figure_paths.as_ref().map(|p| p.modulation.as_path()))
         .file(figure_paths.as_ref().map(|p| p.trajectories.as_path()))
         .file(figure_paths.as_ref().map(|p| p.test_curve.as_path()))
-        .dir(args.out.as_deref())
+        .dir(out)
         .check()?;
-    if let Some(dir) = &args.output.record_dir {
-        let ours: Vec<String> = seeds.iter().map(|s| format!("-seed{s}.mcap")).collect();
-        crate::output::check_dir(dir, args.output.force, |name| {
-            name.starts_with("spark-") && ours.iter().any(|o| name.ends_with(o.as_str()))
-        })?;
-    }
-    let initial = match &args.load_brain {
-        Some(path) => Some(SparkBrain::load(path)?),
-        None => None,
+    let mut table = Table73 {
+        initial: plan.initial_brain()?,
+        arenas: plan.arenas()?,
+        plan,
     };
-    if let Some(dir) = &args.output.record_dir {
-        crate::cli::prepare_dir(dir)?;
+    super::finish::execute(&plan.shared, &mut table)
+}
+
+/// Table 7.3's part of the shared run ([`super::finish::execute`]).
+struct Table73<'a> {
+    plan: &'a SparkPlan,
+    arenas: SparkArenas,
+    initial: Option<SparkBrain>,
+}
+
+impl super::finish::Experiment for Table73<'_> {
+    type Report = SparkReport;
+    const RECORDINGS: &'static str = "spark-";
+
+    fn progress(&self, seeds: usize) -> (u64, &'static str) {
+        (
+            self.plan.params.max_targets * seeds as u64,
+            "learning targets",
+        )
     }
-    let live = args.output.live.start(None)?;
-    let arenas = SparkArenas {
-        record: RecordPlan::new(
-            args.output.record_dir.clone(),
-            args.output.record_every,
-            live.clone(),
-            &seeds,
-        ),
-        learning: Arena::load(&args.learning_arena)?,
-        testing: Arena::load(&args.testing_arena)?,
-    };
-    let mut arenas = arenas;
-    args.noise.apply(&mut arenas.learning);
-    args.noise.apply(&mut arenas.testing);
-    let figures = match &args.out {
-        Some(dir) => {
-            crate::cli::prepare_dir(dir)?;
-            let paths = crate::plot::spark::FigurePaths::in_dir(dir);
-            paths.check()?;
-            Some(paths)
+
+    fn run(
+        &mut self,
+        seeds: &[u64],
+        record: Option<RecordPlan>,
+        progress: &(dyn Fn() + Sync),
+    ) -> Result<SparkReport> {
+        self.arenas.record = record;
+        let p = &self.plan.params;
+        run_seeds(&self.arenas, p, self.initial.as_ref(), seeds, progress)
+    }
+
+    fn save_brains(&self, report: &SparkReport, force: bool, interrupted: bool) -> Result<()> {
+        if let (Some(path), Some(brain)) = (
+            &self.plan.save_brain,
+            report.per_seed.first().and_then(|r| r.brain.as_ref()),
+        ) {
+            crate::cli::save_brain(path, force, interrupted, |p, f| brain.save(p, f))?;
         }
-        None => None,
-    };
-    // A bar on a terminal, a line at least every 10 s on a pipe (crate::cli::progress).
-    let bar = crate::cli::progress::Progress::counted(
-        params.max_targets * seeds.len() as u64,
-        "learning targets",
-    );
-    bar.set_message(format!("{} seed(s)", seeds.len()));
-    let progress = || bar.inc(1);
-    let report = run_seeds(&arenas, &params, initial.as_ref(), &seeds, &progress);
-    // The end of the run, or Ctrl-C: close the live clients' connections.
-    if let Some(server) = &live {
-        server.shutdown();
+        Ok(())
     }
-    let report = report?;
-    bar.finish();
-    let interrupted = crate::interrupt::interrupted();
-    if let (Some(path), Some(brain)) = (
-        &args.save_brain,
-        report.per_seed.first().and_then(|r| r.brain.as_ref()),
-    ) {
-        crate::cli::save_brain(path, args.output.force, interrupted, |p, f| {
-            brain.save(p, f)
-        })?;
+
+    fn draw_figures(&self, dir: &Path, report: &SparkReport) -> Result<()> {
+        // The three figures as one unit (fig_7_20, fig_7_21 and the test curve).
+        let paths = crate::plot::spark::FigurePaths::in_dir(dir);
+        crate::plot::spark::draw_all(&paths, report, &self.arenas.testing)
     }
-    if interrupted {
-        // Cut-short results are not written as if complete (a merge would take them).
-        if figures.is_some() || args.seeds.shard_out.is_some() {
-            eprintln!("spark-rover: interrupted: --out and --shard-out not written");
-        }
-        return Ok(super::Outcome {
-            report,
-            interrupted: true,
-            shard_message: None,
-        });
+
+    fn write_shard(
+        &self,
+        path: &Path,
+        part: Option<ShardOf>,
+        report: &SparkReport,
+        force: bool,
+    ) -> Result<usize> {
+        shards::write_spark(path, &self.plan.params, part, &report.per_seed, force)
     }
-    if let (Some(dir), Some(_)) = (&args.out, &figures) {
-        // The three figures as one unit: staged, then moved onto their names together.
-        let staged = crate::output::Staged::new(dir, args.output.force)?;
-        let paths = crate::plot::spark::FigurePaths::in_dir(staged.path());
-        crate::plot::spark::draw_all(&paths, &report, &arenas.testing)?;
-        staged.commit(&[])?;
-    }
-    let mut shard_message = None;
-    if let Some(path) = &args.seeds.shard_out {
-        let n = shards::write_spark(
-            path,
-            &params,
-            args.seeds.part(DEFAULT_SEEDS)?,
-            &report.per_seed,
-            args.output.force,
-        )?;
-        shard_message = Some(format!(
-            "shard: {n} seed(s) {:?} written to {}",
-            report.seeds,
-            path.display()
-        ));
-    }
-    Ok(super::Outcome {
-        report,
-        interrupted: false,
-        shard_message,
-    })
 }
 
 fn print_table(r: &SparkReport) {

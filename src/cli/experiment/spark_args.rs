@@ -1,19 +1,25 @@
-//! The arguments of `spark-rover experiment spark` and the protocol they give: shared by
-//! Table 7.3 (`spark.rs`) and the robustness sweep of `--noise-sweep` (`robustness.rs`).
+//! The arguments of `spark-rover experiment spark` and the one plan they make
+//! ([`SparkPlan`]): shared by Table 7.3 (`spark.rs`) and the robustness sweep of
+//! `--noise-sweep` (`robustness.rs`).
 
 use std::path::PathBuf;
 
 use clap::Args;
 
 use crate::behaviour::BehaviourLimit;
-use crate::control::DrfUnit;
+use crate::control::{DrfUnit, SparkBrain};
 use crate::error::Result;
-use crate::experiment::spark::{CappedTarget, RandomReading, SparkProtocolParams};
+use crate::experiment::spark::{CappedTarget, RandomReading, SparkArenas, SparkProtocolParams};
 use crate::perception::FailurePolicy;
-use crate::sim::{CollisionCount, ContactResponse};
+use crate::sim::{Arena, CollisionCount, ContactResponse};
+
+use super::finish::SharedPlan;
 
 /// Seeds run without `--seed` or `--seeds`.
-pub(crate) const DEFAULT_SEEDS: u64 = 1;
+pub const DEFAULT_SEEDS: u64 = 1;
+
+/// Seeds of the `--noise-sweep` without `--seed` or `--seeds`.
+pub const DEFAULT_SWEEP_SEEDS: u64 = 16;
 
 /// Arguments of `spark-rover experiment spark`.
 #[derive(Debug, Args)]
@@ -134,8 +140,81 @@ pub struct SparkArgs {
     pub noise_sweep: bool,
 }
 
-/// The protocol's constants from the command line, validated.
-pub(crate) fn protocol_params(args: &SparkArgs) -> Result<SparkProtocolParams> {
+/// `experiment spark` as one typed plan, built and validated once from [`SparkArgs`] before
+/// anything is read or written; the run uses only the plan.
+#[derive(Debug, Clone)]
+pub struct SparkPlan {
+    /// The seeds, the recordings, the live stream and the figures folder.
+    pub shared: SharedPlan,
+    /// The protocol's constants, validated.
+    pub params: SparkProtocolParams,
+    /// `--learning-arena`.
+    pub learning_arena: PathBuf,
+    /// `--testing-arena`.
+    pub testing_arena: PathBuf,
+    /// `--load-brain`.
+    pub load_brain: Option<PathBuf>,
+    /// `--save-brain`.
+    pub save_brain: Option<PathBuf>,
+    /// `--sensor-noise` and `--actuation-noise`.
+    pub noise: crate::cli::arena::NoiseArgs,
+    /// `--json`.
+    pub json: bool,
+}
+
+impl SparkPlan {
+    /// The plan of `args`: its seeds (by default [`DEFAULT_SEEDS`], [`DEFAULT_SWEEP_SEEDS`]
+    /// with `--noise-sweep`) and its protocol, validated.
+    pub fn new(args: SparkArgs) -> Result<Self> {
+        let default_seeds = if args.noise_sweep {
+            DEFAULT_SWEEP_SEEDS
+        } else {
+            DEFAULT_SEEDS
+        };
+        let seeds = args.seeds.plan(default_seeds)?;
+        let params = protocol_params(&args)?;
+        Ok(Self {
+            shared: SharedPlan {
+                seeds,
+                output: args.output,
+                out: args.out,
+            },
+            params,
+            learning_arena: args.learning_arena,
+            testing_arena: args.testing_arena,
+            load_brain: args.load_brain,
+            save_brain: args.save_brain,
+            noise: args.noise,
+            json: args.json,
+        })
+    }
+
+    /// The seeds to run.
+    pub fn seeds(&self) -> &[u64] {
+        &self.shared.seeds.seeds
+    }
+
+    /// The brain of `--load-brain`, if any.
+    pub fn initial_brain(&self) -> Result<Option<SparkBrain>> {
+        self.load_brain.as_deref().map(SparkBrain::load).transpose()
+    }
+
+    /// The two arenas, the noise flags applied over their own noise; recording nothing.
+    pub fn arenas(&self) -> Result<SparkArenas> {
+        let mut arenas = SparkArenas {
+            learning: Arena::load(&self.learning_arena)?,
+            testing: Arena::load(&self.testing_arena)?,
+            record: None,
+        };
+        self.noise.apply(&mut arenas.learning);
+        self.noise.apply(&mut arenas.testing);
+        Ok(arenas)
+    }
+}
+
+/// The protocol's constants from the command line, validated: the defaults
+/// ([`SparkProtocolParams::default`]), then what the flags give.
+fn protocol_params(args: &SparkArgs) -> Result<SparkProtocolParams> {
     let mut params = SparkProtocolParams {
         max_targets: args.max_targets,
         test_every_actions: args.test_every,
