@@ -1,4 +1,4 @@
-//! `spark-rover run`: one headless episode of a controller in an arena (issue 3; §7.7.3).
+//! `spark-rover run`: one headless episode of a controller in an arena (§7.7.3).
 
 use std::path::PathBuf;
 
@@ -6,9 +6,7 @@ use clap::Args;
 use serde::Serialize;
 
 use crate::control::{
-    controller_by_name, Controller, Episode, EpisodeLimits, Observers, ReprMode,
-    RepresentationBrain, RepresentationController, SparkBrain, SparkController, TraceWriter,
-    CONTROLLERS,
+    controller_with, BrainOptions, Episode, EpisodeLimits, Observers, TraceWriter, CONTROLLERS,
 };
 use crate::error::{Error, Result};
 use crate::record::{McapObserver, RecordOptions, RunMetadata};
@@ -120,35 +118,57 @@ struct RunSummary<'a> {
     interrupted: bool,
 }
 
+/// `run` as one plan, validated before any file is touched: when the episode stops and how
+/// its controller is built.
+struct RunPlan {
+    limits: EpisodeLimits,
+    brain: BrainOptions,
+}
+
+impl RunPlan {
+    fn new(args: &RunArgs) -> Result<Self> {
+        let limits = match (args.ticks, args.targets) {
+            (_, Some(0)) => return Err(Error::InvalidParam("--targets must be ≥ 1".into())),
+            (Some(n), _) => EpisodeLimits::ticks(n),
+            (None, Some(k)) => EpisodeLimits::targets(k),
+            (None, None) => EpisodeLimits::ticks(10_000),
+        };
+        let learns = matches!(args.controller.as_str(), "representation" | "spark");
+        if !learns && (args.load_brain.is_some() || args.save_brain.is_some() || args.frozen) {
+            return Err(Error::InvalidParam(
+                "--load-brain, --save-brain and --frozen need --controller representation or \
+                 spark"
+                    .into(),
+            ));
+        }
+        // --no-context is --context off.
+        let context = match (args.context, args.no_context) {
+            (Some(c), _) => Some(c == OnOff::On),
+            (None, true) => Some(false),
+            (None, false) => None,
+        };
+        if context.is_some() && args.controller != "representation" {
+            return Err(Error::InvalidParam(
+                "--context and --no-context need --controller representation".into(),
+            ));
+        }
+        if args.record_every == 0 {
+            return Err(Error::InvalidParam("--record-every must be ≥ 1".into()));
+        }
+        Ok(Self {
+            limits,
+            brain: BrainOptions {
+                load: args.load_brain.clone(),
+                frozen: args.frozen,
+                context,
+            },
+        })
+    }
+}
+
 /// Run one episode.
 pub fn run(args: RunArgs) -> Result<()> {
-    let limits = match (args.ticks, args.targets) {
-        (_, Some(0)) => return Err(Error::InvalidParam("--targets must be ≥ 1".into())),
-        (Some(n), _) => EpisodeLimits::ticks(n),
-        (None, Some(k)) => EpisodeLimits::targets(k),
-        (None, None) => EpisodeLimits::ticks(10_000),
-    };
-    let learns = matches!(args.controller.as_str(), "representation" | "spark");
-    if !learns && (args.load_brain.is_some() || args.save_brain.is_some() || args.frozen) {
-        return Err(Error::InvalidParam(
-            "--load-brain, --save-brain and --frozen need --controller representation or spark"
-                .into(),
-        ));
-    }
-    // --no-context is --context off.
-    let context = match (args.context, args.no_context) {
-        (Some(c), _) => Some(c == OnOff::On),
-        (None, true) => Some(false),
-        (None, false) => None,
-    };
-    if context.is_some() && args.controller != "representation" {
-        return Err(Error::InvalidParam(
-            "--context and --no-context need --controller representation".into(),
-        ));
-    }
-    if args.record_every == 0 {
-        return Err(Error::InvalidParam("--record-every must be ≥ 1".into()));
-    }
+    let RunPlan { limits, brain } = RunPlan::new(&args)?;
     // Every output checked before any work (crate::output).
     crate::output::Outputs::new(args.force)
         .input(Some(&args.arena))
@@ -159,43 +179,8 @@ pub fn run(args: RunArgs) -> Result<()> {
         .check()?;
     // The live server binds now, before any work: a busy address fails here.
     let live = args.live.start(Some(1.0))?;
-    let mut repr: Option<RepresentationController> = None;
-    let mut spark: Option<SparkController> = None;
-    let mut other: Option<Box<dyn Controller>> = None;
-    match args.controller.as_str() {
-        "representation" => {
-            let brain = match &args.load_brain {
-                Some(p) => RepresentationBrain::load(p)?,
-                None => RepresentationBrain::new(Default::default()),
-            };
-            let mode = if args.frozen {
-                ReprMode::Frozen
-            } else {
-                ReprMode::Learning
-            };
-            let mut c = RepresentationController::with_brain(brain, mode, args.seed)?;
-            if let Some(on) = context {
-                c.set_context(on);
-            }
-            repr = Some(c);
-        }
-        "spark" => {
-            let brain = match &args.load_brain {
-                Some(path) => SparkBrain::load(path)?,
-                None => SparkBrain::new(Default::default())?,
-            };
-            let mut c = SparkController::from_brain(brain, args.seed)?;
-            c.set_learning(!args.frozen);
-            spark = Some(c);
-        }
-        name => other = Some(controller_by_name(name, args.seed)?),
-    }
-    let controller: &mut dyn Controller = match (&mut repr, &mut spark, &mut other) {
-        (Some(c), _, _) => c,
-        (_, Some(c), _) => c,
-        (_, _, Some(c)) => c.as_mut(),
-        _ => return Err(Error::InvalidParam("no controller".into())),
-    };
+    let mut controller = controller_with(&args.controller, args.seed, &brain)?;
+    let controller = controller.as_mut();
     debug_assert!(CONTROLLERS.contains(&controller.name()));
     let mut arena = Arena::load(&args.arena)?;
     args.noise.apply(&mut arena);
@@ -260,13 +245,10 @@ pub fn run(args: RunArgs) -> Result<()> {
     bar.0.finish_and_clear();
     let name = controller.name().to_string();
     if let Some(path) = &args.save_brain {
-        let (force, stopped) = (args.force, summary.interrupted);
-        if let Some(c) = &spark {
-            super::save_brain(path, force, stopped, |p, f| c.brain().save(p, f))?;
-        }
-        if let Some(c) = &repr {
-            super::save_brain(path, force, stopped, |p, f| c.brain().save(p, f))?;
-        }
+        // Only the learning controllers take --save-brain (RunPlan::new), and they have one.
+        super::save_brain(path, args.force, summary.interrupted, |p, f| {
+            controller.save_brain(p, f).unwrap_or(Ok(()))
+        })?;
     }
     let recorded = recorder.as_ref().and_then(|r| r.summary());
     if let Some(r) = recorded {

@@ -2,7 +2,8 @@
 //!
 //! A [`Controller`] sees an [`Observation`] each control tick and returns a [`Command`]; it has
 //! no-op hooks for target reached and episode end, like Rapier's `EventHandler`. Controllers are
-//! found by name with [`controller_by_name`]; [`Episode`] runs one in a [`crate::sim::World`].
+//! found by name with [`controller_by_name`] (or [`controller_with`], for a learned or frozen
+//! brain); [`Episode`] runs one in a [`crate::sim::World`].
 
 mod baselines;
 pub(crate) mod brain_check;
@@ -125,19 +126,66 @@ pub trait Controller {
     fn on_episode_end(&mut self) {}
     /// Describe the tick just taken into `out` (already cleared). Default: nothing.
     fn telemetry(&self, _out: &mut Telemetry) {}
+    /// Write the learned brain (RON) to `path` (`force`: replace an existing file); `None`
+    /// for a controller that has no brain (the default).
+    fn save_brain(&self, _path: &std::path::Path, _force: bool) -> Option<Result<()>> {
+        None
+    }
 }
 
 /// Names of the controllers [`controller_by_name`] knows.
 pub const CONTROLLERS: [&str; 4] = ["basic", "random", "representation", "spark"];
 
-/// A controller by name, seeded with `seed` (each controller draws from its own stream).
+/// A controller by name, seeded with `seed` (each controller draws from its own stream); the
+/// learning ones with a newborn brain that learns ([`controller_with`] gives others).
 pub fn controller_by_name(name: &str, seed: u64) -> Result<Box<dyn Controller>> {
+    controller_with(name, seed, &BrainOptions::default())
+}
+
+/// How [`controller_with`] builds a controller that learns (`representation`, `spark`); the
+/// others have no brain and ignore it. The default: a newborn brain that learns.
+#[derive(Debug, Clone, Default)]
+pub struct BrainOptions {
+    /// Start from this learned brain (RON) instead of a newborn one.
+    pub load: Option<std::path::PathBuf>,
+    /// No exploration, no learning (the test phases).
+    pub frozen: bool,
+    /// `representation` only: switch the contextual layer (the memory block, §7.3.5) on or
+    /// off; `None` keeps what the brain's parameters say.
+    pub context: Option<bool>,
+}
+
+/// A controller by name, seeded with `seed`, its brain (if it has one) as `brain` says: the
+/// one function every controller is built by name through.
+pub fn controller_with(name: &str, seed: u64, brain: &BrainOptions) -> Result<Box<dyn Controller>> {
     match name {
         "basic" => Ok(Box::new(BasicController::default())),
         "random" => Ok(Box::new(RandomController::new(seed))),
-        "representation" => Ok(Box::new(RepresentationController::new(seed)?)),
-        // A fresh, learning SPARK brain (`run --load-brain` gives a learned one).
-        "spark" => Ok(Box::new(SparkController::new(seed)?)),
+        "representation" => {
+            let b = match &brain.load {
+                Some(path) => RepresentationBrain::load(path)?,
+                None => RepresentationBrain::new(RepresentationParams::default()),
+            };
+            let mode = if brain.frozen {
+                ReprMode::Frozen
+            } else {
+                ReprMode::Learning
+            };
+            let mut c = RepresentationController::with_brain(b, mode, seed)?;
+            if let Some(on) = brain.context {
+                c.set_context(on);
+            }
+            Ok(Box::new(c))
+        }
+        "spark" => {
+            let b = match &brain.load {
+                Some(path) => SparkBrain::load(path)?,
+                None => SparkBrain::new(SparkParams::default())?,
+            };
+            let mut c = SparkController::from_brain(b, seed)?;
+            c.set_learning(!brain.frozen);
+            Ok(Box::new(c))
+        }
         _ => Err(Error::InvalidParam(format!(
             "unknown controller {name:?} (known: {})",
             CONTROLLERS.join(", ")

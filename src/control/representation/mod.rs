@@ -474,6 +474,10 @@ impl Controller for RepresentationController {
         self.reached = false;
         self.brain.memory.reset_episode();
     }
+
+    fn save_brain(&self, path: &std::path::Path, force: bool) -> Option<Result<()>> {
+        Some(self.brain.save(path, force))
+    }
 }
 
 /// The untrained baseline of Table 7.2's scale: a random motor action every iteration, nothing

@@ -570,6 +570,10 @@ impl Controller for SparkController {
         self.previous_rf = None;
         self.pending = None;
     }
+
+    fn save_brain(&self, path: &std::path::Path, force: bool) -> Option<Result<()>> {
+        Some(self.brain.save(path, force))
+    }
 }
 
 #[cfg(test)]
