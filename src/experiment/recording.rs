@@ -58,55 +58,51 @@ impl RecordPlan {
         })
     }
 
-    /// The file a phase's episode goes to (with a folder).
-    pub fn path(
-        &self,
-        experiment: &str,
-        phase: &str,
-        controller: &str,
-        seed: u64,
-    ) -> Option<PathBuf> {
+    /// The file `episode` goes to (with a folder).
+    pub fn path(&self, episode: &EpisodeId<'_>) -> Option<PathBuf> {
+        let EpisodeId {
+            experiment,
+            phase,
+            controller,
+            seed,
+            ..
+        } = episode;
         self.dir
             .as_ref()
             .map(|dir| dir.join(format!("{experiment}-{phase}-{controller}-seed{seed}.mcap")))
     }
 
-    /// Open the recording and/or the live stream of one episode in `world` (an existing file
-    /// of the same name is replaced, as the experiments' other outputs are); `None` when this
+    /// Open the recording and/or the live stream of `episode` in `world` (an existing file of
+    /// the same name is replaced, as the experiments' other outputs are); `None` when this
     /// episode is neither recorded nor streamed.
-    #[allow(clippy::too_many_arguments)]
     pub fn open(
         &self,
-        experiment: &str,
-        phase: &str,
-        controller: &str,
-        seed: u64,
+        episode: &EpisodeId<'_>,
         arena: &Arena,
         world: &World,
-        learning: bool,
     ) -> Result<Option<McapObserver>> {
-        let every = if learning {
+        let every = if episode.learning {
             self.learning_every.max(1)
         } else {
             1
         };
         let metadata = RunMetadata {
             arena: arena.name.clone(),
-            controller: controller.to_string(),
-            seed,
+            controller: episode.controller.to_string(),
+            seed: episode.seed,
             version: env!("CARGO_PKG_VERSION").to_string(),
             parameters: [
-                ("experiment".to_string(), experiment.to_string()),
-                ("phase".to_string(), phase.to_string()),
+                ("experiment".to_string(), episode.experiment.to_string()),
+                ("phase".to_string(), episode.phase.to_string()),
                 ("record_every".to_string(), every.to_string()),
             ]
             .into(),
         };
-        let path = self.path(experiment, phase, controller, seed);
+        let path = self.path(episode);
         let live = self
             .live
             .as_ref()
-            .filter(|live| live.seed == seed)
+            .filter(|live| live.seed == episode.seed)
             .map(|live| &live.server);
         if path.is_none() && live.is_none() {
             return Ok(None);
@@ -124,6 +120,23 @@ impl RecordPlan {
         )
         .map(Some)
     }
+}
+
+/// Which episode of an experiment a recording is of: it names the file
+/// (`{experiment}-{phase}-{controller}-seed{seed}.mcap`), fills the metadata and says how
+/// often the per-tick topics are kept.
+#[derive(Debug, Clone, Copy)]
+pub struct EpisodeId<'a> {
+    /// The experiment (`spark`, `representation`).
+    pub experiment: &'a str,
+    /// The phase or test (`learning`, `test-after30000`, `phase2-context`).
+    pub phase: &'a str,
+    /// The controller's name.
+    pub controller: &'a str,
+    /// The experiment's seed.
+    pub seed: u64,
+    /// A learning run (every [`RecordPlan::learning_every`]-th tick) or a test (every tick).
+    pub learning: bool,
 }
 
 /// An optional recording as an episode observer (`()` when there is none).

@@ -6,7 +6,7 @@ use crate::control::{
     Controller, RandomMotorController, RepresentationController, RepresentationParams, TickLoop,
 };
 use crate::error::{Error, Result};
-use crate::experiment::recording::{MaybeRecording, RecordPlan};
+use crate::experiment::recording::{EpisodeId, MaybeRecording, RecordPlan};
 use crate::perception::MemoryStats;
 use crate::sim::{Arena, World, WorldParams};
 
@@ -244,15 +244,14 @@ pub(super) fn run_cycles(
     let mut rec = MaybeRecording::new(
         recording
             .map(|r| {
-                r.plan.open(
-                    "representation",
-                    r.phase,
-                    driver.controller().name(),
-                    r.seed,
-                    arena,
-                    &world,
-                    r.learning,
-                )
+                let episode = EpisodeId {
+                    experiment: "representation",
+                    phase: r.phase,
+                    controller: driver.controller().name(),
+                    seed: r.seed,
+                    learning: r.learning,
+                };
+                r.plan.open(&episode, arena, &world)
             })
             .transpose()?
             .flatten(),

@@ -2,7 +2,7 @@ use std::collections::VecDeque;
 
 use serde::{Deserialize, Serialize};
 
-use super::testing::run_test_recorded;
+use super::testing::TestRun;
 use super::{RandomReading, SparkProtocolParams, TestOutcome};
 use crate::behaviour::Modulation;
 use crate::control::{
@@ -10,7 +10,7 @@ use crate::control::{
     SparkParams,
 };
 use crate::error::Result;
-use crate::experiment::recording::{MaybeRecording, RecordPlan};
+use crate::experiment::recording::{EpisodeId, MaybeRecording, RecordPlan};
 use crate::sim::{Arena, World};
 
 /// Why learning stopped.
@@ -184,15 +184,15 @@ pub fn run_seed_from(
     let test_brain = |brain: &SparkBrain, after: u64| -> Result<TestOutcome> {
         let mut c = SparkController::from_brain(brain.clone(), seed)?;
         c.set_learning(false);
-        run_test_recorded(
-            &arenas.testing,
+        TestRun {
+            arena: &arenas.testing,
             seed,
-            &mut c,
-            p,
-            false,
+            params: p,
+            record_trajectory: false,
             plan,
-            &format!("test-after{after}"),
-        )
+            phase: &format!("test-after{after}"),
+        }
+        .run(&mut c)
     };
     let mut tests = vec![TestPoint {
         after_actions: 0,
@@ -200,15 +200,14 @@ pub fn run_seed_from(
     }];
     let mut learning_rec = MaybeRecording::new(
         plan.map(|plan| {
-            plan.open(
-                "spark",
-                "learning",
-                controller.name(),
+            let episode = EpisodeId {
+                experiment: "spark",
+                phase: "learning",
+                controller: controller.name(),
                 seed,
-                &arenas.learning,
-                &world,
-                true,
-            )
+                learning: true,
+            };
+            plan.open(&episode, &arenas.learning, &world)
         })
         .transpose()?
         .flatten(),
@@ -276,10 +275,19 @@ pub fn run_seed_from(
     };
     learning_rec.finish(&world, actions, targets, ticks.stop_requested())?;
     let final_mean_a_q = window_sum / window.len().max(1) as f64;
+    // The final tests: the learned brain, the fixed and the random modulation.
+    let final_test = TestRun {
+        arena: &arenas.testing,
+        seed,
+        params: p,
+        record_trajectory: record,
+        plan,
+        phase: "test",
+    };
     let learned = {
         let mut c = SparkController::from_brain(controller.brain().clone(), seed)?;
         c.set_learning(false);
-        run_test_recorded(&arenas.testing, seed, &mut c, p, record, plan, "test")?
+        final_test.run(&mut c)?
     };
     if tests.last().map(|t| t.after_actions) != Some(actions) {
         tests.push(TestPoint {
@@ -291,26 +299,13 @@ pub fn run_seed_from(
             },
         });
     }
-    let fixed = run_test_recorded(
-        &arenas.testing,
-        seed,
-        &mut BasicController::new(p.spark.behaviours.clone(), Modulation::uniform()),
-        p,
-        record,
-        plan,
-        "test",
-    )?;
+    let fixed = final_test.run(&mut BasicController::new(
+        p.spark.behaviours.clone(),
+        Modulation::uniform(),
+    ))?;
     let mut random_controller =
         random_test_controller(p, initial.map_or(&p.spark, |b| &b.params), seed)?;
-    let random = run_test_recorded(
-        &arenas.testing,
-        seed,
-        random_controller.as_mut(),
-        p,
-        record,
-        plan,
-        "test",
-    )?;
+    let random = final_test.run(random_controller.as_mut())?;
     let brain = controller.into_brain();
     Ok(SeedRun {
         seed,

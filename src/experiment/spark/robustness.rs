@@ -14,7 +14,7 @@ use serde::{Deserialize, Serialize};
 
 use super::learning::random_test_controller;
 use super::report::TableCell;
-use super::testing::run_test_recorded;
+use super::testing::TestRun;
 use super::{run_seed_from, SparkArenas, SparkProtocolParams, Table73, TestOutcome};
 use crate::behaviour::Modulation;
 use crate::control::{BasicController, Controller, SparkBrain, SparkController};
@@ -139,7 +139,15 @@ fn three_tests(
     brain: &SparkBrain,
     seed: u64,
 ) -> Result<[TestOutcome; 3]> {
-    let test = |c: &mut dyn Controller| run_test_recorded(arena, seed, c, p, false, None, "test");
+    let tests = TestRun {
+        arena,
+        seed,
+        params: p,
+        record_trajectory: false,
+        plan: None,
+        phase: "test",
+    };
+    let test = |c: &mut dyn Controller| tests.run(c);
     let fixed = test(&mut BasicController::new(
         p.spark.behaviours.clone(),
         Modulation::uniform(),

@@ -3,7 +3,7 @@ use serde::{Deserialize, Serialize};
 use super::{CappedTarget, SparkProtocolParams};
 use crate::control::Controller;
 use crate::error::Result;
-use crate::experiment::recording::{MaybeRecording, RecordPlan};
+use crate::experiment::recording::{EpisodeId, MaybeRecording, RecordPlan};
 use crate::sim::{Arena, World};
 
 /// One target of a test.
@@ -45,33 +45,49 @@ pub struct TestOutcome {
     pub collision_points: Vec<(f32, f32)>,
 }
 
-/// A test, recorded as `spark-{phase}-{controller}-seed{seed}.mcap` when `plan` is set.
-pub(super) fn run_test_recorded(
-    arena: &Arena,
-    seed: u64,
-    controller: &mut dyn Controller,
-    p: &SparkProtocolParams,
-    record_trajectory: bool,
-    plan: Option<&RecordPlan>,
-    phase: &str,
-) -> Result<TestOutcome> {
-    let mut world = World::with_params(arena, p.world.clone(), seed)?;
-    let mut rec = MaybeRecording::new(
-        plan.map(|plan| {
-            plan.open(
-                "spark",
-                phase,
-                controller.name(),
-                seed,
-                arena,
-                &world,
-                false,
-            )
-        })
-        .transpose()?
-        .flatten(),
-    );
-    run_test_in(&mut world, controller, p, record_trajectory, rec.observer())
+/// One test of a controller in `arena` on a fresh world of `seed`, recorded as
+/// `spark-{phase}-{controller}-seed{seed}.mcap` when `plan` is set.
+pub(super) struct TestRun<'a> {
+    /// The testing arena.
+    pub arena: &'a Arena,
+    /// The seed of the world (and of the recording's name).
+    pub seed: u64,
+    /// The protocol (the world's constants, the targets and their cap).
+    pub params: &'a SparkProtocolParams,
+    /// Keep the rover's positions (figure data).
+    pub record_trajectory: bool,
+    /// Where the test is recorded or streamed, if anywhere.
+    pub plan: Option<&'a RecordPlan>,
+    /// The test's name in the recording's (`test`, `test-after30000`).
+    pub phase: &'a str,
+}
+
+impl TestRun<'_> {
+    /// Run the test with `controller`.
+    pub fn run(&self, controller: &mut dyn Controller) -> Result<TestOutcome> {
+        let p = self.params;
+        let mut world = World::with_params(self.arena, p.world.clone(), self.seed)?;
+        let episode = EpisodeId {
+            experiment: "spark",
+            phase: self.phase,
+            controller: controller.name(),
+            seed: self.seed,
+            learning: false,
+        };
+        let mut rec = MaybeRecording::new(
+            self.plan
+                .map(|plan| plan.open(&episode, self.arena, &world))
+                .transpose()?
+                .flatten(),
+        );
+        run_test_in(
+            &mut world,
+            controller,
+            p,
+            self.record_trajectory,
+            rec.observer(),
+        )
+    }
 }
 
 /// Run one test in `world`, calling `observer` after every tick.
