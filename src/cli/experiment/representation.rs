@@ -22,6 +22,16 @@ use super::finish::SharedPlan;
 /// Seeds run without `--seed` or `--seeds`.
 const DEFAULT_SEEDS: u64 = 8;
 
+/// The most cycles `--cycles` and `--test-cycles` take (each cycle's log is kept, and the
+/// progress counts all of them).
+pub const MAX_CYCLES: usize = 1_000_000;
+
+/// The largest `--cycle-cap`, iterations.
+pub const MAX_CYCLE_CAP: u64 = 1_000_000;
+
+/// The basin maps' resolutions `--basin-res` takes: [`crate::cnn::trials::MAX_RES`] at most.
+const BASIN_RES: std::ops::RangeInclusive<usize> = 2..=crate::cnn::trials::MAX_RES;
+
 /// Arguments of `experiment representation`.
 #[derive(Debug, Args)]
 #[command(after_help = concat!("\
@@ -56,20 +66,20 @@ representation-baseline-{phase2,phase3}-random-motor-seedS.mcap.
 pub struct RepresentationArgs {
     #[command(flatten)]
     pub seeds: super::SeedArgs,
-    /// Learning cycles (phase 1).
+    /// Learning cycles (phase 1), 1 to 1000000.
     #[arg(long, value_name = "N", default_value_t = ReprExperimentParams::default().learning_cycles)]
     pub cycles: usize,
-    /// Cycles of each test run (phases 2, 3 and the baseline).
+    /// Cycles of each test run (phases 2, 3 and the baseline), 1 to 1000000.
     #[arg(long, value_name = "N", default_value_t = ReprExperimentParams::default().test_cycles)]
     pub test_cycles: usize,
-    /// Iterations after which a cycle is cut and counted as a failure.
+    /// Iterations after which a cycle is cut and counted as a failure, 1 to 1000000.
     #[arg(long, value_name = "N", default_value_t = ReprExperimentParams::default().cycle_cap)]
     pub cycle_cap: u64,
     /// After a capped cycle keep going from where the rover is (default: restart from the start
     /// pose).
     #[arg(long)]
     pub no_restart: bool,
-    /// Samples per axis of the basin maps.
+    /// Samples per axis of the basin maps, 2 to 2001 (N² settles per map).
     #[arg(long, value_name = "N", default_value_t = ReprExperimentParams::default().basin_res)]
     pub basin_res: usize,
     /// The learning arena (phases 1, 2).
@@ -233,9 +243,7 @@ impl ReprPlan {
     /// flags give over them, validated.
     pub fn new(a: RepresentationArgs) -> Result<Self> {
         let seeds = a.seeds.plan(DEFAULT_SEEDS)?;
-        if a.basin_res < 2 {
-            return Err(Error::InvalidParam("--basin-res must be ≥ 2".into()));
-        }
+        check_counts(&a)?;
         let mut params = ReprExperimentParams {
             controller: controller_params(&a)?,
             ..ReprExperimentParams::default()
@@ -259,8 +267,10 @@ impl ReprPlan {
         if a.no_placebo {
             params.placebo = false;
         }
-        // Bad parameters are refused before any output is prepared.
+        // Bad parameters are refused before any output is prepared: the protocol's and the
+        // controller's (which the brains would refuse only once the seeds run).
         params.validate(a.load_brain.is_none())?;
+        params.controller.validate()?;
         Ok(Self {
             shared: SharedPlan {
                 seeds,
@@ -290,6 +300,35 @@ impl ReprPlan {
             .as_deref()
             .map(|base| brain_path(base, seed, many))
     }
+}
+
+/// The counts against their bounds (zero cycles are the protocol's own check).
+fn check_counts(a: &RepresentationArgs) -> Result<()> {
+    let above = |flag: &str, max: u64, got: u64| {
+        Error::InvalidParam(format!("{flag} must be at most {max}, got {got}"))
+    };
+    if a.cycles > MAX_CYCLES {
+        return Err(above("--cycles", MAX_CYCLES as u64, a.cycles as u64));
+    }
+    if a.test_cycles > MAX_CYCLES {
+        return Err(above(
+            "--test-cycles",
+            MAX_CYCLES as u64,
+            a.test_cycles as u64,
+        ));
+    }
+    if a.cycle_cap > MAX_CYCLE_CAP {
+        return Err(above("--cycle-cap", MAX_CYCLE_CAP, a.cycle_cap));
+    }
+    if !BASIN_RES.contains(&a.basin_res) {
+        return Err(Error::InvalidParam(format!(
+            "--basin-res must be between {} and {}, got {}",
+            BASIN_RES.start(),
+            BASIN_RES.end(),
+            a.basin_res
+        )));
+    }
+    Ok(())
 }
 
 /// The controller's constants: `--params` (or the defaults), then the flags that override

@@ -21,6 +21,9 @@ pub const DEFAULT_SEEDS: u64 = 1;
 /// Seeds of the `--noise-sweep` without `--seed` or `--seeds`.
 pub const DEFAULT_SWEEP_SEEDS: u64 = 16;
 
+/// The largest `--max-targets` (far above any learning run's: the action cap stops it first).
+pub const MAX_TARGETS: u64 = 1_000_000_000;
+
 /// Arguments of `spark-rover experiment spark`.
 #[derive(Debug, Args)]
 #[command(after_help = concat!("\
@@ -54,7 +57,7 @@ pub struct SparkArgs {
     /// Testing arena (Fig. 7.19b).
     #[arg(long, value_name = "FILE", default_value = "arenas/spark-testing.ron")]
     pub testing_arena: PathBuf,
-    /// Stop learning after this many targets (§7.7.2: 5000).
+    /// Stop learning after this many targets (§7.7.2: 5000), 1 to 1000000000.
     #[arg(long, value_name = "K", default_value_t = SparkProtocolParams::default().max_targets)]
     pub max_targets: u64,
     /// Test every this many learning actions (§7.7.3: 30000).
@@ -250,6 +253,12 @@ fn protocol_params(args: &SparkArgs) -> Result<SparkProtocolParams> {
     }
     if let Some(c) = args.capped_target {
         params.capped_target = c;
+    }
+    if params.max_targets > MAX_TARGETS {
+        return Err(crate::Error::InvalidParam(format!(
+            "--max-targets must be at most {MAX_TARGETS}, got {}",
+            params.max_targets
+        )));
     }
     params.validate()?;
     Ok(params)
