@@ -132,7 +132,7 @@ Exit codes:
 }
 pub(crate) use exit_codes_help;
 
-/// [`exit_codes_help!`] as a constant.
+/// The exit-code table of the `--help` texts (the `exit_codes_help!` macro) as a constant.
 pub const EXIT_CODES_HELP: &str = exit_codes_help!();
 
 /// A shorthand for results of spark-rover operations.
