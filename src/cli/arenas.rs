@@ -3,7 +3,7 @@
 //! command uses it comes from the command line's own definition (a default `arenas/NAME.ron`,
 //! or a flag the arena's comment names), so there is no second list to keep.
 
-use clap::{Args, CommandFactory, Subcommand};
+use clap::{Args, Subcommand};
 use serde::Serialize;
 
 use crate::error::{Error, Result};
@@ -75,7 +75,7 @@ pub struct ArenaEntry {
 
 /// Every flag of every subcommand whose default is a built-in arena's path:
 /// `(command, flag, default path)`.
-fn arena_flags() -> Vec<(String, String, String)> {
+fn arena_flags(cli: &clap::Command) -> Vec<(String, String, String)> {
     fn walk(cmd: &clap::Command, path: &str, out: &mut Vec<(String, String, String)>) {
         for arg in cmd.get_arguments() {
             let Some(long) = arg.get_long() else { continue };
@@ -96,7 +96,7 @@ fn arena_flags() -> Vec<(String, String, String)> {
         }
     }
     let mut out = Vec::new();
-    walk(&super::Cli::command(), "", &mut out);
+    walk(cli, "", &mut out);
     out
 }
 
@@ -131,9 +131,10 @@ fn used_by(arena: &BuiltinArena, flags: &[(String, String, String)]) -> Vec<Aren
     uses
 }
 
-/// The listing: every built-in arena, in name order.
-pub fn entries() -> Result<Vec<ArenaEntry>> {
-    let flags = arena_flags();
+/// The listing: every built-in arena, in name order, with the flags of `cli` (the whole
+/// command line's definition) that use it.
+pub fn entries(cli: &clap::Command) -> Result<Vec<ArenaEntry>> {
+    let flags = arena_flags(cli);
     BuiltinArena::all()
         .iter()
         .map(|b| {
@@ -165,15 +166,15 @@ pub fn find(name: &str) -> Result<BuiltinArena> {
     })
 }
 
-/// Runs `arenas`.
-pub fn run(args: ArenasArgs) -> Result<()> {
+/// Runs `arenas`; `cli` is the whole command line's definition, whose flags name the arenas.
+pub fn run(args: ArenasArgs, cli: &clap::Command) -> Result<()> {
     if let Some(ArenasCommand::Show { name }) = args.command {
         out!("{}", find(&name)?.text);
         return Ok(());
     }
-    let entries = entries()?;
+    let entries = entries(cli)?;
     if args.json {
-        return super::print_json(&entries);
+        return super::emit::print_json(&entries);
     }
     let width = entries.iter().map(|e| e.name.len()).max().unwrap_or(4);
     outln!("{:width$}  size (px)  targets  used by", "name");

@@ -46,7 +46,7 @@ pub fn run(args: InspectArgs) -> Result<()> {
         inspect(&args.file)?
     };
     if args.json {
-        super::print_json(&report)
+        super::emit::print_json(&report)
     } else {
         out!("{report}");
         Ok(())

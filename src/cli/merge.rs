@@ -48,8 +48,8 @@ pub fn run(args: MergeArgs) -> Result<()> {
     if args.json {
         let Some(why) = incomplete else {
             return match &merged {
-                Merged::Spark(report) => super::print_json(report),
-                Merged::Representation(report) => super::print_json(report),
+                Merged::Spark(report) => super::emit::print_json(report),
+                Merged::Representation(report) => super::emit::print_json(report),
             };
         };
         let text = match &merged {
@@ -65,7 +65,7 @@ pub fn run(args: MergeArgs) -> Result<()> {
             w.insert("reason".into(), why.into());
             map.insert("incomplete".into(), what);
         }
-        return super::print_json(&value);
+        return super::emit::print_json(&value);
     }
     match &merged {
         Merged::Spark(report) => spark::print_report(report),

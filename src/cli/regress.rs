@@ -100,7 +100,7 @@ fn run_suite(cmd: SuiteCommand) -> Result<()> {
         SuiteCommand::Bless(args) => {
             let blessed = bless_suite(&args.suite)?;
             if args.json {
-                return crate::cli::print_json(&blessed);
+                return crate::cli::emit::print_json(&blessed);
             }
             outln!(
                 "blessed {} episodes of {} into {}",
@@ -113,7 +113,7 @@ fn run_suite(cmd: SuiteCommand) -> Result<()> {
         SuiteCommand::Check(args) => {
             let check = check_suite(&args.suite)?;
             if args.json {
-                crate::cli::print_json(&check)?;
+                crate::cli::emit::print_json(&check)?;
             } else {
                 outln!("{check}");
             }
@@ -176,7 +176,7 @@ pub fn run(args: RegressArgs) -> Result<()> {
         } else {
             args.controllers.clone()
         };
-        crate::cli::prepare_dir(&base)?;
+        crate::cli::emit::prepare_dir(&base)?;
         // The output policy (crate::output): --bless means replacing the golden file, so an
         // existing one is no refusal, but it may not be one of the inputs.
         let mut outputs = crate::output::Outputs::new(true)
@@ -200,7 +200,7 @@ pub fn run(args: RegressArgs) -> Result<()> {
             .map_err(|e| Error::Io(std::io::Error::other(e)))?;
         crate::output::write_atomic(&golden_path, true, (text + "\n").as_bytes())?;
         if args.json {
-            return crate::cli::print_json(&golden);
+            return crate::cli::emit::print_json(&golden);
         }
         outln!(
             "blessed {} episodes into {}",
@@ -222,7 +222,7 @@ pub fn run(args: RegressArgs) -> Result<()> {
     let now = compute(&golden.spec, &base)?;
     let diffs = differences(&golden.counts, &now);
     if args.json {
-        crate::cli::print_json(&serde_json::json!({
+        crate::cli::emit::print_json(&serde_json::json!({
             "golden": golden_path,
             "episodes": now.len(),
             "differences": diffs,

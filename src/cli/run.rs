@@ -246,7 +246,7 @@ pub fn run(args: RunArgs) -> Result<()> {
     let name = controller.name().to_string();
     if let Some(path) = &args.save_brain {
         // Only the learning controllers take --save-brain (RunPlan::new), and they have one.
-        super::save_brain(path, args.force, summary.interrupted, |p, f| {
+        super::emit::save_brain(path, args.force, summary.interrupted, |p, f| {
             controller.save_brain(p, f).unwrap_or(Ok(()))
         })?;
     }
@@ -266,7 +266,7 @@ pub fn run(args: RunArgs) -> Result<()> {
         outln!("interrupted (SIGINT or SIGTERM): the summary covers the ticks run so far");
     }
     if args.json {
-        return super::print_json(&RunSummary {
+        return super::emit::print_json(&RunSummary {
             arena: &arena.name,
             controller: &name,
             seed: args.seed,

@@ -7,7 +7,7 @@ use std::path::PathBuf;
 use clap::{Args, Subcommand};
 use serde::Serialize;
 
-use super::print_json;
+use super::emit::print_json;
 use crate::cnn::trials::{self, Histogram};
 use crate::cnn::turing::{self, Spectrum, TuringConditions};
 use crate::cnn::{RdCnn, RdCnnParams};
@@ -392,7 +392,7 @@ fn subsets(a: SubsetsArgs) -> Result<()> {
             .iter()
             .map(|s| plot::SubsetBars::of(s.subset, &s.corners, s.expected, &s.patterns))
             .collect();
-        super::write_figure(path, a.force, |p| plot::subset_bars(p, &panels))?;
+        super::emit::write_figure(path, a.force, |p| plot::subset_bars(p, &panels))?;
     }
     if a.json {
         #[derive(Serialize)]
@@ -453,7 +453,7 @@ fn basins(a: BasinsArgs) -> Result<()> {
             "Basins of attraction (Fig. 7.8), γ = {}, {}×{} samples",
             p.gamma, a.res, a.res
         );
-        super::write_figure(path, a.force, |f| plot::basin_map(f, &map, &title))?;
+        super::emit::write_figure(path, a.force, |f| plot::basin_map(f, &map, &title))?;
     }
     if a.json {
         #[derive(Serialize)]
@@ -515,7 +515,7 @@ fn dispersion(a: DispersionArgs) -> Result<()> {
     for &g in &a.gamma {
         curves.push(plot::DispersionCurve::of(&a.model.params(g)?, a.spectrum));
     }
-    super::write_figure(&a.plot, a.force, |p| plot::dispersion(p, &curves))?;
+    super::emit::write_figure(&a.plot, a.force, |p| plot::dispersion(p, &curves))?;
     if a.json {
         #[derive(Serialize)]
         struct C<'a> {

@@ -12,7 +12,7 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
-pub use super::suite::Counts;
+pub use super::suite::{relative_to, Counts};
 use super::suite::{Suite, SuiteController};
 use crate::error::Result;
 
@@ -109,12 +109,4 @@ pub fn differences(
             )
         })
         .collect()
-}
-
-/// `path` as seen from `base` (relative when both resolve, else as given).
-pub fn relative_to(base: &Path, path: &Path) -> PathBuf {
-    match (std::fs::canonicalize(base), std::fs::canonicalize(path)) {
-        (Ok(b), Ok(p)) => pathdiff::diff_paths(&p, &b).unwrap_or(p),
-        _ => path.to_path_buf(),
-    }
 }

@@ -9,7 +9,7 @@
 
 use std::path::{Path, PathBuf};
 
-use super::{unwritable, write_failed};
+use super::paths::{parent_of, unwritable, write_failed};
 use crate::error::{Error, Result};
 
 /// What is at an output path now (symbolic links followed).
@@ -73,7 +73,7 @@ pub(crate) fn refused(path: &Path, kind: &str) -> Error {
 pub(crate) fn temp_folder(path: &Path) -> PathBuf {
     match existing(path) {
         Existing::Stream(_) => std::env::temp_dir(),
-        _ => super::parent_of(path),
+        _ => parent_of(path),
     }
 }
 

@@ -12,7 +12,8 @@ use std::fs::File;
 use std::path::{Path, PathBuf};
 
 use super::kind::Existing;
-use super::{persist, unwritable_io, write_failed};
+use super::paths::{unwritable_io, write_failed};
+use super::persist;
 use crate::error::{Error, Result};
 
 /// A set of output files written as one unit (a reproduction, an experiment's figures): drawn

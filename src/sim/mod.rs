@@ -11,6 +11,7 @@
 use std::path::PathBuf;
 
 mod arena;
+mod command;
 pub mod noise;
 mod sensors;
 mod world;
@@ -19,14 +20,15 @@ pub use arena::{
     Arena, BuiltinArena, Obstacle, ObstacleShape, PointPx, Rover, SensorSuiteSpec, Target,
     TargetRule, Wall,
 };
+pub use command::Command;
 pub use sensors::{
     angle_reading, bearing_rad, read_distance_sensor, scale_distance, wrap_angle_rad, AngleReading,
     DistanceReading, DistanceSensorSpec, Observation, RoverPose, SensorRole, SensorSuite,
     TargetRangeReading, DEFAULT_HALF_CONE_RAD, DEFAULT_RAYS_PER_CONE, REPRESENTATION_RANGE_PX,
 };
 pub use world::{
-    CollisionCount, Command, ContactResponse, StepOutcome, StopCast, TargetState, World,
-    WorldParams, MAX_SUBSTEPS,
+    CollisionCount, ContactResponse, StepOutcome, StopCast, TargetState, World, WorldParams,
+    MAX_SUBSTEPS,
 };
 
 pub use crate::rng::{rng_stream, STREAM_CNN_INIT, STREAM_CONTROLLER, STREAM_TARGETS};

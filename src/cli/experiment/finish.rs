@@ -9,7 +9,7 @@ use crate::error::Result;
 use crate::experiment::recording::RecordPlan;
 use crate::experiment::sweep::ShardOf;
 
-use super::{OutputArgs, SeedPlan};
+use super::args::{OutputArgs, SeedPlan};
 
 /// What both experiment commands' plans hold: the seeds, where the episodes go, the figures
 /// folder.
@@ -66,10 +66,10 @@ pub fn execute<E: Experiment>(plan: &SharedPlan, experiment: &mut E) -> Result<O
         })?;
     }
     if let Some(dir) = &plan.out {
-        crate::cli::prepare_dir(dir)?;
+        crate::cli::emit::prepare_dir(dir)?;
     }
     if let Some(dir) = &output.record_dir {
-        crate::cli::prepare_dir(dir)?;
+        crate::cli::emit::prepare_dir(dir)?;
     }
     let live = output.live.start(None)?;
     let record = RecordPlan::new(

@@ -65,7 +65,7 @@ representation-baseline-{phase2,phase3}-random-motor-seedS.mcap.
 ", crate::output::policy_help!()))]
 pub struct RepresentationArgs {
     #[command(flatten)]
-    pub seeds: super::SeedArgs,
+    pub seeds: super::args::SeedArgs,
     /// Learning cycles (phase 1), 1 to 1000000.
     #[arg(long, value_name = "N", default_value_t = ReprExperimentParams::default().learning_cycles)]
     pub cycles: usize,
@@ -153,7 +153,7 @@ pub struct RepresentationArgs {
     #[arg(long)]
     pub json: bool,
     #[command(flatten)]
-    pub output: super::OutputArgs,
+    pub output: super::args::OutputArgs,
 }
 
 /// `--sensing-bound`'s value: a bound, or none.
@@ -209,9 +209,9 @@ pub fn run(a: RepresentationArgs) -> Result<()> {
 }
 
 /// Run the experiment: every output it writes (figures, brains, shard lines, recordings), and
-/// the report, not printed ([`super::Outcome::print`] prints it as `run` does,
-/// [`super::Outcome::json_text`] gives its `--json`). `--print-params` is `run`'s alone.
-pub fn execute(a: RepresentationArgs) -> Result<super::Outcome<ReprReport>> {
+/// the report, not printed ([`super::finish::Outcome::print`] prints it as `run` does,
+/// [`super::finish::Outcome::json_text`] gives its `--json`). `--print-params` is `run`'s alone.
+pub fn execute(a: RepresentationArgs) -> Result<super::finish::Outcome<ReprReport>> {
     execute_plan(&ReprPlan::new(a)?)
 }
 
@@ -366,7 +366,7 @@ fn controller_params(a: &RepresentationArgs) -> Result<RepresentationParams> {
     Ok(controller)
 }
 
-fn execute_plan(plan: &ReprPlan) -> Result<super::Outcome<ReprReport>> {
+fn execute_plan(plan: &ReprPlan) -> Result<super::finish::Outcome<ReprReport>> {
     let out = plan.shared.out.as_deref();
     // Every output checked before any work (crate::output).
     let mut outputs = crate::output::Outputs::new(plan.shared.output.force)
@@ -429,7 +429,7 @@ impl super::finish::Experiment for Table72<'_> {
         for r in &report.per_seed {
             if let Some(b) = &r.brain {
                 let path = brain_path(base, r.seed, report.per_seed.len() > 1);
-                crate::cli::save_brain(&path, force, interrupted, |p, f| b.save(p, f))?;
+                crate::cli::emit::save_brain(&path, force, interrupted, |p, f| b.save(p, f))?;
             }
         }
         Ok(())

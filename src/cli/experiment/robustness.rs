@@ -37,11 +37,11 @@ pub fn run(args: SparkArgs) -> Result<()> {
         ));
     }
     if let (Some(dir), Some(path)) = (out, &figure) {
-        crate::cli::prepare_dir(dir)?;
-        crate::cli::write_figure(path, force, |p| crate::plot::robustness::draw(p, &report))?;
+        crate::cli::emit::prepare_dir(dir)?;
+        crate::cli::emit::write_figure(path, force, |p| crate::plot::robustness::draw(p, &report))?;
     }
     if plan.json {
-        return crate::cli::print_json(&report);
+        return crate::cli::emit::print_json(&report);
     }
     print_table(&report);
     Ok(())

@@ -24,13 +24,13 @@ pub fn run(args: SparkArgs) -> Result<()> {
 }
 
 /// Run the experiment: every output it writes (figures, brain, shard lines, recordings), and
-/// the report, not printed ([`super::Outcome::print`] prints it as `run` does,
-/// [`super::Outcome::json_text`] gives its `--json`).
-pub fn execute(args: SparkArgs) -> Result<super::Outcome<SparkReport>> {
+/// the report, not printed ([`super::finish::Outcome::print`] prints it as `run` does,
+/// [`super::finish::Outcome::json_text`] gives its `--json`).
+pub fn execute(args: SparkArgs) -> Result<super::finish::Outcome<SparkReport>> {
     execute_plan(&SparkPlan::new(args)?)
 }
 
-fn execute_plan(plan: &SparkPlan) -> Result<super::Outcome<SparkReport>> {
+fn execute_plan(plan: &SparkPlan) -> Result<super::finish::Outcome<SparkReport>> {
     let out = plan.shared.out.as_deref();
     // Every output checked before any work (crate::output).
     let figure_paths = out.map(crate::plot::spark::FigurePaths::in_dir);
@@ -87,7 +87,7 @@ impl super::finish::Experiment for Table73<'_> {
             &self.plan.save_brain,
             report.per_seed.first().and_then(|r| r.brain.as_ref()),
         ) {
-            crate::cli::save_brain(path, force, interrupted, |p, f| brain.save(p, f))?;
+            crate::cli::emit::save_brain(path, force, interrupted, |p, f| brain.save(p, f))?;
         }
         Ok(())
     }

@@ -50,7 +50,7 @@ tests spark-test-{basic,random,spark}-seedS.mcap (fixed, random, learned).
 ", crate::output::policy_help!()))]
 pub struct SparkArgs {
     #[command(flatten)]
-    pub seeds: super::SeedArgs,
+    pub seeds: super::args::SeedArgs,
     /// Learning arena (Fig. 7.19a).
     #[arg(long, value_name = "FILE", default_value = "arenas/spark-learning.ron")]
     pub learning_arena: PathBuf,
@@ -132,7 +132,7 @@ pub struct SparkArgs {
     #[arg(long)]
     pub json: bool,
     #[command(flatten)]
-    pub output: super::OutputArgs,
+    pub output: super::args::OutputArgs,
     /// Noise in both arenas (learning and tests), over each arena's own `noise` section.
     #[command(flatten)]
     pub noise: crate::cli::arena::NoiseArgs,

@@ -15,7 +15,7 @@ use std::arch::x86_64::{
 };
 
 use super::arith::{widen, F};
-use super::avx512::Matrix16;
+use super::packed::Matrix16;
 use super::snap::Snap;
 use super::{RdCnn, Settled, MAX_SETTLE_ATTEMPTS};
 

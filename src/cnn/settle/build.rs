@@ -3,10 +3,10 @@
 
 use nalgebra::DMatrix;
 
-#[cfg(target_arch = "x86_64")]
-use super::avx512;
 use super::etd::{to_col_major, EtdMatrices};
 use super::kernel::{Kernel, KernelPath};
+#[cfg(target_arch = "x86_64")]
+use super::packed;
 use super::snap::snap_gain;
 use super::RdCnn;
 use crate::cnn::laplacian::Laplacian;
@@ -64,7 +64,7 @@ impl RdCnn {
             step1
                 .iter()
                 .zip(&step2)
-                .map(|(l1, l2)| avx512::Packed16::new(l1, l2))
+                .map(|(l1, l2)| packed::Packed16::new(l1, l2))
                 .collect()
         } else {
             Vec::new()

@@ -39,6 +39,8 @@ mod build;
 mod etd;
 mod integrator;
 mod kernel;
+#[cfg(target_arch = "x86_64")]
+mod packed;
 mod snap;
 
 pub use kernel::{Kernel, KernelPath, KERNEL_ENV};
@@ -123,7 +125,7 @@ pub struct RdCnn {
     kernel: Kernel,
     /// Both layers' matrices per rung, aligned for the AVX-512 kernel (4 × 4 grids only).
     #[cfg(target_arch = "x86_64")]
-    packed16: Vec<Box<avx512::Packed16>>,
+    packed16: Vec<Box<packed::Packed16>>,
     /// x1* = eq1·y1 in the region "layer 1 saturated, layer 2 linear", column-major.
     eq1: Vec<f64>,
     /// x2* = eq2·y1 in that region, column-major.

@@ -24,12 +24,12 @@ pub use paired::{
     MIN_SEEDS,
 };
 pub use phases::{
-    Attributes, CycleLog, PhaseRecording, PhaseRun, ReprExperimentParams, TrajectoryPoint,
-    PIN_STEP_PX,
+    Attributes, CycleLog, PhaseRecording, PhaseRun, ReprExperimentParams, SeedResult,
+    TrajectoryPoint, PIN_STEP_PX,
 };
 pub use protocol::{
     baseline, cycles_per_seed, learn, learned_basins, run_seed, run_seeds, sweep_inputs, test,
-    test_arm, ReprArenas, SeedResult, TestArm, OBJECT_ATTRIBUTE_BASE,
+    test_arm, ReprArenas, TestArm, OBJECT_ATTRIBUTE_BASE,
 };
 pub use report::{
     acceptance, report, BaselineStats, BasinStats, ContextPair, LearningStats, PhaseStats,

@@ -19,7 +19,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::PhaseRun;
+use super::phases::{PhaseRun, SeedResult};
 use crate::experiment::{mean_ci95, MeanCi};
 
 /// Fewer seeds than this never claim the effect.
@@ -242,7 +242,7 @@ impl ContextComparison {
 }
 
 /// The comparison of a report's seeds.
-pub fn compare(results: &[super::SeedResult]) -> ContextComparison {
+pub fn compare(results: &[SeedResult]) -> ContextComparison {
     ContextComparison::of(
         &results
             .iter()

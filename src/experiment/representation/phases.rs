@@ -2,6 +2,8 @@ use std::time::Instant;
 
 use serde::{Deserialize, Serialize};
 
+use crate::cnn::trials::BasinMap;
+use crate::control::RepresentationBrain;
 use crate::control::{
     Controller, RandomMotorController, RepresentationController, RepresentationParams, TickLoop,
 };
@@ -375,4 +377,44 @@ pub(super) fn run_cycles(
         trajectories,
         interrupted,
     })
+}
+
+/// Everything one seed produced.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct SeedResult {
+    /// The seed.
+    pub seed: u64,
+    /// Phase 1 (absent when the brain was loaded).
+    pub learning: Option<PhaseRun>,
+    /// Phase 2 without the contextual layer.
+    pub phase2_no_context: PhaseRun,
+    /// Phase 2 with it.
+    pub phase2_context: PhaseRun,
+    /// Phase 3 without it.
+    pub phase3_no_context: PhaseRun,
+    /// Phase 3 with it.
+    pub phase3_context: PhaseRun,
+    /// Phase 3's placebo arm: the contextual layer on, its actions replaced by random ones
+    /// ([`RepresentationController::set_placebo`]); absent when
+    /// [`ReprExperimentParams::placebo`] is off (and in results written before it existed).
+    #[serde(default)]
+    pub phase3_placebo: Option<PhaseRun>,
+    /// The untrained baseline in the learning arena.
+    pub baseline_phase2: PhaseRun,
+    /// The untrained baseline in the unknown arena.
+    pub baseline_phase3: PhaseRun,
+    /// Distinct patterns of Fig. 7.8's raw sweep.
+    pub basins_before: usize,
+    /// Distinct patterns of the sweep through the learned sensing neurons (Fig. 7.15).
+    pub basins_after: usize,
+    /// Patterns in the pattern vector after learning.
+    pub stored_patterns: usize,
+    /// LTM sequences after learning.
+    pub ltm_sequences: usize,
+    /// The learned brain.
+    #[serde(skip)]
+    pub brain: Option<RepresentationBrain>,
+    /// Fig. 7.15's map.
+    #[serde(skip)]
+    pub basins_after_map: Option<BasinMap>,
 }

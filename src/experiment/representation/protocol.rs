@@ -4,7 +4,8 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use super::phases::{run_cycles, Driver};
-use super::{PhaseRecording, PhaseRun, ReprExperimentParams, ReprReport};
+use super::phases::{PhaseRecording, PhaseRun, ReprExperimentParams, SeedResult};
+use super::report::ReprReport;
 use crate::cnn::trials::{self, BasinMap};
 use crate::cnn::{RdCnn, RdCnnParams};
 use crate::control::{
@@ -13,46 +14,6 @@ use crate::control::{
 use crate::error::{Error, Result};
 use crate::experiment::recording::RecordPlan;
 use crate::sim::Arena;
-
-/// Everything one seed produced.
-#[derive(Debug, Clone, Serialize, Deserialize)]
-pub struct SeedResult {
-    /// The seed.
-    pub seed: u64,
-    /// Phase 1 (absent when the brain was loaded).
-    pub learning: Option<PhaseRun>,
-    /// Phase 2 without the contextual layer.
-    pub phase2_no_context: PhaseRun,
-    /// Phase 2 with it.
-    pub phase2_context: PhaseRun,
-    /// Phase 3 without it.
-    pub phase3_no_context: PhaseRun,
-    /// Phase 3 with it.
-    pub phase3_context: PhaseRun,
-    /// Phase 3's placebo arm: the contextual layer on, its actions replaced by random ones
-    /// ([`RepresentationController::set_placebo`]); absent when
-    /// [`ReprExperimentParams::placebo`] is off (and in results written before it existed).
-    #[serde(default)]
-    pub phase3_placebo: Option<PhaseRun>,
-    /// The untrained baseline in the learning arena.
-    pub baseline_phase2: PhaseRun,
-    /// The untrained baseline in the unknown arena.
-    pub baseline_phase3: PhaseRun,
-    /// Distinct patterns of Fig. 7.8's raw sweep.
-    pub basins_before: usize,
-    /// Distinct patterns of the sweep through the learned sensing neurons (Fig. 7.15).
-    pub basins_after: usize,
-    /// Patterns in the pattern vector after learning.
-    pub stored_patterns: usize,
-    /// LTM sequences after learning.
-    pub ltm_sequences: usize,
-    /// The learned brain.
-    #[serde(skip)]
-    pub brain: Option<RepresentationBrain>,
-    /// Fig. 7.15's map.
-    #[serde(skip)]
-    pub basins_after_map: Option<BasinMap>,
-}
 
 /// The two arenas.
 #[derive(Debug, Clone)]

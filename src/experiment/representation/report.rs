@@ -1,6 +1,6 @@
 use serde::{Deserialize, Serialize};
 
-use super::{PhaseRun, ReprExperimentParams, SeedResult};
+use super::phases::{PhaseRun, ReprExperimentParams, SeedResult};
 use crate::experiment::{mean_ci95, MeanCi};
 
 /// The width, in cycles, of the windows of [`PhaseStats::pnew_per_window`].

@@ -95,7 +95,7 @@ pub fn bless_suite(suite: impl AsRef<Path>) -> Result<Blessed> {
     check_outputs(&s, suite, &base, &golden)?;
     let episodes = s.run(suite, &base)?;
     let doc = SuiteGolden {
-        suite: crate::experiment::regress::relative_to(&parent_of(&golden), suite),
+        suite: super::load::relative_to(&parent_of(&golden), suite),
         episodes,
     };
     let text =

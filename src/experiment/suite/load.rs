@@ -423,3 +423,11 @@ impl Ready<'_> {
         done.into_iter().collect()
     }
 }
+
+/// `path` as seen from `base` (relative when both resolve, else as given).
+pub fn relative_to(base: &Path, path: &Path) -> PathBuf {
+    match (std::fs::canonicalize(base), std::fs::canonicalize(path)) {
+        (Ok(b), Ok(p)) => pathdiff::diff_paths(&p, &b).unwrap_or(p),
+        _ => path.to_path_buf(),
+    }
+}

@@ -54,6 +54,7 @@ mod load;
 mod types;
 
 pub use check::{bless_suite, check_suite, differences, load_golden};
+pub use load::relative_to;
 pub use types::{
     Blessed, Counts, Difference, Suite, SuiteCheck, SuiteController, SuiteGolden,
     DEFAULT_MAX_TICKS, DEFAULT_TARGETS,

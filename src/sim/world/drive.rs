@@ -8,10 +8,9 @@ use rapier2d::parry::query::ShapeCastOptions;
 use rapier2d::prelude::*;
 
 use super::bounds;
-use super::params::{
-    CollisionCount, Command, ContactResponse, StepOutcome, StopCast, MAX_SUBSTEPS,
-};
+use super::params::{CollisionCount, ContactResponse, StepOutcome, StopCast, MAX_SUBSTEPS};
 use super::{World, KIND_SHIFT, KIND_SOLID};
+use crate::sim::command::Command;
 use crate::sim::sensors::wrap_angle_rad;
 
 impl World {

@@ -35,8 +35,7 @@ mod targets;
 use bounds::SolidBounds;
 
 pub use params::{
-    CollisionCount, Command, ContactResponse, StepOutcome, StopCast, TargetState, WorldParams,
-    MAX_SUBSTEPS,
+    CollisionCount, ContactResponse, StepOutcome, StopCast, TargetState, WorldParams, MAX_SUBSTEPS,
 };
 
 /// Collider `user_data`: low 32 bits the attribute, bits 32.. the kind.

@@ -160,15 +160,6 @@ impl WorldParams {
     }
 }
 
-/// One action (§7.6): rotate by `turn_rad`, then step `step_px` forward.
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
-pub struct Command {
-    /// Rotation, rad (positive = counter-clockwise / left).
-    pub turn_rad: f32,
-    /// Forward step, px (negative backs up).
-    pub step_px: f32,
-}
-
 /// What one control tick did.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
 pub struct StepOutcome {
@@ -203,7 +194,7 @@ pub const MAX_SUBSTEPS: u32 = 64;
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::sim::{Arena, BuiltinArena, World};
+    use crate::sim::{Arena, BuiltinArena, Command, World};
 
     /// Both Stop casts stop a full-speed run into the square block (its face at x = 125, the
     /// rover's radius 5) at the same place up to rounding, pinned there with every later action
