@@ -1,7 +1,7 @@
 //! Every random number in spark-rover comes from one ChaCha8 generator per concern: the key is
 //! the run's seed, the stream number is the concern's, listed here so that no two concerns
 //! share one (a test checks it). A concern with its own stream keeps its draws when another
-//! concern's use of randomness changes (SPEC §8: same seed, same build, same numbers).
+//! concern's use of randomness changes (same seed and same build give the same numbers).
 
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;

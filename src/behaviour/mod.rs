@@ -1,5 +1,5 @@
 //! The SPARK basic behaviours: optomotor reflex, potential-field obstacle avoidance and
-//! phonotaxis, and their modulation (§7.6.1, eqs. 7.12–7.16; SPEC §7).
+//! phonotaxis, and their modulation (§7.6.1, eqs. 7.12–7.16).
 //!
 //! Every behaviour proposes a rotation in radians (positive = left, counter-clockwise); the
 //! executed rotation is the modulated sum `AF = k_o·Ao + k_a·Aa + k_p·Ap` (7.16), clamped to
@@ -16,16 +16,18 @@ use crate::sim::{Command, Observation, SensorRole};
 /// defaults are this implementation's choice.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct BehaviourParams {
-    /// The fixed forward step of every action, px; default 10, one rover diameter (SPEC §7).
+    /// The fixed forward step of every action, px; default 10, one rover diameter (this
+    /// project's reading where the chapter gives no length; see docs/readings.md).
     /// The chapter's learned robot finds a target of the testing arena in 28 actions (Table
     /// 7.3); its start-to-target distances average ≈ 214 px, so a step needs ≥ 7.3 px on a
-    /// straight line and ≈ 9.5 px on the 1.3× path a good controller takes. The reading before
-    /// issue 12 was 3 px, where no controller can take fewer than ≈ 68 actions.
+    /// straight line and ≈ 9.5 px on the 1.3× path a good controller takes. The earlier readings
+    /// (`--earlier-readings`) used 3 px, where no controller can take fewer than ≈ 68 actions.
     pub step_px: f32,
     /// Largest executed rotation per action, rad; default π/4.
     pub max_turn_rad: f32,
     /// How far each basic behaviour may propose to turn; default
-    /// [`BehaviourLimit::TurnLimit`] (SPEC §7).
+    /// [`BehaviourLimit::TurnLimit`] (this project's reading, so that at contact the behaviours
+    /// can balance; see docs/readings.md).
     #[serde(default)]
     pub limit: BehaviourLimit,
     /// Largest avoidance rotation, rad; default π/2 (7.13).
@@ -48,12 +50,12 @@ pub enum BehaviourLimit {
     /// [`BehaviourParams::max_turn_rad`]: the robot turns at most that much per action
     /// whatever a behaviour asks, so at contact the behaviours can balance (avoidance against
     /// phonotaxis and the optomotor reflex), which is how the chapter's fixed robot "takes a
-    /// lot of time to reach the target and suffer[s] from many collisions" (Fig. 7.21).
+    /// lot of time to reach the target and suffer\[s\] from many collisions" (Fig. 7.21).
     #[default]
     TurnLimit,
     /// Each behaviour keeps its own limit ([`BehaviourParams::avoid_max_rad`],
     /// [`BehaviourParams::phonotaxis_max_rad`]), so a saturated avoidance (π/2) always
-    /// outweighs phonotaxis (the reading before issue 12).
+    /// outweighs phonotaxis (the earlier readings, `--earlier-readings`).
     Own,
 }
 

@@ -107,7 +107,8 @@ impl RdCnnParams {
     /// Check every field; parameters that break a Turing condition are allowed (see
     /// [`crate::cnn::TuringConditions`]), values outside the model's domain are not, nor values
     /// whose arithmetic could overflow the settle's single precision or whose settle could not
-    /// end in bounded work (see [`RANGES`] and [`MAX_TIME_CAP_STEPS`]).
+    /// end in bounded work (each number has a fixed range, orders of magnitude wider than any
+    /// value the chapter uses, and `time_cap / dt` is at most [`MAX_TIME_CAP_STEPS`]).
     pub fn validate(&self) -> Result<()> {
         let problems = self.problems();
         if problems.is_empty() {
@@ -265,7 +266,7 @@ mod tests {
 
     #[test]
     fn values_that_overflow_or_never_end_are_refused() {
-        // Issue 25, item 8: a brain with dt 1e-300 passed and its first settle never ended.
+        // A brain with dt 1e-300 once passed validation and its first settle never ended.
         for (field, p) in [
             (
                 "dt",

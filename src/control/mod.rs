@@ -119,8 +119,8 @@ pub trait Controller {
     fn act(&mut self, obs: &Observation) -> Command;
     /// Called after the tick in which target `number` was reached.
     fn on_target_reached(&mut self, _number: u32) {}
-    /// Called after a test gave up its active target (a capped target, SPEC §7) and moved on
-    /// to the next one: no action earned the change of target. Default: nothing.
+    /// Called after a test gave up its active target (not found within the test's action cap)
+    /// and moved on to the next one: no action earned the change of target. Default: nothing.
     fn on_target_abandoned(&mut self) {}
     /// Called once when the episode ends.
     fn on_episode_end(&mut self) {}

@@ -1,5 +1,5 @@
 //! The per-tick trace: one flat JSON object per line (pandas `read_json(path, lines=True)`),
-//! written by an [`EpisodeObserver`] (SPEC §9's "metrics, trace" observer).
+//! written by an [`EpisodeObserver`] (the observer for per-tick metrics).
 //!
 //! Each line is the state at the start of a tick — tick, `time_s`, pose, every distance sensor
 //! as `<role>_raw_px`, `<role>_scaled`, `<role>_attribute`, the target sensors — then the command

@@ -1,4 +1,4 @@
-//! Collision regressions on any arena (issue 17): run fixed-seed episodes of some controllers
+//! Collision regressions on any arena: run fixed-seed episodes of some controllers
 //! on some arenas, keep their ticks, targets and collision counts in a golden JSON file
 //! together with the settings that made them, and check later runs against it.
 //!

@@ -366,9 +366,9 @@ mod tests {
 
     #[test]
     fn learning_keeps_motor_actions_within_their_limits() {
-        // The invariant a loaded brain is validated against (issue 25, item 1): whatever the
-        // update's inputs, the learned module stays in [0, 1] and the phase within
-        // ±max_turn_rad. Without the confine, w = e = −π/4 and ρ = 1e-16 round to −π/4 − 1 ulp.
+        // The invariant a loaded brain is validated against: whatever the update's inputs, the
+        // learned module stays in [0, 1] and the phase within ±max_turn_rad. Without the
+        // confine, w = e = −π/4 and ρ = 1e-16 round to −π/4 − 1 ulp.
         let mut rng = ChaCha8Rng::seed_from_u64(25);
         for max_turn in [std::f64::consts::FRAC_PI_4, 0.3, 1.0, std::f64::consts::PI] {
             let cfg = MotorConfig {

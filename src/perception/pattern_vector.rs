@@ -27,7 +27,8 @@ pub struct PatternVector<T> {
 }
 
 impl<T> PatternVector<T> {
-    /// An empty store of `capacity` ≥ 1 patterns (default 64, SPEC §3).
+    /// An empty store of `capacity` ≥ 1 patterns (the chapter gives no capacity; the SPARK
+    /// controller's default is 64).
     pub fn new(capacity: usize) -> Self {
         Self {
             capacity: capacity.max(1),

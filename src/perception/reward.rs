@@ -3,7 +3,7 @@
 
 use serde::{Deserialize, Serialize};
 
-/// Distances are floored here before dividing by them (SPEC §4: D ∈ (0, 1]).
+/// Distances are floored here before dividing by them, so D ∈ (0, 1] in (7.8).
 pub const DISTANCE_FLOOR: f64 = 0.05;
 
 /// (7.8): RF = −Σ_i k_i/D_i² − h_D·D_T − h_A·|φ_T|, each D in units of its sensor's range,

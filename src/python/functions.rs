@@ -61,7 +61,7 @@ pub(super) fn pattern_code(y1: Vec<f64>, rows: usize, cols: usize) -> PyResult<u
     Ok(crate::cnn::Pattern::from_outputs(&y1, rows, cols).code)
 }
 
-/// The SPARK cell map (SPEC §2): 16 first-layer initial states from `[front, left, right,
+/// The SPARK cell map (§7.3.2, §7.6): 16 first-layer initial states from `[front, left, right,
 /// phase]`.
 #[pyfunction]
 pub(super) fn spark_cell_map(sn: [f64; 4]) -> Vec<f64> {

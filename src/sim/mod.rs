@@ -1,4 +1,4 @@
-//! The Rapier2d arena world: arenas, the wheeled rover, its sensors (§7.4, §7.7; SPEC §6–§8).
+//! The Rapier2d arena world: arenas, the wheeled rover, its sensors (§7.4, §7.7).
 //!
 //! - [`Arena`]: the RON arena schema, parsing with file/line/column errors, validation.
 //! - [`World`]: the Rapier world; [`World::step`] executes one [`Command`] and returns a
@@ -30,7 +30,7 @@ pub use world::{
 };
 
 pub use crate::rng::{rng_stream, STREAM_CNN_INIT, STREAM_CONTROLLER, STREAM_TARGETS};
-// Issue 29: noise and generated arenas.
+// Sensor noise and generated arenas.
 pub use crate::rng::STREAM_ARENA_LAYOUT;
 pub use arena::generate::{self, ArenaKind, GenerateParams};
 pub use noise::NoiseSpec;

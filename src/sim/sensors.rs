@@ -1,6 +1,6 @@
 //! The rover's sensors: distance sensors as ray fans through Rapier's query pipeline, the target
 //! phase sensor, and the range-limited target distance and orientation sensors; all readings
-//! scaled to [−1, 1] (§7.4, §7.7.1; SPEC §6–§8).
+//! scaled to [−1, 1] (§7.4, §7.7.1).
 //!
 //! Distance is measured from the rover's surface along each ray (a ray starts at the rover's
 //! centre and `radius_px` is subtracted), so `raw_px = 0` is touching and reads −1; nothing within

@@ -228,7 +228,7 @@ fn protocol_params(args: &SparkArgs) -> Result<SparkProtocolParams> {
     params.spark.reward.c_side = args.c_side;
     params.spark.action.eta_a = args.eta_a;
     if args.earlier_readings {
-        params.apply_issue5_readings();
+        params.apply_earlier_readings();
     }
     if let Some(f) = args.failure {
         params.spark.action.failure = f;

@@ -313,7 +313,7 @@ impl RepresentationParams {
 
     /// Every constant against a range that keeps the arithmetic finite and the settle bounded
     /// in work: the first one outside, as (its path within the parameters, why). Learning
-    /// rates follow the one rule of both brains ([`super::super::brain_check::rate`]).
+    /// rates follow the one rule of both brains: in [0, 1], above which an update overshoots.
     pub fn check(&self) -> std::result::Result<(), (String, String)> {
         use super::super::brain_check::{self as check, GAIN_LIMIT, SIGMA_LIMIT};
         // γ within the RD-CNN's own range (the other RD-CNN constants are the chapter's).

@@ -230,8 +230,8 @@ impl RepresentationController {
 
     /// The objects of §7.3.5: each obstacle sensor's closest obstacle (distance in range units,
     /// its attribute), then the target as two objects — its distance in visibility-radius units
-    /// with attribute [`TARGET_DISTANCE_ATTRIBUTE`] and its orientation mapped to [0, 1] with
-    /// [`TARGET_ORIENTATION_ATTRIBUTE`] — both "nothing" when no target is visible. A stored
+    /// with attribute `u32::MAX` and its orientation mapped to [0, 1] with attribute
+    /// `u32::MAX - 1` — both "nothing" when no target is visible. A stored
     /// successful sequence is relative to the target, so the target must match too.
     pub fn objects(obs: &Observation) -> Vec<SensedObject> {
         let mut v: Vec<SensedObject> = OBSTACLE_ROLES

@@ -138,7 +138,7 @@ impl SparkParams {
     /// Every value against a range that keeps the arithmetic finite and the settle bounded in
     /// work: the first one outside, as (its path within the parameters, why), e.g.
     /// (`action.eta_a`, `5 is not in [0, 1]`). Learning rates follow the one rule of both
-    /// brains ([`super::brain_check::rate`]).
+    /// brains: in [0, 1], above which an update overshoots.
     pub fn check(&self) -> std::result::Result<(), (String, String)> {
         use super::brain_check::{self as check, GAIN_LIMIT, SIGMA_LIMIT};
         check::cnn("cnn.", &self.cnn)?;

@@ -1,8 +1,8 @@
 //! The chapter's printed numbers as data, and the sections of `spark-rover reproduce`'s report
-//! that set ours beside them: what each section measures, the comparison and the verdict
-//! (issue 7). The figures are drawn by the `plot` module (`plot::chapter`, `plot::repr`,
-//! `plot::spark`), which this module may not use; the command line strings the measurements,
-//! figures and sections together, each a call.
+//! that set ours beside them (the reproduction report): what each section measures, the
+//! comparison and the verdict. The figures are drawn by the `plot` module (`plot::chapter`,
+//! `plot::repr`, `plot::spark`), which this module may not use; the command line strings the
+//! measurements, figures and sections together, each a call.
 
 use std::fmt;
 use std::path::{Path, PathBuf};

@@ -160,7 +160,7 @@ pub struct PhaseRun {
     pub escapes: u64,
     /// Random-search iterations that were pinned: the step asked for at least
     /// [`PIN_STEP_PX`] and the rover moved less than that (against a wall or obstacle, in the
-    /// world of SPEC §8 where a step stops where it touches). In the untrained baseline's runs
+    /// world where a step stops where it touches). In the untrained baseline's runs
     /// every step is a random action and counts here, though their `search` is 0.
     #[serde(default)]
     pub pinned_search: u64,

@@ -75,7 +75,7 @@ fn stats(runs: &[&PhaseRun]) -> PhaseStats {
     }
 }
 
-/// The checks of issue 13's acceptance, computed from the report (each `bool` is one check).
+/// The checks of the Table 7.2 report, computed from it (each `bool` is one check).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct ReprAcceptance {
     /// Phase-3 Nsteps without minus with the contextual layer.
@@ -88,16 +88,16 @@ pub struct ReprAcceptance {
     pub phase3_paired_lower: usize,
     /// Seeds run.
     pub seeds: usize,
-    /// At least [`PHASE3_PAIRED_SHARE`] of the seeds are lower (12 of 16).
+    /// At least 3/4 of the seeds are lower (12 of 16).
     pub phase3_paired_ok: bool,
     /// Phase-2 Nsteps with and without context agree within their CIs (the intervals
     /// overlap).
     pub phase2_context_within_ci: bool,
-    /// Phase-2 Nsteps without context is within [`PHASE2_NSTEPS_BAND`] (97 ± 30).
+    /// Phase-2 Nsteps without context is within 97 ± 30 (the chapter: 97.2).
     pub phase2_near_chapter: bool,
     /// Phase-3 Nsteps is above phase 2's, without and with context.
     pub phase3_above_phase2: bool,
-    /// Phase-2 Pnew is at most [`PHASE2_PNEW_MAX`], without and with context.
+    /// Phase-2 Pnew is at most 0.03, without and with context.
     pub phase2_pnew_low: bool,
     /// Fewer basins after learning than before (Figs. 7.8, 7.15).
     pub basins_fall: bool,
@@ -105,14 +105,14 @@ pub struct ReprAcceptance {
     pub all: bool,
 }
 
-/// Issue 13's band for phase-2 Nsteps without context: the chapter's 97.2, ± 30.
+/// The report's band for phase-2 Nsteps without context: the chapter's 97.2, ± 30.
 pub const PHASE2_NSTEPS_BAND: (f64, f64) = (97.0, 30.0);
-/// Issue 13's bound on phase-2 Pnew, with and without context (the chapter: 0.013 / 0).
+/// The report's bound on phase-2 Pnew, with and without context (the chapter: 0.013 / 0).
 pub const PHASE2_PNEW_MAX: f64 = 0.03;
-/// Issue 13's share of seeds that must be lower with context in phase 3 (paired): 3/4.
+/// The report's share of seeds that must be lower with context in phase 3 (paired): 3/4.
 pub const PHASE3_PAIRED_SHARE: (usize, usize) = (3, 4);
 
-/// Issue 13's acceptance checks for a Table 7.2 and its seeds.
+/// The report's checks for a Table 7.2 and its seeds.
 pub fn acceptance(t: &Table72, basins: &BasinStats, results: &[SeedResult]) -> ReprAcceptance {
     let (p2, p3) = (&t.phase2, &t.phase3);
     let gain = p3.no_context.nsteps.mean - p3.context.nsteps.mean;
@@ -256,7 +256,7 @@ pub struct ReprReport {
     pub learning: Option<LearningStats>,
     /// Basin counts.
     pub basins: BasinStats,
-    /// Issue 13's acceptance checks.
+    /// The report's checks (Table 7.2, basins).
     pub acceptance: ReprAcceptance,
     /// The context effect as a paired comparison with its placebo control, and its verdict.
     pub context_effect: super::ContextComparison,

@@ -86,7 +86,7 @@ pub struct LearningSummary {
     /// Patterns inserted in all (Pnew).
     pub insertions: u64,
     /// The longest run of consecutive learning actions in contact with a wall or obstacle
-    /// (a robot pinned while learning, issue 12).
+    /// (a robot pinned while learning: the trap docs/readings.md describes).
     #[serde(default)]
     pub longest_contact_run: u64,
 }

@@ -1,4 +1,4 @@
-//! The SPARK protocol and Table 7.3 (§7.7; SPEC §7): learn the behaviour modulation in the
+//! The SPARK protocol and Table 7.3 (§7.5–§7.7): learn the behaviour modulation in the
 //! learning arena, test it every 30 000 actions in the testing arena, and compare fixed,
 //! random and learned modulation on the same test.
 //!

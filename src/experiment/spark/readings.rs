@@ -4,9 +4,9 @@ use crate::control::SparkParams;
 use crate::error::{Error, Result};
 use crate::sim::WorldParams;
 
-/// One reading of the SPARK task where the chapter is silent or ours differed (issue 12): the
-/// default, the chapter's words it rests on, and how to run the old one. README's and
-/// REPORT's readings tables are this list (a test checks README's).
+/// One reading of the SPARK task where the chapter is silent or where this project's earlier
+/// readings differed: the default, the chapter's words it rests on, and how to run the old
+/// one. README's and REPORT's readings tables are this list (a test checks README's).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Reading {
     /// The default reading and the field that holds it (Markdown).
@@ -72,10 +72,10 @@ pub fn readings_table() -> String {
 pub enum CappedTarget {
     /// Count it (the cap's actions and its collisions) and move on to the next numbered
     /// target, so every test attempts all its targets and a pinned robot's 1000 actions weigh
-    /// in its mean, as the chapter's fixed and random robots' "lot of time" does (SPEC §7).
+    /// in its mean, as the chapter's fixed and random robots' "lot of time" does.
     #[default]
     MoveOn,
-    /// Count it and end the test there (the reading before issue 12).
+    /// Count it and end the test there (the earlier readings, `--earlier-readings`).
     EndTest,
 }
 
@@ -84,8 +84,8 @@ pub enum CappedTarget {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, clap::ValueEnum)]
 #[serde(rename_all = "snake_case")]
 pub enum RandomReading {
-    /// A modulation drawn uniformly on the simplex before every action (the reading before
-    /// issue 12).
+    /// A modulation drawn uniformly on the simplex before every action (the earlier readings,
+    /// `--earlier-readings`).
     EveryAction,
     /// One modulation drawn per target: the default, chosen by the chapter's printed numbers
     /// and words. Table 7.3's random robot is as slow as the fixed one (176.3 against 166.8
@@ -108,7 +108,8 @@ pub struct SparkProtocolParams {
     pub test_every_actions: u64,
     /// Target findings per test; default 10 (one per numbered position, §7.7.3).
     pub test_targets: u64,
-    /// A test target not found within this many actions is capped; default 1000 (SPEC §7).
+    /// A test target not found within this many actions is capped; default 1000 (this
+    /// project's reading: the chapter gives no cap; see docs/readings.md).
     pub test_target_action_cap: u64,
     /// What a test does with a capped target; default [`CappedTarget::MoveOn`].
     #[serde(default)]
@@ -155,10 +156,11 @@ impl Default for SparkProtocolParams {
 }
 
 impl SparkProtocolParams {
-    /// Switch every reading issue 12 changed back to issue 5's: 3 px step, sliding contacts
-    /// counted by their starts, behaviours at their own limits, DRF in units of RF's span, the
-    /// random modulation redrawn every action, a 2000-action cap that ends the test.
-    pub fn apply_issue5_readings(&mut self) {
+    /// Restore the earlier readings, the task as this project first ran it (`--earlier-readings`,
+    /// docs/spark-earlier-readings.md): 3 px step, sliding contacts counted by their starts,
+    /// behaviours at their own limits, DRF in units of RF's span, the random modulation redrawn
+    /// every action, a 2000-action cap that ends the test.
+    pub fn apply_earlier_readings(&mut self) {
         use crate::behaviour::BehaviourLimit;
         use crate::control::DrfUnit;
         use crate::sim::{CollisionCount, ContactResponse};

@@ -64,8 +64,8 @@ pub struct CurvePoint {
     pub failures: u64,
 }
 
-/// Issue 12's acceptance: learned against fixed and random (Table 7.3: learned / fixed is
-/// 0.17 in actions and 0.05 in collisions).
+/// The checks of the Table 7.3 report: learned against fixed and random (Table 7.3: learned /
+/// fixed is 0.17 in actions and 0.05 in collisions).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Acceptance {
     /// Learned mean actions per target over fixed's (bound 0.35).

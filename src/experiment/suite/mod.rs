@@ -1,4 +1,4 @@
-//! Regression suites (issue 17): a RON file names arenas, controllers (with brain or parameter
+//! Regression suites: a RON file names arenas, controllers (with brain or parameter
 //! files), seeds and limits; [`bless_suite`] runs every arena × controller × seed episode and
 //! writes its ticks, targets and collisions to a golden JSON file, [`check_suite`] runs them
 //! again (in parallel) and lists every count that changed. `spark-rover regress bless|check

@@ -1,4 +1,4 @@
-//! The memory block, the contextual layer (§7.3.5, Fig. 7.9, SPEC §5): a short-term memory of
+//! The memory block, the contextual layer (§7.3.5, Fig. 7.9): a short-term memory of
 //! the last emerged patterns with the sensed "objects" that led to them, promoted to a bounded
 //! long-term memory when a target is reached; each iteration the current objects are matched
 //! against the stored ones and, when the best match differs by less than 50 %, the stored

@@ -9,6 +9,8 @@
 //! CRC the file carries: each chunk's `uncompressed_crc`, the data end's `data_section_crc` and
 //! the footer's `summary_crc` (0 means "not set"). The `mcap` crate only decompresses and
 //! parses; a panic inside it is caught as a last resort and reported as a bad recording.
+//!
+//! [`Error::BadRecording`]: crate::Error::BadRecording
 
 mod chunks;
 mod framing;

@@ -20,7 +20,7 @@ pub struct TopicReport {
     pub messages: u64,
 }
 
-/// A chunk [`recover`] did not read.
+/// A chunk [`recover`](super::recover) did not read.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize)]
 pub struct SkippedChunk {
     /// Where the chunk record starts in the file, bytes.
@@ -60,15 +60,16 @@ pub struct InspectReport {
     pub targets_reached: u64,
     /// `collision` events.
     pub collisions: u64,
-    /// Only from [`recover`]: how much was read and what was cut or damaged.
+    /// Only from [`recover`](super::recover): how much was read and what was cut or damaged.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub recovered: Option<String>,
-    /// Only from [`recover`]: the damaged chunks it skipped (their messages are not counted),
-    /// in file order.
+    /// Only from [`recover`](super::recover): the damaged chunks it skipped (their messages are
+    /// not counted), in file order.
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub skipped_chunks: Vec<SkippedChunk>,
-    /// Only from [`recover`]: message records outside chunks that no CRC vouches for (the data
-    /// section's CRC mismatched, or the file ends before it): not in `messages`.
+    /// Only from [`recover`](super::recover): message records outside chunks that no CRC
+    /// vouches for (the data section's CRC mismatched, or the file ends before it): not in
+    /// `messages`.
     #[serde(skip_serializing_if = "is_zero")]
     pub unverified_messages: u64,
 }

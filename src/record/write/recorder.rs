@@ -46,7 +46,7 @@ enum Mode {
     Thread(Handoff),
 }
 
-/// Records one episode to an MCAP file. See the [module docs](super) for the topics.
+/// Records one episode to an MCAP file. See the [module docs](crate::record) for the topics.
 ///
 /// Lifecycle: [`create`](Self::create) (fails early on a bad path), [`record`](Self::record)
 /// once per tick, [`finish`](Self::finish) to close and rename. Dropping it without `finish`
@@ -236,6 +236,8 @@ impl McapRecorder {
 
     /// Marks the episode as stopped by a signal: [`finish`](Self::finish) then adds a metadata
     /// record [`INTERRUPTED_METADATA`] `{interrupted: "true"}` before closing the file.
+    ///
+    /// [`INTERRUPTED_METADATA`]: crate::record::INTERRUPTED_METADATA
     pub fn mark_interrupted(&mut self) {
         self.interrupted.store(true, Ordering::SeqCst);
     }

@@ -28,12 +28,17 @@ pub struct WorldParams {
     /// … and at least this distance from the rover; default 60 px.
     pub respawn_min_distance_px: f32,
     /// What a step does when the rover meets a wall or obstacle; default
-    /// [`ContactResponse::Stop`] (SPEC §8).
+    /// [`ContactResponse::Stop`] (this project's reading of the chapter's pixel world; see
+    /// docs/readings.md).
     #[serde(default)]
     pub contact: ContactResponse,
     /// What [`World::collisions_total`] counts; default [`CollisionCount::ActionsInContact`]
-    /// (SPEC §8). Both counts are always kept ([`World::contact_actions_total`],
-    /// [`World::contact_starts_total`]).
+    /// (this project's reading of Table 7.3's counts). Both counts are always kept
+    /// ([`World::contact_actions_total`], [`World::contact_starts_total`]).
+    ///
+    /// [`World::collisions_total`]: crate::sim::World::collisions_total
+    /// [`World::contact_actions_total`]: crate::sim::World::contact_actions_total
+    /// [`World::contact_starts_total`]: crate::sim::World::contact_starts_total
     #[serde(default)]
     pub collisions: CollisionCount,
     /// The contact tolerance, px; default 0.1 (half Rapier's 0.2 px contact prediction
@@ -96,7 +101,7 @@ pub enum ContactResponse {
     #[default]
     Stop,
     /// The solver resolves the contact and the frictionless disc slides along what it meets
-    /// for the rest of the step (the reading before issue 12).
+    /// for the rest of the step (the earlier readings, `--earlier-readings`).
     Slide,
 }
 
@@ -110,7 +115,7 @@ pub enum CollisionCount {
     #[default]
     ActionsInContact,
     /// Rapier's `CollisionEvent::Started` edges between the rover and a wall or obstacle (the
-    /// reading before issue 12).
+    /// earlier readings, `--earlier-readings`).
     ContactStarts,
 }
 

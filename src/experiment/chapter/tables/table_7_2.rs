@@ -22,8 +22,8 @@ pub struct ReprRun {
 /// more): the paired context comparison needs them (`quick` keeps the budget's).
 pub const REPR_SEEDS: u64 = 32;
 
-/// Run Table 7.2's protocol (shortened when `quick`) for seeds 1..=max(budget.seeds,
-/// [`REPR_SEEDS`]) (the budget's seeds when `quick`).
+/// Run Table 7.2's protocol (shortened when `quick`) for seeds 1..=max(budget.seeds, 32)
+/// (the budget's seeds when `quick`).
 pub fn representation(b: Budget) -> Result<ReprRun> {
     let arenas = ReprArenas::load(
         &arena_path("representation-learning.ron"),
