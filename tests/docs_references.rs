@@ -1,6 +1,8 @@
 //! Docs and `--help` stand on their own: no reference a user cannot follow — no "SPEC §N" or
 //! "SPEC.md" (a specification users do not have), no "issue N" (a tracker they cannot see), no
 //! tracker-numbered flag (`--issue5-readings` is only a hidden alias of `--earlier-readings`).
+//! The same holds for what `cargo doc` shows a library user (every `//!` and `///` line under
+//! src/), for the Python package's docstrings and comments, and for public names.
 
 use clap::CommandFactory;
 
@@ -33,6 +35,15 @@ fn references(text: &str) -> Vec<String> {
     for (i, _) in lower.match_indices("--issue") {
         found.push(i);
     }
+    // "SPEC" as a word in capitals: the specification users do not have.
+    for (i, _) in text.match_indices("SPEC") {
+        let before = text[..i].chars().next_back();
+        let after = text[i + 4..].chars().next();
+        let word = |c: Option<char>| c.is_some_and(|c| c.is_alphanumeric() || c == '_');
+        if !word(before) && !word(after) {
+            found.push(i);
+        }
+    }
     found.sort();
     found.dedup();
     found.into_iter().map(|i| excerpt(text, i)).collect()
@@ -55,6 +66,8 @@ fn the_check_finds_each_kind_of_reference() {
     assert_eq!(references("issues 5/12").len(), 1);
     assert!(!references("`--issue5-readings`").is_empty());
     assert!(references("the spec § of a file, no issue here, an issue: none, tissue 5").is_empty());
+    assert_eq!(references("(SPEC 9) and SPEC: x").len(), 2);
+    assert!(references("SPECIAL, MY_SPEC").is_empty());
 }
 
 #[test]
@@ -162,6 +175,82 @@ fn every_install_line_is_locked() {
     assert!(
         bad.is_empty(),
         "unlocked install lines:\n{}",
+        bad.join("\n")
+    );
+}
+
+fn files_under(dir: &std::path::Path, ext: &str, out: &mut Vec<std::path::PathBuf>) {
+    for e in std::fs::read_dir(dir).unwrap() {
+        let p = e.unwrap().path();
+        if p.is_dir() {
+            files_under(&p, ext, out);
+        } else if p.extension().is_some_and(|e| e == ext) {
+            out.push(p);
+        }
+    }
+}
+
+#[test]
+fn no_doc_comment_cites_what_a_user_does_not_have() {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let mut bad = Vec::new();
+    let mut rust = Vec::new();
+    files_under(&root.join("src"), "rs", &mut rust);
+    for f in rust {
+        let text = std::fs::read_to_string(&f).unwrap();
+        for (n, line) in text.lines().enumerate() {
+            let t = line.trim_start();
+            if t.starts_with("///") || t.starts_with("//!") {
+                for r in references(t) {
+                    bad.push(format!("{}:{}: {r}", f.display(), n + 1));
+                }
+            }
+        }
+    }
+    // Python: docstrings and comments are what help() and a reader see; the whole file.
+    let mut python = Vec::new();
+    files_under(&root.join("python"), "py", &mut python);
+    for f in python {
+        let text = std::fs::read_to_string(&f).unwrap();
+        for (n, line) in text.lines().enumerate() {
+            for r in references(line) {
+                bad.push(format!("{}:{}: {r}", f.display(), n + 1));
+            }
+        }
+    }
+    assert!(
+        bad.is_empty(),
+        "doc comments citing SPEC or an issue:\n{}",
+        bad.join("\n")
+    );
+}
+
+#[test]
+fn no_name_in_the_code_carries_an_issue_number() {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let mut files = Vec::new();
+    files_under(&root.join("src"), "rs", &mut files);
+    files_under(&root.join("python"), "py", &mut files);
+    let mut bad = Vec::new();
+    for f in files {
+        let text = std::fs::read_to_string(&f).unwrap();
+        for (n, line) in text.lines().enumerate() {
+            // Names only: the hidden `issue5-readings` alias is a string, not a name.
+            let code = line.split("//").next().unwrap();
+            let lower = code.to_lowercase();
+            for (i, _) in lower.match_indices("issue") {
+                let rest = &lower[i + 5..];
+                let rest = rest.strip_prefix('_').unwrap_or(rest);
+                let in_string = code[..i].matches('"').count() % 2 == 1;
+                if rest.starts_with(|c: char| c.is_ascii_digit()) && !in_string {
+                    bad.push(format!("{}:{}: {}", f.display(), n + 1, line.trim()));
+                }
+            }
+        }
+    }
+    assert!(
+        bad.is_empty(),
+        "names with an issue number:\n{}",
         bad.join("\n")
     );
 }

@@ -1,5 +1,5 @@
 //! `--live [ADDR]`, `--speed X` and `--live-wait N`: the options shared by `run`,
-//! `experiment spark` and `experiment representation` (issue 18; see `record::live`).
+//! `experiment spark` and `experiment representation` (see `record::live`).
 
 use std::sync::Arc;
 use std::time::Duration;

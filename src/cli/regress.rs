@@ -1,5 +1,5 @@
 //! `spark-rover regress`: collision regressions on the user's own arenas, controllers and
-//! brains (issue 17).
+//! brains.
 
 use std::path::{Path, PathBuf};
 

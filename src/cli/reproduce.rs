@@ -1,5 +1,5 @@
 //! `spark-rover reproduce`: every result of the chapter in one command, written to
-//! `DIR/REPORT.md` with its figures, the chapter's numbers beside ours (issue 7).
+//! `DIR/REPORT.md` with its figures, the chapter's numbers beside ours.
 
 use std::path::PathBuf;
 

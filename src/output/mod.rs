@@ -5,7 +5,7 @@
 //!    writable, an existing file is kept unless `--force`, and no output path equals an input
 //!    path or another output path (compared canonicalised). `--force` replaces only a regular
 //!    file; a character device or a FIFO is written into, any other kind (a folder, a socket,
-//!    a block device) refused ([`kind`]).
+//!    a block device) refused (see the `kind` submodule).
 //! 2. **Written under a unique temporary name in the target folder**
 //!    (`.NAME.XXXXXX.partial`, [`temp_file`]) and renamed onto the final name only when
 //!    complete ([`persist`]): two concurrent runs never share a temporary file, and a run that
@@ -39,7 +39,7 @@ interrupted; exit 130 / 143."
 }
 pub(crate) use policy_help;
 
-/// [`policy_help!`] as a constant.
+/// The output policy paragraph of the `--help` texts, as a constant.
 pub const POLICY_HELP: &str = policy_help!();
 
 /// The mode new output files are created with, before the umask: 0666, so that outputs follow
@@ -254,7 +254,7 @@ pub fn partials_of(path: &Path) -> Vec<PathBuf> {
 /// (for example one another run wrote meanwhile) is never replaced: the result is
 /// [`Error::AlreadyExists`] and `tmp` is deleted. With `force`, a character device or a FIFO
 /// at `path` is written into instead (its node stays), and any other kind but a regular file
-/// is refused ([`kind`]); `tmp` is deleted then too.
+/// is refused; `tmp` is deleted then too.
 pub fn persist(tmp: tempfile::TempPath, path: &Path, force: bool) -> Result<()> {
     match kind::existing(path) {
         kind::Existing::Refused(k) => return Err(kind::refused(path, k)),
