@@ -115,3 +115,24 @@ fn an_unknown_arena_is_exit_2_and_lists_the_known_names() {
         assert!(err.contains(&name), "{name} not in {err}");
     }
 }
+
+#[test]
+fn a_mistyped_built_in_arena_path_names_the_nearest_one() {
+    let out = bin()
+        .args(["run", "--arena", "arenas/spark-testin.ron", "--ticks", "1"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("did you mean the built-in arenas/spark-testing.ron?"),
+        "{err}"
+    );
+    // A path far from every built-in name gets no guess.
+    let out = bin()
+        .args(["run", "--arena", "arenas/zzzzzz.ron", "--ticks", "1"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(!String::from_utf8_lossy(&out.stderr).contains("did you mean"));
+}

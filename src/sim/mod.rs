@@ -40,12 +40,14 @@ pub use noise::NoiseSpec;
 /// An arena file that cannot be read, does not parse, or makes no sense.
 #[derive(Debug, thiserror::Error)]
 pub enum ArenaError {
-    /// The file cannot be read (missing, unreadable).
-    #[error("cannot read arena {path}: {source}")]
+    /// The file cannot be read (missing, unreadable); `hint` names the built-in arena a
+    /// missing `arenas/NAME.ron` was probably meant to be (empty otherwise).
+    #[error("cannot read arena {path}: {source}{hint}")]
     Read {
         path: PathBuf,
         #[source]
         source: std::io::Error,
+        hint: String,
     },
     /// The RON does not parse into the schema.
     #[error("{file}:{line}:{column}: {message}")]

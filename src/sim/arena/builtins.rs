@@ -112,6 +112,11 @@ impl BuiltinArena {
 }
 
 /// The built-in copy of `path` when it names a shipped arena as `arenas/NAME.ron`.
+/// The built-in arenas' names.
+pub(super) fn builtin_names() -> impl Iterator<Item = &'static str> {
+    BUILTIN_ARENAS.iter().map(|(n, _)| *n)
+}
+
 pub(super) fn builtin_arena(path: &Path) -> Option<&'static str> {
     let mut parts = path.components();
     let (dir, file) = (parts.next()?, parts.next()?);

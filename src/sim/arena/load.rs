@@ -3,9 +3,20 @@
 
 use std::path::Path;
 
-use super::builtins::builtin_arena;
+use super::builtins::{builtin_arena, builtin_names};
 use super::schema::Arena;
 use crate::sim::ArenaError;
+
+/// The built-in arena whose name is nearest `path`'s file stem (at most a third of its letters
+/// apart), for a missing file's error.
+fn nearest_builtin(path: &Path) -> Option<&'static str> {
+    let stem = path.file_stem()?.to_str()?;
+    builtin_names()
+        .map(|n| (strsim::levenshtein(stem, n), n))
+        .filter(|&(d, n)| d > 0 && d * 3 <= n.len().max(stem.len()))
+        .min()
+        .map(|(_, n)| n)
+}
 
 impl Arena {
     /// Read, parse and validate an arena file.
@@ -18,10 +29,18 @@ impl Arena {
             Err(source) => match builtin_arena(path) {
                 Some(text) if source.kind() == std::io::ErrorKind::NotFound => text.to_string(),
                 _ => {
+                    let hint = if source.kind() == std::io::ErrorKind::NotFound {
+                        nearest_builtin(path)
+                            .map(|n| format!(" (did you mean the built-in arenas/{n}.ron?)"))
+                            .unwrap_or_default()
+                    } else {
+                        String::new()
+                    };
                     return Err(ArenaError::Read {
                         path: path.to_path_buf(),
                         source,
-                    })
+                        hint,
+                    });
                 }
             },
         };
