@@ -216,3 +216,61 @@ fn experiment_representation_records_each_phase_without_changing_its_results() {
         );
     }
 }
+
+#[test]
+fn a_recording_says_whether_its_world_was_noisy_and_which_generated_arena_it_was() {
+    let dir = tempfile::tempdir().unwrap();
+    let arena = dir.path().join("g.ron");
+    let out = common::bin()
+        .args(["arena", "generate", "--seed", "5", "--out"])
+        .arg(&arena)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = std::fs::read_to_string(&arena).unwrap();
+    let noisy = text.replacen(
+        "(\n",
+        "(\n    noise: (range_sigma: 0.05, dropout: 0.01),\n",
+        1,
+    );
+    std::fs::write(&arena, noisy).unwrap();
+    let rec = dir.path().join("n.mcap");
+    let out = common::bin()
+        .args(["run", "--controller", "spark", "--ticks", "50", "--arena"])
+        .arg(&arena)
+        .arg("--record")
+        .arg(&rec)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let report = common::json_of(common::bin().args(["inspect", "--json"]).arg(&rec));
+    let meta = &report["metadata"]["spark-rover"];
+    assert_eq!(meta["param.noise.range_sigma"], "0.05", "{meta}");
+    assert_eq!(meta["param.noise.dropout"], "0.01", "{meta}");
+    assert_eq!(meta["arena"], "generated-spark-seed5", "{meta}");
+    // A shipped arena without noise says nothing of noise.
+    let plain = dir.path().join("p.mcap");
+    common::succeed(
+        common::bin()
+            .args([
+                "run",
+                "--arena",
+                &common::arena("spark-testing.ron"),
+                "--ticks",
+                "20",
+            ])
+            .arg("--record")
+            .arg(&plain),
+    );
+    let report = common::json_of(common::bin().args(["inspect", "--json"]).arg(&plain));
+    let meta = report["metadata"]["spark-rover"].as_object().unwrap();
+    assert!(!meta.keys().any(|k| k.contains("noise")), "{meta:?}");
+}

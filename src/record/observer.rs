@@ -17,6 +17,34 @@ use crate::error::Result;
 use crate::sim::TargetState;
 use crate::sim::{Arena, ObstacleShape, World};
 
+/// `metadata` with what the world was, for a replay to tell: the arena's sensor and actuation
+/// noise (`param.noise.range_sigma`, `…dropout`, `…turn_sigma`, `…step_sigma`) when it has
+/// any, and the name of an arena `arena generate` made (`param.arena_name`:
+/// `generated-KIND-seedS…`, which names the generator's kind and seed) when the metadata's
+/// `arena` is another name for it (its file). A noiseless shipped arena adds nothing.
+fn described(metadata: &RunMetadata, world: &World) -> RunMetadata {
+    let mut out = metadata.clone();
+    let arena = world.arena();
+    if let Some(noise) = arena.noise.as_ref().filter(|n| !n.is_zero()) {
+        for (key, value) in [
+            ("noise.range_sigma", noise.range_sigma),
+            ("noise.dropout", noise.dropout),
+            ("noise.turn_sigma", noise.turn_sigma),
+            ("noise.step_sigma", noise.step_sigma),
+        ] {
+            out.parameters
+                .entry(key.to_string())
+                .or_insert_with(|| value.to_string());
+        }
+    }
+    if arena.name.starts_with("generated-") && !metadata.arena.contains(&arena.name) {
+        out.parameters
+            .entry("arena_name".to_string())
+            .or_insert_with(|| arena.name.clone());
+    }
+    out
+}
+
 /// The writer-side frame builder of `world`'s rover and distance sensors.
 fn frame_builder(world: &World) -> FrameBuilder {
     FrameBuilder::new(
@@ -211,6 +239,8 @@ impl McapObserver {
         world: &World,
         options: RecordOptions,
     ) -> Result<Self> {
+        let described = described(metadata, world);
+        let metadata = &described;
         let scene = arena_scene(arena, world);
         let last_targets = scene.targets.clone();
         let paced = live.and_then(|l| l.speed());
