@@ -433,3 +433,41 @@ fn the_check_fails_on_each_of_issue_15s_problems() {
         "{found}"
     );
 }
+
+#[test]
+fn layout_prints_the_shipped_layout_from_any_folder_and_writes_it_under_the_output_rules() {
+    let dir = tempfile::tempdir().unwrap();
+    let shipped = std::fs::read(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/assets/foxglove-layout.json"
+    ))
+    .unwrap();
+    // From a folder without the checkout's assets, as after `cargo install`.
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_spark-rover"))
+        .arg("layout")
+        .current_dir(dir.path())
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    assert_eq!(out.stdout, shipped);
+    let file = dir.path().join("l.json");
+    let write = |force: bool| {
+        let mut cmd = std::process::Command::new(env!("CARGO_BIN_EXE_spark-rover"));
+        cmd.arg("layout")
+            .arg("--out")
+            .arg(&file)
+            .current_dir(dir.path());
+        if force {
+            cmd.arg("--force");
+        }
+        cmd.output().unwrap()
+    };
+    assert!(write(false).status.success());
+    assert_eq!(std::fs::read(&file).unwrap(), shipped);
+    assert_eq!(
+        write(false).status.code(),
+        Some(2),
+        "an existing --out without --force"
+    );
+    assert!(write(true).status.success());
+}

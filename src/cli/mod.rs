@@ -11,6 +11,7 @@ pub mod arena;
 pub mod arenas;
 pub mod experiment;
 pub mod inspect;
+pub mod layout;
 pub mod live;
 pub mod merge;
 pub mod progress;
@@ -68,6 +69,8 @@ pub enum Command {
     /// every target reachable.
     #[command(subcommand)]
     Arena(arena::ArenaCommand),
+    /// The Foxglove layout for the recordings and `--live` (from any folder; `--out FILE`).
+    Layout(layout::LayoutArgs),
 }
 
 /// Run the parsed command line.
@@ -89,6 +92,7 @@ pub fn dispatch(cli: Cli) -> Result<()> {
         Command::Regress(args) => regress::run(args),
         Command::Arenas(args) => arenas::run(args, &<Cli as clap::CommandFactory>::command()),
         Command::Arena(cmd) => arena::run(cmd),
+        Command::Layout(args) => layout::run(args),
     };
     // The work's own error first; else whether everything it printed reached stdout.
     done.and_then(|()| emit::stdout_result())
