@@ -1,7 +1,9 @@
 //! One progress style for every long command (`experiment spark|representation`, `reproduce`):
 //! on a terminal a bar with the elapsed time and an ETA on stderr; on a pipe (Slurm, CI, a log
-//! file) a plain line on stderr when a stage starts and at least every
-//! [`PLAIN_EVERY`], with the same numbers the bar shows.
+//! file) a plain line on stderr when the work or a stage starts, at least every
+//! [`PLAIN_EVERY`] and when a stage ends, with the same numbers the bar shows. A staged
+//! progress (`reproduce`'s sections) counts each stage's own units: its bar, share and ETA
+//! are the stage's.
 
 use std::io::IsTerminal;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -17,19 +19,19 @@ struct Shared {
     bar: ProgressBar,
     unit: &'static str,
     staged: bool,
+    /// A staged progress's current stage (0 before the first) and its number of stages.
+    stage: Mutex<(u64, u64)>,
     start: Instant,
     done: AtomicBool,
     wake: (Mutex<()>, Condvar),
 }
 
 impl Shared {
-    /// The plain line: `[  12.3 s] 40/1000 cycles (4 %), eta 3m, 2 seed(s)` or, for stages,
-    /// `[  12.3 s] 5/7 Table 7.2`.
+    /// The plain line: `[  12.3 s] 40/1000 cycles (4 %), eta 3m, 2 seed(s)` or, for a stage
+    /// (its number and name the bar's prefix, its unit the bar's message),
+    /// `[  12.3 s] 5/8 Table 7.2: 40/1000 cycles (4 %), eta 3m`.
     fn line(&self) -> String {
         let t = self.start.elapsed().as_secs_f64();
-        if self.staged {
-            return format!("[{t:>7.1} s] {} {}", self.bar.prefix(), self.bar.message());
-        }
         let (pos, len) = (self.bar.position(), self.bar.length().unwrap_or(0));
         let pct = (100 * pos).checked_div(len).unwrap_or(0);
         let eta = if pos > 0 && pos < len {
@@ -38,6 +40,12 @@ impl Shared {
             String::new()
         };
         let msg = self.bar.message();
+        if self.staged {
+            return format!(
+                "[{t:>7.1} s] {}: {pos}/{len} {msg} ({pct} %){eta}",
+                self.bar.prefix()
+            );
+        }
         let msg = if msg.is_empty() {
             msg
         } else {
@@ -65,14 +73,24 @@ impl Progress {
         )
     }
 
-    /// Progress over `len` stages, each named by [`Self::stage`].
-    pub fn staged(len: u64) -> Self {
-        Self::new(
-            len,
+    /// Progress over `stages` stages, each started by [`Self::stage`] with its own units.
+    pub fn staged(stages: u64) -> Self {
+        let p = Self::new(
+            0,
             "stages",
             true,
-            "{spinner} [{elapsed_precise}] {bar:30} {prefix} {msg} (eta {eta})",
-        )
+            "{spinner} [{elapsed_precise}] {prefix} {bar:30} {pos}/{len} {msg} (eta {eta})",
+        );
+        *p.stages() = (0, stages);
+        p
+    }
+
+    /// The staged progress's (current stage, stages).
+    fn stages(&self) -> std::sync::MutexGuard<'_, (u64, u64)> {
+        match self.shared.stage.lock() {
+            Ok(g) => g,
+            Err(e) => e.into_inner(),
+        }
     }
 
     fn new(len: u64, unit: &'static str, staged: bool, template: &str) -> Self {
@@ -92,6 +110,7 @@ impl Progress {
             bar,
             unit,
             staged,
+            stage: Mutex::new((0, 0)),
             start: Instant::now(),
             done: AtomicBool::new(false),
             wake: (Mutex::new(()), Condvar::new()),
@@ -121,12 +140,26 @@ impl Progress {
         }
     }
 
-    /// Stage `k` of this progress's stages starts (1-based), named `name`.
-    pub fn stage(&self, k: u64, name: &str) {
+    /// Stage `k` of this progress's stages starts (1-based), named `name`, with `units` units
+    /// of work named `unit` ("cycles", "trials") that [`Self::inc`] counts. A piped progress
+    /// prints the previous stage's last line (its units done) and this stage's first.
+    pub fn stage(&self, k: u64, name: &str, units: u64, unit: &'static str) {
         let s = &self.shared;
-        s.bar
-            .set_prefix(format!("{k}/{}", s.bar.length().unwrap_or(0)));
-        s.bar.set_message(name.to_string());
+        let stages = {
+            let mut g = self.stages();
+            if self.plain && g.0 > 0 {
+                eprintln!("{}", s.line());
+            }
+            g.0 = k;
+            g.1
+        };
+        // The counts first, the name last: a frame drawn between the calls never shows the
+        // old stage's count against the new stage's length.
+        s.bar.set_position(0);
+        s.bar.set_length(units);
+        s.bar.reset_eta();
+        s.bar.set_message(unit);
+        s.bar.set_prefix(format!("{k}/{stages} {name}"));
         if self.plain {
             eprintln!("{}", s.line());
         }
@@ -141,7 +174,7 @@ impl Progress {
         }
     }
 
-    /// `n` more units (or stages) done.
+    /// `n` more units (of the work, or of the current stage) done.
     pub fn inc(&self, n: u64) {
         self.shared.bar.inc(n);
     }
@@ -149,6 +182,10 @@ impl Progress {
     /// The work is over: the bar is cleared; a piped progress says `done`.
     pub fn finish(mut self) {
         self.stop();
+        // The last stage's last line, before clearing the bar (which may fill it).
+        if self.plain && self.shared.staged && self.stages().0 > 0 {
+            eprintln!("{}", self.shared.line());
+        }
         self.shared.bar.finish_and_clear();
         if self.plain {
             eprintln!(

@@ -64,40 +64,45 @@ pub fn run(args: ReproduceArgs) -> Result<()> {
     // the earlier reproduction as it was.
     let staged = crate::output::Staged::new(&args.out, args.force)?;
     let out = staged.path();
-    // A bar on a terminal, a line per section and at least every 10 s on a pipe; the same
-    // section numbers in both (crate::cli::progress).
+    // A bar on a terminal, a line when a section starts, at least every 10 s and when it
+    // ends on a pipe; the same section numbers, units done, share and ETA in both
+    // (crate::cli::progress). Each section counts its own units of work.
     let bar = super::progress::Progress::staged(8);
+    let step = || bar.inc(1);
+    let steps = |n: u64| bar.inc(n);
     let mut report = Report {
         preamble: budget.preamble(),
         ..Report::default()
     };
-    bar.stage(1, "Turing analysis");
+    bar.stage(1, "Turing analysis", 1, "analysis");
     let modes = chapter::modes();
     report
         .sections
         .push(modes.section(plot::chapter::modes(out, &modes)?));
-    bar.inc(1);
+    step();
     stop_if_interrupted()?;
-    bar.stage(2, "Table 7.1");
-    report.sections.push(chapter::table_7_1(budget)?);
-    bar.inc(1);
+    bar.stage(2, "Table 7.1", chapter::table_7_1_trials(budget), "trials");
+    report.sections.push(chapter::table_7_1(budget, &steps)?);
     stop_if_interrupted()?;
-    bar.stage(3, "Fig. 7.6");
-    let subsets = chapter::subsets(budget)?;
+    bar.stage(3, "Fig. 7.6", chapter::subsets_trials(budget), "trials");
+    let subsets = chapter::subsets(budget, &steps)?;
     report
         .sections
         .push(subsets.section(plot::chapter::subsets(out, &subsets)?));
-    bar.inc(1);
     stop_if_interrupted()?;
-    bar.stage(4, "Fig. 7.8");
-    let basins = chapter::basins(budget)?;
+    bar.stage(4, "Fig. 7.8", chapter::basins_sweeps(budget), "sweeps");
+    let basins = chapter::basins(budget, &step)?;
     report
         .sections
         .push(basins.section(plot::chapter::basins(out, &basins)?));
-    bar.inc(1);
     stop_if_interrupted()?;
-    bar.stage(5, "Table 7.2 (representation layer)");
-    let repr = chapter::representation(budget)?;
+    bar.stage(
+        5,
+        "Table 7.2 (representation layer)",
+        chapter::representation_cycles(budget),
+        "cycles",
+    );
+    let repr = chapter::representation(budget, &step)?;
     plot::repr::figures(
         out,
         &repr.arenas.learning,
@@ -105,11 +110,15 @@ pub fn run(args: ReproduceArgs) -> Result<()> {
     )?;
     let (section, repr_brain) = repr.section(existing(out, &plot::repr::FIGURES));
     report.sections.push(section);
-    bar.inc(1);
     stop_if_interrupted()?;
-    bar.stage(6, "Table 7.3 (SPARK)");
-    let spark = chapter::spark(budget)?;
-    // Every seed's learned brain and the arenas, for the robustness section (issue 29).
+    bar.stage(
+        6,
+        "Table 7.3 (SPARK)",
+        chapter::spark_targets(budget),
+        "learning targets",
+    );
+    let spark = chapter::spark(budget, &step)?;
+    // Every seed's learned brain and the arenas, for the robustness section.
     let spark_brains: Vec<_> = spark
         .report
         .per_seed
@@ -121,24 +130,33 @@ pub fn run(args: ReproduceArgs) -> Result<()> {
     plot::spark::draw_all(&paths, &spark.report, &spark.arenas.testing)?;
     let (section, spark_brain) = spark.section(existing(out, &plot::spark::FIGURES));
     report.sections.push(section);
-    bar.inc(1);
     stop_if_interrupted()?;
-    bar.stage(7, "robustness (noise, generated arenas)");
+    bar.stage(
+        7,
+        "robustness (noise, generated arenas)",
+        spark_brains.len() as u64,
+        "seeds tested",
+    );
     // Tests only (the brains learned above): the protocol's default test constants.
     let robust = chapter::robustness(
         budget,
         &spark_arenas,
         &crate::experiment::spark::SparkProtocolParams::default(),
         &spark_brains,
+        &step,
     )?;
     plot::robustness::draw(&out.join(plot::robustness::FIGURE.0), &robust.report)?;
     report
         .sections
         .push(robust.section(existing(out, &[plot::robustness::FIGURE])));
-    bar.inc(1);
     stop_if_interrupted()?;
-    bar.stage(8, "recordings");
-    let recordings = chapter::record_episodes(out, repr_brain, spark_brain)?;
+    bar.stage(
+        8,
+        "recordings",
+        chapter::recorded_episodes(repr_brain.is_some(), spark_brain.is_some()),
+        "episodes",
+    );
+    let recordings = chapter::record_episodes(out, repr_brain, spark_brain, &step)?;
     report.preamble.push(chapter::recordings_line(&recordings));
     bar.finish();
     // An interrupted reproduction writes no REPORT.md: its sections would be cut short.

@@ -14,10 +14,13 @@ mod robustness;
 mod tables;
 mod turing;
 
-pub use recordings::{record_episodes, recordings_line};
+pub use recordings::{record_episodes, recorded_episodes, recordings_line};
 pub use robustness::{robustness, RobustnessRun};
-pub use tables::{representation, spark, ReprRun, SparkRun};
-pub use turing::{basins, modes, subsets, table_7_1, Basins, GammaModes, Modes, Subsets};
+pub use tables::{representation, representation_cycles, spark, spark_targets, ReprRun, SparkRun};
+pub use turing::{
+    basins, basins_sweeps, modes, subsets, subsets_trials, table_7_1, table_7_1_trials, Basins,
+    GammaModes, Modes, Subsets,
+};
 
 /// A number as the chapter prints it: its value and its digits ("176.0", "28").
 #[derive(Debug, Clone, Copy, PartialEq)]

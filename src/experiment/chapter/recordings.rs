@@ -15,11 +15,12 @@ use super::arena_path;
 /// One recording per controller on the testing arenas: basic, random and the learned SPARK
 /// brain on `spark-testing.ron` (10 targets), the learned representation brain on
 /// `representation-unknown.ron` (a fixed number of ticks). Returns the files written (names in
-/// `out`).
+/// `out`). `progress` is called after each episode.
 pub fn record_episodes(
     out: &Path,
     repr: Option<RepresentationBrain>,
     spark: Option<SparkBrain>,
+    progress: &dyn Fn(),
 ) -> Result<Vec<String>> {
     let mut done = Vec::new();
     let mut episode = |file: &str,
@@ -46,6 +47,7 @@ pub fn record_episodes(
         )?;
         Episode::run(&mut world, controller, limits, &mut rec)?;
         done.push(file.to_string());
+        progress();
         Ok(())
     };
     for name in ["basic", "random"] {
@@ -77,6 +79,11 @@ pub fn record_episodes(
         )?;
     }
     Ok(done)
+}
+
+/// The episodes [`record_episodes`] records: basic and random, and one per learned brain given.
+pub fn recorded_episodes(repr: bool, spark: bool) -> u64 {
+    2 + u64::from(repr) + u64::from(spark)
 }
 
 /// The report's preamble line naming the recordings.

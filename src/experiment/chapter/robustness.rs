@@ -3,9 +3,11 @@
 //! mixes ([`crate::experiment::spark::robustness`]).
 
 use crate::control::SparkBrain;
-use crate::error::Result;
+use rayon::prelude::*;
+
+use crate::error::{Error, Result};
 use crate::experiment::report::{markdown_table, Figure, Section};
-use crate::experiment::spark::robustness::{condition_name, run_sweep, RobustnessReport};
+use crate::experiment::spark::robustness::{condition_name, report, test_seed, RobustnessReport};
 use crate::experiment::spark::{SparkArenas, SparkProtocolParams, TableCell};
 
 use super::Budget;
@@ -17,15 +19,31 @@ pub struct RobustnessRun {
 }
 
 /// Test `brains` (one per seed 1..=n, as the SPARK section learned them with `params`) under
-/// every condition: no learning here, only the tests.
+/// every condition: no learning here, only the tests. `progress` is called after each seed's
+/// tests (one unit per brain).
 pub fn robustness(
     b: Budget,
     arenas: &SparkArenas,
     params: &SparkProtocolParams,
     brains: &[SparkBrain],
+    progress: &(dyn Fn() + Sync),
 ) -> Result<RobustnessRun> {
-    let seeds: Vec<u64> = (1..=brains.len() as u64).collect();
-    let report = run_sweep(arenas, params, None, &seeds, Some(brains), &|| {})?;
+    params.validate()?;
+    if brains.is_empty() {
+        return Err(Error::InvalidParam("at least one seed".into()));
+    }
+    // As `run_sweep` with the brains given, each seed's tests reported as they end.
+    let start = std::time::Instant::now();
+    let per_seed: Result<Vec<_>> = brains
+        .par_iter()
+        .enumerate()
+        .map(|(i, brain)| {
+            let tests = test_seed(arenas, params, brain, i as u64 + 1);
+            progress();
+            tests
+        })
+        .collect();
+    let report = report(per_seed?, start.elapsed().as_secs_f64());
     Ok(RobustnessRun { budget: b, report })
 }
 

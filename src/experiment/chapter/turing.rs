@@ -8,7 +8,7 @@ use crate::cnn::turing::{self, Spectrum, TuringConditions};
 use crate::cnn::{RdCnn, RdCnnParams};
 use crate::error::Result;
 use crate::experiment::mean_ci95;
-use crate::experiment::patterns::{self, share, BasinCounts};
+use crate::experiment::patterns::{share, BasinCounts};
 use crate::experiment::report::{markdown_table, Figure, Section};
 
 use super::{Budget, FIG_7_8_BASINS, K2_ROW_3, K2_TOLERANCE, TABLE_7_1, UNSTABLE_MODES};
@@ -124,10 +124,24 @@ impl Modes {
     }
 }
 
-/// Table 7.1's section: the random trials of every seed (it has no figure).
-pub fn table_7_1(b: Budget) -> Result<Section> {
+/// Table 7.1's units of progress: its trials over all seeds.
+pub fn table_7_1_trials(b: Budget) -> u64 {
+    b.trials as u64 * b.seeds
+}
+
+/// Table 7.1's section: the random trials of every seed (it has no figure). `progress` is
+/// called with the trials done after each seed's.
+pub fn table_7_1(b: Budget, progress: &dyn Fn(u64)) -> Result<Section> {
     let cnn = RdCnn::new(RdCnnParams::default())?;
-    let hists = patterns::histograms(&cnn, b.trials, b.seeds)?;
+    let cells = cnn.params().cells();
+    // As `patterns::histograms`, one seed at a time for the progress.
+    let hists = (1..=b.seeds)
+        .map(|seed| {
+            let h = trials::histogram(&cnn, &trials::random_trials(cells, b.trials, seed)?);
+            progress(b.trials as u64);
+            h
+        })
+        .collect::<Result<Vec<_>>>()?;
     let mut rows = Vec::new();
     let mut four = Vec::new();
     for (code, theirs) in TABLE_7_1 {
@@ -206,15 +220,23 @@ pub struct Subsets {
     pub histograms: Vec<Histogram>,
 }
 
-/// The trials of each corner subset (subset k + 1 with seed k + 1).
-pub fn subsets(b: Budget) -> Result<Subsets> {
+/// Fig. 7.6's units of progress: its trials over all corner subsets.
+pub fn subsets_trials(b: Budget) -> u64 {
+    (b.trials * trials::SUBSETS.len()) as u64
+}
+
+/// The trials of each corner subset (subset k + 1 with seed k + 1). `progress` is called
+/// with the trials done after each subset's.
+pub fn subsets(b: Budget, progress: &dyn Fn(u64)) -> Result<Subsets> {
     let cnn = RdCnn::new(RdCnnParams::default())?;
     let histograms = (0..trials::SUBSETS.len())
         .map(|k| {
-            trials::histogram(
+            let h = trials::histogram(
                 &cnn,
                 &trials::subset_trials(4, 4, k + 1, b.trials, 1 + k as u64)?,
-            )
+            );
+            progress(b.trials as u64);
+            h
         })
         .collect::<Result<_>>()?;
     Ok(Subsets {
@@ -297,11 +319,29 @@ pub struct Basins {
     pub map: BasinMap,
 }
 
-/// The basin sweeps of every noise seed, and seed 1's map.
-pub fn basins(b: Budget) -> Result<Basins> {
+/// Fig. 7.8's units of progress: its sweeps (one per noise seed, then seed 1's map).
+pub fn basins_sweeps(b: Budget) -> u64 {
+    b.seeds + 1
+}
+
+/// The basin sweeps of every noise seed, and seed 1's map. `progress` is called after each
+/// sweep.
+pub fn basins(b: Budget, progress: &dyn Fn()) -> Result<Basins> {
     let cnn = RdCnn::new(RdCnnParams::with_gamma(crate::cnn::GAMMA_ROBOT))?;
-    let distinct = patterns::basin_counts(&cnn, b.res, b.seeds)?;
+    // As `patterns::basin_counts`, one seed at a time for the progress.
+    let per_seed: Vec<f64> = (1..=b.seeds)
+        .map(|seed| {
+            let m = trials::basins(&cnn, b.res, seed).map(|m| m.distinct() as f64);
+            progress();
+            m
+        })
+        .collect::<Result<_>>()?;
+    let distinct = BasinCounts {
+        mean: mean_ci95(&per_seed),
+        per_seed,
+    };
     let map = trials::basins(&cnn, b.res, 1)?;
+    progress();
     Ok(Basins {
         budget: b,
         distinct,

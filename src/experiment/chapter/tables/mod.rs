@@ -6,5 +6,5 @@
 mod table_7_2;
 mod table_7_3;
 
-pub use table_7_2::{representation, ReprRun};
-pub use table_7_3::{spark, SparkRun};
+pub use table_7_2::{representation, representation_cycles, ReprRun};
+pub use table_7_3::{spark, spark_targets, SparkRun};

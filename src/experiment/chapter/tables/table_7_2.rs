@@ -7,8 +7,8 @@ use crate::error::Result;
 use crate::experiment::chapter::{arena_path, Budget, TABLE_7_2};
 use crate::experiment::report::{markdown_table, Figure, Section};
 use crate::experiment::representation::{
-    run_seeds as run_repr_seeds, ArmComparison, ContextComparison, PairedDiff, PhaseRun,
-    PhaseStats, ReprArenas, ReprExperimentParams, ReprReport,
+    cycles_per_seed, run_seeds as run_repr_seeds, ArmComparison, ContextComparison, PairedDiff,
+    PhaseRun, PhaseStats, ReprArenas, ReprExperimentParams, ReprReport,
 };
 
 /// Table 7.2's run: the arenas and its report (the protocol and every seed's result in it).
@@ -22,14 +22,9 @@ pub struct ReprRun {
 /// more): the paired context comparison needs them (`quick` keeps the budget's).
 pub const REPR_SEEDS: u64 = 32;
 
-/// Run Table 7.2's protocol (shortened when `quick`) for seeds 1..=max(budget.seeds, 32)
-/// (the budget's seeds when `quick`).
-pub fn representation(b: Budget) -> Result<ReprRun> {
-    let arenas = ReprArenas::load(
-        &arena_path("representation-learning.ron"),
-        &arena_path("representation-unknown.ron"),
-    )?;
-    let params = if b.quick {
+/// Table 7.2's protocol: shortened when `quick`.
+fn repr_params(b: Budget) -> ReprExperimentParams {
+    if b.quick {
         ReprExperimentParams {
             learning_cycles: 150,
             test_cycles: 20,
@@ -38,14 +33,34 @@ pub fn representation(b: Budget) -> Result<ReprRun> {
         }
     } else {
         ReprExperimentParams::default()
-    };
+    }
+}
+
+/// Table 7.2's seeds: 1..=max(budget.seeds, 32), the budget's when `quick`.
+fn repr_seeds(b: Budget) -> Vec<u64> {
     let n = if b.quick {
         b.seeds
     } else {
         b.seeds.max(REPR_SEEDS)
     };
-    let seeds: Vec<u64> = (1..=n).collect();
-    let report = run_repr_seeds(&arenas, &params, &seeds, None, &|| {})?;
+    (1..=n).collect()
+}
+
+/// Table 7.2's units of progress: the cycles of all its seeds (learning and every test arm).
+pub fn representation_cycles(b: Budget) -> u64 {
+    cycles_per_seed(&repr_params(b), true) * repr_seeds(b).len() as u64
+}
+
+/// Run Table 7.2's protocol (shortened when `quick`) for seeds 1..=max(budget.seeds, 32)
+/// (the budget's seeds when `quick`). `progress` is called after every cycle.
+pub fn representation(b: Budget, progress: &(dyn Fn() + Sync)) -> Result<ReprRun> {
+    let arenas = ReprArenas::load(
+        &arena_path("representation-learning.ron"),
+        &arena_path("representation-unknown.ron"),
+    )?;
+    let params = repr_params(b);
+    let seeds = repr_seeds(b);
+    let report = run_repr_seeds(&arenas, &params, &seeds, None, progress)?;
     Ok(ReprRun {
         budget: b,
         arenas,

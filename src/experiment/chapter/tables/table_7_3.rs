@@ -19,14 +19,9 @@ pub struct SparkRun {
     pub report: SparkReport,
 }
 
-/// Run Table 7.3's protocol (shortened when `quick`) for seeds 1..=budget.seeds.
-pub fn spark(b: Budget) -> Result<SparkRun> {
-    let arenas = SparkArenas {
-        learning: Arena::load(arena_path("spark-learning.ron"))?,
-        testing: Arena::load(arena_path("spark-testing.ron"))?,
-        record: None,
-    };
-    let params = if b.quick {
+/// Table 7.3's protocol: shortened when `quick`.
+fn spark_params(b: Budget) -> SparkProtocolParams {
+    if b.quick {
         SparkProtocolParams {
             max_targets: 300,
             test_every_actions: 10_000,
@@ -34,9 +29,26 @@ pub fn spark(b: Budget) -> Result<SparkRun> {
         }
     } else {
         SparkProtocolParams::default()
+    }
+}
+
+/// Table 7.3's units of progress: the learning targets of all its seeds (at most; a seed's
+/// learning may stop before its last target).
+pub fn spark_targets(b: Budget) -> u64 {
+    spark_params(b).max_targets * b.seeds
+}
+
+/// Run Table 7.3's protocol (shortened when `quick`) for seeds 1..=budget.seeds. `progress`
+/// is called after every learning target.
+pub fn spark(b: Budget, progress: &(dyn Fn() + Sync)) -> Result<SparkRun> {
+    let arenas = SparkArenas {
+        learning: Arena::load(arena_path("spark-learning.ron"))?,
+        testing: Arena::load(arena_path("spark-testing.ron"))?,
+        record: None,
     };
+    let params = spark_params(b);
     let seeds: Vec<u64> = (1..=b.seeds).collect();
-    let report = run_spark_seeds(&arenas, &params, None, &seeds, &|| {})?;
+    let report = run_spark_seeds(&arenas, &params, None, &seeds, progress)?;
     Ok(SparkRun {
         budget: b,
         arenas,
