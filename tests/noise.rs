@@ -318,3 +318,41 @@ fn the_noise_sweep_is_deterministic_and_its_clean_row_is_table_7_3() {
     // Noise changes the tests: some noisy row differs from the clean one.
     assert!(rows[1..].iter().any(|r| r["table"] != rows[0]["table"]));
 }
+
+/// `experiment spark --noise-sweep` states its rule with the table; with 2 seeds it warns on
+/// stderr before running that the count is too few to conclude (a mean's interval is ± 8.98
+/// seed-to-seed standard deviations) and marks the undecided rows; from 7 seeds, where the
+/// interval is under one standard deviation, it does not warn.
+#[test]
+fn the_noise_sweep_states_its_rule_and_warns_below_seven_seeds() {
+    let sweep = |seeds: &str| {
+        succeed(
+            bin()
+                .args(["experiment", "spark", "--noise-sweep", "--seeds", seeds])
+                .args(short_spark_protocol()),
+        )
+    };
+    let two = sweep("2");
+    let (out, err) = (String::from_utf8_lossy(&two.stdout), stderr(&two));
+    assert!(out.contains("Rule: learned wins a condition when the top of its 95 % interval"));
+    let warning = "warning: 2 seed(s) are too few to conclude whether learned wins";
+    assert!(err.contains(warning), "{err}");
+    assert!(
+        err.contains("± 8.98 seed-to-seed standard deviations"),
+        "{err}"
+    );
+    assert!(err.contains("run --seeds 7 or more"), "{err}");
+    // Before the running: the warning precedes the first progress line.
+    let first_progress = err.find(" s] ").expect("a progress line");
+    assert!(err.find(warning).unwrap() < first_progress, "{err}");
+    assert!(
+        out.contains("note: 2 seed(s) are too few to conclude"),
+        "{out}"
+    );
+    assert!(!out.contains("learned wins (below fixed and random, intervals apart) in every"));
+    let seven = sweep("7");
+    let (out, err) = (String::from_utf8_lossy(&seven.stdout), stderr(&seven));
+    assert!(out.contains("Rule: learned wins"), "{out}");
+    assert!(!err.contains("too few"), "{err}");
+    assert!(!out.contains("note:"), "{out}");
+}

@@ -2,7 +2,10 @@
 //! ([`crate::experiment::spark::robustness`]) and its figure.
 
 use crate::error::Result;
-use crate::experiment::spark::robustness::{condition_name, run_sweep, RobustnessReport};
+use crate::experiment::spark::robustness::{
+    condition_name, interval_factor, min_conclusive_seeds, run_sweep, RobustnessReport, Verdict,
+    RULE,
+};
 
 use super::spark_args::{SparkArgs, SparkPlan};
 
@@ -23,6 +26,9 @@ pub fn run(args: SparkArgs) -> Result<()> {
     let initial = plan.initial_brain()?;
     let arenas = plan.arenas()?;
     let (seeds, params) = (plan.seeds(), &plan.params);
+    if let Some(why) = too_few_seeds(seeds.len()) {
+        eprintln!("spark-rover: warning: {why}");
+    }
     let bar = crate::cli::progress::Progress::counted(
         params.max_targets * seeds.len() as u64,
         "learning targets",
@@ -45,6 +51,26 @@ pub fn run(args: SparkArgs) -> Result<()> {
     }
     print_table(&report);
     Ok(())
+}
+
+/// Why `n` seeds are too few for the sweep's rule to conclude, or `None` from
+/// [`min_conclusive_seeds`] on.
+fn too_few_seeds(n: usize) -> Option<String> {
+    let min = min_conclusive_seeds();
+    if n >= min {
+        return None;
+    }
+    let width = match interval_factor(n) {
+        Some(k) => format!(
+            "at {n} seeds a mean's 95 % interval is ± {k:.2} seed-to-seed standard deviations"
+        ),
+        None => "1 seed has no interval at all".to_string(),
+    };
+    Some(format!(
+        "{n} seed(s) are too few to conclude whether learned wins (its 95 % interval below \
+         fixed's and random's): {width}; from {min} seeds it is under one. Rows whose intervals \
+         overlap will read \"too few seeds to conclude\"; run --seeds {min} or more."
+    ))
 }
 
 fn print_table(r: &RobustnessReport) {
@@ -75,18 +101,36 @@ fn print_table(r: &RobustnessReport) {
             cell(&row.table.fixed),
             cell(&row.table.random),
             cell(&row.table.learned),
-            if row.learned_wins {
-                ""
-            } else {
-                "  (learned does not win)"
+            match row.verdict() {
+                Verdict::Wins => String::new(),
+                Verdict::DoesNotWin => "  (learned does not win)".into(),
+                Verdict::TooFewSeeds {
+                    seeds_needed: Some(k),
+                } => format!("  (too few seeds to conclude: ~{k} at this spread)"),
+                Verdict::TooFewSeeds { seeds_needed: None } => {
+                    "  (too few seeds to conclude: 1 seed has no interval)".into()
+                }
             }
         );
     }
-    let stops = r.where_learned_stops_winning();
-    if stops.is_empty() {
+    outln!("Rule: {RULE}.");
+    let loses = r.conditions_where(|v| *v == Verdict::DoesNotWin);
+    let open = r.conditions_where(|v| matches!(v, Verdict::TooFewSeeds { .. }));
+    if loses.is_empty() && open.is_empty() {
         outln!("learned wins (below fixed and random, intervals apart) in every condition");
-    } else {
-        outln!("learned does not win in: {}", stops.join(", "));
+    }
+    if !loses.is_empty() {
+        outln!("learned does not win in: {}", loses.join(", "));
+    }
+    if !open.is_empty() {
+        outln!(
+            "too few seeds to conclude in: {} (learned's mean is below both, the intervals \
+             overlap)",
+            open.join(", ")
+        );
+    }
+    if let Some(why) = too_few_seeds(r.seeds.len()) {
+        outln!("note: {why}");
     }
     outln!("elapsed {:.1} s", r.elapsed_s);
 }

@@ -59,8 +59,89 @@ pub struct RobustnessRow {
     pub condition: Condition,
     /// Fixed, random and learned, mean ± 95 % CI over the seeds.
     pub table: Table73,
-    /// Learned below both fixed and random in actions per target, the 95 % intervals apart.
+    /// Learned below both fixed and random in actions per target, the 95 % intervals apart
+    /// ([`RULE`]); false for a single seed, which has no interval.
     pub learned_wins: bool,
+}
+
+/// The rule a row's "learned wins" applies, in words.
+pub const RULE: &str = "learned wins a condition when the top of its 95 % interval of actions \
+    per target (mean + t(0.975, n-1)*s/sqrt(n) over the n seeds) is below the bottom of both \
+    fixed's and random's (mean - the same half-width)";
+
+/// The half-width of a 95 % interval of a mean of `n` seeds, in seed-to-seed standard
+/// deviations: t(0.975, n − 1)/√n (8.98 at 2 seeds, 2.48 at 3, 0.92 at 7); `None` below 2
+/// seeds, which have no spread.
+pub fn interval_factor(n: usize) -> Option<f64> {
+    use statrs::distribution::{ContinuousCDF, StudentsT};
+    if n < 2 {
+        return None;
+    }
+    let t = StudentsT::new(0.0, 1.0, (n - 1) as f64)
+        .ok()?
+        .inverse_cdf(0.975);
+    Some(t / (n as f64).sqrt())
+}
+
+/// The fewest seeds from which a mean's 95 % interval is narrower than one seed-to-seed
+/// standard deviation ([`interval_factor`] below 1): 7. The rule asks learned's mean to sit
+/// below each baseline's by more than `interval_factor(n)` times the two mixes' standard
+/// deviations added; below this count that is more than their whole spread across seeds, so
+/// learned can pass only by a margin larger than the seeds' own scatter, and a failed row
+/// says nothing.
+pub fn min_conclusive_seeds() -> usize {
+    (2..)
+        .find(|&n| interval_factor(n).is_some_and(|k| k < 1.0))
+        .expect("t(0.975, n-1)/sqrt(n) falls below 1")
+}
+
+/// What a row's test says under [`RULE`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Verdict {
+    /// The intervals are apart: learned is below both baselines.
+    Wins,
+    /// Learned's mean is not below both baselines' means: more seeds at this spread will
+    /// not make it win.
+    DoesNotWin,
+    /// Learned's mean is below both, but the intervals overlap (or one seed has none):
+    /// too few seeds to conclude. `seeds_needed`: the fewest seeds at which the rule would
+    /// pass were the means and standard deviations as they are now (`None` for one seed).
+    TooFewSeeds { seeds_needed: Option<usize> },
+}
+
+/// The fewest seeds, up to 10 000, at which learned's interval would sit below `baseline`'s
+/// with the means and standard deviations of these cells; `None` for fewer than 2 seeds, or
+/// when learned's mean is not below.
+fn seeds_to_separate(learned: &TableCell, baseline: &TableCell) -> Option<usize> {
+    let sd = |c: &TableCell| Some(c.actions.ci95 / interval_factor(c.actions.n)?);
+    let spread = sd(learned)? + sd(baseline)?;
+    let gap = baseline.actions.mean - learned.actions.mean;
+    if gap.is_nan() || gap <= 0.0 {
+        return None;
+    }
+    (2..=10_000).find(|&n| interval_factor(n).is_some_and(|k| k * spread < gap))
+}
+
+impl RobustnessRow {
+    /// The row under [`RULE`].
+    pub fn verdict(&self) -> Verdict {
+        let t = &self.table;
+        if self.learned_wins {
+            return Verdict::Wins;
+        }
+        let below = |b: &TableCell| t.learned.actions.mean < b.actions.mean;
+        if !(below(&t.fixed) && below(&t.random)) {
+            return Verdict::DoesNotWin;
+        }
+        let needed = [&t.fixed, &t.random]
+            .iter()
+            .map(|b| seeds_to_separate(&t.learned, b))
+            .collect::<Option<Vec<usize>>>()
+            .map(|v| v.into_iter().max().unwrap_or(2));
+        Verdict::TooFewSeeds {
+            seeds_needed: needed,
+        }
+    }
 }
 
 /// One seed's tests.
@@ -99,6 +180,16 @@ impl RobustnessReport {
             .chain((!self.generated.learned_wins).then(|| "the generated arenas".to_string()))
             .collect()
     }
+
+    /// The conditions, in words, whose [`Verdict`] `keep` accepts.
+    pub fn conditions_where(&self, keep: impl Fn(&Verdict) -> bool) -> Vec<String> {
+        self.rows
+            .iter()
+            .filter(|r| keep(&r.verdict()))
+            .map(|r| condition_name(&r.condition))
+            .chain(keep(&self.generated.verdict()).then(|| "the generated arenas".to_string()))
+            .collect()
+    }
 }
 
 /// "sensor 5 %", "actuation 10 %", "no noise".
@@ -126,7 +217,9 @@ fn row(condition: Condition, tests: Vec<&[TestOutcome; 3]>) -> RobustnessRow {
     };
     RobustnessRow {
         condition,
-        learned_wins: below(&table.learned, &table.fixed) && below(&table.learned, &table.random),
+        learned_wins: tests.len() >= 2
+            && below(&table.learned, &table.fixed)
+            && below(&table.learned, &table.random),
         table,
     }
 }
@@ -253,4 +346,60 @@ pub fn run_sweep(
         })
         .collect();
     Ok(report(per_seed?, start.elapsed().as_secs_f64()))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::experiment::MeanCi;
+
+    fn cell(mean: f64, ci95: f64, n: usize) -> TableCell {
+        let m = MeanCi { mean, ci95, n };
+        TableCell {
+            actions: m,
+            collisions: m,
+            failures: 0,
+        }
+    }
+
+    #[test]
+    fn the_rule_needs_seven_seeds_for_an_interval_under_one_standard_deviation() {
+        // t(0.975, 1)/√2 = 12.706/1.414; t(0.975, 5)/√6 = 1.050; t(0.975, 6)/√7 = 0.925.
+        assert!((interval_factor(2).unwrap() - 8.985).abs() < 1e-3);
+        assert!((interval_factor(6).unwrap() - 1.0494).abs() < 1e-3);
+        assert!((interval_factor(7).unwrap() - 0.9248).abs() < 1e-3);
+        assert_eq!(interval_factor(1), None);
+        assert_eq!(min_conclusive_seeds(), 7);
+    }
+
+    #[test]
+    fn a_row_below_both_means_with_overlapping_intervals_has_too_few_seeds() {
+        // The 2-seed no-noise row: learned 27.1 ± 3.8, fixed 175.3 ± 0.0, random 209.1 ±
+        // 1588.9 (sd 176.8): the gap of 182 exceeds 176.8 + 0.4 times t/√n from 7 seeds.
+        let r = RobustnessRow {
+            condition: conditions()[0],
+            table: Table73 {
+                fixed: cell(175.3, 0.0, 2),
+                random: cell(209.1, 1588.9, 2),
+                learned: cell(27.1, 3.8, 2),
+            },
+            learned_wins: false,
+        };
+        assert_eq!(
+            r.verdict(),
+            Verdict::TooFewSeeds {
+                seeds_needed: Some(7)
+            }
+        );
+        let mut worse = r.clone();
+        worse.table.learned = cell(180.0, 3.8, 2);
+        assert_eq!(worse.verdict(), Verdict::DoesNotWin);
+        let mut one = r.clone();
+        one.table = Table73 {
+            fixed: cell(175.3, 0.0, 1),
+            random: cell(209.1, 0.0, 1),
+            learned: cell(27.1, 0.0, 1),
+        };
+        assert_eq!(one.verdict(), Verdict::TooFewSeeds { seeds_needed: None });
+    }
 }
