@@ -99,8 +99,15 @@ fn bless_check_and_a_moved_obstacle_fails_naming_its_episodes() {
     );
     assert!(!stdout.contains("yard/"), "{stdout}");
     assert!(stdout.contains("court/spark-newborn/seed1"), "{stdout}");
-    assert!(stdout.contains("episodes differ from"), "{stdout}");
-    assert!(String::from_utf8_lossy(&out.stderr).contains("regression:"));
+    // The count of differing episodes once: in the error line, not also under the table.
+    assert!(!stdout.contains("episodes differ from"), "{stdout}");
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(stderr.contains("regression: "), "{stderr}");
+    assert_eq!(
+        stderr.matches("episodes differ from").count(),
+        1,
+        "{stderr}"
+    );
 
     let out = bin()
         .args(["regress", "check", "--json", "--suite"])
@@ -226,12 +233,50 @@ fn bad_suites_exit_2_naming_the_file_and_the_field() {
             "{body}: {stderr}"
         );
     }
-    let out = bin()
-        .args(["regress", "bless", "--suite"])
-        .arg(dir.path().join("none.ron"))
-        .output()
-        .unwrap();
-    assert_eq!(out.status.code(), Some(2));
+    // A suite file that cannot be read: "cannot read FILE: why", as for any other input.
+    let none = dir.path().join("none.ron");
+    for verb in ["bless", "check"] {
+        let out = bin()
+            .args(["regress", verb, "--suite"])
+            .arg(&none)
+            .output()
+            .unwrap();
+        assert_eq!(out.status.code(), Some(2));
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert!(
+            stderr.contains(&format!("cannot read {}: ", none.display())),
+            "{stderr}"
+        );
+        assert!(!stderr.contains("(file)"), "{stderr}");
+    }
+}
+
+/// Several differing entries of `collisions_per_target` make one row, its field saying in
+/// words which entry it shows and how many differ.
+#[test]
+fn a_per_target_difference_says_how_many_entries_differ() {
+    use spark_rover::experiment::suite::{differences, Counts};
+    let counts = |per_target: Vec<u64>| Counts {
+        ticks: 10,
+        targets_found: 6,
+        collisions: 3,
+        contact_starts: 1,
+        collisions_per_target: per_target,
+    };
+    let key = "court/basic/seed1".to_string();
+    let golden = [(key.clone(), counts(vec![0, 0, 0, 0, 0, 0]))].into();
+    let now = [(key.clone(), counts(vec![0, 0, 0, 0, 1, 2]))].into();
+    let d = differences(&golden, &now);
+    assert_eq!(d.len(), 1);
+    assert_eq!(
+        d[0].field,
+        "collisions_per_target[4] (first of 2 entries that differ)"
+    );
+    let now = [(key, counts(vec![0, 0, 0, 0, 1, 0]))].into();
+    assert_eq!(
+        differences(&golden, &now)[0].field,
+        "collisions_per_target[4]"
+    );
 }
 
 #[test]
@@ -332,12 +377,12 @@ fn brains_and_params_through_the_library() {
         (d0.field.as_str(), d0.expected.clone(), d0.got.clone()),
         ("ticks", (ticks + 7).to_string(), ticks.to_string())
     );
+    // The table, then (once, as the CLI's error line) the count.
     let text = check.to_string();
-    assert!(
-        text.ends_with(&format!(
-            "1 of 10 episodes differ from {}",
-            golden.display()
-        )),
-        "{text}"
+    assert!(text.starts_with("episode"), "{text}");
+    assert!(!text.contains("episodes differ"), "{text}");
+    assert_eq!(
+        check.summary(),
+        format!("1 of 10 episodes differ from {}", golden.display())
     );
 }

@@ -120,12 +120,7 @@ fn run_suite(cmd: SuiteCommand) -> Result<()> {
             if check.passed() {
                 Ok(())
             } else {
-                Err(Error::Regression(format!(
-                    "{} of {} episodes differ from {}",
-                    check.failed_episodes().len(),
-                    check.matching + check.failed_episodes().len(),
-                    check.golden.display()
-                )))
+                Err(Error::Regression(check.summary()))
             }
         }
     }

@@ -43,7 +43,10 @@ pub fn differences(
                     let field = if differing.len() == 1 {
                         format!("collisions_per_target[{i}]")
                     } else {
-                        format!("collisions_per_target[{i}] (1st of {})", differing.len())
+                        format!(
+                            "collisions_per_target[{i}] (first of {} entries that differ)",
+                            differing.len()
+                        )
                     };
                     out.push(row(&field, show(gp.get(i)), show(np.get(i))));
                 }
@@ -110,8 +113,10 @@ pub fn bless_suite(suite: impl AsRef<Path>) -> Result<Blessed> {
 
 /// Read a suite's golden file.
 pub fn load_golden(golden: &Path) -> Result<SuiteGolden> {
-    let text = crate::input::read_text(golden)
-        .map_err(|e| bad(golden, "(file)", format!("cannot read: {e}")))?;
+    let text = crate::input::read_text(golden).map_err(|source| Error::Unreadable {
+        path: golden.to_path_buf(),
+        source,
+    })?;
     let mut de = serde_json::Deserializer::from_str(&text);
     let doc: SuiteGolden = serde_path_to_error::deserialize(&mut de).map_err(|e| {
         let path = e.path().to_string();

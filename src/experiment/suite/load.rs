@@ -133,10 +133,13 @@ impl Prepared {
 
 impl Suite {
     /// Read and parse the suite file `path` (its paths are not followed yet: [`Suite::run`]
-    /// reads them). Errors are [`Error::Suite`], naming the file and the field.
+    /// reads them). A file that cannot be read is [`Error::Unreadable`] ("cannot read
+    /// FILE: why"); the rest are [`Error::Suite`], naming the file and the field.
     pub fn load(path: &Path) -> Result<Suite> {
-        let text = crate::input::read_text(path)
-            .map_err(|e| bad(path, "(file)", format!("cannot read: {e}")))?;
+        let text = crate::input::read_text(path).map_err(|source| Error::Unreadable {
+            path: path.to_path_buf(),
+            source,
+        })?;
         Self::from_ron_str(&text, path)
     }
 

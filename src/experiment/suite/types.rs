@@ -118,7 +118,8 @@ pub struct Difference {
     /// `arena/label/seedS`.
     pub episode: String,
     /// `ticks`, `targets_found`, `collisions`, `contact_starts`, `collisions_per_target[i]`
-    /// (the first index that differs, with how many do when more than one), or `episode` when
+    /// (the first index that differs; when more do, `(first of N entries that differ)`), or
+    /// `episode` when
     /// one side has no such episode.
     pub field: String,
     /// The golden file's value (`missing` when it has no such episode).
@@ -158,11 +159,21 @@ impl SuiteCheck {
         v.dedup();
         v
     }
+
+    /// "N of M episodes differ from GOLDEN" (the `regress check` error line).
+    pub fn summary(&self) -> String {
+        format!(
+            "{} of {} episodes differ from {}",
+            self.failed_episodes().len(),
+            self.matching + self.failed_episodes().len(),
+            self.golden.display()
+        )
+    }
 }
 
 impl fmt::Display for SuiteCheck {
-    /// `N episodes match`, or a table of the differences (episode, field, expected, got)
-    /// and a line counting the episodes that differ.
+    /// `N episodes match`, or a table of the differences (episode, field, expected, got);
+    /// [`SuiteCheck::summary`] counts the episodes that differ.
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         if self.passed() {
             return write!(f, "{} episodes match", self.episodes);
@@ -179,22 +190,19 @@ impl fmt::Display for SuiteCheck {
                 *w = (*w).max(c.chars().count());
             }
         }
-        for r in std::iter::once(&head).chain(&rows) {
-            let line = r
-                .iter()
-                .zip(width)
-                .map(|(c, w)| format!("{c:<w$}"))
-                .collect::<Vec<_>>()
-                .join("  ");
-            writeln!(f, "{}", line.trim_end())?;
-        }
-        write!(
-            f,
-            "{} of {} episodes differ from {}",
-            self.failed_episodes().len(),
-            self.matching + self.failed_episodes().len(),
-            self.golden.display()
-        )
+        let lines: Vec<String> = std::iter::once(&head)
+            .chain(&rows)
+            .map(|r| {
+                let line = r
+                    .iter()
+                    .zip(width)
+                    .map(|(c, w)| format!("{c:<w$}"))
+                    .collect::<Vec<_>>()
+                    .join("  ");
+                line.trim_end().to_string()
+            })
+            .collect();
+        write!(f, "{}", lines.join("\n"))
     }
 }
 
