@@ -254,19 +254,17 @@ impl<'a> Scan<'a> {
                     ));
                 }
                 let saved = u32::from_le_bytes([body[0], body[1], body[2], body[3]]);
-                let vouched = saved == 0 || crc32fast::hash(&self.data[..pos]) == saved;
+                // The data section's CRC, hashed once (0: not set, nothing to compare).
+                let calculated = (saved != 0).then(|| crc32fast::hash(&self.data[..pos]));
                 if !self.strict {
-                    self.settle_loose(vouched);
+                    self.settle_loose(calculated.is_none_or(|c| c == saved));
                 }
-                if saved != 0 {
-                    let calculated = crc32fast::hash(&self.data[..pos]);
-                    if calculated != saved {
-                        self.damaged(format!(
-                            "data section CRC mismatch: the data end record says 0x{saved:08x}, \
-                             the {pos} bytes before it hash to 0x{calculated:08x} (a byte in \
-                             them is damaged)"
-                        ))?;
-                    }
+                if let Some(calculated) = calculated.filter(|&c| c != saved) {
+                    self.damaged(format!(
+                        "data section CRC mismatch: the data end record says 0x{saved:08x}, \
+                         the {pos} bytes before it hash to 0x{calculated:08x} (a byte in \
+                         them is damaged)"
+                    ))?;
                 }
                 let summary_at = pos + RECORD_HEADER + body.len();
                 self.summary_at = Some(summary_at);
