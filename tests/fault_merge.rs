@@ -13,7 +13,7 @@ use std::sync::OnceLock;
 use std::time::{Duration, Instant};
 
 mod common;
-use common::{arena, bin};
+use common::{bin, tiny_spark};
 
 /// The shard files of one tiny SPARK sweep, made once through the binary: shards 1/2 and 2/2
 /// of `--seeds 4`, and shard 2/2 of `--seeds 6` (another sweep, same settings).
@@ -21,27 +21,6 @@ struct Fixture {
     s1: Vec<u8>,
     s2: Vec<u8>,
     six2: Vec<u8>,
-}
-
-/// A SPARK protocol of a fraction of a second per seed.
-fn tiny_spark() -> Vec<String> {
-    [
-        "experiment",
-        "spark",
-        "--learning-arena",
-        &arena("spark-learning.ron"),
-        "--testing-arena",
-        &arena("spark-testing.ron"),
-        "--max-targets",
-        "2",
-        "--test-every",
-        "100",
-        "--max-actions",
-        "200",
-    ]
-    .iter()
-    .map(|s| s.to_string())
-    .collect()
 }
 
 fn fixture() -> &'static Fixture {

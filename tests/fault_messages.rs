@@ -5,7 +5,7 @@
 use std::path::{Path, PathBuf};
 
 mod common;
-use common::{arena, bin, stderr};
+use common::{arena, bin, stderr, tiny_spark};
 
 /// Run `cmd`, asserting it exits 2 (bad input); its stderr.
 fn refused(cmd: &mut std::process::Command) -> String {
@@ -21,27 +21,6 @@ fn line_col(text: &str, needle: &str) -> (usize, usize) {
     let line = 1 + text[..at].matches('\n').count();
     let start = text[..at].rfind('\n').map_or(0, |i| i + 1);
     (line, 1 + text[start..at].chars().count())
-}
-
-/// A SPARK protocol of a fraction of a second per seed.
-fn tiny_spark() -> Vec<String> {
-    [
-        "experiment",
-        "spark",
-        "--learning-arena",
-        &arena("spark-learning.ron"),
-        "--testing-arena",
-        &arena("spark-testing.ron"),
-        "--max-targets",
-        "2",
-        "--test-every",
-        "100",
-        "--max-actions",
-        "200",
-    ]
-    .iter()
-    .map(|s| s.to_string())
-    .collect()
 }
 
 /// Shard `shard` of a tiny SPARK sweep of `seeds` seeds, written to `path`.

@@ -4,7 +4,6 @@
 
 mod common;
 
-use std::io::{BufRead, BufReader};
 use std::net::TcpStream;
 use std::process::{Child, Command, Stdio};
 use std::sync::mpsc;
@@ -54,31 +53,8 @@ fn spawn_live_at(
         .stderr(Stdio::piped())
         .spawn()
         .unwrap();
-    let stderr = child.stderr.take().unwrap();
-    let (tx, rx) = mpsc::channel();
-    std::thread::spawn(move || {
-        for line in BufReader::new(stderr).lines() {
-            let Ok(line) = line else { break };
-            if tx.send(line).is_err() {
-                break;
-            }
-        }
-    });
-    let start = Instant::now();
-    while start.elapsed() < DEADLINE {
-        if let Ok(line) = rx.recv_timeout(Duration::from_millis(200)) {
-            if let Some(at) = line.find("ws://") {
-                let url = line[at..]
-                    .chars()
-                    .take_while(|c| !c.is_whitespace())
-                    .collect();
-                return (child, url, rx);
-            }
-        }
-    }
-    let _ = child.kill();
-    let _ = child.wait();
-    panic!("the run never said where it listens");
+    let (url, stderr) = common::live_url(&mut child, DEADLINE);
+    (child, url, stderr)
 }
 
 /// A viewer that subscribes to every channel and then never reads again.

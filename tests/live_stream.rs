@@ -17,7 +17,7 @@
 mod common;
 
 use std::collections::BTreeMap;
-use std::io::{BufRead, BufReader, Read};
+use std::io::Read;
 use std::net::TcpStream;
 use std::process::{Child, Command, Stdio};
 use std::sync::mpsc;
@@ -25,6 +25,11 @@ use std::time::{Duration, Instant};
 
 use base64::Engine as _;
 use common::{arena, bin};
+
+/// [`common::live_url`] with this file's deadline.
+fn live_url(child: &mut Child) -> (String, mpsc::Receiver<String>) {
+    common::live_url(child, DEADLINE)
+}
 use prost_reflect::{DescriptorPool, DynamicMessage, MessageDescriptor};
 use serde_json::{json, Value};
 use tungstenite::client::IntoClientRequest;
@@ -90,41 +95,6 @@ fn recorded(path: &std::path::Path) -> (Vec<Logged>, BTreeMap<String, Decoder>) 
         out.push((topic, m.log_time, m.data.to_vec()));
     }
     (out, decoders)
-}
-
-/// Reads the run's stderr until it says where it listens; the rest is passed on to `rest`.
-fn live_url(child: &mut Child) -> (String, mpsc::Receiver<String>) {
-    let stderr = child.stderr.take().unwrap();
-    let (tx, rx) = mpsc::channel();
-    std::thread::spawn(move || {
-        for line in BufReader::new(stderr).lines() {
-            let Ok(line) = line else { break };
-            if tx.send(line).is_err() {
-                break;
-            }
-        }
-    });
-    let start = Instant::now();
-    let mut seen = String::new();
-    while start.elapsed() < DEADLINE {
-        match rx.recv_timeout(Duration::from_millis(200)) {
-            Ok(line) => {
-                if let Some(at) = line.find("ws://") {
-                    let url: String = line[at..]
-                        .chars()
-                        .take_while(|c| !c.is_whitespace())
-                        .collect();
-                    return (url, rx);
-                }
-                seen.push_str(&line);
-                seen.push('\n');
-            }
-            Err(mpsc::RecvTimeoutError::Timeout) => {}
-            Err(mpsc::RecvTimeoutError::Disconnected) => break,
-        }
-    }
-    let _ = child.kill();
-    panic!("the run never said where it listens; stderr:\n{seen}");
 }
 
 fn connect(url: &str) -> WebSocket<MaybeTlsStream<TcpStream>> {

@@ -221,15 +221,10 @@ fn experiment_representation_records_each_phase_without_changing_its_results() {
 fn a_recording_says_whether_its_world_was_noisy_and_which_generated_arena_it_was() {
     let dir = tempfile::tempdir().unwrap();
     let arena = dir.path().join("g.ron");
-    let out = common::bin()
-        .args(["arena", "generate", "--seed", "5", "--out"])
-        .arg(&arena)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+    common::succeed(
+        common::bin()
+            .args(["arena", "generate", "--seed", "5", "--out"])
+            .arg(&arena),
     );
     let text = std::fs::read_to_string(&arena).unwrap();
     let noisy = text.replacen(
@@ -239,17 +234,12 @@ fn a_recording_says_whether_its_world_was_noisy_and_which_generated_arena_it_was
     );
     std::fs::write(&arena, noisy).unwrap();
     let rec = dir.path().join("n.mcap");
-    let out = common::bin()
-        .args(["run", "--controller", "spark", "--ticks", "50", "--arena"])
-        .arg(&arena)
-        .arg("--record")
-        .arg(&rec)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+    common::succeed(
+        common::bin()
+            .args(["run", "--controller", "spark", "--ticks", "50", "--arena"])
+            .arg(&arena)
+            .arg("--record")
+            .arg(&rec),
     );
     let report = common::json_of(common::bin().args(["inspect", "--json"]).arg(&rec));
     let meta = &report["metadata"]["spark-rover"];

@@ -236,3 +236,64 @@ pub fn run_bounded(
         stderr,
     })
 }
+
+/// A SPARK protocol of a fraction of a second per seed.
+pub fn tiny_spark() -> Vec<String> {
+    [
+        "experiment",
+        "spark",
+        "--learning-arena",
+        &arena("spark-learning.ron"),
+        "--testing-arena",
+        &arena("spark-testing.ron"),
+        "--max-targets",
+        "2",
+        "--test-every",
+        "100",
+        "--max-actions",
+        "200",
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .collect()
+}
+
+/// Reads the run's stderr until it says where it listens; the rest is passed on to `rest`.
+pub fn live_url(
+    child: &mut std::process::Child,
+    deadline: std::time::Duration,
+) -> (String, std::sync::mpsc::Receiver<String>) {
+    use std::io::BufRead;
+    use std::time::{Duration, Instant};
+    let stderr = child.stderr.take().unwrap();
+    let (tx, rx) = std::sync::mpsc::channel();
+    std::thread::spawn(move || {
+        for line in std::io::BufReader::new(stderr).lines() {
+            let Ok(line) = line else { break };
+            if tx.send(line).is_err() {
+                break;
+            }
+        }
+    });
+    let start = Instant::now();
+    let mut seen = String::new();
+    while start.elapsed() < deadline {
+        match rx.recv_timeout(Duration::from_millis(200)) {
+            Ok(line) => {
+                if let Some(at) = line.find("ws://") {
+                    let url: String = line[at..]
+                        .chars()
+                        .take_while(|c| !c.is_whitespace())
+                        .collect();
+                    return (url, rx);
+                }
+                seen.push_str(&line);
+                seen.push('\n');
+            }
+            Err(std::sync::mpsc::RecvTimeoutError::Timeout) => {}
+            Err(std::sync::mpsc::RecvTimeoutError::Disconnected) => break,
+        }
+    }
+    let _ = child.kill();
+    panic!("the run never said where it listens; stderr:\n{seen}");
+}
