@@ -502,3 +502,57 @@ fn a_killed_reproductions_staging_folder_is_removed_by_the_next_and_a_live_one_k
     assert_eq!(staging_folders(&out), vec![live.clone()]);
     assert!(out.join("REPORT.md").exists());
 }
+
+#[test]
+fn an_interrupted_save_into_a_fifo_writes_into_it_and_nothing_beside_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let fifo = d.join("brain.ron");
+    mkfifo(&fifo);
+    let reader = {
+        let fifo = fifo.clone();
+        std::thread::spawn(move || std::fs::read(&fifo).unwrap())
+    };
+    let mut cmd = bin();
+    cmd.args([
+        "run",
+        "--arena",
+        &arena("spark-testing.ron"),
+        "--controller",
+        "spark",
+    ])
+    .args(["--ticks", "50000000", "--save-brain"])
+    .arg(&fifo)
+    .arg("--force");
+    let child = spawn(&mut cmd);
+    std::thread::sleep(Duration::from_millis(1500));
+    signal(&child, libc::SIGINT);
+    let out = child.wait_with_output().unwrap();
+    let err = stderr(&out);
+    assert_eq!(out.status.code(), Some(130), "{err}");
+    // Nothing was saved beside the FIFO: the folder holds only it (checked before the reader
+    // is joined, which waits for ever if nothing was written into the FIFO).
+    let names: Vec<String> = std::fs::read_dir(d)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    assert_eq!(names, ["brain.ron"], "{err}");
+    assert_eq!(kind(&fifo), "fifo", "{err}");
+    assert!(err.contains("written into"), "{err}");
+    let got = reader.join().unwrap();
+    // The reader got a brain that loads.
+    let copy = d.join("copy.ron");
+    std::fs::write(&copy, &got).unwrap();
+    let mut load = bin();
+    load.args([
+        "run",
+        "--arena",
+        &arena("spark-testing.ron"),
+        "--controller",
+        "spark",
+    ])
+    .args(["--ticks", "10", "--load-brain"])
+    .arg(&copy);
+    let load = load.output().unwrap();
+    assert!(load.status.success(), "{}", stderr(&load));
+}

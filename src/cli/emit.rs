@@ -85,7 +85,9 @@ pub(crate) fn write_figure(
 /// it instead, as `NAME.interrupted.EXT` or, when that exists (an input of this run, an
 /// earlier interruption's brain), the first free `NAME.interrupted-N.EXT`
 /// ([`crate::output::save_interrupted`]): a complete brain, and an input, is never replaced by
-/// a part-trained one. Says which on stderr.
+/// a part-trained one. A character device or a FIFO holds no complete brain to keep and has no
+/// folder to save beside it in (`/dev`): the brain learned so far is written into it, under the
+/// same rule as an uninterrupted save (only with `--force`). Says which on stderr.
 pub(crate) fn save_brain(
     path: &std::path::Path,
     force: bool,
@@ -94,6 +96,15 @@ pub(crate) fn save_brain(
 ) -> Result<()> {
     if !interrupted {
         return save(path, force);
+    }
+    if let Some(what) = crate::output::stream_kind(path) {
+        save(path, force)?;
+        eprintln!(
+            "spark-rover: interrupted: the brain learned so far is written into {} ({what}: \
+             nothing there to keep, nowhere beside it to save)",
+            path.display()
+        );
+        return Ok(());
     }
     let beside = crate::output::save_interrupted(path, save)?;
     let first = crate::output::interrupted_name(path);

@@ -328,6 +328,16 @@ pub fn interrupted_names(path: &Path) -> impl Iterator<Item = PathBuf> + '_ {
     (1..=MAX_INTERRUPTED_NAMES).map(move |n| interrupted_name_numbered(path, n))
 }
 
+/// Whether `path` is a character device or a FIFO now (`/dev/null`, a named pipe a script
+/// reads), and which: an output there is written into, and there is no "beside it" for the
+/// result of an interrupted run (its folder is `/dev`, or a pipe's reader waits on that name).
+pub fn stream_kind(path: &Path) -> Option<&'static str> {
+    match kind::existing(path) {
+        kind::Existing::Stream(what) => Some(what),
+        _ => None,
+    }
+}
+
 /// How many interrupted names [`save_interrupted`] tries before it gives up.
 const MAX_INTERRUPTED_NAMES: u32 = 1000;
 
