@@ -556,3 +556,26 @@ fn an_interrupted_save_into_a_fifo_writes_into_it_and_nothing_beside_it() {
     let load = load.output().unwrap();
     assert!(load.status.success(), "{}", stderr(&load));
 }
+
+#[test]
+fn a_figure_into_a_fifo_is_staged_outside_the_fifos_folder() {
+    let dir = tempfile::tempdir().unwrap();
+    let fifo = dir.path().join("fig.png");
+    mkfifo(&fifo);
+    let mut cmd = bin();
+    cmd.args(["turing", "dispersion", "--force", "--plot"])
+        .arg(&fifo);
+    let child = spawn(&mut cmd);
+    // The figure is drawn in well under this; the writer then waits for the FIFO's reader.
+    std::thread::sleep(Duration::from_millis(2500));
+    let names: Vec<String> = std::fs::read_dir(dir.path())
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    let got = std::fs::read(&fifo).unwrap();
+    let out = child.wait_with_output().unwrap();
+    assert!(out.status.success(), "{}", stderr(&out));
+    assert_eq!(names, ["fig.png"], "staged beside the FIFO");
+    assert!(got.starts_with(b"\x89PNG"), "{} bytes", got.len());
+    assert_eq!(kind(&fifo), "fifo");
+}

@@ -65,7 +65,9 @@ pub(super) fn stdout_result() -> Result<()> {
 }
 
 /// Draw one figure to `path` through a staging folder beside it ([`crate::output::Staged`]):
-/// an existing file is replaced only if `force`, also one that appeared during the work.
+/// an existing file is replaced only if `force`, also one that appeared during the work. A
+/// character device or a FIFO is drawn into a temporary file in the system's temporary folder
+/// and written into, so that its folder (`/dev`) need not be writable.
 pub(crate) fn write_figure(
     path: &std::path::Path,
     force: bool,
@@ -75,6 +77,17 @@ pub(crate) fn write_figure(
         path: path.to_path_buf(),
         reason: "no file name".into(),
     })?;
+    if crate::output::stream_kind(path).is_some() {
+        let dir = tempfile::Builder::new()
+            .prefix(".spark-rover-figure.")
+            .tempdir()
+            .map_err(|e| crate::output::write_failed(path, e))?;
+        let drawn = dir.path().join(name);
+        draw(&drawn)?;
+        let drawn = tempfile::TempPath::try_from_path(drawn)
+            .map_err(|e| crate::output::write_failed(path, e))?;
+        return crate::output::persist(drawn, path, force);
+    }
     let staged = crate::output::Staged::new(&crate::output::parent_of(path), force)?;
     draw(&staged.path().join(name))?;
     staged.commit(&[])?;
