@@ -57,7 +57,6 @@ class SparkSB3VecEnv(VecEnv):
                 f"{base.metadata['autoreset_mode']}"
             )
         self.venv = base
-        self._actions: np.ndarray | None = None
         super().__init__(base.num_envs, base.single_observation_space, base.single_action_space)
 
     def reset(self):
@@ -72,13 +71,12 @@ class SparkSB3VecEnv(VecEnv):
         return obs
 
     def step_async(self, actions: np.ndarray) -> None:
-        self._actions = actions
+        # The worlds start stepping now, on the vector env's threads, while the caller goes
+        # on; step_wait collects them.
+        self.venv.step_async(actions)
 
     def step_wait(self):
-        if self._actions is None:
-            raise RuntimeError("step_wait() without step_async()")
-        obs, rewards, terminated, truncated, info = self.venv.step(self._actions)
-        self._actions = None
+        obs, rewards, terminated, truncated, info = self.venv.step_wait()
         dones = terminated | truncated
         final = info.get("final_info")
         contact, turn, reached = info["in_contact"], info["turn_rad"], info["target_reached"]

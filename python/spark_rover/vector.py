@@ -2,10 +2,12 @@
 
 ``gymnasium.make_vec(id, num_envs=N)`` (or ``vectorization_mode="vector_entry_point"``) gives a
 :class:`SparkVectorEnv`: the N worlds live in one Rust object (``_native.SparkVecCore``) and
-``step`` steps them in parallel (rayon, one thread per core) with the GIL released -- no
-per-env Python object. Each env is exactly ``SparkRover/Spark-v0`` (or ``SparkTurn-v0``): the
-same seeds and actions give the same numbers as ``SyncVectorEnv`` over ``gymnasium.make``,
-at any thread count.
+``step`` is one call into it: with the GIL released, the calling thread and persistent worker
+threads (``num_threads`` in all, default one per core) step contiguous chunks of the worlds,
+and the results come back as arrays -- no per-env Python object. ``step_async(actions)`` /
+``step_wait()`` split the step, so that the caller's Python runs while the worlds step. Each
+env is exactly ``SparkRover/Spark-v0`` (or ``SparkTurn-v0``): the same seeds and actions give
+the same numbers as ``SyncVectorEnv`` over ``gymnasium.make``, at any thread count.
 
 Seeding: ``reset(seed=s)`` seeds env ``i`` with ``s + i`` (``SyncVectorEnv``'s rule); a list of
 N seeds (ints or None) gives each its own. An env with no seed builds a fresh world the first
@@ -56,7 +58,6 @@ _MODES = {
     AutoresetMode.SAME_STEP: "same_step",
     AutoresetMode.DISABLED: "disabled",
 }
-_INFO_KEYS = ("in_contact", "turn_rad", "target_reached")
 _SEED_LIMIT = 2**64
 
 
@@ -229,57 +230,21 @@ class SparkVectorEnv(VectorEnv):
         return obs, {}
 
     def step(self, actions):
-        try:
-            a = np.asarray(actions, dtype=np.float32)
-        except (TypeError, ValueError) as e:
-            raise ValueError(f"actions must be a float array of shape {self.action_space.shape}: {e}") from None
-        if self._dim == 1 and a.shape == (self.num_envs,):
-            a = a.reshape(self.num_envs, 1)
-        obs, reward, terminated, truncated, contact, turn, reached, stepped, final_obs, ended = (
-            self._core.step(np.ascontiguousarray(a))
-        )
-        if final_obs is None:
-            mask = stepped
-            info = {
-                "in_contact": contact,
-                "_in_contact": mask,
-                "turn_rad": turn,
-                "_turn_rad": mask.copy(),
-                "target_reached": reached,
-                "_target_reached": mask.copy(),
-            }
-        else:
-            info = self._same_step_info(contact, turn, reached, final_obs, ended)
-        return obs, reward, terminated, truncated, info
+        """One step of the N envs: one call into Rust, which steps the worlds in parallel
+        with the GIL released and returns ``(obs, reward, terminated, truncated, info)`` as
+        arrays (see the module doc)."""
+        return self._core.step(actions)
 
-    def _same_step_info(self, contact, turn, reached, final_obs, ended) -> dict:
-        """SyncVectorEnv's SAME_STEP info: an env that ended has its step's info in
-        ``final_info`` and the (empty) reset info at the top level."""
-        kept = ~ended
-        info = {
-            "in_contact": contact,
-            "_in_contact": kept,
-            "turn_rad": turn,
-            "_turn_rad": kept.copy(),
-            "target_reached": reached,
-            "_target_reached": kept.copy(),
-        }
-        if ended.any():
-            fo = np.full(self.num_envs, None, dtype=object)
-            for i in np.flatnonzero(ended):
-                fo[i] = final_obs[i].copy()
-            info["final_obs"] = fo
-            info["_final_obs"] = ended.copy()
-            info["final_info"] = {
-                "in_contact": contact.copy(),
-                "_in_contact": ended.copy(),
-                "turn_rad": turn.copy(),
-                "_turn_rad": ended.copy(),
-                "target_reached": reached.copy(),
-                "_target_reached": ended.copy(),
-            }
-            info["_final_info"] = ended.copy()
-        return info
+    def step_async(self, actions) -> None:
+        """Start a step with ``actions`` and return at once: the worlds step on the worker
+        threads, without the GIL, while the caller's Python goes on (Stable-Baselines3's
+        ``VecEnv.step_async``, EnvPool's ``send``). Bad actions raise here and start nothing.
+        Until :meth:`step_wait` every other call on the env raises ``RuntimeError``."""
+        self._core.step_async(actions)
+
+    def step_wait(self):
+        """Wait for the step :meth:`step_async` started; returns what :meth:`step` does."""
+        return self._core.step_wait()
 
     def render(self):
         """``render_mode="rgb_array"``: the N frames, a tuple of ``(H, W, 3)`` uint8 arrays (as

@@ -308,3 +308,82 @@ def test_skip_target_per_env():
     assert env.skip_target(0)
     nxt, _, _, _, _ = env.step(np.full((2, 3), 1 / 3, np.float32))  # the autoreset step
     assert nxt[0][3] != obs[0][3] and nxt[1][3] == obs[1][3]
+
+
+@pytest.mark.parametrize("threads", [1, 2, 5])
+def test_each_env_is_the_single_env_with_its_seed(threads):
+    """16 envs (several chunks per thread), every other step through step_async/step_wait:
+    env i's observations, rewards, flags and info are the single env's reset with seed
+    11 + i and stepped with env i's actions, its NEXT_STEP autoreset the single env's
+    reset() (the same world continued)."""
+    n = 16
+    env = native(n=n, max_steps=40, num_threads=threads)
+    obs, _ = env.reset(seed=11)
+    singles = [gym.make("SparkRover/Spark-v0", max_steps=40).unwrapped for _ in range(n)]
+    for i, s in enumerate(singles):
+        assert np.array_equal(obs[i], s.reset(seed=11 + i)[0])
+    ended = [False] * n
+    resets = 0
+    for t, act in enumerate(random_actions(env, 11, 300)):
+        if t % 2:
+            env.step_async(act)
+            obs, rew, term, trunc, info = env.step_wait()
+        else:
+            obs, rew, term, trunc, info = env.step(act)
+        for i, s in enumerate(singles):
+            where = f"step {t} env {i}"
+            if ended[i]:
+                assert np.array_equal(obs[i], s.reset()[0]), where
+                assert rew[i] == 0 and not term[i] and not trunc[i], where
+                assert not info["_in_contact"][i], where
+                ended[i] = False
+                resets += 1
+                continue
+            o, r, te, tr, inf = s.step(act[i])
+            assert np.array_equal(obs[i], o) and rew[i] == r, where
+            assert (term[i], trunc[i]) == (te, tr), where
+            assert info["_in_contact"][i] and info["in_contact"][i] == inf["in_contact"], where
+            assert info["turn_rad"][i] == np.float32(inf["turn_rad"]), where
+            assert info["target_reached"][i] == inf["target_reached"], where
+            ended[i] = te or tr
+    assert resets >= n * 5
+
+
+def test_step_async_and_step_wait():
+    env = native(n=4)
+    env.reset(seed=2)
+    act = np.full((4, 3), 1 / 3, np.float32)
+    with pytest.raises(RuntimeError, match="step_async"):
+        env.step_wait()
+    bad = act.copy()
+    bad[1, 0] = np.nan
+    with pytest.raises(ValueError, match="env 1"):
+        env.step_async(bad)  # rejected: starts nothing
+    with pytest.raises(RuntimeError, match="step_async"):
+        env.step_wait()
+    env.step_async(act)
+    for call in (lambda: env.step(act), lambda: env.step_async(act), lambda: env.state(0),
+                 lambda: env.reset(seed=1), lambda: env.skip_target(0)):
+        with pytest.raises(RuntimeError, match="pending"):
+            call()
+    a = env.step_wait()
+    b = native(n=4)
+    b.reset(seed=2)
+    for x, y in zip(a[:4], b.step(act)[:4]):
+        assert np.array_equal(x, y)
+    assert [env.state(i)["tick"] for i in range(4)] == [1, 1, 1, 1]
+
+
+def test_each_step_returns_new_arrays():
+    """A step's arrays are its own: the next step does not overwrite them (a learner keeps
+    the last observations while it steps, as Stable-Baselines3's rollout does)."""
+    env = native(n=3)
+    env.reset(seed=5)
+    act = np.full((3, 3), 1 / 3, np.float32)
+    first = env.step(act)
+    kept = [x.copy() for x in first[:4]]
+    for _ in range(5):
+        nxt = env.step(act)
+    for x, y, z in zip(first[:4], kept, nxt[:4]):
+        assert np.array_equal(x, y) and x is not z
+    assert not np.array_equal(first[0], nxt[0])
