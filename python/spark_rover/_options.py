@@ -1,6 +1,7 @@
 """What the single env (``spark_rover.gym``) and the native vector env
-(``spark_rover.vector``) share: the arenas they start in and the reading of a reset's
-generated-arena options. Both import this module; it imports neither.
+(``spark_rover.vector``) share: the arenas they start in, the options they hand to their Rust
+core, and the reading of a reset's generated-arena options. Both import this module; it
+imports neither.
 """
 
 from __future__ import annotations
@@ -15,6 +16,24 @@ GENERATED_SIZE = (300.0, 300.0)
 
 #: The reset options of a generated arena besides ``arena`` itself.
 GENERATED_OPTIONS = frozenset({"arena_seed", "size", "obstacles", "kind"})
+
+
+def core_options(
+    action: str = "modulation",
+    max_steps: int = 1000,
+    world_params: dict | None = None,
+    behaviour_params: dict | None = None,
+) -> dict[str, Any]:
+    """The environment's options as both envs hand them to their Rust core
+    (``SparkEnvCore(arena, **options)``, ``SparkVecCore(n, arena, ..., **options)``), which
+    reads them in one place (``EnvConfig::from_options``, src/python/episode.rs). A new
+    option of the task goes here, there, and into both envs' constructors."""
+    return {
+        "action": action,
+        "max_steps": max_steps,
+        "world_params": world_params,
+        "behaviour_params": behaviour_params,
+    }
 
 
 def check_arena(arena: Any) -> None:

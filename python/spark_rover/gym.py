@@ -51,6 +51,7 @@ from ._options import (
     TESTING_ARENA,
     check_arena,
     check_known,
+    core_options,
     size,
 )
 
@@ -75,11 +76,7 @@ class SparkEnv(gym.Env):
             raise ValueError(f"render_mode {render_mode!r} (known: rgb_array)")
         self.render_mode = render_mode
         self._core = SparkEnvCore(
-            arena,
-            action=action,
-            max_steps=max_steps,
-            world_params=world_params,
-            behaviour_params=behaviour_params,
+            arena, **core_options(action, max_steps, world_params, behaviour_params)
         )
         self.observation_space = spaces.Box(-1.0, 1.0, shape=(4,), dtype=np.float32)
         if action == "modulation":

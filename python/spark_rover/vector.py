@@ -51,7 +51,14 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
 from ._native import SparkVecCore
-from ._options import GENERATED_OPTIONS, LEARNING_ARENA, check_arena, check_known, size
+from ._options import (
+    GENERATED_OPTIONS,
+    LEARNING_ARENA,
+    check_arena,
+    check_known,
+    core_options,
+    size,
+)
 
 _MODES = {
     AutoresetMode.NEXT_STEP: "next_step",
@@ -127,12 +134,9 @@ class SparkVectorEnv(VectorEnv):
         self._core = SparkVecCore(
             num_envs,
             LEARNING_ARENA if arena is None else arena,
-            action=action,
-            max_steps=max_steps,
-            world_params=world_params,
-            behaviour_params=behaviour_params,
             autoreset=_MODES[mode],
             num_threads=num_threads,
+            **core_options(action, max_steps, world_params, behaviour_params),
         )
         self.num_envs = num_envs
         self.render_mode = render_mode

@@ -26,16 +26,12 @@ pub struct SparkEnvCore {
 
 #[pymethods]
 impl SparkEnvCore {
+    /// `SparkEnvCore(arena, **options)`: the options as `EnvConfig::from_options` reads them
+    /// (`action`, `max_steps`, `world_params`, `behaviour_params`).
     #[new]
-    #[pyo3(signature = (arena, action = "modulation", max_steps = 1000, world_params = None, behaviour_params = None))]
-    fn new(
-        arena: &str,
-        action: &str,
-        max_steps: u64,
-        world_params: Option<&Bound<'_, PyAny>>,
-        behaviour_params: Option<&Bound<'_, PyAny>>,
-    ) -> PyResult<Self> {
-        let cfg = EnvConfig::new(arena, action, max_steps, world_params, behaviour_params)?;
+    #[pyo3(signature = (arena, **options))]
+    fn new(arena: &str, options: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
+        let cfg = EnvConfig::from_options(arena, options)?;
         Ok(Self {
             raster: Raster::new(&cfg.arena),
             cfg,

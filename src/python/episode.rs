@@ -4,6 +4,7 @@
 
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
+use pyo3::types::PyDict;
 
 use crate::behaviour::{BehaviourParams, Modulation, SparkBehaviours};
 use crate::control::SparkController;
@@ -31,6 +32,9 @@ impl ActionKind {
     }
 }
 
+/// The options [`EnvConfig::from_options`] reads.
+const OPTIONS: [&str; 4] = ["action", "max_steps", "world_params", "behaviour_params"];
+
 /// An environment's configuration, checked: the arena, the world's and the behaviours'
 /// parameters, the reward gains, the action kind, the step cap.
 #[derive(Debug, Clone)]
@@ -44,8 +48,43 @@ pub(super) struct EnvConfig {
 }
 
 impl EnvConfig {
-    /// The configuration from the constructor's arguments; bad input is a `ValueError`.
-    pub(super) fn new(
+    /// The configuration from a core's keyword options — the one place where the
+    /// environments' options (`gymnasium.make(id, **kwargs)` and the vector env's, less
+    /// `render_mode` and the vector env's own) are read, for the single env and the vector
+    /// env alike: `action` ("modulation"), `max_steps` (1000), `world_params` and
+    /// `behaviour_params` (dicts of overrides; `None`: the defaults). An unknown option or
+    /// a bad value is a `ValueError`.
+    pub(super) fn from_options(arena: &str, options: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
+        let mut action = String::from("modulation");
+        let mut max_steps = 1000u64;
+        let (mut world_params, mut behaviour_params) = (None, None);
+        for (key, value) in options.into_iter().flat_map(|d| d.iter()) {
+            let key: String = key.extract()?;
+            let bad = |e: PyErr| PyValueError::new_err(format!("{key}: {e}"));
+            match key.as_str() {
+                "action" => action = value.extract().map_err(bad)?,
+                "max_steps" => max_steps = value.extract().map_err(bad)?,
+                "world_params" => world_params = Some(value).filter(|v| !v.is_none()),
+                "behaviour_params" => behaviour_params = Some(value).filter(|v| !v.is_none()),
+                _ => {
+                    return Err(PyValueError::new_err(format!(
+                        "unknown option {key:?} (known: {})",
+                        OPTIONS.join(", ")
+                    )))
+                }
+            }
+        }
+        Self::new(
+            arena,
+            &action,
+            max_steps,
+            world_params.as_ref(),
+            behaviour_params.as_ref(),
+        )
+    }
+
+    /// The configuration from the options, read; bad input is a `ValueError`.
+    fn new(
         arena: &str,
         action: &str,
         max_steps: u64,

@@ -104,8 +104,8 @@ fn rows4<'py>(py: Python<'py>, data: &[f32]) -> Bound<'py, PyArray2<f32>> {
 
 /// N target-finding environments of one configuration, stepped together; see the module doc.
 ///
-/// `SparkVecCore(num_envs, arena, action="modulation", max_steps=1000, world_params=None,
-/// behaviour_params=None, autoreset="next_step", num_threads=None)`: `autoreset` one of
+/// `SparkVecCore(num_envs, arena, autoreset="next_step", num_threads=None, **options)`: the
+/// options those of the single env's core (`EnvConfig::from_options`); `autoreset` one of
 /// `next_step`, `same_step`, `disabled`; `num_threads` the threads that step the batch (the
 /// calling one and `num_threads − 1` workers; `None`: one per core), each stepping a
 /// contiguous chunk of the envs.
@@ -368,17 +368,13 @@ fn convert_actions<'py>(
 #[pymethods]
 impl SparkVecCore {
     #[new]
-    #[pyo3(signature = (num_envs, arena, action = "modulation", max_steps = 1000, world_params = None, behaviour_params = None, autoreset = "next_step", num_threads = None))]
-    #[allow(clippy::too_many_arguments)]
+    #[pyo3(signature = (num_envs, arena, autoreset = "next_step", num_threads = None, **options))]
     fn new(
         num_envs: usize,
         arena: &str,
-        action: &str,
-        max_steps: u64,
-        world_params: Option<&Bound<'_, PyAny>>,
-        behaviour_params: Option<&Bound<'_, PyAny>>,
         autoreset: &str,
         num_threads: Option<usize>,
+        options: Option<&Bound<'_, PyDict>>,
     ) -> PyResult<Self> {
         if !(1..=MAX_ENVS).contains(&num_envs) {
             return Err(PyValueError::new_err(format!(
@@ -404,7 +400,7 @@ impl SparkVecCore {
                 )))
             }
         };
-        let cfg = EnvConfig::new(arena, action, max_steps, world_params, behaviour_params)?;
+        let cfg = EnvConfig::from_options(arena, options)?;
         Ok(Self {
             raster: Raster::new(&cfg.arena),
             pool: Pool::new(cfg, mode, num_envs, threads),
