@@ -21,9 +21,12 @@ use std::time::{Duration, Instant};
 use super::super::episode::EnvConfig;
 use super::slot::{Autoreset, Slot};
 
-/// How long a worker waits for its next step, spinning, before it parks; and how long the
-/// caller spins for the workers before it parks.
+/// The longest a thread waits spinning (yielding the core) before it parks: the caller for
+/// the workers, a worker for the next step.
 const SPIN: Duration = Duration::from_micros(50);
+
+/// The shortest spin of a worker waiting for the next step.
+const MIN_SPIN: Duration = Duration::from_micros(5);
 
 /// Chunks per thread: more chunks let a thread that is on time take over more of a late
 /// one's work; fewer cost fewer hand-overs.
@@ -137,14 +140,14 @@ fn lock<T>(m: &Mutex<T>) -> MutexGuard<'_, T> {
     m.lock().unwrap_or_else(PoisonError::into_inner)
 }
 
-/// Wait until `ready`: for [`SPIN`] check it between yields of the core (on an idle machine
-/// a yield returns at once, so this is a spin; on a busy one it lets the thread that has the
+/// Wait until `ready`: for `spin` check it between yields of the core (on an idle machine a
+/// yield returns at once, so this is a spin; on a busy one it lets the thread that has the
 /// work run), then park (the other side unparks after it has made `ready` true; the timeout
 /// only guards against a lost wake-up).
-fn wait_until(mut ready: impl FnMut() -> bool) {
+fn wait_until(spin: Duration, mut ready: impl FnMut() -> bool) {
     let start = Instant::now();
     while !ready() {
-        if start.elapsed() < SPIN {
+        if start.elapsed() < spin {
             thread::yield_now();
         } else {
             thread::park_timeout(Duration::from_millis(50));
@@ -152,10 +155,22 @@ fn wait_until(mut ready: impl FnMut() -> bool) {
     }
 }
 
+/// A worker: waits for the next step, steps chunks until none is left. It spins for twice
+/// the last wait between two steps (at least [`MIN_SPIN`]), or only [`MIN_SPIN`] after a wait
+/// longer than [`SPIN`], so that back-to-back steps find it awake while a caller that comes
+/// back late (a learner's Python, a busy machine) does not have it burn the core meanwhile.
 fn worker(shared: Arc<Shared>) {
     let mut seen = 0;
+    let mut spin = SPIN;
     loop {
-        wait_until(|| shared.go.load(Ordering::Acquire) != seen);
+        let idle = Instant::now();
+        wait_until(spin, || shared.go.load(Ordering::Acquire) != seen);
+        let gap = idle.elapsed();
+        spin = if gap < SPIN {
+            (gap * 2).clamp(MIN_SPIN, SPIN)
+        } else {
+            MIN_SPIN
+        };
         seen = shared.go.load(Ordering::Acquire);
         if shared.shutdown.load(Ordering::Acquire) {
             return;
@@ -342,7 +357,7 @@ impl Pool {
     pub(super) fn wait(&self) {
         self.register_waiter();
         let left = &self.shared.left;
-        wait_until(|| left.load(Ordering::Acquire) == 0);
+        wait_until(SPIN, || left.load(Ordering::Acquire) == 0);
     }
 
     /// A chunk's panic message from the last step, cleared.
