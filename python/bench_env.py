@@ -54,9 +54,12 @@ def one_round(env, action, steps: int, seed: int) -> float:
     return steps / (time.perf_counter() - t0)
 
 
-def vector_round(env, action, steps: int) -> tuple[float, float]:
-    """Aggregate env-steps/s of `steps` vector steps (episodes autoreset), and the process's
-    CPU time over the wall time meanwhile (≈ the cores it got)."""
+def vector_round(env, action, steps: int, seed: int | None = None) -> tuple[float, float]:
+    """Aggregate env-steps/s of `steps` vector steps (episodes autoreset) after a reset with
+    `seed` (env i: seed + i, so N = 1 runs the single env's episode of that seed), and the
+    process's CPU time over the wall time meanwhile (≈ the cores it got)."""
+    if seed is not None:
+        env.reset(seed=seed)
     step = env.step
     c0, t0 = time.process_time(), time.perf_counter()
     for _ in range(steps):
@@ -134,10 +137,12 @@ def main_vector(a) -> None:
     overlap: dict[bool, list[float]] = {False: [], True: []}
     n_async = 16 if 16 in a.num_envs else a.num_envs[-1]
     for r in range(a.rounds):
-        # Interleaved within each round, so that every figure sees the same machine load.
+        # Interleaved within each round, so that every figure sees the same machine load; each
+        # from a reset with the round's seed, so that the single env and N = 1 step the same
+        # worlds (a world's cost per step depends on where the rover is).
         single_rates.append(one_round(single, np.full(dim, value, np.float32), a.env_steps, r + 1))
         for key, (env, action) in envs.items():
-            rate, share = vector_round(env, action, max(1, a.env_steps // key[0]))
+            rate, share = vector_round(env, action, max(1, a.env_steps // key[0]), r + 1)
             rates[key].append(rate)
             shares[key].append(share)
         if a.learner_us > 0:

@@ -272,25 +272,25 @@ impl SparkVecCore {
         let terminated = PyArray1::from_slice(py, &c.terminated);
         let truncated = PyArray1::from_slice(py, &c.truncated);
         let info = PyDict::new(py);
+        // The three masks are one array (read-only by convention, as Gymnasium's wrappers
+        // treat them): two arrays fewer per step.
         let fill = |d: &Bound<'py, PyDict>, mask: &[bool]| -> PyResult<()> {
+            let mask = PyArray1::from_slice(py, mask);
             d.set_item(
                 intern!(py, "in_contact"),
                 PyArray1::from_slice(py, &c.in_contact),
             )?;
-            d.set_item(intern!(py, "_in_contact"), PyArray1::from_slice(py, mask))?;
+            d.set_item(intern!(py, "_in_contact"), &mask)?;
             d.set_item(
                 intern!(py, "turn_rad"),
                 PyArray1::from_slice(py, &c.turn_rad),
             )?;
-            d.set_item(intern!(py, "_turn_rad"), PyArray1::from_slice(py, mask))?;
+            d.set_item(intern!(py, "_turn_rad"), &mask)?;
             d.set_item(
                 intern!(py, "target_reached"),
                 PyArray1::from_slice(py, &c.target_reached),
             )?;
-            d.set_item(
-                intern!(py, "_target_reached"),
-                PyArray1::from_slice(py, mask),
-            )?;
+            d.set_item(intern!(py, "_target_reached"), mask)?;
             Ok(())
         };
         fill(&info, &c.info_mask)?;
