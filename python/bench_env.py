@@ -68,24 +68,38 @@ def vector_round(env, action, steps: int, seed: int | None = None) -> tuple[floa
     return env.num_envs * steps / wall, (time.process_time() - c0) / wall
 
 
-def async_round(env, action, steps: int, work_us: float, overlap: bool) -> float:
-    """Aggregate env-steps/s when each step is followed by `work_us` of Python work (a
-    stand-in for a learner's forward pass): with `overlap`, `step_async` before the work and
+def python_work(work_us: float) -> int:
+    """A loop count of `busy` that takes about `work_us` here (the fastest of 5 timings), so
+    that both ways of stepping below do the same work whatever the load."""
+    def timed(k: int) -> float:
+        t0 = time.perf_counter()
+        busy(k)
+        return time.perf_counter() - t0
+    per = min(timed(10_000) for _ in range(5)) / 10_000
+    return max(1, round(work_us * 1e-6 / per))
+
+
+def busy(k: int) -> int:
+    x = 0
+    for i in range(k):
+        x += i
+    return x
+
+
+def async_round(env, action, steps: int, work: int, overlap: bool) -> float:
+    """Aggregate env-steps/s when each step comes with `busy(work)` of Python work (a stand-in
+    for a learner's forward pass): with `overlap`, `step_async` before the work and
     `step_wait` after it; else `step` then the work."""
-    def work():
-        end = time.perf_counter() + work_us * 1e-6
-        while time.perf_counter() < end:
-            pass
     t0 = time.perf_counter()
     if overlap:
         for _ in range(steps):
             env.step_async(action)
-            work()
+            busy(work)
             env.step_wait()
     else:
         for _ in range(steps):
             env.step(action)
-            work()
+            busy(work)
     return env.num_envs * steps / (time.perf_counter() - t0)
 
 
@@ -136,6 +150,7 @@ def main_vector(a) -> None:
     shares: dict[tuple[int, str], list[float]] = {k: [] for k in envs}
     overlap: dict[bool, list[float]] = {False: [], True: []}
     n_async = 16 if 16 in a.num_envs else a.num_envs[-1]
+    work = python_work(a.learner_us) if a.learner_us > 0 else 0
     for r in range(a.rounds):
         # Interleaved within each round, so that every figure sees the same machine load; each
         # from a reset with the round's seed, so that the single env and N = 1 step the same
@@ -149,7 +164,7 @@ def main_vector(a) -> None:
             env, action = envs[n_async, "vector_entry_point"]
             for ov in (False, True):
                 overlap[ov].append(async_round(env, action, max(1, a.env_steps // n_async // 4),
-                                               a.learner_us, ov))
+                                               work, ov))
         print(f"round {r + 1}: single {single_rates[-1]:,.0f}, " + ", ".join(
             f"N={n} {'native' if m != 'sync' else 'sync'} {rates[n, m][-1]:,.0f}"
             for (n, m) in envs), flush=True)
@@ -183,7 +198,8 @@ def main_vector(a) -> None:
         print(f"native N = 1 / single: {med(rates[1, 'vector_entry_point']) / one:.2f}x")
     if a.learner_us > 0:
         s, o = med(overlap[False]), med(overlap[True])
-        print(f"N = {n_async} with {a.learner_us:g} us of Python work per step: step() "
+        print(f"N = {n_async} with Python work of {a.learner_us:g} us (as timed at the start) "
+              f"per step: step() "
               f"{s:,.0f}, step_async()/step_wait() {o:,.0f} env-steps/s ({o / s:.2f}x)")
     if ceil is not None:
         print(f"\nceiling: `spark-rover run --controller basic --ticks {a.ceiling_ticks}` "

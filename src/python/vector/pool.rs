@@ -4,10 +4,10 @@
 //! The N envs are cut into `K` contiguous chunks of sizes differing by at most one (up to
 //! [`CHUNKS_PER_THREAD`] per thread). A step hands every chunk over at once: the calling
 //! thread takes chunks from the front (0, 1, …), the workers from the back (K − 1, K − 2, …),
-//! until the two meet. So on an idle machine each thread steps about the same contiguous half
-//! of the batch every step (its worlds stay in its cache), and when a worker is late — the
-//! 2-core machine is shared, a thread may wait for a core — the others take its chunks
-//! instead of waiting for it. The threads live as long as the batch, so a step spawns
+//! until the two meet, so each steps one contiguous run of the batch. On an idle machine each
+//! thread steps about the same half every step (its worlds stay in its cache), and when a
+//! worker is late — the 2-core machine is shared, a thread may wait for a core — the others
+//! take its chunks instead of waiting for it. The threads live as long as the batch, so a step spawns
 //! nothing; between steps a worker spins for a short while before it parks, so that
 //! back-to-back steps do not pay for waking a sleeping thread. Each env's step touches its
 //! own state only, so the numbers do not depend on which thread stepped which chunk.
@@ -28,9 +28,10 @@ const SPIN: Duration = Duration::from_micros(50);
 /// The shortest spin of a worker waiting for the next step.
 const MIN_SPIN: Duration = Duration::from_micros(5);
 
-/// Chunks per thread: more chunks let a thread that is on time take over more of a late
-/// one's work; fewer cost fewer hand-overs.
-const CHUNKS_PER_THREAD: usize = 4;
+/// Chunks per thread, at most: one env per chunk up to N = 64 per thread. Small chunks let a
+/// thread that is on time take over more of a late one's work and shorten the wait for the
+/// last chunk; a claim costs one compare-and-swap.
+const CHUNKS_PER_THREAD: usize = 64;
 
 /// A contiguous run of the batch's envs, stepped by one thread at a time.
 pub(super) struct Chunk {
