@@ -35,9 +35,11 @@ pub const STREAM_TURN_NOISE: u64 = 15;
 pub const STREAM_STEP_NOISE: u64 = 16;
 /// Stream of `arena generate`'s layout draws.
 pub const STREAM_ARENA_LAYOUT: u64 = 17;
+/// Stream of the `wander` basic behaviour's random turns.
+pub const STREAM_WANDER: u64 = 18;
 
 /// Every stream, with its name.
-pub const STREAMS: [(&str, u64); 13] = [
+pub const STREAMS: [(&str, u64); 14] = [
     ("trials", STREAM_TRIALS),
     ("targets", STREAM_TARGETS),
     ("controller", STREAM_CONTROLLER),
@@ -51,6 +53,7 @@ pub const STREAMS: [(&str, u64); 13] = [
     ("turn_noise", STREAM_TURN_NOISE),
     ("step_noise", STREAM_STEP_NOISE),
     ("arena_layout", STREAM_ARENA_LAYOUT),
+    ("wander", STREAM_WANDER),
 ];
 
 /// The ChaCha8 generator for one concern: key from `seed`, stream number `stream`

@@ -8,7 +8,7 @@ use std::process::Command;
 use std::time::{Duration, Instant};
 
 use spark_rover::control::SparkBrain;
-use spark_rover::perception::Simplex3;
+use spark_rover::perception::Simplex;
 
 mod common;
 use common::{
@@ -215,10 +215,10 @@ fn bad_brains_exit_2_naming_the_field() {
     b.patterns.slot_mut(1).data.a_q = f64::NAN;
     refused_with(&text(&b), "patterns.slots[1].data.a_q");
     let mut b = good.clone();
-    b.patterns.slot_mut(0).data.w = Simplex3([f64::INFINITY, 0.0, 0.0]);
+    b.patterns.slot_mut(0).data.w = Simplex(vec![f64::INFINITY, 0.0, 0.0]);
     refused_with(&text(&b), "patterns.slots[0].data.w");
     let mut b = good.clone();
-    b.patterns.slot_mut(0).data.w = Simplex3([-0.2, 0.6, 0.6]);
+    b.patterns.slot_mut(0).data.w = Simplex(vec![-0.2, 0.6, 0.6]);
     refused_with(&text(&b), "patterns.slots[0].data.w.0[0]");
     let mut b = good.clone();
     b.patterns.slot_mut(0).data.a_q = -1.0;

@@ -1,16 +1,31 @@
-//! The SPARK basic behaviours: optomotor reflex, potential-field obstacle avoidance and
-//! phonotaxis, and their modulation (§7.6.1, eqs. 7.12–7.16).
+//! The SPARK basic behaviours and their modulation (§7.6.1, eqs. 7.12–7.16).
 //!
-//! Every behaviour proposes a rotation in radians (positive = left, counter-clockwise); the
-//! executed rotation is the modulated sum `AF = k_o·Ao + k_a·Aa + k_p·Ap` (7.16), clamped to
-//! [`BehaviourParams::max_turn_rad`], followed by a fixed forward step.
+//! A basic behaviour ([`Behaviour`]) proposes a rotation in radians (positive = left,
+//! counter-clockwise) from the observation; a controller modulates a set of N ≥ 1 of them
+//! ([`BehaviourSet`], by name) with weights `k_1 … k_N ≥ 0` summing to 1, a point of the
+//! N-simplex ([`Modulation`], 7.15). The executed rotation is the modulated sum
+//! `AF = Σ_i k_i·A_i` (7.16), clamped to [`BehaviourParams::max_turn_rad`], followed by a fixed
+//! forward step. The chapter's three (optomotor reflex Ao, obstacle avoidance Aa, phonotaxis
+//! Ap, with `AF = k_o·Ao + k_a·Aa + k_p·Ap`) are the default set; `wander` and
+//! `anti-phonotaxis` are built in too, and a program adds its own with
+//! [`register_behaviour`] (docs/extending.md).
 
 use rand::Rng;
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
-use crate::perception::{project_to_simplex, ActionSpace, Simplex3, SimplexConfig};
-use crate::sim::{Command, Observation, SensorRole};
+use crate::perception::{project_to_simplex, Simplex};
+use crate::sim::{Command, Observation};
+
+mod builtin;
+mod set;
+
+pub use builtin::{AntiPhonotaxis, Avoidance, Optomotor, Phonotaxis, Wander, STREAM_WANDER};
+pub(crate) use set::intern;
+pub use set::{
+    behaviour_by_name, known_behaviours, register_behaviour, series_name, BehaviourFactory,
+    BehaviourSet, BUILTIN_BEHAVIOURS, CHAPTER_BEHAVIOURS,
+};
 
 /// The behaviours' constants. The chapter gives the shapes (7.12–7.14), not the gains; these
 /// defaults are this implementation's choice.
@@ -75,116 +90,149 @@ impl Default for BehaviourParams {
     }
 }
 
-/// The three rotations proposed by the basic behaviours at one tick, rad.
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
-pub struct BasicActions {
-    /// Optomotor reflex Ao (7.12).
-    pub optomotor_rad: f32,
-    /// Obstacle avoidance Aa (7.13).
-    pub avoidance_rad: f32,
-    /// Phonotaxis Ap (7.14).
-    pub phonotaxis_rad: f32,
+/// The context a behaviour proposes in: the behaviours' constants and the rotation executed
+/// at the previous action.
+#[derive(Debug, Clone, Copy)]
+pub struct Context<'a> {
+    /// The behaviours' constants (turn limit, gains).
+    pub params: &'a BehaviourParams,
+    /// The rotation executed at the previous action, `AF(t−1)`, rad (0 at an episode's start).
+    pub previous_turn_rad: f32,
 }
 
-/// Modulation parameters `(k_o, k_a, k_p)`, non-negative and summing to 1 (7.15).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct Modulation {
-    /// Weight of the optomotor reflex.
-    pub k_o: f32,
-    /// Weight of obstacle avoidance.
-    pub k_a: f32,
-    /// Weight of phonotaxis.
-    pub k_p: f32,
+/// A basic behaviour: a direct sensory-motor pathway that proposes a rotation from what the
+/// rover senses (§7.5). One value per run; a set of them is modulated by a controller
+/// ([`SparkBehaviours`]).
+///
+/// Implement [`name`](Self::name) and [`propose`](Self::propose); a behaviour with state kept
+/// over an episode (a memory, a random stream) may also implement [`reset`](Self::reset).
+/// Any `Clone` type works: [`BehaviourClone`] is implemented for it.
+pub trait Behaviour: BehaviourClone + Send + Sync + std::fmt::Debug {
+    /// The name sets and brain files know it by ([`BehaviourSet`]).
+    fn name(&self) -> &str;
+    /// The rotation it proposes for `obs`, rad, positive to the left. Under
+    /// [`BehaviourLimit::TurnLimit`] the set limits it to ±`max_turn_rad`.
+    fn propose(&mut self, obs: &Observation, ctx: &Context<'_>) -> f32;
+    /// Forget what the behaviour kept over an episode (called at an episode's end). Default:
+    /// nothing.
+    fn reset(&mut self) {}
 }
 
-impl Default for Modulation {
-    fn default() -> Self {
-        Self::uniform()
+/// Cloning a boxed [`Behaviour`]: implemented for every `Clone` behaviour.
+pub trait BehaviourClone {
+    /// A boxed copy.
+    fn clone_box(&self) -> Box<dyn Behaviour>;
+}
+
+impl<T: Behaviour + Clone + 'static> BehaviourClone for T {
+    fn clone_box(&self) -> Box<dyn Behaviour> {
+        Box::new(self.clone())
     }
 }
+
+impl Clone for Box<dyn Behaviour> {
+    fn clone(&self) -> Self {
+        self.clone_box()
+    }
+}
+
+/// Modulation parameters `(k_1, …, k_N)`, one per behaviour of a set, non-negative and summing
+/// to 1 (7.15); for the chapter's set `(k_o, k_a, k_p)`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Modulation(Vec<f32>);
 
 impl Modulation {
-    /// `(1/3, 1/3, 1/3)`: the chapter's fixed baseline (Table 7.3).
-    pub fn uniform() -> Self {
-        Self {
-            k_o: 1.0 / 3.0,
-            k_a: 1.0 / 3.0,
-            k_p: 1.0 / 3.0,
-        }
+    /// The centre of the simplex, every weight `1/N` (N ≥ 1): the fixed mix, for the chapter's
+    /// set `(1/3, 1/3, 1/3)` (Table 7.3).
+    pub fn uniform(n: usize) -> Self {
+        let n = n.max(1);
+        Self(vec![1.0 / n as f32; n])
     }
 
-    /// A checked modulation: each k finite, ≥ 0, summing to 1 within 1e-4.
-    pub fn new(k_o: f32, k_a: f32, k_p: f32) -> Result<Self> {
-        let ks = [k_o, k_a, k_p];
-        if ks.iter().any(|k| !k.is_finite() || *k < 0.0) || ((k_o + k_a + k_p) - 1.0).abs() > 1e-4 {
+    /// A checked modulation: at least one weight, each finite and ≥ 0, summing to 1 within
+    /// 1e-4.
+    pub fn new(k: Vec<f32>) -> Result<Self> {
+        let bad = k.is_empty()
+            || k.iter().any(|v| !v.is_finite() || *v < 0.0)
+            || (sum_in_order(&k) - 1.0).abs() > 1e-4;
+        if bad {
             return Err(Error::InvalidParam(format!(
-                "modulation ({k_o}, {k_a}, {k_p}) must be ≥ 0 and sum to 1"
+                "modulation {k:?} must have at least one weight, each ≥ 0, summing to 1"
             )));
         }
-        Ok(Self { k_o, k_a, k_p })
+        Ok(Self(k))
     }
 
-    /// Drawn uniformly on the simplex (7.15), by [`Simplex3::uniform`] (the one simplex
-    /// implementation, shared with the action network).
-    pub fn sample<R: Rng + ?Sized>(rng: &mut R) -> Self {
-        Self::from(Simplex3::uniform(rng))
+    /// `n` weights drawn uniformly on the simplex (7.15), by [`Simplex::uniform`] (the one
+    /// simplex implementation, shared with the action network).
+    pub fn sample<R: Rng + ?Sized>(n: usize, rng: &mut R) -> Self {
+        Self::from(Simplex::uniform(n, rng))
     }
 
-    /// The Euclidean projection of any `(k_o, k_a, k_p)` onto the simplex (used after the
-    /// Appendix II exploration step), by [`project_to_simplex`]. Non-finite inputs give the
-    /// uniform modulation.
-    pub fn project(k: [f32; 3]) -> Self {
-        let mut k = k.map(f64::from);
+    /// The Euclidean projection of any weights onto the simplex (used after the Appendix II
+    /// exploration step), by [`project_to_simplex`]. Non-finite inputs give the uniform
+    /// modulation.
+    pub fn project(k: &[f32]) -> Self {
+        let mut k: Vec<f64> = k.iter().map(|&v| f64::from(v)).collect();
         project_to_simplex(&mut k);
-        Self::from(Simplex3(k))
+        Self::from(Simplex(k))
+    }
+
+    /// The weights, in the set's order.
+    pub fn weights(&self) -> &[f32] {
+        &self.0
+    }
+
+    /// N, the number of weights.
+    pub fn len(&self) -> usize {
+        self.0.len()
+    }
+
+    /// Never for a checked modulation.
+    pub fn is_empty(&self) -> bool {
+        self.0.is_empty()
     }
 
     /// As a point of the action network's simplex.
-    pub fn to_simplex(self) -> Simplex3 {
-        Simplex3([self.k_o, self.k_a, self.k_p].map(f64::from))
+    pub fn to_simplex(&self) -> Simplex {
+        Simplex(self.0.iter().map(|&v| f64::from(v)).collect())
     }
 
-    /// `AF = k_o·Ao + k_a·Aa + k_p·Ap` (7.16), unclamped.
-    pub fn combine(&self, a: &BasicActions) -> f32 {
-        self.k_o * a.optomotor_rad + self.k_a * a.avoidance_rad + self.k_p * a.phonotaxis_rad
+    /// `AF = Σ_i k_i·A_i` (7.16), unclamped, summed in the set's order (for the chapter's set
+    /// `k_o·Ao + k_a·Aa + k_p·Ap`); a missing proposal counts 0.
+    pub fn combine(&self, proposals: &[f32]) -> f32 {
+        let mut terms = self.0.iter().zip(proposals).map(|(k, a)| k * a);
+        let first = terms.next().unwrap_or(0.0);
+        terms.fold(first, |s, t| s + t)
     }
 }
 
-impl From<Simplex3> for Modulation {
-    /// `(k_o, k_a, k_p)` from a simplex point, renormalised in f32 (a point whose weights sum
-    /// to 0 gives the uniform modulation).
-    fn from(s: Simplex3) -> Self {
-        let k = s.0.map(|v| if v.is_finite() { v.max(0.0) } else { 0.0 });
+/// `Σ v` in order, starting from the first term (so no `0.0 +` changes the sign of a −0).
+fn sum_in_order(v: &[f32]) -> f32 {
+    let mut it = v.iter().copied();
+    let first = it.next().unwrap_or(0.0);
+    it.fold(first, |s, t| s + t)
+}
+
+impl From<Simplex> for Modulation {
+    /// The weights of a simplex point, renormalised in f32 (a point whose weights sum to 0
+    /// gives the uniform modulation).
+    fn from(s: Simplex) -> Self {
+        let k: Vec<f64> =
+            s.0.iter()
+                .map(|&v| if v.is_finite() { v.max(0.0) } else { 0.0 })
+                .collect();
         let sum: f64 = k.iter().sum();
         if !(sum > 0.0) {
-            return Self::uniform();
+            return Self::uniform(k.len());
         }
-        Self {
-            k_o: (k[0] / sum) as f32,
-            k_a: (k[1] / sum) as f32,
-            k_p: (k[2] / sum) as f32,
-        }
+        Self(k.iter().map(|v| (v / sum) as f32).collect())
     }
 }
 
-impl From<Modulation> for Simplex3 {
+impl From<Modulation> for Simplex {
     fn from(m: Modulation) -> Self {
         m.to_simplex()
-    }
-}
-
-/// The action network learns modulations directly (§7.6.2): every operation goes through
-/// [`Simplex3`], the one simplex implementation.
-impl ActionSpace for Modulation {
-    type Config = SimplexConfig;
-    fn random<R: Rng + ?Sized>(cfg: &SimplexConfig, rng: &mut R) -> Self {
-        Self::from(Simplex3::random(cfg, rng))
-    }
-    fn explore<R: Rng + ?Sized>(&self, a_q: f64, cfg: &SimplexConfig, rng: &mut R) -> Self {
-        Self::from(self.to_simplex().explore(a_q, cfg, rng))
-    }
-    fn blend(&self, executed: &Self, rho: f64) -> Self {
-        Self::from(self.to_simplex().blend(&executed.to_simplex(), rho))
     }
 }
 
@@ -225,55 +273,92 @@ pub fn phonotaxis_rad(p: &BehaviourParams, phase_scaled: f32) -> f32 {
     (p.phonotaxis_gain * phase_rad).clamp(-p.phonotaxis_max_rad, p.phonotaxis_max_rad)
 }
 
-/// The three behaviours with the one piece of state they need (the previous executed turn).
-#[derive(Debug, Clone, PartialEq, Default)]
+/// A set of basic behaviours with the one piece of state their modulation needs (the previous
+/// executed turn): proposes each behaviour's rotation, executes a modulation of them.
+#[derive(Debug, Clone)]
 pub struct SparkBehaviours {
     /// The constants.
     pub params: BehaviourParams,
+    set: BehaviourSet,
+    behaviours: Vec<Box<dyn Behaviour>>,
     previous_turn_rad: f32,
 }
 
+impl Default for SparkBehaviours {
+    fn default() -> Self {
+        Self::new(BehaviourParams::default())
+    }
+}
+
 impl SparkBehaviours {
-    /// Behaviours with these constants.
+    /// The chapter's three behaviours (optomotor, avoidance, phonotaxis) with these constants.
     pub fn new(params: BehaviourParams) -> Self {
         Self {
+            behaviours: vec![
+                Box::new(Optomotor),
+                Box::new(Avoidance),
+                Box::new(Phonotaxis),
+            ],
+            set: BehaviourSet::chapter(),
             params,
             previous_turn_rad: 0.0,
         }
     }
 
-    /// The rotations the behaviours propose for this observation. A missing phase (no target)
-    /// gives `Ap = 0`; a missing distance sensor reads "nothing in range".
-    pub fn propose(&self, obs: &Observation) -> BasicActions {
-        let phase = obs.target_phase.map_or(0.0, |p| p.scaled);
-        let a = BasicActions {
-            optomotor_rad: optomotor_rad(self.previous_turn_rad),
-            avoidance_rad: avoidance_rad(
-                &self.params,
-                obs.scaled(SensorRole::Front),
-                obs.scaled(SensorRole::Left),
-                obs.scaled(SensorRole::Right),
-            ),
-            phonotaxis_rad: phonotaxis_rad(&self.params, phase),
+    /// The behaviours of `set`, built for a run of `seed`; an unknown name is an error.
+    pub fn with_set(params: BehaviourParams, set: &BehaviourSet, seed: u64) -> Result<Self> {
+        let behaviours = set.build(&params, seed)?;
+        Ok(Self {
+            behaviours,
+            set: set.clone(),
+            params,
+            previous_turn_rad: 0.0,
+        })
+    }
+
+    /// The set's names.
+    pub fn set(&self) -> &BehaviourSet {
+        &self.set
+    }
+
+    /// N, the number of behaviours.
+    pub fn len(&self) -> usize {
+        self.behaviours.len()
+    }
+
+    /// Never: a set has at least one behaviour.
+    pub fn is_empty(&self) -> bool {
+        self.behaviours.is_empty()
+    }
+
+    /// The rotations the behaviours propose for this observation, in the set's order, each
+    /// limited as [`BehaviourParams::limit`] says. A missing phase (no target) gives
+    /// phonotaxis 0; a missing distance sensor reads "nothing in range".
+    pub fn propose(&mut self, obs: &Observation) -> Vec<f32> {
+        let ctx = Context {
+            params: &self.params,
+            previous_turn_rad: self.previous_turn_rad,
         };
-        match self.params.limit {
-            BehaviourLimit::Own => a,
-            BehaviourLimit::TurnLimit => {
-                let m = self.params.max_turn_rad;
-                let lim = |v: f32| v.clamp(-m, m);
-                BasicActions {
-                    optomotor_rad: lim(a.optomotor_rad),
-                    avoidance_rad: lim(a.avoidance_rad),
-                    phonotaxis_rad: lim(a.phonotaxis_rad),
+        let limit = match self.params.limit {
+            BehaviourLimit::Own => None,
+            BehaviourLimit::TurnLimit => Some(self.params.max_turn_rad),
+        };
+        self.behaviours
+            .iter_mut()
+            .map(|b| {
+                let a = b.propose(obs, &ctx);
+                match limit {
+                    Some(m) => a.clamp(-m, m),
+                    None => a,
                 }
-            }
-        }
+            })
+            .collect()
     }
 
     /// The action for modulation `m`: `AF` (7.16) clamped to `max_turn_rad`, then the fixed
     /// step; remembers `AF` for the next optomotor reflex.
-    pub fn act(&mut self, m: &Modulation, actions: &BasicActions) -> Command {
-        let af = m.combine(actions);
+    pub fn act(&mut self, m: &Modulation, proposals: &[f32]) -> Command {
+        let af = m.combine(proposals);
         let turn = if af.is_finite() {
             af.clamp(-self.params.max_turn_rad, self.params.max_turn_rad)
         } else {
@@ -291,71 +376,14 @@ impl SparkBehaviours {
         self.previous_turn_rad
     }
 
-    /// Forget the previous turn (new episode).
+    /// Forget the previous turn and every behaviour's episode state (new episode).
     pub fn reset(&mut self) {
         self.previous_turn_rad = 0.0;
+        for b in &mut self.behaviours {
+            b.reset();
+        }
     }
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-    use rand::SeedableRng;
-
-    #[test]
-    fn sampled_modulation_is_on_the_simplex() {
-        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(1);
-        for _ in 0..1000 {
-            let m = Modulation::sample(&mut rng);
-            assert!(m.k_o >= 0.0 && m.k_a >= 0.0 && m.k_p >= 0.0);
-            assert!((m.k_o + m.k_a + m.k_p - 1.0).abs() < 1e-5);
-        }
-    }
-
-    #[test]
-    fn projection_onto_simplex() {
-        let m = Modulation::project([2.0, 0.0, 0.0]);
-        assert_eq!((m.k_o, m.k_a, m.k_p), (1.0, 0.0, 0.0));
-        let m = Modulation::project([0.5, 0.5, 0.5]);
-        assert!((m.k_o - 1.0 / 3.0).abs() < 1e-6);
-        let m = Modulation::project([0.2, 0.3, 0.5]);
-        assert!((m.k_p - 0.5).abs() < 1e-6);
-    }
-
-    #[test]
-    fn avoidance_turns_away_from_the_nearer_side() {
-        let p = BehaviourParams::default();
-        assert_eq!(avoidance_rad(&p, 1.0, 1.0, 1.0), 0.0);
-        assert!(
-            avoidance_rad(&p, 1.0, -0.5, 1.0) < 0.0,
-            "left near: turn right"
-        );
-        assert!(
-            avoidance_rad(&p, 1.0, 1.0, -0.5) > 0.0,
-            "right near: turn left"
-        );
-        assert!(avoidance_rad(&p, -1.0, 1.0, 1.0) > avoidance_rad(&p, 0.5, 1.0, 1.0));
-    }
-
-    #[test]
-    fn phonotaxis_turns_toward_the_target() {
-        let p = BehaviourParams::default();
-        assert!(phonotaxis_rad(&p, 0.1) > 0.0);
-        assert!(phonotaxis_rad(&p, -0.1) < 0.0);
-        assert_eq!(phonotaxis_rad(&p, 1.0), p.phonotaxis_max_rad);
-    }
-
-    #[test]
-    fn optomotor_cancels_the_previous_turn() {
-        let mut b = SparkBehaviours::default();
-        let a = BasicActions {
-            optomotor_rad: 0.0,
-            avoidance_rad: 0.3,
-            phonotaxis_rad: 0.0,
-        };
-        let cmd = b.act(&Modulation::new(0.0, 1.0, 0.0).unwrap(), &a);
-        assert!((cmd.turn_rad - 0.3).abs() < 1e-6);
-        let obs = Observation::default();
-        assert!((b.propose(&obs).optomotor_rad + 0.3).abs() < 1e-6);
-    }
-}
+mod tests;

@@ -1,33 +1,70 @@
-//! The two baseline controllers of Table 7.3: fixed modulation (1/3, 1/3, 1/3) and modulation
-//! redrawn uniformly on the simplex at every action (§7.7.3).
+//! The two baseline controllers of Table 7.3: the fixed modulation, the centre of the simplex
+//! (1/3, 1/3, 1/3 for the chapter's three behaviours; 1/N for a set of N), and a modulation
+//! drawn uniformly on the simplex at every action or every target (§7.7.3).
 
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
 use super::{Controller, Telemetry};
-use crate::behaviour::{BehaviourParams, Modulation, SparkBehaviours};
+use crate::behaviour::{BehaviourParams, BehaviourSet, Modulation, SparkBehaviours};
+use crate::error::{Error, Result};
 use crate::sim::{rng_stream, Command, Observation, STREAM_CONTROLLER};
 
-/// `basic`: the basic behaviours with the fixed modulation (1/3, 1/3, 1/3).
-#[derive(Debug, Clone, Default)]
+/// `basic`: the basic behaviours with a fixed modulation, by default the centre of the simplex
+/// (1/3, 1/3, 1/3 for the chapter's set).
+#[derive(Debug, Clone)]
 pub struct BasicController {
     behaviours: SparkBehaviours,
     modulation: Modulation,
+    series: Vec<&'static str>,
+}
+
+impl Default for BasicController {
+    fn default() -> Self {
+        Self::new(SparkBehaviours::default())
+    }
 }
 
 impl BasicController {
-    /// With explicit behaviour constants and modulation.
-    pub fn new(params: BehaviourParams, modulation: Modulation) -> Self {
+    /// These behaviours with the fixed mix, the centre of the simplex.
+    pub fn new(behaviours: SparkBehaviours) -> Self {
+        let modulation = Modulation::uniform(behaviours.len());
         Self {
-            behaviours: SparkBehaviours::new(params),
+            series: series_of(behaviours.set()),
+            behaviours,
             modulation,
         }
     }
 
-    /// The modulation in use.
-    pub fn modulation(&self) -> Modulation {
-        self.modulation
+    /// The chapter's three behaviours with these constants and `modulation` (of 3 weights).
+    pub fn with_modulation(params: BehaviourParams, modulation: Modulation) -> Result<Self> {
+        let behaviours = SparkBehaviours::new(params);
+        if modulation.len() != behaviours.len() {
+            return Err(Error::InvalidParam(format!(
+                "a modulation of {} weights for {} behaviours",
+                modulation.len(),
+                behaviours.len()
+            )));
+        }
+        Ok(Self {
+            series: series_of(behaviours.set()),
+            behaviours,
+            modulation,
+        })
     }
+
+    /// The modulation in use.
+    pub fn modulation(&self) -> &Modulation {
+        &self.modulation
+    }
+}
+
+/// The telemetry series of `set`'s weights, as static names.
+fn series_of(set: &BehaviourSet) -> Vec<&'static str> {
+    set.series()
+        .iter()
+        .map(|s| crate::behaviour::intern(s))
+        .collect()
 }
 
 impl Controller for BasicController {
@@ -46,17 +83,19 @@ impl Controller for BasicController {
 
     /// The fixed modulation, for the recording's modulation plot.
     fn telemetry(&self, out: &mut Telemetry) {
-        modulation_scalars(&self.modulation, out);
+        modulation_scalars(&self.series, &self.modulation, out);
     }
 }
 
-/// `k_o`, `k_a`, `k_p` of `m` as telemetry scalars (the names SPARK publishes its own under).
-fn modulation_scalars(m: &Modulation, out: &mut Telemetry) {
-    out.scalars.extend([
-        ("k_o", f64::from(m.k_o)),
-        ("k_a", f64::from(m.k_a)),
-        ("k_p", f64::from(m.k_p)),
-    ]);
+/// The weights of `m` as telemetry scalars, under the names SPARK publishes its own under
+/// (`k_o`, `k_a`, `k_p` for the chapter's set).
+fn modulation_scalars(series: &[&'static str], m: &Modulation, out: &mut Telemetry) {
+    out.scalars.extend(
+        series
+            .iter()
+            .zip(m.weights())
+            .map(|(&name, &k)| (name, f64::from(k))),
+    );
 }
 
 /// When [`RandomController`] draws a new modulation.
@@ -77,6 +116,7 @@ pub enum RandomRedraw {
 #[derive(Debug, Clone)]
 pub struct RandomController {
     behaviours: SparkBehaviours,
+    series: Vec<&'static str>,
     rng: ChaCha8Rng,
     last: Modulation,
     redraw: RandomRedraw,
@@ -89,12 +129,18 @@ impl RandomController {
         Self::with_params(BehaviourParams::default(), seed)
     }
 
-    /// With explicit behaviour constants.
+    /// The chapter's three behaviours with these constants.
     pub fn with_params(params: BehaviourParams, seed: u64) -> Self {
+        Self::with_behaviours(SparkBehaviours::new(params), seed)
+    }
+
+    /// These behaviours (of any set), seeded from `seed` (stream [`STREAM_CONTROLLER`]).
+    pub fn with_behaviours(behaviours: SparkBehaviours, seed: u64) -> Self {
         Self {
-            behaviours: SparkBehaviours::new(params),
+            series: series_of(behaviours.set()),
+            last: Modulation::uniform(behaviours.len()),
+            behaviours,
             rng: rng_stream(seed, STREAM_CONTROLLER),
-            last: Modulation::uniform(),
             redraw: RandomRedraw::EveryAction,
             drawn: false,
         }
@@ -107,8 +153,8 @@ impl RandomController {
     }
 
     /// The modulation drawn for the last action.
-    pub fn last_modulation(&self) -> Modulation {
-        self.last
+    pub fn last_modulation(&self) -> &Modulation {
+        &self.last
     }
 }
 
@@ -119,7 +165,7 @@ impl Controller for RandomController {
 
     fn act(&mut self, obs: &Observation) -> Command {
         if self.redraw == RandomRedraw::EveryAction || !self.drawn {
-            self.last = Modulation::sample(&mut self.rng);
+            self.last = Modulation::sample(self.behaviours.len(), &mut self.rng);
             self.drawn = true;
         }
         let a = self.behaviours.propose(obs);
@@ -141,6 +187,6 @@ impl Controller for RandomController {
 
     /// The modulation drawn for the last action, for the recording's modulation plot.
     fn telemetry(&self, out: &mut Telemetry) {
-        modulation_scalars(&self.last, out);
+        modulation_scalars(&self.series, &self.last, out);
     }
 }

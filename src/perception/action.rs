@@ -1,7 +1,7 @@
 //! The action selection network (§7.3.3, Appendix II): a simplified Motor Map with one element
 //! per stored pattern, holding the learned action `w`, the search amplitude `a_q` and the mean
 //! reward increase `b_q`. Generic over the action space: a motor action (step, turn) for the
-//! representation layer, a modulation on the simplex for SPARK (§7.6.2).
+//! representation layer, a modulation on the N-simplex for SPARK (§7.6.2).
 
 use rand::Rng;
 use rand_distr::{Distribution, Normal};
@@ -194,31 +194,82 @@ impl ActionSpace for MotorAction {
     }
 }
 
-/// A point of the 2-simplex (three weights ≥ 0 summing to 1): SPARK's (k_o, k_a, k_p) (7.15).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct Simplex3(pub [f64; 3]);
+/// A point of the (N−1)-simplex: N ≥ 1 weights ≥ 0 summing to 1, one per basic behaviour of a
+/// SPARK set; for the chapter's set (k_o, k_a, k_p) (7.15). Written as a list of weights; it
+/// also reads the tuple `(k_o, k_a, k_p)` of brain files written when the modulation had
+/// three weights.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Simplex(pub Vec<f64>);
 
-impl Simplex3 {
-    /// The centre (1/3, 1/3, 1/3).
-    pub const CENTRE: Self = Self([1.0 / 3.0; 3]);
+impl<'de> Deserialize<'de> for Simplex {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct Weights;
+        impl<'de> serde::de::Visitor<'de> for Weights {
+            type Value = Vec<f64>;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("a list of weights")
+            }
+            fn visit_seq<A: serde::de::SeqAccess<'de>>(
+                self,
+                mut seq: A,
+            ) -> Result<Vec<f64>, A::Error> {
+                let mut out = Vec::new();
+                while let Some(v) = seq.next_element::<f64>()? {
+                    out.push(v);
+                }
+                Ok(out)
+            }
+        }
+        struct Point;
+        impl<'de> serde::de::Visitor<'de> for Point {
+            type Value = Simplex;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("a simplex point (a list of weights)")
+            }
+            fn visit_newtype_struct<D: serde::Deserializer<'de>>(
+                self,
+                d: D,
+            ) -> Result<Simplex, D::Error> {
+                d.deserialize_any(Weights).map(Simplex)
+            }
+            fn visit_seq<A: serde::de::SeqAccess<'de>>(self, seq: A) -> Result<Simplex, A::Error> {
+                Weights.visit_seq(seq).map(Simplex)
+            }
+        }
+        d.deserialize_newtype_struct("Simplex", Point)
+    }
+}
 
-    /// A point drawn uniformly on the simplex (a flat Dirichlet).
-    pub fn uniform<R: Rng + ?Sized>(rng: &mut R) -> Self {
-        let mut e = [0.0; 3];
+impl Simplex {
+    /// The centre, every weight 1/N (N ≥ 1).
+    pub fn centre(n: usize) -> Self {
+        let n = n.max(1);
+        Self(vec![1.0 / n as f64; n])
+    }
+
+    /// N, the number of weights.
+    pub fn dim(&self) -> usize {
+        self.0.len()
+    }
+
+    /// A point of `n` weights drawn uniformly on the simplex (a flat Dirichlet): `n` draws in
+    /// order, whatever `n`.
+    pub fn uniform<R: Rng + ?Sized>(n: usize, rng: &mut R) -> Self {
+        let mut e = vec![0.0; n.max(1)];
         for v in &mut e {
             // −ln U with U in (0, 1]: exponential; normalised exponentials are uniform.
             *v = -(1.0 - rng.random::<f64>()).ln();
         }
         let s: f64 = e.iter().sum();
         if s > 0.0 {
-            Self(e.map(|v| v / s))
+            Self(e.into_iter().map(|v| v / s).collect())
         } else {
-            Self::CENTRE
+            Self::centre(n)
         }
     }
 }
 
-/// Exploration width of [`Simplex3`]: the standard deviation of each λ component.
+/// Exploration width of a [`Simplex`] modulation: the standard deviation of each λ component.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct SimplexConfig {
     /// Default 0.2.
@@ -231,29 +282,40 @@ impl Default for SimplexConfig {
     }
 }
 
-impl ActionSpace for Simplex3 {
-    type Config = SimplexConfig;
-    fn random<R: Rng + ?Sized>(_: &SimplexConfig, rng: &mut R) -> Self {
-        Self::uniform(rng)
+/// The action space of [`Simplex`]: its dimension N (the set's behaviours) and exploration.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SimplexSpace {
+    /// N, the number of weights (≥ 1).
+    pub dim: usize,
+    /// The exploration width.
+    pub exploration: SimplexConfig,
+}
+
+impl ActionSpace for Simplex {
+    type Config = SimplexSpace;
+    fn random<R: Rng + ?Sized>(cfg: &SimplexSpace, rng: &mut R) -> Self {
+        Self::uniform(cfg.dim, rng)
     }
-    fn explore<R: Rng + ?Sized>(&self, a_q: f64, cfg: &SimplexConfig, rng: &mut R) -> Self {
-        let mut k = self.0;
+    fn explore<R: Rng + ?Sized>(&self, a_q: f64, cfg: &SimplexSpace, rng: &mut R) -> Self {
+        let mut k = self.0.clone();
         for v in &mut k {
-            *v += a_q * gaussian(rng, cfg.sigma);
+            *v += a_q * gaussian(rng, cfg.exploration.sigma);
         }
         project_to_simplex(&mut k);
         Self(k)
     }
     fn blend(&self, executed: &Self, rho: f64) -> Self {
-        let mut k = [0.0; 3];
-        for (i, v) in k.iter_mut().enumerate() {
-            *v = (1.0 - rho) * self.0[i] + rho * executed.0[i];
-        }
-        Self(k)
+        Self(
+            self.0
+                .iter()
+                .zip(&executed.0)
+                .map(|(w, e)| (1.0 - rho) * w + rho * e)
+                .collect(),
+        )
     }
     /// Each weight in [0, 1] (a blend of weights ≤ 1 can round to 1 + 1 ulp).
-    fn confine(self, _cfg: &SimplexConfig) -> Self {
-        Self(self.0.map(|v| v.clamp(0.0, 1.0)))
+    fn confine(self, _cfg: &SimplexSpace) -> Self {
+        Self(self.0.into_iter().map(|v| v.clamp(0.0, 1.0)).collect())
     }
 }
 
@@ -404,16 +466,19 @@ mod tests {
     #[test]
     fn learning_keeps_modulations_within_0_and_1() {
         let mut rng = ChaCha8Rng::seed_from_u64(26);
-        let cfg = SimplexConfig::default();
+        let cfg = SimplexSpace {
+            dim: 3,
+            exploration: SimplexConfig::default(),
+        };
         let p = ActionParams::default();
         for _ in 0..50_000 {
             let vertex = |rng: &mut ChaCha8Rng| {
                 if rng.random_bool(0.5) {
-                    let mut k = [0.0; 3];
+                    let mut k = vec![0.0; 3];
                     k[rng.random_range(0..3)] = 1.0;
-                    Simplex3(k)
+                    Simplex(k)
                 } else {
-                    Simplex3::uniform(rng)
+                    Simplex::uniform(3, rng)
                 }
             };
             let mut e = ActionElement {
@@ -436,7 +501,7 @@ mod tests {
             ..Default::default()
         };
         let mut e = ActionElement {
-            w: Simplex3::CENTRE,
+            w: Simplex::centre(3),
             a_q: 1.0,
             b_q: 0.0,
         };
@@ -449,16 +514,20 @@ mod tests {
     #[test]
     fn simplex_points_stay_on_the_simplex() {
         let mut rng = ChaCha8Rng::seed_from_u64(2);
-        let cfg = SimplexConfig::default();
+        let cfg = SimplexSpace {
+            dim: 3,
+            exploration: SimplexConfig::default(),
+        };
         let mut mean = [0.0; 3];
         for _ in 0..3000 {
-            let k = Simplex3::uniform(&mut rng);
+            let k = Simplex::uniform(3, &mut rng);
             let e = k.explore(1.0, &cfg, &mut rng);
-            for s in [k, e, k.blend(&e, 0.3)] {
+            let b = k.blend(&e, 0.3);
+            for s in [k.clone(), e, b] {
                 assert!(s.0.iter().all(|&v| v >= 0.0));
                 assert!((s.0.iter().sum::<f64>() - 1.0).abs() < 1e-9);
             }
-            for (m, v) in mean.iter_mut().zip(k.0) {
+            for (m, v) in mean.iter_mut().zip(&k.0) {
                 *m += v / 3000.0;
             }
         }

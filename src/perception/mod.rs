@@ -13,7 +13,7 @@ mod sensing;
 
 pub use action::{
     project_to_simplex, ActionElement, ActionParams, ActionSpace, FailurePolicy, MotorAction,
-    MotorConfig, Simplex3, SimplexConfig, AMPLITUDE_LIMIT,
+    MotorConfig, Simplex, SimplexConfig, SimplexSpace, AMPLITUDE_LIMIT,
 };
 pub use memory::{
     object_difference, objects_difference, objects_max_difference, Consult, Follow, MatchMetric,

@@ -189,8 +189,7 @@ impl Episode {
         let cmd = match cfg.kind {
             ActionKind::Modulation => {
                 let basic = self.behaviours.propose(world.observation());
-                self.behaviours
-                    .act(&Modulation::project([a[0], a[1], a[2]]), &basic)
+                self.behaviours.act(&Modulation::project(&a[..3]), &basic)
             }
             ActionKind::Turn => Command {
                 turn_rad: a[0].clamp(-1.0, 1.0) * self.behaviours.params.max_turn_rad,

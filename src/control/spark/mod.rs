@@ -9,11 +9,12 @@
 //!    phase → C(2,3) and C(3,2), every other cell 0 — and every second-layer cell drawn from
 //!    U[−0.005, 0.005];
 //! 3. the settled pattern's code selects an element of the [`PatternVector`], which holds a
-//!    modulation `(k_o, k_a, k_p)` on the simplex (drawn uniformly at its first occurrence,
-//!    7.15) with its search amplitude a_q and mean reward increase b_q;
+//!    modulation `(k_1, …, k_N)` of the brain's N basic behaviours on the simplex (drawn
+//!    uniformly at its first occurrence, 7.15) with its search amplitude a_q and mean reward
+//!    increase b_q; for the chapter's set `(k_o, k_a, k_p)`;
 //! 4. the executed modulation (explored by a_q·λ and projected back onto the simplex while
-//!    learning, 7.44) weighs the basic behaviours: `AF = k_o·Ao + k_a·Aa + k_p·Ap` (7.16), then
-//!    the fixed forward step.
+//!    learning, 7.44) weighs the basic behaviours: `AF = Σ_i k_i·A_i` (7.16), for the chapter's
+//!    set `k_o·Ao + k_a·Aa + k_p·Ap`, then the fixed forward step.
 //!
 //! Learning, at the next tick: the reward RF (7.17) of the new observation, DRF = RF(t) −
 //! RF(t−1); the element that chose the last action learns by Appendix II (7.45, 7.46, 7.41),
@@ -29,12 +30,12 @@ use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
 use super::{Controller, EventKind};
-use crate::behaviour::{BehaviourParams, Modulation, SparkBehaviours};
+use crate::behaviour::{BehaviourParams, BehaviourSet, Modulation, SparkBehaviours};
 use crate::cnn::{RdCnn, RdCnnParams};
 use crate::error::{Error, Result};
 use crate::perception::{
     drf, reward_spark, ActionElement, ActionParams, FailurePolicy, PatternVector, SensingNeuron,
-    Simplex3, SimplexConfig, SparkRewardGains,
+    Simplex, SimplexConfig, SimplexSpace, SparkRewardGains,
 };
 use crate::sim::{
     rng_stream, Command, Observation, SensorRole, STREAM_CNN_INIT, STREAM_CONTROLLER,
@@ -107,6 +108,12 @@ pub struct SparkParams {
     /// both units are measured under that task; docs/readings.md under today's).
     #[serde(default)]
     pub drf_unit: DrfUnit,
+    /// The basic behaviours the pattern vector modulates, by name, in the order of each
+    /// modulation's weights; default the chapter's optomotor, avoidance, phonotaxis (also the
+    /// set of brain files written before sets existed). A brain learns with one set and runs
+    /// with it.
+    #[serde(default)]
+    pub behaviour_set: BehaviourSet,
 }
 
 impl Default for SparkParams {
@@ -124,6 +131,7 @@ impl Default for SparkParams {
             reward: SparkRewardGains::default(),
             behaviours: BehaviourParams::default(),
             drf_unit: DrfUnit::Raw,
+            behaviour_set: BehaviourSet::chapter(),
         }
     }
 }
@@ -201,6 +209,9 @@ impl SparkParams {
         ] {
             check::within(what, f64::from(v), -GAIN_LIMIT, GAIN_LIMIT)?;
         }
+        self.behaviour_set
+            .check_known()
+            .map_err(|e| ("behaviour_set".to_string(), e.to_string()))?;
         let unit = self.drf_unit_size();
         if !(unit > 0.0 && unit.is_finite()) {
             return Err((
@@ -229,7 +240,7 @@ pub struct SparkBrain {
     /// Sensing neurons for front, left, right, phase ([`SPARK_INPUTS`]).
     pub sensing: [SensingNeuron; 4],
     /// The pattern vector: per code, the modulation (as a simplex point) with a_q and b_q.
-    pub patterns: PatternVector<ActionElement<Simplex3>>,
+    pub patterns: PatternVector<ActionElement<Simplex>>,
     /// Actions learned so far (iterations of the pattern vector's clock).
     pub actions: u64,
 }
@@ -260,7 +271,8 @@ impl SparkBrain {
     }
 
     /// Check the brain: its parameters, sorted sensing levels, the pattern vector's capacity
-    /// and unique codes, each modulation on the simplex, a_q ≥ 0; errors name the field.
+    /// and unique codes, each modulation on the simplex of the brain's behaviour set, a_q ≥ 0;
+    /// errors name the field.
     pub fn validate(&self, origin: &str) -> Result<()> {
         super::brain_check::invariant(origin, "SPARK brain", self.problem())
     }
@@ -271,9 +283,20 @@ impl SparkBrain {
         self.params
             .check()
             .map_err(|(path, why)| (format!("params.{path}"), why))?;
+        let n = self.params.behaviour_set.len();
         check::sensing(&self.sensing).and_then(|()| {
             check::patterns(&self.patterns, self.params.pattern_capacity, |w| {
-                let Simplex3(k) = *w;
+                let Simplex(k) = w;
+                if k.len() != n {
+                    return Err((
+                        ".0".into(),
+                        format!(
+                            "{} weights for a set of {n} behaviours ({})",
+                            k.len(),
+                            self.params.behaviour_set
+                        ),
+                    ));
+                }
                 if let Some(i) = k.iter().position(|v| !(*v >= 0.0 && *v <= 1.0)) {
                     return Err((format!(".0[{i}]"), format!("{} is not in [0, 1]", k[i])));
                 }
@@ -301,12 +324,12 @@ impl SparkBrain {
     pub fn modulation_of(&self, code: u64) -> Option<Modulation> {
         self.patterns
             .find(code)
-            .map(|i| Modulation::from(self.patterns.slots()[i].data.w))
+            .map(|i| Modulation::from(self.patterns.slots()[i].data.w.clone()))
     }
 }
 
 /// What the controller did at its last tick, for the protocol's statistics and figures.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct SparkStep {
     /// The emerged pattern's code.
     pub code: u64,
@@ -323,10 +346,10 @@ pub struct SparkStep {
 }
 
 /// The action awaiting its reward.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone)]
 struct Pending {
     code: u64,
-    executed: Simplex3,
+    executed: Simplex,
     inputs: [f64; 4],
 }
 
@@ -345,6 +368,8 @@ pub struct SparkController {
     last: Option<SparkStep>,
     settle_failures: u64,
     name: &'static str,
+    /// The telemetry series of each weight ([`BehaviourSet::series`]).
+    series: Vec<&'static str>,
 }
 
 impl SparkController {
@@ -355,7 +380,8 @@ impl SparkController {
 
     /// A learning controller around `brain`, its random streams from `seed`: exploration and
     /// new modulations on [`STREAM_CONTROLLER`], the CNN's second layer on [`STREAM_CNN_INIT`],
-    /// sensing-neuron learning on [`STREAM_SPARK_SENSING`].
+    /// sensing-neuron learning on [`STREAM_SPARK_SENSING`]; the brain's behaviour set is built
+    /// for `seed` (a behaviour with randomness has its own stream).
     pub fn from_brain(brain: SparkBrain, seed: u64) -> Result<Self> {
         brain.params.validate()?;
         let cnn = RdCnn::new(brain.params.cnn)?;
@@ -365,8 +391,16 @@ impl SparkController {
                 brain.params.cnn.rows, brain.params.cnn.cols
             )));
         }
+        let set = &brain.params.behaviour_set;
+        let behaviours = SparkBehaviours::with_set(brain.params.behaviours.clone(), set, seed)?;
+        let series = set
+            .series()
+            .iter()
+            .map(|s| crate::behaviour::intern(s))
+            .collect();
         Ok(Self {
-            behaviours: SparkBehaviours::new(brain.params.behaviours.clone()),
+            behaviours,
+            series,
             brain,
             cnn,
             learning: true,
@@ -411,8 +445,21 @@ impl SparkController {
     }
 
     /// What happened at the last tick.
-    pub fn last_step(&self) -> Option<SparkStep> {
-        self.last
+    pub fn last_step(&self) -> Option<&SparkStep> {
+        self.last.as_ref()
+    }
+
+    /// The basic behaviours it modulates.
+    pub fn behaviour_set(&self) -> &BehaviourSet {
+        &self.brain.params.behaviour_set
+    }
+
+    /// The action network's space: the set's N and the exploration width.
+    fn space(&self) -> SimplexSpace {
+        SimplexSpace {
+            dim: self.brain.params.behaviour_set.len(),
+            exploration: self.brain.params.exploration,
+        }
     }
 
     /// Settles that failed (input rejected): the tick then used the uniform modulation.
@@ -458,7 +505,7 @@ impl SparkController {
     /// action network sees DRF in [`SparkParams::drf_unit`].
     fn learn(&mut self, pending: Pending, drf: f64) {
         let params = self.brain.params.action;
-        let cfg = self.brain.params.exploration;
+        let cfg = self.space();
         let unit = self.brain.params.drf_unit_size();
         if let Some(i) = self.brain.patterns.find(pending.code) {
             let el = &mut self.brain.patterns.slot_mut(i).data;
@@ -492,10 +539,13 @@ impl Controller for SparkController {
             ("pattern_code", l.code as f64),
             ("new_pattern", l.new_pattern as u8 as f64),
             ("a_q", l.a_q),
-            ("k_o", l.modulation.k_o as f64),
-            ("k_a", l.modulation.k_a as f64),
-            ("k_p", l.modulation.k_p as f64),
         ]);
+        out.scalars.extend(
+            self.series
+                .iter()
+                .zip(l.modulation.weights())
+                .map(|(&name, &k)| (name, f64::from(k))),
+        );
         if l.new_pattern {
             out.events
                 .push((EventKind::NewPattern, format!("new pattern {}", l.code)));
@@ -526,12 +576,14 @@ impl Controller for SparkController {
         let Ok(settled) = self.cnn.settle(&x1, &x2) else {
             self.settle_failures += 1;
             self.last = None;
-            return self.behaviours.act(&Modulation::uniform(), &basic);
+            return self
+                .behaviours
+                .act(&Modulation::uniform(self.series.len()), &basic);
         };
         let code = settled.pattern.code;
         let now = self.brain.actions;
         let params = self.brain.params.action;
-        let cfg = self.brain.params.exploration;
+        let cfg = self.space();
         let rng = &mut self.rng_explore;
         let (i, new_pattern) = self
             .brain
@@ -544,7 +596,7 @@ impl Controller for SparkController {
         let executed = el.propose(self.learning, &cfg, &mut self.rng_explore);
         let a_q = el.a_q;
         self.brain.actions += 1;
-        let modulation = Modulation::from(executed);
+        let modulation = Modulation::from(executed.clone());
         if self.learning {
             self.pending = Some(Pending {
                 code,
@@ -552,6 +604,7 @@ impl Controller for SparkController {
                 inputs,
             });
         }
+        let command = self.behaviours.act(&modulation, &basic);
         self.last = Some(SparkStep {
             code,
             new_pattern,
@@ -560,7 +613,7 @@ impl Controller for SparkController {
             rf,
             drf: d,
         });
-        self.behaviours.act(&modulation, &basic)
+        command
     }
 
     fn on_target_reached(&mut self, _number: u32) {

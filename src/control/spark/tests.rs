@@ -51,8 +51,38 @@ fn modulations_stay_on_the_simplex() {
     let obs = Observation::default();
     for _ in 0..100 {
         c.act(&obs);
-        let m = c.last_step().unwrap().modulation;
-        assert!(m.k_o >= 0.0 && m.k_a >= 0.0 && m.k_p >= 0.0);
-        assert!((m.k_o + m.k_a + m.k_p - 1.0).abs() < 1e-5);
+        let m = &c.last_step().unwrap().modulation;
+        assert_eq!(m.len(), 3);
+        assert!(m.weights().iter().all(|k| *k >= 0.0));
+        assert!((m.weights().iter().sum::<f32>() - 1.0).abs() < 1e-5);
     }
+}
+
+#[test]
+fn brains_of_three_weight_tuples_still_load() {
+    // Brain files written when the modulation was a fixed (k_o, k_a, k_p) hold each weight
+    // tuple as `w: ((a, b, c))` and no behaviour set: they load as the chapter's set.
+    let mut c = SparkController::new(3).unwrap();
+    let obs = Observation::default();
+    for _ in 0..30 {
+        c.act(&obs);
+    }
+    let brain = c.into_brain();
+    let text = brain.to_ron().unwrap();
+    let mut old = String::new();
+    let mut rest = text.as_str();
+    while let Some(at) = rest.find("w: ([") {
+        let end = at + rest[at..].find("])").unwrap();
+        old.push_str(&rest[..at]);
+        old.push_str("w: ((");
+        old.push_str(&rest[at + "w: ([".len()..end]);
+        old.push_str("))");
+        rest = &rest[end + 2..];
+    }
+    old.push_str(rest);
+    let set_at = old.find("    behaviour_set:").unwrap();
+    let set_end = set_at + old[set_at..].find("],\n").unwrap() + 3;
+    old.replace_range(set_at..set_end, "");
+    assert!(!old.contains("w: ([") && old.contains("w: (("), "{old}");
+    assert_eq!(SparkBrain::from_ron(&old, "old.ron").unwrap(), brain);
 }

@@ -4,7 +4,7 @@ use serde::{Deserialize, Serialize};
 
 use super::testing::TestRun;
 use super::{RandomReading, SparkProtocolParams, TestOutcome};
-use crate::behaviour::Modulation;
+use crate::behaviour::SparkBehaviours;
 use crate::control::{
     BasicController, Controller, RandomController, RandomRedraw, SparkBrain, SparkController,
     SparkParams,
@@ -100,7 +100,8 @@ pub struct TestPoint {
     pub outcome: TestOutcome,
 }
 
-/// A recorded modulation of Fig. 7.20: the executed (k_o, k_a, k_p) and its pattern.
+/// A recorded modulation of Fig. 7.20: the executed (k_o, k_a, k_p) and its pattern (kept for
+/// a set of three behaviours, whose simplex the figure draws).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct ModulationSample {
     /// The pattern code that chose it.
@@ -248,11 +249,11 @@ pub fn run_seed_from(
             }
             window.push_back(step.a_q);
             window_sum += step.a_q;
-            if record {
-                let m = step.modulation;
+            // Fig. 7.20 draws the chapter's 2-simplex: only a set of three has one.
+            if let (true, [k0, k1, k2]) = (record, step.modulation.weights()) {
                 let s = ModulationSample {
                     code: step.code,
-                    k: [m.k_o, m.k_a, m.k_p],
+                    k: [*k0, *k1, *k2],
                 };
                 if first.len() < p.record_actions {
                     first.push(s);
@@ -299,12 +300,9 @@ pub fn run_seed_from(
             },
         });
     }
-    let fixed = final_test.run(&mut BasicController::new(
-        p.spark.behaviours.clone(),
-        Modulation::uniform(),
-    ))?;
-    let mut random_controller =
-        random_test_controller(p, initial.map_or(&p.spark, |b| &b.params), seed)?;
+    let brain_params = initial.map_or(&p.spark, |b| &b.params);
+    let fixed = final_test.run(&mut fixed_test_controller(p, brain_params, seed)?)?;
+    let mut random_controller = random_test_controller(p, brain_params, seed)?;
     let random = final_test.run(random_controller.as_mut())?;
     let brain = controller.into_brain();
     Ok(SeedRun {
@@ -329,6 +327,33 @@ pub fn run_seed_from(
     })
 }
 
+/// The fixed mix of Table 7.3's tests: the behaviours of `brain_params`'s set with the
+/// protocol's constants, weighed by the centre of the simplex (1/N each).
+pub(super) fn fixed_test_controller(
+    p: &SparkProtocolParams,
+    brain_params: &SparkParams,
+    seed: u64,
+) -> Result<BasicController> {
+    Ok(BasicController::new(baseline_behaviours(
+        p,
+        brain_params,
+        seed,
+    )?))
+}
+
+/// The behaviours of the baselines: `brain_params`'s set, the protocol's constants.
+fn baseline_behaviours(
+    p: &SparkProtocolParams,
+    brain_params: &SparkParams,
+    seed: u64,
+) -> Result<SparkBehaviours> {
+    SparkBehaviours::with_set(
+        p.spark.behaviours.clone(),
+        &brain_params.behaviour_set,
+        seed,
+    )
+}
+
 /// The "random" mix of Table 7.3's tests under the protocol's reading `p.random`: the random
 /// modulation redrawn every action or every target, or (`UntrainedBrain`) a fresh brain of
 /// `brain_params` — nothing learned — frozen.
@@ -339,13 +364,12 @@ pub(super) fn random_test_controller(
 ) -> Result<Box<dyn Controller>> {
     Ok(match p.random {
         RandomReading::EveryAction | RandomReading::EveryTarget => Box::new(
-            RandomController::with_params(p.spark.behaviours.clone(), seed).with_redraw(
-                if p.random == RandomReading::EveryAction {
+            RandomController::with_behaviours(baseline_behaviours(p, brain_params, seed)?, seed)
+                .with_redraw(if p.random == RandomReading::EveryAction {
                     RandomRedraw::EveryAction
                 } else {
                     RandomRedraw::EveryTarget
-                },
-            ),
+                }),
         ),
         RandomReading::UntrainedBrain => {
             let brain = SparkBrain::new(brain_params.clone())?;

@@ -12,12 +12,11 @@
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use super::learning::random_test_controller;
+use super::learning::{fixed_test_controller, random_test_controller};
 use super::report::TableCell;
 use super::testing::TestRun;
 use super::{run_seed_from, SparkArenas, SparkProtocolParams, Table73, TestOutcome};
-use crate::behaviour::Modulation;
-use crate::control::{BasicController, Controller, SparkBrain, SparkController};
+use crate::control::{Controller, SparkBrain, SparkController};
 use crate::error::{Error, Result};
 use crate::sim::{generate, Arena, ArenaKind, GenerateParams, NoiseSpec};
 
@@ -241,10 +240,7 @@ fn three_tests(
         phase: "test",
     };
     let test = |c: &mut dyn Controller| tests.run(c);
-    let fixed = test(&mut BasicController::new(
-        p.spark.behaviours.clone(),
-        Modulation::uniform(),
-    ))?;
+    let fixed = test(&mut fixed_test_controller(p, &brain.params, seed)?)?;
     let random = test(random_test_controller(p, &brain.params, seed)?.as_mut())?;
     let mut learned = SparkController::from_brain(brain.clone(), seed)?;
     learned.set_learning(false);
