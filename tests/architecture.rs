@@ -62,7 +62,7 @@ fn allowed() -> BTreeMap<&'static str, Vec<&'static str>> {
             "input",
         ],
     );
-    m.insert("behaviour", vec!["perception", "sim", "error"]);
+    m.insert("behaviour", vec!["perception", "sim", "error", "rng"]);
     m.insert("cnn", vec!["rng", "error"]);
     m.insert("sim", vec!["rng", "input"]);
     m.insert("perception", vec![]);

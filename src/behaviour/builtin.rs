@@ -5,7 +5,8 @@
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
 
-use super::{avoidance_rad, optomotor_rad, phonotaxis_rad, Behaviour, Context};
+use super::params::{avoidance_rad, optomotor_rad, phonotaxis_rad};
+use super::traits::{Behaviour, Context};
 use crate::sim::{rng_stream, Observation, SensorRole};
 
 /// The random stream of [`Wander`]'s turns: its own concern, so that adding `wander` to a set

@@ -8,7 +8,8 @@ use std::sync::{Arc, Mutex, OnceLock, RwLock};
 use serde::{Deserialize, Serialize};
 
 use super::builtin::{AntiPhonotaxis, Avoidance, Optomotor, Phonotaxis, Wander};
-use super::{Behaviour, BehaviourParams};
+use super::params::BehaviourParams;
+use super::traits::Behaviour;
 use crate::error::{Error, Result};
 
 /// Builds one behaviour for a run: from the behaviours' constants and the run's seed (a
@@ -226,6 +227,13 @@ impl BehaviourSet {
     pub fn series(&self) -> Vec<String> {
         self.0.iter().map(|n| series_name(n)).collect()
     }
+}
+
+/// A command line's `--behaviours LIST`: a comma-separated set ([`BehaviourSet::parse`]), the
+/// error as text (clap's value parser); whether each name is known is checked when the set is
+/// built or its plan validated.
+pub fn parse_behaviour_list(list: &str) -> std::result::Result<BehaviourSet, String> {
+    BehaviourSet::parse(list).map_err(|e| e.to_string())
 }
 
 impl std::fmt::Display for BehaviourSet {

@@ -146,12 +146,12 @@ fn a_registered_behaviour_is_built_by_name() {
 #[test]
 fn serialised_sets_are_lists_of_names() {
     let s = BehaviourSet::parse("wander,avoidance").unwrap();
-    let text = crate::ronfile::to_string(&s).unwrap();
+    let text = ron::ser::to_string_pretty(&s, Default::default()).unwrap();
     assert!(
         text.starts_with('[') && text.contains("\"wander\""),
         "{text}"
     );
-    let back: BehaviourSet = crate::ronfile::from_str(&text, "t", "set").unwrap();
+    let back: BehaviourSet = ron::from_str(&text).unwrap();
     assert_eq!(back, s);
-    assert!(crate::ronfile::from_str::<BehaviourSet>("[]", "t", "set").is_err());
+    assert!(ron::from_str::<BehaviourSet>("[]").is_err());
 }

@@ -88,6 +88,11 @@ pub struct RunArgs {
     /// representation only: switch the contextual layer (memory block, §7.3.5) off.
     #[arg(long)]
     pub no_context: bool,
+    /// basic | random | spark: the basic behaviours to modulate, comma-separated, from
+    /// optomotor, avoidance, phonotaxis, wander, anti-phonotaxis [default: the first three;
+    /// with --load-brain the set the brain learned with, and another set is refused].
+    #[arg(long, value_name = "LIST", value_parser = crate::behaviour::parse_behaviour_list)]
+    pub behaviours: Option<crate::behaviour::BehaviourSet>,
     #[command(flatten)]
     pub noise: super::arena::NoiseArgs,
 }
@@ -147,6 +152,11 @@ impl RunPlan {
             (None, true) => Some(false),
             (None, false) => None,
         };
+        if args.behaviours.is_some() && args.controller == "representation" {
+            return Err(Error::InvalidParam(
+                "--behaviours needs --controller basic, random or spark".into(),
+            ));
+        }
         if context.is_some() && args.controller != "representation" {
             return Err(Error::InvalidParam(
                 "--context and --no-context need --controller representation".into(),
@@ -161,6 +171,7 @@ impl RunPlan {
                 load: args.load_brain.clone(),
                 frozen: args.frozen,
                 context,
+                behaviours: args.behaviours.clone(),
             },
         })
     }

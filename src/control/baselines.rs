@@ -81,6 +81,10 @@ impl Controller for BasicController {
         self.behaviours.reset();
     }
 
+    fn modulation(&self) -> Option<&[f32]> {
+        Some(self.modulation.weights())
+    }
+
     /// The fixed modulation, for the recording's modulation plot.
     fn telemetry(&self, out: &mut Telemetry) {
         modulation_scalars(&self.series, &self.modulation, out);
@@ -183,6 +187,10 @@ impl Controller for RandomController {
     fn on_episode_end(&mut self) {
         self.behaviours.reset();
         self.drawn = false;
+    }
+
+    fn modulation(&self) -> Option<&[f32]> {
+        self.drawn.then(|| self.last.weights())
     }
 
     /// The modulation drawn for the last action, for the recording's modulation plot.

@@ -28,6 +28,7 @@ pub use spark::{
 };
 pub use trace::TraceWriter;
 
+use crate::behaviour::BehaviourSet;
 use crate::error::{Error, Result};
 use crate::sim::{Command, Observation};
 use serde::Serialize;
@@ -126,6 +127,12 @@ pub trait Controller {
     fn on_episode_end(&mut self) {}
     /// Describe the tick just taken into `out` (already cleared). Default: nothing.
     fn telemetry(&self, _out: &mut Telemetry) {}
+    /// The weights of the basic behaviours' modulation executed at the tick just taken, in
+    /// its set's order, for a controller that modulates basic behaviours (`basic`, `random`,
+    /// `spark`); `None` otherwise (the default) or when the tick executed none.
+    fn modulation(&self) -> Option<&[f32]> {
+        None
+    }
     /// Write the learned brain (RON) to `path` (`force`: replace an existing file); `None`
     /// for a controller that has no brain (the default).
     fn save_brain(&self, _path: &std::path::Path, _force: bool) -> Option<Result<()>> {
@@ -153,14 +160,33 @@ pub struct BrainOptions {
     /// `representation` only: switch the contextual layer (the memory block, §7.3.5) on or
     /// off; `None` keeps what the brain's parameters say.
     pub context: Option<bool>,
+    /// `basic`, `random`, `spark`: the basic behaviours to modulate; `None` is the chapter's
+    /// three, or for a loaded brain the set it learned with (another set than the brain's is
+    /// refused, naming both).
+    pub behaviours: Option<BehaviourSet>,
 }
 
 /// A controller by name, seeded with `seed`, its brain (if it has one) as `brain` says: the
 /// one function every controller is built by name through.
 pub fn controller_with(name: &str, seed: u64, brain: &BrainOptions) -> Result<Box<dyn Controller>> {
+    let set = brain.behaviours.as_ref();
+    if set.is_some() && name == "representation" {
+        return Err(Error::InvalidParam(
+            "the representation controller has no basic behaviours (--behaviours needs basic, \
+             random or spark)"
+                .into(),
+        ));
+    }
+    let behaviours = || {
+        let set = set.cloned().unwrap_or_default();
+        crate::behaviour::SparkBehaviours::with_set(Default::default(), &set, seed)
+    };
     match name {
-        "basic" => Ok(Box::new(BasicController::default())),
-        "random" => Ok(Box::new(RandomController::new(seed))),
+        "basic" => Ok(Box::new(BasicController::new(behaviours()?))),
+        "random" => Ok(Box::new(RandomController::with_behaviours(
+            behaviours()?,
+            seed,
+        ))),
         "representation" => {
             let b = match &brain.load {
                 Some(path) => RepresentationBrain::load(path)?,
@@ -179,8 +205,11 @@ pub fn controller_with(name: &str, seed: u64, brain: &BrainOptions) -> Result<Bo
         }
         "spark" => {
             let b = match &brain.load {
-                Some(path) => SparkBrain::load(path)?,
-                None => SparkBrain::new(SparkParams::default())?,
+                Some(path) => SparkBrain::load(path)?.run_with(set, &path.display().to_string())?,
+                None => SparkBrain::new(SparkParams {
+                    behaviour_set: set.cloned().unwrap_or_default(),
+                    ..SparkParams::default()
+                })?,
             };
             let mut c = SparkController::from_brain(b, seed)?;
             c.set_learning(!brain.frozen);

@@ -5,9 +5,12 @@
 //! as `<role>_raw_px`, `<role>_scaled`, `<role>_attribute`, the target sensors — then the command
 //! the controller chose (`turn_rad`, `step_px`) and what the step did (`in_contact`,
 //! `contact_starts`, `collisions_total` as the world counts collisions, `target_reached`, `x_after_px`, `y_after_px`), and the controller's telemetry scalars (for
-//! `spark`: `rf`, `drf`, `pattern_code`, `new_pattern`, `a_q`, `k_o`, `k_a`, `k_p`; for `basic`
-//! and `random` their modulation `k_o`, `k_a`, `k_p`; for `representation` its pattern, reward
-//! and memory state) with an `events` list when any. `docs/trace.md` documents each field
+//! `spark`: `rf`, `drf`, `pattern_code`, `new_pattern`, `a_q` and one modulation weight per
+//! basic behaviour of its set; for `basic` and `random` their modulation's weights; for
+//! `representation` its pattern, reward and memory state) with an `events` list when any.
+//! The weights are `k_o`, `k_a`, `k_p` for the chapter's optomotor, avoidance and phonotaxis
+//! and `k_<name>` for any other behaviour (`k_wander`, `k_anti_phonotaxis`;
+//! [`BehaviourSet::series`](crate::behaviour::BehaviourSet::series)). `docs/trace.md` documents each field
 //! (`tests/sim_arena.rs` checks that it names every one).
 
 use std::io::{BufWriter, Write};

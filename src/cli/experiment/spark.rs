@@ -165,6 +165,9 @@ fn print_table(r: &SparkReport) {
         if a.below_random_collisions { "yes" } else { "no" },
         a.seeds_with_capped_learned_target
     );
+    if let Some(w) = &r.behaviours {
+        out!("{}", crate::experiment::spark::weights_table(w));
+    }
     // A merged sweep has no wall time of its own (its shards ran apart): `merge` reports 0.
     if r.elapsed_s > 0.0 {
         outln!("elapsed {:.1} s", r.elapsed_s);

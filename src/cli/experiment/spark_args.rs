@@ -6,7 +6,7 @@ use std::path::PathBuf;
 
 use clap::Args;
 
-use crate::behaviour::BehaviourLimit;
+use crate::behaviour::{BehaviourLimit, BehaviourSet};
 use crate::control::{DrfUnit, SparkBrain};
 use crate::error::Result;
 use crate::experiment::spark::{CappedTarget, RandomReading, SparkArenas, SparkProtocolParams};
@@ -100,6 +100,13 @@ pub struct SparkArgs {
     /// target; default) | end-test (count it, end the test; the earlier reading).
     #[arg(long, value_enum, value_name = "WHAT", hide_possible_values = true)]
     pub capped_target: Option<CappedTarget>,
+    /// The basic behaviours the learned modulation weighs, comma-separated, from optomotor,
+    /// avoidance, phonotaxis, wander (a seeded random turn) and anti-phonotaxis (turn away from
+    /// the target) [default: optomotor,avoidance,phonotaxis, the chapter's three; with
+    /// --load-brain the set the brain learned with, and another set is refused]. The fixed mix
+    /// is the centre of this set's simplex (1/N each).
+    #[arg(long, value_name = "LIST", value_parser = crate::behaviour::parse_behaviour_list)]
+    pub behaviours: Option<BehaviourSet>,
     /// Restore every earlier reading of the SPARK task, as this project first ran it (3 px
     /// step, sliding contacts, collisions counted by contact starts, behaviours at their own
     /// limits, DRF in RF's span, the random modulation redrawn every action, a capped target
@@ -157,6 +164,8 @@ pub struct SparkPlan {
     pub testing_arena: PathBuf,
     /// `--load-brain`.
     pub load_brain: Option<PathBuf>,
+    /// `--behaviours`, if given (the protocol's set is in `params`).
+    pub behaviours: Option<BehaviourSet>,
     /// `--save-brain`.
     pub save_brain: Option<PathBuf>,
     /// `--sensor-noise` and `--actuation-noise`.
@@ -186,6 +195,7 @@ impl SparkPlan {
             learning_arena: args.learning_arena,
             testing_arena: args.testing_arena,
             load_brain: args.load_brain,
+            behaviours: args.behaviours,
             save_brain: args.save_brain,
             noise: args.noise,
             json: args.json,
@@ -197,9 +207,16 @@ impl SparkPlan {
         &self.shared.seeds.seeds
     }
 
-    /// The brain of `--load-brain`, if any.
+    /// The brain of `--load-brain`, if any, checked against `--behaviours` (another set than
+    /// the brain's is refused, naming both).
     pub fn initial_brain(&self) -> Result<Option<SparkBrain>> {
-        self.load_brain.as_deref().map(SparkBrain::load).transpose()
+        self.load_brain
+            .as_deref()
+            .map(|path| {
+                SparkBrain::load(path)?
+                    .run_with(self.behaviours.as_ref(), &path.display().to_string())
+            })
+            .transpose()
     }
 
     /// The two arenas, the noise flags applied over their own noise; recording nothing.
@@ -253,6 +270,9 @@ fn protocol_params(args: &SparkArgs) -> Result<SparkProtocolParams> {
     }
     if let Some(c) = args.capped_target {
         params.capped_target = c;
+    }
+    if let Some(set) = &args.behaviours {
+        params.spark.behaviour_set = set.clone();
     }
     if params.max_targets > MAX_TARGETS {
         return Err(crate::Error::InvalidParam(format!(

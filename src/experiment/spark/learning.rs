@@ -4,7 +4,7 @@ use serde::{Deserialize, Serialize};
 
 use super::testing::TestRun;
 use super::{RandomReading, SparkProtocolParams, TestOutcome};
-use crate::behaviour::SparkBehaviours;
+use crate::behaviour::{BehaviourSet, SparkBehaviours};
 use crate::control::{
     BasicController, Controller, RandomController, RandomRedraw, SparkBrain, SparkController,
     SparkParams,
@@ -134,6 +134,19 @@ pub struct SeedRun {
     /// The learned brain (every seed's: the robustness sweep tests each one).
     #[serde(skip)]
     pub brain: Option<SparkBrain>,
+    /// For a set other than the chapter's three: the set and each behaviour's mean weight in
+    /// the final tests (absent for the chapter's set, whose report is Table 7.3's alone).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub weights: Option<SeedWeights>,
+}
+
+/// A seed's mean modulation weights in its final tests, per basic behaviour.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SeedWeights {
+    /// The behaviours, in the weights' order.
+    pub set: BehaviourSet,
+    /// The learned mix: each behaviour's weight averaged over the final test's actions.
+    pub learned: Vec<f64>,
 }
 
 /// The two arenas of the protocol.
@@ -296,6 +309,7 @@ pub fn run_seed_from(
             outcome: TestOutcome {
                 trajectory: Vec::new(),
                 collision_points: Vec::new(),
+                mean_weights: Vec::new(),
                 ..learned.clone()
             },
         });
@@ -305,6 +319,10 @@ pub fn run_seed_from(
     let mut random_controller = random_test_controller(p, brain_params, seed)?;
     let random = final_test.run(random_controller.as_mut())?;
     let brain = controller.into_brain();
+    let weights = (!brain.params.behaviour_set.is_chapter()).then(|| SeedWeights {
+        set: brain.params.behaviour_set.clone(),
+        learned: learned.mean_weights.clone(),
+    });
     Ok(SeedRun {
         seed,
         learning: LearningSummary {
@@ -323,6 +341,7 @@ pub fn run_seed_from(
         learned,
         first_modulations: first,
         last_modulations: last.into_iter().collect(),
+        weights,
         brain: Some(brain),
     })
 }

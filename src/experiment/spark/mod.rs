@@ -16,6 +16,7 @@
 //!
 //! Metrics are per target attempted: mean actions and mean collisions per target.
 
+mod behaviours;
 mod learning;
 mod readings;
 mod report;
@@ -24,9 +25,12 @@ mod testing;
 #[cfg(test)]
 mod tests;
 
+pub use behaviours::{
+    behaviour_weights, weights_table, BehaviourWeight, BehaviourWeights, WeightVerdict, WEIGHT_RULE,
+};
 pub use learning::{
-    run_seed, run_seed_from, LearningSummary, ModulationSample, SeedRun, SparkArenas, StoppedBy,
-    TestPoint,
+    run_seed, run_seed_from, LearningSummary, ModulationSample, SeedRun, SeedWeights, SparkArenas,
+    StoppedBy, TestPoint,
 };
 pub use readings::{
     readings_table, CappedTarget, RandomReading, Reading, SparkProtocolParams, READINGS,

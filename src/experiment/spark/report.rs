@@ -1,6 +1,7 @@
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
+use super::behaviours::BehaviourWeights;
 use super::{run_seed_from, SeedRun, SparkArenas, SparkProtocolParams, StoppedBy, TestOutcome};
 use crate::control::SparkBrain;
 use crate::error::{Error, Result};
@@ -99,6 +100,11 @@ pub struct SparkReport {
     pub tests: Vec<CurvePoint>,
     /// The acceptance ratios.
     pub acceptance: Acceptance,
+    /// For a behaviour set other than the chapter's three: each behaviour's learned weight in
+    /// the final tests against the fixed mix's 1/N, with the verdicts of
+    /// [`WEIGHT_RULE`](super::WEIGHT_RULE) (absent for the chapter's set).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub behaviours: Option<BehaviourWeights>,
     /// Each seed's own results.
     pub per_seed: Vec<SeedRun>,
     /// Wall-clock time of the whole run, s.
@@ -174,6 +180,10 @@ pub fn report(runs: Vec<SeedRun>, test_every_actions: u64, elapsed_s: f64) -> Sp
             stopped_by: runs.iter().map(|r| r.learning.stopped_by).collect(),
         },
         tests,
+        behaviours: super::behaviours::behaviour_weights(
+            &runs,
+            apart_below(&table.learned.actions, &table.fixed.actions),
+        ),
         acceptance,
         per_seed: runs,
         elapsed_s,

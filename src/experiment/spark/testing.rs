@@ -43,6 +43,11 @@ pub struct TestOutcome {
     /// Rover positions (x, y) px after each action that started a collision, when asked for.
     #[serde(skip)]
     pub collision_points: Vec<(f32, f32)>,
+    /// Each basic behaviour's mean weight over the test's actions, in its set's order (empty
+    /// for a controller without a modulation); in the JSON through
+    /// [`SeedRun::weights`](super::SeedRun::weights).
+    #[serde(skip)]
+    pub mean_weights: Vec<f64>,
 }
 
 /// One test of a controller in `arena` on a fresh world of `seed`, recorded as
@@ -109,6 +114,7 @@ fn run_test_in(
     let mut ticks = crate::control::TickLoop::new(world);
     let (targets, action_cap) = (p.test_targets, p.test_target_action_cap);
     let mut failures = 0;
+    let (mut weight_sums, mut weighed) = (Vec::<f64>::new(), 0u64);
     'targets: for _ in 0..targets {
         let start_collisions = world.collisions_total();
         let start_starts = world.contact_starts_total();
@@ -118,6 +124,13 @@ fn run_test_in(
                 break 'targets;
             }
             let (_, outcome) = ticks.tick(world, controller, observer)?;
+            if let Some(k) = controller.modulation() {
+                weight_sums.resize(k.len(), 0.0);
+                for (s, &v) in weight_sums.iter_mut().zip(k) {
+                    *s += f64::from(v);
+                }
+                weighed += 1;
+            }
             if record_trajectory {
                 trajectory.push((outcome.pose.x_px, outcome.pose.y_px));
                 if outcome.in_contact {
@@ -172,5 +185,9 @@ fn run_test_in(
         failures,
         trajectory,
         collision_points,
+        mean_weights: weight_sums
+            .into_iter()
+            .map(|s| s / weighed.max(1) as f64)
+            .collect(),
     })
 }

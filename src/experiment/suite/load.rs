@@ -6,6 +6,7 @@ use rayon::prelude::*;
 use serde::de::DeserializeOwned;
 
 use super::{Counts, Suite};
+use crate::behaviour::{BehaviourSet, SparkBehaviours};
 use crate::control::{
     BasicController, Controller, Episode, EpisodeLimits, RandomController, ReprMode,
     RepresentationBrain, RepresentationController, RepresentationParams, SparkBrain,
@@ -89,8 +90,8 @@ fn params_file<T: DeserializeOwned>(
 /// A controller ready to be built for each seed.
 #[derive(Clone)]
 enum Prepared {
-    Basic,
-    Random,
+    Basic(BehaviourSet),
+    Random(BehaviourSet),
     Spark {
         brain: Box<SparkBrain>,
         learning: bool,
@@ -105,8 +106,15 @@ enum Prepared {
 impl Prepared {
     fn build(&self, seed: u64) -> Result<Box<dyn Controller>> {
         Ok(match self {
-            Prepared::Basic => Box::new(BasicController::default()),
-            Prepared::Random => Box::new(RandomController::new(seed)),
+            Prepared::Basic(set) => Box::new(BasicController::new(SparkBehaviours::with_set(
+                Default::default(),
+                set,
+                seed,
+            )?)),
+            Prepared::Random(set) => Box::new(RandomController::with_behaviours(
+                SparkBehaviours::with_set(Default::default(), set, seed)?,
+                seed,
+            )),
             Prepared::Spark { brain, learning } => {
                 let mut c = SparkController::from_brain(SparkBrain::clone(brain), seed)?;
                 c.set_learning(*learning);
@@ -212,6 +220,16 @@ impl Suite {
                     "give a brain or params, not both (a brain carries its params)",
                 ));
             }
+            if c.behaviours.is_some() && c.controller == "representation" {
+                return Err(bad(
+                    file,
+                    at("behaviours"),
+                    "the representation controller has no basic behaviours",
+                ));
+            }
+            if let Err(e) = c.behaviours.as_ref().map_or(Ok(()), |s| s.check_known()) {
+                return Err(bad(file, at("behaviours"), e));
+            }
             if c.context.is_some() && c.controller != "representation" {
                 return Err(bad(
                     file,
@@ -283,18 +301,27 @@ impl Suite {
         let at = |f: &str| format!("controllers[{i}].{f}");
         let frozen = c.frozen.unwrap_or(c.brain.is_some());
         let prepared = match c.controller.as_str() {
-            "basic" => Prepared::Basic,
-            "random" => Prepared::Random,
+            "basic" => Prepared::Basic(c.behaviours.clone().unwrap_or_default()),
+            "random" => Prepared::Random(c.behaviours.clone().unwrap_or_default()),
             "spark" => {
+                let set = c.behaviours.as_ref();
                 let brain = if let Some(p) = &c.brain {
                     let path = resolve(base, p);
-                    SparkBrain::load(&path).map_err(|e| bad(file, at("brain"), e))?
+                    SparkBrain::load(&path)
+                        .and_then(|b| b.run_with(set, &path.display().to_string()))
+                        .map_err(|e| bad(file, at("brain"), e))?
                 } else if let Some(p) = &c.params {
-                    let (_, params): (_, SparkParams) =
+                    let (_, mut params): (_, SparkParams) =
                         params_file(file, base, p, at("params"), "SPARK parameter file")?;
+                    if let Some(set) = set {
+                        params.behaviour_set = set.clone();
+                    }
                     SparkBrain::new(params).map_err(|e| bad(file, at("params"), e))?
                 } else {
-                    SparkBrain::new(SparkParams::default())?
+                    SparkBrain::new(SparkParams {
+                        behaviour_set: set.cloned().unwrap_or_default(),
+                        ..SparkParams::default()
+                    })?
                 };
                 Prepared::Spark {
                     brain: Box::new(brain),

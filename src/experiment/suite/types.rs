@@ -66,6 +66,11 @@ pub struct SuiteController {
     /// brain's parameters say].
     #[serde(default)]
     pub context: Option<bool>,
+    /// basic | random | spark: the basic behaviours to modulate, a list of names
+    /// (`behaviours: ["optomotor", "avoidance", "phonotaxis", "wander"]`) [default: the
+    /// chapter's three; with `brain` the set it learned with, and another set is refused].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub behaviours: Option<crate::behaviour::BehaviourSet>,
 }
 
 impl SuiteController {
@@ -78,6 +83,7 @@ impl SuiteController {
             params: None,
             frozen: None,
             context: None,
+            behaviours: None,
         }
     }
 
