@@ -445,6 +445,7 @@ fn obstacle_outline(shape: &crate::sim::ObstacleShape) -> Vec<(f64, f64)> {
         .collect()
 }
 
+pub mod behaviours;
 pub mod chapter;
 pub mod repr;
 pub mod robustness;

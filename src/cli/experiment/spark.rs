@@ -34,6 +34,10 @@ fn execute_plan(plan: &SparkPlan) -> Result<super::finish::Outcome<SparkReport>>
     let out = plan.shared.out.as_deref();
     // Every output checked before any work (crate::output).
     let figure_paths = out.map(crate::plot::spark::FigurePaths::in_dir);
+    // A set other than the chapter's also draws its behaviour weights.
+    let weights_figure = out
+        .filter(|_| !plan.params.spark.behaviour_set.is_chapter() || plan.load_brain.is_some())
+        .map(|d| d.join(crate::plot::behaviours::FIGURE.0));
     crate::output::Outputs::new(plan.shared.output.force)
         .input(Some(&plan.learning_arena))
         .input(Some(&plan.testing_arena))
@@ -43,6 +47,7 @@ fn execute_plan(plan: &SparkPlan) -> Result<super::finish::Outcome<SparkReport>>
         .file(figure_paths.as_ref().map(|p| p.modulation.as_path()))
         .file(figure_paths.as_ref().map(|p| p.trajectories.as_path()))
         .file(figure_paths.as_ref().map(|p| p.test_curve.as_path()))
+        .file(weights_figure.as_deref())
         .dir(out)
         .check()?;
     let mut table = Table73 {
@@ -95,7 +100,12 @@ impl super::finish::Experiment for Table73<'_> {
     fn draw_figures(&self, dir: &Path, report: &SparkReport) -> Result<()> {
         // The three figures as one unit (fig_7_20, fig_7_21 and the test curve).
         let paths = crate::plot::spark::FigurePaths::in_dir(dir);
-        crate::plot::spark::draw_all(&paths, report, &self.arenas.testing)
+        crate::plot::spark::draw_all(&paths, report, &self.arenas.testing)?;
+        if let Some(w) = &report.behaviours {
+            let path = dir.join(crate::plot::behaviours::FIGURE.0);
+            crate::plot::behaviours::draw(&path, w, report.seeds.len())?;
+        }
+        Ok(())
     }
 
     fn write_shard(

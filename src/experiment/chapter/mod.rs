@@ -9,11 +9,13 @@ use std::path::{Path, PathBuf};
 
 use crate::error::{Error, Result};
 
+mod behaviours;
 mod recordings;
 mod robustness;
 mod tables;
 mod turing;
 
+pub use behaviours::{behaviour_sets, behaviour_sets_targets, behaviours_section, BEHAVIOUR_SETS};
 pub use recordings::{record_episodes, recorded_episodes, recordings_line};
 pub use robustness::{robustness, RobustnessRun};
 pub use tables::{representation, representation_cycles, spark, spark_targets, ReprRun, SparkRun};
