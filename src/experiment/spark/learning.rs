@@ -4,7 +4,7 @@ use serde::{Deserialize, Serialize};
 
 use super::testing::TestRun;
 use super::{RandomReading, SparkProtocolParams, TestOutcome};
-use crate::behaviour::Modulation;
+use crate::behaviour::{BehaviourSet, SparkBehaviours};
 use crate::control::{
     BasicController, Controller, RandomController, RandomRedraw, SparkBrain, SparkController,
     SparkParams,
@@ -100,7 +100,8 @@ pub struct TestPoint {
     pub outcome: TestOutcome,
 }
 
-/// A recorded modulation of Fig. 7.20: the executed (k_o, k_a, k_p) and its pattern.
+/// A recorded modulation of Fig. 7.20: the executed (k_o, k_a, k_p) and its pattern (kept for
+/// a set of three behaviours, whose simplex the figure draws).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct ModulationSample {
     /// The pattern code that chose it.
@@ -133,6 +134,19 @@ pub struct SeedRun {
     /// The learned brain (every seed's: the robustness sweep tests each one).
     #[serde(skip)]
     pub brain: Option<SparkBrain>,
+    /// For a set other than the chapter's three: the set and each behaviour's mean weight in
+    /// the final tests (absent for the chapter's set, whose report is Table 7.3's alone).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub weights: Option<SeedWeights>,
+}
+
+/// A seed's mean modulation weights in its final tests, per basic behaviour.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SeedWeights {
+    /// The behaviours, in the weights' order.
+    pub set: BehaviourSet,
+    /// The learned mix: each behaviour's weight averaged over the final test's actions.
+    pub learned: Vec<f64>,
 }
 
 /// The two arenas of the protocol.
@@ -248,11 +262,11 @@ pub fn run_seed_from(
             }
             window.push_back(step.a_q);
             window_sum += step.a_q;
-            if record {
-                let m = step.modulation;
+            // Fig. 7.20 draws the chapter's 2-simplex: only a set of three has one.
+            if let (true, [k0, k1, k2]) = (record, step.modulation.weights()) {
                 let s = ModulationSample {
                     code: step.code,
-                    k: [m.k_o, m.k_a, m.k_p],
+                    k: [*k0, *k1, *k2],
                 };
                 if first.len() < p.record_actions {
                     first.push(s);
@@ -295,18 +309,20 @@ pub fn run_seed_from(
             outcome: TestOutcome {
                 trajectory: Vec::new(),
                 collision_points: Vec::new(),
+                mean_weights: Vec::new(),
                 ..learned.clone()
             },
         });
     }
-    let fixed = final_test.run(&mut BasicController::new(
-        p.spark.behaviours.clone(),
-        Modulation::uniform(),
-    ))?;
-    let mut random_controller =
-        random_test_controller(p, initial.map_or(&p.spark, |b| &b.params), seed)?;
+    let brain_params = initial.map_or(&p.spark, |b| &b.params);
+    let fixed = final_test.run(&mut fixed_test_controller(p, brain_params, seed)?)?;
+    let mut random_controller = random_test_controller(p, brain_params, seed)?;
     let random = final_test.run(random_controller.as_mut())?;
     let brain = controller.into_brain();
+    let weights = (!brain.params.behaviour_set.is_chapter()).then(|| SeedWeights {
+        set: brain.params.behaviour_set.clone(),
+        learned: learned.mean_weights.clone(),
+    });
     Ok(SeedRun {
         seed,
         learning: LearningSummary {
@@ -325,8 +341,36 @@ pub fn run_seed_from(
         learned,
         first_modulations: first,
         last_modulations: last.into_iter().collect(),
+        weights,
         brain: Some(brain),
     })
+}
+
+/// The fixed mix of Table 7.3's tests: the behaviours of `brain_params`'s set with the
+/// protocol's constants, weighed by the centre of the simplex (1/N each).
+pub(super) fn fixed_test_controller(
+    p: &SparkProtocolParams,
+    brain_params: &SparkParams,
+    seed: u64,
+) -> Result<BasicController> {
+    Ok(BasicController::new(baseline_behaviours(
+        p,
+        brain_params,
+        seed,
+    )?))
+}
+
+/// The behaviours of the baselines: `brain_params`'s set, the protocol's constants.
+fn baseline_behaviours(
+    p: &SparkProtocolParams,
+    brain_params: &SparkParams,
+    seed: u64,
+) -> Result<SparkBehaviours> {
+    SparkBehaviours::with_set(
+        p.spark.behaviours.clone(),
+        &brain_params.behaviour_set,
+        seed,
+    )
 }
 
 /// The "random" mix of Table 7.3's tests under the protocol's reading `p.random`: the random
@@ -339,13 +383,12 @@ pub(super) fn random_test_controller(
 ) -> Result<Box<dyn Controller>> {
     Ok(match p.random {
         RandomReading::EveryAction | RandomReading::EveryTarget => Box::new(
-            RandomController::with_params(p.spark.behaviours.clone(), seed).with_redraw(
-                if p.random == RandomReading::EveryAction {
+            RandomController::with_behaviours(baseline_behaviours(p, brain_params, seed)?, seed)
+                .with_redraw(if p.random == RandomReading::EveryAction {
                     RandomRedraw::EveryAction
                 } else {
                     RandomRedraw::EveryTarget
-                },
-            ),
+                }),
         ),
         RandomReading::UntrainedBrain => {
             let brain = SparkBrain::new(brain_params.clone())?;
