@@ -143,7 +143,8 @@ fn readme_block_has_the_shape_of_a_reproduction() {
         .and_then(|s| s.split(']').next())
         .expect("reproduce --help gives --seeds' default");
     let first = format!(
-        "Made by `spark-rover reproduce` (spark-rover {}), {seeds} seeds.",
+        "Made by `spark-rover reproduce` (spark-rover {}), {seeds} seeds (`--seeds`); each \
+         section's own count, and why it differs, is in its *seeds* column.",
         env!("CARGO_PKG_VERSION")
     );
     assert_eq!(shown.lines().next(), Some(first.as_str()), "{hint}");

@@ -18,6 +18,9 @@ pub const README_RESULTS_FILE: &str = "README-results.md";
 pub struct Section {
     /// e.g. "Table 7.1 — pattern frequencies".
     pub title: String,
+    /// The seeds this section ran, as the summary's *seeds* column gives them: a count, and
+    /// why when it is not the report's (e.g. "32: the paired comparison's minimum").
+    pub seeds: String,
     /// What the chapter reports (Markdown).
     pub chapter: String,
     /// What we measured (Markdown, usually a table).
@@ -144,17 +147,22 @@ impl Report {
         md
     }
 
-    /// One row per section: its title (a link to the section when `links`) and the first two
-    /// sentences of its verdict.
+    /// One row per section: its title (a link to the section when `links`), its seeds and the
+    /// first two sentences of its verdict.
     pub fn summary_table(&self, links: bool) -> String {
-        let mut md = String::from("| section | chapter vs ours |\n|---|---|\n");
+        let mut md = String::from("| section | seeds | chapter vs ours |\n|---|---|---|\n");
         for s in &self.sections {
             let title = if links {
                 format!("[{}](#{})", s.title, anchor(&s.title))
             } else {
                 s.title.clone()
             };
-            let _ = writeln!(md, "| {title} | {} |", leading_sentences(&s.verdict, 2));
+            let _ = writeln!(
+                md,
+                "| {title} | {} | {} |",
+                s.seeds,
+                leading_sentences(&s.verdict, 2)
+            );
         }
         md
     }
@@ -243,6 +251,7 @@ mod tests {
             preamble: vec!["made by a test".into()],
             sections: vec![Section {
                 title: "Table 7.1 — patterns".into(),
+                seeds: "8".into(),
                 chapter: "four patterns at ≈ 25 %".into(),
                 ours: markdown_table(&["code", "%"], &[vec!["255".into(), "23.8".into()]]),
                 figures: vec![Figure::new("fig.png", "Fig. 1: patterns")],
@@ -256,6 +265,9 @@ mod tests {
         assert!(md.contains("![Fig. 1: patterns](fig.png)"));
         assert!(md.contains("`spark-rover turing table`"));
         assert!(md.contains("(#table-71--patterns)"));
+        // The summary gives each section's seeds beside its verdict.
+        assert!(md.contains("| section | seeds | chapter vs ours |"));
+        assert!(md.contains("(#table-71--patterns) | 8 | They agree. More text. |"));
         // The opening explains the report before any result.
         let guide = md.find("## How to read this report").unwrap();
         assert!(guide < md.find("## Table 7.1").unwrap());

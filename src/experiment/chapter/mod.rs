@@ -226,7 +226,8 @@ impl Budget {
     pub fn preamble(&self) -> Vec<String> {
         vec![
             format!(
-                "Made by `spark-rover reproduce{}` (spark-rover {}), {} seeds.",
+                "Made by `spark-rover reproduce{}` (spark-rover {}), {} seeds (`--seeds`); \
+                 each section's own count, and why it differs, is in its *seeds* column.",
                 if self.quick { " --quick" } else { "" },
                 env!("CARGO_PKG_VERSION"),
                 self.seeds

@@ -48,7 +48,8 @@ pub fn robustness(
 }
 
 fn cell(c: &TableCell) -> String {
-    format!("{:.1} ({:.1})", c.actions, c.collisions.mean)
+    // Collisions with Table 7.3's two decimals: the no-noise row is that table's test.
+    format!("{:.1} ({:.2})", c.actions, c.collisions.mean)
 }
 
 impl RobustnessRun {
@@ -77,7 +78,7 @@ impl RobustnessRun {
             if g.learned_wins { "yes" } else { "no" }.into(),
         ]);
         let ours = format!(
-            "{} seeds; each seed's brain is the one the SPARK section learned (clean, in the \
+            "{} seeds (1–{}), Table 7.3's; each seed's brain is the one the SPARK section learned (clean, in the \
              learning arena), frozen, then tested against the fixed and random mixes on a \
              fresh world of the same seed: in the testing arena at each noise level, and on \
              the generated arena of that seed (`spark-rover arena generate --seed S`), which \
@@ -86,6 +87,7 @@ impl RobustnessRun {
              by 1 + σ·N(0, 1) (wheels slip). Per target: actions mean ± 95 % CI (collisions \
              mean in brackets). \"Learned wins\": below both fixed and random in actions, the \
              intervals apart.\n\n{}",
+            r.seeds.len(),
             r.seeds.len(),
             markdown_table(
                 &["condition", "fixed", "random", "learned", "learned wins"],
@@ -137,6 +139,7 @@ impl RobustnessRun {
         };
         Section {
             title: "Robustness — sensor noise, actuation noise and generated arenas".into(),
+            seeds: format!("{}: Table 7.3's brains", r.seeds.len()),
             chapter: "No noise study: the robot learns in one arena and is tested in another \
                       (§7.7.3); the chapter asks it to \"deal also with a dynamically \
                       changing environment\"."

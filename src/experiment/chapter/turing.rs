@@ -105,12 +105,13 @@ impl Modes {
             .collect();
         Section {
             title: "Turing conditions, spatial eigenvalues and unstable modes (7.4, 7.5, Figs. 7.3, 7.7)".into(),
+            seeds: "none: computed".into(),
             chapter: "µ = −0.7, ε = 1.1, s = 0.9, d = 300 satisfy the four conditions (7.4); the k² \
                       table (7.5) runs 0, 0.62, 2.47, 5.55 / … / 11.10; 3 modes lie in the band of \
                       unstable modes at γ = 5 (two at k² = 0.62 dominate) and 12 at γ = 20."
                 .into(),
             ours: format!(
-                "{}\nk² (7.30):\n\n{}",
+                "No seeds: the analysis is computed and draws no random number.\n\n{}\nk² (7.30):\n\n{}",
                 markdown_table(
                     &["γ", "conditions (7.4)", "unstable modes (7.30)", "with the exact discrete spectrum"],
                     &rows
@@ -173,6 +174,7 @@ pub fn table_7_1(b: Budget, progress: &dyn Fn(u64)) -> Result<Section> {
         .collect();
     Ok(Section {
         title: "Table 7.1 — steady-state patterns of random trials (γ = 5)".into(),
+        seeds: format!("{} × {} trials", b.seeds, b.trials),
         chapter: "5000 random trials (x1 from {−3, 0, 3}, x2 from U[−0.005, 0.005]): only four \
                   patterns, 255, 13107, 52428, 65280, at 25.5 / 25.1 / 23.4 / 26.0 %."
             .into(),
@@ -268,13 +270,20 @@ impl Subsets {
         }
         Section {
             title: "Fig. 7.6 — corner subsets".into(),
+            seeds: format!(
+                "1 per subset × {} trials: one histogram each, as the chapter's",
+                b.trials
+            ),
             chapter:
                 "Fixing the four corners to subset 1–4 makes 13107, 52428, 65280 and 255 emerge \
                       \"in most cases\", whatever the other cells."
                     .into(),
             ours: format!(
-                "{} trials per subset.\n\n{}",
+                "{} trials per subset, one seed per subset (subset k draws its trials with seed \
+                 k), not the report's {}: the figure shows one histogram per subset, as the \
+                 chapter's.\n\n{}",
                 b.trials,
+                b.seeds,
                 markdown_table(
                     &[
                         "subset",
@@ -289,14 +298,14 @@ impl Subsets {
             figures,
             verdict: if all_named_first {
                 format!(
-                    "Agree: each subset's named pattern is its most frequent (at least {:.0} %); \
+                    "Agree: each subset's named pattern is its most frequent (at least {:.1} %); \
                      the rest are mostly the other three main patterns.",
                     100.0 * worst
                 )
             } else {
                 format!(
                     "Differ: not every subset's named pattern is its most frequent (lowest \
-                     share of a named pattern {:.0} %).",
+                     share of a named pattern {:.1} %).",
                     100.0 * worst
                 )
             },
@@ -356,6 +365,7 @@ impl Basins {
         let m = self.distinct.mean;
         Section {
             title: "Fig. 7.8 — basins of attraction at γ = 20".into(),
+            seeds: format!("{} noise seeds; the figure: seed 1", b.seeds),
             chapter: "Sweeping C(1,4) and C(4,1) over [−1, 1]² with the other x1 = 0 gives 39 \
                       patterns; complementary patterns have basins symmetric about the origin."
                 .into(),
@@ -367,7 +377,7 @@ impl Basins {
             ),
             figures,
             verdict: format!(
-                "{}: {:.0} basins on average over {} noise seeds ({} in seed 1, the one the figure \
+                "{}: {:.1} basins on average over {} noise seeds ({} in seed 1, the one the figure \
                  draws) against the chapter's 39; they are wedge-shaped and point-symmetric about \
                  the origin with complementary patterns, as the chapter's (see the figure). The \
                  exact count depends on the resolution and on slivers along basin boundaries.",

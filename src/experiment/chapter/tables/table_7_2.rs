@@ -97,7 +97,7 @@ impl ReprRun {
                 .map(|s| &s.phase3_no_context)
                 .collect::<Vec<_>>(),
         );
-        let ours = ours(&r, capped3);
+        let ours = ours(&r, self.budget, capped3);
         let claim = claim_sentence(&r);
         let cause = cause_sentence(&r, capped3);
         let learning_sentence = learning_sentence(&r);
@@ -107,6 +107,15 @@ impl ReprRun {
                 title:
                     "Table 7.2 — the representation layer drives the action (§7.4, Figs. 7.13–7.17)"
                         .into(),
+                seeds: if r.seeds.len() as u64 == self.budget.seeds {
+                    r.seeds.len().to_string()
+                } else {
+                    format!(
+                        "{}, not {}: the paired context comparison needs them",
+                        r.seeds.len(),
+                        self.budget.seeds
+                    )
+                },
                 chapter: "Phase 2 Nsteps 97.2 / 92.7 and Pnew 0.013 / 0 without / with the \
                           contextual layer; phase 3 (unknown arena) 176.0 / 135.0 and 0.026 / \
                           0.015; new patterns per cycle fall below 0.1 after 200 cycles; 39 \
@@ -219,7 +228,11 @@ fn paired_table(e: &ContextComparison) -> String {
             "Nsteps, reached cycles only",
             &a.paired_reached_nsteps,
         ));
-        paired_rows.push(diff_row(name, "capped cycles", &a.paired_capped_cycles));
+        paired_rows.push(diff_row(
+            name,
+            "capped cycles per seed",
+            &a.paired_capped_cycles,
+        ));
     };
     arm("context", &e.paired_context);
     if let Some(p) = &e.placebo {
@@ -238,9 +251,24 @@ fn paired_table(e: &ContextComparison) -> String {
     )
 }
 
+/// The seeds phrase that opens the section: how many ran and, when not the report's, why.
+fn seeds_phrase(r: &ReprReport, b: Budget) -> String {
+    let n = r.seeds.len();
+    if n as u64 == b.seeds {
+        format!("{n} seeds (1–{n}), the report's")
+    } else {
+        format!(
+            "{n} seeds (1–{n}), not the report's {}: the paired context comparison below \
+             compares each seed with itself, and its intervals are wide (the capped cycles), so \
+             a full reproduction runs at least {REPR_SEEDS} seeds here",
+            b.seeds
+        )
+    }
+}
+
 /// The section's "ours": the protocol, Table 7.2 against the chapter, the measures beside it,
 /// and the paired context comparison with its rule.
-fn ours(r: &ReprReport, capped3: f64) -> String {
+fn ours(r: &ReprReport, b: Budget, capped3: f64) -> String {
     let params = &r.params;
     let t = &r.table_7_2;
     let rows = table_rows(r);
@@ -249,7 +277,7 @@ fn ours(r: &ReprReport, capped3: f64) -> String {
     let paired_table = paired_table(e);
     let v = &e.verdict;
     format!(
-        "Seeds 1–{}, {} learning cycles, {} test cycles per phase; {world}; mean ± 95 % CI \
+        "{}; {} learning cycles, {} test cycles per phase; {world}; mean ± 95 % CI \
          over seeds. A cycle is the run from one target to the next; Nsteps is the mean \
          number of steps per cycle and Pnew the mean number of new Turing patterns per \
          cycle (patterns the robot had never seen). A cycle with no target after {} steps \
@@ -271,7 +299,7 @@ fn ours(r: &ReprReport, capped3: f64) -> String {
          difference (with − without) lies below zero, the placebo's contains zero, and the \
          mean difference is negative in both halves of the seeds (1–{h} and {}–{}).\n\n{}\n\
          Halves of the seeds: {:+.1} ± {:.1} and {:+.1} ± {:.1}. Claimed: {}.",
-        r.seeds.len(),
+        seeds_phrase(r, b),
         params.learning_cycles,
         params.test_cycles,
         params.cycle_cap,
@@ -361,7 +389,7 @@ fn claim_sentence(r: &ReprReport) -> String {
     format!(
         "{}: in the chapter the contextual layer (a memory of step sequences that once led \
          to a target, followed when the robot recognises the situation) cuts the steps per \
-         target in an unknown arena from 176 to 135; here it changes them from {:.1} to \
+         target in an unknown arena from {} to {}; here it changes them from {:.1} to \
          {:.1}, a difference of {:+.1} ± {:.1} (mean ± 95 % interval over the paired \
          seeds, lower in {} of {}){placebo}{}",
         if v.claimed {
@@ -369,6 +397,8 @@ fn claim_sentence(r: &ReprReport) -> String {
         } else {
             "Not reproduced"
         },
+        TABLE_7_2.phase3_no_context.nsteps,
+        TABLE_7_2.phase3_context.nsteps,
         p.without,
         p.with,
         p.diff.mean,
@@ -430,7 +460,7 @@ fn learning_sentence(r: &ReprReport) -> String {
         "{} phase 2 (the learning arena) takes {:.1} steps per target (the chapter: 97.2) \
          with {:.3} / {:.3} new patterns per cycle without / with the memory (the chapter: \
          0.013 / 0), new patterns per cycle go from {} to {} during learning and the \
-         basins from {:.0} to {:.0} (the chapter: 39 → 15).",
+         basins from {:.1} to {:.1} (the chapter: 39 → 15).",
         if learns {
             "Learning works as in the chapter:"
         } else {

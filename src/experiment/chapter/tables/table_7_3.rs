@@ -88,9 +88,10 @@ impl SparkRun {
             .collect();
         let a = &r.acceptance;
         let ours = format!(
-            "{} seeds; learning {:.0} actions, {:.0} targets, stopped by {}; per target, mean ± 95 % CI.\n\n{}\n\
+            "{} seeds (1–{}), the report's; learning {:.0} actions, {:.0} targets, stopped by {}; per target, mean ± 95 % CI.\n\n{}\n\
              Test curve (actions learned: actions per target): {}.\n\nThe task's readings \
              (docs/readings.md has each one's measured effect):\n\n{}",
+            r.seeds.len(),
             r.seeds.len(),
             r.learning.actions.mean,
             r.learning.targets.mean,
@@ -138,6 +139,7 @@ impl SparkRun {
         (
             Section {
                 title: "Table 7.3 — SPARK behaviour modulation (§7.7, Figs. 7.20, 7.21)".into(),
+                seeds: r.seeds.len().to_string(),
                 chapter: "Actions per target 166.8 / 176.3 / 28 and collisions per target 95.4 / \
                           40.7 / 5 for fixed / random / learned modulation."
                     .into(),
