@@ -90,6 +90,12 @@ pub fn check_output(path: &Path) -> Result<Format> {
     Ok(format)
 }
 
+/// A text style anchored at the middle of its bottom edge: a label centred above a point.
+fn centred_above(font: (&str, u32)) -> TextStyle<'_> {
+    use plotters::style::text_anchor::{HPos, Pos, VPos};
+    TextStyle::from(font.into_font()).pos(Pos::new(HPos::Center, VPos::Bottom))
+}
+
 fn plot_err<E: std::fmt::Display>(e: E) -> Error {
     Error::Plot(e.to_string())
 }
@@ -109,6 +115,44 @@ where
         .label_font((FONT_FAMILY, 13))
         .draw()
         .map_err(plot_err)
+}
+
+/// A 95 % interval bar at `x` cut to the axis `0..hi`; a bar cut at the top ends in ▲ with
+/// its upper end written beside it.
+pub(crate) fn interval_bar<
+    DB: DrawingBackend,
+    X: plotters::coord::ranged1d::Ranged<ValueType = f64>,
+>(
+    chart: &mut ChartContext<'_, DB, Cartesian2d<X, plotters::coord::types::RangedCoordf64>>,
+    x: f64,
+    m: crate::experiment::MeanCi,
+    hi: f64,
+    c: RGBColor,
+    width: u32,
+) -> Result<()> {
+    let upper = m.mean + m.ci95;
+    chart
+        .draw_series(std::iter::once(ErrorBar::new_vertical(
+            x,
+            (m.mean - m.ci95).max(0.0),
+            m.mean.min(hi),
+            upper.min(hi),
+            c.filled(),
+            width,
+        )))
+        .map_err(plot_err)?;
+    if upper > hi {
+        chart
+            .draw_series([EmptyElement::at((x, hi))
+                + TriangleMarker::new((0, 0), 6, c.filled())
+                + Text::new(
+                    format!("{upper:.0}"),
+                    (6, 0),
+                    (FONT_FAMILY, 12).into_font().color(&c),
+                )])
+            .map_err(plot_err)?;
+    }
+    Ok(())
 }
 
 /// A distinct colour for the pattern of rank `rank` (0 = most frequent).
@@ -132,6 +176,43 @@ pub fn pattern_colour(rank: usize) -> RGBColor {
     let hue = (rank as f64 * 0.618_033_988_75).fract();
     let (r, g, b) = hsl_to_rgb(hue, 0.55, 0.6);
     RGBColor(r, g, b)
+}
+
+/// The colours of a basin map's patterns, most frequent first: twenty that stay apart side by
+/// side (after Trubetskoy's "20 simple distinct colours", white and black left out).
+const BASIN_PALETTE: [RGBColor; 20] = [
+    RGBColor(230, 25, 75),
+    RGBColor(60, 180, 75),
+    RGBColor(255, 225, 25),
+    RGBColor(67, 99, 216),
+    RGBColor(245, 130, 49),
+    RGBColor(145, 30, 180),
+    RGBColor(66, 212, 244),
+    RGBColor(240, 50, 230),
+    RGBColor(191, 239, 69),
+    RGBColor(250, 190, 212),
+    RGBColor(70, 153, 144),
+    RGBColor(220, 190, 255),
+    RGBColor(154, 99, 36),
+    RGBColor(255, 250, 200),
+    RGBColor(128, 0, 0),
+    RGBColor(170, 255, 195),
+    RGBColor(128, 128, 0),
+    RGBColor(255, 216, 177),
+    RGBColor(0, 0, 117),
+    RGBColor(169, 169, 169),
+];
+
+/// The colour of a basin map's patterns beyond [`BASIN_PALETTE`]: grouped, one colour for all.
+const BASIN_OTHERS: RGBColor = RGBColor(0, 0, 0);
+
+/// A share as a legend prints it: one decimal, "< 0.1 %" below that.
+fn share_text(fraction: f64) -> String {
+    if fraction > 0.0 && fraction < 0.0005 {
+        "< 0.1 %".into()
+    } else {
+        format!("{:.1} %", 100.0 * fraction)
+    }
 }
 
 fn hsl_to_rgb(h: f64, s: f64, l: f64) -> (u8, u8, u8) {
@@ -166,7 +247,8 @@ macro_rules! on_backend {
     }};
 }
 
-/// Fig. 7.8: the basin map, one colour per pattern, with a legend of the most frequent ones.
+/// Fig. 7.8: the basin map: the most frequent patterns one colour each ([`BASIN_PALETTE`]),
+/// the rest grouped in black, with a legend of every colour.
 pub fn basin_map(path: &Path, map: &BasinMap, title: &str) -> Result<()> {
     basin_map_labelled(
         path,
@@ -214,50 +296,66 @@ pub fn basin_map_labelled(
             .draw()
             .map_err(plot_err)?;
         let half = 1.0 / (res - 1) as f64;
+        let colour_of = |rank: usize| BASIN_PALETTE.get(rank).copied().unwrap_or(BASIN_OTHERS);
         chart
             .draw_series((0..res * res).map(|k| {
                 let (r, c) = (k / res, k % res);
                 let x = crate::cnn::trials::sweep_value(c, res);
                 let y = -crate::cnn::trials::sweep_value(r, res);
-                let colour = pattern_colour(rank[&map.codes[k]]);
+                let colour = colour_of(rank[&map.codes[k]]);
                 Rectangle::new(
                     [(x - half, y - half), (x + half, y + half)],
                     colour.filled(),
                 )
             }))
             .map_err(plot_err)?;
-        let shown = map.histogram.patterns.len().min(24);
+        let all = map.histogram.patterns.len();
+        let shown = all.min(BASIN_PALETTE.len());
+        let heading = if all > shown {
+            format!("{all} patterns, {shown} in colour")
+        } else {
+            format!("{all} patterns")
+        };
+        right
+            .draw(&Text::new(heading, (10, 12), (FONT_FAMILY, 16)))
+            .map_err(plot_err)?;
         right
             .draw(&Text::new(
-                format!("{} patterns", map.histogram.patterns.len()),
-                (10, 20),
-                (FONT_FAMILY, 16),
+                "code, share of the samples",
+                (10, 32),
+                (FONT_FAMILY, 13),
             ))
             .map_err(plot_err)?;
+        let swatch = |i: i32, colour: RGBColor, text: String| -> Result<()> {
+            let y = 55 + i * 25;
+            right
+                .draw(&Rectangle::new([(10, y), (28, y + 16)], colour.filled()))
+                .map_err(plot_err)?;
+            right
+                .draw(&Rectangle::new([(10, y), (28, y + 16)], BLACK.mix(0.4)))
+                .map_err(plot_err)?;
+            right
+                .draw(&Text::new(text, (36, y + 2), (FONT_FAMILY, 14)))
+                .map_err(plot_err)?;
+            Ok(())
+        };
         for (i, p) in map.histogram.patterns.iter().take(shown).enumerate() {
-            let y = 45 + i as i32 * 25;
-            right
-                .draw(&Rectangle::new(
-                    [(10, y), (28, y + 16)],
-                    pattern_colour(i).filled(),
-                ))
-                .map_err(plot_err)?;
-            right
-                .draw(&Text::new(
-                    format!("{:>6}  {:.1} %", p.code, 100.0 * p.fraction),
-                    (36, y + 2),
-                    (FONT_FAMILY, 14),
-                ))
-                .map_err(plot_err)?;
+            swatch(
+                i as i32,
+                colour_of(i),
+                format!("{:>6}  {}", p.code, share_text(p.fraction)),
+            )?;
         }
-        if map.histogram.patterns.len() > shown {
-            right
-                .draw(&Text::new(
-                    format!("… {} more", map.histogram.patterns.len() - shown),
-                    (10, 45 + shown as i32 * 25),
-                    (FONT_FAMILY, 14),
-                ))
-                .map_err(plot_err)?;
+        if all > shown {
+            let rest: f64 = map.histogram.patterns[shown..]
+                .iter()
+                .map(|p| p.fraction)
+                .sum();
+            swatch(
+                shown as i32,
+                BASIN_OTHERS,
+                format!("{} others, {}", all - shown, share_text(rest)),
+            )?;
         }
     })
 }
@@ -304,7 +402,7 @@ pub fn dispersion(path: &Path, curves: &[DispersionCurve]) -> Result<()> {
         root.fill(&WHITE).map_err(plot_err)?;
         let mut chart = ChartBuilder::on(&root)
             .caption(
-                "Dispersion curve Re λ(k²) (7.38); ● unstable mode, ○ stable mode",
+                "Dispersion curve Re λ(k²) (7.38); ● unstable mode, ○ stable (modes of one k² share a dot)",
                 (FONT_FAMILY, 20),
             )
             .margin(15)
@@ -314,8 +412,8 @@ pub fn dispersion(path: &Path, curves: &[DispersionCurve]) -> Result<()> {
             .map_err(plot_err)?;
         chart
             .configure_mesh()
-            .x_desc("k²")
-            .y_desc("Re λ")
+            .x_desc("k², the spatial eigenvalue of a grid mode (7.30)")
+            .y_desc("Re λ, the mode's growth rate")
             .x_label_formatter(&tick::<f64>)
             .y_label_formatter(&tick::<f64>)
             .label_style((FONT_FAMILY, 14))
@@ -358,8 +456,10 @@ pub fn dispersion(path: &Path, curves: &[DispersionCurve]) -> Result<()> {
                 }))
                 .map_err(plot_err)?;
         }
+        // Lower left: below the curves, where no mode lies.
         chart
             .configure_series_labels()
+            .position(SeriesLabelPosition::LowerLeft)
             .background_style(WHITE.mix(0.9))
             .border_style(BLACK)
             .label_font((FONT_FAMILY, 14))
@@ -389,10 +489,30 @@ impl SubsetBars {
     }
 }
 
-/// Fig. 7.6: per subset, the frequencies of its most frequent patterns.
+/// Fig. 7.6: per subset, the frequencies of its most frequent patterns, each bar labelled with
+/// its share. A pattern has one colour in every panel: each panel's most frequent pattern its
+/// own, every other pattern grey.
 pub fn subset_bars(path: &Path, panels: &[SubsetBars]) -> Result<()> {
-    on_backend!(path, (1000, 720), |root| {
+    let mut named: Vec<u64> = Vec::new();
+    for p in panels {
+        if let Some(&(code, _)) = p.bars.first() {
+            if !named.contains(&code) {
+                named.push(code);
+            }
+        }
+    }
+    let colour_of = |code: u64| match named.iter().position(|&c| c == code) {
+        Some(i) => pattern_colour(i),
+        None => RGBColor(150, 150, 150),
+    };
+    on_backend!(path, (1000, 760), |root| {
         root.fill(&WHITE).map_err(plot_err)?;
+        let root = root
+            .titled(
+                "Fig. 7.6: the most frequent patterns of each corner subset (grey: a pattern no subset names)",
+                (FONT_FAMILY, 18),
+            )
+            .map_err(plot_err)?;
         let cols = 2usize;
         let rows = panels.len().div_ceil(cols).max(1);
         let areas = root.split_evenly((rows, cols));
@@ -401,9 +521,10 @@ pub fn subset_bars(path: &Path, panels: &[SubsetBars]) -> Result<()> {
             let mut chart = ChartBuilder::on(area)
                 .caption(&panel.title, (FONT_FAMILY, 16))
                 .margin(10)
-                .x_label_area_size(35)
-                .y_label_area_size(45)
-                .build_cartesian_2d((0usize..n).into_segmented(), 0.0f64..100.0)
+                .x_label_area_size(45)
+                .y_label_area_size(50)
+                // A discrete range includes its end: 0..n-1 is n slots, one per bar.
+                .build_cartesian_2d((0usize..n - 1).into_segmented(), 0.0f64..105.0)
                 .map_err(plot_err)?;
             let labels: Vec<String> = panel.bars.iter().map(|b| b.0.to_string()).collect();
             chart
@@ -414,26 +535,92 @@ pub fn subset_bars(path: &Path, panels: &[SubsetBars]) -> Result<()> {
                     SegmentValue::CenterOf(i) => labels.get(*i).cloned().unwrap_or_default(),
                     _ => String::new(),
                 })
+                .x_desc("pattern code (most frequent first)")
                 .y_desc("% of trials")
                 .y_label_formatter(&tick::<f64>)
                 .label_style((FONT_FAMILY, 12))
+                .axis_desc_style((FONT_FAMILY, 13))
                 .draw()
                 .map_err(plot_err)?;
             chart
-                .draw_series(panel.bars.iter().enumerate().map(|(i, (_, f))| {
+                .draw_series(panel.bars.iter().enumerate().map(|(i, (code, f))| {
                     let mut r = Rectangle::new(
                         [
                             (SegmentValue::Exact(i), 0.0),
                             (SegmentValue::Exact(i + 1), 100.0 * f),
                         ],
-                        pattern_colour(i).filled(),
+                        colour_of(*code).filled(),
                     );
                     r.set_margin(0, 0, 6, 6);
                     r
                 }))
                 .map_err(plot_err)?;
+            chart
+                .draw_series(panel.bars.iter().enumerate().map(|(i, (_, f))| {
+                    Text::new(
+                        format!("{:.1} %", 100.0 * f),
+                        (SegmentValue::CenterOf(i), 100.0 * f + 1.5),
+                        centred_above((FONT_FAMILY, 12)),
+                    )
+                }))
+                .map_err(plot_err)?;
         }
     })
+}
+
+/// A mark of a figure's legend strip ([`legend_strip`]).
+#[derive(Debug, Clone, Copy)]
+pub(crate) enum Mark {
+    /// A filled disc.
+    Disc(RGBColor),
+    /// A ring (an unfilled circle).
+    Ring(RGBColor),
+    /// A ×.
+    Cross(RGBColor),
+    /// A filled triangle, point up.
+    Triangle(RGBColor),
+    /// A filled square.
+    Square(RGBColor),
+    /// A line.
+    Line(RGBColor),
+}
+
+/// A row (wrapping to more rows when needed) of marks and what each means, on `area`, from
+/// its top left: the legend of a figure whose marks are not series.
+pub(crate) fn legend_strip<DB: DrawingBackend>(
+    area: &DrawingArea<DB, plotters::coord::Shift>,
+    items: &[(Mark, String)],
+) -> Result<()> {
+    let font = TextStyle::from((FONT_FAMILY, 14).into_font());
+    let (w, _) = area.dim_in_pixel();
+    let (mut x, mut y) = (12i32, 14i32);
+    for (mark, text) in items {
+        let tw = area.estimate_text_size(text, &font).map_err(plot_err)?.0 as i32;
+        if x > 12 && x + 28 + tw > w as i32 - 8 {
+            x = 12;
+            y += 24;
+        }
+        let c = (x + 8, y);
+        match *mark {
+            Mark::Disc(colour) => area.draw(&Circle::new(c, 6, colour.filled())),
+            Mark::Ring(colour) => area.draw(&Circle::new(c, 7, colour.stroke_width(2))),
+            Mark::Cross(colour) => area.draw(&Cross::new(c, 6, colour.stroke_width(2))),
+            Mark::Triangle(colour) => area.draw(&TriangleMarker::new(c, 7, colour.filled())),
+            Mark::Square(colour) => area.draw(&Rectangle::new(
+                [(c.0 - 7, c.1 - 7), (c.0 + 7, c.1 + 7)],
+                colour.filled(),
+            )),
+            Mark::Line(colour) => area.draw(&PathElement::new(
+                [(c.0 - 9, c.1), (c.0 + 9, c.1)],
+                colour.stroke_width(2),
+            )),
+        }
+        .map_err(plot_err)?;
+        area.draw(&Text::new(text.as_str(), (x + 22, y - 8), font.clone()))
+            .map_err(plot_err)?;
+        x += 22 + tw + 26;
+    }
+    Ok(())
 }
 
 /// An obstacle's closed outline in plot coordinates, as every arena figure draws it.
@@ -454,7 +641,49 @@ pub use repr::{actions_map, new_patterns_per_interval, sensing_neurons, trajecto
 
 #[cfg(test)]
 mod tests {
-    use super::tick;
+    use super::*;
+    use crate::experiment::MeanCi;
+
+    /// Draw two intervals on a 0..100 axis: one inside it, one (`upper`) reaching past it.
+    fn two_intervals(path: &Path, upper: f64) -> Result<()> {
+        on_backend!(path, (300, 300), |root| {
+            root.fill(&WHITE).map_err(plot_err)?;
+            let mut chart = ChartBuilder::on(&root)
+                .margin(20)
+                .build_cartesian_2d(0.0f64..3.0, 0.0f64..100.0)
+                .map_err(plot_err)?;
+            let inside = MeanCi {
+                mean: 40.0,
+                ci95: 10.0,
+                n: 3,
+            };
+            let past = MeanCi {
+                mean: 60.0,
+                ci95: upper - 60.0,
+                n: 3,
+            };
+            interval_bar(&mut chart, 1.0, inside, 100.0, BLUE, 6)?;
+            interval_bar(&mut chart, 2.0, past, 100.0, RED, 6)?;
+        })
+    }
+
+    #[test]
+    fn an_interval_cut_at_the_top_is_marked() {
+        let dir = tempfile::tempdir().unwrap();
+        let (inside, cut, cut_further) = (
+            dir.path().join("inside.png"),
+            dir.path().join("cut.png"),
+            dir.path().join("cut_further.png"),
+        );
+        two_intervals(&inside, 95.0).unwrap();
+        two_intervals(&cut, 250.0).unwrap();
+        two_intervals(&cut_further, 400.0).unwrap();
+        let read = |p: &Path| std::fs::read(p).unwrap();
+        // A cut interval is drawn otherwise than one inside the axis, and its mark says its
+        // upper end (250 against 400: the same bar up to the top, another number).
+        assert_ne!(read(&inside), read(&cut));
+        assert_ne!(read(&cut), read(&cut_further));
+    }
 
     #[test]
     fn ticks_print_integers_without_a_decimal_point() {

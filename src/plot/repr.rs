@@ -8,7 +8,7 @@ use std::path::Path;
 
 use plotters::prelude::*;
 
-use super::{check_output, pattern_colour, plot_err, register_font, Format, FONT_FAMILY};
+use super::{check_output, pattern_colour, plot_err, register_font, Format, Mark, FONT_FAMILY};
 use crate::error::Result;
 use crate::experiment::repr_figures::ReprFigures;
 use crate::perception::{ActionElement, MotorAction, PatternSlot, SensingNeuron};
@@ -19,7 +19,7 @@ use crate::sim::Arena;
 pub const FIGURES: [(&str, &str); 6] = [
     (
         "fig_7_13_new_patterns.png",
-        "Fig. 7.13: new patterns per cycle during learning, mean and per seed",
+        "Fig. 7.13: new patterns per cycle during learning, the mean over seeds with its 95 % CI, on a log axis",
     ),
     (
         "fig_7_14_sensing_neurons.png",
@@ -91,8 +91,13 @@ pub fn figures(dir: &Path, learning: &Arena, data: &ReprFigures) -> Result<()> {
     Ok(())
 }
 
+/// Fig. 7.13's log axis starts here: an interval with no new pattern (0) is drawn on it.
+const NEW_PATTERNS_FLOOR: f64 = 0.005;
+
 /// Fig. 7.13: mean new patterns per cycle in each 5-cycle interval; `mean` over seeds (bold)
-/// and each seed's series (faint).
+/// and the 95 % CI of the seeds' mean (a band, from `per_seed`), on a log axis so that the
+/// chapter's "below 0.1 after 200 cycles" (dashed) can be read against it; a 0 is drawn on
+/// the axis' floor.
 pub fn new_patterns_per_interval(path: &Path, mean: &[f64], per_seed: &[Vec<f64>]) -> Result<()> {
     let n = mean.len().max(1);
     let top = per_seed
@@ -101,50 +106,103 @@ pub fn new_patterns_per_interval(path: &Path, mean: &[f64], per_seed: &[Vec<f64>
         .chain(mean)
         .copied()
         .filter(|v| v.is_finite())
-        .fold(0.1f64, f64::max);
-    on_backend!(path, (900, 500), |root| {
+        .fold(1.0f64, f64::max);
+    let at_floor = |v: f64| v.max(NEW_PATTERNS_FLOOR);
+    let x_end = (5 * n) as f64;
+    on_backend!(path, (900, 540), |root| {
         root.fill(&WHITE).map_err(plot_err)?;
         let mut chart = ChartBuilder::on(&root)
             .caption(
-                format!(
-                    "Fig. 7.13 — new patterns per cycle, 5-cycle intervals ({} seeds; bold = mean)",
-                    per_seed.len()
-                ),
+                "Fig. 7.13 — new patterns per cycle, in 5-cycle intervals (log scale; 0 on the bottom edge)",
                 (FONT_FAMILY, 18),
             )
             .margin(12)
             // Room on the right for the last x tick's label (centred on the plot's edge).
             .margin_right(30)
             .x_label_area_size(40)
-            .y_label_area_size(55)
-            .build_cartesian_2d(0f64..(5 * n) as f64, 0f64..top * 1.05)
+            .y_label_area_size(60)
+            .build_cartesian_2d(0f64..x_end, (NEW_PATTERNS_FLOOR..top * 2.0).log_scale())
             .map_err(plot_err)?;
         chart
             .configure_mesh()
             .x_label_formatter(&super::tick::<f64>)
-            .y_label_formatter(&super::tick::<f64>)
+            .y_label_formatter(&|v| {
+                if *v <= NEW_PATTERNS_FLOOR * 1.0001 {
+                    "0".into()
+                } else {
+                    super::tick(v)
+                }
+            })
             .x_desc("learning cycle")
-            .y_desc("mean new patterns per cycle")
+            .y_desc("new patterns per cycle (mean of the interval)")
             .label_style((FONT_FAMILY, 14))
             .draw()
             .map_err(plot_err)?;
-        for s in per_seed {
+        // The seeds' spread as the 95 % CI of the mean (a band): single seeds jump between 0
+        // and a few new patterns, which a log axis would draw as a thicket.
+        let band: Vec<(f64, f64, f64)> = (0..n)
+            .map(|i| {
+                let values: Vec<f64> = per_seed.iter().filter_map(|s| s.get(i).copied()).collect();
+                let m = crate::experiment::mean_ci95(&values);
+                let x = 5.0 * i as f64 + 2.5;
+                (x, at_floor(m.mean - m.ci95), at_floor(m.mean + m.ci95))
+            })
+            .collect();
+        let faint = RGBColor(180, 195, 225);
+        if per_seed.len() > 1 {
             chart
-                .draw_series(LineSeries::new(
-                    s.iter()
-                        .enumerate()
-                        .map(|(i, v)| (5.0 * i as f64 + 2.5, *v)),
-                    RGBColor(150, 170, 210).stroke_width(1),
-                ))
-                .map_err(plot_err)?;
+                .draw_series(std::iter::once(Polygon::new(
+                    band.iter()
+                        .map(|b| (b.0, b.2))
+                        .chain(band.iter().rev().map(|b| (b.0, b.1)))
+                        .collect::<Vec<_>>(),
+                    faint.mix(0.7).filled(),
+                )))
+                .map_err(plot_err)?
+                .label("95 % CI of the mean")
+                .legend(move |(x, y)| {
+                    Rectangle::new([(x, y - 5), (x + 20, y + 5)], faint.mix(0.7).filled())
+                });
         }
+        let bold = RGBColor(20, 60, 160);
         chart
             .draw_series(LineSeries::new(
                 mean.iter()
                     .enumerate()
-                    .map(|(i, v)| (5.0 * i as f64 + 2.5, *v)),
-                RGBColor(20, 60, 160).stroke_width(2),
+                    .map(|(i, v)| (5.0 * i as f64 + 2.5, at_floor(*v))),
+                bold.stroke_width(2),
             ))
+            .map_err(plot_err)?
+            .label(format!("mean over the {} seeds", per_seed.len()))
+            .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], bold.stroke_width(2)));
+        let red = RGBColor(200, 30, 30);
+        chart
+            .draw_series(DashedLineSeries::new(
+                [(0.0, 0.1), (x_end, 0.1)],
+                8,
+                5,
+                red.stroke_width(2),
+            ))
+            .map_err(plot_err)?
+            .label("the chapter: below 0.1 after cycle 200")
+            .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], red.stroke_width(2)));
+        if x_end > 200.0 {
+            chart
+                .draw_series(DashedLineSeries::new(
+                    [(200.0, NEW_PATTERNS_FLOOR), (200.0, top * 2.0)],
+                    8,
+                    5,
+                    red.mix(0.6).stroke_width(1),
+                ))
+                .map_err(plot_err)?;
+        }
+        chart
+            .configure_series_labels()
+            .position(SeriesLabelPosition::UpperRight)
+            .background_style(WHITE.mix(0.9))
+            .border_style(BLACK)
+            .label_font((FONT_FAMILY, 13))
+            .draw()
             .map_err(plot_err)?;
     })
 }
@@ -177,7 +235,7 @@ pub fn sensing_neurons(path: &Path, neurons: &[(String, SensingNeuron)]) -> Resu
                 .configure_mesh()
                 .x_label_formatter(&super::tick::<f64>)
                 .y_label_formatter(&super::tick::<f64>)
-                .x_desc("sensor input (scaled)")
+                .x_desc("sensor input, scaled to [−1, 1]")
                 .y_desc("output θ")
                 .axis_desc_style((FONT_FAMILY, 12))
                 .label_style((FONT_FAMILY, 12))
@@ -208,7 +266,10 @@ pub fn actions_map(
     max_step_px: f64,
 ) -> Result<()> {
     let r = max_step_px * 1.1;
-    let max_count = slots.iter().map(|s| s.count).max().unwrap_or(1).max(1) as f64;
+    let max_count = slots.iter().map(|s| s.count).max().unwrap_or(1).max(1);
+    // A dot's radius grows with the square root of how often its pattern emerged: its area
+    // with the count.
+    let radius = move |count: u64| (2.0 + 6.0 * (count as f64 / max_count as f64).sqrt()) as i32;
     on_backend!(path, (700, 700), |root| {
         root.fill(&WHITE).map_err(plot_err)?;
         let mut chart = ChartBuilder::on(&root)
@@ -228,8 +289,8 @@ pub fn actions_map(
             .configure_mesh()
             .x_label_formatter(&super::tick::<f64>)
             .y_label_formatter(&super::tick::<f64>)
-            .x_desc("sideways, px (left < 0)")
-            .y_desc("forward, px")
+            .x_desc("sideways displacement of the action, px (left < 0)")
+            .y_desc("forward displacement of the action, px")
             .label_style((FONT_FAMILY, 14))
             .draw()
             .map_err(plot_err)?;
@@ -245,13 +306,45 @@ pub fn actions_map(
             )
             .map_err(plot_err)?;
         chart
-            .draw_series(slots.iter().map(|s| {
-                let size = 2.0 + 6.0 * (s.count as f64 / max_count).sqrt();
-                Circle::new(xy(&s.data.w), size as i32, BLUE.filled())
-            }))
+            .draw_series(
+                slots
+                    .iter()
+                    .map(|s| Circle::new(xy(&s.data.w), radius(s.count), BLUE.filled())),
+            )
             .map_err(plot_err)?;
         chart
             .draw_series(std::iter::once(Circle::new((0.0, 0.0), 4, BLACK.filled())))
+            .map_err(plot_err)?
+            .label("the rover before the action")
+            .legend(|(x, y)| Circle::new((x + 10, y), 4, BLACK.filled()));
+        chart
+            .draw_series(std::iter::empty::<Circle<(f64, f64), i32>>())
+            .map_err(plot_err)?
+            .label("a pattern's action, the line from the rover")
+            .legend(|(x, y)| PathElement::new([(x, y), (x + 20, y)], RGBColor(150, 170, 210)));
+        // The dot sizes of the legend: the most frequent pattern's count, a quarter of it, once.
+        let mut sizes = vec![max_count, max_count / 4, 1];
+        sizes.dedup();
+        sizes.retain(|&c| c > 0);
+        for c in sizes {
+            let rr = radius(c);
+            chart
+                .draw_series(std::iter::empty::<Circle<(f64, f64), i32>>())
+                .map_err(plot_err)?
+                .label(if c == 1 {
+                    "dot: its pattern emerged once".to_string()
+                } else {
+                    format!("dot: its pattern emerged {c} times")
+                })
+                .legend(move |(x, y)| Circle::new((x + 10, y), rr, BLUE.filled()));
+        }
+        chart
+            .configure_series_labels()
+            .position(SeriesLabelPosition::LowerLeft)
+            .background_style(WHITE.mix(0.9))
+            .border_style(BLACK)
+            .label_font((FONT_FAMILY, 13))
+            .draw()
             .map_err(plot_err)?;
     })
 }
@@ -284,24 +377,59 @@ pub fn trajectory(
         None => RGBColor(160, 160, 160),
     };
     let (w, h) = (f64::from(arena.size_px.0), f64::from(arena.size_px.1));
-    on_backend!(path, (1000, 700), |root| {
+    let target_radii = arena
+        .targets
+        .first()
+        .map(|t| (t.reach_radius_px, t.visibility_radius_px));
+    on_backend!(path, (1000, 770), |root| {
         root.fill(&WHITE).map_err(plot_err)?;
-        let (left, right) = root.split_horizontally(700);
+        let (top, strip) = root.split_vertically(712);
+        let (left, right) = top.split_horizontally(700);
         let mut chart = ChartBuilder::on(&left)
             .caption(title, (FONT_FAMILY, 16))
             .margin(10)
-            .x_label_area_size(30)
-            .y_label_area_size(40)
+            .x_label_area_size(40)
+            .y_label_area_size(55)
             .build_cartesian_2d(0f64..w, 0f64..h)
             .map_err(plot_err)?;
         chart
             .configure_mesh()
             .x_label_formatter(&super::tick::<f64>)
             .y_label_formatter(&super::tick::<f64>)
+            .x_desc("x, px")
+            .y_desc("y, px")
             .disable_mesh()
             .label_style((FONT_FAMILY, 12))
+            .axis_desc_style((FONT_FAMILY, 13))
             .draw()
             .map_err(plot_err)?;
+        let mut marks = vec![];
+        if let Some((reach, seen)) = target_radii {
+            marks.push((
+                Mark::Disc(RGBColor(230, 120, 20)),
+                format!("a target (reached within {reach} px)"),
+            ));
+            marks.push((
+                Mark::Ring(RGBColor(230, 160, 40)),
+                format!("where it is sensed ({seen} px)"),
+            ));
+        }
+        marks.extend([
+            (Mark::Cross(BLACK), "the cycle's start".to_string()),
+            (
+                Mark::Square(RGBColor(90, 90, 90)),
+                "an obstacle".to_string(),
+            ),
+            (
+                Mark::Line(pattern_colour(0)),
+                "a step, coloured by the pattern that chose it (right)".to_string(),
+            ),
+            (
+                Mark::Line(RGBColor(160, 160, 160)),
+                "a step of the random search, the memory or a rarer pattern".to_string(),
+            ),
+        ]);
+        super::legend_strip(&strip, &marks)?;
         let obstacle = RGBColor(90, 90, 90).filled();
         for o in &arena.obstacles {
             chart
@@ -370,8 +498,15 @@ pub fn trajectory(
                 (FONT_FAMILY, 16),
             ))
             .map_err(plot_err)?;
+        right
+            .draw(&Text::new(
+                "code (steps it chose); black: cell on",
+                (10, 40),
+                (FONT_FAMILY, 12),
+            ))
+            .map_err(plot_err)?;
         for (i, (code, n)) in ranked.iter().take(shown).enumerate() {
-            let y0 = 45 + i as i32 * 105;
+            let y0 = 62 + i as i32 * 105;
             right
                 .draw(&Rectangle::new(
                     [(10, y0), (24, y0 + 14)],

@@ -7,7 +7,8 @@ use std::path::{Path, PathBuf};
 use plotters::prelude::*;
 
 use super::{
-    check_output, legend_upper_left, pattern_colour, plot_err, register_font, Format, FONT_FAMILY,
+    check_output, legend_upper_left, pattern_colour, plot_err, register_font, Format, Mark,
+    FONT_FAMILY,
 };
 use crate::error::{Error, Result};
 use crate::experiment::spark::{ModulationSample, SparkReport, TestOutcome};
@@ -226,6 +227,34 @@ pub fn modulation_ternary(
                 (FONT_FAMILY, 14),
             ))
             .map_err(plot_err)?;
+        legend
+            .draw(&Text::new(
+                "dot: one action's mix",
+                (8, 152 + SHOWN as i32 * 26),
+                (FONT_FAMILY, 14),
+            ))
+            .map_err(plot_err)?;
+        legend
+            .draw(&Text::new(
+                "k_o, k_a, k_p: the weights of",
+                (8, 190 + SHOWN as i32 * 26),
+                (FONT_FAMILY, 13),
+            ))
+            .map_err(plot_err)?;
+        legend
+            .draw(&Text::new(
+                "the optomotor reflex (o), obstacle",
+                (8, 208 + SHOWN as i32 * 26),
+                (FONT_FAMILY, 13),
+            ))
+            .map_err(plot_err)?;
+        legend
+            .draw(&Text::new(
+                "avoidance (a) and phonotaxis (p)",
+                (8, 226 + SHOWN as i32 * 26),
+                (FONT_FAMILY, 13),
+            ))
+            .map_err(plot_err)?;
     })
 }
 
@@ -237,18 +266,41 @@ pub fn trajectories(
     seed: u64,
 ) -> Result<()> {
     let (w, h) = (f64::from(arena.size_px.0), f64::from(arena.size_px.1));
-    on_backend!(path, (1500, 560), |root| {
+    on_backend!(path, (1500, 620), |root| {
         root.fill(&WHITE).map_err(plot_err)?;
         let root = root
             .titled(
                 &format!(
-                    "Fig. 7.21: test trajectories in {} (seed {seed}); × a collision",
+                    "Fig. 7.21: test trajectories in {} (seed {seed})",
                     arena.name
                 ),
                 (FONT_FAMILY, 20),
             )
             .map_err(plot_err)?;
-        let areas = root.split_evenly((1, 3));
+        let (panels, strip) = root.split_vertically(560);
+        let mut marks = vec![
+            (Mark::Line(pattern_colour(0)), "fixed's path".to_string()),
+            (Mark::Line(pattern_colour(1)), "random's".to_string()),
+            (Mark::Line(pattern_colour(2)), "learned's".to_string()),
+            (Mark::Triangle(BLUE), "the start".to_string()),
+            (
+                Mark::Disc(RED),
+                "a target, numbered in the order the test seeks them".to_string(),
+            ),
+            (
+                Mark::Cross(BLACK),
+                "a collision (an action taken in contact)".to_string(),
+            ),
+            (
+                Mark::Square(RGBColor(90, 90, 90)),
+                "an obstacle".to_string(),
+            ),
+        ];
+        if !arena.walls.is_empty() {
+            marks.push((Mark::Line(BLACK), "a wall".to_string()));
+        }
+        super::legend_strip(&strip, &marks)?;
+        let areas = panels.split_evenly((1, 3));
         for (k, (area, (name, out))) in areas.iter().zip(runs).enumerate() {
             let collisions: u64 = out.targets.iter().map(|t| t.collisions).sum();
             let actions: u64 = out.targets.iter().map(|t| t.actions).sum();
@@ -262,8 +314,8 @@ pub fn trajectories(
                     (FONT_FAMILY, 15),
                 )
                 .margin(10)
-                .x_label_area_size(25)
-                .y_label_area_size(35)
+                .x_label_area_size(38)
+                .y_label_area_size(50)
                 .build_cartesian_2d(0.0..w, 0.0..h)
                 .map_err(plot_err)?;
             chart
@@ -271,7 +323,10 @@ pub fn trajectories(
                 .disable_mesh()
                 .x_label_formatter(&super::tick::<f64>)
                 .y_label_formatter(&super::tick::<f64>)
+                .x_desc("x, px")
+                .y_desc("y, px")
                 .label_style((FONT_FAMILY, 11))
+                .axis_desc_style((FONT_FAMILY, 12))
                 .draw()
                 .map_err(plot_err)?;
             for o in &arena.obstacles {
@@ -441,19 +496,9 @@ pub fn test_curve(path: &Path, report: &SparkReport) -> Result<()> {
                 .map_err(plot_err)?
                 .label("learned (tests)")
                 .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], c.stroke_width(2)));
-            chart
-                .draw_series(pts.iter().map(|p| {
-                    let m = get(p);
-                    ErrorBar::new_vertical(
-                        p.after_actions as f64,
-                        (m.mean - m.ci95).clamp(0.0, hi),
-                        m.mean.min(hi),
-                        (m.mean + m.ci95).min(hi),
-                        c.filled(),
-                        6,
-                    )
-                }))
-                .map_err(plot_err)?;
+            for p in pts {
+                super::interval_bar(&mut chart, p.after_actions as f64, get(p), hi, c, 6)?;
+            }
             chart
                 .draw_series(
                     pts.iter()
@@ -468,15 +513,9 @@ pub fn test_curve(path: &Path, report: &SparkReport) -> Result<()> {
                 )
                 .map_err(plot_err)?;
             let f = pattern_colour(3);
+            super::interval_bar(&mut chart, final_x, learned, hi, f, 10)?;
             chart
-                .draw_series(std::iter::once(ErrorBar::new_vertical(
-                    final_x,
-                    (learned.mean - learned.ci95).clamp(0.0, hi),
-                    learned.mean.min(hi),
-                    (learned.mean + learned.ci95).min(hi),
-                    f.filled(),
-                    10,
-                )))
+                .draw_series(std::iter::empty::<Circle<(f64, f64), i32>>())
                 .map_err(plot_err)?
                 .label("learned, final test at the stop (Table 7.3)")
                 .legend(move |(x, y)| Circle::new((x + 10, y), 4, f.filled()));
