@@ -147,6 +147,7 @@ pub fn behaviours_section(
             .into(),
         ours,
         figures,
+        seeds: format!("{seeds} per behaviour set"),
         verdict: if verdicts.is_empty() {
             "No behaviour set ran.".into()
         } else {
