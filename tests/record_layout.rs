@@ -13,6 +13,7 @@ mod viewer;
 
 use std::path::Path;
 
+use spark_rover::record::layout::{LayoutSpec, Viewer};
 use spark_rover::record::{synthetic, topics, McapRecorder};
 use spark_rover::sim::Arena;
 use viewer::{check, parse_json_schema, ExpectedScene};
@@ -23,13 +24,31 @@ fn layout() -> serde_json::Value {
     serde_json::from_str(LAYOUT).unwrap()
 }
 
-/// The layout's panels that do not apply to `controller` (their titles say so).
+/// The layout of each viewer, as `spark-rover layout --viewer V` prints it.
+fn layouts() -> Vec<(Viewer, serde_json::Value)> {
+    Viewer::ALL
+        .map(|v| {
+            (
+                v,
+                serde_json::from_str(&LayoutSpec::default().json(v)).unwrap(),
+            )
+        })
+        .into()
+}
+
+/// The layout's panels that do not apply to `controller` (their titles say so); the pattern
+/// panel under both viewers' ids.
 fn excepted(controller: &str) -> &'static [&'static str] {
     match controller {
-        "basic" | "random" => &["ImageViewPanel!pattern", "3D!arena /perception/grid"],
+        "basic" | "random" => &[
+            "ImageViewPanel!pattern",
+            "Image!pattern",
+            "3D!arena /perception/grid",
+        ],
         "representation" => &["Plot!modulation"],
         "random-motor" => &[
             "ImageViewPanel!pattern",
+            "Image!pattern",
             "3D!arena /perception/grid",
             "Plot!modulation",
         ],
@@ -37,30 +56,41 @@ fn excepted(controller: &str) -> &'static [&'static str] {
     }
 }
 
-/// Runs the check and prints its findings; fails listing every problem.
+/// Runs the check with each viewer's layout and prints its findings; fails listing every
+/// problem.
 fn assert_viewer_shows_all(path: &Path, expected: &ExpectedScene, controller: &str) {
-    let report = check(
-        path,
-        &layout(),
-        expected,
-        excepted(controller),
-        controller,
-        20,
-    );
-    for line in &report.lines {
-        eprintln!("{line}");
+    for (viewer, layout) in layouts() {
+        let report = check(
+            path,
+            &layout,
+            expected,
+            excepted(controller),
+            controller,
+            20,
+        );
+        if viewer == Viewer::Foxglove {
+            for line in &report.lines {
+                eprintln!("{line}");
+            }
+        }
+        assert!(
+            report.problems.is_empty(),
+            "{}: {} would not show everything:\n{}",
+            path.display(),
+            viewer.as_str(),
+            report.problems.join("\n")
+        );
     }
-    assert!(
-        report.problems.is_empty(),
-        "{}: the viewer would not show everything:\n{}",
-        path.display(),
-        report.problems.join("\n")
-    );
 }
 
 #[test]
 fn the_layout_refers_to_recorded_topics_and_scalars() {
-    let layout = layout();
+    for (_, layout) in layouts() {
+        refers_to_recorded_topics_and_scalars(&layout);
+    }
+}
+
+fn refers_to_recorded_topics_and_scalars(layout: &serde_json::Value) {
     let panels = layout["configById"].as_object().unwrap();
     let frame = synthetic::frame(1);
     let mut plotted = 0;
@@ -82,10 +112,15 @@ fn the_layout_refers_to_recorded_topics_and_scalars() {
         }
     }
     assert_eq!(plotted, 5);
-    assert_eq!(
-        panels["ImageViewPanel!pattern"]["cameraTopic"],
-        topics::PATTERN
-    );
+    let pattern = panels
+        .get("ImageViewPanel!pattern")
+        .map(|p| &p["cameraTopic"])
+        .or_else(|| {
+            panels
+                .get("Image!pattern")
+                .map(|p| &p["imageMode"]["imageTopic"])
+        });
+    assert_eq!(pattern.unwrap(), topics::PATTERN);
     assert_eq!(panels["RosOut!events"]["topicToRender"], topics::EVENTS);
     // North up: the view is fixed on the world frame, it does not follow the rover.
     assert_eq!(panels["3D!arena"]["followTf"], "world");
@@ -470,4 +505,15 @@ fn layout_prints_the_shipped_layout_from_any_folder_and_writes_it_under_the_outp
         "an existing --out without --force"
     );
     assert!(write(true).status.success());
+    // Lichtblick's: its own panel types and title key, from the same definition.
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_spark-rover"))
+        .args(["layout", "--viewer", "lichtblick"])
+        .current_dir(dir.path())
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    assert_eq!(
+        String::from_utf8(out.stdout).unwrap(),
+        LayoutSpec::default().json(Viewer::Lichtblick)
+    );
 }

@@ -1,25 +1,46 @@
-//! `spark-rover layout`: the Foxglove layout for the recordings and the live stream, built into
-//! the binary, so that an installed `spark-rover` gives it from any folder.
+//! `spark-rover layout`: the viewer layout for the recordings and the live stream, made by the
+//! binary (`record::layout`), so that an installed `spark-rover` gives it from any folder.
 
 use std::path::PathBuf;
 
-use clap::Args;
+use clap::{Args, ValueEnum};
 
 use crate::error::Result;
+use crate::record::layout::{LayoutSpec, Viewer};
 
-/// The layout shipped as `assets/foxglove-layout.json`.
-pub const FOXGLOVE_LAYOUT: &str = include_str!("../../assets/foxglove-layout.json");
+/// The viewers `--viewer` names.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum ViewerArg {
+    /// Foxglove Studio 1.x and the current Foxglove (2.x).
+    Foxglove,
+    /// Lichtblick.
+    Lichtblick,
+}
+
+impl From<ViewerArg> for Viewer {
+    fn from(v: ViewerArg) -> Self {
+        match v {
+            ViewerArg::Foxglove => Viewer::Foxglove,
+            ViewerArg::Lichtblick => Viewer::Lichtblick,
+        }
+    }
+}
 
 /// Arguments of `spark-rover layout`.
 #[derive(Debug, Args)]
 #[command(after_help = "\
 Examples:
-  spark-rover layout > spark-rover-layout.json
-  spark-rover layout --out spark-rover-layout.json
+  spark-rover layout > foxglove-layout.json
+  spark-rover layout --viewer lichtblick --out lichtblick-layout.json
 
-Import it in Foxglove: Layouts → Import from file (assets/FOXGLOVE.md says what each panel
-shows). Exit codes: 0 ok; 2 bad input (--out exists without --force, an unwritable folder).")]
+Import it in the viewer: Layouts → Import from file (assets/FOXGLOVE.md says what each panel
+shows). The two layouts have the same panels; each uses the panel types and title key its
+viewer reads. Exit codes: 0 ok; 2 bad input (--out exists without --force, an unwritable
+folder).")]
 pub struct LayoutArgs {
+    /// The viewer the layout is for.
+    #[arg(long, value_enum, default_value = "foxglove")]
+    pub viewer: ViewerArg,
     /// Write the layout to this file (under the output rules) instead of standard output.
     #[arg(long, value_name = "FILE.json")]
     pub out: Option<PathBuf>,
@@ -30,17 +51,19 @@ pub struct LayoutArgs {
 
 /// Runs `layout`.
 pub fn run(args: LayoutArgs) -> Result<()> {
+    let viewer = Viewer::from(args.viewer);
+    let json = LayoutSpec::default().json(viewer);
     match &args.out {
         None => {
-            out!("{FOXGLOVE_LAYOUT}");
+            out!("{json}");
             Ok(())
         }
         Some(path) => {
             crate::output::Outputs::new(args.force)
                 .file(Some(path))
                 .check()?;
-            crate::output::write_atomic(path, args.force, FOXGLOVE_LAYOUT.as_bytes())?;
-            eprintln!("wrote the Foxglove layout to {}", path.display());
+            crate::output::write_atomic(path, args.force, json.as_bytes())?;
+            eprintln!("wrote the {} layout to {}", viewer.as_str(), path.display());
             Ok(())
         }
     }

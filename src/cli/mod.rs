@@ -69,7 +69,7 @@ pub enum Command {
     /// every target reachable.
     #[command(subcommand)]
     Arena(arena::ArenaCommand),
-    /// The Foxglove layout for the recordings and `--live` (from any folder; `--out FILE`).
+    /// The viewer layout for the recordings and `--live` (`--viewer foxglove|lichtblick`, `--out FILE`).
     Layout(layout::LayoutArgs),
 }
 

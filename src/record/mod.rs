@@ -43,9 +43,12 @@
 //! - [`live`]: the WebSocket server, its front door and its address rules; it uses `write`'s
 //!   channels and `schema`.
 //! - [`read`]: reading a recording back (`inspect`); it uses `schema` only.
+//! - [`layout`]: the viewers' layouts (one definition, a layout per viewer); it uses `schema`
+//!   only.
 //! - `observer`: the episode observer, the one file that knows the control loop's and the
 //!   world's tick types; it uses `write`, `live` and `schema`.
 
+pub mod layout;
 pub mod live;
 mod observer;
 pub mod read;

@@ -626,7 +626,10 @@ pub fn check(
             }
         };
         if excepted.contains(&id.as_str()) {
-            let title = config["foxglovePanelTitle"].as_str().unwrap_or_default();
+            let title = config["foxglovePanelTitle"]
+                .as_str()
+                .or(config["lichtblickPanelTitle"].as_str())
+                .unwrap_or_default();
             if !title.contains(controller) {
                 problems.push(format!(
                     "{id} does not apply to {controller}, and its title {title:?} does not say so"
