@@ -202,6 +202,16 @@ fn a_live_episode_streams_the_recording_s_messages() {
     let last = got.iter().map(|m| m.1).max().unwrap();
     assert_eq!(Some(last), want.iter().map(|m| m.1).max());
     assert!((last as f64 * 1e-9 - 15.0).abs() < 1e-3, "{last} ns");
+    // The viewer's clock: the server has the `time` capability and broadcasts the simulated
+    // time of the ticks it sends, never going back and never past the last message.
+    assert!(
+        session.capabilities.iter().any(|c| c == "time"),
+        "{:?}",
+        session.capabilities
+    );
+    assert!(!session.times.is_empty(), "no time broadcast");
+    assert!(session.times.windows(2).all(|w| w[0] <= w[1]));
+    assert!(*session.times.last().unwrap() <= last);
 }
 
 /// What a client received from the live server, until the server closed the connection or
@@ -215,6 +225,10 @@ struct Session {
     order: Vec<Logged>,
     /// The server closed the connection (the run ended).
     closed: bool,
+    /// The capabilities the server advertised in its `serverInfo`.
+    capabilities: Vec<String>,
+    /// The times the server broadcast (opcode 2), in arrival order.
+    times: Vec<u64>,
 }
 
 /// Read the server's messages, subscribing to `topics` as they are advertised.
@@ -225,6 +239,8 @@ fn listen(ws: &mut WebSocket<MaybeTlsStream<TcpStream>>, topics: &[&str]) -> Ses
         subscribed: 0,
         order: Vec::new(),
         closed: false,
+        capabilities: Vec::new(),
+        times: Vec::new(),
     };
     let mut subscriptions: BTreeMap<u32, String> = BTreeMap::new();
     while start.elapsed() < DEADLINE {
@@ -247,6 +263,14 @@ fn listen(ws: &mut WebSocket<MaybeTlsStream<TcpStream>>, topics: &[&str]) -> Ses
         match msg {
             Message::Text(text) => {
                 let v: Value = serde_json::from_str(&text).unwrap();
+                if v["op"] == "serverInfo" {
+                    session.capabilities = v["capabilities"]
+                        .as_array()
+                        .into_iter()
+                        .flatten()
+                        .filter_map(|c| c.as_str().map(str::to_string))
+                        .collect();
+                }
                 if v["op"] != "advertise" {
                     continue;
                 }
@@ -270,6 +294,13 @@ fn listen(ws: &mut WebSocket<MaybeTlsStream<TcpStream>>, topics: &[&str]) -> Ses
                 }
             }
             Message::Binary(bytes) => {
+                // opcode 2: time = u64 ns.
+                if bytes.first() == Some(&2) && bytes.len() >= 9 {
+                    session
+                        .times
+                        .push(u64::from_le_bytes(bytes[1..9].try_into().unwrap()));
+                    continue;
+                }
                 // opcode 1: message data = u32 subscription id, u64 log time, payload.
                 if bytes.first() != Some(&1) {
                     continue;

@@ -12,4 +12,4 @@ mod server;
 pub use address::{connectable, host_name, parse_speed, DEFAULT_ADDR, MAX_SPEED, MIN_SPEED};
 pub use front::{CLIENT_STALL, MAX_CONNECTIONS};
 pub(crate) use pace::Pacer;
-pub use server::{LiveServer, BACKLOG, SHUTDOWN_GRACE};
+pub use server::{LiveServer, BACKLOG, SHUTDOWN_GRACE, UNPACED_FRAME};

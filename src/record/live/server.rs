@@ -27,7 +27,7 @@ use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
-use foxglove::websocket::{ChannelView, Client, ServerListener, Status};
+use foxglove::websocket::{Capability, ChannelView, Client, ServerListener, Status};
 use foxglove::{Context, WebSocketServer, WebSocketServerHandle};
 
 use super::address::connectable;
@@ -39,8 +39,17 @@ use crate::record::write::{ChannelSet, LiveLink};
 /// run): about 400 ticks of all the per-tick topics at full rate.
 pub const BACKLOG: usize = 4096;
 
+/// A stream not paced to real time (`--speed max`) sends the per-tick topics of at most one
+/// tick per this much real time (25 frames a second, every event still): as fast as it runs,
+/// an experiment makes thousands of ticks a second, more than a viewer can draw.
+pub const UNPACED_FRAME: Duration = Duration::from_millis(40);
+
 /// How long [`LiveServer::shutdown`] waits at most for the clients' connections to close.
 pub const SHUTDOWN_GRACE: Duration = Duration::from_secs(2);
+
+/// At shutdown, how long a client still subscribed is given to be sent the messages queued
+/// for it before the connections close.
+const FINAL_DRAIN: Duration = Duration::from_millis(200);
 
 /// At shutdown, a client a write to has been blocked this long is taken not to read, and its
 /// connection is cut rather than waited for.
@@ -73,7 +82,8 @@ pub struct LiveServer {
     addr: SocketAddr,
     /// The front door on `addr` (renames the legacy subprotocol; see `front`).
     front: Mutex<Option<Front>>,
-    handle: Mutex<Option<WebSocketServerHandle>>,
+    /// Shared with the writers' clock (`link`), which broadcasts the simulated time.
+    handle: Arc<Mutex<Option<WebSocketServerHandle>>>,
     _context: Arc<Context>,
     channels: ChannelSet,
     watchers: Arc<Watchers>,
@@ -122,6 +132,9 @@ impl LiveServer {
             .context(&context)
             .bind(Ipv4Addr::LOCALHOST.to_string(), 0)
             .message_backlog_size(BACKLOG)
+            // The simulated time is broadcast with each tick, so that the viewer's clock
+            // shows it (without, Foxglove's playback time reads nothing).
+            .capabilities([Capability::Time])
             .listener(watchers.clone());
         let handle = server.start_blocking().map_err(|e| match e {
             foxglove::FoxgloveError::Bind(io) => bad(format!("the server behind it: {io}")),
@@ -132,7 +145,7 @@ impl LiveServer {
         Ok(Self {
             addr: front.local_addr(),
             front: Mutex::new(Some(front)),
-            handle: Mutex::new(Some(handle)),
+            handle: Arc::new(Mutex::new(Some(handle))),
             _context: context,
             channels,
             watchers,
@@ -174,9 +187,18 @@ impl LiveServer {
     }
 
     pub(crate) fn link(&self) -> LiveLink {
+        let handle = self.handle.clone();
         LiveLink {
             channels: self.channels.clone(),
             resync: self.watchers.resync.clone(),
+            clock: Arc::new(move |ns| {
+                if let Ok(guard) = handle.lock() {
+                    if let Some(handle) = guard.as_ref() {
+                        handle.broadcast_time(ns);
+                    }
+                }
+            }),
+            frame_every: self.speed.is_none().then_some(UNPACED_FRAME),
         }
     }
 
@@ -233,6 +255,11 @@ impl LiveServer {
         }
         let handle = self.handle.lock().ok().and_then(|mut g| g.take());
         if let Some(handle) = handle {
+            // The SDK closes a connection without sending what is still queued for it: give
+            // the clients a moment to be sent the run's last messages.
+            if self.watched() && !crate::interrupt::interrupted() {
+                std::thread::sleep(FINAL_DRAIN);
+            }
             let stopping = handle.stop();
             let (done_tx, done_rx) = std::sync::mpsc::channel();
             let waiter = std::thread::Builder::new()

@@ -3,7 +3,7 @@
 //! and the live server's, [`Channels`]).
 
 use std::marker::PhantomData;
-use std::sync::atomic::AtomicBool;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 
 use foxglove::messages::{FrameTransform, Log, RawImage, SceneUpdate};
@@ -165,6 +165,13 @@ pub(crate) struct LiveLink {
     /// Set when a client subscribed to a channel; the writer then republishes `/arena`,
     /// `/rover` and `/rover/trajectory` to the live channels only (never to the file).
     pub(crate) resync: Arc<AtomicBool>,
+    /// Publishes the simulated time of the tick just sent to the clients (the protocol's
+    /// `time` message), so that the viewer's clock shows it.
+    pub(crate) clock: Arc<dyn Fn(u64) + Send + Sync>,
+    /// For a stream not paced to real time (`--speed max`): the least real time between two
+    /// ticks whose per-tick topics are sent, so that a viewer is sent no more frames than
+    /// it can draw. `None`: every tick (a paced stream, whose rate the user chose).
+    pub(crate) frame_every: Option<std::time::Duration>,
 }
 
 /// One topic's outputs: the file's channel and the live server's, each when present. A message
@@ -172,6 +179,9 @@ pub(crate) struct LiveLink {
 pub(super) struct Out {
     file: Option<Arc<RawChannel>>,
     live: Option<Arc<RawChannel>>,
+    /// Whether this tick's messages go to the live channel (shared by a writer's channels;
+    /// see [`Channels::open_live`]).
+    gate: Arc<AtomicBool>,
 }
 
 impl Out {
@@ -179,10 +189,12 @@ impl Out {
         file: Option<&ChannelSet>,
         live: Option<&ChannelSet>,
         pick: fn(&ChannelSet) -> &Arc<RawChannel>,
+        gate: &Arc<AtomicBool>,
     ) -> Self {
         Self {
             file: file.map(|c| pick(c).clone()),
             live: live.map(|c| pick(c).clone()),
+            gate: gate.clone(),
         }
     }
 
@@ -191,7 +203,9 @@ impl Out {
             log_raw(raw, bytes, ns);
         }
         // Without a subscribed client the SDK returns at once (no sink).
-        self.log_live(bytes, ns);
+        if self.gate.load(Ordering::Relaxed) {
+            self.log_live(bytes, ns);
+        }
     }
 
     fn log_live(&self, bytes: &[u8], ns: u64) {
@@ -215,9 +229,10 @@ impl<T: Encode> Proto<T> {
         file: Option<&ChannelSet>,
         live: Option<&ChannelSet>,
         pick: fn(&ChannelSet) -> &Arc<RawChannel>,
+        gate: &Arc<AtomicBool>,
     ) -> Self {
         Self {
-            out: Out::new(file, live, pick),
+            out: Out::new(file, live, pick, gate),
             _message: PhantomData,
         }
     }
@@ -254,23 +269,33 @@ pub(super) struct Channels {
     pub(super) scalars: Out,
     pub(super) events: Proto<Log>,
     pub(super) grid: Proto<SceneUpdate>,
+    gate: Arc<AtomicBool>,
 }
 
 impl Channels {
     /// The outputs of a recording (`file`), of the live stream (`live`) or of both.
     pub(super) fn new(file: Option<&ChannelSet>, live: Option<&ChannelSet>) -> Self {
+        let gate = Arc::new(AtomicBool::new(true));
+        let g = &gate;
         Self {
-            arena: Proto::new(file, live, |c| &c.arena),
-            rover: Proto::new(file, live, |c| &c.rover),
-            tf: Proto::new(file, live, |c| &c.tf),
-            trajectory: Proto::new(file, live, |c| &c.trajectory),
-            rays: Proto::new(file, live, |c| &c.rays),
-            readings: Out::new(file, live, |c| &c.readings),
-            pattern: Proto::new(file, live, |c| &c.pattern),
-            scalars: Out::new(file, live, |c| &c.scalars),
-            events: Proto::new(file, live, |c| &c.events),
-            grid: Proto::new(file, live, |c| &c.grid),
+            arena: Proto::new(file, live, |c| &c.arena, g),
+            rover: Proto::new(file, live, |c| &c.rover, g),
+            tf: Proto::new(file, live, |c| &c.tf, g),
+            trajectory: Proto::new(file, live, |c| &c.trajectory, g),
+            rays: Proto::new(file, live, |c| &c.rays, g),
+            readings: Out::new(file, live, |c| &c.readings, g),
+            pattern: Proto::new(file, live, |c| &c.pattern, g),
+            scalars: Out::new(file, live, |c| &c.scalars, g),
+            events: Proto::new(file, live, |c| &c.events, g),
+            grid: Proto::new(file, live, |c| &c.grid, g),
+            gate,
         }
+    }
+
+    /// Whether the messages logged from now on go to the live channels too (always to the
+    /// file): closed on the ticks a stream not paced to real time skips.
+    pub(super) fn open_live(&self, open: bool) {
+        self.gate.store(open, Ordering::Relaxed);
     }
 }
 

@@ -6,6 +6,7 @@ use std::fs::File;
 use std::io::{BufWriter, Write};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
+use std::time::{Duration, Instant};
 
 use foxglove::messages::{log, FrameTransform, Log};
 use foxglove::{Context, McapCompression, McapWriteOptions, McapWriterHandle};
@@ -57,6 +58,9 @@ fn start_writeback(_file: &File, from: u64) -> u64 {
     from
 }
 
+/// The least real time between two publications of the simulated time to the live clients.
+const CLOCK_EVERY: Duration = Duration::from_millis(40);
+
 /// One tick for the writer: a finished frame (the public [`McapRecorder::record`](crate::record::McapRecorder::record)), or the
 /// compact tick of [`McapObserver`](crate::record::McapObserver), which the writer turns into a frame itself.
 pub(crate) enum Work {
@@ -103,6 +107,19 @@ pub(super) struct Writer {
     file: bool,
     /// The live server's resync flag, when streaming.
     resync: Option<Arc<AtomicBool>>,
+    /// Publishes the time of the tick just sent to the live clients.
+    clock: Option<Arc<dyn Fn(u64) + Send + Sync>>,
+    /// The least real time between two live frames (a stream not paced to real time).
+    frame_every: Option<Duration>,
+    /// When the last live frame was sent.
+    last_live_frame: Option<Instant>,
+    /// When the time was last published to the live clients.
+    last_clock: Option<Instant>,
+    /// Whether a scene topic (`/arena`, `/rover`, `/rover/trajectory`, `/perception/grid`)
+    /// changed on a tick the live stream skipped: the next live frame sends the scene whole.
+    live_stale: bool,
+    /// Whether the last [`Self::write_sampled`] wrote a scene topic.
+    scene_written: bool,
     channels: Channels,
     scene: ArenaScene,
     targets: Vec<TargetMark>,
@@ -192,6 +209,12 @@ impl Writer {
             _context: context,
             handle,
             file: has_file,
+            clock: live.as_ref().map(|link| link.clock.clone()),
+            frame_every: live.as_ref().and_then(|link| link.frame_every),
+            last_live_frame: None,
+            last_clock: None,
+            live_stale: false,
+            scene_written: false,
             resync: live.map(|link| link.resync),
             channels,
             scene: scene.clone(),
@@ -258,13 +281,23 @@ impl Writer {
             whole |= *targets != self.targets;
             self.targets.clone_from(targets);
         }
-        // A client subscribed since the last tick: it gets the scene now (live only; what
-        // the file holds does not depend on who watches).
-        let resync = !first
-            && self
-                .resync
-                .as_ref()
-                .is_some_and(|flag| flag.swap(false, Ordering::AcqRel));
+        // Not paced to real time, the live clients get a sampled tick (see
+        // `RecordOptions::every_ticks`) at most every `frame_every` of real time (the file
+        // gets every tick); a scene change on another tick goes to them with the next one.
+        let sampled = self.ticks.is_multiple_of(self.options.every_ticks.max(1));
+        let live_due = self.live_due(sampled);
+        // A client subscribed since the last tick, or the scene changed on a skipped tick: it
+        // gets the scene now (live only; what the file holds does not depend on who watches).
+        let subscribed = self
+            .resync
+            .as_ref()
+            .is_some_and(|flag| flag.swap(false, Ordering::AcqRel));
+        self.live_stale |= subscribed;
+        let resync = !first && live_due && self.live_stale;
+        self.channels.open_live(live_due);
+        if live_due {
+            self.live_stale = false;
+        }
         if resync {
             let update = scene::arena_update(ns, &self.scene, &self.targets);
             self.channels.arena.log_live(&update, ns, &mut self.buf)?;
@@ -287,6 +320,7 @@ impl Writer {
             let update = scene::arena_update(ns, &self.scene, &self.targets);
             self.channels.arena.log(&update, ns, &mut self.buf)?;
             self.messages += 1;
+            self.live_stale |= !live_due;
         }
         if periodic {
             let period_ns = (self.options.arena_every_s.max(0.0) * 1e9) as u64;
@@ -297,11 +331,18 @@ impl Writer {
             let update = scene::rover_update(ns, frame.rover_radius_px);
             self.channels.rover.log(&update, ns, &mut self.buf)?;
             self.messages += 1;
+            self.live_stale |= !live_due;
         }
 
         self.push_trajectory(frame.pose.x_px, frame.pose.y_px);
-        if self.ticks.is_multiple_of(self.options.every_ticks.max(1)) {
+        if sampled {
             self.write_sampled(frame, ns)?;
+            self.live_stale |= !live_due && self.scene_written;
+        }
+        // Every event goes to the live clients too.
+        self.channels.open_live(true);
+        if sampled && live_due {
+            self.tell_time(ns);
         }
 
         for event in &frame.events {
@@ -335,8 +376,45 @@ impl Writer {
         Ok(())
     }
 
-    /// The per-tick topics of a sampled tick (see [`RecordOptions::every_ticks`]).
+    /// Publishes `ns` to the live clients as the time, at most every [`CLOCK_EVERY`] of real
+    /// time (the viewer's clock needs no more; each is a message to every client).
+    fn tell_time(&mut self, ns: u64) {
+        let Some(clock) = &self.clock else {
+            return;
+        };
+        let now = Instant::now();
+        if self
+            .last_clock
+            .is_none_or(|last| now.duration_since(last) >= CLOCK_EVERY)
+        {
+            self.last_clock = Some(now);
+            clock(ns);
+        }
+    }
+
+    /// Whether this tick's messages go to the live clients: always for a paced stream; for one
+    /// as fast as it runs, a `sampled` tick at most every `frame_every` of real time.
+    fn live_due(&mut self, sampled: bool) -> bool {
+        let Some(every) = self.frame_every else {
+            return true;
+        };
+        if !sampled {
+            return false;
+        }
+        let now = Instant::now();
+        let due = self
+            .last_live_frame
+            .is_none_or(|last| now.duration_since(last) >= every);
+        if due {
+            self.last_live_frame = Some(now);
+        }
+        due
+    }
+
+    /// The per-tick topics of a sampled tick (see [`RecordOptions::every_ticks`]); sets
+    /// `scene_written` when it wrote a scene topic (the trajectory or the grid).
     fn write_sampled(&mut self, frame: &TickFrame, ns: u64) -> Result<()> {
+        self.scene_written = false;
         scene::set_rover_transform(&mut self.tf, ns, frame.pose);
         self.channels.tf.log(&self.tf, ns, &mut self.buf)?;
         self.messages += 1;
@@ -354,6 +432,7 @@ impl Writer {
             let update = scene::trajectory_update(ns, &self.trajectory_px);
             self.channels.trajectory.log(&update, ns, &mut self.buf)?;
             self.messages += 1;
+            self.scene_written = true;
         }
 
         if !frame.rays.is_empty() {
@@ -390,6 +469,7 @@ impl Writer {
                 self.channels.grid.log(&update, ns, &mut self.buf)?;
                 self.messages += 1;
                 self.grid = Some((rows, cols, self.levels.clone()));
+                self.scene_written = true;
             }
         }
 
