@@ -36,22 +36,13 @@ fn layouts() -> Vec<(Viewer, serde_json::Value)> {
         .into()
 }
 
-/// The layout's panels that do not apply to `controller` (their titles say so); the pattern
-/// panel under both viewers' ids.
+/// The layout's panels that do not apply to `controller` (their titles say so). The pattern
+/// panel of a controller without a pattern shows the caption saying so (one image).
 fn excepted(controller: &str) -> &'static [&'static str] {
     match controller {
-        "basic" | "random" => &[
-            "ImageViewPanel!pattern",
-            "Image!pattern",
-            "3D!arena /perception/grid",
-        ],
+        "basic" | "random" => &["3D!arena /perception/grid"],
         "representation" => &["Plot!modulation"],
-        "random-motor" => &[
-            "ImageViewPanel!pattern",
-            "Image!pattern",
-            "3D!arena /perception/grid",
-            "Plot!modulation",
-        ],
+        "random-motor" => &["3D!arena /perception/grid", "Plot!modulation"],
         _ => &[],
     }
 }

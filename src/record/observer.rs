@@ -167,6 +167,10 @@ fn same_marks(world: &World, marks: &[TargetMark]) -> bool {
             .all(|(t, m)| target_mark(t, None) == *m)
 }
 
+/// The controllers without a Turing pattern: their recordings' pattern panel shows a caption
+/// saying so ([`RecordOptions::pattern_note`]).
+const WITHOUT_PATTERN: [&str; 3] = ["basic", "random", "random-motor"];
+
 /// Records an episode to MCAP, one frame per tick, and/or streams it live
 /// ([`super::live::LiveServer`]).
 ///
@@ -241,6 +245,11 @@ impl McapObserver {
     ) -> Result<Self> {
         let described = described(metadata, world);
         let metadata = &described;
+        let mut options = options;
+        if options.pattern_note.is_none() && WITHOUT_PATTERN.contains(&metadata.controller.as_str())
+        {
+            options.pattern_note = Some(metadata.controller.clone());
+        }
         let scene = arena_scene(arena, world);
         let last_targets = scene.targets.clone();
         let paced = live.and_then(|l| l.speed());

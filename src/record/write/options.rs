@@ -32,6 +32,11 @@ pub struct RecordOptions {
     /// about 5 times the bytes: `benches/episode.rs` measures with it what the writer costs
     /// without any compression (44 % fewer instructions, but only 10–25 % less CPU time here).
     pub compressed: bool,
+    /// The name of a controller without a Turing pattern: the first tick then puts on
+    /// `/perception/pattern` one image saying so ("NAME has no Turing pattern"), so that the
+    /// pattern panel does not wait for images for ever. Default `None`; the episode observer
+    /// sets it for `basic`, `random` and `random-motor`.
+    pub pattern_note: Option<String>,
 }
 
 impl Default for RecordOptions {
@@ -45,6 +50,7 @@ impl Default for RecordOptions {
             every_ticks: 1,
             writer_thread: true,
             compressed: true,
+            pattern_note: None,
         }
     }
 }

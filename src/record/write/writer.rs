@@ -315,6 +315,18 @@ impl Writer {
                 let update = scene::pattern_grid(ns, self.scene.size_px, *rows, *cols, levels);
                 self.channels.grid.log_live(&update, ns, &mut self.buf)?;
             }
+            if let Some(name) = &self.options.pattern_note {
+                let note = scene::note_image(ns, &scene::no_pattern_lines(name));
+                self.channels.pattern.log_live(&note, ns, &mut self.buf)?;
+            }
+        }
+        // A controller without a pattern: the pattern panel says so, from the first tick.
+        if first {
+            if let Some(name) = &self.options.pattern_note {
+                let note = scene::note_image(ns, &scene::no_pattern_lines(name));
+                self.channels.pattern.log(&note, ns, &mut self.buf)?;
+                self.messages += 1;
+            }
         }
         if whole {
             let update = scene::arena_update(ns, &self.scene, &self.targets);

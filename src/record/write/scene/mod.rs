@@ -557,3 +557,87 @@ pub(crate) fn pattern_grid(
 
 #[cfg(test)]
 mod tests;
+
+/// A 5 × 7 pixel font for the captions of [`note_image`]: the letters of the controllers'
+/// names and of "has no Turing pattern" (rows top to bottom, bit 4 the leftmost pixel); any
+/// other character is left blank.
+fn glyph(c: char) -> [u8; 7] {
+    match c {
+        'a' => [0, 0, 0b01110, 0b00001, 0b01111, 0b10001, 0b01111],
+        'b' => [
+            0b10000, 0b10000, 0b10110, 0b11001, 0b10001, 0b10001, 0b11110,
+        ],
+        'c' => [0, 0, 0b01110, 0b10000, 0b10000, 0b10001, 0b01110],
+        'd' => [
+            0b00001, 0b00001, 0b01101, 0b10011, 0b10001, 0b10001, 0b01111,
+        ],
+        'e' => [0, 0, 0b01110, 0b10001, 0b11111, 0b10000, 0b01110],
+        'g' => [0, 0b01111, 0b10001, 0b10001, 0b01111, 0b00001, 0b01110],
+        'h' => [
+            0b10000, 0b10000, 0b10110, 0b11001, 0b10001, 0b10001, 0b10001,
+        ],
+        'i' => [0b00100, 0, 0b01100, 0b00100, 0b00100, 0b00100, 0b01110],
+        'm' => [0, 0, 0b11010, 0b10101, 0b10101, 0b10001, 0b10001],
+        'n' => [0, 0, 0b10110, 0b11001, 0b10001, 0b10001, 0b10001],
+        'o' => [0, 0, 0b01110, 0b10001, 0b10001, 0b10001, 0b01110],
+        'p' => [0, 0, 0b11110, 0b10001, 0b11110, 0b10000, 0b10000],
+        'r' => [0, 0, 0b10110, 0b11001, 0b10000, 0b10000, 0b10000],
+        's' => [0, 0, 0b01110, 0b10000, 0b01110, 0b00001, 0b11110],
+        't' => [
+            0b01000, 0b01000, 0b11100, 0b01000, 0b01000, 0b01001, 0b00110,
+        ],
+        'u' => [0, 0, 0b10001, 0b10001, 0b10001, 0b10011, 0b01101],
+        'T' => [
+            0b11111, 0b00100, 0b00100, 0b00100, 0b00100, 0b00100, 0b00100,
+        ],
+        '-' => [0, 0, 0, 0b01110, 0, 0, 0],
+        _ => [0; 7],
+    }
+}
+
+/// A caption as a mono8 image, black letters on white framed by one-pixel lines of
+/// [`PATTERN_LINE`] grey: what the pattern panel shows for a controller without a pattern,
+/// so that it says so instead of waiting for images. One line of text per entry of `lines`.
+pub(crate) fn note_image(time_ns: u64, lines: &[&str]) -> RawImage {
+    const MARGIN: usize = 3;
+    const GAP: usize = 3;
+    let chars = lines.iter().map(|l| l.chars().count()).max().unwrap_or(0);
+    let width = 2 * MARGIN + (chars * 6).saturating_sub(1);
+    let height = 2 * MARGIN + (lines.len() * (7 + GAP)).saturating_sub(GAP);
+    let mut data = vec![255u8; width * height];
+    for (n, line) in lines.iter().enumerate() {
+        let top = MARGIN + n * (7 + GAP);
+        for (k, c) in line.chars().enumerate() {
+            let left = MARGIN + k * 6;
+            for (dy, bits) in glyph(c).iter().enumerate() {
+                for dx in 0..5 {
+                    if bits & (0b10000 >> dx) != 0 {
+                        data[(top + dy) * width + left + dx] = 0;
+                    }
+                }
+            }
+        }
+    }
+    for x in 0..width {
+        data[x] = PATTERN_LINE;
+        data[(height - 1) * width + x] = PATTERN_LINE;
+    }
+    for y in 0..height {
+        data[y * width] = PATTERN_LINE;
+        data[y * width + width - 1] = PATTERN_LINE;
+    }
+    RawImage {
+        timestamp: Some(timestamp(time_ns)),
+        frame_id: frames::ROVER.to_string(),
+        width: width as u32,
+        height: height as u32,
+        encoding: "mono8".to_string(),
+        step: width as u32,
+        data: data.into(),
+    }
+}
+
+/// The caption [`note_image`] draws for a controller without a Turing pattern.
+pub(crate) fn no_pattern_lines(controller: &str) -> [&str; 4] {
+    [controller, "has no", "Turing", "pattern"]
+}
