@@ -80,6 +80,18 @@ fn quick_reproduction_writes_the_report_and_figures() {
         assert_eq!(&bytes[..8], b"\x89MCAP0\r\n", "{rec}");
         assert!(md.contains(rec), "{rec} not named in the report");
     }
+    // The viewers' layouts beside the recordings, as `spark-rover layout` prints them, and
+    // named in the report.
+    for viewer in spark_rover::record::layout::Viewer::ALL {
+        let name = viewer.file_name();
+        let text = std::fs::read_to_string(dir.join(name)).unwrap();
+        assert_eq!(
+            text,
+            spark_rover::record::layout::LayoutSpec::default().json(viewer),
+            "{name}"
+        );
+        assert!(md.contains(name), "{name} not named in the report");
+    }
     // Every figure the report shows exists and is a PNG.
     for line in md.lines().filter(|l| l.starts_with("![")) {
         let file = &line[line.find("](").unwrap() + 2..line.len() - 1];

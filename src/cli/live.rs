@@ -29,8 +29,8 @@ pub struct LiveArgs {
     /// same messages go to both). Listens on ADDR (HOST:PORT, default 127.0.0.1:8765, loopback
     /// only; 0.0.0.0:PORT listens on all interfaces; port 0 picks a free one). The address to
     /// connect to is printed on stderr. In Foxglove or Lichtblick: Open connection → Foxglove
-    /// WebSocket → ws://127.0.0.1:8765, then import the layout assets/foxglove-layout.json
-    /// (assets/FOXGLOVE.md). The run never waits for a client: a slow one loses the oldest
+    /// WebSocket → ws://127.0.0.1:8765, then import the layout `spark-rover layout` prints
+    /// (`--viewer lichtblick` for Lichtblick; assets/FOXGLOVE.md). The run never waits for a client: a slow one loses the oldest
     /// messages, one that reads nothing for 10 s is disconnected, at most 32 are served at
     /// once; with none connected it costs nothing.
     #[arg(long, value_name = "ADDR", num_args = 0..=1, default_missing_value = DEFAULT_ADDR)]
@@ -69,12 +69,12 @@ impl LiveArgs {
                 "spark-rover: live on {url} ({pace}; listening on all interfaces, port {port}); \
                  in Foxglove: Open connection → Foxglove WebSocket → {url} on this machine, \
                  ws://{host}:{port} (or this machine's IP address) from another, layout \
-                 assets/foxglove-layout.json"
+                 from `spark-rover layout`"
             );
         } else {
             eprintln!(
                 "spark-rover: live on {url} ({pace}); in Foxglove: Open connection → Foxglove \
-                 WebSocket → {url}, layout assets/foxglove-layout.json"
+                 WebSocket → {url}, layout from `spark-rover layout`"
             );
         }
         if let Some(n) = self.live_wait {

@@ -19,7 +19,8 @@ Examples:
   spark-rover reproduce --quick --out /tmp/r  # fewer trials and seeds, under a minute
 
 Writes DIR/REPORT.md (one section per result: the chapter's numbers beside ours, the figure,
-a sentence on where they agree, the command that regenerates the section) and the figures.
+a sentence on where they agree, the command that regenerates the section), the figures, the
+recordings and the viewers' layouts (foxglove-layout.json, lichtblick-layout.json).
 ", crate::output::policy_help!()))]
 pub struct ReproduceArgs {
     /// Output folder (created if missing).
@@ -57,6 +58,7 @@ pub fn run(args: ReproduceArgs) -> Result<()> {
             || name == crate::experiment::report::README_RESULTS_FILE
             || name.ends_with(".png")
             || name.ends_with(".mcap")
+            || name.ends_with("-layout.json")
     })?;
     // A reproduction is one unit: every file is written into a staging folder inside --out
     // (which creating it proves writable) and moved onto its final name only once all of
@@ -157,6 +159,7 @@ pub fn run(args: ReproduceArgs) -> Result<()> {
         "episodes",
     );
     let recordings = chapter::record_episodes(out, repr_brain, spark_brain, &step)?;
+    chapter::write_layouts(out)?;
     report.preamble.push(chapter::recordings_line(&recordings));
     bar.finish();
     // An interrupted reproduction writes no REPORT.md: its sections would be cut short.

@@ -21,7 +21,7 @@ Examples:
   spark-rover run --arena arenas/spark-learning.ron --controller random --seed 7 \\
       --ticks 5000 --trace out.jsonl --json
   spark-rover run --arena arenas/spark-testing.ron --controller basic --targets 10 \\
-      --record recordings/basic.mcap      # open in Foxglove with assets/foxglove-layout.json
+      --record recordings/basic.mcap      # open in Foxglove, layout: spark-rover layout
   spark-rover run --arena arenas/spark-learning.ron --controller spark --ticks 100000 \\
       --live --speed 5                    # watch it learn: Foxglove → Open connection →
                                           # ws://127.0.0.1:8765 (assets/FOXGLOVE.md)

@@ -15,9 +15,11 @@ axis-aligned square, inside the panel, with the pattern grid to its right and to
 import argparse
 import json
 import os
+import socket
 import subprocess
 import sys
 import tempfile
+import threading
 import time
 
 from PIL import Image
@@ -109,6 +111,25 @@ def check_pattern_image(img, label):
     return w, h
 
 
+def is_white(r, g, b):
+    return r >= 245 and g >= 245 and b >= 245
+
+
+def check_note_image(img, label):
+    """The pattern panel of a controller without a pattern shows its caption: a white card
+    (the note image, scaled to the panel) with black letters on it, at least 100 px across."""
+    (x0, y0, x1, y1), n = bbox(img, is_white)
+    if n < 2000:
+        raise Failure(f"{label}: the pattern panel shows no caption (no white card)")
+    w, h = x1 - x0 + 1, y1 - y0 + 1
+    if min(w, h) < 100:
+        raise Failure(f"{label}: the caption is {w} x {h} px, not large")
+    _, ink = bbox(img, is_black, (x0, y0, x1 + 1, y1 + 1))
+    if ink < 0.05 * w * h:
+        raise Failure(f"{label}: the caption card has no letters ({ink} black px in {w} x {h})")
+    return w, h
+
+
 def is_wall(r, g, b):
     # Walls are grey 0.2 (lit: about 58); the floor is light, obstacles are coloured.
     return 40 <= r <= 80 and abs(r - g) <= 6 and abs(g - b) <= 6
@@ -189,7 +210,12 @@ class Viewer:
     def import_layout(self):
         self.page.locator('[data-sidebar-key="layouts"]').click()
         self.page.get_by_title("Import layout").click()
-        self.page.wait_for_selector('.mosaic-window:has-text("Turing pattern")', timeout=30000)
+        try:
+            # On a loaded machine the app can take a minute to lay the panels out.
+            self.page.wait_for_selector('.mosaic-window:has-text("Turing pattern (first layer")', timeout=90000)
+        except PlaywrightError:
+            self.shot("import-failed")
+            raise
         self.page.locator('[data-sidebar-key="layouts"]').click()  # closes the sidebar
         time.sleep(2)
         # The 3D panel's one-time hint covers the pattern panel: close it.
@@ -218,6 +244,7 @@ class Viewer:
         time.sleep(2.5)
 
     def time_text(self):
+        # Foxglove Studio 1.48 shows no playback bar for a live connection: "?" there.
         try:
             return self.page.locator('[data-testid="PlaybackTime-text"] input').first.input_value(timeout=2000)
         except Exception:
@@ -233,11 +260,18 @@ class Viewer:
         body = self.page.inner_text("body")
         if "Unknown panel type" in body:
             raise Failure(f"{self.label} {name}: Unknown panel type")
-        arena = check_arena(crop(shot, panel_rect(self.page, "Arena")), f"{self.label} {name}", expect_pattern)
-        line = f"{self.label} {name} at {self.time_text()}: arena walls {arena['walls']}"
+        if "Waiting for images" in body:
+            raise Failure(f"{self.label} {name}: the pattern panel is waiting for images")
+        label = f"{self.label} {name}"
+        arena = check_arena(crop(shot, panel_rect(self.page, "Arena")), label, expect_pattern)
+        line = f"{label} at {self.time_text()}: arena walls {arena['walls']}"
+        pattern = crop(shot, panel_rect(self.page, "Turing pattern"))
         if expect_pattern:
-            w, h = check_pattern_image(crop(shot, panel_rect(self.page, "Turing pattern")), f"{self.label} {name}")
+            w, h = check_pattern_image(pattern, label)
             line += f", grid in 3D {arena['grid']}, pattern image {w} x {h} px"
+        else:
+            w, h = check_note_image(pattern, label)
+            line += f", the pattern panel's caption {w} x {h} px"
         print("  ok " + line + f" ({os.path.basename(path)})")
 
     def finish(self):
@@ -255,23 +289,87 @@ def record(binary, controller, path):
     )
 
 
+def start_live(args):
+    """Starts a live run; returns the process and the URL it printed."""
+    live = subprocess.Popen(args, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    for line in live.stderr:
+        if "ws://" in line:
+            # Keep reading stderr (the experiment's progress lines) so that it never blocks.
+            threading.Thread(target=lambda: [None for _ in live.stderr], daemon=True).start()
+            return live, line[line.index("ws://"):].split()[0]
+    return live, None
+
+
+def free_port():
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def check_live(browser, base, layout, out, label, command, waits, viewer_first=False):
+    """Connects the app to a live run (`command`, whose `127.0.0.1:0` is given a free port),
+    imports the layout and verifies a screenshot after each of `waits` seconds. With
+    `viewer_first`, the app is opened on the address and given the layout before the run
+    starts (it retries the connection until the run listens), as for a run that waits for
+    the viewer's subscriptions (`--live-wait`)."""
+    port = free_port()
+    command = [f"127.0.0.1:{port}" if a == "127.0.0.1:0" else a for a in command]
+    print(f"{label}: {' '.join(command[1:])}")
+    v = Viewer(browser, base, layout, out, label)
+    live = None
+    try:
+        url = f"ws://127.0.0.1:{port}"
+        if viewer_first:
+            v.open(f"ds=foxglove-websocket&ds.url={url}")
+            v.import_layout()
+            live, url = start_live(command)
+        else:
+            live, url = start_live(command)
+            if url is None:
+                raise Failure(f"{label}: the run never said where it listens")
+            v.open(f"ds=foxglove-websocket&ds.url={url}")
+            v.import_layout()
+        if url is None:
+            raise Failure(f"{label}: the run never said where it listens")
+        for name, wait in zip(("start", "middle", "end"), waits):
+            time.sleep(wait)
+            if live.poll() is not None:
+                raise Failure(f"{label}: the run ended (exit {live.returncode}) before the {name} screenshot")
+            v.verify(name, True)
+        ok, text = v.problems()
+        if not ok:
+            raise Failure(f"{label}: the Problems tab lists problems: {text[:300]}")
+        print(f"  ok {label}: Problems tab: No problems found")
+        v.finish()
+    finally:
+        if live is not None:
+            live.kill()
+            live.wait()
+
+
+CASES = ["spark", "basic", "live", "live-experiment"]
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--bin", required=True, help="the spark-rover binary")
     ap.add_argument("--cache", required=True, help="where run.sh installed the viewer bundle")
     ap.add_argument("--out", required=True, help="where the screenshots go")
     ap.add_argument("--chromium", default="/usr/bin/chromium")
-    ap.add_argument("--layout", default=os.path.join(ROOT, "assets/foxglove-layout.json"),
-                    help="the layout to import (default: the shipped one)")
-    ap.add_argument("--only", choices=["spark", "basic", "live"], action="append",
+    ap.add_argument("--layout", help="the layout to import (default: what `spark-rover layout` prints)")
+    ap.add_argument("--only", choices=CASES, action="append",
                     help="run only these cases (repeatable; default: all)")
     args = ap.parse_args()
     os.makedirs(args.out, exist_ok=True)
-    layout = open(args.layout).read()
-    only = set(args.only or ["spark", "basic", "live"])
+    if args.layout:
+        layout = open(args.layout).read()
+    else:
+        layout = subprocess.run([args.bin, "layout"], check=True, capture_output=True, text=True).stdout
+    only = set(args.only or CASES)
     rec = tempfile.mkdtemp(prefix="viewer-check-")
     for c in ("spark", "basic"):
-        record(args.bin, c, os.path.join(rec, f"{c}.mcap"))
+        if c in only:
+            record(args.bin, c, os.path.join(rec, f"{c}.mcap"))
     server, port = serve([
         ("/node_modules", os.path.join(args.cache, "node_modules")),
         ("/rec", rec),
@@ -279,10 +377,13 @@ def main():
     ])
     base = f"http://127.0.0.1:{port}"
     failures = []
+    arena = os.path.join(ROOT, "arenas/spark-testing.ron")
     with sync_playwright() as p:
         browser = p.chromium.launch(
             executable_path=args.chromium,
-            args=["--use-angle=swiftshader", "--enable-unsafe-swiftshader", "--ignore-gpu-blocklist"],
+            args=["--use-angle=swiftshader", "--enable-unsafe-swiftshader", "--ignore-gpu-blocklist",
+                  "--disable-quic", "--no-first-run",
+                  "--disable-background-networking", "--disable-component-update", "--disable-sync"],
         )
         for c in ("spark", "basic"):
             if c not in only:
@@ -311,45 +412,24 @@ def main():
                 print(f"  FAIL {e}")
                 failures.append(str(e))
         # Live: a spark run streamed at 5x real time; the viewer connects as its users do.
-        if "live" not in only:
-            browser.close()
-            server.shutdown()
-            sys.exit(1 if failures else 0)
-        print("live: run --controller spark --ticks 100000 --live 127.0.0.1:0 --speed 5")
-        live = subprocess.Popen(
-            [args.bin, "run", "--arena", os.path.join(ROOT, "arenas/spark-testing.ron"),
-             "--controller", "spark", "--ticks", "100000", "--seed", "1", "--live", "127.0.0.1:0",
-             "--speed", "5"],
-            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
-        )
-        url = None
-        for line in live.stderr:
-            if "ws://" in line:
-                url = line[line.index("ws://"):].split()[0]
-                break
-        v = Viewer(browser, base, layout, args.out, "live")
-        try:
-            if url is None:
-                raise Failure("live: the run never said where it listens")
-            v.open(f"ds=foxglove-websocket&ds.url={url}")
-            v.import_layout()
-            time.sleep(6)
-            v.verify("start", True)
-            time.sleep(20)
-            v.verify("middle", True)
-            time.sleep(20)
-            v.verify("end", True)
-            ok, text = v.problems()
-            if not ok:
-                raise Failure(f"live: the Problems tab lists problems: {text[:300]}")
-            print("  ok live: Problems tab: No problems found")
-            v.finish()
-        except (Failure, PlaywrightError) as e:
-            print(f"  FAIL {e}")
-            failures.append(str(e))
-        finally:
-            live.kill()
-            live.wait()
+        live_cases = {
+            "live": ([args.bin, "run", "--arena", arena, "--controller", "spark", "--ticks", "100000",
+                      "--seed", "1", "--live", "127.0.0.1:0", "--speed", "5"], (6, 20, 20)),
+            # The heavy case: an experiment's seeds on every core, streamed as fast as it runs;
+            # it waits for the viewer's subscriptions (the layout's 9 topics) before its first
+            # tick, so that the screenshots fall inside the run.
+            "live-experiment": ([args.bin, "experiment", "spark", "--seeds", "4", "--live",
+                                 "127.0.0.1:0", "--live-wait", "9"], (1, 1, 1)),
+        }
+        for label, (command, waits) in live_cases.items():
+            if label not in only:
+                continue
+            try:
+                check_live(browser, base, layout, args.out, label, command, waits,
+                           viewer_first=label == "live-experiment")
+            except (Failure, PlaywrightError) as e:
+                print(f"  FAIL {e}")
+                failures.append(str(e))
         browser.close()
     server.shutdown()
     if failures:

@@ -14,7 +14,7 @@ mod robustness;
 mod tables;
 mod turing;
 
-pub use recordings::{record_episodes, recorded_episodes, recordings_line};
+pub use recordings::{record_episodes, recorded_episodes, recordings_line, write_layouts};
 pub use robustness::{robustness, RobustnessRun};
 pub use tables::{representation, representation_cycles, spark, spark_targets, ReprRun, SparkRun};
 pub use turing::{

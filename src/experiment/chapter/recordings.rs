@@ -7,6 +7,7 @@ use crate::control::{
     RepresentationController, SparkBrain, SparkController,
 };
 use crate::error::Result;
+use crate::record::layout::{LayoutSpec, Viewer};
 use crate::record::{McapObserver, RecordOptions, RunMetadata};
 use crate::sim::{Arena, World};
 
@@ -86,10 +87,28 @@ pub fn recorded_episodes(repr: bool, spark: bool) -> u64 {
     2 + u64::from(repr) + u64::from(spark)
 }
 
-/// The report's preamble line naming the recordings.
+/// Writes each viewer's layout beside the recordings (`foxglove-layout.json`,
+/// `lichtblick-layout.json`, as `spark-rover layout --viewer V` prints them); the names
+/// written.
+pub fn write_layouts(out: &Path) -> Result<Vec<String>> {
+    let spec = LayoutSpec::default();
+    Viewer::ALL
+        .iter()
+        .map(|&viewer| {
+            let name = viewer.file_name();
+            crate::output::write_atomic(&out.join(name), true, spec.json(viewer).as_bytes())?;
+            Ok(name.to_string())
+        })
+        .collect()
+}
+
+/// The report's preamble line naming the recordings and the layout to import in each viewer.
 pub fn recordings_line(files: &[String]) -> String {
     format!(
-        "Recordings (open in Foxglove with `assets/foxglove-layout.json`): {}.",
+        "Recordings (open them in Foxglove with the layout `{}`, in Lichtblick with `{}`, both \
+         beside them): {}.",
+        Viewer::Foxglove.file_name(),
+        Viewer::Lichtblick.file_name(),
         files
             .iter()
             .map(|r| format!("`{r}`"))

@@ -8,6 +8,7 @@ mod channels;
 mod frame_builder;
 mod handoff;
 mod json;
+mod note;
 mod options;
 mod recorder;
 mod scene;

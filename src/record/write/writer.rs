@@ -14,6 +14,7 @@ use foxglove::{Context, McapCompression, McapWriteOptions, McapWriterHandle};
 use super::channels::{ChannelSet, Channels, LiveLink};
 use super::frame_builder::{FrameBuilder, RawTick};
 use super::json;
+use super::note;
 use super::options::RecordOptions;
 use super::scene::{self, quantize};
 use super::watched::{FirstError, WatchedWriter};
@@ -316,14 +317,14 @@ impl Writer {
                 self.channels.grid.log_live(&update, ns, &mut self.buf)?;
             }
             if let Some(name) = &self.options.pattern_note {
-                let note = scene::note_image(ns, &scene::no_pattern_lines(name));
+                let note = note::note_image(ns, &note::no_pattern_lines(name));
                 self.channels.pattern.log_live(&note, ns, &mut self.buf)?;
             }
         }
         // A controller without a pattern: the pattern panel says so, from the first tick.
         if first {
             if let Some(name) = &self.options.pattern_note {
-                let note = scene::note_image(ns, &scene::no_pattern_lines(name));
+                let note = note::note_image(ns, &note::no_pattern_lines(name));
                 self.channels.pattern.log(&note, ns, &mut self.buf)?;
                 self.messages += 1;
             }

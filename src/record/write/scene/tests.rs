@@ -157,26 +157,3 @@ fn timestamps_split_nanoseconds() {
     let t = timestamp(3_250_000_001);
     assert_eq!((t.sec(), t.nsec()), (3, 250_000_001));
 }
-
-#[test]
-fn the_note_image_writes_its_caption_in_black_on_white_in_a_grey_frame() {
-    let lines = no_pattern_lines("random-motor");
-    let img = note_image(7, &lines);
-    let (w, h) = (img.width as usize, img.height as usize);
-    // 12 characters of 5 px and 1 px apart, 3 px margins; 4 lines of 7 px, 3 px apart.
-    assert_eq!((w, h), (6 + 12 * 6 - 1, 6 + 4 * 10 - 3));
-    assert_eq!(img.encoding, "mono8");
-    assert_eq!(img.data.len(), w * h);
-    let px = |x: usize, y: usize| img.data[y * w + x];
-    assert!((0..w).all(|x| px(x, 0) == PATTERN_LINE && px(x, h - 1) == PATTERN_LINE));
-    assert!((0..h).all(|y| px(0, y) == PATTERN_LINE && px(w - 1, y) == PATTERN_LINE));
-    let black = img.data.iter().filter(|&&v| v == 0).count();
-    assert!(black > 100, "{black} black pixels");
-    assert!(img
-        .data
-        .iter()
-        .all(|&v| v == 0 || v == 255 || v == PATTERN_LINE));
-    // The T of "Turing": the top bar of the third line's first glyph.
-    let top = 3 + 2 * 10;
-    assert!((3..8).all(|x| px(x, top) == 0));
-}
