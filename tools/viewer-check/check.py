@@ -255,17 +255,25 @@ class Viewer:
         self.page.screenshot(path=path)
         return Image.open(path).convert("RGB"), path
 
-    def verify(self, name, expect_pattern):
+    def capture(self, name):
+        """A screenshot with what verify reads of the page, to verify later (a short run)."""
         shot, path = self.shot(name)
         body = self.page.inner_text("body")
+        rects = {k: panel_rect(self.page, k) for k in ("Arena", "Turing pattern")}
+        return name, shot, path, body, rects, self.time_text()
+
+    def verify(self, name, expect_pattern, captured=None):
+        if captured is None:
+            captured = self.capture(name)
+        name, shot, path, body, rects, when = captured
         if "Unknown panel type" in body:
             raise Failure(f"{self.label} {name}: Unknown panel type")
         if "Waiting for images" in body:
             raise Failure(f"{self.label} {name}: the pattern panel is waiting for images")
         label = f"{self.label} {name}"
-        arena = check_arena(crop(shot, panel_rect(self.page, "Arena")), label, expect_pattern)
-        line = f"{label} at {self.time_text()}: arena walls {arena['walls']}"
-        pattern = crop(shot, panel_rect(self.page, "Turing pattern"))
+        arena = check_arena(crop(shot, rects["Arena"]), label, expect_pattern)
+        line = f"{label} at {when}: arena walls {arena['walls']}"
+        pattern = crop(shot, rects["Turing pattern"])
         if expect_pattern:
             w, h = check_pattern_image(pattern, label)
             line += f", grid in 3D {arena['grid']}, pattern image {w} x {h} px"
@@ -331,11 +339,15 @@ def check_live(browser, base, layout, out, label, command, waits, viewer_first=F
             v.import_layout()
         if url is None:
             raise Failure(f"{label}: the run never said where it listens")
+        # The screenshots first, then their checks: an experiment's run is short.
+        captured = []
         for name, wait in zip(("start", "middle", "end"), waits):
             time.sleep(wait)
             if live.poll() is not None:
                 raise Failure(f"{label}: the run ended (exit {live.returncode}) before the {name} screenshot")
-            v.verify(name, True)
+            captured.append(v.capture(name))
+        for c in captured:
+            v.verify(c[0], True, c)
         ok, text = v.problems()
         if not ok:
             raise Failure(f"{label}: the Problems tab lists problems: {text[:300]}")
@@ -419,7 +431,7 @@ def main():
             # it waits for the viewer's subscriptions (the layout's 9 topics) before its first
             # tick, so that the screenshots fall inside the run.
             "live-experiment": ([args.bin, "experiment", "spark", "--seeds", "4", "--live",
-                                 "127.0.0.1:0", "--live-wait", "9"], (1, 1, 1)),
+                                 "127.0.0.1:0", "--live-wait", "9"], (5, 2, 2)),
         }
         for label, (command, waits) in live_cases.items():
             if label not in only:
