@@ -16,7 +16,7 @@ mod tables;
 mod turing;
 
 pub use behaviours::{behaviour_sets, behaviour_sets_targets, behaviours_section, BEHAVIOUR_SETS};
-pub use recordings::{record_episodes, recorded_episodes, recordings_line};
+pub use recordings::{record_episodes, recorded_episodes, recordings_line, write_layouts};
 pub use robustness::{robustness, RobustnessRun};
 pub use tables::{representation, representation_cycles, spark, spark_targets, ReprRun, SparkRun};
 pub use turing::{
