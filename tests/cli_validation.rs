@@ -76,6 +76,11 @@ fn spark_cases() -> Vec<(&'static str, Vec<&'static str>, Vec<&'static str>)> {
     let mut cases = shared_cases();
     cases.extend([
         ("max-targets", vec!["0", "1000000001", "-1"], vec![]),
+        (
+            "behaviours",
+            vec!["bogus", "optomotor,optomotor", "", "optomotor,,avoidance"],
+            vec![],
+        ),
         ("test-every", vec!["0", "-1"], vec![]),
         ("eta-a", vec!["-0.1", "2", "NaN"], vec![]),
         ("failure", bogus(), vec![]),

@@ -13,6 +13,7 @@
 //! one info dict of arrays — nothing per env. `step_async` / `step_wait` split the call, so
 //! the caller's Python runs while the worlds step.
 
+mod columns;
 mod pool;
 mod slot;
 
@@ -25,6 +26,7 @@ use pyo3::types::{PyDict, PyTuple};
 use super::convert::arena_err;
 use super::episode::{EnvConfig, Episode};
 use super::raster::Raster;
+use columns::{convert_actions, rows4, Columns};
 use pool::Pool;
 use slot::{Autoreset, Slot};
 
@@ -32,75 +34,6 @@ use slot::{Autoreset, Slot};
 const MAX_ENVS: usize = 65_536;
 /// The most threads a batch may have.
 const MAX_THREADS: usize = 256;
-
-/// The per-env quantities of the last step, gathered from the slots in env order (kept
-/// between steps so that a step allocates no Rust memory).
-#[derive(Default)]
-struct Columns {
-    obs: Vec<f32>,
-    reward: Vec<f64>,
-    terminated: Vec<bool>,
-    truncated: Vec<bool>,
-    in_contact: Vec<bool>,
-    turn_rad: Vec<f32>,
-    target_reached: Vec<i64>,
-    /// The envs whose info this step reports: stepped (`NextStep`, `Disabled`), or stepped
-    /// and not ended (`SameStep`, where an ended env's info goes to `final_info`).
-    info_mask: Vec<bool>,
-    /// `SameStep`: the envs that ended at this step, and the observations they ended on.
-    ended: Vec<bool>,
-    final_obs: Vec<f32>,
-}
-
-impl Columns {
-    fn gather(&mut self, pool: &Pool) {
-        let same_step = pool.mode() == Autoreset::SameStep;
-        macro_rules! clear {
-            ($($f:ident),*) => { $(self.$f.clear();)* };
-        }
-        clear!(
-            obs,
-            reward,
-            terminated,
-            truncated,
-            in_contact,
-            turn_rad,
-            target_reached,
-            info_mask,
-            ended,
-            final_obs
-        );
-        pool.for_each_slot(|_, s| {
-            let o = &s.out;
-            self.obs.extend_from_slice(&o.obs);
-            self.reward.push(o.reward);
-            self.terminated.push(o.terminated);
-            self.truncated.push(o.truncated);
-            self.in_contact.push(o.in_contact);
-            self.turn_rad.push(o.turn_rad);
-            self.target_reached
-                .push(o.target_reached.map_or(-1, i64::from));
-            if same_step {
-                let ended = s.ended_now();
-                self.info_mask.push(s.stepped && !ended);
-                self.ended.push(ended);
-                self.final_obs.extend_from_slice(&s.final_obs);
-            } else {
-                self.info_mask.push(s.stepped);
-            }
-        });
-    }
-}
-
-/// An `(n, 4)` float32 array of `data` (row-major).
-fn rows4<'py>(py: Python<'py>, data: &[f32]) -> Bound<'py, PyArray2<f32>> {
-    let a = PyArray2::<f32>::zeros(py, [data.len() / 4, 4], false);
-    // SAFETY: `a` was just created, is C-contiguous and nothing else refers to it yet.
-    unsafe { a.as_slice_mut() }
-        .expect("a new array is contiguous")
-        .copy_from_slice(data);
-    a
-}
 
 /// N target-finding environments of one configuration, stepped together; see the module doc.
 ///
@@ -328,41 +261,6 @@ impl SparkVecCore {
             ],
         )
     }
-}
-
-/// `actions` as a C-contiguous float32 `(n, dim)` array (an `(n,)` one for `dim` = 1);
-/// anything else is a `ValueError` naming the shape wanted.
-fn convert_actions<'py>(
-    actions: &Bound<'py, PyAny>,
-    n: usize,
-    dim: usize,
-) -> PyResult<Bound<'py, PyArray2<f32>>> {
-    let py = actions.py();
-    let np = py.import(intern!(py, "numpy"))?;
-    let kw = PyDict::new(py);
-    kw.set_item("dtype", intern!(py, "float32"))?;
-    let bad = |e: String| {
-        PyValueError::new_err(format!(
-            "actions must be a float array of shape ({n}, {dim}): {e}"
-        ))
-    };
-    let a = np
-        .call_method("ascontiguousarray", (actions,), Some(&kw))
-        .map_err(|e| bad(e.to_string()))?;
-    let shape: Vec<usize> = a.getattr("shape")?.extract()?;
-    let a = if dim == 1 && shape == [n] {
-        a.call_method1("reshape", ((n, 1),))?
-    } else {
-        a
-    };
-    let shape: Vec<usize> = a.getattr("shape")?.extract()?;
-    if shape != [n, dim] {
-        return Err(PyValueError::new_err(format!(
-            "actions have shape {shape:?}, the batch's action space ({n}, {dim})"
-        )));
-    }
-    a.cast_into::<PyArray2<f32>>()
-        .map_err(|e| bad(e.to_string()))
 }
 
 #[pymethods]
