@@ -298,12 +298,22 @@ def record(binary, controller, path):
 
 
 def start_live(args):
-    """Starts a live run; returns the process and the URL it printed."""
+    """Starts a live run; returns the process and the URL it printed. `live.ticking` (an
+    Event) is set at the first stderr line after the address that is not the --live-wait
+    notice: the run has its subscriptions and steps."""
     live = subprocess.Popen(args, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    live.ticking = threading.Event()
+
+    def drain():
+        # Keep reading stderr (the experiment's progress lines) so that it never blocks.
+        for rest in live.stderr:
+            if "waiting for a client" not in rest:
+                live.ticking.set()
+        live.ticking.set()
+
     for line in live.stderr:
         if "ws://" in line:
-            # Keep reading stderr (the experiment's progress lines) so that it never blocks.
-            threading.Thread(target=lambda: [None for _ in live.stderr], daemon=True).start()
+            threading.Thread(target=drain, daemon=True).start()
             return live, line[line.index("ws://"):].split()[0]
     return live, None
 
@@ -339,6 +349,11 @@ def check_live(browser, base, layout, out, label, command, waits, viewer_first=F
             v.import_layout()
         if url is None:
             raise Failure(f"{label}: the run never said where it listens")
+        if viewer_first:
+            # The screenshots' clock starts when the run has the viewer's subscriptions and
+            # steps, not when it printed its address (the app connects with a back-off).
+            if not live.ticking.wait(90):
+                raise Failure(f"{label}: the run never started stepping (no viewer subscribed?)")
         # The screenshots first, then their checks: an experiment's run is short.
         captured = []
         for name, wait in zip(("start", "middle", "end"), waits):
@@ -431,7 +446,7 @@ def main():
             # it waits for the viewer's subscriptions (the layout's 9 topics) before its first
             # tick, so that the screenshots fall inside the run.
             "live-experiment": ([args.bin, "experiment", "spark", "--seeds", "4", "--live",
-                                 "127.0.0.1:0", "--live-wait", "9"], (5, 2, 2)),
+                                 "127.0.0.1:0", "--live-wait", "9"], (2, 1, 1)),
         }
         for label, (command, waits) in live_cases.items():
             if label not in only:
