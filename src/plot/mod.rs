@@ -203,8 +203,8 @@ macro_rules! on_backend {
     }};
 }
 
-/// Fig. 7.8: the basin map: the most frequent patterns one colour each ([`BASIN_PALETTE`]),
-/// the rest grouped in black, with a legend of every colour.
+/// Fig. 7.8: the basin map: the 20 most frequent patterns one colour each (a palette whose colours
+/// stay apart), the rest grouped in black, with a legend of every colour.
 pub fn basin_map(path: &Path, map: &BasinMap, title: &str) -> Result<()> {
     basin_map_labelled(
         path,
