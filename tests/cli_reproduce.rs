@@ -262,3 +262,24 @@ fn every_figure_of_the_report_has_its_own_alt_text() {
         );
     }
 }
+
+/// The robustness section's verdict gives, for every condition where learned is not below both
+/// baselines with the intervals apart, the reason the noise-sweep rule gives: learned does not
+/// win, or too few seeds to conclude (`--quick` runs 3 seeds, where intervals overlap).
+#[test]
+fn the_robustness_verdict_says_why_learned_does_not_win_by_the_rule() {
+    let md = std::fs::read_to_string(quick_report().join("REPORT.md")).unwrap();
+    let s = section(&md, "Robustness");
+    let agreement = s
+        .lines()
+        .find(|l| l.starts_with("**Agreement.**"))
+        .unwrap_or_else(|| panic!("no Agreement line in {s}"));
+    assert!(
+        agreement.contains("Learned wins in every condition")
+            || agreement.contains("too few seeds to conclude")
+            || agreement.contains("Too few seeds to conclude")
+            || agreement.contains("does not win"),
+        "{agreement}"
+    );
+    assert!(!agreement.contains("stops winning"), "{agreement}");
+}

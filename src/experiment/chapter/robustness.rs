@@ -7,7 +7,9 @@ use rayon::prelude::*;
 
 use crate::error::{Error, Result};
 use crate::experiment::report::{markdown_table, Figure, Section};
-use crate::experiment::spark::robustness::{condition_name, report, test_seed, RobustnessReport};
+use crate::experiment::spark::robustness::{
+    condition_name, report, test_seed, RobustnessReport, Verdict,
+};
 use crate::experiment::spark::{SparkArenas, SparkProtocolParams, TableCell};
 
 use super::Budget;
@@ -120,12 +122,33 @@ impl RobustnessRun {
                  learned without noise keeps below fixed and random; {worst}."
             )
         } else {
+            // Where learned's interval is not below both baselines', the rule of `experiment
+            // spark --noise-sweep` says why: its mean is not below (more seeds will not make
+            // it win), or the intervals overlap (too few seeds to conclude).
+            let loses = r.conditions_where(|v| *v == Verdict::DoesNotWin);
+            let open = r.conditions_where(|v| matches!(v, Verdict::TooFewSeeds { .. }));
+            let mut why = Vec::new();
+            if !loses.is_empty() {
+                why.push(format!(
+                    "learned does not win (its mean not below both baselines') in: {}",
+                    loses.join(", ")
+                ));
+            }
+            if !open.is_empty() {
+                why.push(format!(
+                    "too few seeds to conclude (learned's mean below both, the intervals \
+                     overlap) in: {}",
+                    open.join(", ")
+                ));
+            }
+            let mut why = why.join("; ");
+            if let Some(first) = why.get_mut(..1) {
+                first.make_ascii_uppercase();
+            }
             format!(
-                "Learned stops winning (its interval no longer below both baselines') in: {}; \
-                 {worst}. The chapter tests without noise only; its robot is to \"deal also \
-                 with a dynamically changing environment\", and this table measures how far \
-                 a brain learned clean carries.",
-                stops.join(", ")
+                "{why}; {worst}. The chapter tests without noise only; its robot is to \"deal \
+                 also with a dynamically changing environment\", and this table measures how \
+                 far a brain learned clean carries."
             )
         };
         let verdict = if self.budget.seeds < 16 {
