@@ -438,19 +438,24 @@ fn an_interrupted_save_never_overwrites_the_brain_it_loaded() {
             fresh.display()
         );
         // What was learned so far is a brain that loads.
-        let mut load = bin();
-        load.args([
-            "run",
-            "--arena",
-            &arena("spark-testing.ron"),
-            "--controller",
-            "spark",
-        ])
-        .args(["--ticks", "10", "--load-brain"])
-        .arg(&fresh);
-        let load = load.output().unwrap();
-        assert!(load.status.success(), "{what}: {}", stderr(&load));
+        assert_brain_loads(&fresh, what);
     }
+}
+
+/// `brain` loads into a short SPARK run (exit 0); `what` names the case in the failure.
+fn assert_brain_loads(brain: &Path, what: &str) {
+    let mut load = bin();
+    load.args([
+        "run",
+        "--arena",
+        &arena("spark-testing.ron"),
+        "--controller",
+        "spark",
+    ])
+    .args(["--ticks", "10", "--load-brain"])
+    .arg(brain);
+    let load = load.output().unwrap();
+    assert!(load.status.success(), "{what}: {}", stderr(&load));
 }
 
 /// The staging folders in `dir` (`.spark-rover-staging.*`).
@@ -543,18 +548,7 @@ fn an_interrupted_save_into_a_fifo_writes_into_it_and_nothing_beside_it() {
     // The reader got a brain that loads.
     let copy = d.join("copy.ron");
     std::fs::write(&copy, &got).unwrap();
-    let mut load = bin();
-    load.args([
-        "run",
-        "--arena",
-        &arena("spark-testing.ron"),
-        "--controller",
-        "spark",
-    ])
-    .args(["--ticks", "10", "--load-brain"])
-    .arg(&copy);
-    let load = load.output().unwrap();
-    assert!(load.status.success(), "{}", stderr(&load));
+    assert_brain_loads(&copy, "the FIFO's brain");
 }
 
 #[test]
