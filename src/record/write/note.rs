@@ -2,8 +2,7 @@
 
 use foxglove::messages::RawImage;
 
-use super::scene::{timestamp, PATTERN_LINE};
-use crate::record::schema::frames;
+use super::scene::{rover_mono8, PATTERN_LINE};
 
 /// A 5 × 7 pixel font for the captions of [`note_image`]: the letters of the controllers'
 /// names and of "has no Turing pattern" (rows top to bottom, bit 4 the leftmost pixel); any
@@ -73,15 +72,7 @@ pub(crate) fn note_image(time_ns: u64, lines: &[&str]) -> RawImage {
         data[y * width] = PATTERN_LINE;
         data[y * width + width - 1] = PATTERN_LINE;
     }
-    RawImage {
-        timestamp: Some(timestamp(time_ns)),
-        frame_id: frames::ROVER.to_string(),
-        width: width as u32,
-        height: height as u32,
-        encoding: "mono8".to_string(),
-        step: width as u32,
-        data: data.into(),
-    }
+    rover_mono8(time_ns, width, height, data)
 }
 
 /// The caption [`note_image`] draws for a controller without a Turing pattern.

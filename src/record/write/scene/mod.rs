@@ -440,9 +440,14 @@ pub(crate) fn pattern_image(time_ns: u64, pattern: &PatternFrame, scale: usize) 
     if lines {
         data.extend_from_slice(&rule);
     }
+    rover_mono8(time_ns, width, height, data)
+}
+
+/// A `width` × `height` grey image (`mono8`, rows of `width` bytes) at `time_ns`, in the
+/// rover's frame: the rover's perception, a frame of the transform tree.
+pub(crate) fn rover_mono8(time_ns: u64, width: usize, height: usize, data: Vec<u8>) -> RawImage {
     RawImage {
         timestamp: Some(timestamp(time_ns)),
-        // The rover's perception, in the rover's frame: a frame of the transform tree.
         frame_id: frames::ROVER.to_string(),
         width: width as u32,
         height: height as u32,
