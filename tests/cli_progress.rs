@@ -55,21 +55,22 @@ fn piped_reproduce_numbers_every_section() {
         (1, "Turing analysis"),
         (5, "Table 7.2"),
         (7, "robustness"),
-        (8, "recordings"),
+        (8, "behaviour sets"),
+        (9, "recordings"),
     ] {
         assert!(
-            err.contains(&format!("s] {k}/8 {name}")),
-            "no {k}/8 {name}: {err}"
+            err.contains(&format!("s] {k}/9 {name}")),
+            "no {k}/9 {name}: {err}"
         );
     }
     assert!(err.trim_end().ends_with("done"), "{err}");
 }
 
-/// The shares (%) of the piped lines of section `k/8 name`: `… 5/8 Table 7.2 (…): 12/600
+/// The shares (%) of the piped lines of section `k/9 name`: `… 5/9 Table 7.2 (…): 12/600
 /// cycles (2 %)…` gives 2.
 fn section_shares(err: &str, k: u64, name: &str) -> Vec<u64> {
     err.lines()
-        .filter(|l| l.contains(&format!("s] {k}/8 {name}")))
+        .filter(|l| l.contains(&format!("s] {k}/9 {name}")))
         .filter_map(|l| {
             let open = l.rfind(" (")?;
             let rest = &l[open + 2..];
@@ -107,18 +108,19 @@ fn piped_reproduce_sections_count_their_own_units() {
         (4, "Fig. 7.8", "sweeps"),
         (6, "Table 7.3", "learning targets"),
         (7, "robustness", "seeds tested"),
-        (8, "recordings", "episodes"),
+        (8, "behaviour sets", "learning targets"),
+        (9, "recordings", "episodes"),
     ] {
         assert!(
             err.lines()
-                .any(|l| l.contains(&format!("s] {k}/8 {name}"))
+                .any(|l| l.contains(&format!("s] {k}/9 {name}"))
                     && l.contains(&format!(" {unit} ("))),
-            "no {k}/8 {name} line counting {unit}: {err}"
+            "no {k}/9 {name} line counting {unit}: {err}"
         );
-        // Table 7.3 counts its learning targets at most: a seed may stop learning earlier.
+        // Table 7.3 and the behaviour sets count their learning targets at most: a seed may stop learning earlier.
         assert!(
-            k == 6 || section_shares(&err, k, name).contains(&100),
-            "{k}/8 {name} never reaches 100 %: {err}"
+            k == 6 || k == 8 || section_shares(&err, k, name).contains(&100),
+            "{k}/9 {name} never reaches 100 %: {err}"
         );
     }
 }

@@ -257,7 +257,10 @@ fn every_figure_of_the_report_has_its_own_alt_text() {
     for line in md.lines().filter(|l| l.starts_with("![")) {
         let file = &line[line.find("](").unwrap() + 2..line.len() - 1];
         assert!(
-            file.starts_with("fig_7_") || file == "test_curve.png" || file == "robustness.png",
+            file.starts_with("fig_7_")
+                || file.starts_with("behaviour_weights_")
+                || file == "test_curve.png"
+                || file == "robustness.png",
             "{file}"
         );
     }
@@ -282,4 +285,57 @@ fn the_robustness_verdict_says_why_learned_does_not_win_by_the_rule() {
         "{agreement}"
     );
     assert!(!agreement.contains("stops winning"), "{agreement}");
+}
+
+/// The behaviour-sets section: a row per set (the chapter's three first), a weight row per
+/// behaviour of each extra set with a verdict of the stated rule, one figure per set, and a
+/// verdict that names each extra behaviour.
+#[test]
+fn the_behaviour_sets_section_weighs_every_behaviour_of_each_set() {
+    let dir = quick_report();
+    let md = std::fs::read_to_string(dir.join("REPORT.md")).unwrap();
+    let s = section(&md, "Behaviour sets");
+    for set in spark_rover::experiment::chapter::BEHAVIOUR_SETS {
+        assert!(
+            s.contains(&format!("\n| {set} | ")),
+            "no row for {set}: {s}"
+        );
+        for name in set.split(',') {
+            let row = format!("| {set} | {name} | 0.250 | ");
+            let line = s
+                .lines()
+                .find(|l| l.starts_with(&row))
+                .unwrap_or_else(|| panic!("no weight row {row}: {s}"));
+            assert!(
+                ["down-weighted", "up-weighted", "undecided"]
+                    .iter()
+                    .any(|v| line.ends_with(&format!("| {v} |"))),
+                "{line}"
+            );
+        }
+    }
+    assert!(s.contains("\n| optomotor,avoidance,phonotaxis | "), "{s}");
+    for figure in [
+        "behaviour_weights_anti_phonotaxis.png",
+        "behaviour_weights_wander.png",
+    ] {
+        assert!(
+            s.contains(&format!("]({figure})")),
+            "{figure} not shown: {s}"
+        );
+        let bytes = std::fs::read(dir.join(figure)).unwrap();
+        assert_eq!(&bytes[..4], b"\x89PNG", "{figure}");
+    }
+    let agreement = s
+        .lines()
+        .find(|l| l.starts_with("**Agreement.**"))
+        .unwrap_or_else(|| panic!("no Agreement line in {s}"));
+    assert!(
+        agreement.contains("With anti-phonotaxis, its learned weight is"),
+        "{agreement}"
+    );
+    assert!(
+        agreement.contains("with wander, its learned weight is"),
+        "{agreement}"
+    );
 }

@@ -69,7 +69,7 @@ pub fn run(args: ReproduceArgs) -> Result<()> {
     // A bar on a terminal, a line when a section starts, at least every 10 s and when it
     // ends on a pipe; the same section numbers, units done, share and ETA in both
     // (crate::cli::progress). Each section counts its own units of work.
-    let bar = super::progress::Progress::staged(8);
+    let bar = super::progress::Progress::staged(9);
     let step = || bar.inc(1);
     let steps = |n: u64| bar.inc(n);
     let mut report = Report {
@@ -130,6 +130,7 @@ pub fn run(args: ReproduceArgs) -> Result<()> {
     let spark_arenas = spark.arenas.clone();
     let paths = plot::spark::FigurePaths::in_dir(out);
     plot::spark::draw_all(&paths, &spark.report, &spark.arenas.testing)?;
+    let chapter_table = spark.report.table_7_3;
     let (section, spark_brain) = spark.section(existing(out, &plot::spark::FIGURES));
     report.sections.push(section);
     stop_if_interrupted()?;
@@ -154,6 +155,21 @@ pub fn run(args: ReproduceArgs) -> Result<()> {
     stop_if_interrupted()?;
     bar.stage(
         8,
+        "behaviour sets (anti-phonotaxis, wander)",
+        chapter::behaviour_sets_targets(budget),
+        "learning targets",
+    );
+    let sets = chapter::behaviour_sets(budget, &step)?;
+    let figures = plot::behaviours::draw_sets(out, &sets)?;
+    report.sections.push(chapter::behaviours_section(
+        &chapter_table,
+        budget.seeds as usize,
+        &sets,
+        figures,
+    ));
+    stop_if_interrupted()?;
+    bar.stage(
+        9,
         "recordings",
         chapter::recorded_episodes(repr_brain.is_some(), spark_brain.is_some()),
         "episodes",

@@ -99,18 +99,21 @@ pub fn behaviours_section(
             ]);
         }
         if let Some(extra) = w.behaviours.last() {
+            let t = &r.table_7_3;
+            let mix = if w.learned_below_fixed_actions {
+                "the learned mix beats the fixed mix in actions per target, the intervals apart"
+            } else if t.learned.actions.mean < t.fixed.actions.mean {
+                "the learned mix's mean is below the fixed mix's in actions per target but the \
+                 intervals overlap (too few seeds to conclude)"
+            } else {
+                "the learned mix does not beat the fixed mix in actions per target"
+            };
             verdicts.push(format!(
-                "with {}, its learned weight is {:.3} against the fixed 1/{} ({}), and the \
-                 learned mix {} the fixed mix in actions per target",
+                "with {}, its learned weight is {:.3} against the fixed 1/{} ({}), and {mix}",
                 extra.name,
                 extra.learned,
                 w.behaviours.len(),
                 extra.verdict.as_str(),
-                if w.learned_below_fixed_actions {
-                    "beats"
-                } else {
-                    "does not beat"
-                }
             ));
         }
     }
@@ -123,7 +126,8 @@ pub fn behaviours_section(
          below the fixed mix of the same set (1/N each) in actions, the intervals apart.\n\n{}\n\
          Each behaviour's mean weight in the learned mix's final tests (each seed's weight \
          averaged over its test actions), mean ± 95 % CI over the seeds. The rule, fixed \
-         before the run: {rule}\n\n{}",
+         before the run: {rule}\n\n{}\nThe command below regenerates the first set; the \
+         second: `spark-rover experiment spark --behaviours {} --seeds {seeds} --out figs`.",
         seeds,
         markdown_table(
             &[
@@ -139,6 +143,7 @@ pub fn behaviours_section(
             &["set", "behaviour", "fixed", "learned", "verdict"],
             &weights
         ),
+        BEHAVIOUR_SETS[1],
     );
     Section {
         title: "Behaviour sets — does learning find the useful behaviours?".into(),
@@ -151,7 +156,10 @@ pub fn behaviours_section(
         verdict: if verdicts.is_empty() {
             "No behaviour set ran.".into()
         } else {
-            format!("{}.", verdicts.join("; "))
+            let text = verdicts.join("; ");
+            let mut c = text.chars();
+            let first = c.next().map(|f| f.to_uppercase().collect::<String>());
+            format!("{}{}.", first.unwrap_or_default(), c.as_str())
         },
         command: format!(
             "spark-rover experiment spark --behaviours {} --seeds {} --out figs",
