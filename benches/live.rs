@@ -98,8 +98,8 @@ fn episode(arena: &Arena, controller: &str, live: Option<&Arc<LiveServer>>) -> (
 fn main() {
     // `cargo bench` passes `--bench`; nothing else is taken.
     let arena = common::arena();
-    let idle = Arc::new(LiveServer::start("127.0.0.1:0", None).expect("server"));
-    let watched = Arc::new(LiveServer::start("127.0.0.1:0", None).expect("server"));
+    let idle = Arc::new(LiveServer::start("127.0.0.1:0", None, None).expect("server"));
+    let watched = Arc::new(LiveServer::start("127.0.0.1:0", None, None).expect("server"));
     let stop = Arc::new(AtomicBool::new(false));
     let subscribed = Arc::new(AtomicBool::new(false));
     let reader = {

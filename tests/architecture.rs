@@ -39,6 +39,7 @@ fn allowed() -> BTreeMap<&'static str, Vec<&'static str>> {
         "record",
         vec![
             "control",
+            "behaviour",
             "perception",
             "sim",
             "error",

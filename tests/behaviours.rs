@@ -109,6 +109,14 @@ fn unknown_or_repeated_behaviours_are_bad_input() {
         .unwrap();
     assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
     assert!(stderr(&out).contains("\"swim\""), "{}", stderr(&out));
+    for set in ["optomotor,swim", "optomotor,optomotor", ""] {
+        let out = bin()
+            .args(["layout", "--behaviours", set])
+            .output()
+            .unwrap();
+        assert_eq!(out.status.code(), Some(2), "layout {set}: {}", stderr(&out));
+        assert!(out.stdout.is_empty(), "layout {set}: no layout printed");
+    }
 }
 
 #[test]
@@ -142,4 +150,80 @@ fn basic_and_random_run_any_set() {
             assert_eq!(line["k_p"], 0.5);
         }
     }
+}
+
+/// A recording of a run with another set names it (`param.behaviours`, the loaded brain's set
+/// when none is given), and `inspect` says which layout shows its series; the chapter's set
+/// adds nothing.
+#[test]
+fn a_recording_names_its_set_and_inspect_the_layout_for_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let brain = learned_brain(dir.path(), FOUR);
+    let rec = dir.path().join("r.mcap");
+    succeed(
+        bin()
+            .args([
+                "run",
+                "--arena",
+                "arenas/spark-testing.ron",
+                "--controller",
+                "spark",
+            ])
+            .args(["--ticks", "20", "--frozen", "--load-brain"])
+            .arg(&brain)
+            .arg("--record")
+            .arg(&rec),
+    );
+    let out = succeed(bin().arg("inspect").arg(&rec));
+    let text = String::from_utf8(out.stdout).unwrap();
+    assert!(
+        text.contains(&format!("param.behaviours = {FOUR}")),
+        "{text}"
+    );
+    assert!(
+        text.contains(&format!(
+            "layout:      spark-rover layout --behaviours {FOUR}"
+        )),
+        "{text}"
+    );
+    // experiment spark's recordings too.
+    let recs = dir.path().join("recs");
+    succeed(
+        bin()
+            .args(tiny_spark())
+            .args(["--behaviours", FOUR, "--json", "--record-dir"])
+            .arg(&recs),
+    );
+    let mut n = 0;
+    for e in std::fs::read_dir(&recs).unwrap() {
+        let path = e.unwrap().path();
+        let v = common::json_of(bin().arg("inspect").arg(&path).arg("--json"));
+        assert_eq!(
+            v["metadata"]["spark-rover"]["param.behaviours"],
+            FOUR,
+            "{}",
+            path.display()
+        );
+        n += 1;
+    }
+    assert!(n >= 2, "{n} recordings");
+    // The chapter's set: no such line.
+    let chapter = dir.path().join("c.mcap");
+    succeed(
+        bin()
+            .args([
+                "run",
+                "--arena",
+                "arenas/spark-testing.ron",
+                "--controller",
+                "basic",
+            ])
+            .args(["--ticks", "5", "--record"])
+            .arg(&chapter),
+    );
+    let text = String::from_utf8(succeed(bin().arg("inspect").arg(&chapter)).stdout).unwrap();
+    assert!(
+        !text.contains("param.behaviours") && !text.contains("layout:"),
+        "{text}"
+    );
 }

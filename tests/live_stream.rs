@@ -229,6 +229,8 @@ struct Session {
     capabilities: Vec<String>,
     /// The times the server broadcast (opcode 2), in arrival order.
     times: Vec<u64>,
+    /// Every advertised channel's schema text: topic → schema.
+    schemas: BTreeMap<String, String>,
 }
 
 /// Read the server's messages, subscribing to `topics` as they are advertised.
@@ -241,6 +243,7 @@ fn listen(ws: &mut WebSocket<MaybeTlsStream<TcpStream>>, topics: &[&str]) -> Ses
         closed: false,
         capabilities: Vec::new(),
         times: Vec::new(),
+        schemas: BTreeMap::new(),
     };
     let mut subscriptions: BTreeMap<u32, String> = BTreeMap::new();
     while start.elapsed() < DEADLINE {
@@ -284,6 +287,8 @@ fn listen(ws: &mut WebSocket<MaybeTlsStream<TcpStream>>, topics: &[&str]) -> Ses
                         subscriptions.insert(sub, topic.clone());
                         subscribe.push(json!({"id": sub, "channelId": id}));
                     }
+                    let schema = c["schema"].as_str().unwrap_or_default().to_string();
+                    session.schemas.insert(topic.clone(), schema);
                     session
                         .advertised
                         .insert(topic, (id, schema_name, channel_decoder(c)));
@@ -640,4 +645,57 @@ fn channel_decoder(c: &Value) -> Decoder {
         }
         other => panic!("{topic}: unexpected encodings {other:?}"),
     }
+}
+
+/// A live run that modulates another set of behaviours: the stream's scalars schema declares
+/// each behaviour's weight series (so a viewer's plot finds it), the stream carries it, and
+/// stderr names the layout of that set.
+#[test]
+fn a_live_run_of_another_behaviour_set_declares_its_weight_series() {
+    let set = "optomotor,avoidance,phonotaxis,anti-phonotaxis";
+    let (mut child, url, stderr) = spawn_live_waiting(run_ticks("60").args([
+        "--controller",
+        "spark",
+        "--seed",
+        SEED,
+        "--behaviours",
+        set,
+    ]));
+    let mut ws = connect(&url);
+    let session = listen(&mut ws, &TOPICS);
+    let waited = wait(&mut child);
+    let lines: Vec<String> = stderr.try_iter().collect();
+    assert!(waited.success(), "the run failed: {}", lines.join("\n"));
+    let schema: Value = serde_json::from_str(&session.schemas["/controller/scalars"]).unwrap();
+    assert_eq!(
+        schema["properties"]["k_anti_phonotaxis"]["type"], "number",
+        "{schema}"
+    );
+    let decoder = &session.advertised["/controller/scalars"].2;
+    let scalars: Vec<Value> = session
+        .order
+        .iter()
+        .filter(|m| m.0 == "/controller/scalars")
+        .map(|m| decode(decoder, &m.2))
+        .collect();
+    assert!(!scalars.is_empty());
+    assert!(scalars.iter().any(|v| v["k_anti_phonotaxis"].is_number()));
+    // Without a client, the run says which layout to import.
+    let out = run_ticks("5")
+        .args([
+            "--live",
+            "127.0.0.1:0",
+            "--speed",
+            "max",
+            "--behaviours",
+            set,
+        ])
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    let err = common::stderr(&out);
+    assert!(
+        err.contains(&format!("`spark-rover layout --behaviours {set}`")),
+        "{err}"
+    );
 }

@@ -508,3 +508,58 @@ fn layout_prints_the_shipped_layout_from_any_folder_and_writes_it_under_the_outp
         LayoutSpec::default().json(Viewer::Lichtblick)
     );
 }
+
+/// A run that modulates another set of behaviours (`--behaviours`): its recording declares each
+/// behaviour's weight series in the schema and names the set in its metadata, and the layout
+/// `spark-rover layout --behaviours` prints for that set shows every panel, the modulation
+/// plot's series for all four behaviours included, in each viewer.
+#[test]
+fn a_recording_of_another_behaviour_set_shows_every_series_of_its_layout() {
+    let set = "optomotor,avoidance,phonotaxis,anti-phonotaxis";
+    let dir = tempfile::tempdir().unwrap();
+    let arena = Arena::load(common::arena("spark-testing.ron")).unwrap();
+    let expected = ExpectedScene::of_arena(&arena);
+    for controller in ["spark", "basic", "random"] {
+        let path = record_run(
+            dir.path(),
+            &format!("{controller}.mcap"),
+            controller,
+            &["--behaviours", set],
+        );
+        assert_eq!(
+            viewer::metadata(&path)
+                .get("param.behaviours")
+                .map(String::as_str),
+            Some(set),
+            "{controller}"
+        );
+        for viewer in ["foxglove", "lichtblick"] {
+            let out = common::succeed(common::bin().args([
+                "layout",
+                "--viewer",
+                viewer,
+                "--behaviours",
+                set,
+            ]));
+            let layout: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+            let paths = layout["configById"]["Plot!modulation"]["paths"].to_string();
+            assert!(paths.contains("k_anti_phonotaxis"), "{paths}");
+            let report = check(
+                &path,
+                &layout,
+                &expected,
+                excepted(controller),
+                controller,
+                20,
+            );
+            assert!(
+                report.problems.is_empty(),
+                "{controller} in {viewer}:\n{}",
+                report.problems.join("\n")
+            );
+        }
+    }
+    // The chapter's set adds no metadata (its recordings' bytes are unchanged).
+    let path = record_run(dir.path(), "chapter.mcap", "spark", &[]);
+    assert!(!viewer::metadata(&path).contains_key("param.behaviours"));
+}

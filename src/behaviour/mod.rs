@@ -22,7 +22,6 @@ mod traits;
 pub use builtin::{AntiPhonotaxis, Avoidance, Optomotor, Phonotaxis, Wander, STREAM_WANDER};
 pub use modulation::Modulation;
 pub use params::{avoidance_rad, optomotor_rad, phonotaxis_rad, BehaviourLimit, BehaviourParams};
-pub(crate) use set::intern;
 pub use set::{
     behaviour_by_name, known_behaviours, parse_behaviour_list, register_behaviour, series_name,
     BehaviourFactory, BehaviourSet, BUILTIN_BEHAVIOURS, CHAPTER_BEHAVIOURS,

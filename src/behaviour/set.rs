@@ -227,6 +227,12 @@ impl BehaviourSet {
     pub fn series(&self) -> Vec<String> {
         self.0.iter().map(|n| series_name(n)).collect()
     }
+
+    /// [`BehaviourSet::series`] as static names (a controller's telemetry names are static;
+    /// each distinct name is stored once for the program's life).
+    pub fn static_series(&self) -> Vec<&'static str> {
+        self.0.iter().map(|n| intern(&series_name(n))).collect()
+    }
 }
 
 /// A command line's `--behaviours LIST`: a comma-separated set ([`BehaviourSet::parse`]), the
@@ -290,7 +296,7 @@ pub fn series_name(name: &str) -> String {
 /// `name` as a `&'static str` (telemetry names are static): each distinct name is stored once
 /// for the life of the program, so a program that builds many controllers of a set stores its
 /// names once.
-pub(crate) fn intern(name: &str) -> &'static str {
+fn intern(name: &str) -> &'static str {
     static NAMES: OnceLock<Mutex<std::collections::BTreeSet<&'static str>>> = OnceLock::new();
     let mut names = NAMES
         .get_or_init(Default::default)

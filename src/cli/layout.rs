@@ -32,6 +32,7 @@ impl From<ViewerArg> for Viewer {
 Examples:
   spark-rover layout > foxglove-layout.json
   spark-rover layout --viewer lichtblick --out lichtblick-layout.json
+  spark-rover layout --behaviours optomotor,avoidance,phonotaxis,wander > layout-wander.json
 
 Import it in the viewer: Layouts → Import from file (assets/FOXGLOVE.md says what each panel
 shows). The two layouts have the same panels; each uses the panel types and title key its
@@ -44,6 +45,12 @@ pub struct LayoutArgs {
     /// Write the layout to this file (under the output rules) instead of standard output.
     #[arg(long, value_name = "FILE.json")]
     pub out: Option<PathBuf>,
+    /// The basic behaviours of the runs to view (a comma-separated list, as `experiment spark
+    /// --behaviours` takes): the modulation plot gets one series per behaviour. Default: the
+    /// chapter's optomotor,avoidance,phonotaxis. A recording names a set other than the
+    /// chapter's in its metadata (`param.behaviours`, see `spark-rover inspect`).
+    #[arg(long, value_name = "LIST", value_parser = crate::behaviour::parse_behaviour_list)]
+    pub behaviours: Option<crate::behaviour::BehaviourSet>,
     /// Replace --out if it exists.
     #[arg(long, requires = "out")]
     pub force: bool,
@@ -52,7 +59,14 @@ pub struct LayoutArgs {
 /// Runs `layout`.
 pub fn run(args: LayoutArgs) -> Result<()> {
     let viewer = Viewer::from(args.viewer);
-    let json = LayoutSpec::default().json(viewer);
+    let spec = match &args.behaviours {
+        Some(set) => {
+            set.check_known()?;
+            LayoutSpec::for_set(set)
+        }
+        None => LayoutSpec::default(),
+    };
+    let json = spec.json(viewer);
     match &args.out {
         None => {
             out!("{json}");

@@ -6,6 +6,7 @@ use std::time::Duration;
 
 use clap::Args;
 
+use crate::behaviour::BehaviourSet;
 use crate::error::Result;
 use crate::record::live::{parse_speed, DEFAULT_ADDR};
 use crate::record::LiveServer;
@@ -50,13 +51,24 @@ pub struct LiveArgs {
 impl LiveArgs {
     /// Starts the server when `--live` is given (before any work: a bad or busy address fails
     /// here, exit 2), says where on stderr and waits for `--live-wait`. `default_speed` when
-    /// `--speed` is not given.
-    pub fn start(&self, default_speed: Option<f64>) -> Result<Option<Arc<LiveServer>>> {
+    /// `--speed` is not given; `behaviours`: the controller's basic behaviours, when not the
+    /// chapter's three (their weight series are declared, and the layout to import is that
+    /// set's).
+    pub fn start(
+        &self,
+        default_speed: Option<f64>,
+        behaviours: Option<&BehaviourSet>,
+    ) -> Result<Option<Arc<LiveServer>>> {
         let Some(addr) = &self.live else {
             return Ok(None);
         };
         let speed = self.speed.map_or(default_speed, |s| s.0);
-        let server = LiveServer::start(addr, speed)?;
+        let behaviours = behaviours.filter(|b| !b.is_chapter());
+        let server = LiveServer::start(addr, speed, behaviours)?;
+        let layout = match behaviours {
+            Some(set) => format!("`spark-rover layout --behaviours {set}`"),
+            None => "`spark-rover layout`".to_string(),
+        };
         let pace = match speed {
             Some(x) => format!("simulated time at {x}× real time"),
             None => "as fast as it runs".to_string(),
@@ -69,12 +81,12 @@ impl LiveArgs {
                 "spark-rover: live on {url} ({pace}; listening on all interfaces, port {port}); \
                  in Foxglove: Open connection → Foxglove WebSocket → {url} on this machine, \
                  ws://{host}:{port} (or this machine's IP address) from another, layout \
-                 from `spark-rover layout`"
+                 from {layout}"
             );
         } else {
             eprintln!(
                 "spark-rover: live on {url} ({pace}); in Foxglove: Open connection → Foxglove \
-                 WebSocket → {url}, layout from `spark-rover layout`"
+                 WebSocket → {url}, layout from {layout}"
             );
         }
         if let Some(n) = self.live_wait {

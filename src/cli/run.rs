@@ -188,10 +188,10 @@ pub fn run(args: RunArgs) -> Result<()> {
         .file(args.record.as_deref())
         .file(args.save_brain.as_deref())
         .check()?;
-    // The live server binds now, before any work: a busy address fails here.
-    let live = args.live.start(Some(1.0))?;
     let mut controller = controller_with(&args.controller, args.seed, &brain)?;
     let controller = controller.as_mut();
+    // The live server binds now, before any work: a busy address fails here.
+    let live = args.live.start(Some(1.0), controller.behaviours())?;
     debug_assert!(CONTROLLERS.contains(&controller.name()));
     let mut arena = Arena::load(&args.arena)?;
     args.noise.apply(&mut arena);
@@ -225,6 +225,7 @@ pub fn run(args: RunArgs) -> Result<()> {
             };
             let options = RecordOptions {
                 every_ticks: args.record_every,
+                behaviours: controller.behaviours().filter(|b| !b.is_chapter()).cloned(),
                 ..RecordOptions::default()
             };
             Some(McapObserver::open(

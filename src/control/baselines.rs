@@ -30,7 +30,7 @@ impl BasicController {
     pub fn new(behaviours: SparkBehaviours) -> Self {
         let modulation = Modulation::uniform(behaviours.len());
         Self {
-            series: series_of(behaviours.set()),
+            series: behaviours.set().static_series(),
             behaviours,
             modulation,
         }
@@ -47,7 +47,7 @@ impl BasicController {
             )));
         }
         Ok(Self {
-            series: series_of(behaviours.set()),
+            series: behaviours.set().static_series(),
             behaviours,
             modulation,
         })
@@ -57,14 +57,6 @@ impl BasicController {
     pub fn modulation(&self) -> &Modulation {
         &self.modulation
     }
-}
-
-/// The telemetry series of `set`'s weights, as static names.
-fn series_of(set: &BehaviourSet) -> Vec<&'static str> {
-    set.series()
-        .iter()
-        .map(|s| crate::behaviour::intern(s))
-        .collect()
 }
 
 impl Controller for BasicController {
@@ -83,6 +75,10 @@ impl Controller for BasicController {
 
     fn modulation(&self) -> Option<&[f32]> {
         Some(self.modulation.weights())
+    }
+
+    fn behaviours(&self) -> Option<&BehaviourSet> {
+        Some(self.behaviours.set())
     }
 
     /// The fixed modulation, for the recording's modulation plot.
@@ -141,7 +137,7 @@ impl RandomController {
     /// These behaviours (of any set), seeded from `seed` (stream [`STREAM_CONTROLLER`]).
     pub fn with_behaviours(behaviours: SparkBehaviours, seed: u64) -> Self {
         Self {
-            series: series_of(behaviours.set()),
+            series: behaviours.set().static_series(),
             last: Modulation::uniform(behaviours.len()),
             behaviours,
             rng: rng_stream(seed, STREAM_CONTROLLER),
@@ -191,6 +187,10 @@ impl Controller for RandomController {
 
     fn modulation(&self) -> Option<&[f32]> {
         self.drawn.then(|| self.last.weights())
+    }
+
+    fn behaviours(&self) -> Option<&BehaviourSet> {
+        Some(self.behaviours.set())
     }
 
     /// The modulation drawn for the last action, for the recording's modulation plot.

@@ -133,6 +133,12 @@ pub trait Controller {
     fn modulation(&self) -> Option<&[f32]> {
         None
     }
+    /// The set of basic behaviours whose weights [`Controller::modulation`] gives, for a
+    /// controller that modulates basic behaviours; `None` otherwise (the default). A recording
+    /// declares one modulation series per behaviour of it.
+    fn behaviours(&self) -> Option<&crate::behaviour::BehaviourSet> {
+        None
+    }
     /// Write the learned brain (RON) to `path` (`force`: replace an existing file); `None`
     /// for a controller that has no brain (the default).
     fn save_brain(&self, _path: &std::path::Path, _force: bool) -> Option<Result<()>> {

@@ -115,6 +115,7 @@ impl RecordPlan {
             world,
             RecordOptions {
                 every_ticks: every,
+                behaviours: episode.behaviours.filter(|b| !b.is_chapter()).cloned(),
                 ..RecordOptions::default()
             },
         )
@@ -137,6 +138,10 @@ pub struct EpisodeId<'a> {
     pub seed: u64,
     /// A learning run (every [`RecordPlan::learning_every`]-th tick) or a test (every tick).
     pub learning: bool,
+    /// The basic behaviours the controller modulates, if any
+    /// ([`Controller::behaviours`](crate::control::Controller::behaviours)): a set other than
+    /// the chapter's is named in the metadata and its weight series in the schema.
+    pub behaviours: Option<&'a crate::behaviour::BehaviourSet>,
 }
 
 /// An optional recording as an episode observer (`()` when there is none).

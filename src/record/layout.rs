@@ -55,31 +55,18 @@ impl Viewer {
     }
 }
 
-/// The chapter's three behaviours, in the order of the modulation (k_o, k_a, k_p).
-pub const CHAPTER_BEHAVIOURS: [&str; 3] = ["optomotor", "avoidance", "phonotaxis"];
-
-/// The `/controller/scalars` field holding a behaviour's modulation weight: `k_o`, `k_a`,
-/// `k_p` for the chapter's three, `k_NAME` for any other.
-pub fn modulation_field(behaviour: &str) -> String {
-    match behaviour {
-        "optomotor" => "k_o".to_string(),
-        "avoidance" => "k_a".to_string(),
-        "phonotaxis" => "k_p".to_string(),
-        other => format!("k_{other}"),
-    }
-}
-
 /// What the layouts are made from.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct LayoutSpec {
-    /// The behaviours whose modulation weights the modulation plot draws, one series each.
+    /// The behaviours whose modulation weights the modulation plot draws, one series each
+    /// (their `/controller/scalars` fields: [`crate::behaviour::series_name`]).
     pub behaviours: Vec<String>,
 }
 
 impl Default for LayoutSpec {
     /// The chapter's layout: the three behaviours.
     fn default() -> Self {
-        Self::with_behaviours(CHAPTER_BEHAVIOURS)
+        Self::with_behaviours(crate::behaviour::CHAPTER_BEHAVIOURS)
     }
 }
 
@@ -89,6 +76,11 @@ impl LayoutSpec {
         Self {
             behaviours: names.into_iter().map(Into::into).collect(),
         }
+    }
+
+    /// The layout of a run that modulates `set`.
+    pub fn for_set(set: &crate::behaviour::BehaviourSet) -> Self {
+        Self::with_behaviours(set.names().iter().cloned())
     }
 
     /// The layout for `viewer`, as the JSON text to import.
@@ -217,7 +209,7 @@ impl LayoutSpec {
         let fields: Vec<String> = self
             .behaviours
             .iter()
-            .map(|b| modulation_field(b))
+            .map(|b| crate::behaviour::series_name(b))
             .collect();
         let modulation = plot(
             &format!(
@@ -425,7 +417,11 @@ mod tests {
 
     #[test]
     fn the_modulation_plot_has_a_series_per_behaviour() {
-        let spec = LayoutSpec::with_behaviours(["optomotor", "avoidance", "phonotaxis", "wander"]);
+        let set = crate::behaviour::BehaviourSet::parse(
+            "optomotor,avoidance,phonotaxis,wander,anti-phonotaxis",
+        )
+        .unwrap();
+        let spec = LayoutSpec::for_set(&set);
         let v: serde_json::Value = serde_json::from_str(&spec.json(Viewer::Lichtblick)).unwrap();
         let plot = &v["configById"]["Plot!modulation"];
         let values: Vec<_> = plot["paths"]
@@ -436,11 +432,12 @@ mod tests {
             .collect();
         assert_eq!(
             values,
-            ["k_o", "k_a", "k_p", "k_wander"].map(|f| format!("{}.{f}", topics::SCALARS))
+            ["k_o", "k_a", "k_p", "k_wander", "k_anti_phonotaxis"]
+                .map(|f| format!("{}.{f}", topics::SCALARS))
         );
         let title = plot["lichtblickPanelTitle"].as_str().unwrap();
         assert!(
-            title.contains("k_o, k_a, k_p, k_wander") && title.contains("1/4"),
+            title.contains("k_o, k_a, k_p, k_wander, k_anti_phonotaxis") && title.contains("1/5"),
             "{title}"
         );
     }

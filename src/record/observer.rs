@@ -21,9 +21,16 @@ use crate::sim::{Arena, ObstacleShape, World};
 /// noise (`param.noise.range_sigma`, `…dropout`, `…turn_sigma`, `…step_sigma`) when it has
 /// any, and the name of an arena `arena generate` made (`param.arena_name`:
 /// `generated-KIND-seedS…`, which names the generator's kind and seed) when the metadata's
-/// `arena` is another name for it (its file). A noiseless shipped arena adds nothing.
-fn described(metadata: &RunMetadata, world: &World) -> RunMetadata {
+/// `arena` is another name for it (its file), and the basic behaviours of a set other than the
+/// chapter's (`param.behaviours`: `optomotor,avoidance,phonotaxis,wander`). A noiseless shipped
+/// arena and the chapter's behaviours add nothing.
+fn described(metadata: &RunMetadata, world: &World, options: &RecordOptions) -> RunMetadata {
     let mut out = metadata.clone();
+    if let Some(set) = options.behaviours.as_ref().filter(|b| !b.is_chapter()) {
+        out.parameters
+            .entry("behaviours".to_string())
+            .or_insert_with(|| set.to_string());
+    }
     let arena = world.arena();
     if let Some(noise) = arena.noise.as_ref().filter(|n| !n.is_zero()) {
         for (key, value) in [
@@ -243,7 +250,7 @@ impl McapObserver {
         world: &World,
         options: RecordOptions,
     ) -> Result<Self> {
-        let described = described(metadata, world);
+        let described = described(metadata, world, &options);
         let metadata = &described;
         let mut options = options;
         if options.pattern_note.is_none() && WITHOUT_PATTERN.contains(&metadata.controller.as_str())

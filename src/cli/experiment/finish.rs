@@ -41,6 +41,11 @@ pub trait Experiment {
     ) -> Result<Self::Report>;
     /// Save the learned brains it was asked to (`interrupted`: beside their names).
     fn save_brains(&self, report: &Self::Report, force: bool, interrupted: bool) -> Result<()>;
+    /// The basic behaviours its controllers modulate, for the live stream's schema; `None`
+    /// (the default) for the chapter's three or none.
+    fn behaviours(&self) -> Option<&crate::behaviour::BehaviourSet> {
+        None
+    }
     /// Draw its figures into `dir` (a staging folder).
     fn draw_figures(&self, dir: &Path, report: &Self::Report) -> Result<()>;
     /// Write the shard's lines to `path`; how many seeds were written.
@@ -71,7 +76,7 @@ pub fn execute<E: Experiment>(plan: &SharedPlan, experiment: &mut E) -> Result<O
     if let Some(dir) = &output.record_dir {
         crate::cli::emit::prepare_dir(dir)?;
     }
-    let live = output.live.start(None)?;
+    let live = output.live.start(None, experiment.behaviours())?;
     let record = RecordPlan::new(
         output.record_dir.clone(),
         output.record_every,

@@ -97,6 +97,17 @@ impl super::finish::Experiment for Table73<'_> {
         Ok(())
     }
 
+    /// The loaded brain's set, else `--behaviours`'.
+    fn behaviours(&self) -> Option<&crate::behaviour::BehaviourSet> {
+        let set = self
+            .initial
+            .as_ref()
+            .map_or(&self.plan.params.spark.behaviour_set, |b| {
+                &b.params.behaviour_set
+            });
+        Some(set)
+    }
+
     fn draw_figures(&self, dir: &Path, report: &SparkReport) -> Result<()> {
         // The three figures as one unit (fig_7_20, fig_7_21 and the test curve).
         let paths = crate::plot::spark::FigurePaths::in_dir(dir);

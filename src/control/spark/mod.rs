@@ -223,11 +223,7 @@ impl SparkController {
         }
         let set = &brain.params.behaviour_set;
         let behaviours = SparkBehaviours::with_set(brain.params.behaviours.clone(), set, seed)?;
-        let series = set
-            .series()
-            .iter()
-            .map(|s| crate::behaviour::intern(s))
-            .collect();
+        let series = set.static_series();
         Ok(Self {
             behaviours,
             series,
@@ -448,6 +444,10 @@ impl Controller for SparkController {
 
     fn modulation(&self) -> Option<&[f32]> {
         self.last.as_ref().map(|l| l.modulation.weights())
+    }
+
+    fn behaviours(&self) -> Option<&crate::behaviour::BehaviourSet> {
+        Some(self.behaviours.set())
     }
 
     fn on_target_reached(&mut self, _number: u32) {

@@ -252,6 +252,7 @@ pub(super) fn run_cycles(
                     controller: driver.controller().name(),
                     seed: r.seed,
                     learning: r.learning,
+                    behaviours: None,
                 };
                 r.plan.open(&episode, arena, &world)
             })

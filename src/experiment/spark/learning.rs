@@ -220,6 +220,7 @@ pub fn run_seed_from(
                 controller: controller.name(),
                 seed,
                 learning: true,
+                behaviours: controller.behaviours(),
             };
             plan.open(&episode, &arenas.learning, &world)
         })

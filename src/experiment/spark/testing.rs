@@ -78,6 +78,7 @@ impl TestRun<'_> {
             controller: controller.name(),
             seed: self.seed,
             learning: false,
+            behaviours: controller.behaviours(),
         };
         let mut rec = MaybeRecording::new(
             self.plan

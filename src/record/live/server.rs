@@ -104,7 +104,14 @@ impl LiveServer {
     /// Binds `addr` (`HOST:PORT`; port 0 picks a free one) and starts the server, before any
     /// work. An address that does not parse or resolve, or cannot be bound (in use, not
     /// local, no permission), fails with [`Error::LiveAddress`] naming it (exit 2).
-    pub fn start(addr: &str, speed: Option<f64>) -> Result<Self> {
+    ///
+    /// `/controller/scalars` declares the weight series of `behaviours` (the chapter's three
+    /// when `None`) for the whole run: every episode it streams modulates that set.
+    pub fn start(
+        addr: &str,
+        speed: Option<f64>,
+        behaviours: Option<&crate::behaviour::BehaviourSet>,
+    ) -> Result<Self> {
         let bad = |reason: String| Error::LiveAddress {
             addr: addr.to_string(),
             reason,
@@ -125,7 +132,7 @@ impl LiveServer {
         // a loopback port of its own behind it.
         let listener = TcpListener::bind(resolved).map_err(|e| bad(e.to_string()))?;
         let context = Context::new();
-        let channels = ChannelSet::new(&context)?;
+        let channels = ChannelSet::new(&context, behaviours)?;
         let watchers = Arc::new(Watchers::default());
         let server = WebSocketServer::new()
             .name(format!("spark-rover {}", env!("CARGO_PKG_VERSION")))
@@ -298,13 +305,13 @@ mod tests {
 
     #[test]
     fn an_address_in_use_is_a_typed_error_naming_it() {
-        let first = LiveServer::start("127.0.0.1:0", None).unwrap();
+        let first = LiveServer::start("127.0.0.1:0", None, None).unwrap();
         let addr = first.local_addr().to_string();
-        let err = LiveServer::start(&addr, None).unwrap_err();
+        let err = LiveServer::start(&addr, None, None).unwrap_err();
         assert!(matches!(err, Error::LiveAddress { .. }), "{err:?}");
         assert!(err.to_string().contains(&addr), "{err}");
         assert_eq!(err.exit_code(), 2);
-        let err = LiveServer::start("not an address", None).unwrap_err();
+        let err = LiveServer::start("not an address", None, None).unwrap_err();
         assert!(err.to_string().contains("not an address"), "{err}");
         assert_eq!(err.exit_code(), 2);
         first.shutdown();
@@ -312,7 +319,7 @@ mod tests {
         // just after the shutdown returns, so allow it a moment).
         let start = Instant::now();
         loop {
-            match LiveServer::start(&addr, None) {
+            match LiveServer::start(&addr, None, None) {
                 Ok(again) => break again.shutdown(),
                 Err(e) if start.elapsed() > Duration::from_secs(5) => panic!("{e}"),
                 Err(_) => std::thread::sleep(Duration::from_millis(10)),

@@ -112,6 +112,15 @@ impl std::fmt::Display for InspectReport {
                 writeln!(f, "  {key} = {value}")?;
             }
         }
+        // A set of basic behaviours other than the chapter's: the layout whose modulation plot
+        // has its series.
+        if let Some(set) = self
+            .metadata
+            .values()
+            .find_map(|m| m.get("param.behaviours"))
+        {
+            writeln!(f, "layout:      spark-rover layout --behaviours {set}")?;
+        }
         writeln!(f, "targets reached: {}", self.targets_reached)?;
         writeln!(f, "collisions:      {}", self.collisions)?;
         if !self.events.is_empty() {

@@ -9,6 +9,7 @@ use std::sync::Arc;
 use foxglove::messages::{FrameTransform, Log, RawImage, SceneUpdate};
 use foxglove::{Context, Encode, PartialMetadata, RawChannel, Schema};
 
+use crate::behaviour::BehaviourSet;
 use crate::error::{Error, Result};
 use crate::record::schema::{record_error, topics};
 
@@ -40,11 +41,11 @@ const SCALAR_FIELDS: [(&str, &str, &str); 17] = [
 const SENSOR_NAMES: [&str; 6] = ["front", "left", "right", "back", "other", "phase"];
 
 /// The JSON schema of `/controller/scalars`: every [`SCALAR_FIELDS`] entry under
-/// `properties`; other names a caller of [`McapRecorder::record`](crate::record::McapRecorder::record) adds are allowed
+/// `properties`, with the weight series of `behaviours`' set; other names a caller of [`McapRecorder::record`](crate::record::McapRecorder::record) adds are allowed
 /// (`additionalProperties`) but not offered by the viewers. Non-finite values are written as
 /// `null`.
-fn scalars_schema() -> String {
-    let properties: serde_json::Map<String, serde_json::Value> = SCALAR_FIELDS
+fn scalars_schema(behaviours: Option<&BehaviourSet>) -> String {
+    let mut properties: serde_json::Map<String, serde_json::Value> = SCALAR_FIELDS
         .iter()
         .map(|&(name, kind, what)| {
             (
@@ -53,6 +54,15 @@ fn scalars_schema() -> String {
             )
         })
         .collect();
+    // A set other than the chapter's: its other behaviours' weight series too.
+    for (name, series) in behaviours
+        .into_iter()
+        .flat_map(|set| set.names().iter().zip(set.series()))
+    {
+        properties.entry(series).or_insert_with(|| {
+            serde_json::json!({"type": "number", "description": format!("modulation of {name}")})
+        });
+    }
     serde_json::json!({
         "title": "spark_rover.ControllerScalars",
         "type": "object",
@@ -106,7 +116,9 @@ pub(crate) struct ChannelSet {
 }
 
 impl ChannelSet {
-    pub(crate) fn new(context: &Arc<Context>) -> Result<Self> {
+    /// The channels in `context`, `/controller/scalars` declaring the weight series of
+    /// `behaviours` (the chapter's three when `None`).
+    pub(crate) fn new(context: &Arc<Context>, behaviours: Option<&BehaviourSet>) -> Result<Self> {
         fn proto<T: Encode>(context: &Arc<Context>, topic: &str) -> Arc<RawChannel> {
             context.channel_builder(topic).build::<T>().into_inner()
         }
@@ -133,7 +145,7 @@ impl ChannelSet {
             scalars: json(
                 topics::SCALARS,
                 "spark_rover.ControllerScalars",
-                scalars_schema(),
+                scalars_schema(behaviours),
             )?,
             events: proto::<Log>(context, topics::EVENTS),
             grid: proto::<SceneUpdate>(context, topics::GRID),

@@ -37,6 +37,12 @@ pub struct RecordOptions {
     /// pattern panel does not wait for images for ever. Default `None`; the episode observer
     /// sets it for `basic`, `random` and `random-motor`.
     pub pattern_note: Option<String>,
+    /// The basic behaviours of the controller's modulation, when they are not the chapter's
+    /// three: `/controller/scalars`'s schema then also declares each behaviour's weight series
+    /// (`k_<name>`, [`BehaviourSet::series`](crate::behaviour::BehaviourSet::series)), so a
+    /// viewer offers it, and the metadata names the set (`param.behaviours`). Default `None`:
+    /// the chapter's `k_o`, `k_a`, `k_p` only, which the schema always declares.
+    pub behaviours: Option<crate::behaviour::BehaviourSet>,
 }
 
 impl Default for RecordOptions {
@@ -51,6 +57,7 @@ impl Default for RecordOptions {
             writer_thread: true,
             compressed: true,
             pattern_note: None,
+            behaviours: None,
         }
     }
 }

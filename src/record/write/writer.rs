@@ -183,7 +183,7 @@ impl Writer {
                     .compression_level(1);
                 let writeback = file.try_clone().ok();
                 let context = Context::new();
-                let channels = ChannelSet::new(&context)?;
+                let channels = ChannelSet::new(&context, options.behaviours.as_ref())?;
                 let handle = context
                     .mcap_writer_with_options(write_options)
                     .create(WatchedWriter::new(
