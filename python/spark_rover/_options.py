@@ -1,12 +1,15 @@
 """What the single env (``spark_rover.gym``) and the native vector env
 (``spark_rover.vector``) share: the arenas they start in, the options they hand to their Rust
-core, and the reading of a reset's generated-arena options. Both import this module; it
-imports neither.
+core, the action space built from what the core reports, and the reading of a reset's
+generated-arena options. Both import this module; it imports neither.
 """
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, Sequence
+
+import numpy as np
+from gymnasium import spaces
 
 LEARNING_ARENA = "arenas/spark-learning.ron"
 TESTING_ARENA = "arenas/spark-testing.ron"
@@ -23,17 +26,32 @@ def core_options(
     max_steps: int = 1000,
     world_params: dict | None = None,
     behaviour_params: dict | None = None,
+    behaviours: Sequence[str] | str | None = None,
 ) -> dict[str, Any]:
     """The environment's options as both envs hand them to their Rust core
     (``SparkEnvCore(arena, **options)``, ``SparkVecCore(n, arena, ..., **options)``), which
     reads them in one place (``EnvConfig::from_options``, src/python/episode.rs). A new
-    option of the task goes here, there, and into both envs' constructors."""
+    option of the task goes here, there, and into both envs' constructors.
+
+    ``behaviours``: the basic behaviours the modulation weighs, a list of names or a
+    comma-separated string as the CLI's ``--behaviours`` (``None``: the chapter's optomotor,
+    avoidance, phonotaxis); checked by the core."""
     return {
         "action": action,
         "max_steps": max_steps,
         "world_params": world_params,
         "behaviour_params": behaviour_params,
+        "behaviours": behaviours,
     }
+
+
+def action_space(action: str, dim: int) -> spaces.Box:
+    """One env's action space, ``dim`` components as its core reports them (``action_dim``):
+    the modulation's weights in [0, 1] (one per behaviour of the set), or the turn in
+    [-1, 1]."""
+    if action == "modulation":
+        return spaces.Box(0.0, 1.0, shape=(dim,), dtype=np.float32)
+    return spaces.Box(-1.0, 1.0, shape=(dim,), dtype=np.float32)
 
 
 def check_arena(arena: Any) -> None:

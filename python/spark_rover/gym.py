@@ -10,9 +10,21 @@
     Reward: RF (7.17) of the new observation with the executed turn as AF(t-1).
     Terminated when the target is reached, truncated after ``max_steps`` (1000) steps.
 
+    ``behaviours=[...]`` (a list of names, or a comma-separated string as the CLI's
+    ``--behaviours``; ``None``: the chapter's three) chooses the basic behaviours the
+    modulation weighs, from the built-ins optomotor, avoidance, phonotaxis, wander (a seeded
+    random turn within the turn limit) and anti-phonotaxis (turn away from the target): with N
+    of them the action is a ``Box(0, 1, (N,), float32)``, one weight per behaviour in the
+    set's order, projected onto the simplex, ``AF = sum_i k_i A_i`` (7.16). ``wander`` draws
+    from the episode's world seed (the same ``reset(seed=s)``, the same turns, as
+    ``spark-rover run --behaviours ... --seed s``). ``env.unwrapped.behaviours`` lists the
+    set. The observation, reward and ``info`` are unchanged. An unknown name, a name twice or
+    an empty set raises ValueError naming the known behaviours.
+
 ``SparkRover/SparkTurn-v0``
     The same task with the turn as the action: ``Box(-1, 1, (1,), float32)``, a fraction of
-    the 45 deg turn limit, then the 10 px step.
+    the 45 deg turn limit, then the 10 px step. It takes no ``behaviours`` (ValueError
+    unless None): the turn is given, no behaviour proposes it.
 
 Episodes: ``reset(seed=s)`` builds a fresh world from seed ``s`` (the rover at the arena's
 start, the world's randomness -- where the target reappears -- from ``s``, as
@@ -38,7 +50,7 @@ batch it into one int array).
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, Sequence
 
 import gymnasium as gym
 import numpy as np
@@ -49,6 +61,7 @@ from ._options import (
     GENERATED_OPTIONS,
     LEARNING_ARENA,
     TESTING_ARENA,
+    action_space,
     check_arena,
     check_known,
     core_options,
@@ -71,19 +84,25 @@ class SparkEnv(gym.Env):
         render_mode: str | None = None,
         world_params: dict | None = None,
         behaviour_params: dict | None = None,
+        behaviours: Sequence[str] | str | None = None,
     ):
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode {render_mode!r} (known: rgb_array)")
         self.render_mode = render_mode
         self._core = SparkEnvCore(
-            arena, **core_options(action, max_steps, world_params, behaviour_params)
+            arena,
+            **core_options(action, max_steps, world_params, behaviour_params, behaviours),
         )
         self.observation_space = spaces.Box(-1.0, 1.0, shape=(4,), dtype=np.float32)
-        if action == "modulation":
-            self.action_space = spaces.Box(0.0, 1.0, shape=(3,), dtype=np.float32)
-        else:
-            self.action_space = spaces.Box(-1.0, 1.0, shape=(1,), dtype=np.float32)
+        self.action_space = action_space(action, self._core.action_dim)
         self._started = False
+
+    @property
+    def behaviours(self) -> list[str] | None:
+        """The names of the behaviours the modulation weighs, in the order of the action's
+        components (the chapter's optomotor, avoidance, phonotaxis by default); None for the
+        turn action."""
+        return self._core.behaviours
 
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
         super().reset(seed=seed)

@@ -33,7 +33,8 @@ from .vector import SparkVectorEnv
 
 def make_sb3_vec_env(env_id: str = "SparkRover/Spark-v0", num_envs: int = 16, **kwargs: Any):
     """The native vector env of ``env_id`` with ``num_envs`` envs as an SB3 ``VecEnv``;
-    ``kwargs`` go to the env (``arena``, ``max_steps``, ``num_threads``, ...)."""
+    ``kwargs`` go to the env (``arena``, ``max_steps``, ``behaviours``, ``num_threads``,
+    ...)."""
     venv = gym.make_vec(
         env_id,
         num_envs=num_envs,

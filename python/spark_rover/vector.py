@@ -38,11 +38,18 @@ Autoreset (``metadata["autoreset_mode"]``, chosen with ``autoreset_mode=``):
 ``info``: ``in_contact`` (bool), ``turn_rad`` (float32), ``target_reached`` (int64, -1 when
 none), each of shape ``(N,)`` with its Gymnasium mask ``_in_contact`` ... (False where the env
 has no info this step).
+
+Behaviours: ``behaviours=[...]`` (or a comma-separated string; ``None``: the chapter's
+optomotor, avoidance, phonotaxis) is the single env's option: every env weighs that set, so
+``single_action_space`` is ``Box(0, 1, (K,), float32)`` for K behaviours and ``step`` takes
+``(N, K)`` actions; ``envs.behaviours`` lists the set. A ``wander`` in env ``i`` draws from
+that env's world seed (``s + i`` for ``reset(seed=s)``), so env ``i`` is still the single env
+reset with ``s + i``. Observations and ``info`` are unchanged.
 """
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, Sequence
 
 import numpy as np
 from gymnasium import spaces
@@ -54,6 +61,7 @@ from ._native import SparkVecCore
 from ._options import (
     GENERATED_OPTIONS,
     LEARNING_ARENA,
+    action_space,
     check_arena,
     check_known,
     core_options,
@@ -119,6 +127,7 @@ class SparkVectorEnv(VectorEnv):
         behaviour_params: dict | None = None,
         autoreset_mode: AutoresetMode | str = AutoresetMode.NEXT_STEP,
         num_threads: int | None = None,
+        behaviours: Sequence[str] | str | None = None,
     ):
         num_envs = _positive_int("num_envs", num_envs)
         if num_threads is not None:
@@ -136,7 +145,7 @@ class SparkVectorEnv(VectorEnv):
             LEARNING_ARENA if arena is None else arena,
             autoreset=_MODES[mode],
             num_threads=num_threads,
-            **core_options(action, max_steps, world_params, behaviour_params),
+            **core_options(action, max_steps, world_params, behaviour_params, behaviours),
         )
         self.num_envs = num_envs
         self.render_mode = render_mode
@@ -144,16 +153,19 @@ class SparkVectorEnv(VectorEnv):
         self.metadata = dict(type(self).metadata)
         self.metadata["autoreset_mode"] = mode
         self.single_observation_space = spaces.Box(-1.0, 1.0, shape=(4,), dtype=np.float32)
-        if action == "modulation":
-            self.single_action_space = spaces.Box(0.0, 1.0, shape=(3,), dtype=np.float32)
-        else:
-            self.single_action_space = spaces.Box(-1.0, 1.0, shape=(1,), dtype=np.float32)
+        self._dim = self._core.action_dim
+        self.single_action_space = action_space(action, self._dim)
         self.observation_space = batch_space(self.single_observation_space, num_envs)
         self.action_space = batch_space(self.single_action_space, num_envs)
-        self._dim = self._core.action_dim
         # Each env's own generator, as each single env's np_random: seeded by reset(seed=...),
         # drawn from for a fresh world without a seed.
         self._rngs: list[np.random.Generator | None] = [None] * num_envs
+
+    @property
+    def behaviours(self) -> list[str] | None:
+        """The names of the behaviours every env's modulation weighs, in the order of the
+        action's components; None for the turn action."""
+        return self._core.behaviours
 
     def reset(
         self,

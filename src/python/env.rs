@@ -5,14 +5,14 @@ use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-use super::convert::arena_err;
+use super::convert::py_err;
 use super::episode::{EnvConfig, Episode};
 use super::raster::Raster;
 
 /// The engine of `spark_rover.gym`: one target-finding episode at a time in an arena.
 ///
 /// `step(action)` → `(obs, reward, terminated, truncated, info)`: the action becomes a
-/// command (the SPARK basic behaviours with the modulation, or the turn), the world steps,
+/// command (the set of basic behaviours with the modulation, or the turn), the world steps,
 /// the reward is RF (7.17) of the new observation with the executed turn as AF(t−1) — the RF
 /// the SPARK controller computes at its next tick; terminated when a target is reached,
 /// truncated after `max_steps` steps. `info`: `in_contact`, `turn_rad`, `target_reached` (the
@@ -27,7 +27,7 @@ pub struct SparkEnvCore {
 #[pymethods]
 impl SparkEnvCore {
     /// `SparkEnvCore(arena, **options)`: the options as `EnvConfig::from_options` reads them
-    /// (`action`, `max_steps`, `world_params`, `behaviour_params`).
+    /// (`action`, `max_steps`, `world_params`, `behaviour_params`, `behaviours`).
     #[new]
     #[pyo3(signature = (arena, **options))]
     fn new(arena: &str, options: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
@@ -62,7 +62,7 @@ impl SparkEnvCore {
 
     /// Start an episode: a new world from `seed`; returns the first observation.
     fn reset<'py>(&mut self, py: Python<'py>, seed: u64) -> PyResult<Bound<'py, PyArray1<f32>>> {
-        let episode = Episode::new(&self.cfg, seed).map_err(arena_err)?;
+        let episode = Episode::new(&self.cfg, seed).map_err(py_err)?;
         let obs = episode.obs();
         self.episode = Some(episode);
         Ok(PyArray1::from_slice(py, &obs))
@@ -103,38 +103,24 @@ impl SparkEnvCore {
         bool,
         Bound<'py, PyDict>,
     )> {
-        let mut a = [0.0f32; 3];
-        let n = match action.extract::<PyReadonlyArray1<f32>>() {
-            Ok(arr) => {
-                let s = arr
-                    .as_slice()
-                    .map_err(|e| PyValueError::new_err(e.to_string()))?;
-                for (d, v) in a.iter_mut().zip(s) {
-                    *d = *v;
-                }
-                s.len()
-            }
-            Err(_) => {
-                let v: Vec<f32> = action
-                    .extract()
-                    .map_err(|_| PyValueError::new_err("action must be a sequence of floats"))?;
-                for (d, x) in a.iter_mut().zip(&v) {
-                    *d = *x;
-                }
-                v.len()
-            }
+        let a: Vec<f32> = match action.extract::<PyReadonlyArray1<f32>>() {
+            Ok(arr) => arr
+                .as_slice()
+                .map_err(|e| PyValueError::new_err(e.to_string()))?
+                .to_vec(),
+            Err(_) => action
+                .extract()
+                .map_err(|_| PyValueError::new_err("action must be a sequence of floats"))?,
         };
-        let want = self.cfg.kind.dim();
+        let n = a.len();
+        let want = self.cfg.action_dim();
         if n != want {
             return Err(PyValueError::new_err(format!(
                 "action has {n} components, the action space {want}"
             )));
         }
-        if a[..n].iter().any(|v| !v.is_finite()) {
-            return Err(PyValueError::new_err(format!(
-                "action {:?} is not finite",
-                &a[..n]
-            )));
+        if a.iter().any(|v| !v.is_finite()) {
+            return Err(PyValueError::new_err(format!("action {a:?} is not finite")));
         }
         let Some(episode) = self.episode.as_mut() else {
             return Err(PyRuntimeError::new_err("call reset() before step()"));
@@ -152,6 +138,20 @@ impl SparkEnvCore {
     #[getter]
     fn max_turn_rad(&self) -> f32 {
         self.cfg.behaviour.max_turn_rad
+    }
+
+    /// The number of action components: one weight per behaviour of the set for the
+    /// modulation, 1 for the turn.
+    #[getter]
+    fn action_dim(&self) -> usize {
+        self.cfg.action_dim()
+    }
+
+    /// The names of the behaviours the modulation weighs, in the order of the action's
+    /// components; `None` for the turn action.
+    #[getter]
+    fn behaviours(&self) -> Option<Vec<String>> {
+        self.cfg.behaviour_names()
     }
 
     /// Steps in this episode.

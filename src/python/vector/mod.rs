@@ -23,7 +23,7 @@ use pyo3::intern;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
 
-use super::convert::arena_err;
+use super::convert::py_err;
 use super::episode::{EnvConfig, Episode};
 use super::raster::Raster;
 use columns::{convert_actions, rows4, Columns};
@@ -146,7 +146,7 @@ impl SparkVecCore {
     /// env's readiness, and copy the actions into the chunks. On an error no env has changed
     /// (the chunks' action buffers are read by a step only).
     fn take_actions(&mut self, actions: &Bound<'_, PyAny>) -> PyResult<()> {
-        let (n, dim) = (self.n(), self.cfg().kind.dim());
+        let (n, dim) = (self.n(), self.cfg().action_dim());
         let converted;
         let arr = match actions.cast::<PyArray2<f32>>() {
             Ok(a) if a.shape() == [n, dim] && a.is_c_contiguous() => a,
@@ -320,10 +320,18 @@ impl SparkVecCore {
         self.pool.threads()
     }
 
-    /// The number of action components per environment (3 for the modulation, 1 for the turn).
+    /// The number of action components per environment: one weight per behaviour of the set
+    /// for the modulation (3 for the chapter's), 1 for the turn.
     #[getter]
     fn action_dim(&self) -> usize {
-        self.cfg().kind.dim()
+        self.cfg().action_dim()
+    }
+
+    /// The names of the behaviours the modulation weighs, in the order of the action's
+    /// components; `None` for the turn action.
+    #[getter]
+    fn behaviours(&self) -> Option<Vec<String>> {
+        self.cfg().behaviour_names()
     }
 
     /// The behaviours' turn limit, rad (the turn action's unit).
@@ -367,7 +375,7 @@ impl SparkVecCore {
         })?;
         let mut fresh = Vec::with_capacity(self.n());
         for b in built {
-            fresh.push(b.transpose().map_err(arena_err)?);
+            fresh.push(b.transpose().map_err(py_err)?);
         }
         let mut fresh = fresh.into_iter();
         for k in 0..self.pool.num_chunks() {

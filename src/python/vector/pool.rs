@@ -44,7 +44,7 @@ pub(super) struct Chunk {
 
 impl Chunk {
     fn step(&mut self, cfg: &EnvConfig, mode: Autoreset) {
-        let dim = cfg.kind.dim();
+        let dim = cfg.action_dim();
         let Chunk { slots, actions, .. } = self;
         for (slot, a) in slots.iter_mut().zip(actions.chunks_exact(dim)) {
             slot.step(cfg, mode, a);
@@ -201,7 +201,7 @@ impl Pool {
         } else {
             (threads * CHUNKS_PER_THREAD).min(n)
         };
-        let dim = cfg.kind.dim();
+        let dim = cfg.action_dim();
         let starts: Vec<usize> = (0..=k).map(|c| c * n / k).collect();
         let chunks = starts
             .windows(2)
