@@ -13,6 +13,7 @@ mod options;
 mod recorder;
 mod scene;
 mod watched;
+mod writeback;
 mod writer;
 
 pub(crate) use channels::{ChannelSet, LiveLink};

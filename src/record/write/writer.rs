@@ -18,6 +18,7 @@ use super::note;
 use super::options::RecordOptions;
 use super::scene::{self, quantize};
 use super::watched::{FirstError, WatchedWriter};
+use super::writeback::start_writeback;
 use crate::error::{Error, Result};
 use crate::record::schema::{
     record_error, ArenaScene, EventKind, RunMetadata, TargetMark, TickFrame, INTERRUPTED_METADATA,
@@ -26,38 +27,6 @@ use crate::record::schema::{
 
 /// Every this many ticks the writer starts the writeback of what it wrote so far.
 const WRITEBACK_TICKS: u64 = 1024;
-
-/// Starts writing the file's dirty pages from byte `from` to its current end to disk without
-/// waiting for it, so the `sync_all` in [`McapRecorder::finish`](crate::record::McapRecorder::finish) finds little left to write
-/// (without it, a recording's whole file is still in the page cache at the end, and the episode
-/// waits for all of it there). Returns the end, where the next call starts: each call covers
-/// only what was written since the last, because a whole-file range makes the kernel walk all
-/// the file's pages every time (kernel time growing with the recording's length).
-#[cfg(target_os = "linux")]
-fn start_writeback(file: &File, from: u64) -> u64 {
-    use std::os::fd::AsRawFd;
-    let Ok(end) = file.metadata().map(|m| m.len()) else {
-        return from;
-    };
-    if end > from {
-        // SAFETY: a valid open descriptor; SYNC_FILE_RANGE_WRITE only starts the writeback
-        // of the given range. A failure here is harmless: the final sync writes everything.
-        unsafe {
-            libc::sync_file_range(
-                file.as_raw_fd(),
-                from as libc::off64_t,
-                (end - from) as libc::off64_t,
-                libc::SYNC_FILE_RANGE_WRITE,
-            );
-        }
-    }
-    end
-}
-
-#[cfg(not(target_os = "linux"))]
-fn start_writeback(_file: &File, from: u64) -> u64 {
-    from
-}
 
 /// The least real time between two publications of the simulated time to the live clients.
 const CLOCK_EVERY: Duration = Duration::from_millis(40);
