@@ -231,6 +231,8 @@ struct Session {
     times: Vec<u64>,
     /// Every advertised channel's schema text: topic → schema.
     schemas: BTreeMap<String, String>,
+    /// How many `serverInfo` messages came (each a session).
+    server_infos: usize,
 }
 
 /// Read the server's messages, subscribing to `topics` as they are advertised.
@@ -244,6 +246,7 @@ fn listen(ws: &mut WebSocket<MaybeTlsStream<TcpStream>>, topics: &[&str]) -> Ses
         capabilities: Vec::new(),
         times: Vec::new(),
         schemas: BTreeMap::new(),
+        server_infos: 0,
     };
     let mut subscriptions: BTreeMap<u32, String> = BTreeMap::new();
     while start.elapsed() < DEADLINE {
@@ -267,6 +270,7 @@ fn listen(ws: &mut WebSocket<MaybeTlsStream<TcpStream>>, topics: &[&str]) -> Ses
             Message::Text(text) => {
                 let v: Value = serde_json::from_str(&text).unwrap();
                 if v["op"] == "serverInfo" {
+                    session.server_infos += 1;
                     session.capabilities = v["capabilities"]
                         .as_array()
                         .into_iter()
@@ -697,5 +701,105 @@ fn a_live_run_of_another_behaviour_set_declares_its_weight_series() {
     assert!(
         err.contains(&format!("`spark-rover layout --behaviours {set}`")),
         "{err}"
+    );
+}
+
+/// `experiment spark --live` as fast as it runs (the heavy case), watched from the first tick:
+/// one session for the whole run (a new one per episode made the viewers drop the JSON
+/// topics' datatypes, so their plots stayed empty), each streamed episode named on `/events`,
+/// the periodic tests that interrupt the learning run not streamed (the viewer follows one
+/// clock at a time), and the events of the ticks the stream skipped counted, so that the live
+/// Log's counts per kind add up to the recordings' of the streamed episodes.
+#[test]
+fn an_unpaced_experiment_streams_one_session_its_episodes_named_and_every_event_counted() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut run = experiment_spark();
+    run.args([
+        "--test-every",
+        "1000",
+        "--record-dir",
+        dir.path().to_str().unwrap(),
+    ])
+    .args(["--live", "127.0.0.1:0", "--live-wait", "2"])
+    .stdout(Stdio::null())
+    .stderr(Stdio::piped());
+    let mut child = run.spawn().unwrap();
+    let (url, stderr) = live_url(&mut child);
+    let mut ws = connect(&url);
+    let session = listen(&mut ws, &["/tf", "/events"]);
+    let waited = wait(&mut child);
+    let rest: Vec<String> = stderr.try_iter().collect();
+    assert!(waited.success(), "the run failed: {}", rest.join("\n"));
+    assert_eq!(session.server_infos, 1, "one session for the whole run");
+    let decoder = session.advertised["/events"].2.clone();
+    let logs: Vec<Value> = session
+        .order
+        .iter()
+        .filter(|m| m.0 == "/events")
+        .map(|m| decode(&decoder, &m.2))
+        .collect();
+    let episodes: Vec<String> = logs
+        .iter()
+        .filter_map(|l| l["message"].as_str()?.strip_prefix("episode: "))
+        .map(|e| e.split(" seed").next().unwrap().to_string())
+        .collect();
+    assert_eq!(
+        episodes,
+        [
+            "test-after0 spark",
+            "learning spark",
+            "test spark",
+            "test basic",
+            "test random"
+        ],
+        "the streamed episodes, in order"
+    );
+    // The recordings of those episodes (the periodic tests were recorded, not streamed).
+    let recorded = std::fs::read_dir(dir.path()).unwrap().count();
+    assert!(
+        recorded > EPISODES.len(),
+        "{recorded} recordings: no periodic test ran"
+    );
+    let mut want: BTreeMap<String, u64> = BTreeMap::new();
+    for e in EPISODES {
+        let v = common::json_of(
+            bin()
+                .arg("inspect")
+                .arg(dir.path().join(format!("{e}.mcap")))
+                .arg("--json"),
+        );
+        for (kind, n) in v["events"].as_object().unwrap() {
+            *want.entry(kind.clone()).or_default() += n.as_u64().unwrap();
+        }
+    }
+    let mut got: BTreeMap<String, u64> = BTreeMap::new();
+    let mut summaries = 0;
+    for l in &logs {
+        let (name, message) = (l["name"].as_str().unwrap(), l["message"].as_str().unwrap());
+        if message.starts_with("episode: ") {
+            continue;
+        }
+        let n = match message
+            .strip_prefix('+')
+            .and_then(|m| m.strip_suffix(" on skipped ticks"))
+        {
+            Some(n) => {
+                summaries += 1;
+                n.parse::<u64>().unwrap()
+            }
+            None => 1,
+        };
+        *got.entry(name.to_string()).or_default() += n;
+    }
+    assert_eq!(
+        got, want,
+        "the live events per kind against the recordings'"
+    );
+    assert!(summaries > 0, "no skipped tick: the stream was not capped");
+    assert!(
+        logs.len() * 5 < want.values().sum::<u64>() as usize,
+        "{} live event messages for {:?}",
+        logs.len(),
+        want
     );
 }

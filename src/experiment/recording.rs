@@ -102,7 +102,7 @@ impl RecordPlan {
         let live = self
             .live
             .as_ref()
-            .filter(|live| live.seed == episode.seed)
+            .filter(|live| live.seed == episode.seed && !episode.interrupts_learning)
             .map(|live| &live.server);
         if path.is_none() && live.is_none() {
             return Ok(None);
@@ -142,6 +142,13 @@ pub struct EpisodeId<'a> {
     /// ([`Controller::behaviours`](crate::control::Controller::behaviours)): a set other than
     /// the chapter's is named in the metadata and its weight series in the schema.
     pub behaviours: Option<&'a crate::behaviour::BehaviourSet>,
+    /// A test that runs while the learning run of the same seed is open (the protocol's
+    /// periodic tests): recorded to its file, but not streamed live. The live stream follows
+    /// one clock at a time; sent in between, such a test would take the viewer back and
+    /// forth between two episodes' simulated times (a new session at each test, the learning
+    /// run's time going backwards when it resumes), and in a run as fast as it goes the
+    /// viewer's plots never filled.
+    pub interrupts_learning: bool,
 }
 
 /// An optional recording as an episode observer (`()` when there is none).

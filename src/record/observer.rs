@@ -260,6 +260,17 @@ impl McapObserver {
         let scene = arena_scene(arena, world);
         let last_targets = scene.targets.clone();
         let paced = live.and_then(|l| l.speed());
+        // The episode's name, before its writer links (which logs it on its first live tick).
+        if let Some(server) = live {
+            let phase = metadata
+                .parameters
+                .get("phase")
+                .map_or(String::new(), |p| format!("{p} "));
+            server.new_episode(&format!(
+                "{phase}{} seed {} in {}",
+                metadata.controller, metadata.seed, metadata.arena
+            ));
+        }
         let recorder = match file {
             Some((path, force)) => {
                 let builder = frame_builder(world);
@@ -282,16 +293,6 @@ impl McapObserver {
             }
             None => None,
         };
-        if let Some(server) = live {
-            let phase = metadata
-                .parameters
-                .get("phase")
-                .map_or(String::new(), |p| format!("{p} "));
-            server.new_episode(&format!(
-                "{phase}{} seed {} in {}",
-                metadata.controller, metadata.seed, metadata.arena
-            ));
-        }
         let live = match (file, live) {
             (None, Some(server)) => Some(LiveOnly {
                 server: server.clone(),

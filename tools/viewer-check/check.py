@@ -271,9 +271,17 @@ class Viewer:
         if "Waiting for images" in body:
             raise Failure(f"{self.label} {name}: the pattern panel is waiting for images")
         label = f"{self.label} {name}"
+        pattern = crop(shot, rects["Turing pattern"])
+        if expect_pattern is None:
+            # Either: an experiment's stream ends with the fixed and random tests, whose
+            # pattern panel shows the caption.
+            try:
+                check_pattern_image(pattern, label)
+                expect_pattern = True
+            except Failure:
+                expect_pattern = False
         arena = check_arena(crop(shot, rects["Arena"]), label, expect_pattern)
         line = f"{label} at {when}: arena walls {arena['walls']}"
-        pattern = crop(shot, rects["Turing pattern"])
         if expect_pattern:
             w, h = check_pattern_image(pattern, label)
             line += f", grid in 3D {arena['grid']}, pattern image {w} x {h} px"
@@ -282,8 +290,10 @@ class Viewer:
             line += f", the pattern panel's caption {w} x {h} px"
         print("  ok " + line + f" ({os.path.basename(path)})")
 
-    def finish(self):
-        bad = [l for l in self.logs if "Player problem" in l or l.startswith("pageerror")]
+    def finish(self, since=0):
+        """Fails on a player problem or page error logged since log line `since` (a viewer
+        opened before its live run listens logs "Connection failed" until it does)."""
+        bad = [l for l in self.logs[since:] if "Player problem" in l or l.startswith("pageerror")]
         if bad:
             raise Failure(f"{self.label}: " + "; ".join(b[:300] for b in bad[:5]))
         self.page.close()
@@ -354,6 +364,8 @@ def check_live(browser, base, layout, out, label, command, waits, viewer_first=F
             # steps, not when it printed its address (the app connects with a back-off).
             if not live.ticking.wait(90):
                 raise Failure(f"{label}: the run never started stepping (no viewer subscribed?)")
+        # The app's problems from now on count (before, it retried a run not yet listening).
+        since = len(v.logs)
         # The screenshots first, then their checks: an experiment's run is short.
         captured = []
         for name, wait in zip(("start", "middle", "end"), waits):
@@ -362,12 +374,13 @@ def check_live(browser, base, layout, out, label, command, waits, viewer_first=F
                 raise Failure(f"{label}: the run ended (exit {live.returncode}) before the {name} screenshot")
             captured.append(v.capture(name))
         for c in captured:
-            v.verify(c[0], True, c)
+            # The end of an experiment's stream may be its basic or random test (a caption).
+            v.verify(c[0], True if not viewer_first or c[0] == "start" else None, c)
         ok, text = v.problems()
         if not ok:
             raise Failure(f"{label}: the Problems tab lists problems: {text[:300]}")
         print(f"  ok {label}: Problems tab: No problems found")
-        v.finish()
+        v.finish(since)
     finally:
         if live is not None:
             live.kill()
@@ -445,8 +458,10 @@ def main():
             # The heavy case: an experiment's seeds on every core, streamed as fast as it runs;
             # it waits for the viewer's subscriptions (the layout's 9 topics) before its first
             # tick, so that the screenshots fall inside the run.
-            "live-experiment": ([args.bin, "experiment", "spark", "--seeds", "4", "--live",
-                                 "127.0.0.1:0", "--live-wait", "9"], (2, 1, 1)),
+            # Seed 1 (the one streamed) learns 5000 targets in about 2 s on 2 idle cores,
+            # too short for three screenshots: 20000 targets keep it learning about 8 s.
+            "live-experiment": ([args.bin, "experiment", "spark", "--seeds", "4", "--max-targets",
+                                 "20000", "--live", "127.0.0.1:0", "--live-wait", "9"], (2, 2, 2)),
         }
         for label, (command, waits) in live_cases.items():
             if label not in only:

@@ -253,6 +253,7 @@ pub(super) fn run_cycles(
                     seed: r.seed,
                     learning: r.learning,
                     behaviours: None,
+                    interrupts_learning: false,
                 };
                 r.plan.open(&episode, arena, &world)
             })

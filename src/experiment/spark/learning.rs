@@ -205,6 +205,8 @@ pub fn run_seed_from(
             record_trajectory: false,
             plan,
             phase: &format!("test-after{after}"),
+            // The first test runs before the learning run opens; the others interrupt it.
+            interrupts_learning: after > 0,
         }
         .run(&mut c)
     };
@@ -221,6 +223,7 @@ pub fn run_seed_from(
                 seed,
                 learning: true,
                 behaviours: controller.behaviours(),
+                interrupts_learning: false,
             };
             plan.open(&episode, &arenas.learning, &world)
         })
@@ -298,6 +301,7 @@ pub fn run_seed_from(
         record_trajectory: record,
         plan,
         phase: "test",
+        interrupts_learning: false,
     };
     let learned = {
         let mut c = SparkController::from_brain(controller.brain().clone(), seed)?;

@@ -238,6 +238,7 @@ fn three_tests(
         record_trajectory: false,
         plan: None,
         phase: "test",
+        interrupts_learning: false,
     };
     let test = |c: &mut dyn Controller| tests.run(c);
     let fixed = test(&mut fixed_test_controller(p, &brain.params, seed)?)?;

@@ -65,6 +65,9 @@ pub(super) struct TestRun<'a> {
     pub plan: Option<&'a RecordPlan>,
     /// The test's name in the recording's (`test`, `test-after30000`).
     pub phase: &'a str,
+    /// It runs while the learning run is open (a periodic test): not streamed live
+    /// ([`EpisodeId::interrupts_learning`](crate::experiment::recording::EpisodeId::interrupts_learning)).
+    pub interrupts_learning: bool,
 }
 
 impl TestRun<'_> {
@@ -79,6 +82,7 @@ impl TestRun<'_> {
             seed: self.seed,
             learning: false,
             behaviours: controller.behaviours(),
+            interrupts_learning: self.interrupts_learning,
         };
         let mut rec = MaybeRecording::new(
             self.plan

@@ -18,16 +18,22 @@
 //! client subscribes, it starts a writer (on its own thread, as a recording's) from the world
 //! as it is then.
 //!
-//! Log time is the simulated time, as in a recording; each new episode (an experiment's next
-//! phase) starts a new session ([`LiveServer::new_episode`]), so that the viewer resets its
-//! clock instead of seeing time go back.
+//! Log time is the simulated time, as in a recording. Each new episode (an experiment's next
+//! phase, [`LiveServer::new_episode`]) keeps the session: its writer first broadcasts its
+//! first tick's time, which the viewer takes as a seek back (its panels reset, as at a seek in
+//! a file), then logs the episode's name on `/events`. A new session instead (the SDK's
+//! `clear_session`) makes Foxglove 1.48 and Lichtblick drop every channel's datatypes, which
+//! they rebuild only from a new advertisement: the Plot panels then read no field of the
+//! JSON topics for the rest of the run (in Foxglove Studio 1.48's
+//! `FoxgloveWebSocketPlayer`, the `serverInfo` handler resets `_datatypes` and only the
+//! `advertise` handler fills it).
 
 use std::net::{IpAddr, Ipv4Addr, SocketAddr, TcpListener, ToSocketAddrs};
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
-use foxglove::websocket::{Capability, ChannelView, Client, ServerListener, Status};
+use foxglove::websocket::{Capability, ChannelView, Client, ServerListener};
 use foxglove::{Context, WebSocketServer, WebSocketServerHandle};
 
 use super::address::connectable;
@@ -87,6 +93,8 @@ pub struct LiveServer {
     _context: Arc<Context>,
     channels: ChannelSet,
     watchers: Arc<Watchers>,
+    /// The episode being streamed, as its writers log it ([`LiveServer::new_episode`]).
+    episode: Mutex<Option<String>>,
     /// Simulated seconds per real second; `None`: as fast as it runs.
     speed: Option<f64>,
 }
@@ -156,6 +164,7 @@ impl LiveServer {
             _context: context,
             channels,
             watchers,
+            episode: Mutex::new(None),
             speed,
         })
     }
@@ -206,6 +215,7 @@ impl LiveServer {
                 }
             }),
             frame_every: self.speed.is_none().then_some(UNPACED_FRAME),
+            episode: self.episode.lock().ok().and_then(|e| e.clone()),
         }
     }
 
@@ -237,17 +247,11 @@ impl LiveServer {
         }
     }
 
-    /// Starts a new session for the next episode (`name`, shown as a status in Foxglove):
-    /// connected clients reset their state, so that the next episode's clock starting at 0
-    /// again is not time going back.
+    /// The next episode is `name`: the writers linked from now on log it on `/events` (live
+    /// only) on their first tick, after broadcasting that tick's time (see the module doc).
     pub fn new_episode(&self, name: &str) {
-        if let Ok(guard) = self.handle.lock() {
-            if let Some(handle) = guard.as_ref() {
-                handle.clear_session(None);
-                handle.publish_status(
-                    Status::info(format!("spark-rover: {name}")).with_id("episode"),
-                );
-            }
+        if let Ok(mut episode) = self.episode.lock() {
+            *episode = Some(format!("episode: {name}"));
         }
     }
 

@@ -184,6 +184,9 @@ pub(crate) struct LiveLink {
     /// ticks whose per-tick topics are sent, so that a viewer is sent no more frames than
     /// it can draw. `None`: every tick (a paced stream, whose rate the user chose).
     pub(crate) frame_every: Option<std::time::Duration>,
+    /// The episode's line for the live `/events` (`episode: learning spark seed 1 in …`),
+    /// logged on the writer's first live tick.
+    pub(crate) episode: Option<String>,
 }
 
 /// One topic's outputs: the file's channel and the live server's, each when present. A message

@@ -5,6 +5,7 @@
 //! Uses `schema` only: never the live server, the reader or the observer.
 
 mod channels;
+mod events;
 mod frame_builder;
 mod handoff;
 mod json;

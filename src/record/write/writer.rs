@@ -8,10 +8,11 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
-use foxglove::messages::{log, FrameTransform, Log};
+use foxglove::messages::FrameTransform;
 use foxglove::{Context, McapCompression, McapWriteOptions, McapWriterHandle};
 
 use super::channels::{ChannelSet, Channels, LiveLink};
+use super::events;
 use super::frame_builder::{FrameBuilder, RawTick};
 use super::json;
 use super::note;
@@ -90,6 +91,14 @@ pub(super) struct Writer {
     live_stale: bool,
     /// Whether the last [`Self::write_sampled`] wrote a scene topic.
     scene_written: bool,
+    /// The events of the ticks the live stream skipped, for its next frame.
+    skipped_events: events::SkippedEvents,
+    /// Whether a tick was sent live ([`Self::start_live`]).
+    live_started: bool,
+    /// The last tick's time, ns.
+    last_ns: u64,
+    /// The episode's line for the live `/events`, until the first live tick logs it.
+    episode: Option<String>,
     channels: Channels,
     scene: ArenaScene,
     targets: Vec<TargetMark>,
@@ -185,6 +194,10 @@ impl Writer {
             last_clock: None,
             live_stale: false,
             scene_written: false,
+            skipped_events: events::SkippedEvents::default(),
+            live_started: false,
+            last_ns: 0,
+            episode: live.as_ref().and_then(|link| link.episode.clone()),
             resync: live.map(|link| link.resync),
             channels,
             scene: scene.clone(),
@@ -239,6 +252,7 @@ impl Writer {
     /// One tick's messages; the tick's time was checked by [`McapRecorder::record`](crate::record::McapRecorder::record).
     fn write(&mut self, frame: &TickFrame) -> Result<()> {
         let ns = (frame.time_s * 1e9).round() as u64;
+        self.last_ns = ns;
         let first = !self.started;
         self.started = true;
 
@@ -265,6 +279,9 @@ impl Writer {
         self.live_stale |= subscribed;
         let resync = !first && live_due && self.live_stale;
         self.channels.open_live(live_due);
+        if live_due && !self.live_started {
+            self.start_live(ns)?;
+        }
         if live_due {
             self.live_stale = false;
         }
@@ -321,32 +338,31 @@ impl Writer {
             self.write_sampled(frame, ns)?;
             self.live_stale |= !live_due && self.scene_written;
         }
-        // Every event goes to the live clients too.
-        self.channels.open_live(true);
         if sampled && live_due {
             self.tell_time(ns);
         }
-
+        // Every event goes to the file; to the live clients, those of the ticks they are sent
+        // (every tick of a paced stream), after one line per kind counting the ones of the
+        // ticks skipped since their last frame (see `events`).
+        let live_events = live_due;
+        self.channels.open_live(live_events);
+        if live_events && self.clock.is_some() {
+            for msg in self.skipped_events.take(ns) {
+                self.channels.events.log_live(&msg, ns, &mut self.buf)?;
+            }
+        }
         for event in &frame.events {
-            let level = match event.kind {
-                EventKind::Collision => log::Level::Warning,
-                _ => log::Level::Info,
-            };
             match event.kind {
                 EventKind::TargetReached => self.targets_reached += 1,
                 EventKind::Collision => self.collisions += 1,
                 _ => {}
             }
-            let msg = Log {
-                timestamp: Some(scene::timestamp(ns)),
-                level: level as i32,
-                message: event.message.clone(),
-                name: event.kind.as_str().to_string(),
-                file: String::new(),
-                line: 0,
-            };
+            let msg = events::event_log(event.kind, &event.message, ns);
             self.channels.events.log(&msg, ns, &mut self.buf)?;
             self.messages += 1;
+            if !live_events && self.clock.is_some() {
+                self.skipped_events.add(event.kind);
+            }
         }
 
         self.ticks += 1;
@@ -354,6 +370,22 @@ impl Writer {
             if let Some(file) = &self.writeback {
                 self.written_back = start_writeback(file, self.written_back);
             }
+        }
+        Ok(())
+    }
+
+    /// The first tick sent live: its time is broadcast before any of its messages (for an
+    /// episode after another, the viewer's seek back to it, so no message of the new episode
+    /// is stamped with the old clock), then the episode's name is logged on `/events`.
+    fn start_live(&mut self, ns: u64) -> Result<()> {
+        self.live_started = true;
+        if let Some(clock) = &self.clock {
+            self.last_clock = Some(Instant::now());
+            clock(ns);
+        }
+        if let Some(line) = self.episode.take() {
+            let msg = events::event_log(EventKind::Info, &line, ns);
+            self.channels.events.log_live(&msg, ns, &mut self.buf)?;
         }
         Ok(())
     }
@@ -488,6 +520,16 @@ impl Writer {
 
     /// Closes the MCAP writer and the file (flushed and synced); the file's size.
     fn close(&mut self) -> Result<u64> {
+        // The live clients get the count of the events of the ticks skipped since the last
+        // frame they were sent, at the last tick's time: their Log panel's counts add up to
+        // the recording's.
+        if self.clock.is_some() {
+            for msg in self.skipped_events.take(self.last_ns) {
+                self.channels
+                    .events
+                    .log_live(&msg, self.last_ns, &mut self.buf)?;
+            }
+        }
         if !self.file {
             return Ok(0);
         }
