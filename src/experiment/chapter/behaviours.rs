@@ -4,10 +4,9 @@
 //! with the verdicts of [`WEIGHT_RULE`](crate::experiment::spark::WEIGHT_RULE).
 
 use crate::error::Result;
-use crate::experiment::chapter::{arena_path, Budget};
+use crate::experiment::chapter::Budget;
 use crate::experiment::report::{markdown_table, Figure, Section};
-use crate::experiment::spark::{run_seeds, SparkArenas, SparkProtocolParams, SparkReport, Table73};
-use crate::sim::Arena;
+use crate::experiment::spark::{run_seeds, SparkProtocolParams, SparkReport, Table73};
 
 /// The sets the section runs, each the chapter's three plus one behaviour.
 pub const BEHAVIOUR_SETS: [&str; 2] = [
@@ -17,15 +16,7 @@ pub const BEHAVIOUR_SETS: [&str; 2] = [
 
 /// The protocol of each set: Table 7.3's (shortened when `quick`, as that section's).
 fn params(b: Budget, set: &str) -> Result<SparkProtocolParams> {
-    let mut p = if b.quick {
-        SparkProtocolParams {
-            max_targets: 300,
-            test_every_actions: 10_000,
-            ..SparkProtocolParams::default()
-        }
-    } else {
-        SparkProtocolParams::default()
-    };
+    let mut p = super::tables::spark_params(b);
     p.spark.behaviour_set = crate::behaviour::BehaviourSet::parse(set)?;
     Ok(p)
 }
@@ -40,11 +31,7 @@ pub fn behaviour_sets_targets(b: Budget) -> u64 {
 /// Run the SPARK protocol of every set of [`BEHAVIOUR_SETS`] for seeds 1..=budget.seeds, in
 /// the shipped arenas; `progress` is called after every learning target.
 pub fn behaviour_sets(b: Budget, progress: &(dyn Fn() + Sync)) -> Result<Vec<SparkReport>> {
-    let arenas = SparkArenas {
-        learning: Arena::load(arena_path("spark-learning.ron"))?,
-        testing: Arena::load(arena_path("spark-testing.ron"))?,
-        record: None,
-    };
+    let arenas = super::tables::shipped_arenas()?;
     let seeds: Vec<u64> = (1..=b.seeds).collect();
     BEHAVIOUR_SETS
         .iter()

@@ -7,4 +7,5 @@ mod table_7_2;
 mod table_7_3;
 
 pub use table_7_2::{representation, representation_cycles, ReprRun};
+pub(crate) use table_7_3::{shipped_arenas, spark_params};
 pub use table_7_3::{spark, spark_targets, SparkRun};

@@ -19,8 +19,8 @@ pub struct SparkRun {
     pub report: SparkReport,
 }
 
-/// Table 7.3's protocol: shortened when `quick`.
-fn spark_params(b: Budget) -> SparkProtocolParams {
+/// Table 7.3's protocol: shortened when `quick` (the behaviour-set section runs it too).
+pub(crate) fn spark_params(b: Budget) -> SparkProtocolParams {
     if b.quick {
         SparkProtocolParams {
             max_targets: 300,
@@ -32,6 +32,15 @@ fn spark_params(b: Budget) -> SparkProtocolParams {
     }
 }
 
+/// The shipped SPARK arenas, learning (Fig. 7.19a) and testing (Fig. 7.19b), not recorded.
+pub(crate) fn shipped_arenas() -> Result<SparkArenas> {
+    Ok(SparkArenas {
+        learning: Arena::load(arena_path("spark-learning.ron"))?,
+        testing: Arena::load(arena_path("spark-testing.ron"))?,
+        record: None,
+    })
+}
+
 /// Table 7.3's units of progress: the learning targets of all its seeds (at most; a seed's
 /// learning may stop before its last target).
 pub fn spark_targets(b: Budget) -> u64 {
@@ -41,11 +50,7 @@ pub fn spark_targets(b: Budget) -> u64 {
 /// Run Table 7.3's protocol (shortened when `quick`) for seeds 1..=budget.seeds. `progress`
 /// is called after every learning target.
 pub fn spark(b: Budget, progress: &(dyn Fn() + Sync)) -> Result<SparkRun> {
-    let arenas = SparkArenas {
-        learning: Arena::load(arena_path("spark-learning.ron"))?,
-        testing: Arena::load(arena_path("spark-testing.ron"))?,
-        record: None,
-    };
+    let arenas = shipped_arenas()?;
     let params = spark_params(b);
     let seeds: Vec<u64> = (1..=b.seeds).collect();
     let report = run_spark_seeds(&arenas, &params, None, &seeds, progress)?;
