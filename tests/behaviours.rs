@@ -7,6 +7,20 @@ use common::{bin, stderr, succeed, tiny_spark};
 
 const FOUR: &str = "optomotor,avoidance,phonotaxis,wander";
 
+/// `spark-rover run --arena arenas/spark-testing.ron --controller CONTROLLER`; each test adds
+/// its flags.
+fn run_in_testing(controller: &str) -> std::process::Command {
+    let mut cmd = bin();
+    cmd.args([
+        "run",
+        "--arena",
+        "arenas/spark-testing.ron",
+        "--controller",
+        controller,
+    ]);
+    cmd
+}
+
 fn learned_brain(dir: &std::path::Path, set: &str) -> std::path::PathBuf {
     let brain = dir.join("b.ron");
     succeed(
@@ -30,14 +44,7 @@ fn a_brain_records_its_set_and_refuses_another_naming_both() {
     // Run with its own set (implied), and a trace with one series per behaviour.
     let trace = dir.path().join("t.jsonl");
     succeed(
-        bin()
-            .args([
-                "run",
-                "--arena",
-                "arenas/spark-testing.ron",
-                "--controller",
-                "spark",
-            ])
+        run_in_testing("spark")
             .args(["--ticks", "20", "--frozen", "--load-brain"])
             .arg(&brain)
             .arg("--trace")
@@ -50,14 +57,7 @@ fn a_brain_records_its_set_and_refuses_another_naming_both() {
     }
     // Another set: exit 2, naming both.
     for cmd in [
-        bin()
-            .args([
-                "run",
-                "--arena",
-                "arenas/spark-testing.ron",
-                "--controller",
-                "spark",
-            ])
+        run_in_testing("spark")
             .args([
                 "--ticks",
                 "5",
@@ -96,14 +96,7 @@ fn unknown_or_repeated_behaviours_are_bad_input() {
             .unwrap();
         assert_eq!(out.status.code(), Some(2), "{set}: {}", stderr(&out));
     }
-    let out = bin()
-        .args([
-            "run",
-            "--arena",
-            "arenas/spark-testing.ron",
-            "--controller",
-            "basic",
-        ])
+    let out = run_in_testing("basic")
         .args(["--ticks", "5", "--behaviours", "optomotor,swim"])
         .output()
         .unwrap();
@@ -125,14 +118,7 @@ fn basic_and_random_run_any_set() {
         let dir = tempfile::tempdir().unwrap();
         let trace = dir.path().join("t.jsonl");
         succeed(
-            bin()
-                .args([
-                    "run",
-                    "--arena",
-                    "arenas/spark-testing.ron",
-                    "--controller",
-                    c,
-                ])
+            run_in_testing(c)
                 .args([
                     "--ticks",
                     "10",
@@ -161,14 +147,7 @@ fn a_recording_names_its_set_and_inspect_the_layout_for_it() {
     let brain = learned_brain(dir.path(), FOUR);
     let rec = dir.path().join("r.mcap");
     succeed(
-        bin()
-            .args([
-                "run",
-                "--arena",
-                "arenas/spark-testing.ron",
-                "--controller",
-                "spark",
-            ])
+        run_in_testing("spark")
             .args(["--ticks", "20", "--frozen", "--load-brain"])
             .arg(&brain)
             .arg("--record")
@@ -210,14 +189,7 @@ fn a_recording_names_its_set_and_inspect_the_layout_for_it() {
     // The chapter's set: no such line.
     let chapter = dir.path().join("c.mcap");
     succeed(
-        bin()
-            .args([
-                "run",
-                "--arena",
-                "arenas/spark-testing.ron",
-                "--controller",
-                "basic",
-            ])
+        run_in_testing("basic")
             .args(["--ticks", "5", "--record"])
             .arg(&chapter),
     );
