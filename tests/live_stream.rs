@@ -497,12 +497,13 @@ fn recording(path: &std::path::Path, topic: &str) -> (BTreeMap<String, String>, 
 }
 
 /// Split one topic's messages, as received, into the episodes: log time goes back at each new
-/// episode (its clock starts again), and increases within one.
+/// episode (its clock starts again), and never goes back within one (a tick's messages on one
+/// topic share its time: the live clearing of the last episode's arena and the new arena).
 fn by_episode(got: &[Stamped]) -> Vec<Vec<Stamped>> {
     let mut episodes: Vec<Vec<Stamped>> = Vec::new();
     for m in got {
         match episodes.last_mut() {
-            Some(e) if e.last().is_some_and(|last| last.0 < m.0) => e.push(m.clone()),
+            Some(e) if e.last().is_some_and(|last| last.0 <= m.0) => e.push(m.clone()),
             _ => episodes.push(vec![m.clone()]),
         }
     }
@@ -601,9 +602,17 @@ fn a_client_joining_an_experiment_mid_run_gets_the_rest_of_it() {
             );
         }
         if topic == "/arena" {
-            // The scene at once when the client came: its walls and targets, not a delta.
+            // The scene at once when the client came: its walls and targets, not a delta
+            // (after the live clearing of what an earlier episode drew, at the same time).
             let (_, _, decoder) = &advertised[topic];
-            let scene = decode(decoder, &late[0].1);
+            let mut scene = decode(decoder, &late[0].1);
+            if scene["deletions"][0]["type"] == "ALL" && scene.get("entities").is_none() {
+                assert_eq!(
+                    late[1].0, late[0].0,
+                    "{topic}: the arena after the clearing"
+                );
+                scene = decode(decoder, &late[1].1);
+            }
             let entities = scene["entities"].as_array().cloned().unwrap_or_default();
             assert!(
                 entities.len() > 1 && entities.iter().any(|e| e["id"] == "floor"),

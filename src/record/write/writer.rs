@@ -97,6 +97,8 @@ pub(super) struct Writer {
     live_started: bool,
     /// The last tick's time, ns.
     last_ns: u64,
+    /// The next resync deletes the scene the viewer drew before (see `start_live`).
+    clear_scene: bool,
     /// The episode's line for the live `/events`, until the first live tick logs it.
     episode: Option<String>,
     channels: Channels,
@@ -197,6 +199,7 @@ impl Writer {
             skipped_events: events::SkippedEvents::default(),
             live_started: false,
             last_ns: 0,
+            clear_scene: false,
             episode: live.as_ref().and_then(|link| link.episode.clone()),
             resync: live.map(|link| link.resync),
             channels,
@@ -279,13 +282,20 @@ impl Writer {
         self.live_stale |= subscribed;
         let resync = !first && live_due && self.live_stale;
         self.channels.open_live(live_due);
-        if live_due && !self.live_started {
+        let first_live = live_due && !self.live_started;
+        if first_live {
             self.start_live(ns)?;
         }
         if live_due {
-            self.live_stale = false;
+            // The first live frame asks for the scene again on the next (see `start_live`).
+            self.live_stale = first_live;
         }
         if resync {
+            if std::mem::take(&mut self.clear_scene) {
+                self.channels
+                    .arena
+                    .log_live(&scene::delete_all(), ns, &mut self.buf)?;
+            }
             let update = scene::arena_update(ns, &self.scene, &self.targets);
             self.channels.arena.log_live(&update, ns, &mut self.buf)?;
             if let Some(radius) = self.rover_radius_px {
@@ -383,6 +393,11 @@ impl Writer {
             self.last_clock = Some(Instant::now());
             clock(ns);
         }
+        // The SDK sends the time and the messages on separate queues, so a viewer may take
+        // this tick's messages before the seek and drop them with it: the next live frame
+        // sends the scene again, whole, after deleting what the last episode drew (its
+        // walls, obstacles and targets have other ids than this one's).
+        self.clear_scene = true;
         if let Some(line) = self.episode.take() {
             let msg = events::event_log(EventKind::Info, &line, ns);
             self.channels.events.log_live(&msg, ns, &mut self.buf)?;

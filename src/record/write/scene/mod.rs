@@ -20,6 +20,22 @@ pub(crate) fn quantize(x: f64) -> f64 {
 }
 
 /// Simulated nanoseconds as a foxglove timestamp.
+/// A `SceneUpdate` that deletes every entity the topic drew before (its deletion stamped at
+/// the latest time a `Timestamp` holds, as the viewers delete only entities stamped earlier
+/// than it): what a live stream sends before a new episode's arena, whose walls, obstacles and
+/// targets have other ids than the last episode's (which a viewer would otherwise keep
+/// drawing beside them).
+pub(crate) fn delete_all() -> SceneUpdate {
+    SceneUpdate {
+        deletions: vec![foxglove::messages::SceneEntityDeletion {
+            timestamp: Some(Timestamp::new(u32::MAX, 999_999_999)),
+            r#type: foxglove::messages::scene_entity_deletion::Type::All as i32,
+            id: String::new(),
+        }],
+        entities: Vec::new(),
+    }
+}
+
 pub(crate) fn timestamp(time_ns: u64) -> Timestamp {
     let sec = (time_ns / 1_000_000_000).min(u64::from(u32::MAX)) as u32;
     Timestamp::new(sec, (time_ns % 1_000_000_000) as u32)
