@@ -292,9 +292,11 @@ impl Writer {
         }
         if resync {
             if std::mem::take(&mut self.clear_scene) {
-                self.channels
-                    .arena
-                    .log_live(&scene::delete_all(), ns, &mut self.buf)?;
+                // The last episode's arena, and its pattern grid (a controller without a
+                // pattern draws none; one with a pattern gets it again below).
+                let clear = scene::delete_all();
+                self.channels.arena.log_live(&clear, ns, &mut self.buf)?;
+                self.channels.grid.log_live(&clear, ns, &mut self.buf)?;
             }
             let update = scene::arena_update(ns, &self.scene, &self.targets);
             self.channels.arena.log_live(&update, ns, &mut self.buf)?;
