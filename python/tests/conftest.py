@@ -7,6 +7,7 @@ import os
 import subprocess
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 REPO = Path(__file__).resolve().parents[2]
@@ -51,3 +52,37 @@ def without_timings(v):
 
 def loads(text: str):
     return json.loads(text)
+
+
+def basic_trace(cli, path: Path, seed: int, ticks: int, *extra: str) -> list[dict]:
+    """`spark-rover run --arena arenas/spark-learning.ron --controller basic --seed SEED
+    --ticks TICKS EXTRA... --trace PATH`: its trace lines, one per tick."""
+    cli("run", "--arena", "arenas/spark-learning.ron", "--controller", "basic", *extra,
+        "--seed", str(seed), "--ticks", str(ticks), "--trace", str(path))
+    lines = [json.loads(line) for line in path.read_text().splitlines()]
+    assert len(lines) == ticks
+    return lines
+
+
+def follow_trace(env, seed: int, lines: list[dict], action) -> int:
+    """Step `env` from `reset(seed=seed)` with `action` every step (a plain `reset()` after
+    each episode end), asserting at each tick the trace line's observation, executed turn,
+    contact and target reached; returns the number of targets reached."""
+    obs, _ = env.reset(seed=seed)
+    found = 0
+    for k, line in enumerate(lines):
+        want = np.array(
+            [line["front_scaled"], line["left_scaled"], line["right_scaled"],
+             line["phase_scaled"]],
+            dtype=np.float32,
+        )
+        assert np.array_equal(obs, want), f"tick {k}: {obs} != {want}"
+        obs, _, term, trunc, info = env.step(action)
+        assert np.float32(info["turn_rad"]) == np.float32(line["turn_rad"]), f"tick {k}"
+        assert info["in_contact"] == line["in_contact"], f"tick {k}"
+        reached = line["target_reached"]
+        assert info["target_reached"] == (-1 if reached is None else reached), f"tick {k}"
+        if term or trunc:
+            found += term
+            obs, _ = env.reset()
+    return found

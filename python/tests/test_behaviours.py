@@ -4,7 +4,6 @@ set of N gives an N-wide modulation, a weight on one behaviour is that behaviour
 
 from __future__ import annotations
 
-import json
 import warnings
 
 import gymnasium as gym
@@ -13,6 +12,7 @@ import pytest
 from gymnasium.utils.env_checker import check_env
 
 import spark_rover.gym  # noqa: F401  (registers the ids)
+from conftest import basic_trace, follow_trace
 
 CHAPTER = ["optomotor", "avoidance", "phonotaxis"]
 FOUR = CHAPTER + ["anti-phonotaxis"]
@@ -121,27 +121,9 @@ def test_a_set_with_wander_is_the_cli_basic_controller(cli, tmp_path):
     """The uniform mix of a four-behaviour set with wander is `spark-rover run --controller
     basic --behaviours ... --seed s`: the same observations, turns and contacts."""
     seed, ticks, names = 5, 2000, "optomotor,avoidance,phonotaxis,wander"
-    trace = tmp_path / "t.jsonl"
-    cli("run", "--arena", "arenas/spark-learning.ron", "--controller", "basic",
-        "--behaviours", names, "--seed", str(seed), "--ticks", str(ticks),
-        "--trace", str(trace))
-    lines = [json.loads(line) for line in trace.read_text().splitlines()]
-    assert len(lines) == ticks
+    lines = basic_trace(cli, tmp_path / "t.jsonl", seed, ticks, "--behaviours", names)
     env = gym.make("SparkRover/Spark-v0", behaviours=names)
-    obs, _ = env.reset(seed=seed)
-    uniform = np.full(4, 0.25, np.float32)
-    for k, line in enumerate(lines):
-        want = np.array(
-            [line["front_scaled"], line["left_scaled"], line["right_scaled"],
-             line["phase_scaled"]],
-            dtype=np.float32,
-        )
-        assert np.array_equal(obs, want), f"tick {k}: {obs} != {want}"
-        obs, _, term, trunc, info = env.step(uniform)
-        assert np.float32(info["turn_rad"]) == np.float32(line["turn_rad"]), f"tick {k}"
-        assert info["in_contact"] == line["in_contact"], f"tick {k}"
-        if term or trunc:
-            obs, _ = env.reset()
+    follow_trace(env, seed, lines, np.full(4, 0.25, np.float32))
 
 
 @pytest.mark.parametrize(

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import json
 import warnings
 
 import gymnasium as gym
@@ -12,6 +11,7 @@ from gymnasium.utils.env_checker import check_env
 
 import spark_rover
 import spark_rover.gym  # noqa: F401  (registers the ids)
+from conftest import basic_trace, follow_trace
 
 IDS = ["SparkRover/Spark-v0", "SparkRover/SparkTurn-v0"]
 UNIFORM = np.full(3, 1.0 / 3.0, dtype=np.float32)
@@ -81,29 +81,8 @@ def test_uniform_modulation_is_the_cli_basic_controller(cli, tmp_path):
     """Same seed -> the same observations, turns and contacts as
     `spark-rover run --controller basic --trace`, across target findings."""
     seed, ticks = 5, 4000
-    trace = tmp_path / "t.jsonl"
-    cli("run", "--arena", "arenas/spark-learning.ron", "--controller", "basic",
-        "--seed", str(seed), "--ticks", str(ticks), "--trace", str(trace))
-    lines = [json.loads(line) for line in trace.read_text().splitlines()]
-    assert len(lines) == ticks
-    env = gym.make("SparkRover/Spark-v0")
-    obs, _ = env.reset(seed=seed)
-    found = 0
-    for k, line in enumerate(lines):
-        want = np.array(
-            [line["front_scaled"], line["left_scaled"], line["right_scaled"],
-             line["phase_scaled"]],
-            dtype=np.float32,
-        )
-        assert np.array_equal(obs, want), f"tick {k}: {obs} != {want}"
-        obs, _, term, trunc, info = env.step(UNIFORM)
-        assert np.float32(info["turn_rad"]) == np.float32(line["turn_rad"]), f"tick {k}"
-        assert info["in_contact"] == line["in_contact"], f"tick {k}"
-        reached = line["target_reached"]
-        assert info["target_reached"] == (-1 if reached is None else reached), f"tick {k}"
-        if term or trunc:
-            found += term
-            obs, _ = env.reset()
+    lines = basic_trace(cli, tmp_path / "t.jsonl", seed, ticks)
+    found = follow_trace(gym.make("SparkRover/Spark-v0"), seed, lines, UNIFORM)
     assert found >= 2, f"only {found} targets in {ticks} ticks"
 
 
