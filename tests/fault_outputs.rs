@@ -13,8 +13,7 @@ use std::time::Duration;
 
 mod common;
 use common::{
-    arena, bin, partials, run_bounded, short_spark_protocol, signal, signal_at_line, spawn, stderr,
-    Tmpfs,
+    arena, bin, partials, run_bounded, short_spark_protocol, signal_at_line, spawn, stderr, Tmpfs,
 };
 
 /// `cmd`'s output, failing if it runs longer than `limit` (it is killed then).
@@ -177,10 +176,7 @@ fn an_interrupted_save_brain_force_keeps_the_old_brain_and_saves_beside_it() {
         let beside = dir.path().join("b.interrupted.ron");
         let _ = std::fs::remove_file(&beside);
         cmd.arg("--force").arg("--save-brain").arg(&brain);
-        let child = spawn(&mut cmd);
-        std::thread::sleep(Duration::from_millis(1500));
-        signal(&child, libc::SIGINT);
-        let out = child.wait_with_output().unwrap();
+        let out = common::interrupt_after(&mut cmd, Duration::from_millis(1500));
         assert_eq!(out.status.code(), Some(130), "{what}: {}", stderr(&out));
         assert_eq!(
             std::fs::read_to_string(&brain).unwrap(),

@@ -12,7 +12,7 @@ use std::process::{Command, Output};
 use std::time::Duration;
 
 mod common;
-use common::{arena, bin, partials, run_bounded, short_spark_protocol, signal, spawn, stderr};
+use common::{arena, bin, partials, run_bounded, short_spark_protocol, spawn, stderr};
 
 fn c_path(p: &Path) -> CString {
     CString::new(p.as_os_str().as_bytes()).unwrap()
@@ -420,10 +420,7 @@ fn an_interrupted_save_never_overwrites_the_brain_it_loaded() {
             .arg("--save-brain")
             .arg(d.join("x.ron"))
             .arg("--force");
-        let child = spawn(&mut cmd);
-        std::thread::sleep(Duration::from_millis(1500));
-        signal(&child, libc::SIGINT);
-        let out = child.wait_with_output().unwrap();
+        let out = common::interrupt_after(&mut cmd, Duration::from_millis(1500));
         let err = stderr(&out);
         assert_eq!(out.status.code(), Some(130), "{what}: {err}");
         assert!(
@@ -529,10 +526,7 @@ fn an_interrupted_save_into_a_fifo_writes_into_it_and_nothing_beside_it() {
     .args(["--ticks", "50000000", "--save-brain"])
     .arg(&fifo)
     .arg("--force");
-    let child = spawn(&mut cmd);
-    std::thread::sleep(Duration::from_millis(1500));
-    signal(&child, libc::SIGINT);
-    let out = child.wait_with_output().unwrap();
+    let out = common::interrupt_after(&mut cmd, Duration::from_millis(1500));
     let err = stderr(&out);
     assert_eq!(out.status.code(), Some(130), "{err}");
     // Nothing was saved beside the FIFO: the folder holds only it (checked before the reader

@@ -183,6 +183,19 @@ pub fn signal_at_line(
     out
 }
 
+/// [`spawn`] `cmd`, send it SIGINT after `after`, and wait for it: its output. For a run that
+/// works far longer than `after` (a learning run capped at millions of ticks), so the signal
+/// falls inside its work.
+pub fn interrupt_after(
+    cmd: &mut std::process::Command,
+    after: std::time::Duration,
+) -> std::process::Output {
+    let child = spawn(cmd);
+    std::thread::sleep(after);
+    signal(&child, libc::SIGINT);
+    child.wait_with_output().unwrap()
+}
+
 /// Send `sig` to `child`.
 pub fn signal(child: &std::process::Child, sig: i32) {
     // SAFETY: kill(2) on a child of this process, which has not been waited for yet.
