@@ -3,23 +3,9 @@
 
 mod common;
 
-use common::{bin, stderr, succeed, tiny_spark};
+use common::{bin, run_in_testing, stderr, succeed, tiny_spark};
 
 const FOUR: &str = "optomotor,avoidance,phonotaxis,wander";
-
-/// `spark-rover run --arena arenas/spark-testing.ron --controller CONTROLLER`; each test adds
-/// its flags.
-fn run_in_testing(controller: &str) -> std::process::Command {
-    let mut cmd = bin();
-    cmd.args([
-        "run",
-        "--arena",
-        "arenas/spark-testing.ron",
-        "--controller",
-        controller,
-    ]);
-    cmd
-}
 
 fn learned_brain(dir: &std::path::Path, set: &str) -> std::path::PathBuf {
     let brain = dir.join("b.ron");

@@ -515,17 +515,10 @@ fn an_interrupted_save_into_a_fifo_writes_into_it_and_nothing_beside_it() {
         let fifo = fifo.clone();
         std::thread::spawn(move || std::fs::read(&fifo).unwrap())
     };
-    let mut cmd = bin();
-    cmd.args([
-        "run",
-        "--arena",
-        &arena("spark-testing.ron"),
-        "--controller",
-        "spark",
-    ])
-    .args(["--ticks", "50000000", "--save-brain"])
-    .arg(&fifo)
-    .arg("--force");
+    let mut cmd = common::run_in_testing("spark");
+    cmd.args(["--ticks", "50000000", "--save-brain"])
+        .arg(&fifo)
+        .arg("--force");
     let out = common::interrupt_after(&mut cmd, Duration::from_millis(1500));
     let err = stderr(&out);
     assert_eq!(out.status.code(), Some(130), "{err}");

@@ -31,20 +31,8 @@ fn spawn_live_at(
     speed: &str,
     wait: Option<&str>,
 ) -> (Child, String, mpsc::Receiver<String>) {
-    let mut cmd: Command = bin();
-    cmd.args([
-        "run",
-        "--arena",
-        &arena("spark-testing.ron"),
-        "--controller",
-        "spark",
-        "--ticks",
-        ticks,
-        "--live",
-        "127.0.0.1:0",
-        "--speed",
-        speed,
-    ]);
+    let mut cmd: Command = common::run_in_testing("spark");
+    cmd.args(["--ticks", ticks, "--live", "127.0.0.1:0", "--speed", speed]);
     if let Some(n) = wait {
         cmd.args(["--live-wait", n]);
     }

@@ -148,6 +148,20 @@ pub fn stderr(out: &std::process::Output) -> String {
     String::from_utf8_lossy(&out.stderr).into_owned()
 }
 
+/// `spark-rover run --arena arenas/spark-testing.ron --controller CONTROLLER` (the arena by
+/// its path in the crate); each test adds its flags.
+pub fn run_in_testing(controller: &str) -> Command {
+    let mut cmd = bin();
+    cmd.args([
+        "run",
+        "--arena",
+        &arena("spark-testing.ron"),
+        "--controller",
+        controller,
+    ]);
+    cmd
+}
+
 /// Start `cmd` with its stdout and stderr piped.
 pub fn spawn(cmd: &mut std::process::Command) -> std::process::Child {
     cmd.stdout(std::process::Stdio::piped())
