@@ -225,7 +225,7 @@ pub fn run(args: RunArgs) -> Result<()> {
             };
             let options = RecordOptions {
                 every_ticks: args.record_every,
-                behaviours: controller.behaviours().filter(|b| !b.is_chapter()).cloned(),
+                behaviours: controller.behaviours().cloned(),
                 ..RecordOptions::default()
             };
             Some(McapObserver::open(

@@ -115,7 +115,7 @@ impl RecordPlan {
             world,
             RecordOptions {
                 every_ticks: every,
-                behaviours: episode.behaviours.filter(|b| !b.is_chapter()).cloned(),
+                behaviours: episode.behaviours.cloned(),
                 ..RecordOptions::default()
             },
         )

@@ -96,7 +96,8 @@ pub fn behaviours_section(
                 "the learned mix does not beat the fixed mix in actions per target"
             };
             verdicts.push(format!(
-                "with {}, its learned weight is {:.3} against the fixed 1/{} ({}), and {mix}",
+                "{} {}, its learned weight is {:.3} against the fixed 1/{} ({}), and {mix}",
+                if verdicts.is_empty() { "With" } else { "with" },
                 extra.name,
                 extra.learned,
                 w.behaviours.len(),
@@ -143,10 +144,7 @@ pub fn behaviours_section(
         verdict: if verdicts.is_empty() {
             "No behaviour set ran.".into()
         } else {
-            let text = verdicts.join("; ");
-            let mut c = text.chars();
-            let first = c.next().map(|f| f.to_uppercase().collect::<String>());
-            format!("{}{}.", first.unwrap_or_default(), c.as_str())
+            format!("{}.", verdicts.join("; "))
         },
         command: format!(
             "spark-rover experiment spark --behaviours {} --seeds {} --out figs",

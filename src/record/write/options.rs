@@ -37,11 +37,12 @@ pub struct RecordOptions {
     /// pattern panel does not wait for images for ever. Default `None`; the episode observer
     /// sets it for `basic`, `random` and `random-motor`.
     pub pattern_note: Option<String>,
-    /// The basic behaviours of the controller's modulation, when they are not the chapter's
-    /// three: `/controller/scalars`'s schema then also declares each behaviour's weight series
-    /// (`k_<name>`, [`BehaviourSet::series`](crate::behaviour::BehaviourSet::series)), so a
-    /// viewer offers it, and the metadata names the set (`param.behaviours`). Default `None`:
-    /// the chapter's `k_o`, `k_a`, `k_p` only, which the schema always declares.
+    /// The basic behaviours of the controller's modulation, if any. A set other than the
+    /// chapter's three makes `/controller/scalars`'s schema also declare each behaviour's
+    /// weight series (`k_<name>`, [`BehaviourSet::series`](crate::behaviour::BehaviourSet::series)),
+    /// so a viewer offers it, and the metadata name the set (`param.behaviours`); the
+    /// chapter's set and `None` (the default) add nothing to the `k_o`, `k_a`, `k_p` the
+    /// schema always declares.
     pub behaviours: Option<crate::behaviour::BehaviourSet>,
 }
 
