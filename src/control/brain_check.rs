@@ -96,6 +96,12 @@ pub(crate) type Problem = (String, String);
 /// The result of a check.
 pub(crate) type Checked = std::result::Result<(), Problem>;
 
+/// A parameters' check that found `problem`, as the error their `validate` returns:
+/// "WHAT: PATH: WHY" (exit 2).
+pub(crate) fn refused(what: &'static str) -> impl FnOnce(Problem) -> Error {
+    move |(path, why)| Error::InvalidParam(format!("{what}: {path}: {why}"))
+}
+
 /// The largest magnitude of a gain or weight (reward gains, behaviour gains, search amplitudes):
 /// every reward and every explored action stays finite, far beyond any value used.
 pub(crate) const GAIN_LIMIT: f64 = 1e6;

@@ -306,9 +306,9 @@ impl RepresentationBrain {
 impl RepresentationParams {
     /// Check every constant (see [`Self::check`]); the controller refuses parameters that fail.
     pub fn validate(&self) -> Result<()> {
-        self.check().map_err(|(path, why)| {
-            crate::error::Error::InvalidParam(format!("representation parameters: {path}: {why}"))
-        })
+        self.check().map_err(super::super::brain_check::refused(
+            "representation parameters",
+        ))
     }
 
     /// Every constant against a range that keeps the arithmetic finite and the settle bounded

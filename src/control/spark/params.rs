@@ -4,7 +4,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::behaviour::{BehaviourParams, BehaviourSet};
 use crate::cnn::RdCnnParams;
-use crate::error::{Error, Result};
+use crate::error::Result;
 use crate::perception::{ActionParams, FailurePolicy, SimplexConfig, SparkRewardGains};
 
 /// The unit DRF is measured in when the action network learns from it (7.45, 7.46, 7.41).
@@ -104,7 +104,7 @@ impl SparkParams {
     /// Check every value a user can set (see [`Self::check`]).
     pub fn validate(&self) -> Result<()> {
         self.check()
-            .map_err(|(path, why)| Error::InvalidParam(format!("SPARK parameters: {path}: {why}")))
+            .map_err(crate::control::brain_check::refused("SPARK parameters"))
     }
 
     /// Every value against a range that keeps the arithmetic finite and the settle bounded in
